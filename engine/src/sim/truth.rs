@@ -1,0 +1,149 @@
+//! The ground truth of a lockbox, seen at the resolution of configurations.
+//!
+//! Metrics (SPEC §4) and the oracle strategy compare the belief against the true mechanism. They
+//! need it as the belief sees the box: each joint at one of its two limits. A lock rule engages
+//! when its locker's position lies in the rule's interval; at a configuration the locker sits at
+//! its closed or open limit, so each rule reduces to "engages when the locker is closed" and/or
+//! "engages when the locker is open", with its probability.
+
+use crate::config::Config;
+
+/// One lock rule, reduced to the two limits of its locker.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DiscreteRule {
+    /// The joint whose position decides whether the rule engages.
+    pub locker: usize,
+    /// The joint the rule locks.
+    pub target: usize,
+    /// Whether the rule's interval contains the locker's closed limit.
+    pub engages_when_closed: bool,
+    /// Whether the rule's interval contains the locker's open limit.
+    pub engages_when_open: bool,
+    /// Probability that the rule engages each time the target is tried (1 for a plain lock).
+    pub probability: f64,
+}
+
+impl DiscreteRule {
+    /// Whether the rule is active (could engage) at configuration `c`.
+    #[inline]
+    pub fn active_at(&self, c: Config) -> bool {
+        if c.is_open(self.locker) {
+            self.engages_when_open
+        } else {
+            self.engages_when_closed
+        }
+    }
+}
+
+/// The true mechanism at configuration resolution: lockers, locking probabilities, goals.
+#[derive(Clone, Debug)]
+pub struct Truth {
+    n_joints: usize,
+    rules: Vec<DiscreteRule>,
+    /// `lockers[j]`: the distinct joints appearing in `j`'s rules, ascending.
+    lockers: Vec<Vec<usize>>,
+    goals: Vec<usize>,
+    initial: Config,
+}
+
+impl Truth {
+    /// Builds the truth of a box with `n_joints` joints, its rules, goal joints and initial
+    /// configuration. Indices must be `< n_joints` (the layout loader guarantees it).
+    pub fn new(n_joints: usize, rules: Vec<DiscreteRule>, goals: Vec<usize>, initial: Config) -> Truth {
+        let mut lockers = vec![Vec::new(); n_joints];
+        for rule in &rules {
+            let list: &mut Vec<usize> = &mut lockers[rule.target];
+            if !list.contains(&rule.locker) {
+                list.push(rule.locker);
+            }
+        }
+        for list in &mut lockers {
+            list.sort_unstable();
+        }
+        Truth { n_joints, rules, lockers, goals, initial }
+    }
+
+    /// Number of joints.
+    pub fn n_joints(&self) -> usize {
+        self.n_joints
+    }
+
+    /// The rules, reduced to limits.
+    pub fn rules(&self) -> &[DiscreteRule] {
+        &self.rules
+    }
+
+    /// `lockers(j)`: the ground-truth dependency of joint `j` (empty = independent).
+    pub fn lockers(&self, j: usize) -> &[usize] {
+        &self.lockers[j]
+    }
+
+    /// The goal joints: the box is solved when each has been at its open limit.
+    pub fn goals(&self) -> &[usize] {
+        &self.goals
+    }
+
+    /// The configuration the box starts in.
+    pub fn initial(&self) -> Config {
+        self.initial
+    }
+
+    /// Probability that joint `j` is locked when tried at configuration `c`: one minus the
+    /// probability that no active rule engages (rules engage independently).
+    pub fn lock_probability(&self, j: usize, c: Config) -> f64 {
+        let mut free = 1.0;
+        for rule in self.rules.iter().filter(|r| r.target == j && r.active_at(c)) {
+            free *= 1.0 - rule.probability;
+        }
+        1.0 - free
+    }
+
+    /// Whether joint `j` is locked at `c`, counting a stochastic rule as engaged when its
+    /// probability is at least one half (the most likely outcome).
+    pub fn is_locked(&self, j: usize, c: Config) -> bool {
+        self.lock_probability(j, c) >= 0.5
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn chain3() -> Truth {
+        // Joint i is locked while joint i-1 is closed.
+        let rule = |locker, target| DiscreteRule {
+            locker,
+            target,
+            engages_when_closed: true,
+            engages_when_open: false,
+            probability: 1.0,
+        };
+        Truth::new(3, vec![rule(0, 1), rule(1, 2)], vec![2], Config::CLOSED)
+    }
+
+    #[test]
+    fn chain_locks_follow_the_previous_joint() {
+        let t = chain3();
+        assert_eq!(t.lockers(0), &[] as &[usize]);
+        assert_eq!(t.lockers(2), &[1]);
+        assert!(!t.is_locked(0, Config::CLOSED));
+        assert!(t.is_locked(1, Config::CLOSED));
+        assert!(!t.is_locked(1, Config(0b001)));
+        assert!(t.is_locked(2, Config(0b001)));
+    }
+
+    #[test]
+    fn stochastic_rules_combine_independently() {
+        let rule = |locker, p| DiscreteRule {
+            locker,
+            target: 2,
+            engages_when_closed: true,
+            engages_when_open: false,
+            probability: p,
+        };
+        let t = Truth::new(3, vec![rule(0, 0.5), rule(1, 0.5)], vec![2], Config::CLOSED);
+        assert!((t.lock_probability(2, Config::CLOSED) - 0.75).abs() < 1e-15);
+        assert!((t.lock_probability(2, Config(0b01)) - 0.5).abs() < 1e-15);
+        assert_eq!(t.lock_probability(2, Config(0b11)), 0.0);
+    }
+}
