@@ -9,3 +9,4 @@
 pub mod config;
 pub mod rng;
 pub mod sim;
+pub mod belief;

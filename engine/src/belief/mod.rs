@@ -1,0 +1,165 @@
+//! The exact belief over dependency structures (SPEC §2).
+//!
+//! `b(D) = Π_j b(D^j)`: one [`JointBelief`] per joint, each from its own sufficient statistics.
+//! Joints are held behind `Arc`s so that a hypothetical step ([`Belief::outcomes`]) shares every
+//! joint it does not change: it copies `N` pointers and rebuilds one joint, never the history.
+//! The belief does no I/O and knows nothing of scripts or the simulator.
+
+mod hypothesis;
+mod joint;
+pub mod math;
+pub mod prior;
+
+use std::sync::Arc;
+
+use crate::config::Config;
+
+pub use hypothesis::{Hypothesis, HypothesisSpace, Model, MAX_PARENTS};
+pub use joint::{BetaPrior, JointBelief};
+pub use prior::{Prior, PriorContext, PriorError};
+
+/// The belief `b_t(D)` over every joint's dependency.
+#[derive(Clone, Debug)]
+pub struct Belief {
+    space: Arc<HypothesisSpace>,
+    beta: BetaPrior,
+    /// Normalised prior per joint, shared by every belief of a trial.
+    priors: Arc<Vec<Vec<f64>>>,
+    joints: Vec<Arc<JointBelief>>,
+}
+
+/// One outcome of a hypothetical step (SPEC §2): what would be observed, how likely it is, and
+/// the belief and configuration it would leave.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// The joint acted on.
+    pub joint: usize,
+    /// The observed locking state `ℓ` (true = locked).
+    pub locked: bool,
+    /// Its predictive probability.
+    pub probability: f64,
+    /// The belief with the observation added.
+    pub belief: Belief,
+    /// The configuration after: unchanged if locked, the joint flipped if it moved.
+    pub config: Config,
+}
+
+impl Belief {
+    /// The belief before any observation, from a prior given as raw weights per joint.
+    ///
+    /// Each joint's weights are validated and normalised ([`prior::validated_weights`]).
+    pub fn new(space: Arc<HypothesisSpace>, beta: BetaPrior, prior: &mut dyn Prior, ctx: &PriorContext) -> Result<Belief, PriorError> {
+        let mut priors = Vec::with_capacity(space.n_joints());
+        for j in 0..space.n_joints() {
+            let raw = prior.weights(ctx, j)?;
+            priors.push(prior::validated_weights(prior.name(), j, space.len(), raw)?);
+        }
+        Ok(Belief::from_normalised_priors(space, beta, priors))
+    }
+
+    /// The belief before any observation, from priors already validated and normalised.
+    pub fn from_normalised_priors(space: Arc<HypothesisSpace>, beta: BetaPrior, priors: Vec<Vec<f64>>) -> Belief {
+        let joints = priors.iter().map(|p| Arc::new(JointBelief::from_prior(&space, p))).collect();
+        Belief { space, beta, priors: Arc::new(priors), joints }
+    }
+
+    /// Number of joints `N`.
+    pub fn n_joints(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The hypothesis space (the same for every joint).
+    pub fn space(&self) -> &HypothesisSpace {
+        &self.space
+    }
+
+    /// The Beta prior of the cells.
+    pub fn beta(&self) -> &BetaPrior {
+        &self.beta
+    }
+
+    /// The normalised prior `π_j`.
+    pub fn prior(&self, j: usize) -> &[f64] {
+        &self.priors[j]
+    }
+
+    /// The belief over joint `j`'s dependency.
+    pub fn joint(&self, j: usize) -> &JointBelief {
+        &self.joints[j]
+    }
+
+    /// `b(D^j = h)` for every hypothesis `h`.
+    pub fn posterior(&self, j: usize) -> &[f64] {
+        self.joints[j].posterior()
+    }
+
+    /// Adds the observation of joint `j` at configuration `c` (before the action).
+    pub fn observe(&mut self, j: usize, c: Config, locked: bool) {
+        Arc::make_mut(&mut self.joints[j]).observe(&self.space, &self.beta, c, locked);
+    }
+
+    /// `P(ℓ^j = 1 | c, h_t)`.
+    pub fn predictive_locked(&self, j: usize, c: Config) -> f64 {
+        self.joints[j].predictive_locked(&self.space, &self.beta, c)
+    }
+
+    /// `H[b(D^j)]`.
+    pub fn joint_entropy(&self, j: usize) -> f64 {
+        self.joints[j].entropy()
+    }
+
+    /// `H[b(D)] = Σ_j H[b(D^j)]`.
+    pub fn entropy(&self) -> f64 {
+        self.joints.iter().map(|b| b.entropy()).sum()
+    }
+
+    /// `KL(b(D^j) ‖ b'(D^j))`.
+    pub fn joint_kl(&self, j: usize, other: &Belief) -> f64 {
+        if Arc::ptr_eq(&self.joints[j], &other.joints[j]) {
+            return 0.0;
+        }
+        self.joints[j].kl(&other.joints[j])
+    }
+
+    /// `KL(b(D) ‖ b'(D)) = Σ_j KL(b(D^j) ‖ b'(D^j))`; joints the two share cost nothing.
+    pub fn kl(&self, other: &Belief) -> f64 {
+        (0..self.n_joints()).map(|j| self.joint_kl(j, other)).sum()
+    }
+
+    /// Cross entropy `H(b, b') = H[b] + KL(b ‖ b')` for joint `j`.
+    pub fn joint_cross_entropy(&self, j: usize, other: &Belief) -> f64 {
+        self.joint_entropy(j) + self.joint_kl(j, other)
+    }
+
+    /// Cross entropy of the whole belief, `H[b] + KL(b ‖ b')`.
+    pub fn cross_entropy(&self, other: &Belief) -> f64 {
+        self.entropy() + self.kl(other)
+    }
+
+    /// The two hypothetical steps of acting on `j` at configuration `c`: unlocked (`ℓ = 0`, the
+    /// joint flips) first, then locked (`ℓ = 1`, nothing moves).
+    pub fn outcomes(&self, j: usize, c: Config) -> [Outcome; 2] {
+        let p_locked = self.predictive_locked(j, c);
+        let step = |locked: bool, probability: f64| {
+            let mut belief = self.clone();
+            belief.observe(j, c, locked);
+            let config = if locked { c } else { c.flipped(j) };
+            Outcome { joint: j, locked, probability, belief, config }
+        };
+        [step(false, 1.0 - p_locked), step(true, p_locked)]
+    }
+
+    /// The log posterior of joint `j` recomputed from its counts with `ln Γ` (SPEC §2's formula
+    /// as written); equal to the incremental one up to rounding.
+    pub fn recomputed_log_posterior(&self, j: usize) -> Vec<f64> {
+        let joint = &self.joints[j];
+        let log_joint: Vec<f64> = (0..self.space.len())
+            .map(|h| self.priors[j][h].ln() + joint.log_marginal_likelihood(&self.space, &self.beta, h))
+            .collect();
+        let total = math::log_sum_exp(&log_joint);
+        log_joint.iter().map(|x| x - total).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests;

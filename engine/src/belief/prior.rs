@@ -1,0 +1,188 @@
+//! Priors `π_j` over each joint's hypotheses, behind one interface.
+//!
+//! A prior gives one weight per hypothesis (index 0 = `I`, index `1 + k` = joint `k`); the
+//! weights are validated (finite, non-negative, not all zero) and normalised here, whoever made
+//! them: a built-in prior or a script.
+
+use thiserror::Error;
+
+/// What a prior may know about the box: its size and where the joints are.
+#[derive(Clone, Debug)]
+pub struct PriorContext {
+    /// Number of joints `N`.
+    pub n_joints: usize,
+    /// Joint locations `p_j` (any unit).
+    pub locations: Vec<[f64; 2]>,
+}
+
+impl PriorContext {
+    /// Euclidean distance `‖p_i − p_k‖`.
+    pub fn distance(&self, i: usize, k: usize) -> f64 {
+        let (a, b) = (self.locations[i], self.locations[k]);
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+    }
+}
+
+/// Why a prior's weights were refused.
+#[derive(Debug, Error, PartialEq)]
+pub enum PriorError {
+    /// Wrong number of weights.
+    #[error("prior {prior:?} gave {got} weights for joint {joint}; it must give N+1 = {expected} (index 0 = I, index 1+k = joint k)")]
+    WrongLength { prior: String, joint: usize, got: usize, expected: usize },
+    /// A NaN or infinite weight.
+    #[error("prior {prior:?} gave a non-finite weight {value} for joint {joint}, hypothesis {index}; weights must be finite numbers ≥ 0")]
+    NotFinite { prior: String, joint: usize, index: usize, value: f64 },
+    /// A negative weight.
+    #[error("prior {prior:?} gave a negative weight {value} for joint {joint}, hypothesis {index}; weights must be ≥ 0")]
+    Negative { prior: String, joint: usize, index: usize, value: f64 },
+    /// Every weight zero.
+    #[error("prior {prior:?} gave only zero weights for joint {joint}; at least one hypothesis needs a positive weight")]
+    AllZero { prior: String, joint: usize },
+    /// A prior that cannot be formed for this box.
+    #[error("prior {prior:?} cannot be used here: {reason}")]
+    Unusable { prior: String, reason: String },
+    /// An unknown prior name.
+    #[error("unknown prior {name:?}; known priors: {known}, or a path to a prior script (*.rhai)")]
+    Unknown { name: String, known: String },
+}
+
+/// A prior over every joint's hypotheses.
+pub trait Prior {
+    /// The prior's name as reports show it.
+    fn name(&self) -> &str;
+    /// Raw weights for joint `j` (validated and normalised by [`validated_weights`]).
+    fn weights(&mut self, ctx: &PriorContext, j: usize) -> Result<Vec<f64>, PriorError>;
+}
+
+/// Checks a prior's weights for joint `j` and normalises them to sum to 1.
+pub fn validated_weights(prior: &str, j: usize, expected: usize, mut weights: Vec<f64>) -> Result<Vec<f64>, PriorError> {
+    if weights.len() != expected {
+        return Err(PriorError::WrongLength { prior: prior.into(), joint: j, got: weights.len(), expected });
+    }
+    for (index, &value) in weights.iter().enumerate() {
+        if !value.is_finite() {
+            return Err(PriorError::NotFinite { prior: prior.into(), joint: j, index, value });
+        }
+        if value < 0.0 {
+            return Err(PriorError::Negative { prior: prior.into(), joint: j, index, value });
+        }
+    }
+    let total: f64 = weights.iter().sum();
+    if total <= 0.0 {
+        return Err(PriorError::AllZero { prior: prior.into(), joint: j });
+    }
+    for w in &mut weights {
+        *w /= total;
+    }
+    Ok(weights)
+}
+
+/// Names of the built-in priors.
+pub const BUILTIN_PRIORS: &[&str] = &["uniform", "adversarial", "proximity"];
+
+/// A built-in prior by name.
+pub fn builtin(name: &str) -> Option<Box<dyn Prior + Send>> {
+    match name {
+        "uniform" => Some(Box::new(Uniform)),
+        "adversarial" => Some(Box::new(Adversarial)),
+        "proximity" => Some(Box::new(Proximity)),
+        _ => None,
+    }
+}
+
+/// SPEC §2: `π_j(h) = 1/(N+1)`.
+pub struct Uniform;
+
+impl Prior for Uniform {
+    fn name(&self) -> &str {
+        "uniform"
+    }
+    fn weights(&mut self, ctx: &PriorContext, _j: usize) -> Result<Vec<f64>, PriorError> {
+        Ok(vec![1.0 / (ctx.n_joints + 1) as f64; ctx.n_joints + 1])
+    }
+}
+
+/// SPEC §2: `π_j(I) = 0.7`, `π_j(k) = 0.3/(N−1)` for `k ≠ j`, `π_j(j) = 0`.
+pub struct Adversarial;
+
+impl Prior for Adversarial {
+    fn name(&self) -> &str {
+        "adversarial"
+    }
+    fn weights(&mut self, ctx: &PriorContext, j: usize) -> Result<Vec<f64>, PriorError> {
+        let n = ctx.n_joints;
+        let mut w = vec![0.0; n + 1];
+        w[0] = 0.7;
+        if n > 1 {
+            for k in (0..n).filter(|&k| k != j) {
+                w[1 + k] = 0.3 / (n - 1) as f64;
+            }
+        }
+        Ok(w)
+    }
+}
+
+/// SPEC §2 extra: `π_j(I) = 0.7`, the rest split in proportion to `1/‖p_j − p_k‖`, `k ≠ j`.
+pub struct Proximity;
+
+impl Prior for Proximity {
+    fn name(&self) -> &str {
+        "proximity"
+    }
+    fn weights(&mut self, ctx: &PriorContext, j: usize) -> Result<Vec<f64>, PriorError> {
+        let n = ctx.n_joints;
+        let mut w = vec![0.0; n + 1];
+        w[0] = 0.7;
+        let mut total = 0.0;
+        for k in (0..n).filter(|&k| k != j) {
+            let d = ctx.distance(j, k);
+            if d <= 0.0 {
+                return Err(PriorError::Unusable {
+                    prior: "proximity".into(),
+                    reason: format!("joints {j} and {k} share a location; give them distinct locations"),
+                });
+            }
+            w[1 + k] = 1.0 / d;
+            total += 1.0 / d;
+        }
+        if total > 0.0 {
+            for x in &mut w[1..] {
+                *x *= 0.3 / total;
+            }
+        }
+        Ok(w)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ctx3() -> PriorContext {
+        PriorContext { n_joints: 3, locations: vec![[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]] }
+    }
+
+    #[test]
+    fn builtin_priors_give_the_spec_numbers() {
+        let ctx = ctx3();
+        assert_eq!(Uniform.weights(&ctx, 1).unwrap(), vec![0.25; 4]);
+        assert_eq!(Adversarial.weights(&ctx, 1).unwrap(), vec![0.7, 0.15, 0.0, 0.15]);
+        // Joint 0: distances 1 and 3, inverse 1 and 1/3, shares 3/4 and 1/4 of 0.3.
+        let w = Proximity.weights(&ctx, 0).unwrap();
+        let expected = [0.7, 0.0, 0.225, 0.075];
+        for (a, b) in w.iter().zip(expected) {
+            assert!((a - b).abs() < 1e-15, "{w:?}");
+        }
+    }
+
+    #[test]
+    fn validation_refuses_bad_weights_and_normalises() {
+        assert_eq!(validated_weights("p", 0, 2, vec![1.0, 3.0]).unwrap(), vec![0.25, 0.75]);
+        assert!(matches!(validated_weights("p", 0, 3, vec![1.0]), Err(PriorError::WrongLength { .. })));
+        assert!(matches!(validated_weights("p", 0, 2, vec![f64::NAN, 1.0]), Err(PriorError::NotFinite { .. })));
+        assert!(matches!(validated_weights("p", 0, 2, vec![-1.0, 2.0]), Err(PriorError::Negative { .. })));
+        assert!(matches!(validated_weights("p", 0, 2, vec![0.0, 0.0]), Err(PriorError::AllZero { .. })));
+        let err = validated_weights("mine", 2, 2, vec![0.0, -0.5]).unwrap_err().to_string();
+        assert!(err.contains("mine") && err.contains("joint 2") && err.contains("-0.5"), "{err}");
+    }
+}

@@ -1,0 +1,234 @@
+//! Belief tests: hand-computed posteriors, invariants, incremental = recomputed, brute force.
+
+use std::sync::Arc;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::prior::{Adversarial, Uniform};
+use super::*;
+use crate::config::Config;
+
+fn ctx(n: usize) -> PriorContext {
+    PriorContext { n_joints: n, locations: (0..n).map(|i| [i as f64, 0.0]).collect() }
+}
+
+fn uniform_belief(n: usize, beta: BetaPrior) -> Belief {
+    Belief::new(Arc::new(HypothesisSpace::one_to_one(n)), beta, &mut Uniform, &ctx(n)).unwrap()
+}
+
+fn assert_close(a: &[f64], b: &[f64], tol: f64) {
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(b) {
+        assert!((x - y).abs() <= tol, "{a:?} vs {b:?}");
+    }
+}
+
+#[test]
+fn posterior_after_a_hand_made_history() {
+    // 3 joints, uniform prior 1/4, α = β = 0.1. Two observations of joint 1:
+    //   (c = 000, locked), then (c = 100, unlocked).
+    // First observation: every cell is empty, predictive 1/2 for all h: no change.
+    // Second, P(unlocked) per hypothesis:
+    //   I:   same cell as before (n1 = 1): β/(α+β+1) = 0.1/1.2 = 1/12
+    //   h=0: c_0 = 1 is a new cell: 1/2
+    //   h=1: c_1 = 0 both times: 1/12;   h=2: c_2 = 0 both times: 1/12
+    // Posterior ∝ (1/12, 1/2, 1/12, 1/12), sum 3/4 → (1/9, 2/3, 1/9, 1/9).
+    let mut b = uniform_belief(3, BetaPrior::default());
+    b.observe(1, Config(0b000), true);
+    assert_eq!(b.posterior(1), &[0.25; 4], "first observation is uninformative");
+    b.observe(1, Config(0b001), false);
+    assert_close(b.posterior(1), &[1.0 / 9.0, 2.0 / 3.0, 1.0 / 9.0, 1.0 / 9.0], 1e-14);
+    // Other joints are untouched.
+    assert_eq!(b.posterior(0), &[0.25; 4]);
+    // Predictive at c = 100 for joint 1, (α + n1)/(α + β + n) per hypothesis:
+    //   I (n1 = n0 = 1): 1.1/2.2 = 1/2;  h=0, cell c_0 = 1 (n0 = 1): 0.1/1.2 = 1/12;
+    //   h=1, h=2, cell 0 (n1 = n0 = 1): 1/2.
+    //   P = 1/9·1/2 + 2/3·1/12 + 2/9·1/2 = 1/18 + 1/18 + 1/9 = 2/9.
+    let expected = 2.0 / 9.0;
+    assert!((b.predictive_locked(1, Config(0b001)) - expected).abs() < 1e-14);
+}
+
+#[test]
+fn hand_made_history_with_laplace_cells() {
+    // α = β = 1: ML of a cell with n1, n0 is n1! n0! / (n+1)!.
+    // Same history: I: 1!1!/3! = 1/6; h=0: (1/2)(1/2) = 1/4; h=1, h=2: 1/6.
+    // Posterior ∝ (1/6, 1/4, 1/6, 1/6) → (2/9, 1/3, 2/9, 2/9).
+    let mut b = uniform_belief(3, BetaPrior { alpha: 1.0, beta: 1.0 });
+    b.observe(1, Config(0b000), true);
+    b.observe(1, Config(0b001), false);
+    let expected = [2.0 / 9.0, 1.0 / 3.0, 2.0 / 9.0, 2.0 / 9.0];
+    assert_close(b.posterior(1), &expected, 1e-14);
+    let recomputed: Vec<f64> = b.recomputed_log_posterior(1).iter().map(|x| x.exp()).collect();
+    assert_close(&recomputed, &expected, 1e-14);
+}
+
+/// A random history of observations (joint, configuration before, locked).
+fn random_history(rng: &mut ChaCha8Rng, n: usize, len: usize) -> Vec<(usize, Config, bool)> {
+    (0..len)
+        .map(|_| (rng.gen_range(0..n), Config(rng.gen_range(0..1u64 << n)), rng.gen_bool(0.5)))
+        .collect()
+}
+
+#[test]
+fn incremental_equals_recomputed_over_random_histories() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    for case in 0..1000 {
+        let n = rng.gen_range(1..=6);
+        let beta = if case % 2 == 0 { BetaPrior::default() } else { BetaPrior { alpha: 0.7, beta: 0.7 } };
+        let mut b = if case % 3 == 0 {
+            Belief::new(Arc::new(HypothesisSpace::one_to_one(n)), beta, &mut Adversarial, &ctx(n)).unwrap()
+        } else {
+            uniform_belief(n, beta)
+        };
+        let len = rng.gen_range(0..40);
+        for (j, c, locked) in random_history(&mut rng, n, len) {
+            b.observe(j, c, locked);
+        }
+        for j in 0..n {
+            let incremental = b.joint(j).log_posterior();
+            let recomputed = b.recomputed_log_posterior(j);
+            for (x, y) in incremental.iter().zip(&recomputed) {
+                if x.is_infinite() || y.is_infinite() {
+                    assert_eq!(x, y, "case {case}: zero-prior hypotheses stay at -inf");
+                } else {
+                    assert!((x - y).abs() < 1e-9, "case {case}, joint {j}: {incremental:?} vs {recomputed:?}");
+                }
+            }
+            let total: f64 = b.posterior(j).iter().sum();
+            assert!((total - 1.0).abs() < 1e-12, "posterior sums to {total}");
+            assert!(b.joint_entropy(j) >= 0.0);
+        }
+    }
+}
+
+#[test]
+fn kl_is_non_negative_and_zero_on_itself() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    for _ in 0..200 {
+        let n = rng.gen_range(2..=5);
+        let mut b = uniform_belief(n, BetaPrior::default());
+        for (j, c, locked) in random_history(&mut rng, n, 10) {
+            b.observe(j, c, locked);
+        }
+        let mut later = b.clone();
+        for (j, c, locked) in random_history(&mut rng, n, 5) {
+            later.observe(j, c, locked);
+        }
+        assert!(b.kl(&later) >= 0.0);
+        assert!(later.kl(&b) >= 0.0);
+        assert_eq!(b.kl(&b), 0.0);
+        for j in 0..n {
+            let ce = b.joint_cross_entropy(j, &later);
+            assert!(ce >= b.joint_entropy(j) - 1e-15);
+        }
+    }
+}
+
+#[test]
+fn a_hypothesis_with_prior_zero_keeps_posterior_zero() {
+    let n = 4;
+    let mut b = Belief::new(Arc::new(HypothesisSpace::one_to_one(n)), BetaPrior::default(), &mut Adversarial, &ctx(n)).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    for (j, c, locked) in random_history(&mut rng, n, 60) {
+        b.observe(j, c, locked);
+    }
+    for j in 0..n {
+        // Adversarial: π_j(j) = 0, hypothesis index 1 + j.
+        assert_eq!(b.posterior(j)[1 + j], 0.0);
+        assert_eq!(b.joint(j).log_posterior()[1 + j], f64::NEG_INFINITY);
+    }
+}
+
+#[test]
+fn outcomes_share_unchanged_joints_and_match_observe() {
+    let mut b = uniform_belief(4, BetaPrior::default());
+    b.observe(2, Config(0b0000), true);
+    b.observe(2, Config(0b0010), false);
+    let c = Config(0b0010);
+    let [free, locked] = b.outcomes(2, c);
+    assert!(!free.locked && locked.locked);
+    assert!((free.probability + locked.probability - 1.0).abs() < 1e-15);
+    assert_eq!(free.config, c.flipped(2));
+    assert_eq!(locked.config, c);
+    let mut direct = b.clone();
+    direct.observe(2, c, true);
+    assert_eq!(locked.belief.posterior(2), direct.posterior(2));
+    for j in [0, 1, 3] {
+        assert!(Arc::ptr_eq(&b.joints[j], &locked.belief.joints[j]), "joint {j} must be shared");
+    }
+}
+
+/// Probability of a sequence of Bernoulli outcomes with a Beta(α, β) parameter integrated out,
+/// by the Pólya urn: the product of sequential predictives. Independent of the belief's code.
+fn beta_bernoulli_sequence(alpha: f64, beta: f64, outcomes: &[bool]) -> f64 {
+    let (mut n1, mut n0, mut p) = (0.0, 0.0, 1.0);
+    for &locked in outcomes {
+        let p1 = (alpha + n1) / (alpha + beta + n1 + n0);
+        if locked {
+            p *= p1;
+            n1 += 1.0;
+        } else {
+            p *= 1.0 - p1;
+            n0 += 1.0;
+        }
+    }
+    p
+}
+
+#[test]
+fn factorised_posterior_equals_brute_force_over_all_structures() {
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    for n in 1..=4usize {
+        for _ in 0..5 {
+            let alpha = 0.1;
+            let history = random_history(&mut rng, n, 12);
+            let mut b = uniform_belief(n, BetaPrior { alpha, beta: alpha });
+            for &(j, c, locked) in &history {
+                b.observe(j, c, locked);
+            }
+            // Enumerate every structure D = (D^0, …, D^{N−1}), D^j ∈ {I, 0, …, N−1}.
+            let h = n + 1;
+            let mut marginal = vec![vec![0.0; h]; n];
+            let mut total = 0.0;
+            for code in 0..h.pow(n as u32) {
+                let structure: Vec<usize> = (0..n).map(|j| code / h.pow(j as u32) % h).collect();
+                let prior = (1.0 / h as f64).powi(n as i32);
+                let mut likelihood = 1.0;
+                for (j, &d) in structure.iter().enumerate() {
+                    // Split joint j's observations into cells: one cell for I, c_k for d = 1 + k.
+                    let mut cells = [Vec::new(), Vec::new()];
+                    for &(jj, c, locked) in &history {
+                        if jj == j {
+                            let z = if d == 0 { 0 } else { c.bit(d - 1) };
+                            cells[z].push(locked);
+                        }
+                    }
+                    likelihood *= cells.iter().map(|o| beta_bernoulli_sequence(alpha, alpha, o)).product::<f64>();
+                }
+                let weight = prior * likelihood;
+                total += weight;
+                for (j, &d) in structure.iter().enumerate() {
+                    marginal[j][d] += weight;
+                }
+            }
+            for j in 0..n {
+                let expected: Vec<f64> = marginal[j].iter().map(|w| w / total).collect();
+                assert_close(b.posterior(j), &expected, 1e-10);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_first_observation_of_a_joint_changes_nothing() {
+    let mut b = uniform_belief(5, BetaPrior::default());
+    b.observe(0, Config(0), false);
+    b.observe(1, Config(1), true);
+    let before = b.clone();
+    // Joint 3 has never been observed: both outcomes leave its posterior bit for bit unchanged.
+    for o in before.outcomes(3, Config(0b11)) {
+        assert_eq!(o.belief.posterior(3), before.posterior(3));
+        assert_eq!(before.kl(&o.belief), 0.0);
+    }
+}
