@@ -10,3 +10,6 @@ pub mod config;
 pub mod rng;
 pub mod sim;
 pub mod belief;
+pub mod history;
+pub mod metrics;
+pub mod strategy;

@@ -1,0 +1,138 @@
+//! The per-step metrics of SPEC §4, computed from a belief against the ground truth.
+
+use crate::belief::{math::log_sum_exp, Belief};
+use crate::config::Config;
+use crate::sim::Truth;
+
+/// Relative tolerance under which two posterior values count as tied (SPEC §3 uses the same).
+pub const TIE_TOLERANCE: f64 = 1e-12;
+
+/// The five metrics of SPEC §4 at one step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Metrics {
+    /// `−Σ_j ln b_t(D^j ∈ T_j)`, nats (`inf` if the truth has posterior 0).
+    pub kl_truth: f64,
+    /// `Σ_j P_t(ℓ^j = ℓ^j_true(c_t) | h_t)`, expected correctly predicted locking states.
+    pub correct: f64,
+    /// Joints that have not yet been at their open limit.
+    pub not_opened: usize,
+    /// `Σ_j H[b_t(D^j)]`, nats.
+    pub entropy: f64,
+    /// Joints whose most probable hypothesis is consistent with the truth (ties count fractionally).
+    pub classified: f64,
+}
+
+/// Measures the metrics of `belief` at configuration `config`, given the set of joints that have
+/// been open at some time so far (`ever_open`, a bit set like [`Config`]).
+///
+/// With a stochastic truth, `correct` takes the expectation over the true locking state:
+/// `q P + (1−q)(1−P)` with `q` the true and `P` the predicted locking probability.
+pub fn measure(belief: &Belief, truth: &Truth, config: Config, ever_open: Config) -> Metrics {
+    let space = belief.space();
+    let n = belief.n_joints();
+    let mut kl_truth = 0.0;
+    let mut correct = 0.0;
+    let mut classified = 0.0;
+    let mut consistent_logs = Vec::with_capacity(space.len());
+    for j in 0..n {
+        let lockers = truth.lockers(j);
+        let log_post = belief.joint(j).log_posterior();
+        consistent_logs.clear();
+        consistent_logs.extend((0..space.len()).filter(|&h| space.consistent(h, lockers)).map(|h| log_post[h]));
+        kl_truth -= log_sum_exp(&consistent_logs);
+
+        let q = truth.lock_probability(j, config);
+        let p = belief.predictive_locked(j, config);
+        correct += q * p + (1.0 - q) * (1.0 - p);
+
+        classified += classified_fraction(belief.posterior(j), |h| space.consistent(h, lockers));
+    }
+    let not_opened = (0..n).filter(|&j| !ever_open.is_open(j)).count();
+    Metrics { kl_truth, correct, not_opened, entropy: belief.entropy(), classified }
+}
+
+/// The fraction of the most probable hypotheses (ties within [`TIE_TOLERANCE`]) that are consistent.
+fn classified_fraction(posterior: &[f64], consistent: impl Fn(usize) -> bool) -> f64 {
+    let best = posterior.iter().copied().fold(0.0, f64::max);
+    let tied: Vec<usize> = (0..posterior.len()).filter(|&h| best - posterior[h] <= TIE_TOLERANCE * best).collect();
+    let good = tied.iter().filter(|&&h| consistent(h)).count();
+    good as f64 / tied.len() as f64
+}
+
+/// Whether every goal joint has been open at some time (`ever_open`).
+pub fn solved(truth: &Truth, ever_open: Config) -> bool {
+    truth.goals().iter().all(|&g| ever_open.is_open(g))
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::*;
+    use crate::belief::prior::Uniform;
+    use crate::belief::{BetaPrior, HypothesisSpace, PriorContext};
+    use crate::sim::DiscreteRule;
+
+    fn chain3() -> Truth {
+        let rule = |locker, target| DiscreteRule {
+            locker,
+            target,
+            engages_when_closed: true,
+            engages_when_open: false,
+            probability: 1.0,
+        };
+        Truth::new(3, vec![rule(0, 1), rule(1, 2)], vec![2], Config::CLOSED)
+    }
+
+    fn uniform(n: usize) -> Belief {
+        let ctx = PriorContext { n_joints: n, locations: vec![[0.0, 0.0]; n] };
+        Belief::new(Arc::new(HypothesisSpace::one_to_one(n)), BetaPrior::default(), &mut Uniform, &ctx).unwrap()
+    }
+
+    #[test]
+    fn metrics_of_the_prior_by_hand() {
+        // Uniform over 4 hypotheses for each of 3 joints; exactly one consistent each.
+        // kl_truth = 3 ln 4; entropy = 3 ln 4; predictive 1/2 everywhere → correct = 3/2;
+        // every hypothesis ties → classified = 3 · 1/4; nothing opened yet → not_opened = 3.
+        let m = measure(&uniform(3), &chain3(), Config::CLOSED, Config::CLOSED);
+        assert!((m.kl_truth - 3.0 * 4f64.ln()).abs() < 1e-12);
+        assert!((m.entropy - 3.0 * 4f64.ln()).abs() < 1e-12);
+        assert!((m.correct - 1.5).abs() < 1e-12);
+        assert!((m.classified - 0.75).abs() < 1e-12);
+        assert_eq!(m.not_opened, 3);
+    }
+
+    #[test]
+    fn metrics_after_learning_joint_one() {
+        // Joint 1: locked at 000, unlocked at 100 → posterior (1/9, 2/3, 1/9, 1/9) (see belief
+        // tests); the truth "joint 0" is hypothesis 1, the argmax: classified 1 for joint 1.
+        let mut b = uniform(3);
+        b.observe(1, Config(0b000), true);
+        b.observe(1, Config(0b001), false);
+        let m = measure(&b, &chain3(), Config(0b011), Config(0b011));
+        let expected_kl = 2.0 * 4f64.ln() - (2.0f64 / 3.0).ln();
+        assert!((m.kl_truth - expected_kl).abs() < 1e-12);
+        assert!((m.classified - (0.25 + 1.0 + 0.25)).abs() < 1e-12);
+        assert_eq!(m.not_opened, 1);
+        assert!(!solved(&chain3(), Config(0b011)));
+        assert!(solved(&chain3(), Config(0b100)));
+    }
+
+    #[test]
+    fn several_true_lockers_count_any_of_them() {
+        let rule = |locker| DiscreteRule {
+            locker,
+            target: 2,
+            engages_when_closed: true,
+            engages_when_open: false,
+            probability: 1.0,
+        };
+        let truth = Truth::new(3, vec![rule(0), rule(1)], vec![2], Config::CLOSED);
+        // Joint 2 consistent with hypotheses 1 and 2 (lockers 0 and 1): b = 1/2 → −ln(1/2).
+        let m = measure(&uniform(3), &truth, Config::CLOSED, Config::CLOSED);
+        let expected = 2.0 * 4f64.ln() + 2f64.ln();
+        assert!((m.kl_truth - expected).abs() < 1e-12);
+        // Ties over all 4: joint 2 classified 2/4.
+        assert!((m.classified - (0.25 + 0.25 + 0.5)).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,64 @@
+//! `expert`: the heuristic of SPEC §3, derived afresh from the history at every step.
+//!
+//! Untried joints in random order until one moves; then the joints not yet moved, nearest to the
+//! last moved joint first, each once, until one moves; repeat. When every joint has moved, or
+//! every unmoved joint has failed since the last success, the least recently actuated joint.
+
+use super::{choose_uniform, tied, DecisionContext, Strategy, StrategyError};
+use crate::rng::TrialRng;
+
+/// The expert heuristic.
+pub struct Expert;
+
+impl Strategy for Expert {
+    fn name(&self) -> &str {
+        "expert"
+    }
+
+    fn select(&mut self, ctx: &DecisionContext, rng: &mut TrialRng, _scores: &mut Vec<f64>) -> Result<usize, StrategyError> {
+        let n = ctx.n_joints();
+        let mut moved = vec![false; n];
+        let mut tried = vec![false; n];
+        let mut last_success = None;
+        for (t, step) in ctx.history.iter().enumerate() {
+            tried[step.joint] = true;
+            if step.moved {
+                moved[step.joint] = true;
+                last_success = Some(t);
+            }
+        }
+        let candidates: Vec<usize> = match last_success {
+            None => (0..n).filter(|&j| !tried[j]).collect(),
+            Some(t) => {
+                let from = ctx.history[t].joint;
+                let mut failed_since = vec![false; n];
+                for step in &ctx.history[t + 1..] {
+                    failed_since[step.joint] = true;
+                }
+                let open: Vec<usize> = (0..n).filter(|&j| !moved[j] && !failed_since[j]).collect();
+                nearest(ctx, from, &open)
+            }
+        };
+        if !candidates.is_empty() {
+            return Ok(choose_uniform(&candidates, rng));
+        }
+        Ok(choose_uniform(&least_recently_actuated(ctx), rng))
+    }
+}
+
+/// The joints of `among` nearest to joint `from` (all of them when distances tie).
+fn nearest(ctx: &DecisionContext, from: usize, among: &[usize]) -> Vec<usize> {
+    let best = among.iter().map(|&j| ctx.distance(from, j)).fold(f64::INFINITY, f64::min);
+    among.iter().copied().filter(|&j| tied(ctx.distance(from, j), best)).collect()
+}
+
+/// The joints actuated longest ago (never-actuated joints first).
+fn least_recently_actuated(ctx: &DecisionContext) -> Vec<usize> {
+    let n = ctx.n_joints();
+    let mut last = vec![-1i64; n];
+    for (t, step) in ctx.history.iter().enumerate() {
+        last[step.joint] = t as i64;
+    }
+    let oldest = *last.iter().min().expect("a box has joints");
+    (0..n).filter(|&j| last[j] == oldest).collect()
+}
