@@ -8,8 +8,10 @@
 
 pub mod config;
 pub mod rng;
+pub mod layout;
 pub mod sim;
 pub mod belief;
 pub mod history;
 pub mod metrics;
 pub mod strategy;
+pub mod experiment;

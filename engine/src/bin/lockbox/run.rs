@@ -1,0 +1,87 @@
+//! `lockbox run`: one trial, printed step by step.
+
+use std::fs::File;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use lockbox::belief::BetaPrior;
+use lockbox::experiment::results::{write_steps, TrialKey, STEPS_HEADER};
+use lockbox::experiment::{resolve, run_trial, TrialSeeds, TrialSetup};
+use lockbox::layout::Layout;
+
+/// Run one trial of a strategy on a lockbox and print every step.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The lockbox layout (TOML).
+    #[arg(long)]
+    lockbox: PathBuf,
+    /// Strategy: a native name or a script path (`strategies/maxce.rhai`).
+    #[arg(long)]
+    strategy: String,
+    /// Prior: a built-in name or a prior script path.
+    #[arg(long, default_value = "uniform")]
+    prior: String,
+    /// Number of actions.
+    #[arg(long, default_value_t = 30)]
+    steps: usize,
+    /// Seed of the strategy's generator.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Seed of the simulated robot (default: the same as --seed).
+    #[arg(long)]
+    sim_seed: Option<u64>,
+    /// α = β of the Beta prior of every cell.
+    #[arg(long, default_value_t = 0.1)]
+    alpha: f64,
+    /// Also write the steps as tidy CSV (the columns of steps.csv).
+    #[arg(long)]
+    csv: Option<PathBuf>,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if !(args.alpha.is_finite() && args.alpha > 0.0) {
+        anyhow::bail!("--alpha must be a positive number, got {}", args.alpha);
+    }
+    let layout = Layout::load(&args.lockbox)?;
+    let truth = layout.truth();
+    let mut strategy = resolve::strategy(&args.strategy, &truth)?;
+    let mut prior = resolve::prior(&args.prior)?;
+    let seeds = TrialSeeds { sim: args.sim_seed.unwrap_or(args.seed), strategy: args.seed };
+    let setup = TrialSetup { layout: &layout, steps: args.steps, beta: BetaPrior { alpha: args.alpha, beta: args.alpha }, seeds, trace: false };
+    let record = run_trial(&setup, prior.as_mut(), strategy.as_mut()).with_context(|| format!("trial of {} on {}", args.strategy, args.lockbox.display()))?;
+
+    let names = layout.names();
+    println!("{} — strategy {}, prior {}, seed {}, α = β = {}", layout.name(), args.strategy, args.prior, args.seed, args.alpha);
+    println!("{:>4}  {:<12} {:<9} {:>9} {:>8} {:>10} {:>8} {:>10}", "step", "joint", "observed", "kl_truth", "correct", "not_opened", "entropy", "classified");
+    for row in &record.rows {
+        let joint = row.joint.map(|j| format!("{j} {}", names[j])).unwrap_or_else(|| "-".into());
+        let observed = match (row.joint, row.observed) {
+            (None, _) => "-",
+            (Some(_), Some(true)) => "locked",
+            (Some(_), Some(false)) => "free",
+            (Some(_), None) => "failed",
+        };
+        let m = row.metrics;
+        println!("{:>4}  {:<12} {:<9} {:>9.4} {:>8.4} {:>10} {:>8.4} {:>10.3}", row.step, joint, observed, m.kl_truth, m.correct, m.not_opened, m.entropy, m.classified);
+    }
+    let last = record.rows.last().expect("row for t = 0").metrics;
+    let opened = record.steps_to_open.map(|t| format!("opened at step {t}")).unwrap_or_else(|| "not opened".into());
+    println!("solved: {}, {opened}, final kl_truth {:.4}", record.solved, last.kl_truth);
+
+    if let Some(path) = &args.csv {
+        let file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+        let mut out = csv::Writer::from_writer(file);
+        out.write_record(STEPS_HEADER)?;
+        let key = TrialKey {
+            lockbox: layout.name().to_string(),
+            family: layout.family().to_string(),
+            prior: resolve::display_name(&args.prior),
+            strategy: resolve::display_name(&args.strategy),
+            trial: 0,
+        };
+        write_steps(&mut out, &key, seeds, &record)?;
+        out.flush().with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,127 @@
+//! One trial: a robot, a belief, a strategy and the metrics, for a fixed number of actions.
+
+use std::sync::Arc;
+
+use thiserror::Error;
+
+use crate::belief::{Belief, BetaPrior, HypothesisSpace, Prior, PriorContext, PriorError};
+use crate::config::Config;
+use crate::history::Step;
+use crate::layout::Layout;
+use crate::metrics::{self, Metrics};
+use crate::rng::{rng_from_seed, TrialRng};
+use crate::sim::{Robot, RobotError, SimRobot};
+use crate::strategy::{DecisionContext, Strategy, StrategyError};
+
+/// The seeds of one trial: the robot's and the strategy's generators are separate, so that
+/// trial `k` on a layout sees the same simulator randomness whatever the strategy (common
+/// random numbers).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TrialSeeds {
+    /// Seeds the simulated robot (stochastic latches, perception noise, failures).
+    pub sim: u64,
+    /// Seeds the strategy (tie-breaking, random choices).
+    pub strategy: u64,
+}
+
+/// What a trial needs besides its prior and strategy.
+#[derive(Clone, Copy, Debug)]
+pub struct TrialSetup<'a> {
+    /// The lockbox.
+    pub layout: &'a Layout,
+    /// Number of actions `T`.
+    pub steps: usize,
+    /// The Beta prior of the cells.
+    pub beta: BetaPrior,
+    /// The trial's seeds.
+    pub seeds: TrialSeeds,
+    /// Whether to keep every decision's scores.
+    pub trace: bool,
+}
+
+/// The metrics after `step` actions, with the action that led there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepRow {
+    /// `t = 0 … T`.
+    pub step: usize,
+    /// The joint actuated by action `t − 1` (`None` at `t = 0`).
+    pub joint: Option<usize>,
+    /// What that action perceived (true = locked; `None` at `t = 0` or when a phase failed).
+    pub observed: Option<bool>,
+    /// The metrics at `t`.
+    pub metrics: Metrics,
+}
+
+/// A finished trial.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialRecord {
+    /// One row per step, `t = 0 … T`.
+    pub rows: Vec<StepRow>,
+    /// Whether every goal joint reached its open limit within `T` actions.
+    pub solved: bool,
+    /// The first step at which the box counted as solved.
+    pub steps_to_open: Option<usize>,
+    /// Per action, the strategy's score of every joint (empty unless traced or unscored).
+    pub decisions: Vec<Vec<f64>>,
+}
+
+/// Why a trial could not finish.
+#[derive(Debug, Error)]
+pub enum TrialError {
+    /// The prior's weights were refused.
+    #[error(transparent)]
+    Prior(#[from] PriorError),
+    /// The strategy failed at a step.
+    #[error("step {step}: {source}")]
+    Strategy { step: usize, source: StrategyError },
+    /// The robot refused an action.
+    #[error("step {step}: {source}")]
+    Robot { step: usize, source: RobotError },
+}
+
+/// Runs one trial on the simulated robot of `setup.layout`.
+pub fn run_trial(setup: &TrialSetup, prior: &mut dyn Prior, strategy: &mut dyn Strategy) -> Result<TrialRecord, TrialError> {
+    let layout = setup.layout;
+    let truth = layout.truth();
+    let mut robot = SimRobot::new(layout, rng_from_seed(setup.seeds.sim));
+    let mut rng: TrialRng = rng_from_seed(setup.seeds.strategy);
+    let locations = layout.locations();
+    let names = layout.names();
+    let prior_ctx = PriorContext { n_joints: layout.n_joints(), locations: locations.clone() };
+    let space = Arc::new(HypothesisSpace::one_to_one(layout.n_joints()));
+    let mut belief = Belief::new(space, setup.beta, prior, &prior_ctx)?;
+
+    let mut config = robot.config();
+    let mut ever_open = config;
+    let mut history: Vec<Step> = Vec::with_capacity(setup.steps);
+    let mut rows = Vec::with_capacity(setup.steps + 1);
+    let mut decisions = Vec::new();
+    let mut scores = Vec::with_capacity(layout.n_joints());
+    let mut steps_to_open = metrics::solved(&truth, ever_open).then_some(0);
+    rows.push(StepRow { step: 0, joint: None, observed: None, metrics: metrics::measure(&belief, &truth, config, ever_open) });
+
+    for t in 0..setup.steps {
+        scores.clear();
+        let ctx = DecisionContext { belief: &belief, config, step: t, history: &history, locations: &locations, names: &names };
+        let joint = strategy.select(&ctx, &mut rng, &mut scores).map_err(|source| TrialError::Strategy { step: t, source })?;
+        if joint >= layout.n_joints() {
+            let err = StrategyError::NotAJoint { strategy: strategy.name().to_string(), value: joint.to_string(), max: layout.n_joints() - 1 };
+            return Err(TrialError::Strategy { step: t, source: err });
+        }
+        if setup.trace {
+            decisions.push(scores.clone());
+        }
+        let obs = robot.actuate(joint).map_err(|source| TrialError::Robot { step: t, source })?;
+        if let Some(locked) = obs.perceived_locked {
+            belief.observe(joint, obs.config_before, locked);
+        }
+        history.push(Step { joint, config_before: obs.config_before, config_after: obs.config_after, observed: obs.perceived_locked, moved: obs.moved });
+        config = obs.config_after;
+        ever_open = Config(ever_open.0 | config.0);
+        if steps_to_open.is_none() && metrics::solved(&truth, ever_open) {
+            steps_to_open = Some(t + 1);
+        }
+        rows.push(StepRow { step: t + 1, joint: Some(joint), observed: obs.perceived_locked, metrics: metrics::measure(&belief, &truth, config, ever_open) });
+    }
+    Ok(TrialRecord { rows, solved: steps_to_open.is_some(), steps_to_open, decisions })
+}
