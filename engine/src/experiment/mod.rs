@@ -1,7 +1,16 @@
-//! Experiments: single trials, and (later) sweeps over lockboxes × priors × strategies.
+//! Experiments: one trial, and sweeps over lockboxes × priors × strategies × trials that run in
+//! parallel, reproducibly, resumably, and in shards for a cluster.
 
+pub mod manifest;
+pub mod merge;
 pub mod resolve;
 pub mod results;
+pub mod runner;
+pub mod store;
+pub mod sweep;
 pub mod trial;
 
+pub use manifest::{Manifest, Shard};
+pub use runner::{run_sweep, Progress, RunError, RunOptions, SweepSummary};
+pub use sweep::{Sweep, SweepError, TrialPlan};
 pub use trial::{run_trial, StepRow, TrialError, TrialRecord, TrialSeeds, TrialSetup};

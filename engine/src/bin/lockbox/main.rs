@@ -1,5 +1,11 @@
 //! The `lockbox` command-line program: the only place that prints or exits.
 
+mod merge;
+mod run;
+mod sim;
+mod sweep;
+mod validate;
+
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -13,11 +19,28 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// Check lockbox layout files.
+    Validate(validate::Args),
+    /// Actuate joints of a simulated lockbox by hand.
+    Sim(sim::Args),
+    /// Run one trial of a strategy on a lockbox and print every step.
+    Run(run::Args),
+    /// Run a sweep (TOML) of lockboxes × priors × strategies × trials, in parallel, resumably.
+    Sweep(sweep::Args),
+    /// Merge the results folders of a sharded sweep into one.
+    Merge(merge::Args),
+}
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result: anyhow::Result<ExitCode> = match cli.command {};
+    let result: anyhow::Result<ExitCode> = match cli.command {
+        Command::Validate(args) => validate::run(args),
+        Command::Sim(args) => sim::run(args),
+        Command::Run(args) => run::run(args),
+        Command::Sweep(args) => sweep::run(args),
+        Command::Merge(args) => merge::run(args),
+    };
     match result {
         Ok(code) => code,
         Err(err) => {

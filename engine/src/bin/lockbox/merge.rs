@@ -1,0 +1,25 @@
+//! `lockbox merge`: shards of one sweep into one results folder.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Merge the results folders of a sharded sweep into one.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The shard folders (e.g. out/reference/shard-*-of-4).
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// The merged folder.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let summary = lockbox::experiment::merge::merge(&args.dirs, &args.out)?;
+    eprintln!("merged {} folders: {} trials → {}", args.dirs.len(), summary.trials, args.out.display());
+    if summary.missing > 0 {
+        eprintln!("warning: {} trials of the sweep are in no shard yet (run the missing shards, then merge again)", summary.missing);
+        return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,273 @@
+//! Running a sweep: trials in parallel on rayon, rows written as trials finish, resumable.
+//!
+//! Workers run trials; the calling thread alone writes files, so each trial's rows go out whole
+//! (its `steps.csv` lines, then its `trials.csv` line, which commits it). When every trial is
+//! done the files are rewritten in canonical order, so the bytes do not depend on the thread
+//! count or on where an earlier run was interrupted.
+
+use std::collections::BTreeSet;
+use std::fs::{self, File, OpenOptions};
+use std::io::Write;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+
+use rayon::prelude::*;
+use thiserror::Error;
+
+use super::manifest::{Manifest, Shard};
+use super::resolve::{self, display_name};
+use super::results::{write_decisions, write_steps, write_trial, TrialKey};
+use super::store::{self, is_failure, read_grouped, write_grouped, ResultsFile, StoreError};
+use super::sweep::{Sweep, TrialPlan};
+use super::trial::{run_trial, TrialRecord, TrialSetup};
+use crate::belief::BetaPrior;
+use crate::sim::Truth;
+
+/// How to run a sweep.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// The results folder.
+    pub out_dir: PathBuf,
+    /// Worker threads (0 = one per core).
+    pub threads: usize,
+    /// Run only this shard of the trials.
+    pub shard: Option<Shard>,
+    /// Also write `decisions.csv` (every candidate's score at every step).
+    pub trace: bool,
+}
+
+/// Where a sweep stands, reported after each finished trial.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Progress {
+    /// Trials finished in this run (including failures).
+    pub done: usize,
+    /// Trials this run has to do.
+    pub total: usize,
+    /// Trials that failed so far.
+    pub failed: usize,
+    /// Trials skipped because an earlier run finished them.
+    pub skipped: usize,
+}
+
+/// What a finished sweep run did.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SweepSummary {
+    /// Trials of this sweep (or shard).
+    pub total: usize,
+    /// Trials an earlier run had finished.
+    pub skipped: usize,
+    /// Trials run now.
+    pub ran: usize,
+    /// `label: error` of every trial that failed.
+    pub failures: Vec<String>,
+}
+
+/// Why a sweep could not run.
+#[derive(Debug, Error)]
+pub enum RunError {
+    /// Reading or writing results failed.
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    /// The folder holds results of another sweep (or shard, or engine version).
+    #[error("{dir} holds results of a different run ({what}); rerun with another --out, or delete the folder to start over")]
+    Mismatch { dir: String, what: String },
+    /// The thread pool could not be built.
+    #[error("cannot start {threads} worker threads: {reason}")]
+    Threads { threads: usize, reason: String },
+}
+
+/// A human label for a trial, used in error messages.
+pub fn trial_label(sweep: &Sweep, plan: &TrialPlan) -> String {
+    format!(
+        "trial {} / {} / {} / #{}",
+        sweep.lockboxes[plan.lockbox].layout.name(),
+        display_name(&sweep.priors[plan.prior]),
+        display_name(&sweep.strategies[plan.strategy]),
+        plan.trial
+    )
+}
+
+fn key_of(sweep: &Sweep, plan: &TrialPlan) -> TrialKey {
+    let layout = &sweep.lockboxes[plan.lockbox].layout;
+    TrialKey {
+        lockbox: layout.name().to_string(),
+        family: layout.family().to_string(),
+        prior: display_name(&sweep.priors[plan.prior]),
+        strategy: display_name(&sweep.strategies[plan.strategy]),
+        trial: plan.trial,
+    }
+}
+
+/// Runs one planned trial; any failure (including a panic) becomes its error text.
+fn run_planned(sweep: &Sweep, truths: &[Truth], plan: &TrialPlan, trace: bool) -> Result<TrialRecord, String> {
+    let attempt = || -> Result<TrialRecord, String> {
+        let lockbox = &sweep.lockboxes[plan.lockbox];
+        let mut prior = resolve::prior(&sweep.priors[plan.prior]).map_err(|e| e.to_string())?;
+        let mut strategy = resolve::strategy(&sweep.strategies[plan.strategy], &truths[plan.lockbox]).map_err(|e| e.to_string())?;
+        let setup = TrialSetup {
+            layout: &lockbox.layout,
+            steps: sweep.steps,
+            beta: BetaPrior { alpha: sweep.alpha, beta: sweep.alpha },
+            seeds: sweep.seeds(plan),
+            trace,
+        };
+        run_trial(&setup, prior.as_mut(), strategy.as_mut()).map_err(|e| e.to_string())
+    };
+    match catch_unwind(AssertUnwindSafe(attempt)) {
+        Ok(result) => result,
+        Err(panic) => {
+            let what = panic.downcast_ref::<String>().cloned().or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_default();
+            Err(format!("internal error (please report): {what}"))
+        }
+    }
+}
+
+/// The bytes of one trial's rows in the three files.
+struct TrialRows {
+    steps: Vec<u8>,
+    decisions: Vec<u8>,
+    trial: Vec<u8>,
+}
+
+fn format_rows(sweep: &Sweep, plan: &TrialPlan, outcome: &Result<TrialRecord, String>) -> csv::Result<TrialRows> {
+    let key = key_of(sweep, plan);
+    let seeds = sweep.seeds(plan);
+    let joints = sweep.lockboxes[plan.lockbox].layout.n_joints();
+    let mut steps = csv::Writer::from_writer(Vec::new());
+    let mut decisions = csv::Writer::from_writer(Vec::new());
+    let mut trial = csv::Writer::from_writer(Vec::new());
+    match outcome {
+        Ok(record) => {
+            write_steps(&mut steps, &key, seeds, record)?;
+            write_decisions(&mut decisions, &key, record)?;
+            write_trial(&mut trial, &key, seeds, joints, sweep.steps, Ok(record))?;
+        }
+        Err(message) => {
+            let one_line = message.split_whitespace().collect::<Vec<_>>().join(" ");
+            write_trial(&mut trial, &key, seeds, joints, sweep.steps, Err(&one_line))?;
+        }
+    }
+    let bytes = |w: csv::Writer<Vec<u8>>| w.into_inner().map_err(|e| csv::Error::from(e.into_error()));
+    Ok(TrialRows { steps: bytes(steps)?, decisions: bytes(decisions)?, trial: bytes(trial)? })
+}
+
+fn open_append(dir: &Path, file: ResultsFile) -> Result<File, StoreError> {
+    let path = dir.join(file.name());
+    OpenOptions::new().append(true).create(true).open(&path).map_err(|cause| StoreError::Io { path: path.display().to_string(), cause })
+}
+
+fn append(file: &mut File, dir: &Path, which: ResultsFile, bytes: &[u8]) -> Result<(), StoreError> {
+    file.write_all(bytes).and_then(|_| file.flush()).map_err(|cause| StoreError::Io { path: dir.join(which.name()).display().to_string(), cause })
+}
+
+/// Checks (or writes) the folder's manifest and returns the ordinals already finished, after
+/// rewriting the files to hold only those (dropping half-written and failed trials).
+fn prepare(sweep: &Sweep, options: &RunOptions, manifest: &Manifest) -> Result<BTreeSet<usize>, RunError> {
+    let dir = &options.out_dir;
+    fs::create_dir_all(dir).map_err(|cause| StoreError::Io { path: dir.display().to_string(), cause })?;
+    match store::read_manifest(dir)? {
+        Some(existing) if existing != *manifest => {
+            let what = if existing.sweep_hash != manifest.sweep_hash {
+                format!("sweep hash {} there, {} now: the sweep file, a layout or a script changed", short(&existing.sweep_hash), short(&manifest.sweep_hash))
+            } else if existing.shard != manifest.shard {
+                format!("shard {:?} there, {:?} now", existing.shard, manifest.shard)
+            } else {
+                format!("engine {} there, {} now", existing.engine_version, manifest.engine_version)
+            };
+            return Err(RunError::Mismatch { dir: dir.display().to_string(), what });
+        }
+        Some(_) => {}
+        None => store::write_atomic(&dir.join("manifest.json"), &manifest.to_json())?,
+    }
+    let mut trials = read_grouped(dir, ResultsFile::Trials, manifest)?;
+    let mut steps = read_grouped(dir, ResultsFile::Steps, manifest)?;
+    let mut decisions = read_grouped(dir, ResultsFile::Decisions, manifest)?;
+    let done: BTreeSet<usize> = trials
+        .iter()
+        .filter(|(ordinal, lines)| lines.len() == 1 && !is_failure(&lines[0]) && steps.get(ordinal).map_or(0, Vec::len) == sweep.steps + 1)
+        .map(|(&ordinal, _)| ordinal)
+        .collect();
+    trials.retain(|o, _| done.contains(o));
+    steps.retain(|o, _| done.contains(o));
+    decisions.retain(|o, _| done.contains(o));
+    write_grouped(dir, ResultsFile::Trials, &trials)?;
+    write_grouped(dir, ResultsFile::Steps, &steps)?;
+    if options.trace || dir.join(ResultsFile::Decisions.name()).exists() {
+        write_grouped(dir, ResultsFile::Decisions, &decisions)?;
+    }
+    Ok(done)
+}
+
+fn short(hash: &str) -> &str {
+    &hash[..hash.len().min(12)]
+}
+
+/// Rewrites the files in canonical order.
+fn finalize(dir: &Path, manifest: &Manifest, trace: bool) -> Result<(), StoreError> {
+    for file in [ResultsFile::Trials, ResultsFile::Steps, ResultsFile::Decisions] {
+        if file == ResultsFile::Decisions && !trace && !dir.join(file.name()).exists() {
+            continue;
+        }
+        let grouped = read_grouped(dir, file, manifest)?;
+        write_grouped(dir, file, &grouped)?;
+    }
+    Ok(())
+}
+
+/// Runs (or resumes) `sweep` into `options.out_dir`, calling `progress` after every trial.
+pub fn run_sweep(sweep: &Sweep, options: &RunOptions, progress: &(dyn Fn(Progress) + Sync)) -> Result<SweepSummary, RunError> {
+    let manifest = Manifest::of(sweep, options.shard);
+    let done = prepare(sweep, options, &manifest)?;
+    let owned: Vec<TrialPlan> = sweep.plan().into_iter().filter(|p| options.shard.is_none_or(|s| s.owns(p.ordinal))).collect();
+    let total = owned.len();
+    let jobs: Vec<TrialPlan> = owned.into_iter().filter(|p| !done.contains(&p.ordinal)).collect();
+    let skipped = total - jobs.len();
+    let truths: Vec<Truth> = sweep.lockboxes.iter().map(|l| l.layout.truth()).collect();
+
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.threads)
+        .build()
+        .map_err(|e| RunError::Threads { threads: options.threads, reason: e.to_string() })?;
+    let dir = &options.out_dir;
+    let mut steps_file = open_append(dir, ResultsFile::Steps)?;
+    let mut trials_file = open_append(dir, ResultsFile::Trials)?;
+    let mut decisions_file = if options.trace { Some(open_append(dir, ResultsFile::Decisions)?) } else { None };
+
+    let mut failures = Vec::new();
+    let mut state = Progress { done: 0, total: jobs.len(), failed: 0, skipped };
+    progress(state);
+    let (sender, receiver) = mpsc::channel::<(TrialPlan, Result<TrialRecord, String>)>();
+    let written: Result<(), RunError> = std::thread::scope(|scope| {
+        let (truths, jobs, trace) = (&truths, &jobs, options.trace);
+        scope.spawn(move || {
+            pool.install(|| {
+                jobs.par_iter().for_each_with(sender, |sender, plan| {
+                    let outcome = run_planned(sweep, truths, plan, trace);
+                    // The receiver only goes away when writing failed; nothing left to do then.
+                    let _ = sender.send((plan.clone(), outcome));
+                });
+            });
+        });
+        for (plan, outcome) in receiver {
+            let rows = format_rows(sweep, &plan, &outcome).map_err(|e| StoreError::Io { path: dir.display().to_string(), cause: e.into() })?;
+            append(&mut steps_file, dir, ResultsFile::Steps, &rows.steps)?;
+            if let Some(file) = decisions_file.as_mut() {
+                append(file, dir, ResultsFile::Decisions, &rows.decisions)?;
+            }
+            append(&mut trials_file, dir, ResultsFile::Trials, &rows.trial)?;
+            if let Err(message) = &outcome {
+                state.failed += 1;
+                failures.push(format!("{}: {message}", trial_label(sweep, &plan)));
+            }
+            state.done += 1;
+            progress(state);
+        }
+        Ok(())
+    });
+    written?;
+    drop((steps_file, trials_file, decisions_file));
+    finalize(dir, &manifest, options.trace)?;
+    failures.sort();
+    Ok(SweepSummary { total, skipped, ran: jobs.len(), failures })
+}

@@ -1,0 +1,152 @@
+//! The results files of one folder as lines grouped by trial: reading what an earlier (possibly
+//! interrupted) run left, and rewriting the files in the sweep's canonical order.
+//!
+//! Every record the engine writes is one physical line (error messages are folded to one line),
+//! and a trial's `steps.csv` (and `decisions.csv`) lines are written before its `trials.csv` line,
+//! which commits it. So after a crash, a trial counts as done only if its `trials.csv` line is
+//! complete (ends in a newline), carries no error, and all its `steps.csv` lines are there.
+
+use std::collections::BTreeMap;
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+use super::manifest::Manifest;
+use super::results::{DECISIONS_HEADER, STEPS_HEADER, TRIALS_HEADER};
+
+/// Why a results folder could not be read or written.
+#[derive(Debug, Error)]
+pub enum StoreError {
+    /// A file could not be read or written.
+    #[error("{path}: {cause}")]
+    Io { path: String, cause: std::io::Error },
+    /// A file does not look like what the engine writes.
+    #[error("{path}:{line}: {message}")]
+    Malformed { path: String, line: usize, message: String },
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
+    move |cause| StoreError::Io { path: path.display().to_string(), cause }
+}
+
+/// The three results files.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ResultsFile {
+    /// `steps.csv`.
+    Steps,
+    /// `trials.csv`.
+    Trials,
+    /// `decisions.csv`.
+    Decisions,
+}
+
+impl ResultsFile {
+    /// The file name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ResultsFile::Steps => "steps.csv",
+            ResultsFile::Trials => "trials.csv",
+            ResultsFile::Decisions => "decisions.csv",
+        }
+    }
+
+    /// The header line (with its newline).
+    pub fn header(self) -> String {
+        let columns = match self {
+            ResultsFile::Steps => STEPS_HEADER,
+            ResultsFile::Trials => TRIALS_HEADER,
+            ResultsFile::Decisions => DECISIONS_HEADER,
+        };
+        format!("{}\n", columns.join(","))
+    }
+
+    /// Positions of (lockbox, prior, strategy, trial) in a record.
+    fn key_columns(self) -> [usize; 4] {
+        match self {
+            ResultsFile::Steps | ResultsFile::Trials => [0, 2, 3, 4],
+            ResultsFile::Decisions => [0, 1, 2, 3],
+        }
+    }
+}
+
+/// The lines of one results file, grouped by trial ordinal, each group in file order.
+pub type Grouped = BTreeMap<usize, Vec<String>>;
+
+/// Reads `dir/<file>` (missing = empty) and groups its complete lines by trial.
+pub fn read_grouped(dir: &Path, file: ResultsFile, manifest: &Manifest) -> Result<Grouped, StoreError> {
+    let path = dir.join(file.name());
+    let mut grouped = Grouped::new();
+    let text = match fs::read_to_string(&path) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(grouped),
+        Err(cause) => return Err(StoreError::Io { path: path.display().to_string(), cause }),
+    };
+    let shown = path.display().to_string();
+    let mut lines = text.split_inclusive('\n');
+    match lines.next() {
+        None => return Ok(grouped),
+        Some(header) if header == file.header() => {}
+        Some(header) if !header.ends_with('\n') => return Ok(grouped),
+        Some(_) => return Err(StoreError::Malformed { path: shown, line: 1, message: format!("unexpected header; expected {}", file.header().trim_end()) }),
+    }
+    for (i, line) in lines.enumerate() {
+        if !line.ends_with('\n') {
+            break; // cut off by an interrupted run: not committed
+        }
+        let ordinal = ordinal_of(line, file, manifest).map_err(|message| StoreError::Malformed { path: shown.clone(), line: i + 2, message })?;
+        grouped.entry(ordinal).or_default().push(line.to_string());
+    }
+    Ok(grouped)
+}
+
+fn ordinal_of(line: &str, file: ResultsFile, manifest: &Manifest) -> Result<usize, String> {
+    let mut reader = csv::ReaderBuilder::new().has_headers(false).from_reader(line.as_bytes());
+    let record = reader.records().next().ok_or("empty line")?.map_err(|e| format!("not a CSV record: {e}"))?;
+    let [l, p, s, t] = file.key_columns().map(|c| record.get(c).unwrap_or(""));
+    let trial: usize = t.parse().map_err(|_| format!("trial {t:?} is not a whole number"))?;
+    manifest
+        .ordinal(l, p, s, trial)
+        .ok_or_else(|| format!("trial {l} / {p} / {s} / {trial} is not part of sweep {:?} (see manifest.json)", manifest.name))
+}
+
+/// Whether a `trials.csv` line records a failure (its last column, `error`, is not empty).
+pub fn is_failure(trial_line: &str) -> bool {
+    !trial_line.trim_end_matches(['\n', '\r']).ends_with(',')
+}
+
+/// Writes `dir/<file>` from grouped lines in canonical (ordinal) order, atomically: a temporary
+/// file beside it, renamed into place.
+pub fn write_grouped(dir: &Path, file: ResultsFile, grouped: &Grouped) -> Result<(), StoreError> {
+    let path = dir.join(file.name());
+    let tmp = dir.join(format!(".{}.tmp", file.name()));
+    let mut out = std::io::BufWriter::new(fs::File::create(&tmp).map_err(io(&tmp))?);
+    out.write_all(file.header().as_bytes()).map_err(io(&tmp))?;
+    for lines in grouped.values() {
+        for line in lines {
+            out.write_all(line.as_bytes()).map_err(io(&tmp))?;
+        }
+    }
+    out.into_inner().map_err(|e| StoreError::Io { path: tmp.display().to_string(), cause: e.into_error() })?.sync_all().map_err(io(&tmp))?;
+    fs::rename(&tmp, &path).map_err(io(&path))
+}
+
+/// Writes `text` to `path` atomically.
+pub fn write_atomic(path: &Path, text: &str) -> Result<(), StoreError> {
+    let tmp: PathBuf = path.with_extension("tmp");
+    fs::write(&tmp, text).map_err(io(&tmp))?;
+    fs::rename(&tmp, path).map_err(io(path))
+}
+
+/// Reads `dir/manifest.json`, or `None` if there is none.
+pub fn read_manifest(dir: &Path) -> Result<Option<Manifest>, StoreError> {
+    let path = dir.join("manifest.json");
+    match fs::read_to_string(&path) {
+        Ok(text) => serde_json::from_str(&text)
+            .map(Some)
+            .map_err(|e| StoreError::Malformed { path: path.display().to_string(), line: e.line(), message: format!("not a lockbox manifest: {e}") }),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(cause) => Err(StoreError::Io { path: path.display().to_string(), cause }),
+    }
+}

@@ -1,0 +1,244 @@
+//! Sweep files (TOML): which lockboxes, priors and strategies to cross, how many trials of how
+//! many steps, with which seed. Paths inside a sweep file are relative to the file itself.
+//!
+//! ```toml
+//! name = "quick"
+//! description = "A few seconds: two layouts, two priors, three strategies."
+//! lockboxes = ["../lockboxes/serial-4.toml", "../lockboxes/robot.toml"]   # paths or globs
+//! priors = ["uniform", "adversarial"]             # built-in names or prior scripts
+//! strategies = ["random", "maxce", "../strategies/infogain.rhai"]
+//! trials = 3        # per lockbox × prior × strategy
+//! steps = 30        # actions per trial
+//! seed = 1          # the sweep seed; every trial's seeds derive from it
+//! alpha = 0.1       # α = β of the cells' Beta prior (default 0.1)
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use sha2::{Digest, Sha256};
+use thiserror::Error;
+use toml::Spanned;
+
+use crate::layout::Layout;
+use crate::rng::derive_seed;
+
+use super::resolve::display_name;
+use super::trial::TrialSeeds;
+
+/// Why a sweep file was refused.
+#[derive(Debug, Error)]
+pub enum SweepError {
+    /// The file could not be read.
+    #[error("{path}: cannot read the sweep file: {cause}")]
+    Read { path: String, cause: std::io::Error },
+    /// The file is not a valid sweep.
+    #[error("{file}:{line}: {message}")]
+    Invalid { file: String, line: usize, message: String },
+    /// A lockbox of the sweep is not a valid layout.
+    #[error("{file}:{line}: in key `lockboxes`: {source}")]
+    Layout { file: String, line: usize, source: crate::layout::LayoutError },
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSweep {
+    name: Spanned<String>,
+    #[serde(default)]
+    description: String,
+    lockboxes: Spanned<Vec<Spanned<String>>>,
+    priors: Spanned<Vec<Spanned<String>>>,
+    strategies: Spanned<Vec<Spanned<String>>>,
+    trials: Spanned<i64>,
+    #[serde(default = "default_steps")]
+    steps: Spanned<i64>,
+    #[serde(default)]
+    seed: u64,
+    #[serde(default = "default_alpha")]
+    alpha: Spanned<f64>,
+}
+
+fn default_steps() -> Spanned<i64> {
+    Spanned::new(0..0, 30)
+}
+
+fn default_alpha() -> Spanned<f64> {
+    Spanned::new(0..0, 0.1)
+}
+
+/// One lockbox of a sweep, loaded.
+#[derive(Clone, Debug)]
+pub struct SweepLockbox {
+    /// The path as the sweep file wrote it (or as the glob matched it).
+    pub path: String,
+    /// The loaded layout.
+    pub layout: Layout,
+}
+
+/// A validated sweep.
+#[derive(Clone, Debug)]
+pub struct Sweep {
+    /// The sweep's name: results go to `out/<name>/`.
+    pub name: String,
+    /// What the sweep is for (shown in reports).
+    pub description: String,
+    /// The lockboxes, in file order (globs expanded in sorted order, duplicates dropped).
+    pub lockboxes: Vec<SweepLockbox>,
+    /// Prior specs resolved against the sweep file (names stay names).
+    pub priors: Vec<String>,
+    /// Strategy specs resolved against the sweep file.
+    pub strategies: Vec<String>,
+    /// Trials per lockbox × prior × strategy.
+    pub trials: usize,
+    /// Actions per trial.
+    pub steps: usize,
+    /// The sweep seed.
+    pub seed: u64,
+    /// α = β of the cells' Beta prior.
+    pub alpha: f64,
+    /// SHA-256 over the definition and the contents of every file it uses.
+    pub hash: String,
+}
+
+/// One trial of a sweep, by coordinates.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct TrialPlan {
+    /// Position in the sweep's canonical order.
+    pub ordinal: usize,
+    /// Index into [`Sweep::lockboxes`].
+    pub lockbox: usize,
+    /// Index into [`Sweep::priors`].
+    pub prior: usize,
+    /// Index into [`Sweep::strategies`].
+    pub strategy: usize,
+    /// Trial index within the combination.
+    pub trial: usize,
+}
+
+fn is_script(spec: &str) -> bool {
+    spec.ends_with(".rhai") || spec.contains('/') || spec.contains('\\')
+}
+
+impl Sweep {
+    /// Reads and validates a sweep file, loading every lockbox it names.
+    pub fn load(path: &Path) -> Result<Sweep, SweepError> {
+        let text = std::fs::read_to_string(path).map_err(|cause| SweepError::Read { path: path.display().to_string(), cause })?;
+        Sweep::parse(&text, path)
+    }
+
+    /// Validates a sweep given as text; `path` names it in errors and anchors relative paths.
+    pub fn parse(text: &str, path: &Path) -> Result<Sweep, SweepError> {
+        let file = path.display().to_string();
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let line_of = |offset: usize| text[..offset.min(text.len())].matches('\n').count() + 1;
+        let invalid = |span: std::ops::Range<usize>, message: String| SweepError::Invalid { file: file.clone(), line: line_of(span.start), message };
+        let raw: RawSweep = toml::from_str(text).map_err(|e| {
+            let message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+            invalid(e.span().unwrap_or(0..0), message)
+        })?;
+
+        let name = raw.name.get_ref().trim().to_string();
+        if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {
+            return Err(invalid(raw.name.span(), format!("key `name`: {name:?} must be a plain folder name (results go to out/<name>/)")));
+        }
+        let positive = |value: &Spanned<i64>, key: &str| -> Result<usize, SweepError> {
+            let v = *value.get_ref();
+            if v < 1 {
+                return Err(invalid(value.span(), format!("key `{key}`: must be a whole number ≥ 1, got {v}")));
+            }
+            Ok(v as usize)
+        };
+        let trials = positive(&raw.trials, "trials")?;
+        let steps = positive(&raw.steps, "steps")?;
+        let alpha = *raw.alpha.get_ref();
+        if !(alpha.is_finite() && alpha > 0.0) {
+            return Err(invalid(raw.alpha.span(), format!("key `alpha`: must be a positive finite number, got {alpha}")));
+        }
+
+        let mut hasher = Sha256::new();
+        hasher.update(text.as_bytes());
+        let mut lockboxes: Vec<SweepLockbox> = Vec::new();
+        if raw.lockboxes.get_ref().is_empty() {
+            return Err(invalid(raw.lockboxes.span(), "key `lockboxes`: name at least one layout file or glob".into()));
+        }
+        for entry in raw.lockboxes.get_ref() {
+            let pattern = base.join(entry.get_ref());
+            let pattern_text = pattern.to_string_lossy().to_string();
+            let mut matched: Vec<PathBuf> = glob::glob(&pattern_text)
+                .map_err(|e| invalid(entry.span(), format!("key `lockboxes`: {:?} is not a valid glob: {e}", entry.get_ref())))?
+                .filter_map(Result::ok)
+                .collect();
+            matched.sort();
+            if matched.is_empty() {
+                return Err(invalid(entry.span(), format!("key `lockboxes`: {:?} matches no file (paths are relative to the sweep file, here {})", entry.get_ref(), pattern_text)));
+            }
+            for found in matched {
+                let shown = found.to_string_lossy().to_string();
+                if lockboxes.iter().any(|l| l.path == shown) {
+                    continue;
+                }
+                let layout = Layout::load(&found).map_err(|source| SweepError::Layout { file: file.clone(), line: line_of(entry.span().start), source })?;
+                if let Some(other) = lockboxes.iter().find(|l| l.layout.name() == layout.name()) {
+                    return Err(invalid(entry.span(), format!("key `lockboxes`: {} and {} both have the name {:?}; layout names must be unique in a sweep", other.path, shown, layout.name())));
+                }
+                hasher.update(std::fs::read(&found).unwrap_or_default());
+                lockboxes.push(SweepLockbox { path: shown, layout });
+            }
+        }
+        let specs = |list: &Spanned<Vec<Spanned<String>>>, key: &str| -> Result<Vec<String>, SweepError> {
+            if list.get_ref().is_empty() {
+                return Err(invalid(list.span(), format!("key `{key}`: name at least one")));
+            }
+            let mut out: Vec<String> = Vec::new();
+            for entry in list.get_ref() {
+                let spec = entry.get_ref().trim();
+                let resolved = if is_script(spec) { base.join(spec).to_string_lossy().to_string() } else { spec.to_string() };
+                if is_script(spec) && !Path::new(&resolved).is_file() {
+                    return Err(invalid(entry.span(), format!("key `{key}`: script {spec:?} not found (looked at {resolved}; paths are relative to the sweep file)")));
+                }
+                if out.iter().any(|o| display_name(o) == display_name(&resolved)) {
+                    return Err(invalid(entry.span(), format!("key `{key}`: {spec:?} appears twice (or two scripts share the name {:?})", display_name(&resolved))));
+                }
+                out.push(resolved);
+            }
+            Ok(out)
+        };
+        let priors = specs(&raw.priors, "priors")?;
+        let strategies = specs(&raw.strategies, "strategies")?;
+        for spec in priors.iter().chain(&strategies).filter(|s| is_script(s)) {
+            hasher.update(std::fs::read(spec).unwrap_or_default());
+        }
+        let hash = hasher.finalize().iter().map(|b| format!("{b:02x}")).collect();
+        Ok(Sweep { name, description: raw.description.trim().to_string(), lockboxes, priors, strategies, trials, steps, seed: raw.seed, alpha, hash })
+    }
+
+    /// Every trial in canonical order: lockbox, then prior, then strategy, then trial index.
+    pub fn plan(&self) -> Vec<TrialPlan> {
+        let mut plan = Vec::with_capacity(self.lockboxes.len() * self.priors.len() * self.strategies.len() * self.trials);
+        for lockbox in 0..self.lockboxes.len() {
+            for prior in 0..self.priors.len() {
+                for strategy in 0..self.strategies.len() {
+                    for trial in 0..self.trials {
+                        plan.push(TrialPlan { ordinal: plan.len(), lockbox, prior, strategy, trial });
+                    }
+                }
+            }
+        }
+        plan
+    }
+
+    /// The seeds of a trial. The robot's seed depends only on the lockbox and the trial index, so
+    /// every strategy and prior meets the same simulator randomness in trial `k` (common random
+    /// numbers); the strategy's seed depends on all four coordinates.
+    pub fn seeds(&self, plan: &TrialPlan) -> TrialSeeds {
+        let lockbox = self.lockboxes[plan.lockbox].layout.name();
+        let trial = plan.trial.to_string();
+        TrialSeeds {
+            sim: derive_seed(self.seed, &[lockbox, "sim", &trial]),
+            strategy: derive_seed(self.seed, &[lockbox, &display_name(&self.priors[plan.prior]), &display_name(&self.strategies[plan.strategy]), &trial]),
+        }
+    }
+
+    /// How seeds are derived, in words for the manifest.
+    pub const SEED_DERIVATION: &'static str = "sim_seed = derive_seed(seed, [lockbox, \"sim\", trial]); seed = derive_seed(seed, [lockbox, prior, strategy, trial]); derive_seed is FNV-1a over the labels then SplitMix64 (engine/src/rng.rs); generators are ChaCha8";
+}
