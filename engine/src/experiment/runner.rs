@@ -18,7 +18,7 @@ use thiserror::Error;
 use super::manifest::{Manifest, Shard};
 use super::resolve::{self, display_name};
 use super::results::{write_decisions, write_steps, write_trial, TrialKey};
-use super::store::{self, is_failure, read_grouped, write_grouped, ResultsFile, StoreError};
+use super::store::{self, is_failure, read_grouped, write_grouped, Grouped, ResultsFile, StoreError};
 use super::sweep::{Sweep, TrialPlan};
 use super::trial::{run_trial, TrialRecord, TrialSetup};
 use crate::belief::BetaPrior;
@@ -161,9 +161,38 @@ fn append(file: &mut File, dir: &Path, which: ResultsFile, bytes: &[u8]) -> Resu
     file.write_all(bytes).and_then(|_| file.flush()).map_err(|cause| StoreError::Io { path: dir.join(which.name()).display().to_string(), cause })
 }
 
-/// Checks (or writes) the folder's manifest and returns the ordinals already finished, after
-/// rewriting the files to hold only those (dropping half-written and failed trials).
-fn prepare(sweep: &Sweep, options: &RunOptions, manifest: &Manifest) -> Result<BTreeSet<usize>, RunError> {
+/// The rows of every finished trial, per file, by ordinal.
+struct Collected {
+    trials: Grouped,
+    steps: Grouped,
+    decisions: Grouped,
+}
+
+impl Collected {
+    fn add(&mut self, ordinal: usize, rows: &TrialRows) {
+        let lines = |bytes: &[u8]| -> Vec<String> { String::from_utf8_lossy(bytes).split_inclusive('\n').map(str::to_string).collect() };
+        self.trials.insert(ordinal, lines(&rows.trial));
+        self.steps.insert(ordinal, lines(&rows.steps));
+        if !rows.decisions.is_empty() {
+            self.decisions.insert(ordinal, lines(&rows.decisions));
+        }
+    }
+
+    /// Rewrites the files in canonical order.
+    fn write(&self, dir: &Path, trace: bool) -> Result<(), StoreError> {
+        write_grouped(dir, ResultsFile::Trials, &self.trials)?;
+        write_grouped(dir, ResultsFile::Steps, &self.steps)?;
+        if trace || dir.join(ResultsFile::Decisions.name()).exists() {
+            write_grouped(dir, ResultsFile::Decisions, &self.decisions)?;
+        }
+        Ok(())
+    }
+}
+
+/// Checks (or writes) the folder's manifest and returns the rows of the trials already
+/// finished, after rewriting the files to hold only those (dropping half-written and failed
+/// trials).
+fn prepare(sweep: &Sweep, options: &RunOptions, manifest: &Manifest) -> Result<Collected, RunError> {
     let dir = &options.out_dir;
     fs::create_dir_all(dir).map_err(|cause| StoreError::Io { path: dir.display().to_string(), cause })?;
     match store::read_manifest(dir)? {
@@ -191,37 +220,22 @@ fn prepare(sweep: &Sweep, options: &RunOptions, manifest: &Manifest) -> Result<B
     trials.retain(|o, _| done.contains(o));
     steps.retain(|o, _| done.contains(o));
     decisions.retain(|o, _| done.contains(o));
-    write_grouped(dir, ResultsFile::Trials, &trials)?;
-    write_grouped(dir, ResultsFile::Steps, &steps)?;
-    if options.trace || dir.join(ResultsFile::Decisions.name()).exists() {
-        write_grouped(dir, ResultsFile::Decisions, &decisions)?;
-    }
-    Ok(done)
+    let collected = Collected { trials, steps, decisions };
+    collected.write(dir, options.trace)?;
+    Ok(collected)
 }
 
 fn short(hash: &str) -> &str {
     &hash[..hash.len().min(12)]
 }
 
-/// Rewrites the files in canonical order.
-fn finalize(dir: &Path, manifest: &Manifest, trace: bool) -> Result<(), StoreError> {
-    for file in [ResultsFile::Trials, ResultsFile::Steps, ResultsFile::Decisions] {
-        if file == ResultsFile::Decisions && !trace && !dir.join(file.name()).exists() {
-            continue;
-        }
-        let grouped = read_grouped(dir, file, manifest)?;
-        write_grouped(dir, file, &grouped)?;
-    }
-    Ok(())
-}
-
 /// Runs (or resumes) `sweep` into `options.out_dir`, calling `progress` after every trial.
 pub fn run_sweep(sweep: &Sweep, options: &RunOptions, progress: &(dyn Fn(Progress) + Sync)) -> Result<SweepSummary, RunError> {
     let manifest = Manifest::of(sweep, options.shard);
-    let done = prepare(sweep, options, &manifest)?;
+    let mut collected = prepare(sweep, options, &manifest)?;
     let owned: Vec<TrialPlan> = sweep.plan().into_iter().filter(|p| options.shard.is_none_or(|s| s.owns(p.ordinal))).collect();
     let total = owned.len();
-    let jobs: Vec<TrialPlan> = owned.into_iter().filter(|p| !done.contains(&p.ordinal)).collect();
+    let jobs: Vec<TrialPlan> = owned.into_iter().filter(|p| !collected.trials.contains_key(&p.ordinal)).collect();
     let skipped = total - jobs.len();
     let truths: Vec<Truth> = sweep.lockboxes.iter().map(|l| l.layout.truth()).collect();
 
@@ -256,6 +270,7 @@ pub fn run_sweep(sweep: &Sweep, options: &RunOptions, progress: &(dyn Fn(Progres
                 append(file, dir, ResultsFile::Decisions, &rows.decisions)?;
             }
             append(&mut trials_file, dir, ResultsFile::Trials, &rows.trial)?;
+            collected.add(plan.ordinal, &rows);
             if let Err(message) = &outcome {
                 state.failed += 1;
                 failures.push(format!("{}: {message}", trial_label(sweep, &plan)));
@@ -267,7 +282,7 @@ pub fn run_sweep(sweep: &Sweep, options: &RunOptions, progress: &(dyn Fn(Progres
     });
     written?;
     drop((steps_file, trials_file, decisions_file));
-    finalize(dir, &manifest, options.trace)?;
+    collected.write(dir, options.trace)?;
     failures.sort();
     Ok(SweepSummary { total, skipped, ran: jobs.len(), failures })
 }

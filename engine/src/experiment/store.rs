@@ -84,26 +84,38 @@ pub fn read_grouped(dir: &Path, file: ResultsFile, manifest: &Manifest) -> Resul
         Err(cause) => return Err(StoreError::Io { path: path.display().to_string(), cause }),
     };
     let shown = path.display().to_string();
-    let mut lines = text.split_inclusive('\n');
-    match lines.next() {
-        None => return Ok(grouped),
-        Some(header) if header == file.header() => {}
-        Some(header) if !header.ends_with('\n') => return Ok(grouped),
-        Some(_) => return Err(StoreError::Malformed { path: shown, line: 1, message: format!("unexpected header; expected {}", file.header().trim_end()) }),
-    }
-    for (i, line) in lines.enumerate() {
+    let malformed = |line: u64, message: String| StoreError::Malformed { path: shown.clone(), line: line as usize, message };
+    let mut reader = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(text.as_bytes());
+    let mut record = csv::StringRecord::new();
+    let mut first = true;
+    loop {
+        let start = reader.position().byte() as usize;
+        let line_number = reader.position().line();
+        match reader.read_record(&mut record) {
+            Ok(true) => {}
+            Ok(false) => break,
+            Err(_) if !text[start..].contains('\n') => break, // a cut-off last line
+            Err(e) => return Err(malformed(line_number, format!("not a CSV record: {e}"))),
+        }
+        let end = reader.position().byte() as usize;
+        let line = &text[start..end.min(text.len())];
         if !line.ends_with('\n') {
             break; // cut off by an interrupted run: not committed
         }
-        let ordinal = ordinal_of(line, file, manifest).map_err(|message| StoreError::Malformed { path: shown.clone(), line: i + 2, message })?;
+        if first {
+            first = false;
+            if line != file.header() {
+                return Err(malformed(1, format!("unexpected header; expected {}", file.header().trim_end())));
+            }
+            continue;
+        }
+        let ordinal = ordinal_of(&record, file, manifest).map_err(|message| malformed(line_number, message))?;
         grouped.entry(ordinal).or_default().push(line.to_string());
     }
     Ok(grouped)
 }
 
-fn ordinal_of(line: &str, file: ResultsFile, manifest: &Manifest) -> Result<usize, String> {
-    let mut reader = csv::ReaderBuilder::new().has_headers(false).from_reader(line.as_bytes());
-    let record = reader.records().next().ok_or("empty line")?.map_err(|e| format!("not a CSV record: {e}"))?;
+fn ordinal_of(record: &csv::StringRecord, file: ResultsFile, manifest: &Manifest) -> Result<usize, String> {
     let [l, p, s, t] = file.key_columns().map(|c| record.get(c).unwrap_or(""));
     let trial: usize = t.parse().map_err(|_| format!("trial {t:?} is not a whole number"))?;
     manifest
