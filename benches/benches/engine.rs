@@ -1,1 +1,101 @@
-fn main() {}
+//! Engine benchmarks: one belief update at N = 12, one decision of `maxce` and `maxce2_full` on
+//! the robot lockbox, a whole 30-step trial, and the quick sweep.
+//!
+//! Run with `cargo bench -p lockbox-benches --bench engine`.
+
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use lockbox::belief::prior::Uniform;
+use lockbox::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext};
+use lockbox::config::Config;
+use lockbox::experiment::{run_sweep, run_trial, RunOptions, Sweep, TrialSeeds, TrialSetup};
+use lockbox::layout::Layout;
+use lockbox::rng::rng_from_seed;
+use lockbox::strategy::{self, DecisionContext, Strategy};
+use rand::Rng;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+}
+
+/// A uniform belief over `n` joints after `observations` random observations.
+fn belief_after(n: usize, observations: usize, seed: u64) -> Belief {
+    let ctx = PriorContext { n_joints: n, locations: (0..n).map(|i| [i as f64, 0.0]).collect() };
+    let mut b = Belief::new(Arc::new(HypothesisSpace::one_to_one(n)), BetaPrior::default(), &mut Uniform, &ctx).unwrap();
+    let mut rng = rng_from_seed(seed);
+    for _ in 0..observations {
+        b.observe(rng.gen_range(0..n), Config(rng.gen_range(0..1u64 << n)), rng.gen_bool(0.5));
+    }
+    b
+}
+
+fn belief_update(c: &mut Criterion) {
+    let b = belief_after(12, 60, 1);
+    let space = b.space().clone();
+    let beta = *b.beta();
+    let mut joint = b.joint(5).clone();
+    c.bench_function("belief update, one observation, N = 12", |bench| {
+        bench.iter(|| joint.observe(&space, &beta, black_box(Config(0b1010_0110_0101)), black_box(true)))
+    });
+    c.bench_function("hypothetical step (Belief::outcomes), N = 12", |bench| bench.iter(|| black_box(b.outcomes(black_box(5), Config(0b1010_0110_0101)))));
+}
+
+fn decisions(c: &mut Criterion) {
+    let layout = Layout::load(&repo().join("lockboxes/robot.toml")).unwrap();
+    let truth = layout.truth();
+    // A belief after a typical opening: every joint tried at least once.
+    let b = belief_after(layout.n_joints(), 12, 2);
+    let locations = layout.locations();
+    let names = layout.names();
+    for name in ["maxce", "maxce2", "maxce2_full"] {
+        let mut s = strategy::native(name, &truth).unwrap();
+        let mut rng = rng_from_seed(3);
+        let mut scores = Vec::new();
+        c.bench_function(&format!("decision {name}, robot.toml (N = 5)"), |bench| {
+            bench.iter(|| {
+                let ctx = DecisionContext { belief: &b, config: Config(0b00011), step: 12, history: &[], locations: &locations, names: &names };
+                black_box(s.select(&ctx, &mut rng, &mut scores).unwrap())
+            })
+        });
+    }
+}
+
+fn whole_trial(c: &mut Criterion) {
+    let layout = Layout::load(&repo().join("lockboxes/robot.toml")).unwrap();
+    let truth = layout.truth();
+    for name in ["maxce", "maxce2_full"] {
+        c.bench_function(&format!("30-step trial {name}, robot.toml"), |bench| {
+            bench.iter(|| {
+                let setup = TrialSetup { layout: &layout, steps: 30, beta: BetaPrior::default(), seeds: TrialSeeds { sim: 1, strategy: 2 }, trace: false };
+                let mut s: Box<dyn Strategy + Send> = strategy::native(name, &truth).unwrap();
+                black_box(run_trial(&setup, &mut Uniform, s.as_mut()).unwrap())
+            })
+        });
+    }
+}
+
+fn quick_sweep(c: &mut Criterion) {
+    let sweep = Sweep::load(&repo().join("scripts/quick.toml")).unwrap();
+    let mut group = c.benchmark_group("sweep");
+    group.sample_size(10);
+    for threads in [1, 2] {
+        group.bench_function(format!("quick.toml, {threads} thread(s)"), |bench| {
+            bench.iter_batched(
+                || tempfile::tempdir().unwrap(),
+                |dir| {
+                    let options = RunOptions { out_dir: dir.path().join("out"), threads, shard: None, trace: false };
+                    black_box(run_sweep(&sweep, &options, &|_| {}).unwrap());
+                    dir
+                },
+                BatchSize::PerIteration,
+            )
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, belief_update, decisions, whole_trial, quick_sweep);
+criterion_main!(benches);

@@ -75,18 +75,19 @@ impl JointBelief {
 
     /// Adds the observation "locked = `locked` at configuration `c`".
     pub fn observe(&mut self, space: &HypothesisSpace, beta: &BetaPrior, c: Config, locked: bool) {
-        // The shift keeps the weights' scale; when every hypothesis predicts alike it is exactly
-        // the per-hypothesis term, so the weights do not change at all.
-        let mut shift = f64::NEG_INFINITY;
+        // The shift (the largest predictive's log) keeps the weights' scale; when every
+        // hypothesis predicts alike each term is exactly 0, so the weights do not change at all.
+        let mut best = 0.0f64;
         for h in 0..space.len() {
             if self.log_weight[h] > f64::NEG_INFINITY {
-                shift = shift.max(self.log_predictive(space, beta, h, c, locked));
+                best = best.max(self.predictive_of(space, beta, h, c, locked));
             }
         }
+        let shift = best.ln();
         for h in 0..space.len() {
             let z = space.cell_index(h, c);
             if self.log_weight[h] > f64::NEG_INFINITY {
-                self.log_weight[h] += self.log_predictive(space, beta, h, c, locked) - shift;
+                self.log_weight[h] += self.predictive_of(space, beta, h, c, locked).ln() - shift;
             }
             if locked {
                 self.n1[z] += 1;
@@ -98,14 +99,15 @@ impl JointBelief {
         self.normalise();
     }
 
+    /// Hypothesis `h`'s predictive probability of observing `locked` at `c`.
     #[inline]
-    fn log_predictive(&self, space: &HypothesisSpace, beta: &BetaPrior, h: usize, c: Config, locked: bool) -> f64 {
+    fn predictive_of(&self, space: &HypothesisSpace, beta: &BetaPrior, h: usize, c: Config, locked: bool) -> f64 {
         let z = space.cell_index(h, c);
         let p1 = beta.locked_probability(self.n1[z], self.n0[z]);
         if locked {
-            p1.ln()
+            p1
         } else {
-            (1.0 - p1).ln()
+            1.0 - p1
         }
     }
 
@@ -147,6 +149,12 @@ impl JointBelief {
     /// Number of observations of this joint.
     pub fn n_observations(&self) -> u32 {
         self.n_obs
+    }
+
+    /// The counts `(n1, n0)` of locked and unlocked observations in cell `z` (an index from
+    /// [`HypothesisSpace::cells_of`]); posterior sampling draws a cell's parameter from them.
+    pub fn cell_counts(&self, z: usize) -> (u32, u32) {
+        (self.n1[z], self.n0[z])
     }
 
     /// SPEC §2 predictive: `P(ℓ = 1 | c) = Σ_h b(h) (α + n1_z)/(α + β + n_z)`.

@@ -1,0 +1,390 @@
+//! The semantic checks that turn a parsed file into a valid [`Layout`].
+//!
+//! Every check names the key, its line and the fix; the first problem found is reported.
+
+use std::collections::HashMap;
+
+use toml::Spanned;
+
+use super::error::{LayoutError, Locator};
+use super::model::{Joint, JointKind, Limit, LockRule, Noise, PhaseFailures};
+use super::raw::{RawFailures, RawJoint, RawLayout, RawNoise, RawPosition, RawRule};
+use super::Layout;
+use crate::config::MAX_JOINTS;
+
+/// Checks `raw` and builds the layout; `loc` places errors in the source text.
+pub(super) fn build(raw: RawLayout, loc: &Locator) -> Result<Layout, LayoutError> {
+    check_name(loc, &raw.name, "layout `name`")?;
+    let family = match &raw.family {
+        Some(family) => {
+            check_name(loc, family, "`family`")?;
+            family.get_ref().clone()
+        }
+        None => default_family(raw.name.get_ref()),
+    };
+
+    let joints = build_joints(loc, &raw.joint)?;
+    let names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
+    let rules = raw
+        .rule
+        .iter()
+        .map(|rule| build_rule(loc, rule, &joints, &names))
+        .collect::<Result<Vec<_>, _>>()?;
+    let goals = build_goals(loc, raw.goals.as_ref(), &names)?;
+    let noise = build_noise(loc, &raw.noise)?;
+
+    Ok(Layout {
+        name: raw.name.into_inner(),
+        family,
+        description: raw.description,
+        joints,
+        rules,
+        goals,
+        noise,
+    })
+}
+
+/// The family a name belongs to: the name up to the first `-` followed by a digit
+/// (`serial-5-opened-one` → `serial`), or the whole name.
+pub(super) fn default_family(name: &str) -> String {
+    let bytes = name.as_bytes();
+    for (i, pair) in bytes.windows(2).enumerate() {
+        if pair[0] == b'-' && pair[1].is_ascii_digit() && i > 0 {
+            return name[..i].to_string();
+        }
+    }
+    name.to_string()
+}
+
+fn build_joints(loc: &Locator, raw: &[Spanned<RawJoint>]) -> Result<Vec<Joint>, LayoutError> {
+    if raw.is_empty() {
+        return Err(loc.error(
+            0..0,
+            "the layout defines no joints; add at least one [[joint]] table \
+             with `name`, `kind`, `location` and `range`",
+        ));
+    }
+    if raw.len() > MAX_JOINTS {
+        return Err(loc.error(
+            raw[MAX_JOINTS].span(),
+            format!(
+                "the layout defines {} joints, more than the {MAX_JOINTS} a lockbox may have; \
+                 remove joints",
+                raw.len()
+            ),
+        ));
+    }
+    let mut first_line: HashMap<&str, usize> = HashMap::new();
+    let mut joints = Vec::with_capacity(raw.len());
+    for joint in raw {
+        let joint = joint.get_ref();
+        let name = joint.name.get_ref();
+        check_name(loc, &joint.name, "joint `name`")?;
+        if let Some(line) = first_line.get(name.as_str()) {
+            return Err(loc.error(
+                joint.name.span(),
+                format!(
+                    "joint `name` \"{name}\" is used twice (first at line {line}); \
+                     give each joint its own name"
+                ),
+            ));
+        }
+        first_line.insert(name, loc.line_of(joint.name.span().start));
+        joints.push(build_joint(loc, joint)?);
+    }
+    Ok(joints)
+}
+
+fn build_joint(loc: &Locator, raw: &RawJoint) -> Result<Joint, LayoutError> {
+    let name = raw.name.get_ref();
+    let (x, y) = pair(
+        loc,
+        &raw.location,
+        &format!("joint \"{name}\": `location`"),
+        "[x, y]",
+    )?;
+    let (lo, hi) = pair(
+        loc,
+        &raw.range,
+        &format!("joint \"{name}\": `range`"),
+        "[lo, hi]",
+    )?;
+    if lo >= hi {
+        return Err(loc.error(
+            raw.range.span(),
+            format!(
+                "joint \"{name}\": `range` [{lo}, {hi}] is empty or reversed; \
+                 write range = [lo, hi] with lo < hi"
+            ),
+        ));
+    }
+    let kind = match raw.kind.get_ref().as_str() {
+        "revolute" => JointKind::Revolute,
+        "prismatic" => JointKind::Prismatic,
+        other => {
+            return Err(loc.error(
+                raw.kind.span(),
+                format!(
+                    "joint \"{name}\": `kind` \"{other}\" is not a joint kind; \
+                     use \"revolute\" or \"prismatic\""
+                ),
+            ))
+        }
+    };
+    let open = match raw.open.as_ref().map(|s| (s.get_ref().as_str(), s.span())) {
+        None | Some(("hi", _)) => Limit::Hi,
+        Some(("lo", _)) => Limit::Lo,
+        Some((other, span)) => {
+            return Err(loc.error(
+                span,
+                format!(
+                    "joint \"{name}\": `open` \"{other}\" is not a limit; use \"lo\" or \"hi\""
+                ),
+            ))
+        }
+    };
+    let mut joint = Joint {
+        name: name.clone(),
+        kind,
+        location: [x, y],
+        limits: (lo, hi),
+        initial: 0.0,
+        open,
+    };
+    joint.initial = match raw.initial.as_ref().map(|s| (s.get_ref(), s.span())) {
+        None | Some((RawPosition::Closed, _)) => joint.closed_limit(),
+        Some((RawPosition::Open, _)) => joint.open_limit(),
+        Some((RawPosition::At(q), span)) => {
+            let q = *q;
+            if !q.is_finite() || q < lo || q > hi {
+                return Err(loc.error(
+                    span,
+                    format!(
+                        "joint \"{name}\": `initial` {q} is outside its range [{lo}, {hi}]; \
+                         give a position within the range, \"closed\" or \"open\""
+                    ),
+                ));
+            }
+            q
+        }
+    };
+    Ok(joint)
+}
+
+fn build_rule(
+    loc: &Locator,
+    raw: &Spanned<RawRule>,
+    joints: &[Joint],
+    names: &[&str],
+) -> Result<LockRule, LayoutError> {
+    let rule = raw.get_ref();
+    let locker = joint_named(loc, &rule.locker, "lock rule `locker`", names)?;
+    let target = joint_named(loc, &rule.target, "lock rule `target`", names)?;
+    let (a, b) = pair(loc, &rule.interval, "lock rule `interval`", "[a, b]")?;
+    let (lo, hi) = joints[locker].limits;
+    let locker_name = names[locker];
+    if a > b {
+        return Err(loc.error(
+            rule.interval.span(),
+            format!(
+                "lock rule `interval` [{a}, {b}] is reversed; write interval = [a, b] with a ≤ b"
+            ),
+        ));
+    }
+    if a < lo || b > hi {
+        return Err(loc.error(
+            rule.interval.span(),
+            format!(
+                "lock rule `interval` [{a}, {b}] lies outside the range [{lo}, {hi}] of its \
+                 locker \"{locker_name}\"; keep both ends within [{lo}, {hi}]"
+            ),
+        ));
+    }
+    let probability = probability(loc, rule.probability.as_ref(), "lock rule `probability`")?;
+    let block_at = match &rule.block_at {
+        None => None,
+        Some(spanned) => {
+            let q = *spanned.get_ref();
+            let (lo, hi) = joints[target].limits;
+            // A block at a limit would be either no block or a full one: keep it inside, so
+            // that an engaged rule always stops its target short of the other limit.
+            if !q.is_finite() || q <= lo || q >= hi {
+                return Err(loc.error(
+                    spanned.span(),
+                    format!(
+                        "lock rule `block_at` {q} is not strictly inside the range [{lo}, {hi}] \
+                         of its target \"{}\"; give a position between the limits, or leave \
+                         `block_at` out to block the whole range",
+                        names[target]
+                    ),
+                ));
+            }
+            Some(q)
+        }
+    };
+    Ok(LockRule {
+        locker,
+        target,
+        interval: (a, b),
+        probability,
+        block_at,
+    })
+}
+
+fn build_goals(
+    loc: &Locator,
+    raw: Option<&Spanned<Vec<Spanned<String>>>>,
+    names: &[&str],
+) -> Result<Vec<usize>, LayoutError> {
+    let Some(raw) = raw else {
+        return Ok(vec![names.len() - 1]);
+    };
+    if raw.get_ref().is_empty() {
+        return Err(loc.error(
+            raw.span(),
+            "`goals` is empty; name at least one joint, or leave `goals` out to make the last \
+             joint the goal",
+        ));
+    }
+    let mut goals = Vec::new();
+    for goal in raw.get_ref() {
+        let index = joint_named(loc, goal, "`goals`", names)?;
+        if goals.contains(&index) {
+            return Err(loc.error(
+                goal.span(),
+                format!(
+                    "`goals` lists joint \"{}\" twice; name each goal once",
+                    names[index]
+                ),
+            ));
+        }
+        goals.push(index);
+    }
+    Ok(goals)
+}
+
+fn build_noise(loc: &Locator, raw: &RawNoise) -> Result<Noise, LayoutError> {
+    let RawFailures {
+        approach,
+        grasp,
+        actuate,
+        release,
+        retract,
+    } = &raw.failure;
+    let rate = |value: &Option<Spanned<f64>>, key: &str| -> Result<f64, LayoutError> {
+        Ok(match value {
+            None => 0.0,
+            Some(_) => probability(loc, value.as_ref(), key)?,
+        })
+    };
+    Ok(Noise {
+        false_locked: rate(&raw.false_locked, "noise `false_locked`")?,
+        false_free: rate(&raw.false_free, "noise `false_free`")?,
+        failure: PhaseFailures {
+            approach: rate(approach, "noise.failure `approach`")?,
+            grasp: rate(grasp, "noise.failure `grasp`")?,
+            actuate: rate(actuate, "noise.failure `actuate`")?,
+            release: rate(release, "noise.failure `release`")?,
+            retract: rate(retract, "noise.failure `retract`")?,
+        },
+    })
+}
+
+/// A probability in `[0, 1]`; 1 when absent.
+fn probability(loc: &Locator, value: Option<&Spanned<f64>>, key: &str) -> Result<f64, LayoutError> {
+    let Some(value) = value else {
+        return Ok(1.0);
+    };
+    let p = *value.get_ref();
+    if !(0.0..=1.0).contains(&p) {
+        return Err(loc.error(
+            value.span(),
+            format!("{key} {p} is not a probability; use a number from 0 to 1"),
+        ));
+    }
+    Ok(p)
+}
+
+/// Two finite numbers, e.g. `[lo, hi]`.
+fn pair(
+    loc: &Locator,
+    value: &Spanned<Vec<f64>>,
+    key: &str,
+    shape: &str,
+) -> Result<(f64, f64), LayoutError> {
+    let numbers = value.get_ref();
+    if numbers.len() != 2 {
+        return Err(loc.error(
+            value.span(),
+            format!("{key} has {} numbers; write it as {shape}", numbers.len()),
+        ));
+    }
+    if let Some(bad) = numbers.iter().find(|x| !x.is_finite()) {
+        return Err(loc.error(
+            value.span(),
+            format!("{key} contains {bad}; use finite numbers, as {shape}"),
+        ));
+    }
+    Ok((numbers[0], numbers[1]))
+}
+
+/// The index of the joint a rule or goal names.
+fn joint_named(
+    loc: &Locator,
+    name: &Spanned<String>,
+    key: &str,
+    names: &[&str],
+) -> Result<usize, LayoutError> {
+    names
+        .iter()
+        .position(|n| n == name.get_ref())
+        .ok_or_else(|| {
+            loc.error(
+                name.span(),
+                format!(
+                    "{key} names joint \"{}\", which the layout does not define; use one of: {}",
+                    name.get_ref(),
+                    names.join(", ")
+                ),
+            )
+        })
+}
+
+/// Names are letters, digits, `_`, `-` and `.`, and not only digits (a number on the command
+/// line means a joint index).
+fn check_name(loc: &Locator, name: &Spanned<String>, key: &str) -> Result<(), LayoutError> {
+    let text = name.get_ref();
+    let allowed = |c: char| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.');
+    let problem = if text.is_empty() {
+        Some("is empty")
+    } else if !text.chars().all(allowed) {
+        Some("has characters other than letters, digits, `_`, `-` and `.`")
+    } else if text.chars().all(|c| c.is_ascii_digit()) {
+        Some("is only digits, which would read as an index")
+    } else {
+        None
+    };
+    match problem {
+        None => Ok(()),
+        Some(problem) => Err(loc.error(
+            name.span(),
+            format!(
+                "{key} \"{text}\" {problem}; use letters, digits, `_`, `-` and `.`, e.g. \"door1\""
+            ),
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::default_family;
+
+    #[test]
+    fn family_is_the_name_before_the_size() {
+        assert_eq!(default_family("serial-5-opened-one"), "serial");
+        assert_eq!(default_family("my-box-3"), "my-box");
+        assert_eq!(default_family("robot"), "robot");
+        assert_eq!(default_family("box-a"), "box-a");
+        assert_eq!(default_family("-3"), "-3");
+    }
+}

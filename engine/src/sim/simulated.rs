@@ -1,0 +1,207 @@
+//! The simulated robot: a lockbox mechanism at continuous positions behind the [`Robot`] API.
+//!
+//! Every random draw comes from the robot's own generator, in a fixed order per action, and only
+//! for a probability strictly between 0 and 1, so that a deterministic, noise-free layout never
+//! draws and the same seed always gives the same sequence:
+//! 1. approach, grasp and actuate failures;
+//! 2. each active stochastic rule on the joint, in file order;
+//! 3. the misreading (false-locked or false-free rate, whichever applies);
+//! 4. release and retract failures.
+
+use rand::Rng;
+
+use super::detection::DetectionMode;
+use super::robot::{JointInfo, Observation, Phase, Robot, RobotError};
+use crate::config::Config;
+use crate::layout::{Joint, Layout, LockRule, Noise};
+use crate::rng::TrialRng;
+
+/// A simulated lockbox and the robot that actuates it.
+#[derive(Clone, Debug)]
+pub struct SimRobot {
+    joints: Vec<Joint>,
+    /// `rules_on[j]`: the rules whose target is `j`, in file order.
+    rules_on: Vec<Vec<LockRule>>,
+    noise: Noise,
+    detection: DetectionMode,
+    positions: Vec<f64>,
+    rng: TrialRng,
+}
+
+impl SimRobot {
+    /// A robot at the layout's initial positions, drawing from `rng`, with force detection.
+    pub fn new(layout: &Layout, rng: TrialRng) -> SimRobot {
+        let joints = layout.joints().to_vec();
+        let mut rules_on = vec![Vec::new(); joints.len()];
+        for rule in layout.rules() {
+            rules_on[rule.target].push(rule.clone());
+        }
+        SimRobot {
+            positions: joints.iter().map(|j| j.initial).collect(),
+            joints,
+            rules_on,
+            noise: *layout.noise(),
+            detection: DetectionMode::default(),
+            rng,
+        }
+    }
+
+    /// This robot with lock detection `mode`.
+    pub fn with_detection(mut self, mode: DetectionMode) -> SimRobot {
+        self.detection = mode;
+        self
+    }
+
+    /// The lock detection in use.
+    pub fn detection(&self) -> DetectionMode {
+        self.detection
+    }
+
+    /// The current configuration (each joint at its nearest limit).
+    pub fn config(&self) -> Config {
+        Config::from_open(
+            self.joints
+                .iter()
+                .zip(&self.positions)
+                .map(|(j, &q)| j.is_open_at(q)),
+        )
+    }
+
+    /// Every joint's current position.
+    pub fn positions(&self) -> &[f64] {
+        &self.positions
+    }
+
+    /// Number of joints.
+    pub fn n_joints(&self) -> usize {
+        self.joints.len()
+    }
+
+    fn failure_rate(&self, phase: Phase) -> f64 {
+        let f = &self.noise.failure;
+        match phase {
+            Phase::Approach => f.approach,
+            Phase::Grasp => f.grasp,
+            Phase::Actuate => f.actuate,
+            Phase::Release => f.release,
+            Phase::Retract => f.retract,
+        }
+    }
+
+    fn observation(
+        &self,
+        joint: usize,
+        before: (Config, Vec<f64>),
+        perceived_locked: Option<bool>,
+        failed_phase: Option<Phase>,
+    ) -> Observation {
+        let (config_before, positions_before) = before;
+        let distance = (self.positions[joint] - positions_before[joint]).abs();
+        Observation {
+            joint,
+            config_before,
+            config_after: self.config(),
+            positions_after: self.positions.clone(),
+            positions_before,
+            perceived_locked,
+            moved: distance > 0.0,
+            distance,
+            failed_phase,
+        }
+    }
+}
+
+impl Robot for SimRobot {
+    fn describe(&self) -> Vec<JointInfo> {
+        self.joints
+            .iter()
+            .map(|j| JointInfo {
+                name: j.name.clone(),
+                kind: j.kind,
+                location: j.location,
+                limits: j.limits,
+                open: j.open,
+            })
+            .collect()
+    }
+
+    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+        let n_joints = self.joints.len();
+        if joint >= n_joints {
+            return Err(RobotError::NoSuchJoint { joint, n_joints });
+        }
+        let before = (self.config(), self.positions.clone());
+
+        for phase in [Phase::Approach, Phase::Grasp, Phase::Actuate] {
+            let rate = self.failure_rate(phase);
+            if chance(&mut self.rng, rate) {
+                return Ok(self.observation(joint, before, None, Some(phase)));
+            }
+        }
+
+        // Which rules hold the joint this time: active ones (locker in the interval), each
+        // stochastic one drawn anew.
+        let mut engaged = Vec::new();
+        for rule in &self.rules_on[joint] {
+            if rule.covers(self.positions[rule.locker]) && chance(&mut self.rng, rule.probability) {
+                engaged.push(rule);
+            }
+        }
+        let spec = &self.joints[joint];
+        let from = self.positions[joint];
+        let goal = if spec.is_open_at(from) {
+            spec.closed_limit()
+        } else {
+            spec.open_limit()
+        };
+        let span = spec.span();
+        let stop = stop_position(from, goal, &engaged);
+        self.positions[joint] = stop;
+
+        let shortfall = (goal - stop).abs() / span;
+        let misread_rate = if shortfall > 0.0 {
+            self.noise.false_free
+        } else {
+            self.noise.false_locked
+        };
+        let misread = chance(&mut self.rng, misread_rate);
+        let locked = self
+            .detection
+            .is_locked(self.detection.reading(shortfall, misread));
+
+        for phase in [Phase::Release, Phase::Retract] {
+            let rate = self.failure_rate(phase);
+            if chance(&mut self.rng, rate) {
+                return Ok(self.observation(joint, before, None, Some(phase)));
+            }
+        }
+        Ok(self.observation(joint, before, Some(locked), None))
+    }
+}
+
+/// Draws `true` with probability `p`, consuming the generator only when `0 < p < 1`.
+fn chance(rng: &mut TrialRng, p: f64) -> bool {
+    if p <= 0.0 {
+        false
+    } else if p >= 1.0 {
+        true
+    } else {
+        rng.gen::<f64>() < p
+    }
+}
+
+/// Where a joint stops when pushed from `from` towards `goal` while `engaged` rules hold it.
+fn stop_position(from: f64, goal: f64, engaged: &[&LockRule]) -> f64 {
+    let mut stop = goal;
+    for rule in engaged {
+        let held = match rule.block_at {
+            // A block on the way stops the joint there; one behind it holds it in place.
+            Some(at) if (at - from) * (goal - from) > 0.0 => at,
+            _ => from,
+        };
+        if (held - from).abs() < (stop - from).abs() {
+            stop = held;
+        }
+    }
+    stop
+}

@@ -1,0 +1,568 @@
+//! End-to-end checks of layout loading: the shipped layouts, every kind of invalid file, and the
+//! `lockbox validate` command.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use lockbox::config::Config;
+use lockbox::layout::{JointKind, Layout, LayoutError, Limit};
+
+fn lockboxes_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../lockboxes")
+}
+
+fn shipped() -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(lockboxes_dir())
+        .unwrap()
+        .map(|entry| entry.unwrap().path())
+        .filter(|path| path.extension().is_some_and(|ext| ext == "toml"))
+        .collect();
+    files.sort();
+    files
+}
+
+fn load(name: &str) -> Layout {
+    Layout::load(&lockboxes_dir().join(name)).unwrap_or_else(|err| panic!("{err}"))
+}
+
+// ---------------------------------------------------------------------------------------------
+// The reference set (SPEC §5).
+
+#[test]
+fn every_shipped_layout_validates() {
+    let files = shipped();
+    let mut names: Vec<String> = files
+        .iter()
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    let mut expected = vec!["robot".to_string()];
+    for family in ["serial", "zigzag", "ngram"] {
+        for n in 4..=6 {
+            expected.push(format!("{family}-{n}"));
+            expected.push(format!("{family}-{n}-opened-one"));
+        }
+    }
+    names.sort();
+    expected.sort();
+    assert_eq!(names, expected);
+    for path in &files {
+        let layout = Layout::load(path).unwrap_or_else(|err| panic!("{err}"));
+        // The file's name is the layout's name, and every family is set explicitly.
+        assert_eq!(path.file_stem().unwrap().to_str().unwrap(), layout.name());
+        let text = std::fs::read_to_string(path).unwrap();
+        assert!(
+            text.contains(&format!("family = \"{}\"", layout.family())),
+            "{}",
+            layout.name()
+        );
+        assert!(
+            layout.noise().is_exact(),
+            "{}: reference layouts are noise-free",
+            layout.name()
+        );
+    }
+}
+
+#[test]
+fn chains_lock_each_joint_on_the_previous_one() {
+    for family in ["serial", "zigzag", "ngram"] {
+        for n in 4..=6 {
+            for opened_one in [false, true] {
+                let suffix = if opened_one { "-opened-one" } else { "" };
+                let layout = load(&format!("{family}-{n}{suffix}.toml"));
+                let truth = layout.truth();
+                assert_eq!(layout.family(), family);
+                assert_eq!(layout.n_joints(), n);
+                assert_eq!(layout.goals(), &[n - 1]);
+                assert_eq!(layout.initial_config(), Config::CLOSED, "all start closed");
+                for j in 0..n {
+                    let expected: Vec<usize> = if j == 0 { vec![] } else { vec![j - 1] };
+                    assert_eq!(truth.lockers(j), expected.as_slice());
+                }
+                for rule in truth.rules() {
+                    let inverted = opened_one && rule.target == 1;
+                    assert_eq!(rule.engages_when_closed, !inverted);
+                    assert_eq!(rule.engages_when_open, inverted);
+                    assert_eq!(rule.probability, 1.0);
+                }
+                // At the start: opened-one leaves joints 0 and 1 free, otherwise only joint 0.
+                let free: Vec<usize> = (0..n)
+                    .filter(|&j| !truth.is_locked(j, Config::CLOSED))
+                    .collect();
+                assert_eq!(free, if opened_one { vec![0, 1] } else { vec![0] });
+            }
+        }
+    }
+}
+
+#[test]
+fn arrangements_place_joints_as_documented() {
+    let serial = load("serial-5.toml");
+    assert_eq!(
+        serial.locations(),
+        vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0], [4.0, 0.0]]
+    );
+
+    let zigzag = load("zigzag-4.toml");
+    assert_eq!(
+        zigzag.locations(),
+        vec![[0.0, 0.0], [1.0, 1.0], [0.0, 2.0], [1.0, 3.0]]
+    );
+
+    // n = 5: order 0, 3, 1, 4, 2 around the circle, so slot s holds joint order[s] and every
+    // chain neighbour pair is two slots apart: the largest gap on a 5-circle, 2·sin(72°) ≈ 1.902.
+    let ngram = load("ngram-5.toml");
+    let order = [0, 3, 1, 4, 2];
+    for (slot, &joint) in order.iter().enumerate() {
+        let angle = std::f64::consts::TAU * slot as f64 / 5.0;
+        let [x, y] = ngram.locations()[joint];
+        assert!((x - angle.cos()).abs() < 1e-3 && (y - angle.sin()).abs() < 1e-3);
+    }
+    for j in 1..5 {
+        let d = ngram.distance(j - 1, j);
+        assert!(
+            (d - 2.0 * 72f64.to_radians().sin()).abs() < 1e-3,
+            "joints {} and {j}: {d}",
+            j - 1
+        );
+    }
+    // n = 6: order 0, 3, 1, 4, 2, 5 — joints 2 and 3 sit opposite.
+    let ngram6 = load("ngram-6.toml");
+    assert!((ngram6.distance(2, 3) - 2.0).abs() < 1e-3);
+}
+
+#[test]
+fn robot_lockbox_is_two_to_one() {
+    let robot = load("robot.toml");
+    assert_eq!(robot.family(), "robot");
+    assert_eq!(
+        robot.names(),
+        ["door1", "slide2", "wheel3", "slide4", "door5"]
+    );
+    let kinds: Vec<JointKind> = robot.joints().iter().map(|j| j.kind).collect();
+    use JointKind::{Prismatic as P, Revolute as R};
+    assert_eq!(kinds, [R, P, R, P, R]);
+    assert_eq!(
+        robot.locations(),
+        vec![[6.0, 1.2], [6.8, 4.0], [6.8, 6.5], [4.0, 6.5], [2.2, 7.0]]
+    );
+    assert!(robot.joints().iter().all(|j| j.open == Limit::Hi));
+    assert_eq!(robot.goals(), &[4]);
+    assert_eq!(robot.initial_config(), Config::CLOSED);
+    let truth = robot.truth();
+    let lockers: Vec<Vec<usize>> = (0..5).map(|j| truth.lockers(j).to_vec()).collect();
+    // Joint j is locked by j−1 (closed) and, for j = 0, 1, 2, by j+1 (open).
+    assert_eq!(
+        lockers,
+        vec![vec![1], vec![0, 2], vec![1, 3], vec![2], vec![3]]
+    );
+    for rule in truth.rules() {
+        let next_while_closed = rule.target == rule.locker + 1;
+        assert_eq!(rule.engages_when_closed, next_while_closed);
+        assert_eq!(rule.engages_when_open, !next_while_closed);
+    }
+}
+
+#[test]
+fn readme_example_parses() {
+    let readme = std::fs::read_to_string(lockboxes_dir().join("README.md")).unwrap();
+    let start = readme.find("```toml\n").unwrap() + "```toml\n".len();
+    let end = start + readme[start..].find("```").unwrap();
+    let layout = Layout::parse(&readme[start..end], "README.md").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(layout.name(), "mybox-3");
+    assert_eq!(layout.family(), "mybox");
+    assert_eq!(layout.n_joints(), 3);
+    assert_eq!(layout.rules().len(), 2);
+    assert_eq!(layout.rules()[1].probability, 0.9);
+    assert_eq!(layout.goals(), &[2]);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Invalid layouts: each error names the file, the line and the key.
+
+/// A valid two-joint layout; the tests below break one line of it. Line numbers are 1-based.
+const BASE: &str = r#"name = "pair-2"
+goals = ["slide"]
+
+[[joint]]
+name = "door"
+kind = "revolute"
+location = [0, 0]
+range = [0, 90]
+
+[[joint]]
+name = "slide"
+kind = "prismatic"
+location = [1, 0]
+range = [0, 40]
+
+[[rule]]
+locker = "door"
+target = "slide"
+interval = [0, 45]
+"#;
+
+/// `BASE` with line `line` (1-based) replaced by `with`.
+fn base_with(line: usize, with: &str) -> String {
+    let mut lines: Vec<&str> = BASE.lines().collect();
+    lines[line - 1] = with;
+    lines.join("\n") + "\n"
+}
+
+/// `BASE` with `extra` appended.
+fn base_plus(extra: &str) -> String {
+    format!("{BASE}{extra}")
+}
+
+#[track_caller]
+fn expect_error(text: &str, line: usize, words: &[&str]) -> LayoutError {
+    let err = match Layout::parse(text, "lockboxes/mine.toml") {
+        Ok(_) => panic!("expected an error at line {line}, the layout was accepted:\n{text}"),
+        Err(err) => err,
+    };
+    let shown = err.to_string();
+    assert!(
+        shown.starts_with(&format!("lockboxes/mine.toml:{line}: ")),
+        "wrong place: {shown}\n{text}"
+    );
+    assert_eq!(err.line(), Some(line));
+    for word in words {
+        assert!(shown.contains(word), "{shown:?} does not mention {word:?}");
+    }
+    assert!(!shown.contains('\n'), "one line: {shown:?}");
+    err
+}
+
+#[test]
+fn base_layout_is_valid() {
+    let layout = Layout::parse(BASE, "mine.toml").unwrap();
+    assert_eq!(layout.names(), ["door", "slide"]);
+    assert_eq!(layout.joint_index("slide"), Some(1));
+    assert_eq!(layout.joint_index("lid"), None);
+}
+
+#[test]
+fn unknown_joint_names_in_rules() {
+    let err = expect_error(
+        &base_with(17, r#"locker = "slide9""#),
+        17,
+        &["`locker`", r#""slide9""#, "does not define", "door, slide"],
+    );
+    assert_eq!(
+        err.to_string(),
+        "lockboxes/mine.toml:17: lock rule `locker` names joint \"slide9\", which the layout does \
+         not define; use one of: door, slide"
+    );
+    expect_error(
+        &base_with(18, r#"target = "lid""#),
+        18,
+        &["`target`", r#""lid""#],
+    );
+}
+
+#[test]
+fn duplicate_joint_names() {
+    expect_error(
+        &base_with(11, r#"name = "door""#),
+        11,
+        &["`name`", r#""door""#, "twice", "line 5"],
+    );
+}
+
+#[test]
+fn bad_joint_names() {
+    expect_error(
+        &base_with(5, r#"name = "front door""#),
+        5,
+        &["`name`", "front door"],
+    );
+    expect_error(&base_with(5, r#"name = "7""#), 5, &["`name`", "digits"]);
+    expect_error(&base_with(5, r#"name = """#), 5, &["`name`", "empty"]);
+    expect_error(&base_with(1, r#"name = "a,b""#), 1, &["`name`", "a,b"]);
+}
+
+#[test]
+fn intervals_outside_the_lockers_range() {
+    expect_error(
+        &base_with(19, "interval = [0, 120]"),
+        19,
+        &["`interval`", "[0, 120]", "[0, 90]", r#""door""#],
+    );
+    expect_error(&base_with(19, "interval = [-1, 10]"), 19, &["`interval`"]);
+    expect_error(
+        &base_with(19, "interval = [50, 10]"),
+        19,
+        &["`interval`", "reversed"],
+    );
+    expect_error(
+        &base_with(19, "interval = [10]"),
+        19,
+        &["`interval`", "[a, b]"],
+    );
+}
+
+#[test]
+fn ranges_must_be_ordered_pairs() {
+    expect_error(&base_with(8, "range = [90, 0]"), 8, &["`range`", "lo < hi"]);
+    expect_error(&base_with(8, "range = [5, 5]"), 8, &["`range`"]);
+    expect_error(
+        &base_with(8, "range = [0, 90, 180]"),
+        8,
+        &["`range`", "3 numbers"],
+    );
+    expect_error(
+        &base_with(7, "location = [0]"),
+        7,
+        &["`location`", "[x, y]"],
+    );
+}
+
+#[test]
+fn initial_positions_outside_the_range() {
+    let text = base_plus("").replace("range = [0, 40]", "range = [0, 40]\ninitial = 55");
+    expect_error(&text, 15, &["`initial`", "55", "[0, 40]"]);
+    let text = base_plus("").replace("range = [0, 90]", "range = [0, 90]\ninitial = -5");
+    expect_error(&text, 9, &["`initial`", "-5"]);
+    let text = base_plus("").replace("range = [0, 90]", "range = [0, 90]\ninitial = \"ajar\"");
+    expect_error(&text, 9, &["`initial`", "ajar"]);
+}
+
+#[test]
+fn block_positions_outside_the_targets_range() {
+    expect_error(
+        &base_plus("block_at = 60\n"),
+        20,
+        &["`block_at`", "60", "[0, 40]", "slide"],
+    );
+    expect_error(
+        &base_plus("block_at = 40\n"),
+        20,
+        &["`block_at`", "strictly inside"],
+    );
+}
+
+#[test]
+fn non_finite_numbers() {
+    expect_error(&base_with(8, "range = [0, nan]"), 8, &["`range`", "NaN"]);
+    expect_error(&base_with(8, "range = [-inf, 90]"), 8, &["`range`", "inf"]);
+    expect_error(
+        &base_with(7, "location = [inf, 0]"),
+        7,
+        &["`location`", "inf"],
+    );
+    expect_error(
+        &base_with(19, "interval = [0, nan]"),
+        19,
+        &["`interval`", "NaN"],
+    );
+    expect_error(
+        &base_plus("probability = nan\n"),
+        20,
+        &["`probability`", "NaN"],
+    );
+    let text = base_plus("").replace("range = [0, 90]", "range = [0, 90]\ninitial = inf");
+    expect_error(&text, 9, &["`initial`", "inf"]);
+    expect_error(&base_plus("block_at = nan\n"), 20, &["`block_at`", "NaN"]);
+}
+
+#[test]
+fn probabilities_outside_0_1() {
+    expect_error(
+        &base_plus("probability = 1.5\n"),
+        20,
+        &["`probability`", "1.5", "0 to 1"],
+    );
+    expect_error(
+        &base_plus("probability = -0.1\n"),
+        20,
+        &["`probability`", "-0.1"],
+    );
+    expect_error(
+        &base_plus("\n[noise]\nfalse_free = 2\n"),
+        22,
+        &["`false_free`", "2"],
+    );
+    expect_error(
+        &base_plus("\n[noise]\nfalse_locked = -1\n"),
+        22,
+        &["`false_locked`"],
+    );
+    expect_error(
+        &base_plus("\n[noise]\nfalse_free = 0.1\n\n[noise.failure]\ngrasp = 1.01\n"),
+        25,
+        &["`grasp`", "1.01"],
+    );
+}
+
+#[test]
+fn no_joints() {
+    expect_error("name = \"empty\"\n", 1, &["no joints", "[[joint]]"]);
+    expect_error("name = \"empty\"\njoint = []\n", 1, &["no joints"]);
+}
+
+#[test]
+fn too_many_joints() {
+    let mut text = String::from("name = \"big\"\n");
+    for j in 0..65 {
+        text += &format!(
+            "[[joint]]\nname = \"j{j}\"\nkind = \"revolute\"\nlocation = [{j}, 0]\nrange = [0, 1]\n"
+        );
+    }
+    // Joint 64 (the 65th) starts at line 2 + 64·5.
+    expect_error(&text, 2 + 64 * 5, &["65 joints", "64"]);
+}
+
+#[test]
+fn goals_naming_unknown_joints() {
+    expect_error(
+        &base_with(2, r#"goals = ["lid"]"#),
+        2,
+        &["`goals`", r#""lid""#, "does not define", "door, slide"],
+    );
+    // A goal on a later line of a multi-line array is placed on that line.
+    let text = base_with(2, "goals = [\n  \"slide\",\n  \"nut\",\n]");
+    expect_error(&text, 4, &["`goals`", r#""nut""#]);
+    expect_error(&base_with(2, "goals = []"), 2, &["`goals`", "empty"]);
+    expect_error(
+        &base_with(2, r#"goals = ["slide", "slide"]"#),
+        2,
+        &["`goals`", "twice"],
+    );
+}
+
+#[test]
+fn unknown_keys() {
+    expect_error(&base_with(8, "rnage = [0, 90]"), 8, &["rnage", "range"]);
+    expect_error(&base_with(2, "goal = [\"slide\"]"), 2, &["goal", "goals"]);
+    expect_error(
+        &base_plus("probabilty = 0.5\n"),
+        20,
+        &["probabilty", "probability"],
+    );
+    expect_error(
+        &base_plus("\n[noise]\nfalse_lock = 0.1\n"),
+        22,
+        &["false_lock", "false_locked"],
+    );
+    expect_error(
+        &base_plus("\n[noise.failure]\nslip = 0.1\n"),
+        22,
+        &["slip", "grasp"],
+    );
+    expect_error(
+        &base_plus("\n[[rules]]\nlocker = \"door\"\n"),
+        21,
+        &["rules", "rule"],
+    );
+}
+
+#[test]
+fn bad_kinds_limits_and_types() {
+    expect_error(
+        &base_with(6, r#"kind = "hinge""#),
+        6,
+        &["`kind`", "hinge", "revolute"],
+    );
+    let text = base_plus("").replace("range = [0, 40]", "range = [0, 40]\nopen = \"top\"");
+    expect_error(&text, 15, &["`open`", "top", "\"lo\""]);
+    expect_error(
+        &base_with(8, r#"range = [0, "ninety"]"#),
+        8,
+        &["`range`", "ninety"],
+    );
+    expect_error(&base_with(8, r#"range = "0..90""#), 8, &["`range`"]);
+    expect_error(&base_with(1, "name = 3"), 1, &["`name`"]);
+    expect_error(&base_with(6, ""), 4, &["missing", "`kind`"]);
+    expect_error(&base_with(1, ""), 1, &["missing", "`name`"]);
+}
+
+#[test]
+fn syntax_errors_name_the_line() {
+    expect_error(&base_with(10, "[[joint]"), 10, &[]);
+    expect_error(&base_with(6, "kind = revolute"), 6, &[]);
+    expect_error(
+        &base_with(12, r#"name = "x""#),
+        12,
+        &["duplicate", "`name`"],
+    );
+}
+
+#[test]
+fn unreadable_files_name_the_path() {
+    let err = Layout::load(Path::new("no/such/layout.toml")).unwrap_err();
+    assert!(
+        err.to_string()
+            .starts_with("no/such/layout.toml: cannot read"),
+        "{err}"
+    );
+    assert_eq!(err.line(), None);
+}
+
+#[test]
+fn optional_keys_take_their_defaults() {
+    let text = r#"
+        name = "lone-1"
+        [[joint]]
+        name = "door"
+        kind = "revolute"
+        location = [0, 0]
+        range = [-90, 0]
+        open = "lo"
+    "#;
+    let layout = Layout::parse(text, "lone.toml").unwrap();
+    assert_eq!(layout.family(), "lone");
+    assert_eq!(layout.description(), "");
+    assert_eq!(layout.goals(), &[0], "the last joint");
+    assert!(layout.rules().is_empty());
+    let door = &layout.joints()[0];
+    assert_eq!((door.open_limit(), door.closed_limit()), (-90.0, 0.0));
+    assert_eq!(door.initial, 0.0, "starts closed");
+    assert_eq!(layout.initial_config(), Config::CLOSED);
+}
+
+// ---------------------------------------------------------------------------------------------
+// `lockbox validate`.
+
+#[test]
+fn validate_command_reports_each_file() {
+    let exe = env!("CARGO_BIN_EXE_lockbox");
+    let files = shipped();
+    let out = Command::new(exe)
+        .arg("validate")
+        .args(&files)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(stdout.lines().count(), files.len());
+    let robot = files.iter().find(|p| p.ends_with("robot.toml")).unwrap();
+    assert!(
+        stdout.contains(&format!("{}: ok: 5 joints, 7 rules", robot.display())),
+        "{stdout}"
+    );
+
+    let dir = std::env::temp_dir().join(format!("lockbox-validate-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("mine.toml");
+    std::fs::write(&bad, base_with(17, r#"locker = "slide9""#)).unwrap();
+    let out = Command::new(exe)
+        .arg("validate")
+        .arg(robot)
+        .arg(&bad)
+        .output()
+        .unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 2, "{stdout}");
+    assert!(lines[0].ends_with("ok: 5 joints, 7 rules"));
+    assert!(
+        lines[1].starts_with(&format!("{}:17: lock rule `locker`", bad.display())),
+        "{stdout}"
+    );
+}
