@@ -1,1 +1,101 @@
-//! Reports.
+//! Comparison reports from a lockbox results folder: SVG figures and one HTML page.
+//!
+//! The crate reads only the results files of `docs/results-format.md` (`steps.csv`,
+//! `trials.csv`, `manifest.json`), never engine internals, and writes a report folder:
+//! `index.html` (self-contained: figures inline, no scripts, no network) and every figure as
+//! an SVG file. Nothing here prints; problems come back as [`ReportError`]s that name the file,
+//! the line and the column.
+//!
+//! ```no_run
+//! use std::path::Path;
+//! use lockbox_reports::{write_report, default_out_dir, ReportOptions, Breakdown};
+//!
+//! let results = Path::new("out/reference");
+//! let options = ReportOptions { breakdowns: vec![Breakdown::Family] };
+//! let summary = write_report(results, &default_out_dir(results), &options)?;
+//! println!("{} ({} figures)", summary.index_html.display(), summary.figures);
+//! # Ok::<(), lockbox_reports::ReportError>(())
+//! ```
+#![warn(missing_docs)]
+
+pub mod aggregate;
+mod assemble;
+mod error;
+pub mod html;
+pub mod load;
+pub mod metric;
+mod output;
+pub mod palette;
+pub mod plot;
+pub mod stats;
+
+use std::path::{Path, PathBuf};
+
+pub use error::ReportError;
+
+/// A split of the report into one section per group of lockboxes, besides the pooled one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Breakdown {
+    /// One section per lockbox family.
+    Family,
+    /// One section per lockbox.
+    Lockbox,
+}
+
+/// What to put in a report beyond the pooled figures and table.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ReportOptions {
+    /// Extra sections, in this order (none by default).
+    pub breakdowns: Vec<Breakdown>,
+}
+
+/// What a written report holds.
+#[derive(Clone, Debug)]
+pub struct ReportSummary {
+    /// The report folder.
+    pub out_dir: PathBuf,
+    /// Its page.
+    pub index_html: PathBuf,
+    /// How many SVG figures it holds.
+    pub figures: usize,
+    /// Trials that ran and are reported.
+    pub trials: usize,
+    /// Trials that stopped with an error (listed in the warnings, not reported).
+    pub failed_trials: usize,
+    /// Oddities in the results that did not stop the report (also shown on the page).
+    pub warnings: Vec<String>,
+}
+
+/// The default report folder of a results folder: `<results>/report`.
+pub fn default_out_dir(results_dir: &Path) -> PathBuf {
+    results_dir.join("report")
+}
+
+/// Reads the results in `results_dir` and writes the report to `out_dir`, replacing a previous
+/// report there; on any error nothing is left behind.
+pub fn write_report(
+    results_dir: &Path,
+    out_dir: &Path,
+    options: &ReportOptions,
+) -> Result<ReportSummary, ReportError> {
+    let results = load::read_results(results_dir)?;
+    let files = assemble::report_files(&results, options)?;
+    let staging = output::Staging::new(out_dir, results_dir)?;
+    for file in &files {
+        staging.write(&file.path, &file.contents)?;
+    }
+    let out_dir = staging.commit()?;
+    let failed_trials = results
+        .trials
+        .iter()
+        .filter(|t| t.finished().is_none())
+        .count();
+    Ok(ReportSummary {
+        index_html: out_dir.join("index.html"),
+        out_dir,
+        figures: files.iter().filter(|f| f.path.ends_with(".svg")).count(),
+        trials: results.trials.len() - failed_trials,
+        failed_trials,
+        warnings: results.warnings,
+    })
+}

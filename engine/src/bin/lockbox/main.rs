@@ -1,6 +1,8 @@
 //! The `lockbox` command-line program: the only place that prints or exits.
 
 mod merge;
+mod reference;
+mod report;
 mod run;
 mod sim;
 mod sweep;
@@ -30,6 +32,10 @@ enum Command {
     Sweep(sweep::Args),
     /// Merge the results folders of a sharded sweep into one.
     Merge(merge::Args),
+    /// Write a comparison report (SVG figures, one HTML page) from a results folder.
+    Report(report::Args),
+    /// Run the reference comparison (scripts/reference.toml) into out/reference with its report.
+    Reference(reference::Args),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +46,8 @@ fn main() -> ExitCode {
         Command::Run(args) => run::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Merge(args) => merge::run(args),
+        Command::Report(args) => report::run(args),
+        Command::Reference(args) => reference::run(args),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,39 @@
+//! `lockbox reference`: the reference comparison of SPEC §5, results and report in one go.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::Context;
+use lockbox::experiment::Sweep;
+
+use crate::report::By;
+
+/// The sweep file of the reference experiment, relative to the repository root.
+const REFERENCE_SWEEP: &str = "scripts/reference.toml";
+
+/// Run the reference experiment (scripts/reference.toml) and write its report.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Results folder.
+    #[arg(long, default_value = "out/reference")]
+    out: PathBuf,
+    /// Worker threads (default: one per core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Also add report sections per lockbox family or per lockbox.
+    #[arg(long, value_enum, value_name = "GROUP")]
+    by: Vec<By>,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let path = Path::new(REFERENCE_SWEEP);
+    if !path.is_file() {
+        anyhow::bail!("{REFERENCE_SWEEP} not found: run `lockbox reference` from the repository root (where README.md is)");
+    }
+    let sweep = Sweep::load(path)?;
+    let summary = crate::sweep::execute(&sweep, &args.out, args.threads, None, false)?;
+    let report_dir = lockbox_reports::default_out_dir(&args.out);
+    crate::report::write(&args.out, &report_dir, &args.by).with_context(|| format!("report of {}", args.out.display()))?;
+    println!("{}", report_dir.join("index.html").display());
+    Ok(if summary.failures.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}

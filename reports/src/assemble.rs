@@ -1,0 +1,222 @@
+//! From loaded results to the report's files: which figures exist, their names, the page.
+
+use std::collections::HashMap;
+
+use crate::aggregate::{curve_set, summary, Scope};
+use crate::error::ReportError;
+use crate::html::{page, Figure, Section};
+use crate::load::Results;
+use crate::metric::Metric;
+use crate::palette::Palette;
+use crate::plot::{metric_figure, metric_grid, steps_figure};
+use crate::{Breakdown, ReportOptions};
+
+/// A file of the report: its path inside the report folder and its contents.
+pub(crate) struct ReportFile {
+    pub(crate) path: String,
+    pub(crate) contents: String,
+}
+
+/// File-name-safe names that stay distinct: `serial 4` → `serial_4`, a second `serial_4` → `serial_4-2`.
+#[derive(Default)]
+struct Slugs {
+    given: HashMap<String, String>,
+}
+
+impl Slugs {
+    fn slug(&mut self, name: &str) -> String {
+        if let Some(s) = self.given.get(name) {
+            return s.clone();
+        }
+        let base: String = name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        let base = if base.is_empty() || base.starts_with('.') {
+            format!("_{base}")
+        } else {
+            base
+        };
+        let mut slug = base.clone();
+        let mut k = 2;
+        while self.given.values().any(|s| s == &slug) {
+            slug = format!("{base}-{k}");
+            k += 1;
+        }
+        self.given.insert(name.to_owned(), slug.clone());
+        slug
+    }
+}
+
+/// Collects the report's files while sections are built.
+struct Builder<'a> {
+    results: &'a Results,
+    palette: Palette,
+    /// Prior names as they appear in file names, the same in every folder.
+    prior_slugs: Slugs,
+    files: Vec<ReportFile>,
+}
+
+impl Builder<'_> {
+    /// Saves a figure as a file and returns it for the page.
+    fn add(&mut self, path: String, caption: String, svg: String) -> Figure {
+        self.files.push(ReportFile {
+            path: path.clone(),
+            contents: svg.clone(),
+        });
+        Figure {
+            caption,
+            file: path,
+            svg,
+        }
+    }
+
+    /// The figures and table of one scope, as files under `folder` and as a page section.
+    ///
+    /// The single-metric figures go on the page only if `inline_singles`: in per-family and
+    /// per-lockbox sections they would double the page's size for figures the grid already shows.
+    fn section(
+        &mut self,
+        scope: &Scope,
+        folder: &str,
+        id: String,
+        title: String,
+        inline_singles: bool,
+    ) -> Result<Section, ReportError> {
+        let set = curve_set(self.results, scope);
+        let rows = summary(self.results, scope);
+        let path = format!("{folder}/grid.svg");
+        let svg = metric_grid(&path, &set, &self.palette)?;
+        let grid = self.add(
+            path,
+            format!("All five metrics by prior, {}", scope.label()),
+            svg,
+        );
+        let path = format!("{folder}/steps-to-open.svg");
+        let svg = steps_figure(
+            &path,
+            &scope.label(),
+            &set.priors,
+            &rows,
+            set.max_steps,
+            &self.palette,
+        )?;
+        let steps = self.add(
+            path,
+            format!("Steps to open by strategy and prior, {}", scope.label()),
+            svg,
+        );
+        let mut more = Vec::new();
+        for prior in &set.priors {
+            let prior_slug = self.prior_slugs.slug(prior);
+            for metric in Metric::ALL {
+                let path = format!("{folder}/{}-{prior_slug}.svg", metric.column());
+                let svg = metric_figure(&path, &set, metric, prior, &self.palette)?;
+                let caption = format!("{} under prior {prior}, {}", metric.column(), scope.label());
+                let figure = self.add(path, caption, svg);
+                if inline_singles {
+                    more.push(figure);
+                }
+            }
+        }
+        Ok(Section {
+            id,
+            title,
+            summary: rows,
+            figures: vec![grid, steps],
+            more,
+            folder: folder.to_owned(),
+        })
+    }
+}
+
+/// The scopes of one breakdown, each with its name.
+fn breakdown_scopes(results: &Results, by: Breakdown) -> Vec<(Scope, String)> {
+    match by {
+        Breakdown::Family => {
+            let mut families: Vec<String> = Vec::new();
+            for l in &results.lockboxes {
+                if !families.contains(&l.family) {
+                    families.push(l.family.clone());
+                }
+            }
+            families
+                .into_iter()
+                .map(|f| (Scope::Family(f.clone()), f))
+                .collect()
+        }
+        Breakdown::Lockbox => results
+            .lockboxes
+            .iter()
+            .map(|l| (Scope::Lockbox(l.name.clone()), l.name.clone()))
+            .collect(),
+    }
+}
+
+/// Every file of the report, index.html last.
+pub(crate) fn report_files(
+    results: &Results,
+    options: &ReportOptions,
+) -> Result<Vec<ReportFile>, ReportError> {
+    let mut builder = Builder {
+        results,
+        palette: Palette::new(&results.strategies),
+        prior_slugs: Slugs::default(),
+        files: Vec::new(),
+    };
+    let main = builder.section(
+        &Scope::All,
+        "all",
+        "summary".into(),
+        "All lockboxes".into(),
+        true,
+    )?;
+    let mut breakdowns = Vec::new();
+    for &by in &options.breakdowns {
+        let (heading, kind) = match by {
+            Breakdown::Family => ("By family", "family"),
+            Breakdown::Lockbox => ("By lockbox", "lockbox"),
+        };
+        let mut slugs = Slugs::default();
+        let mut sections = Vec::new();
+        for (scope, name) in breakdown_scopes(results, by) {
+            let slug = slugs.slug(&name);
+            sections.push(builder.section(
+                &scope,
+                &format!("{kind}/{slug}"),
+                format!("{kind}-{slug}"),
+                scope.label(),
+                false,
+            )?);
+        }
+        breakdowns.push((heading.to_owned(), sections));
+    }
+    let index = page(results, &builder.palette, &main, &breakdowns);
+    let mut files = builder.files;
+    files.push(ReportFile {
+        path: "index.html".into(),
+        contents: index,
+    });
+    Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Slugs;
+
+    #[test]
+    fn slugs_are_safe_and_distinct() {
+        let mut s = Slugs::default();
+        assert_eq!(s.slug("serial-4"), "serial-4");
+        assert_eq!(s.slug("a b"), "a_b");
+        assert_eq!(s.slug("a/b"), "a_b-2");
+        assert_eq!(s.slug("a b"), "a_b");
+        assert_eq!(s.slug(".."), "_..");
+    }
+}
