@@ -18,16 +18,32 @@ use lockbox::strategy::{self, DecisionContext, Strategy};
 use rand::Rng;
 
 fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
 
 /// A uniform belief over `n` joints after `observations` random observations.
 fn belief_after(n: usize, observations: usize, seed: u64) -> Belief {
-    let ctx = PriorContext { n_joints: n, locations: (0..n).map(|i| [i as f64, 0.0]).collect() };
-    let mut b = Belief::new(Arc::new(HypothesisSpace::one_to_one(n)), BetaPrior::default(), &mut Uniform, &ctx).unwrap();
+    let ctx = PriorContext {
+        n_joints: n,
+        locations: (0..n).map(|i| [i as f64, 0.0]).collect(),
+    };
+    let mut b = Belief::new(
+        Arc::new(HypothesisSpace::one_to_one(n)),
+        BetaPrior::default(),
+        &mut Uniform,
+        &ctx,
+    )
+    .unwrap();
     let mut rng = rng_from_seed(seed);
     for _ in 0..observations {
-        b.observe(rng.gen_range(0..n), Config(rng.gen_range(0..1u64 << n)), rng.gen_bool(0.5));
+        b.observe(
+            rng.gen_range(0..n),
+            Config(rng.gen_range(0..1u64 << n)),
+            rng.gen_bool(0.5),
+        );
     }
     b
 }
@@ -38,9 +54,18 @@ fn belief_update(c: &mut Criterion) {
     let beta = *b.beta();
     let mut joint = b.joint(5).clone();
     c.bench_function("belief update, one observation, N = 12", |bench| {
-        bench.iter(|| joint.observe(&space, &beta, black_box(Config(0b1010_0110_0101)), black_box(true)))
+        bench.iter(|| {
+            joint.observe(
+                &space,
+                &beta,
+                black_box(Config(0b1010_0110_0101)),
+                black_box(true),
+            )
+        })
     });
-    c.bench_function("hypothetical step (Belief::outcomes), N = 12", |bench| bench.iter(|| black_box(b.outcomes(black_box(5), Config(0b1010_0110_0101)))));
+    c.bench_function("hypothetical step (Belief::outcomes), N = 12", |bench| {
+        bench.iter(|| black_box(b.outcomes(black_box(5), Config(0b1010_0110_0101))))
+    });
 }
 
 fn decisions(c: &mut Criterion) {
@@ -56,7 +81,14 @@ fn decisions(c: &mut Criterion) {
         let mut scores = Vec::new();
         c.bench_function(&format!("decision {name}, robot.toml (N = 5)"), |bench| {
             bench.iter(|| {
-                let ctx = DecisionContext { belief: &b, config: Config(0b00011), step: 12, history: &[], locations: &locations, names: &names };
+                let ctx = DecisionContext {
+                    belief: &b,
+                    config: Config(0b00011),
+                    step: 12,
+                    history: &[],
+                    locations: &locations,
+                    names: &names,
+                };
                 black_box(s.select(&ctx, &mut rng, &mut scores).unwrap())
             })
         });
@@ -69,7 +101,16 @@ fn whole_trial(c: &mut Criterion) {
     for name in ["maxce", "maxce2_full"] {
         c.bench_function(&format!("30-step trial {name}, robot.toml"), |bench| {
             bench.iter(|| {
-                let setup = TrialSetup { layout: &layout, steps: 30, beta: BetaPrior::default(), seeds: TrialSeeds { sim: 1, strategy: 2 }, trace: false };
+                let setup = TrialSetup {
+                    layout: &layout,
+                    steps: 30,
+                    beta: BetaPrior::default(),
+                    seeds: TrialSeeds {
+                        sim: 1,
+                        strategy: 2,
+                    },
+                    trace: false,
+                };
                 let mut s: Box<dyn Strategy + Send> = strategy::native(name, &truth).unwrap();
                 black_box(run_trial(&setup, &mut Uniform, s.as_mut()).unwrap())
             })
@@ -86,7 +127,12 @@ fn quick_sweep(c: &mut Criterion) {
             bench.iter_batched(
                 || tempfile::tempdir().unwrap(),
                 |dir| {
-                    let options = RunOptions { out_dir: dir.path().join("out"), threads, shard: None, trace: false };
+                    let options = RunOptions {
+                        out_dir: dir.path().join("out"),
+                        threads,
+                        shard: None,
+                        trace: false,
+                    };
                     black_box(run_sweep(&sweep, &options, &|_| {}).unwrap());
                     dir
                 },

@@ -57,7 +57,9 @@ impl Config {
 
     /// The bits of the first `n` joints as a string of `0`/`1`, joint 0 first.
     pub fn to_bits(self, n: usize) -> String {
-        (0..n).map(|j| if self.is_open(j) { '1' } else { '0' }).collect()
+        (0..n)
+            .map(|j| if self.is_open(j) { '1' } else { '0' })
+            .collect()
     }
 }
 

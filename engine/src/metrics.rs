@@ -38,7 +38,11 @@ pub fn measure(belief: &Belief, truth: &Truth, config: Config, ever_open: Config
         let lockers = truth.lockers(j);
         let log_post = belief.joint(j).log_posterior();
         consistent_logs.clear();
-        consistent_logs.extend((0..space.len()).filter(|&h| space.consistent(h, lockers)).map(|h| log_post[h]));
+        consistent_logs.extend(
+            (0..space.len())
+                .filter(|&h| space.consistent(h, lockers))
+                .map(|h| log_post[h]),
+        );
         kl_truth -= log_sum_exp(&consistent_logs);
 
         let q = truth.lock_probability(j, config);
@@ -48,13 +52,21 @@ pub fn measure(belief: &Belief, truth: &Truth, config: Config, ever_open: Config
         classified += classified_fraction(belief.posterior(j), |h| space.consistent(h, lockers));
     }
     let not_opened = (0..n).filter(|&j| !ever_open.is_open(j)).count();
-    Metrics { kl_truth, correct, not_opened, entropy: belief.entropy(), classified }
+    Metrics {
+        kl_truth,
+        correct,
+        not_opened,
+        entropy: belief.entropy(),
+        classified,
+    }
 }
 
 /// The fraction of the most probable hypotheses (ties within [`TIE_TOLERANCE`]) that are consistent.
 fn classified_fraction(posterior: &[f64], consistent: impl Fn(usize) -> bool) -> f64 {
     let best = posterior.iter().copied().fold(0.0, f64::max);
-    let tied: Vec<usize> = (0..posterior.len()).filter(|&h| best - posterior[h] <= TIE_TOLERANCE * best).collect();
+    let tied: Vec<usize> = (0..posterior.len())
+        .filter(|&h| best - posterior[h] <= TIE_TOLERANCE * best)
+        .collect();
     let good = tied.iter().filter(|&&h| consistent(h)).count();
     good as f64 / tied.len() as f64
 }
@@ -85,8 +97,17 @@ mod tests {
     }
 
     fn uniform(n: usize) -> Belief {
-        let ctx = PriorContext { n_joints: n, locations: vec![[0.0, 0.0]; n] };
-        Belief::new(Arc::new(HypothesisSpace::one_to_one(n)), BetaPrior::default(), &mut Uniform, &ctx).unwrap()
+        let ctx = PriorContext {
+            n_joints: n,
+            locations: vec![[0.0, 0.0]; n],
+        };
+        Belief::new(
+            Arc::new(HypothesisSpace::one_to_one(n)),
+            BetaPrior::default(),
+            &mut Uniform,
+            &ctx,
+        )
+        .unwrap()
     }
 
     #[test]

@@ -10,12 +10,30 @@ use lockbox::experiment::merge::merge;
 use lockbox::experiment::{run_sweep, RunOptions, Shard, Sweep};
 
 fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
 
 /// Writes a sweep file into `dir` naming repo layouts by absolute path.
-fn sweep_file(dir: &Path, name: &str, layouts: &[&str], strategies: &[&str], trials: usize, steps: usize) -> PathBuf {
-    let lockboxes: Vec<String> = layouts.iter().map(|l| format!("{:?}", repo().join("lockboxes").join(l).display().to_string())).collect();
+fn sweep_file(
+    dir: &Path,
+    name: &str,
+    layouts: &[&str],
+    strategies: &[&str],
+    trials: usize,
+    steps: usize,
+) -> PathBuf {
+    let lockboxes: Vec<String> = layouts
+        .iter()
+        .map(|l| {
+            format!(
+                "{:?}",
+                repo().join("lockboxes").join(l).display().to_string()
+            )
+        })
+        .collect();
     let strategies: Vec<String> = strategies.iter().map(|s| format!("{s:?}")).collect();
     let text = format!(
         "name = {name:?}\ndescription = \"test\"\nlockboxes = [{}]\npriors = [\"uniform\", \"adversarial\"]\nstrategies = [{}]\ntrials = {trials}\nsteps = {steps}\nseed = 7\n",
@@ -27,8 +45,18 @@ fn sweep_file(dir: &Path, name: &str, layouts: &[&str], strategies: &[&str], tri
     path
 }
 
-fn run(sweep: &Sweep, out: &Path, threads: usize, shard: Option<Shard>) -> lockbox::experiment::SweepSummary {
-    let options = RunOptions { out_dir: out.to_path_buf(), threads, shard, trace: true };
+fn run(
+    sweep: &Sweep,
+    out: &Path,
+    threads: usize,
+    shard: Option<Shard>,
+) -> lockbox::experiment::SweepSummary {
+    let options = RunOptions {
+        out_dir: out.to_path_buf(),
+        threads,
+        shard,
+        trace: true,
+    };
     run_sweep(sweep, &options, &|_| {}).unwrap()
 }
 
@@ -36,14 +64,26 @@ fn assert_same_files(a: &Path, b: &Path) {
     for file in ["steps.csv", "trials.csv", "decisions.csv", "manifest.json"] {
         let x = fs::read(a.join(file)).unwrap();
         let y = fs::read(b.join(file)).unwrap();
-        assert!(x == y, "{file} differs between {} and {}", a.display(), b.display());
+        assert!(
+            x == y,
+            "{file} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
     }
 }
 
 #[test]
 fn results_are_byte_identical_across_thread_counts_and_shards() {
     let tmp = tempfile::tempdir().unwrap();
-    let path = sweep_file(tmp.path(), "det", &["serial-4.toml", "robot.toml"], &["random", "expert", "maxce", "maxce2", "oracle"], 3, 12);
+    let path = sweep_file(
+        tmp.path(),
+        "det",
+        &["serial-4.toml", "robot.toml"],
+        &["random", "expert", "maxce", "maxce2", "oracle"],
+        3,
+        12,
+    );
     let sweep = Sweep::load(&path).unwrap();
     let one = tmp.path().join("one");
     let two = tmp.path().join("two");
@@ -51,7 +91,9 @@ fn results_are_byte_identical_across_thread_counts_and_shards() {
     run(&sweep, &two, 2, None);
     assert_same_files(&one, &two);
 
-    let shards: Vec<PathBuf> = (0..3).map(|i| tmp.path().join(format!("shard-{i}"))).collect();
+    let shards: Vec<PathBuf> = (0..3)
+        .map(|i| tmp.path().join(format!("shard-{i}")))
+        .collect();
     for (i, dir) in shards.iter().enumerate() {
         run(&sweep, dir, 2, Some(Shard { index: i, count: 3 }));
     }
@@ -64,27 +106,52 @@ fn results_are_byte_identical_across_thread_counts_and_shards() {
 #[test]
 fn common_random_numbers_give_every_strategy_the_same_simulator_seed() {
     let tmp = tempfile::tempdir().unwrap();
-    let path = sweep_file(tmp.path(), "crn", &["serial-4.toml"], &["random", "maxce"], 2, 5);
+    let path = sweep_file(
+        tmp.path(),
+        "crn",
+        &["serial-4.toml"],
+        &["random", "maxce"],
+        2,
+        5,
+    );
     let sweep = Sweep::load(&path).unwrap();
     let plan = sweep.plan();
-    let sim_seeds = |trial: usize| -> Vec<u64> { plan.iter().filter(|p| p.trial == trial).map(|p| sweep.seeds(p).sim).collect() };
+    let sim_seeds = |trial: usize| -> Vec<u64> {
+        plan.iter()
+            .filter(|p| p.trial == trial)
+            .map(|p| sweep.seeds(p).sim)
+            .collect()
+    };
     for trial in 0..2 {
         let seeds = sim_seeds(trial);
         assert!(seeds.iter().all(|&s| s == seeds[0]), "{seeds:?}");
     }
     assert_ne!(sim_seeds(0)[0], sim_seeds(1)[0]);
-    let strategy_seeds: std::collections::HashSet<u64> = plan.iter().map(|p| sweep.seeds(p).strategy).collect();
-    assert_eq!(strategy_seeds.len(), plan.len(), "strategy seeds differ per trial");
+    let strategy_seeds: std::collections::HashSet<u64> =
+        plan.iter().map(|p| sweep.seeds(p).strategy).collect();
+    assert_eq!(
+        strategy_seeds.len(),
+        plan.len(),
+        "strategy seeds differ per trial"
+    );
 }
 
 /// Each trial key appears exactly once in trials.csv and has steps + 1 rows in steps.csv.
 fn assert_every_trial_once(dir: &Path, trials: usize, steps: usize) {
     let text = fs::read_to_string(dir.join("trials.csv")).unwrap();
-    let keys: Vec<String> = text.lines().skip(1).map(|l| l.split(',').take(5).collect::<Vec<_>>().join(",")).collect();
+    let keys: Vec<String> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').take(5).collect::<Vec<_>>().join(","))
+        .collect();
     let unique: std::collections::HashSet<&String> = keys.iter().collect();
     assert_eq!(keys.len(), trials, "trials.csv rows");
     assert_eq!(unique.len(), trials, "no duplicates");
-    let step_rows = fs::read_to_string(dir.join("steps.csv")).unwrap().lines().count() - 1;
+    let step_rows = fs::read_to_string(dir.join("steps.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
     assert_eq!(step_rows, trials * (steps + 1));
 }
 
@@ -92,7 +159,14 @@ fn assert_every_trial_once(dir: &Path, trials: usize, steps: usize) {
 fn a_sweep_killed_mid_way_resumes_without_duplicates_or_gaps() {
     let tmp = tempfile::tempdir().unwrap();
     // Slow enough to kill mid-way in a debug build: many 2-step look-ahead trials.
-    let path = sweep_file(tmp.path(), "resume", &["serial-6.toml", "robot.toml", "ngram-6.toml"], &["maxce2_full", "maxce2", "random"], 20, 30);
+    let path = sweep_file(
+        tmp.path(),
+        "resume",
+        &["serial-6.toml", "robot.toml", "ngram-6.toml"],
+        &["maxce2_full", "maxce2", "random"],
+        20,
+        30,
+    );
     let out = tmp.path().join("out");
     let reference = tmp.path().join("reference");
     let sweep = Sweep::load(&path).unwrap();
@@ -100,14 +174,24 @@ fn a_sweep_killed_mid_way_resumes_without_duplicates_or_gaps() {
 
     let exe = env!("CARGO_BIN_EXE_lockbox");
     let mut child = Command::new(exe)
-        .args(["sweep", path.to_str().unwrap(), "--threads", "2", "--trace", "--out", out.to_str().unwrap()])
+        .args([
+            "sweep",
+            path.to_str().unwrap(),
+            "--threads",
+            "2",
+            "--trace",
+            "--out",
+            out.to_str().unwrap(),
+        ])
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
     // Kill (SIGKILL) once some trials are committed.
     let started = Instant::now();
     loop {
-        let rows = fs::read_to_string(out.join("trials.csv")).map(|t| t.lines().count()).unwrap_or(0);
+        let rows = fs::read_to_string(out.join("trials.csv"))
+            .map(|t| t.lines().count())
+            .unwrap_or(0);
         if rows > 20 || started.elapsed() > Duration::from_secs(60) {
             break;
         }
@@ -115,14 +199,33 @@ fn a_sweep_killed_mid_way_resumes_without_duplicates_or_gaps() {
     }
     child.kill().unwrap();
     child.wait().unwrap();
-    let committed = fs::read_to_string(out.join("trials.csv")).unwrap().lines().count() - 1;
-    assert!(committed < 3 * 2 * 3 * 20, "the kill came after the sweep had finished; make it slower");
+    let committed = fs::read_to_string(out.join("trials.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert!(
+        committed < 3 * 2 * 3 * 20,
+        "the kill came after the sweep had finished; make it slower"
+    );
     // A torn last line, as a kill in the middle of a write would leave.
     let mut steps = fs::read(out.join("steps.csv")).unwrap();
     steps.extend_from_slice(b"serial-6,serial,uniform,maxce2_full,19,123,4,2,1,0.5");
     fs::write(out.join("steps.csv"), steps).unwrap();
 
-    let status = Command::new(exe).args(["sweep", path.to_str().unwrap(), "--threads", "2", "--trace", "--out", out.to_str().unwrap()]).stderr(Stdio::null()).status().unwrap();
+    let status = Command::new(exe)
+        .args([
+            "sweep",
+            path.to_str().unwrap(),
+            "--threads",
+            "2",
+            "--trace",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stderr(Stdio::null())
+        .status()
+        .unwrap();
     assert!(status.success());
     assert_every_trial_once(&out, 3 * 2 * 3 * 20, 30);
     assert_same_files(&reference, &out);
@@ -150,12 +253,31 @@ fn a_failing_trial_is_recorded_and_the_rest_complete() {
     let summary = run(&sweep, &out, 2, None);
     assert_eq!(summary.ran, 8);
     assert_eq!(summary.failures.len(), 2, "{:?}", summary.failures);
-    assert!(summary.failures[0].contains("same-place / proximity") && summary.failures[0].contains("share a location"), "{:?}", summary.failures);
+    assert!(
+        summary.failures[0].contains("same-place / proximity")
+            && summary.failures[0].contains("share a location"),
+        "{:?}",
+        summary.failures
+    );
     let trials = fs::read_to_string(out.join("trials.csv")).unwrap();
     assert_eq!(trials.lines().count(), 1 + 8);
-    assert_eq!(trials.lines().filter(|l| l.contains("share a location")).count(), 2);
+    assert_eq!(
+        trials
+            .lines()
+            .filter(|l| l.contains("share a location"))
+            .count(),
+        2
+    );
     // The CLI exits non-zero and names the failures.
-    let output = Command::new(env!("CARGO_BIN_EXE_lockbox")).args(["sweep", path.to_str().unwrap(), "--out", tmp.path().join("cli").to_str().unwrap()]).output().unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_lockbox"))
+        .args([
+            "sweep",
+            path.to_str().unwrap(),
+            "--out",
+            tmp.path().join("cli").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
     assert_eq!(output.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&output.stderr).contains("2 failed"));
 }
@@ -171,9 +293,15 @@ fn bad_sweep_files_name_the_key_and_line() {
         ("name = \"x\"\nlockboxes = [\"a.toml\"]\npriors = [\"uniform\"]\nstrategies = [\"maxce\"]\ntrials = 1\nalpha = -1\n", "alpha", 6),
         ("name = \"x\"\nlockboxes = [\"a.toml\"]\npriors = [\"uniform\"]\nstrategies = [\"no/such.rhai\"]\ntrials = 1\n", "strategies", 4),
     ];
-    fs::copy(repo().join("lockboxes/serial-4.toml"), tmp.path().join("a.toml")).unwrap();
+    fs::copy(
+        repo().join("lockboxes/serial-4.toml"),
+        tmp.path().join("a.toml"),
+    )
+    .unwrap();
     for (text, key, line) in cases {
-        let err = Sweep::parse(text, &tmp.path().join("bad.toml")).unwrap_err().to_string();
+        let err = Sweep::parse(text, &tmp.path().join("bad.toml"))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains(key), "{err}");
         assert!(err.contains(&format!("bad.toml:{line}:")), "{err}");
     }

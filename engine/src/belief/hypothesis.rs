@@ -20,7 +20,10 @@ pub struct Hypothesis {
 
 impl Hypothesis {
     /// `I`: no joint locks this one; a single cell.
-    pub const INDEPENDENT: Hypothesis = Hypothesis { parents: [0; MAX_PARENTS], len: 0 };
+    pub const INDEPENDENT: Hypothesis = Hypothesis {
+        parents: [0; MAX_PARENTS],
+        len: 0,
+    };
 
     /// The hypothesis that joint `k`'s configuration decides the locking.
     pub fn single(k: usize) -> Hypothesis {
@@ -92,7 +95,13 @@ impl HypothesisSpace {
             cell_offset.push(n_cells);
             n_cells += h.n_cells();
         }
-        HypothesisSpace { model, n_joints, hypotheses, cell_offset, n_cells }
+        HypothesisSpace {
+            model,
+            n_joints,
+            hypotheses,
+            cell_offset,
+            n_cells,
+        }
     }
 
     /// The model this space implements.

@@ -24,7 +24,10 @@ pub struct BetaPrior {
 impl Default for BetaPrior {
     /// SPEC §2: α = β = 0.1.
     fn default() -> Self {
-        BetaPrior { alpha: 0.1, beta: 0.1 }
+        BetaPrior {
+            alpha: 0.1,
+            beta: 0.1,
+        }
     }
 }
 
@@ -101,7 +104,14 @@ impl JointBelief {
 
     /// Hypothesis `h`'s predictive probability of observing `locked` at `c`.
     #[inline]
-    fn predictive_of(&self, space: &HypothesisSpace, beta: &BetaPrior, h: usize, c: Config, locked: bool) -> f64 {
+    fn predictive_of(
+        &self,
+        space: &HypothesisSpace,
+        beta: &BetaPrior,
+        h: usize,
+        c: Config,
+        locked: bool,
+    ) -> f64 {
         let z = space.cell_index(h, c);
         let p1 = beta.locked_probability(self.n1[z], self.n0[z]);
         if locked {
@@ -112,7 +122,11 @@ impl JointBelief {
     }
 
     fn normalise(&mut self) {
-        let max = self.log_weight.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let max = self
+            .log_weight
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
         if max != 0.0 && max.is_finite() {
             for w in &mut self.log_weight {
                 *w -= max;
@@ -172,11 +186,21 @@ impl JointBelief {
     /// `ln ML_j(h) = Σ_z ln B(α+n1_z, β+n0_z) − ln B(α, β)`, recomputed from the counts with ln Γ.
     ///
     /// The reference against which the incremental update is tested.
-    pub fn log_marginal_likelihood(&self, space: &HypothesisSpace, beta: &BetaPrior, h: usize) -> f64 {
+    pub fn log_marginal_likelihood(
+        &self,
+        space: &HypothesisSpace,
+        beta: &BetaPrior,
+        h: usize,
+    ) -> f64 {
         let base = ln_beta(beta.alpha, beta.beta);
         space
             .cells_of(h)
-            .map(|z| ln_beta(beta.alpha + self.n1[z] as f64, beta.beta + self.n0[z] as f64) - base)
+            .map(|z| {
+                ln_beta(
+                    beta.alpha + self.n1[z] as f64,
+                    beta.beta + self.n0[z] as f64,
+                ) - base
+            })
             .sum()
     }
 }

@@ -48,7 +48,12 @@ impl Belief {
     /// The belief before any observation, from a prior given as raw weights per joint.
     ///
     /// Each joint's weights are validated and normalised ([`prior::validated_weights`]).
-    pub fn new(space: Arc<HypothesisSpace>, beta: BetaPrior, prior: &mut dyn Prior, ctx: &PriorContext) -> Result<Belief, PriorError> {
+    pub fn new(
+        space: Arc<HypothesisSpace>,
+        beta: BetaPrior,
+        prior: &mut dyn Prior,
+        ctx: &PriorContext,
+    ) -> Result<Belief, PriorError> {
         let mut priors = Vec::with_capacity(space.n_joints());
         for j in 0..space.n_joints() {
             let raw = prior.weights(ctx, j)?;
@@ -58,9 +63,21 @@ impl Belief {
     }
 
     /// The belief before any observation, from priors already validated and normalised.
-    pub fn from_normalised_priors(space: Arc<HypothesisSpace>, beta: BetaPrior, priors: Vec<Vec<f64>>) -> Belief {
-        let joints = priors.iter().map(|p| Arc::new(JointBelief::from_prior(&space, p))).collect();
-        Belief { space, beta, priors: Arc::new(priors), joints }
+    pub fn from_normalised_priors(
+        space: Arc<HypothesisSpace>,
+        beta: BetaPrior,
+        priors: Vec<Vec<f64>>,
+    ) -> Belief {
+        let joints = priors
+            .iter()
+            .map(|p| Arc::new(JointBelief::from_prior(&space, p)))
+            .collect();
+        Belief {
+            space,
+            beta,
+            priors: Arc::new(priors),
+            joints,
+        }
     }
 
     /// Number of joints `N`.
@@ -144,7 +161,13 @@ impl Belief {
             let mut belief = self.clone();
             belief.observe(j, c, locked);
             let config = if locked { c } else { c.flipped(j) };
-            Outcome { joint: j, locked, probability, belief, config }
+            Outcome {
+                joint: j,
+                locked,
+                probability,
+                belief,
+                config,
+            }
         };
         [step(false, 1.0 - p_locked), step(true, p_locked)]
     }
@@ -154,7 +177,9 @@ impl Belief {
     pub fn recomputed_log_posterior(&self, j: usize) -> Vec<f64> {
         let joint = &self.joints[j];
         let log_joint: Vec<f64> = (0..self.space.len())
-            .map(|h| self.priors[j][h].ln() + joint.log_marginal_likelihood(&self.space, &self.beta, h))
+            .map(|h| {
+                self.priors[j][h].ln() + joint.log_marginal_likelihood(&self.space, &self.beta, h)
+            })
             .collect();
         let total = math::log_sum_exp(&log_joint);
         log_joint.iter().map(|x| x - total).collect()

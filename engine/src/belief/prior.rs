@@ -28,13 +28,28 @@ impl PriorContext {
 pub enum PriorError {
     /// Wrong number of weights.
     #[error("prior {prior:?} gave {got} weights for joint {joint}; it must give N+1 = {expected} (index 0 = I, index 1+k = joint k)")]
-    WrongLength { prior: String, joint: usize, got: usize, expected: usize },
+    WrongLength {
+        prior: String,
+        joint: usize,
+        got: usize,
+        expected: usize,
+    },
     /// A NaN or infinite weight.
     #[error("prior {prior:?} gave a non-finite weight {value} for joint {joint}, hypothesis {index}; weights must be finite numbers ≥ 0")]
-    NotFinite { prior: String, joint: usize, index: usize, value: f64 },
+    NotFinite {
+        prior: String,
+        joint: usize,
+        index: usize,
+        value: f64,
+    },
     /// A negative weight.
     #[error("prior {prior:?} gave a negative weight {value} for joint {joint}, hypothesis {index}; weights must be ≥ 0")]
-    Negative { prior: String, joint: usize, index: usize, value: f64 },
+    Negative {
+        prior: String,
+        joint: usize,
+        index: usize,
+        value: f64,
+    },
     /// Every weight zero.
     #[error("prior {prior:?} gave only zero weights for joint {joint}; at least one hypothesis needs a positive weight")]
     AllZero { prior: String, joint: usize },
@@ -55,21 +70,44 @@ pub trait Prior {
 }
 
 /// Checks a prior's weights for joint `j` and normalises them to sum to 1.
-pub fn validated_weights(prior: &str, j: usize, expected: usize, mut weights: Vec<f64>) -> Result<Vec<f64>, PriorError> {
+pub fn validated_weights(
+    prior: &str,
+    j: usize,
+    expected: usize,
+    mut weights: Vec<f64>,
+) -> Result<Vec<f64>, PriorError> {
     if weights.len() != expected {
-        return Err(PriorError::WrongLength { prior: prior.into(), joint: j, got: weights.len(), expected });
+        return Err(PriorError::WrongLength {
+            prior: prior.into(),
+            joint: j,
+            got: weights.len(),
+            expected,
+        });
     }
     for (index, &value) in weights.iter().enumerate() {
         if !value.is_finite() {
-            return Err(PriorError::NotFinite { prior: prior.into(), joint: j, index, value });
+            return Err(PriorError::NotFinite {
+                prior: prior.into(),
+                joint: j,
+                index,
+                value,
+            });
         }
         if value < 0.0 {
-            return Err(PriorError::Negative { prior: prior.into(), joint: j, index, value });
+            return Err(PriorError::Negative {
+                prior: prior.into(),
+                joint: j,
+                index,
+                value,
+            });
         }
     }
     let total: f64 = weights.iter().sum();
     if total <= 0.0 {
-        return Err(PriorError::AllZero { prior: prior.into(), joint: j });
+        return Err(PriorError::AllZero {
+            prior: prior.into(),
+            joint: j,
+        });
     }
     for w in &mut weights {
         *w /= total;
@@ -139,7 +177,9 @@ impl Prior for Proximity {
             if d <= 0.0 {
                 return Err(PriorError::Unusable {
                     prior: "proximity".into(),
-                    reason: format!("joints {j} and {k} share a location; give them distinct locations"),
+                    reason: format!(
+                        "joints {j} and {k} share a location; give them distinct locations"
+                    ),
                 });
             }
             w[1 + k] = 1.0 / d;
@@ -159,14 +199,20 @@ mod tests {
     use super::*;
 
     fn ctx3() -> PriorContext {
-        PriorContext { n_joints: 3, locations: vec![[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]] }
+        PriorContext {
+            n_joints: 3,
+            locations: vec![[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]],
+        }
     }
 
     #[test]
     fn builtin_priors_give_the_spec_numbers() {
         let ctx = ctx3();
         assert_eq!(Uniform.weights(&ctx, 1).unwrap(), vec![0.25; 4]);
-        assert_eq!(Adversarial.weights(&ctx, 1).unwrap(), vec![0.7, 0.15, 0.0, 0.15]);
+        assert_eq!(
+            Adversarial.weights(&ctx, 1).unwrap(),
+            vec![0.7, 0.15, 0.0, 0.15]
+        );
         // Joint 0: distances 1 and 3, inverse 1 and 1/3, shares 3/4 and 1/4 of 0.3.
         let w = Proximity.weights(&ctx, 0).unwrap();
         let expected = [0.7, 0.0, 0.225, 0.075];
@@ -177,12 +223,32 @@ mod tests {
 
     #[test]
     fn validation_refuses_bad_weights_and_normalises() {
-        assert_eq!(validated_weights("p", 0, 2, vec![1.0, 3.0]).unwrap(), vec![0.25, 0.75]);
-        assert!(matches!(validated_weights("p", 0, 3, vec![1.0]), Err(PriorError::WrongLength { .. })));
-        assert!(matches!(validated_weights("p", 0, 2, vec![f64::NAN, 1.0]), Err(PriorError::NotFinite { .. })));
-        assert!(matches!(validated_weights("p", 0, 2, vec![-1.0, 2.0]), Err(PriorError::Negative { .. })));
-        assert!(matches!(validated_weights("p", 0, 2, vec![0.0, 0.0]), Err(PriorError::AllZero { .. })));
-        let err = validated_weights("mine", 2, 2, vec![0.0, -0.5]).unwrap_err().to_string();
-        assert!(err.contains("mine") && err.contains("joint 2") && err.contains("-0.5"), "{err}");
+        assert_eq!(
+            validated_weights("p", 0, 2, vec![1.0, 3.0]).unwrap(),
+            vec![0.25, 0.75]
+        );
+        assert!(matches!(
+            validated_weights("p", 0, 3, vec![1.0]),
+            Err(PriorError::WrongLength { .. })
+        ));
+        assert!(matches!(
+            validated_weights("p", 0, 2, vec![f64::NAN, 1.0]),
+            Err(PriorError::NotFinite { .. })
+        ));
+        assert!(matches!(
+            validated_weights("p", 0, 2, vec![-1.0, 2.0]),
+            Err(PriorError::Negative { .. })
+        ));
+        assert!(matches!(
+            validated_weights("p", 0, 2, vec![0.0, 0.0]),
+            Err(PriorError::AllZero { .. })
+        ));
+        let err = validated_weights("mine", 2, 2, vec![0.0, -0.5])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("mine") && err.contains("joint 2") && err.contains("-0.5"),
+            "{err}"
+        );
     }
 }

@@ -10,11 +10,20 @@ use super::*;
 use crate::config::Config;
 
 fn ctx(n: usize) -> PriorContext {
-    PriorContext { n_joints: n, locations: (0..n).map(|i| [i as f64, 0.0]).collect() }
+    PriorContext {
+        n_joints: n,
+        locations: (0..n).map(|i| [i as f64, 0.0]).collect(),
+    }
 }
 
 fn uniform_belief(n: usize, beta: BetaPrior) -> Belief {
-    Belief::new(Arc::new(HypothesisSpace::one_to_one(n)), beta, &mut Uniform, &ctx(n)).unwrap()
+    Belief::new(
+        Arc::new(HypothesisSpace::one_to_one(n)),
+        beta,
+        &mut Uniform,
+        &ctx(n),
+    )
+    .unwrap()
 }
 
 fn assert_close(a: &[f64], b: &[f64], tol: f64) {
@@ -36,9 +45,17 @@ fn posterior_after_a_hand_made_history() {
     // Posterior ∝ (1/12, 1/2, 1/12, 1/12), sum 3/4 → (1/9, 2/3, 1/9, 1/9).
     let mut b = uniform_belief(3, BetaPrior::default());
     b.observe(1, Config(0b000), true);
-    assert_eq!(b.posterior(1), &[0.25; 4], "first observation is uninformative");
+    assert_eq!(
+        b.posterior(1),
+        &[0.25; 4],
+        "first observation is uninformative"
+    );
     b.observe(1, Config(0b001), false);
-    assert_close(b.posterior(1), &[1.0 / 9.0, 2.0 / 3.0, 1.0 / 9.0, 1.0 / 9.0], 1e-14);
+    assert_close(
+        b.posterior(1),
+        &[1.0 / 9.0, 2.0 / 3.0, 1.0 / 9.0, 1.0 / 9.0],
+        1e-14,
+    );
     // Other joints are untouched.
     assert_eq!(b.posterior(0), &[0.25; 4]);
     // Predictive at c = 100 for joint 1, (α + n1)/(α + β + n) per hypothesis:
@@ -54,19 +71,35 @@ fn hand_made_history_with_laplace_cells() {
     // α = β = 1: ML of a cell with n1, n0 is n1! n0! / (n+1)!.
     // Same history: I: 1!1!/3! = 1/6; h=0: (1/2)(1/2) = 1/4; h=1, h=2: 1/6.
     // Posterior ∝ (1/6, 1/4, 1/6, 1/6) → (2/9, 1/3, 2/9, 2/9).
-    let mut b = uniform_belief(3, BetaPrior { alpha: 1.0, beta: 1.0 });
+    let mut b = uniform_belief(
+        3,
+        BetaPrior {
+            alpha: 1.0,
+            beta: 1.0,
+        },
+    );
     b.observe(1, Config(0b000), true);
     b.observe(1, Config(0b001), false);
     let expected = [2.0 / 9.0, 1.0 / 3.0, 2.0 / 9.0, 2.0 / 9.0];
     assert_close(b.posterior(1), &expected, 1e-14);
-    let recomputed: Vec<f64> = b.recomputed_log_posterior(1).iter().map(|x| x.exp()).collect();
+    let recomputed: Vec<f64> = b
+        .recomputed_log_posterior(1)
+        .iter()
+        .map(|x| x.exp())
+        .collect();
     assert_close(&recomputed, &expected, 1e-14);
 }
 
 /// A random history of observations (joint, configuration before, locked).
 fn random_history(rng: &mut ChaCha8Rng, n: usize, len: usize) -> Vec<(usize, Config, bool)> {
     (0..len)
-        .map(|_| (rng.gen_range(0..n), Config(rng.gen_range(0..1u64 << n)), rng.gen_bool(0.5)))
+        .map(|_| {
+            (
+                rng.gen_range(0..n),
+                Config(rng.gen_range(0..1u64 << n)),
+                rng.gen_bool(0.5),
+            )
+        })
         .collect()
 }
 
@@ -75,9 +108,22 @@ fn incremental_equals_recomputed_over_random_histories() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     for case in 0..1000 {
         let n = rng.gen_range(1..=6);
-        let beta = if case % 2 == 0 { BetaPrior::default() } else { BetaPrior { alpha: 0.7, beta: 0.7 } };
+        let beta = if case % 2 == 0 {
+            BetaPrior::default()
+        } else {
+            BetaPrior {
+                alpha: 0.7,
+                beta: 0.7,
+            }
+        };
         let mut b = if case % 3 == 0 {
-            Belief::new(Arc::new(HypothesisSpace::one_to_one(n)), beta, &mut Adversarial, &ctx(n)).unwrap()
+            Belief::new(
+                Arc::new(HypothesisSpace::one_to_one(n)),
+                beta,
+                &mut Adversarial,
+                &ctx(n),
+            )
+            .unwrap()
         } else {
             uniform_belief(n, beta)
         };
@@ -92,7 +138,10 @@ fn incremental_equals_recomputed_over_random_histories() {
                 if x.is_infinite() || y.is_infinite() {
                     assert_eq!(x, y, "case {case}: zero-prior hypotheses stay at -inf");
                 } else {
-                    assert!((x - y).abs() < 1e-9, "case {case}, joint {j}: {incremental:?} vs {recomputed:?}");
+                    assert!(
+                        (x - y).abs() < 1e-9,
+                        "case {case}, joint {j}: {incremental:?} vs {recomputed:?}"
+                    );
                 }
             }
             let total: f64 = b.posterior(j).iter().sum();
@@ -128,7 +177,13 @@ fn kl_is_non_negative_and_zero_on_itself() {
 #[test]
 fn a_hypothesis_with_prior_zero_keeps_posterior_zero() {
     let n = 4;
-    let mut b = Belief::new(Arc::new(HypothesisSpace::one_to_one(n)), BetaPrior::default(), &mut Adversarial, &ctx(n)).unwrap();
+    let mut b = Belief::new(
+        Arc::new(HypothesisSpace::one_to_one(n)),
+        BetaPrior::default(),
+        &mut Adversarial,
+        &ctx(n),
+    )
+    .unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     for (j, c, locked) in random_history(&mut rng, n, 60) {
         b.observe(j, c, locked);
@@ -155,7 +210,10 @@ fn outcomes_share_unchanged_joints_and_match_observe() {
     direct.observe(2, c, true);
     assert_eq!(locked.belief.posterior(2), direct.posterior(2));
     for j in [0, 1, 3] {
-        assert!(Arc::ptr_eq(&b.joints[j], &locked.belief.joints[j]), "joint {j} must be shared");
+        assert!(
+            Arc::ptr_eq(&b.joints[j], &locked.belief.joints[j]),
+            "joint {j} must be shared"
+        );
     }
 }
 
@@ -204,7 +262,10 @@ fn factorised_posterior_equals_brute_force_over_all_structures() {
                             cells[z].push(locked);
                         }
                     }
-                    likelihood *= cells.iter().map(|o| beta_bernoulli_sequence(alpha, alpha, o)).product::<f64>();
+                    likelihood *= cells
+                        .iter()
+                        .map(|o| beta_bernoulli_sequence(alpha, alpha, o))
+                        .product::<f64>();
                 }
                 let weight = prior * likelihood;
                 total += weight;
@@ -212,8 +273,8 @@ fn factorised_posterior_equals_brute_force_over_all_structures() {
                     marginal[j][d] += weight;
                 }
             }
-            for j in 0..n {
-                let expected: Vec<f64> = marginal[j].iter().map(|w| w / total).collect();
+            for (j, weights) in marginal.iter().enumerate() {
+                let expected: Vec<f64> = weights.iter().map(|w| w / total).collect();
                 assert_close(b.posterior(j), &expected, 1e-10);
             }
         }

@@ -31,11 +31,21 @@ pub struct Shard {
 impl Shard {
     /// Parses `I/N` (0-based `I`, as Slurm's `--array=0-(N-1)` numbers tasks).
     pub fn parse(text: &str) -> Result<Shard, String> {
-        let (i, n) = text.split_once('/').ok_or_else(|| format!("--shard {text:?}: write I/N, e.g. 0/4 for the first of four shards"))?;
-        let index: usize = i.trim().parse().map_err(|_| format!("--shard {text:?}: {i:?} is not a whole number"))?;
-        let count: usize = n.trim().parse().map_err(|_| format!("--shard {text:?}: {n:?} is not a whole number"))?;
+        let (i, n) = text.split_once('/').ok_or_else(|| {
+            format!("--shard {text:?}: write I/N, e.g. 0/4 for the first of four shards")
+        })?;
+        let index: usize = i
+            .trim()
+            .parse()
+            .map_err(|_| format!("--shard {text:?}: {i:?} is not a whole number"))?;
+        let count: usize = n
+            .trim()
+            .parse()
+            .map_err(|_| format!("--shard {text:?}: {n:?} is not a whole number"))?;
         if count == 0 || index >= count {
-            return Err(format!("--shard {text:?}: need 0 ≤ I < N (shards are numbered from 0)"));
+            return Err(format!(
+                "--shard {text:?}: need 0 ≤ I < N (shards are numbered from 0)"
+            ));
         }
         Ok(Shard { index, count })
     }
@@ -100,7 +110,12 @@ impl Manifest {
             lockboxes: sweep
                 .lockboxes
                 .iter()
-                .map(|l| ManifestLockbox { name: l.layout.name().to_string(), family: l.layout.family().to_string(), path: l.path.clone(), joints: l.layout.n_joints() })
+                .map(|l| ManifestLockbox {
+                    name: l.layout.name().to_string(),
+                    family: l.layout.family().to_string(),
+                    path: l.path.clone(),
+                    joints: l.layout.n_joints(),
+                })
                 .collect(),
             priors: sweep.priors.iter().map(|s| display_name(s)).collect(),
             strategies: sweep.strategies.iter().map(|s| display_name(s)).collect(),
@@ -113,11 +128,19 @@ impl Manifest {
 
     /// The canonical position of a trial given by its labels, or `None` if it is not part of
     /// this sweep. Matches [`Sweep::plan`]'s order.
-    pub fn ordinal(&self, lockbox: &str, prior: &str, strategy: &str, trial: usize) -> Option<usize> {
+    pub fn ordinal(
+        &self,
+        lockbox: &str,
+        prior: &str,
+        strategy: &str,
+        trial: usize,
+    ) -> Option<usize> {
         let l = self.lockboxes.iter().position(|x| x.name == lockbox)?;
         let p = self.priors.iter().position(|x| x == prior)?;
         let s = self.strategies.iter().position(|x| x == strategy)?;
-        (trial < self.trials).then(|| ((l * self.priors.len() + p) * self.strategies.len() + s) * self.trials + trial)
+        (trial < self.trials).then(|| {
+            ((l * self.priors.len() + p) * self.strategies.len() + s) * self.trials + trial
+        })
     }
 
     /// Number of trials in the whole sweep.

@@ -22,7 +22,11 @@ pub enum MergeError {
     Different { a: String, b: String },
     /// The same trial in two folders.
     #[error("trial #{ordinal} of the sweep appears in both {a} and {b}; each shard must hold distinct trials")]
-    Duplicate { ordinal: usize, a: String, b: String },
+    Duplicate {
+        ordinal: usize,
+        a: String,
+        b: String,
+    },
 }
 
 /// What a merge produced.
@@ -39,13 +43,23 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeSummary, MergeError>
     let mut manifest: Option<(Manifest, String)> = None;
     let mut merged: [Grouped; 3] = Default::default();
     let mut origin: std::collections::BTreeMap<usize, String> = Default::default();
-    let files = [ResultsFile::Trials, ResultsFile::Steps, ResultsFile::Decisions];
+    let files = [
+        ResultsFile::Trials,
+        ResultsFile::Steps,
+        ResultsFile::Decisions,
+    ];
     for dir in inputs {
         let shown = dir.display().to_string();
-        let mut this = store::read_manifest(dir)?.ok_or_else(|| MergeError::NoManifest(shown.clone()))?;
+        let mut this =
+            store::read_manifest(dir)?.ok_or_else(|| MergeError::NoManifest(shown.clone()))?;
         this.shard = None;
         match &manifest {
-            Some((first, first_dir)) if *first != this => return Err(MergeError::Different { a: first_dir.clone(), b: shown }),
+            Some((first, first_dir)) if *first != this => {
+                return Err(MergeError::Different {
+                    a: first_dir.clone(),
+                    b: shown,
+                })
+            }
             Some(_) => {}
             None => manifest = Some((this.clone(), shown.clone())),
         }
@@ -53,15 +67,23 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeSummary, MergeError>
             for (ordinal, lines) in read_grouped(dir, file, &this)? {
                 if file == ResultsFile::Trials {
                     if let Some(previous) = origin.insert(ordinal, shown.clone()) {
-                        return Err(MergeError::Duplicate { ordinal, a: previous, b: shown });
+                        return Err(MergeError::Duplicate {
+                            ordinal,
+                            a: previous,
+                            b: shown,
+                        });
                     }
                 }
                 merged[i].entry(ordinal).or_default().extend(lines);
             }
         }
     }
-    let (manifest, _) = manifest.ok_or_else(|| MergeError::NoManifest("(no folders given)".into()))?;
-    std::fs::create_dir_all(out).map_err(|cause| StoreError::Io { path: out.display().to_string(), cause })?;
+    let (manifest, _) =
+        manifest.ok_or_else(|| MergeError::NoManifest("(no folders given)".into()))?;
+    std::fs::create_dir_all(out).map_err(|cause| StoreError::Io {
+        path: out.display().to_string(),
+        cause,
+    })?;
     store::write_atomic(&out.join("manifest.json"), &manifest.to_json())?;
     for (i, file) in files.into_iter().enumerate() {
         if file == ResultsFile::Decisions && merged[i].is_empty() {
@@ -70,5 +92,8 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeSummary, MergeError>
         write_grouped(out, file, &merged[i])?;
     }
     let trials = merged[0].len();
-    Ok(MergeSummary { trials, missing: manifest.total_trials() - trials })
+    Ok(MergeSummary {
+        trials,
+        missing: manifest.total_trials() - trials,
+    })
 }

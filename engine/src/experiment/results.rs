@@ -9,16 +9,47 @@ use super::trial::{TrialRecord, TrialSeeds};
 
 /// Column names of `steps.csv`.
 pub const STEPS_HEADER: &[&str] = &[
-    "lockbox", "family", "prior", "strategy", "trial", "seed", "step", "joint", "observed", "kl_truth", "correct", "not_opened", "entropy", "classified",
+    "lockbox",
+    "family",
+    "prior",
+    "strategy",
+    "trial",
+    "seed",
+    "step",
+    "joint",
+    "observed",
+    "kl_truth",
+    "correct",
+    "not_opened",
+    "entropy",
+    "classified",
 ];
 
 /// Column names of `trials.csv`.
 pub const TRIALS_HEADER: &[&str] = &[
-    "lockbox", "family", "prior", "strategy", "trial", "seed", "sim_seed", "joints", "steps", "solved", "steps_to_open", "final_kl_truth", "final_correct", "final_not_opened", "final_entropy", "final_classified", "error",
+    "lockbox",
+    "family",
+    "prior",
+    "strategy",
+    "trial",
+    "seed",
+    "sim_seed",
+    "joints",
+    "steps",
+    "solved",
+    "steps_to_open",
+    "final_kl_truth",
+    "final_correct",
+    "final_not_opened",
+    "final_entropy",
+    "final_classified",
+    "error",
 ];
 
 /// Column names of `decisions.csv` (one row per trial × step × candidate joint).
-pub const DECISIONS_HEADER: &[&str] = &["lockbox", "prior", "strategy", "trial", "step", "joint", "score", "chosen"];
+pub const DECISIONS_HEADER: &[&str] = &[
+    "lockbox", "prior", "strategy", "trial", "step", "joint", "score", "chosen",
+];
 
 /// Where a trial sits in a sweep: the labels every row of it carries.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
@@ -44,7 +75,12 @@ fn bit(value: Option<bool>) -> String {
 }
 
 /// Writes the `steps.csv` rows of one trial (no header).
-pub fn write_steps<W: Write>(out: &mut csv::Writer<W>, key: &TrialKey, seeds: TrialSeeds, record: &TrialRecord) -> csv::Result<()> {
+pub fn write_steps<W: Write>(
+    out: &mut csv::Writer<W>,
+    key: &TrialKey,
+    seeds: TrialSeeds,
+    record: &TrialRecord,
+) -> csv::Result<()> {
     for row in &record.rows {
         let m = row.metrics;
         out.write_record([
@@ -68,7 +104,14 @@ pub fn write_steps<W: Write>(out: &mut csv::Writer<W>, key: &TrialKey, seeds: Tr
 }
 
 /// Writes the `trials.csv` row of one trial (no header); `error` for a trial that failed.
-pub fn write_trial<W: Write>(out: &mut csv::Writer<W>, key: &TrialKey, seeds: TrialSeeds, joints: usize, steps: usize, outcome: Result<&TrialRecord, &str>) -> csv::Result<()> {
+pub fn write_trial<W: Write>(
+    out: &mut csv::Writer<W>,
+    key: &TrialKey,
+    seeds: TrialSeeds,
+    joints: usize,
+    steps: usize,
+    outcome: Result<&TrialRecord, &str>,
+) -> csv::Result<()> {
     let mut fields = vec![
         key.lockbox.clone(),
         key.family.clone(),
@@ -82,7 +125,11 @@ pub fn write_trial<W: Write>(out: &mut csv::Writer<W>, key: &TrialKey, seeds: Tr
     ];
     match outcome {
         Ok(record) => {
-            let last = record.rows.last().expect("a trial has a row for t = 0").metrics;
+            let last = record
+                .rows
+                .last()
+                .expect("a trial has a row for t = 0")
+                .metrics;
             fields.extend([
                 record.solved.to_string(),
                 opt(record.steps_to_open),
@@ -103,7 +150,11 @@ pub fn write_trial<W: Write>(out: &mut csv::Writer<W>, key: &TrialKey, seeds: Tr
 }
 
 /// Writes the `decisions.csv` rows of one trial (no header): every scored candidate per step.
-pub fn write_decisions<W: Write>(out: &mut csv::Writer<W>, key: &TrialKey, record: &TrialRecord) -> csv::Result<()> {
+pub fn write_decisions<W: Write>(
+    out: &mut csv::Writer<W>,
+    key: &TrialKey,
+    record: &TrialRecord,
+) -> csv::Result<()> {
     for (t, scores) in record.decisions.iter().enumerate() {
         let chosen = record.rows[t + 1].joint;
         for (j, score) in scores.iter().enumerate() {

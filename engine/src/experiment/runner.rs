@@ -18,7 +18,9 @@ use thiserror::Error;
 use super::manifest::{Manifest, Shard};
 use super::resolve::{self, display_name};
 use super::results::{write_decisions, write_steps, write_trial, TrialKey};
-use super::store::{self, is_failure, read_grouped, write_grouped, Grouped, ResultsFile, StoreError};
+use super::store::{
+    self, is_failure, read_grouped, write_grouped, Grouped, ResultsFile, StoreError,
+};
 use super::sweep::{Sweep, TrialPlan};
 use super::trial::{run_trial, TrialRecord, TrialSetup};
 use crate::belief::BetaPrior;
@@ -100,15 +102,25 @@ fn key_of(sweep: &Sweep, plan: &TrialPlan) -> TrialKey {
 }
 
 /// Runs one planned trial; any failure (including a panic) becomes its error text.
-fn run_planned(sweep: &Sweep, truths: &[Truth], plan: &TrialPlan, trace: bool) -> Result<TrialRecord, String> {
+fn run_planned(
+    sweep: &Sweep,
+    truths: &[Truth],
+    plan: &TrialPlan,
+    trace: bool,
+) -> Result<TrialRecord, String> {
     let attempt = || -> Result<TrialRecord, String> {
         let lockbox = &sweep.lockboxes[plan.lockbox];
         let mut prior = resolve::prior(&sweep.priors[plan.prior]).map_err(|e| e.to_string())?;
-        let mut strategy = resolve::strategy(&sweep.strategies[plan.strategy], &truths[plan.lockbox]).map_err(|e| e.to_string())?;
+        let mut strategy =
+            resolve::strategy(&sweep.strategies[plan.strategy], &truths[plan.lockbox])
+                .map_err(|e| e.to_string())?;
         let setup = TrialSetup {
             layout: &lockbox.layout,
             steps: sweep.steps,
-            beta: BetaPrior { alpha: sweep.alpha, beta: sweep.alpha },
+            beta: BetaPrior {
+                alpha: sweep.alpha,
+                beta: sweep.alpha,
+            },
             seeds: sweep.seeds(plan),
             trace,
         };
@@ -117,7 +129,11 @@ fn run_planned(sweep: &Sweep, truths: &[Truth], plan: &TrialPlan, trace: bool) -
     match catch_unwind(AssertUnwindSafe(attempt)) {
         Ok(result) => result,
         Err(panic) => {
-            let what = panic.downcast_ref::<String>().cloned().or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_default();
+            let what = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_default();
             Err(format!("internal error (please report): {what}"))
         }
     }
@@ -130,7 +146,11 @@ struct TrialRows {
     trial: Vec<u8>,
 }
 
-fn format_rows(sweep: &Sweep, plan: &TrialPlan, outcome: &Result<TrialRecord, String>) -> csv::Result<TrialRows> {
+fn format_rows(
+    sweep: &Sweep,
+    plan: &TrialPlan,
+    outcome: &Result<TrialRecord, String>,
+) -> csv::Result<TrialRows> {
     let key = key_of(sweep, plan);
     let seeds = sweep.seeds(plan);
     let joints = sweep.lockboxes[plan.lockbox].layout.n_joints();
@@ -148,17 +168,34 @@ fn format_rows(sweep: &Sweep, plan: &TrialPlan, outcome: &Result<TrialRecord, St
             write_trial(&mut trial, &key, seeds, joints, sweep.steps, Err(&one_line))?;
         }
     }
-    let bytes = |w: csv::Writer<Vec<u8>>| w.into_inner().map_err(|e| csv::Error::from(e.into_error()));
-    Ok(TrialRows { steps: bytes(steps)?, decisions: bytes(decisions)?, trial: bytes(trial)? })
+    let bytes =
+        |w: csv::Writer<Vec<u8>>| w.into_inner().map_err(|e| csv::Error::from(e.into_error()));
+    Ok(TrialRows {
+        steps: bytes(steps)?,
+        decisions: bytes(decisions)?,
+        trial: bytes(trial)?,
+    })
 }
 
 fn open_append(dir: &Path, file: ResultsFile) -> Result<File, StoreError> {
     let path = dir.join(file.name());
-    OpenOptions::new().append(true).create(true).open(&path).map_err(|cause| StoreError::Io { path: path.display().to_string(), cause })
+    OpenOptions::new()
+        .append(true)
+        .create(true)
+        .open(&path)
+        .map_err(|cause| StoreError::Io {
+            path: path.display().to_string(),
+            cause,
+        })
 }
 
 fn append(file: &mut File, dir: &Path, which: ResultsFile, bytes: &[u8]) -> Result<(), StoreError> {
-    file.write_all(bytes).and_then(|_| file.flush()).map_err(|cause| StoreError::Io { path: dir.join(which.name()).display().to_string(), cause })
+    file.write_all(bytes)
+        .and_then(|_| file.flush())
+        .map_err(|cause| StoreError::Io {
+            path: dir.join(which.name()).display().to_string(),
+            cause,
+        })
 }
 
 /// The rows of every finished trial, per file, by ordinal.
@@ -170,7 +207,12 @@ struct Collected {
 
 impl Collected {
     fn add(&mut self, ordinal: usize, rows: &TrialRows) {
-        let lines = |bytes: &[u8]| -> Vec<String> { String::from_utf8_lossy(bytes).split_inclusive('\n').map(str::to_string).collect() };
+        let lines = |bytes: &[u8]| -> Vec<String> {
+            String::from_utf8_lossy(bytes)
+                .split_inclusive('\n')
+                .map(str::to_string)
+                .collect()
+        };
         self.trials.insert(ordinal, lines(&rows.trial));
         self.steps.insert(ordinal, lines(&rows.steps));
         if !rows.decisions.is_empty() {
@@ -192,19 +234,36 @@ impl Collected {
 /// Checks (or writes) the folder's manifest and returns the rows of the trials already
 /// finished, after rewriting the files to hold only those (dropping half-written and failed
 /// trials).
-fn prepare(sweep: &Sweep, options: &RunOptions, manifest: &Manifest) -> Result<Collected, RunError> {
+fn prepare(
+    sweep: &Sweep,
+    options: &RunOptions,
+    manifest: &Manifest,
+) -> Result<Collected, RunError> {
     let dir = &options.out_dir;
-    fs::create_dir_all(dir).map_err(|cause| StoreError::Io { path: dir.display().to_string(), cause })?;
+    fs::create_dir_all(dir).map_err(|cause| StoreError::Io {
+        path: dir.display().to_string(),
+        cause,
+    })?;
     match store::read_manifest(dir)? {
         Some(existing) if existing != *manifest => {
             let what = if existing.sweep_hash != manifest.sweep_hash {
-                format!("sweep hash {} there, {} now: the sweep file, a layout or a script changed", short(&existing.sweep_hash), short(&manifest.sweep_hash))
+                format!(
+                    "sweep hash {} there, {} now: the sweep file, a layout or a script changed",
+                    short(&existing.sweep_hash),
+                    short(&manifest.sweep_hash)
+                )
             } else if existing.shard != manifest.shard {
                 format!("shard {:?} there, {:?} now", existing.shard, manifest.shard)
             } else {
-                format!("engine {} there, {} now", existing.engine_version, manifest.engine_version)
+                format!(
+                    "engine {} there, {} now",
+                    existing.engine_version, manifest.engine_version
+                )
             };
-            return Err(RunError::Mismatch { dir: dir.display().to_string(), what });
+            return Err(RunError::Mismatch {
+                dir: dir.display().to_string(),
+                what,
+            });
         }
         Some(_) => {}
         None => store::write_atomic(&dir.join("manifest.json"), &manifest.to_json())?,
@@ -214,13 +273,21 @@ fn prepare(sweep: &Sweep, options: &RunOptions, manifest: &Manifest) -> Result<C
     let mut decisions = read_grouped(dir, ResultsFile::Decisions, manifest)?;
     let done: BTreeSet<usize> = trials
         .iter()
-        .filter(|(ordinal, lines)| lines.len() == 1 && !is_failure(&lines[0]) && steps.get(ordinal).map_or(0, Vec::len) == sweep.steps + 1)
+        .filter(|(ordinal, lines)| {
+            lines.len() == 1
+                && !is_failure(&lines[0])
+                && steps.get(ordinal).map_or(0, Vec::len) == sweep.steps + 1
+        })
         .map(|(&ordinal, _)| ordinal)
         .collect();
     trials.retain(|o, _| done.contains(o));
     steps.retain(|o, _| done.contains(o));
     decisions.retain(|o, _| done.contains(o));
-    let collected = Collected { trials, steps, decisions };
+    let collected = Collected {
+        trials,
+        steps,
+        decisions,
+    };
     collected.write(dir, options.trace)?;
     Ok(collected)
 }
@@ -230,26 +297,49 @@ fn short(hash: &str) -> &str {
 }
 
 /// Runs (or resumes) `sweep` into `options.out_dir`, calling `progress` after every trial.
-pub fn run_sweep(sweep: &Sweep, options: &RunOptions, progress: &(dyn Fn(Progress) + Sync)) -> Result<SweepSummary, RunError> {
+pub fn run_sweep(
+    sweep: &Sweep,
+    options: &RunOptions,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<SweepSummary, RunError> {
     let manifest = Manifest::of(sweep, options.shard);
     let mut collected = prepare(sweep, options, &manifest)?;
-    let owned: Vec<TrialPlan> = sweep.plan().into_iter().filter(|p| options.shard.is_none_or(|s| s.owns(p.ordinal))).collect();
+    let owned: Vec<TrialPlan> = sweep
+        .plan()
+        .into_iter()
+        .filter(|p| options.shard.is_none_or(|s| s.owns(p.ordinal)))
+        .collect();
     let total = owned.len();
-    let jobs: Vec<TrialPlan> = owned.into_iter().filter(|p| !collected.trials.contains_key(&p.ordinal)).collect();
+    let jobs: Vec<TrialPlan> = owned
+        .into_iter()
+        .filter(|p| !collected.trials.contains_key(&p.ordinal))
+        .collect();
     let skipped = total - jobs.len();
     let truths: Vec<Truth> = sweep.lockboxes.iter().map(|l| l.layout.truth()).collect();
 
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.threads)
         .build()
-        .map_err(|e| RunError::Threads { threads: options.threads, reason: e.to_string() })?;
+        .map_err(|e| RunError::Threads {
+            threads: options.threads,
+            reason: e.to_string(),
+        })?;
     let dir = &options.out_dir;
     let mut steps_file = open_append(dir, ResultsFile::Steps)?;
     let mut trials_file = open_append(dir, ResultsFile::Trials)?;
-    let mut decisions_file = if options.trace { Some(open_append(dir, ResultsFile::Decisions)?) } else { None };
+    let mut decisions_file = if options.trace {
+        Some(open_append(dir, ResultsFile::Decisions)?)
+    } else {
+        None
+    };
 
     let mut failures = Vec::new();
-    let mut state = Progress { done: 0, total: jobs.len(), failed: 0, skipped };
+    let mut state = Progress {
+        done: 0,
+        total: jobs.len(),
+        failed: 0,
+        skipped,
+    };
     progress(state);
     let (sender, receiver) = mpsc::channel::<(TrialPlan, Result<TrialRecord, String>)>();
     let written: Result<(), RunError> = std::thread::scope(|scope| {
@@ -264,7 +354,10 @@ pub fn run_sweep(sweep: &Sweep, options: &RunOptions, progress: &(dyn Fn(Progres
             });
         });
         for (plan, outcome) in receiver {
-            let rows = format_rows(sweep, &plan, &outcome).map_err(|e| StoreError::Io { path: dir.display().to_string(), cause: e.into() })?;
+            let rows = format_rows(sweep, &plan, &outcome).map_err(|e| StoreError::Io {
+                path: dir.display().to_string(),
+                cause: e.into(),
+            })?;
             append(&mut steps_file, dir, ResultsFile::Steps, &rows.steps)?;
             if let Some(file) = decisions_file.as_mut() {
                 append(file, dir, ResultsFile::Decisions, &rows.decisions)?;
@@ -284,5 +377,10 @@ pub fn run_sweep(sweep: &Sweep, options: &RunOptions, progress: &(dyn Fn(Progres
     drop((steps_file, trials_file, decisions_file));
     collected.write(dir, options.trace)?;
     failures.sort();
-    Ok(SweepSummary { total, skipped, ran: jobs.len(), failures })
+    Ok(SweepSummary {
+        total,
+        skipped,
+        ran: jobs.len(),
+        failures,
+    })
 }

@@ -24,11 +24,18 @@ pub enum StoreError {
     Io { path: String, cause: std::io::Error },
     /// A file does not look like what the engine writes.
     #[error("{path}:{line}: {message}")]
-    Malformed { path: String, line: usize, message: String },
+    Malformed {
+        path: String,
+        line: usize,
+        message: String,
+    },
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
-    move |cause| StoreError::Io { path: path.display().to_string(), cause }
+    move |cause| StoreError::Io {
+        path: path.display().to_string(),
+        cause,
+    }
 }
 
 /// The three results files.
@@ -75,17 +82,33 @@ impl ResultsFile {
 pub type Grouped = BTreeMap<usize, Vec<String>>;
 
 /// Reads `dir/<file>` (missing = empty) and groups its complete lines by trial.
-pub fn read_grouped(dir: &Path, file: ResultsFile, manifest: &Manifest) -> Result<Grouped, StoreError> {
+pub fn read_grouped(
+    dir: &Path,
+    file: ResultsFile,
+    manifest: &Manifest,
+) -> Result<Grouped, StoreError> {
     let path = dir.join(file.name());
     let mut grouped = Grouped::new();
     let text = match fs::read_to_string(&path) {
         Ok(text) => text,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(grouped),
-        Err(cause) => return Err(StoreError::Io { path: path.display().to_string(), cause }),
+        Err(cause) => {
+            return Err(StoreError::Io {
+                path: path.display().to_string(),
+                cause,
+            })
+        }
     };
     let shown = path.display().to_string();
-    let malformed = |line: u64, message: String| StoreError::Malformed { path: shown.clone(), line: line as usize, message };
-    let mut reader = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(text.as_bytes());
+    let malformed = |line: u64, message: String| StoreError::Malformed {
+        path: shown.clone(),
+        line: line as usize,
+        message,
+    };
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(text.as_bytes());
     let mut record = csv::StringRecord::new();
     let mut first = true;
     loop {
@@ -105,22 +128,35 @@ pub fn read_grouped(dir: &Path, file: ResultsFile, manifest: &Manifest) -> Resul
         if first {
             first = false;
             if line != file.header() {
-                return Err(malformed(1, format!("unexpected header; expected {}", file.header().trim_end())));
+                return Err(malformed(
+                    1,
+                    format!("unexpected header; expected {}", file.header().trim_end()),
+                ));
             }
             continue;
         }
-        let ordinal = ordinal_of(&record, file, manifest).map_err(|message| malformed(line_number, message))?;
+        let ordinal = ordinal_of(&record, file, manifest)
+            .map_err(|message| malformed(line_number, message))?;
         grouped.entry(ordinal).or_default().push(line.to_string());
     }
     Ok(grouped)
 }
 
-fn ordinal_of(record: &csv::StringRecord, file: ResultsFile, manifest: &Manifest) -> Result<usize, String> {
+fn ordinal_of(
+    record: &csv::StringRecord,
+    file: ResultsFile,
+    manifest: &Manifest,
+) -> Result<usize, String> {
     let [l, p, s, t] = file.key_columns().map(|c| record.get(c).unwrap_or(""));
-    let trial: usize = t.parse().map_err(|_| format!("trial {t:?} is not a whole number"))?;
-    manifest
-        .ordinal(l, p, s, trial)
-        .ok_or_else(|| format!("trial {l} / {p} / {s} / {trial} is not part of sweep {:?} (see manifest.json)", manifest.name))
+    let trial: usize = t
+        .parse()
+        .map_err(|_| format!("trial {t:?} is not a whole number"))?;
+    manifest.ordinal(l, p, s, trial).ok_or_else(|| {
+        format!(
+            "trial {l} / {p} / {s} / {trial} is not part of sweep {:?} (see manifest.json)",
+            manifest.name
+        )
+    })
 }
 
 /// Whether a `trials.csv` line records a failure (its last column, `error`, is not empty).
@@ -140,7 +176,13 @@ pub fn write_grouped(dir: &Path, file: ResultsFile, grouped: &Grouped) -> Result
             out.write_all(line.as_bytes()).map_err(io(&tmp))?;
         }
     }
-    out.into_inner().map_err(|e| StoreError::Io { path: tmp.display().to_string(), cause: e.into_error() })?.sync_all().map_err(io(&tmp))?;
+    out.into_inner()
+        .map_err(|e| StoreError::Io {
+            path: tmp.display().to_string(),
+            cause: e.into_error(),
+        })?
+        .sync_all()
+        .map_err(io(&tmp))?;
     fs::rename(&tmp, &path).map_err(io(&path))
 }
 
@@ -157,8 +199,15 @@ pub fn read_manifest(dir: &Path) -> Result<Option<Manifest>, StoreError> {
     match fs::read_to_string(&path) {
         Ok(text) => serde_json::from_str(&text)
             .map(Some)
-            .map_err(|e| StoreError::Malformed { path: path.display().to_string(), line: e.line(), message: format!("not a lockbox manifest: {e}") }),
+            .map_err(|e| StoreError::Malformed {
+                path: path.display().to_string(),
+                line: e.line(),
+                message: format!("not a lockbox manifest: {e}"),
+            }),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(cause) => Err(StoreError::Io { path: path.display().to_string(), cause }),
+        Err(cause) => Err(StoreError::Io {
+            path: path.display().to_string(),
+            cause,
+        }),
     }
 }

@@ -34,10 +34,18 @@ pub enum SweepError {
     Read { path: String, cause: std::io::Error },
     /// The file is not a valid sweep.
     #[error("{file}:{line}: {message}")]
-    Invalid { file: String, line: usize, message: String },
+    Invalid {
+        file: String,
+        line: usize,
+        message: String,
+    },
     /// A lockbox of the sweep is not a valid layout.
     #[error("{file}:{line}: in key `lockboxes`: {source}")]
-    Layout { file: String, line: usize, source: crate::layout::LayoutError },
+    Layout {
+        file: String,
+        line: usize,
+        source: crate::layout::LayoutError,
+    },
 }
 
 #[derive(Deserialize)]
@@ -122,7 +130,10 @@ fn is_script(spec: &str) -> bool {
 impl Sweep {
     /// Reads and validates a sweep file, loading every lockbox it names.
     pub fn load(path: &Path) -> Result<Sweep, SweepError> {
-        let text = std::fs::read_to_string(path).map_err(|cause| SweepError::Read { path: path.display().to_string(), cause })?;
+        let text = std::fs::read_to_string(path).map_err(|cause| SweepError::Read {
+            path: path.display().to_string(),
+            cause,
+        })?;
         Sweep::parse(&text, path)
     }
 
@@ -131,7 +142,11 @@ impl Sweep {
         let file = path.display().to_string();
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let line_of = |offset: usize| text[..offset.min(text.len())].matches('\n').count() + 1;
-        let invalid = |span: std::ops::Range<usize>, message: String| SweepError::Invalid { file: file.clone(), line: line_of(span.start), message };
+        let invalid = |span: std::ops::Range<usize>, message: String| SweepError::Invalid {
+            file: file.clone(),
+            line: line_of(span.start),
+            message,
+        };
         let raw: RawSweep = toml::from_str(text).map_err(|e| {
             let message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
             invalid(e.span().unwrap_or(0..0), message)
@@ -139,12 +154,20 @@ impl Sweep {
 
         let name = raw.name.get_ref().trim().to_string();
         if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {
-            return Err(invalid(raw.name.span(), format!("key `name`: {name:?} must be a plain folder name (results go to out/<name>/)")));
+            return Err(invalid(
+                raw.name.span(),
+                format!(
+                    "key `name`: {name:?} must be a plain folder name (results go to out/<name>/)"
+                ),
+            ));
         }
         let positive = |value: &Spanned<i64>, key: &str| -> Result<usize, SweepError> {
             let v = *value.get_ref();
             if v < 1 {
-                return Err(invalid(value.span(), format!("key `{key}`: must be a whole number ≥ 1, got {v}")));
+                return Err(invalid(
+                    value.span(),
+                    format!("key `{key}`: must be a whole number ≥ 1, got {v}"),
+                ));
             }
             Ok(v as usize)
         };
@@ -152,20 +175,34 @@ impl Sweep {
         let steps = positive(&raw.steps, "steps")?;
         let alpha = *raw.alpha.get_ref();
         if !(alpha.is_finite() && alpha > 0.0) {
-            return Err(invalid(raw.alpha.span(), format!("key `alpha`: must be a positive finite number, got {alpha}")));
+            return Err(invalid(
+                raw.alpha.span(),
+                format!("key `alpha`: must be a positive finite number, got {alpha}"),
+            ));
         }
 
         let mut hasher = Sha256::new();
         hasher.update(text.as_bytes());
         let mut lockboxes: Vec<SweepLockbox> = Vec::new();
         if raw.lockboxes.get_ref().is_empty() {
-            return Err(invalid(raw.lockboxes.span(), "key `lockboxes`: name at least one layout file or glob".into()));
+            return Err(invalid(
+                raw.lockboxes.span(),
+                "key `lockboxes`: name at least one layout file or glob".into(),
+            ));
         }
         for entry in raw.lockboxes.get_ref() {
             let pattern = base.join(entry.get_ref());
             let pattern_text = pattern.to_string_lossy().to_string();
             let mut matched: Vec<PathBuf> = glob::glob(&pattern_text)
-                .map_err(|e| invalid(entry.span(), format!("key `lockboxes`: {:?} is not a valid glob: {e}", entry.get_ref())))?
+                .map_err(|e| {
+                    invalid(
+                        entry.span(),
+                        format!(
+                            "key `lockboxes`: {:?} is not a valid glob: {e}",
+                            entry.get_ref()
+                        ),
+                    )
+                })?
                 .filter_map(Result::ok)
                 .collect();
             matched.sort();
@@ -177,26 +214,45 @@ impl Sweep {
                 if lockboxes.iter().any(|l| l.path == shown) {
                     continue;
                 }
-                let layout = Layout::load(&found).map_err(|source| SweepError::Layout { file: file.clone(), line: line_of(entry.span().start), source })?;
+                let layout = Layout::load(&found).map_err(|source| SweepError::Layout {
+                    file: file.clone(),
+                    line: line_of(entry.span().start),
+                    source,
+                })?;
                 if let Some(other) = lockboxes.iter().find(|l| l.layout.name() == layout.name()) {
                     return Err(invalid(entry.span(), format!("key `lockboxes`: {} and {} both have the name {:?}; layout names must be unique in a sweep", other.path, shown, layout.name())));
                 }
                 hasher.update(std::fs::read(&found).unwrap_or_default());
-                lockboxes.push(SweepLockbox { path: shown, layout });
+                lockboxes.push(SweepLockbox {
+                    path: shown,
+                    layout,
+                });
             }
         }
-        let specs = |list: &Spanned<Vec<Spanned<String>>>, key: &str| -> Result<Vec<String>, SweepError> {
+        let specs = |list: &Spanned<Vec<Spanned<String>>>,
+                     key: &str|
+         -> Result<Vec<String>, SweepError> {
             if list.get_ref().is_empty() {
-                return Err(invalid(list.span(), format!("key `{key}`: name at least one")));
+                return Err(invalid(
+                    list.span(),
+                    format!("key `{key}`: name at least one"),
+                ));
             }
             let mut out: Vec<String> = Vec::new();
             for entry in list.get_ref() {
                 let spec = entry.get_ref().trim();
-                let resolved = if is_script(spec) { base.join(spec).to_string_lossy().to_string() } else { spec.to_string() };
+                let resolved = if is_script(spec) {
+                    base.join(spec).to_string_lossy().to_string()
+                } else {
+                    spec.to_string()
+                };
                 if is_script(spec) && !Path::new(&resolved).is_file() {
                     return Err(invalid(entry.span(), format!("key `{key}`: script {spec:?} not found (looked at {resolved}; paths are relative to the sweep file)")));
                 }
-                if out.iter().any(|o| display_name(o) == display_name(&resolved)) {
+                if out
+                    .iter()
+                    .any(|o| display_name(o) == display_name(&resolved))
+                {
                     return Err(invalid(entry.span(), format!("key `{key}`: {spec:?} appears twice (or two scripts share the name {:?})", display_name(&resolved))));
                 }
                 out.push(resolved);
@@ -208,18 +264,41 @@ impl Sweep {
         for spec in priors.iter().chain(&strategies).filter(|s| is_script(s)) {
             hasher.update(std::fs::read(spec).unwrap_or_default());
         }
-        let hash = hasher.finalize().iter().map(|b| format!("{b:02x}")).collect();
-        Ok(Sweep { name, description: raw.description.trim().to_string(), lockboxes, priors, strategies, trials, steps, seed: raw.seed, alpha, hash })
+        let hash = hasher
+            .finalize()
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect();
+        Ok(Sweep {
+            name,
+            description: raw.description.trim().to_string(),
+            lockboxes,
+            priors,
+            strategies,
+            trials,
+            steps,
+            seed: raw.seed,
+            alpha,
+            hash,
+        })
     }
 
     /// Every trial in canonical order: lockbox, then prior, then strategy, then trial index.
     pub fn plan(&self) -> Vec<TrialPlan> {
-        let mut plan = Vec::with_capacity(self.lockboxes.len() * self.priors.len() * self.strategies.len() * self.trials);
+        let mut plan = Vec::with_capacity(
+            self.lockboxes.len() * self.priors.len() * self.strategies.len() * self.trials,
+        );
         for lockbox in 0..self.lockboxes.len() {
             for prior in 0..self.priors.len() {
                 for strategy in 0..self.strategies.len() {
                     for trial in 0..self.trials {
-                        plan.push(TrialPlan { ordinal: plan.len(), lockbox, prior, strategy, trial });
+                        plan.push(TrialPlan {
+                            ordinal: plan.len(),
+                            lockbox,
+                            prior,
+                            strategy,
+                            trial,
+                        });
                     }
                 }
             }
@@ -235,7 +314,15 @@ impl Sweep {
         let trial = plan.trial.to_string();
         TrialSeeds {
             sim: derive_seed(self.seed, &[lockbox, "sim", &trial]),
-            strategy: derive_seed(self.seed, &[lockbox, &display_name(&self.priors[plan.prior]), &display_name(&self.strategies[plan.strategy]), &trial]),
+            strategy: derive_seed(
+                self.seed,
+                &[
+                    lockbox,
+                    &display_name(&self.priors[plan.prior]),
+                    &display_name(&self.strategies[plan.strategy]),
+                    &trial,
+                ],
+            ),
         }
     }
 

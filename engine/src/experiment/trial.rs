@@ -80,14 +80,21 @@ pub enum TrialError {
 }
 
 /// Runs one trial on the simulated robot of `setup.layout`.
-pub fn run_trial(setup: &TrialSetup, prior: &mut dyn Prior, strategy: &mut dyn Strategy) -> Result<TrialRecord, TrialError> {
+pub fn run_trial(
+    setup: &TrialSetup,
+    prior: &mut dyn Prior,
+    strategy: &mut dyn Strategy,
+) -> Result<TrialRecord, TrialError> {
     let layout = setup.layout;
     let truth = layout.truth();
     let mut robot = SimRobot::new(layout, rng_from_seed(setup.seeds.sim));
     let mut rng: TrialRng = rng_from_seed(setup.seeds.strategy);
     let locations = layout.locations();
     let names = layout.names();
-    let prior_ctx = PriorContext { n_joints: layout.n_joints(), locations: locations.clone() };
+    let prior_ctx = PriorContext {
+        n_joints: layout.n_joints(),
+        locations: locations.clone(),
+    };
     let space = Arc::new(HypothesisSpace::one_to_one(layout.n_joints()));
     let mut belief = Belief::new(space, setup.beta, prior, &prior_ctx)?;
 
@@ -98,30 +105,69 @@ pub fn run_trial(setup: &TrialSetup, prior: &mut dyn Prior, strategy: &mut dyn S
     let mut decisions = Vec::new();
     let mut scores = Vec::with_capacity(layout.n_joints());
     let mut steps_to_open = metrics::solved(&truth, ever_open).then_some(0);
-    rows.push(StepRow { step: 0, joint: None, observed: None, metrics: metrics::measure(&belief, &truth, config, ever_open) });
+    rows.push(StepRow {
+        step: 0,
+        joint: None,
+        observed: None,
+        metrics: metrics::measure(&belief, &truth, config, ever_open),
+    });
 
     for t in 0..setup.steps {
         scores.clear();
-        let ctx = DecisionContext { belief: &belief, config, step: t, history: &history, locations: &locations, names: &names };
-        let joint = strategy.select(&ctx, &mut rng, &mut scores).map_err(|source| TrialError::Strategy { step: t, source })?;
+        let ctx = DecisionContext {
+            belief: &belief,
+            config,
+            step: t,
+            history: &history,
+            locations: &locations,
+            names: &names,
+        };
+        let joint = strategy
+            .select(&ctx, &mut rng, &mut scores)
+            .map_err(|source| TrialError::Strategy { step: t, source })?;
         if joint >= layout.n_joints() {
-            let err = StrategyError::NotAJoint { strategy: strategy.name().to_string(), value: joint.to_string(), max: layout.n_joints() - 1 };
-            return Err(TrialError::Strategy { step: t, source: err });
+            let err = StrategyError::NotAJoint {
+                strategy: strategy.name().to_string(),
+                value: joint.to_string(),
+                max: layout.n_joints() - 1,
+            };
+            return Err(TrialError::Strategy {
+                step: t,
+                source: err,
+            });
         }
         if setup.trace {
             decisions.push(scores.clone());
         }
-        let obs = robot.actuate(joint).map_err(|source| TrialError::Robot { step: t, source })?;
+        let obs = robot
+            .actuate(joint)
+            .map_err(|source| TrialError::Robot { step: t, source })?;
         if let Some(locked) = obs.perceived_locked {
             belief.observe(joint, obs.config_before, locked);
         }
-        history.push(Step { joint, config_before: obs.config_before, config_after: obs.config_after, observed: obs.perceived_locked, moved: obs.moved });
+        history.push(Step {
+            joint,
+            config_before: obs.config_before,
+            config_after: obs.config_after,
+            observed: obs.perceived_locked,
+            moved: obs.moved,
+        });
         config = obs.config_after;
         ever_open = Config(ever_open.0 | config.0);
         if steps_to_open.is_none() && metrics::solved(&truth, ever_open) {
             steps_to_open = Some(t + 1);
         }
-        rows.push(StepRow { step: t + 1, joint: Some(joint), observed: obs.perceived_locked, metrics: metrics::measure(&belief, &truth, config, ever_open) });
+        rows.push(StepRow {
+            step: t + 1,
+            joint: Some(joint),
+            observed: obs.perceived_locked,
+            metrics: metrics::measure(&belief, &truth, config, ever_open),
+        });
     }
-    Ok(TrialRecord { rows, solved: steps_to_open.is_some(), steps_to_open, decisions })
+    Ok(TrialRecord {
+        rows,
+        solved: steps_to_open.is_some(),
+        steps_to_open,
+        decisions,
+    })
 }

@@ -49,7 +49,12 @@ pub struct Truth {
 impl Truth {
     /// Builds the truth of a box with `n_joints` joints, its rules, goal joints and initial
     /// configuration. Indices must be `< n_joints` (the layout loader guarantees it).
-    pub fn new(n_joints: usize, rules: Vec<DiscreteRule>, goals: Vec<usize>, initial: Config) -> Truth {
+    pub fn new(
+        n_joints: usize,
+        rules: Vec<DiscreteRule>,
+        goals: Vec<usize>,
+        initial: Config,
+    ) -> Truth {
         let mut lockers = vec![Vec::new(); n_joints];
         for rule in &rules {
             let list: &mut Vec<usize> = &mut lockers[rule.target];
@@ -60,7 +65,13 @@ impl Truth {
         for list in &mut lockers {
             list.sort_unstable();
         }
-        Truth { n_joints, rules, lockers, goals, initial }
+        Truth {
+            n_joints,
+            rules,
+            lockers,
+            goals,
+            initial,
+        }
     }
 
     /// Number of joints.
@@ -92,7 +103,11 @@ impl Truth {
     /// probability that no active rule engages (rules engage independently).
     pub fn lock_probability(&self, j: usize, c: Config) -> f64 {
         let mut free = 1.0;
-        for rule in self.rules.iter().filter(|r| r.target == j && r.active_at(c)) {
+        for rule in self
+            .rules
+            .iter()
+            .filter(|r| r.target == j && r.active_at(c))
+        {
             free *= 1.0 - rule.probability;
         }
         1.0 - free

@@ -15,7 +15,12 @@ impl Strategy for Expert {
         "expert"
     }
 
-    fn select(&mut self, ctx: &DecisionContext, rng: &mut TrialRng, _scores: &mut Vec<f64>) -> Result<usize, StrategyError> {
+    fn select(
+        &mut self,
+        ctx: &DecisionContext,
+        rng: &mut TrialRng,
+        _scores: &mut Vec<f64>,
+    ) -> Result<usize, StrategyError> {
         let n = ctx.n_joints();
         let mut moved = vec![false; n];
         let mut tried = vec![false; n];
@@ -48,8 +53,15 @@ impl Strategy for Expert {
 
 /// The joints of `among` nearest to joint `from` (all of them when distances tie).
 fn nearest(ctx: &DecisionContext, from: usize, among: &[usize]) -> Vec<usize> {
-    let best = among.iter().map(|&j| ctx.distance(from, j)).fold(f64::INFINITY, f64::min);
-    among.iter().copied().filter(|&j| tied(ctx.distance(from, j), best)).collect()
+    let best = among
+        .iter()
+        .map(|&j| ctx.distance(from, j))
+        .fold(f64::INFINITY, f64::min);
+    among
+        .iter()
+        .copied()
+        .filter(|&j| tied(ctx.distance(from, j), best))
+        .collect()
 }
 
 /// The joints actuated longest ago (never-actuated joints first).

@@ -6,7 +6,9 @@
 //! the same, term for term and in the same order, as the shipped scripts that build the score
 //! from `outcomes` and whole-belief `kl`, so native and scripted choices agree exactly.
 
-use super::{choose_max, choose_min, choose_uniform, untried, DecisionContext, Strategy, StrategyError};
+use super::{
+    choose_max, choose_min, choose_uniform, untried, DecisionContext, Strategy, StrategyError,
+};
 use crate::belief::{Belief, JointBelief};
 use crate::config::Config;
 use crate::rng::TrialRng;
@@ -48,7 +50,11 @@ pub struct Lookahead {
 impl Lookahead {
     /// A strategy applying `rule`.
     pub fn new(rule: LookaheadRule) -> Lookahead {
-        Lookahead { rule, first: None, second: None }
+        Lookahead {
+            rule,
+            first: None,
+            second: None,
+        }
     }
 
     /// The score of every joint under this strategy's rule, into `scores`.
@@ -74,7 +80,12 @@ impl Strategy for Lookahead {
         self.rule.name()
     }
 
-    fn select(&mut self, ctx: &DecisionContext, rng: &mut TrialRng, scores: &mut Vec<f64>) -> Result<usize, StrategyError> {
+    fn select(
+        &mut self,
+        ctx: &DecisionContext,
+        rng: &mut TrialRng,
+        scores: &mut Vec<f64>,
+    ) -> Result<usize, StrategyError> {
         let untried = untried(ctx.belief);
         if !untried.is_empty() {
             return Ok(choose_uniform(&untried, rng));
@@ -134,7 +145,14 @@ enum Second {
 }
 
 /// `E_ℓ1 [mean or max]_j' E_ℓ2 KL(b ‖ b'')`, where `b''` differs from `b` in `D^j` and `D^j'`.
-fn two_step(belief: &Belief, j: usize, c: Config, first: &mut JointBelief, second: &mut JointBelief, how: Second) -> f64 {
+fn two_step(
+    belief: &Belief,
+    j: usize,
+    c: Config,
+    first: &mut JointBelief,
+    second: &mut JointBelief,
+    how: Second,
+) -> f64 {
     let n = belief.n_joints();
     let now_j = belief.joint(j);
     let mut score = 0.0;

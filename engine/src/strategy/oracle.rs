@@ -29,14 +29,21 @@ impl Strategy for Oracle {
         "oracle"
     }
 
-    fn select(&mut self, ctx: &DecisionContext, rng: &mut TrialRng, _scores: &mut Vec<f64>) -> Result<usize, StrategyError> {
+    fn select(
+        &mut self,
+        ctx: &DecisionContext,
+        rng: &mut TrialRng,
+        _scores: &mut Vec<f64>,
+    ) -> Result<usize, StrategyError> {
         let mut ever_open = self.truth.initial();
         for step in ctx.history {
             ever_open = Config(ever_open.0 | step.config_after.0);
         }
         let first = first_actions(&self.truth, ctx.config, ever_open);
         let candidates: Vec<usize> = match first {
-            Some((_, mask)) if mask != 0 => (0..ctx.n_joints()).filter(|&j| mask >> j & 1 == 1).collect(),
+            Some((_, mask)) if mask != 0 => (0..ctx.n_joints())
+                .filter(|&j| mask >> j & 1 == 1)
+                .collect(),
             _ => (0..ctx.n_joints()).collect(),
         };
         Ok(choose_uniform(&candidates, rng))

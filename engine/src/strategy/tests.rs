@@ -10,14 +10,29 @@ use crate::sim::DiscreteRule;
 
 fn chain(n: usize) -> Truth {
     let rules = (1..n)
-        .map(|i| DiscreteRule { locker: i - 1, target: i, engages_when_closed: true, engages_when_open: false, probability: 1.0 })
+        .map(|i| DiscreteRule {
+            locker: i - 1,
+            target: i,
+            engages_when_closed: true,
+            engages_when_open: false,
+            probability: 1.0,
+        })
         .collect();
     Truth::new(n, rules, vec![n - 1], Config::CLOSED)
 }
 
 fn uniform(n: usize) -> Belief {
-    let ctx = PriorContext { n_joints: n, locations: (0..n).map(|i| [i as f64, 0.0]).collect() };
-    Belief::new(Arc::new(HypothesisSpace::one_to_one(n)), BetaPrior::default(), &mut Uniform, &ctx).unwrap()
+    let ctx = PriorContext {
+        n_joints: n,
+        locations: (0..n).map(|i| [i as f64, 0.0]).collect(),
+    };
+    Belief::new(
+        Arc::new(HypothesisSpace::one_to_one(n)),
+        BetaPrior::default(),
+        &mut Uniform,
+        &ctx,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -49,7 +64,10 @@ fn before_anything_moved_every_expected_information_is_exactly_zero() {
     for rule in [LookaheadRule::PseudoTwoStep, LookaheadRule::FullTwoStep] {
         let mut scores = Vec::new();
         Lookahead::new(rule).score_all(&belief, Config::CLOSED, &mut scores);
-        assert!(scores[0] > 0.0 && scores.iter().all(|&s| s == scores[0]), "{rule:?}: {scores:?}");
+        assert!(
+            scores[0] > 0.0 && scores.iter().all(|&s| s == scores[0]),
+            "{rule:?}: {scores:?}"
+        );
     }
     // With no untried rule, maxce then chooses by tie-breaking: every joint gets picked.
     let mut rng = rng_from_seed(9);
@@ -72,7 +90,11 @@ fn one_step_scores_match_the_outcomes_api() {
     let mut scores = Vec::new();
     Lookahead::new(LookaheadRule::MaxCrossEntropy).score_all(&b, Config(0b0011), &mut scores);
     for (j, score) in scores.iter().enumerate() {
-        let expected: f64 = b.outcomes(j, Config(0b0011)).iter().map(|o| o.probability * b.kl(&o.belief)).sum();
+        let expected: f64 = b
+            .outcomes(j, Config(0b0011))
+            .iter()
+            .map(|o| o.probability * b.kl(&o.belief))
+            .sum();
         assert_eq!(*score, expected, "joint {j}");
     }
     Lookahead::new(LookaheadRule::FullTwoStep).score_all(&b, Config(0b0011), &mut scores);
@@ -98,7 +120,14 @@ fn one_step_scores_match_the_outcomes_api() {
 fn belief_strategies_try_untried_joints_first() {
     let mut b = uniform(3);
     b.observe(1, Config(0), true);
-    let ctx = DecisionContext { belief: &b, config: Config(0), step: 1, history: &[], locations: &[[0.0; 2]; 3], names: &[] };
+    let ctx = DecisionContext {
+        belief: &b,
+        config: Config(0),
+        step: 1,
+        history: &[],
+        locations: &[[0.0; 2]; 3],
+        names: &[],
+    };
     let mut rng = rng_from_seed(1);
     let mut s = Lookahead::new(LookaheadRule::MaxCrossEntropy);
     for _ in 0..50 {
@@ -117,7 +146,18 @@ fn oracle_finds_shortest_openings() {
     let opened_one = Truth::new(4, rules, vec![3], Config::CLOSED);
     assert_eq!(shortest_opening(&opened_one), Some(vec![1, 2, 3]));
     // An impossible box: joint 1 locks itself whatever it does.
-    let stuck = Truth::new(2, vec![DiscreteRule { locker: 1, target: 1, engages_when_closed: true, engages_when_open: true, probability: 1.0 }], vec![1], Config::CLOSED);
+    let stuck = Truth::new(
+        2,
+        vec![DiscreteRule {
+            locker: 1,
+            target: 1,
+            engages_when_closed: true,
+            engages_when_open: true,
+            probability: 1.0,
+        }],
+        vec![1],
+        Config::CLOSED,
+    );
     assert_eq!(shortest_opening(&stuck), None);
 }
 
@@ -129,11 +169,24 @@ fn run_expert(truth: &Truth, locations: &[[f64; 2]], steps: usize, seed: u64) ->
     let mut history: Vec<crate::history::Step> = Vec::new();
     let mut c = truth.initial();
     for t in 0..steps {
-        let ctx = DecisionContext { belief: &belief, config: c, step: t, history: &history, locations, names: &[] };
+        let ctx = DecisionContext {
+            belief: &belief,
+            config: c,
+            step: t,
+            history: &history,
+            locations,
+            names: &[],
+        };
         let j = Expert.select(&ctx, &mut rng, &mut Vec::new()).unwrap();
         let locked = truth.is_locked(j, c);
         let after = if locked { c } else { c.flipped(j) };
-        history.push(crate::history::Step { joint: j, config_before: c, config_after: after, observed: Some(locked), moved: !locked });
+        history.push(crate::history::Step {
+            joint: j,
+            config_before: c,
+            config_after: after,
+            observed: Some(locked),
+            moved: !locked,
+        });
         c = after;
     }
     history.iter().map(|s| s.joint).collect()
@@ -153,8 +206,16 @@ fn expert_follows_the_rule_on_a_serial_box() {
         let before = &seq[..first_zero];
         let mut sorted = before.to_vec();
         sorted.dedup();
-        assert_eq!(sorted.len(), before.len(), "no repeats before the first success: {seq:?}");
-        assert_eq!(&seq[first_zero..first_zero + 4], &[0, 1, 2, 3], "seed {seed}: {seq:?}");
+        assert_eq!(
+            sorted.len(),
+            before.len(),
+            "no repeats before the first success: {seq:?}"
+        );
+        assert_eq!(
+            &seq[first_zero..first_zero + 4],
+            &[0, 1, 2, 3],
+            "seed {seed}: {seq:?}"
+        );
         // Every joint has now moved: least recently actuated next.
         let lra = seq[first_zero + 4];
         assert!(!seq[first_zero + 1..first_zero + 4].contains(&lra) || first_zero + 4 >= 8);
@@ -170,6 +231,10 @@ fn expert_with_misleading_distances_tries_nearest_unmoved_first() {
     for seed in 0..20 {
         let seq = run_expert(&truth, &locations, 8, seed);
         let first_zero = seq.iter().position(|&j| j == 0).unwrap();
-        assert_eq!(&seq[first_zero..first_zero + 4], &[0, 2, 1, 2], "seed {seed}: {seq:?}");
+        assert_eq!(
+            &seq[first_zero..first_zero + 4],
+            &[0, 2, 1, 2],
+            "seed {seed}: {seq:?}"
+        );
     }
 }

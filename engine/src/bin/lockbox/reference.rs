@@ -33,7 +33,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let sweep = Sweep::load(path)?;
     let summary = crate::sweep::execute(&sweep, &args.out, args.threads, None, false)?;
     let report_dir = lockbox_reports::default_out_dir(&args.out);
-    crate::report::write(&args.out, &report_dir, &args.by).with_context(|| format!("report of {}", args.out.display()))?;
+    crate::report::write(&args.out, &report_dir, &args.by)
+        .with_context(|| format!("report of {}", args.out.display()))?;
     println!("{}", report_dir.join("index.html").display());
-    Ok(if summary.failures.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if summary.failures.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }

@@ -47,15 +47,41 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let truth = layout.truth();
     let mut strategy = resolve::strategy(&args.strategy, &truth)?;
     let mut prior = resolve::prior(&args.prior)?;
-    let seeds = TrialSeeds { sim: args.sim_seed.unwrap_or(args.seed), strategy: args.seed };
-    let setup = TrialSetup { layout: &layout, steps: args.steps, beta: BetaPrior { alpha: args.alpha, beta: args.alpha }, seeds, trace: false };
-    let record = run_trial(&setup, prior.as_mut(), strategy.as_mut()).with_context(|| format!("trial of {} on {}", args.strategy, args.lockbox.display()))?;
+    let seeds = TrialSeeds {
+        sim: args.sim_seed.unwrap_or(args.seed),
+        strategy: args.seed,
+    };
+    let setup = TrialSetup {
+        layout: &layout,
+        steps: args.steps,
+        beta: BetaPrior {
+            alpha: args.alpha,
+            beta: args.alpha,
+        },
+        seeds,
+        trace: false,
+    };
+    let record = run_trial(&setup, prior.as_mut(), strategy.as_mut())
+        .with_context(|| format!("trial of {} on {}", args.strategy, args.lockbox.display()))?;
 
     let names = layout.names();
-    println!("{} — strategy {}, prior {}, seed {}, α = β = {}", layout.name(), args.strategy, args.prior, args.seed, args.alpha);
-    println!("{:>4}  {:<12} {:<9} {:>9} {:>8} {:>10} {:>8} {:>10}", "step", "joint", "observed", "kl_truth", "correct", "not_opened", "entropy", "classified");
+    println!(
+        "{} — strategy {}, prior {}, seed {}, α = β = {}",
+        layout.name(),
+        args.strategy,
+        args.prior,
+        args.seed,
+        args.alpha
+    );
+    println!(
+        "{:>4}  {:<12} {:<9} {:>9} {:>8} {:>10} {:>8} {:>10}",
+        "step", "joint", "observed", "kl_truth", "correct", "not_opened", "entropy", "classified"
+    );
     for row in &record.rows {
-        let joint = row.joint.map(|j| format!("{j} {}", names[j])).unwrap_or_else(|| "-".into());
+        let joint = row
+            .joint
+            .map(|j| format!("{j} {}", names[j]))
+            .unwrap_or_else(|| "-".into());
         let observed = match (row.joint, row.observed) {
             (None, _) => "-",
             (Some(_), Some(true)) => "locked",
@@ -63,14 +89,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             (Some(_), None) => "failed",
         };
         let m = row.metrics;
-        println!("{:>4}  {:<12} {:<9} {:>9.4} {:>8.4} {:>10} {:>8.4} {:>10.3}", row.step, joint, observed, m.kl_truth, m.correct, m.not_opened, m.entropy, m.classified);
+        println!(
+            "{:>4}  {:<12} {:<9} {:>9.4} {:>8.4} {:>10} {:>8.4} {:>10.3}",
+            row.step, joint, observed, m.kl_truth, m.correct, m.not_opened, m.entropy, m.classified
+        );
     }
     let last = record.rows.last().expect("row for t = 0").metrics;
-    let opened = record.steps_to_open.map(|t| format!("opened at step {t}")).unwrap_or_else(|| "not opened".into());
-    println!("solved: {}, {opened}, final kl_truth {:.4}", record.solved, last.kl_truth);
+    let opened = record
+        .steps_to_open
+        .map(|t| format!("opened at step {t}"))
+        .unwrap_or_else(|| "not opened".into());
+    println!(
+        "solved: {}, {opened}, final kl_truth {:.4}",
+        record.solved, last.kl_truth
+    );
 
     if let Some(path) = &args.csv {
-        let file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+        let file =
+            File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
         let mut out = csv::Writer::from_writer(file);
         out.write_record(STEPS_HEADER)?;
         let key = TrialKey {
@@ -81,7 +117,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             trial: 0,
         };
         write_steps(&mut out, &key, seeds, &record)?;
-        out.flush().with_context(|| format!("cannot write {}", path.display()))?;
+        out.flush()
+            .with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -30,9 +30,16 @@ pub struct Args {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let sweep = Sweep::load(&args.file)?;
-    let out = args.out.clone().unwrap_or_else(|| default_out(&sweep, args.shard));
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&sweep, args.shard));
     let summary = execute(&sweep, &out, args.threads, args.shard, args.trace)?;
-    Ok(if summary.failures.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if summary.failures.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }
 
 /// Where a sweep's results go by default.
@@ -45,8 +52,19 @@ pub fn default_out(sweep: &Sweep, shard: Option<Shard>) -> PathBuf {
 }
 
 /// Runs a sweep with a progress display and prints its summary.
-pub fn execute(sweep: &Sweep, out: &Path, threads: usize, shard: Option<Shard>, trace: bool) -> anyhow::Result<SweepSummary> {
-    let options = RunOptions { out_dir: out.to_path_buf(), threads, shard, trace };
+pub fn execute(
+    sweep: &Sweep,
+    out: &Path,
+    threads: usize,
+    shard: Option<Shard>,
+    trace: bool,
+) -> anyhow::Result<SweepSummary> {
+    let options = RunOptions {
+        out_dir: out.to_path_buf(),
+        threads,
+        shard,
+        trace,
+    };
     let started = Instant::now();
     let reporter = Reporter::new();
     let summary = run_sweep(sweep, &options, &|p| reporter.report(p))?;
@@ -85,10 +103,19 @@ impl Reporter {
     fn new() -> Reporter {
         let bar = std::io::stderr().is_terminal().then(|| {
             let bar = ProgressBar::new(0);
-            bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} trials  {per_sec}  ETA {eta}  {msg}").expect("a valid template"));
+            bar.set_style(
+                ProgressStyle::with_template(
+                    "{bar:40} {pos}/{len} trials  {per_sec}  ETA {eta}  {msg}",
+                )
+                .expect("a valid template"),
+            );
             bar
         });
-        Reporter { bar, last_line: Mutex::new(None), started: Instant::now() }
+        Reporter {
+            bar,
+            last_line: Mutex::new(None),
+            started: Instant::now(),
+        }
     }
 
     fn report(&self, p: Progress) {
@@ -105,7 +132,11 @@ impl Reporter {
         if due {
             let elapsed = self.started.elapsed().as_secs_f64();
             let rate = p.done as f64 / elapsed.max(1e-9);
-            let eta = if rate > 0.0 { format!("{:.0} s", (p.total - p.done) as f64 / rate) } else { "?".into() };
+            let eta = if rate > 0.0 {
+                format!("{:.0} s", (p.total - p.done) as f64 / rate)
+            } else {
+                "?".into()
+            };
             eprintln!("progress: {}/{} trials, {:.0} trials/s, ETA {eta}, {} failed, {} skipped (done before)", p.done, p.total, rate, p.failed, p.skipped);
             *last = Some(Instant::now());
         }
