@@ -78,36 +78,17 @@ pub fn solved(truth: &Truth, ever_open: Config) -> bool {
 
 #[cfg(test)]
 mod tests {
-    use std::sync::Arc;
-
     use super::*;
-    use crate::belief::prior::Uniform;
-    use crate::belief::{BetaPrior, HypothesisSpace, PriorContext};
+    use crate::belief::BetaPrior;
     use crate::sim::DiscreteRule;
+    use crate::test_support::chain;
 
     fn chain3() -> Truth {
-        let rule = |locker, target| DiscreteRule {
-            locker,
-            target,
-            engages_when_closed: true,
-            engages_when_open: false,
-            probability: 1.0,
-        };
-        Truth::new(3, vec![rule(0, 1), rule(1, 2)], vec![2], Config::CLOSED)
+        chain(3)
     }
 
     fn uniform(n: usize) -> Belief {
-        let ctx = PriorContext {
-            n_joints: n,
-            locations: vec![[0.0, 0.0]; n],
-        };
-        Belief::new(
-            Arc::new(HypothesisSpace::one_to_one(n)),
-            BetaPrior::default(),
-            &mut Uniform,
-            &ctx,
-        )
-        .unwrap()
+        crate::test_support::uniform_belief(n, BetaPrior::default())
     }
 
     #[test]

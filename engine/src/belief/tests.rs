@@ -5,26 +5,11 @@ use std::sync::Arc;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::prior::{Adversarial, Uniform};
+use super::prior::Adversarial;
 use super::*;
 use crate::config::Config;
 
-fn ctx(n: usize) -> PriorContext {
-    PriorContext {
-        n_joints: n,
-        locations: (0..n).map(|i| [i as f64, 0.0]).collect(),
-    }
-}
-
-fn uniform_belief(n: usize, beta: BetaPrior) -> Belief {
-    Belief::new(
-        Arc::new(HypothesisSpace::one_to_one(n)),
-        beta,
-        &mut Uniform,
-        &ctx(n),
-    )
-    .unwrap()
-}
+use crate::test_support::{line_context as ctx, uniform_belief};
 
 fn assert_close(a: &[f64], b: &[f64], tol: f64) {
     assert_eq!(a.len(), b.len());

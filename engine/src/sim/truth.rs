@@ -124,21 +124,9 @@ impl Truth {
 mod tests {
     use super::*;
 
-    fn chain3() -> Truth {
-        // Joint i is locked while joint i-1 is closed.
-        let rule = |locker, target| DiscreteRule {
-            locker,
-            target,
-            engages_when_closed: true,
-            engages_when_open: false,
-            probability: 1.0,
-        };
-        Truth::new(3, vec![rule(0, 1), rule(1, 2)], vec![2], Config::CLOSED)
-    }
-
     #[test]
     fn chain_locks_follow_the_previous_joint() {
-        let t = chain3();
+        let t = crate::test_support::chain(3);
         assert_eq!(t.lockers(0), &[] as &[usize]);
         assert_eq!(t.lockers(2), &[1]);
         assert!(!t.is_locked(0, Config::CLOSED));

@@ -1,38 +1,13 @@
 //! Strategy tests: tie-breaking, the zero-information start, expert and oracle by hand.
 
-use std::sync::Arc;
-
 use super::*;
-use crate::belief::prior::Uniform;
-use crate::belief::{BetaPrior, HypothesisSpace, PriorContext};
+use crate::belief::BetaPrior;
 use crate::rng::rng_from_seed;
 use crate::sim::DiscreteRule;
-
-fn chain(n: usize) -> Truth {
-    let rules = (1..n)
-        .map(|i| DiscreteRule {
-            locker: i - 1,
-            target: i,
-            engages_when_closed: true,
-            engages_when_open: false,
-            probability: 1.0,
-        })
-        .collect();
-    Truth::new(n, rules, vec![n - 1], Config::CLOSED)
-}
+use crate::test_support::chain;
 
 fn uniform(n: usize) -> Belief {
-    let ctx = PriorContext {
-        n_joints: n,
-        locations: (0..n).map(|i| [i as f64, 0.0]).collect(),
-    };
-    Belief::new(
-        Arc::new(HypothesisSpace::one_to_one(n)),
-        BetaPrior::default(),
-        &mut Uniform,
-        &ctx,
-    )
-    .unwrap()
+    crate::test_support::uniform_belief(n, BetaPrior::default())
 }
 
 #[test]

@@ -1,0 +1,42 @@
+//! Fixtures shared by the unit tests.
+
+use std::sync::Arc;
+
+use crate::belief::prior::Uniform;
+use crate::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext};
+use crate::config::Config;
+use crate::sim::{DiscreteRule, Truth};
+
+/// A chain of `n` joints, all closed: joint `i` is locked while joint `i − 1` is closed; the goal
+/// is the last joint.
+pub fn chain(n: usize) -> Truth {
+    let rules = (1..n)
+        .map(|i| DiscreteRule {
+            locker: i - 1,
+            target: i,
+            engages_when_closed: true,
+            engages_when_open: false,
+            probability: 1.0,
+        })
+        .collect();
+    Truth::new(n, rules, vec![n - 1], Config::CLOSED)
+}
+
+/// The prior context of `n` joints on a line, one unit apart.
+pub fn line_context(n: usize) -> PriorContext {
+    PriorContext {
+        n_joints: n,
+        locations: (0..n).map(|i| [i as f64, 0.0]).collect(),
+    }
+}
+
+/// The uniform-prior belief over `n` joints before any observation.
+pub fn uniform_belief(n: usize, beta: BetaPrior) -> Belief {
+    Belief::new(
+        Arc::new(HypothesisSpace::one_to_one(n)),
+        beta,
+        &mut Uniform,
+        &line_context(n),
+    )
+    .unwrap()
+}
