@@ -6,12 +6,16 @@
 //! simulated robot, the belief, strategies (native and Rhai-scripted), metrics and experiments.
 //! The science is `SPEC.md`; the architecture is `ARCHITECTURE.md`.
 
-pub mod config;
-pub mod rng;
-pub mod layout;
-pub mod sim;
 pub mod belief;
-pub mod history;
-pub mod metrics;
-pub mod strategy;
+pub mod config;
 pub mod experiment;
+pub mod history;
+pub mod layout;
+pub mod metrics;
+pub mod rng;
+pub mod script;
+pub mod sim;
+pub mod strategy;
+
+#[cfg(test)]
+mod test_support;

@@ -72,11 +72,11 @@ pub enum TrialError {
     #[error(transparent)]
     Prior(#[from] PriorError),
     /// The strategy failed at a step.
-    #[error("step {step}: {source}")]
-    Strategy { step: usize, source: StrategyError },
+    #[error("step {step}: {error}")]
+    Strategy { step: usize, error: StrategyError },
     /// The robot refused an action.
-    #[error("step {step}: {source}")]
-    Robot { step: usize, source: RobotError },
+    #[error("step {step}: {error}")]
+    Robot { step: usize, error: RobotError },
 }
 
 /// Runs one trial on the simulated robot of `setup.layout`.
@@ -124,7 +124,7 @@ pub fn run_trial(
         };
         let joint = strategy
             .select(&ctx, &mut rng, &mut scores)
-            .map_err(|source| TrialError::Strategy { step: t, source })?;
+            .map_err(|error| TrialError::Strategy { step: t, error })?;
         if joint >= layout.n_joints() {
             let err = StrategyError::NotAJoint {
                 strategy: strategy.name().to_string(),
@@ -133,7 +133,7 @@ pub fn run_trial(
             };
             return Err(TrialError::Strategy {
                 step: t,
-                source: err,
+                error: err,
             });
         }
         if setup.trace {
@@ -141,7 +141,7 @@ pub fn run_trial(
         }
         let obs = robot
             .actuate(joint)
-            .map_err(|source| TrialError::Robot { step: t, source })?;
+            .map_err(|error| TrialError::Robot { step: t, error })?;
         if let Some(locked) = obs.perceived_locked {
             belief.observe(joint, obs.config_before, locked);
         }

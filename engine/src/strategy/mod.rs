@@ -20,7 +20,7 @@ use crate::sim::Truth;
 
 pub use expert::Expert;
 pub use lookahead::{Lookahead, LookaheadRule};
-pub use oracle::{shortest_opening, Oracle};
+pub use oracle::{first_actions, shortest_opening, Oracle};
 
 /// Everything a strategy may read when it decides.
 pub struct DecisionContext<'a> {
@@ -59,7 +59,11 @@ pub enum StrategyError {
     Script(String),
     /// A strategy returned something that is not a joint index.
     #[error("strategy {strategy:?} returned {value}, which is not a joint index (0 … {max})")]
-    NotAJoint { strategy: String, value: String, max: usize },
+    NotAJoint {
+        strategy: String,
+        value: String,
+        max: usize,
+    },
 }
 
 /// A strategy picks the next joint to actuate.
@@ -70,11 +74,24 @@ pub trait Strategy {
     /// Picks a joint. Random draws come from `rng`, the trial's generator. A strategy that
     /// scores the joints writes one score per joint into `scores` (for decision traces) and
     /// leaves it empty otherwise.
-    fn select(&mut self, ctx: &DecisionContext, rng: &mut TrialRng, scores: &mut Vec<f64>) -> Result<usize, StrategyError>;
+    fn select(
+        &mut self,
+        ctx: &DecisionContext,
+        rng: &mut TrialRng,
+        scores: &mut Vec<f64>,
+    ) -> Result<usize, StrategyError>;
 }
 
 /// Names of the native strategies.
-pub const NATIVE_STRATEGIES: &[&str] = &["random", "expert", "minent", "maxce", "maxce2", "maxce2_full", "oracle"];
+pub const NATIVE_STRATEGIES: &[&str] = &[
+    "random",
+    "expert",
+    "minent",
+    "maxce",
+    "maxce2",
+    "maxce2_full",
+    "oracle",
+];
 
 /// A native strategy by name; `truth` is used only by `oracle`.
 pub fn native(name: &str, truth: &Truth) -> Option<Box<dyn Strategy + Send>> {
@@ -97,7 +114,12 @@ impl Strategy for Random {
     fn name(&self) -> &str {
         "random"
     }
-    fn select(&mut self, ctx: &DecisionContext, rng: &mut TrialRng, _scores: &mut Vec<f64>) -> Result<usize, StrategyError> {
+    fn select(
+        &mut self,
+        ctx: &DecisionContext,
+        rng: &mut TrialRng,
+        _scores: &mut Vec<f64>,
+    ) -> Result<usize, StrategyError> {
         Ok(rng.gen_range(0..ctx.n_joints()))
     }
 }
@@ -118,20 +140,26 @@ pub fn tied(a: f64, b: f64) -> bool {
 /// The index of the largest score; ties (SPEC §3, relative 1e-12) broken uniformly by `rng`.
 pub fn choose_max(scores: &[f64], rng: &mut TrialRng) -> usize {
     let best = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let ties: Vec<usize> = (0..scores.len()).filter(|&j| tied(scores[j], best)).collect();
+    let ties: Vec<usize> = (0..scores.len())
+        .filter(|&j| tied(scores[j], best))
+        .collect();
     choose_uniform(&ties, rng)
 }
 
 /// The index of the smallest score; ties broken uniformly by `rng`.
 pub fn choose_min(scores: &[f64], rng: &mut TrialRng) -> usize {
     let best = scores.iter().copied().fold(f64::INFINITY, f64::min);
-    let ties: Vec<usize> = (0..scores.len()).filter(|&j| tied(scores[j], best)).collect();
+    let ties: Vec<usize> = (0..scores.len())
+        .filter(|&j| tied(scores[j], best))
+        .collect();
     choose_uniform(&ties, rng)
 }
 
 /// Joints never tried: no locking observation of them yet (SPEC §3, untried joints first).
 pub fn untried(belief: &Belief) -> Vec<usize> {
-    (0..belief.n_joints()).filter(|&j| belief.joint(j).n_observations() == 0).collect()
+    (0..belief.n_joints())
+        .filter(|&j| belief.joint(j).n_observations() == 0)
+        .collect()
 }
 
 #[cfg(test)]

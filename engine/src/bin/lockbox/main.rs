@@ -4,6 +4,7 @@ mod merge;
 mod reference;
 mod report;
 mod run;
+mod script;
 mod sim;
 mod sweep;
 mod validate;
@@ -36,6 +37,8 @@ enum Command {
     Report(report::Args),
     /// Run the reference comparison (scripts/reference.toml) into out/reference with its report.
     Reference(reference::Args),
+    /// Run a driver script (Rhai) that drives its own loop with the robot API.
+    Script(script::Args),
 }
 
 fn main() -> ExitCode {
@@ -48,6 +51,7 @@ fn main() -> ExitCode {
         Command::Merge(args) => merge::run(args),
         Command::Report(args) => report::run(args),
         Command::Reference(args) => reference::run(args),
+        Command::Script(args) => script::run(args),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,349 @@
+//! The belief as scripts see it: a belief *at a configuration*, its hypothetical outcomes, and
+//! configurations.
+//!
+//! A [`ScriptBelief`] is an `Arc<Belief>` and the configuration it stands at, so `b.outcomes(j)`
+//! needs no configuration and each outcome's belief is again a belief at its next
+//! configuration: look-ahead of any depth is a recursion over `outcomes`. Cloning one (which
+//! Rhai does whenever a value is read) copies a pointer.
+
+use std::cell::RefCell;
+use std::sync::Arc;
+
+use rhai::{Array, Dynamic, Engine, FLOAT, INT};
+
+use super::convert::{float_array, joint, ApiResult};
+use crate::belief::{Belief, JointBelief, Outcome};
+use crate::config::Config;
+
+/// A configuration as scripts see it: `c[j]` is 0 (closed) or 1 (open); it knows its length.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ScriptConfig {
+    /// The configuration.
+    pub config: Config,
+    /// Number of joints.
+    pub n: usize,
+}
+
+impl ScriptConfig {
+    /// `config` of a box with `n` joints.
+    pub fn new(config: Config, n: usize) -> ScriptConfig {
+        ScriptConfig { config, n }
+    }
+}
+
+/// A belief at a configuration.
+#[derive(Clone, Debug)]
+pub struct ScriptBelief {
+    belief: Arc<Belief>,
+    config: Config,
+}
+
+impl ScriptBelief {
+    /// `belief` standing at configuration `config`.
+    pub fn new(belief: Arc<Belief>, config: Config) -> ScriptBelief {
+        ScriptBelief { belief, config }
+    }
+
+    /// The belief.
+    pub fn belief(&self) -> &Belief {
+        &self.belief
+    }
+
+    /// The configuration it stands at.
+    pub fn config(&self) -> Config {
+        self.config
+    }
+
+    /// Number of joints.
+    pub fn n(&self) -> usize {
+        self.belief.n_joints()
+    }
+
+    /// Adds the observation of joint `j` at `before` and moves to the configuration it leaves:
+    /// `before` if locked, `before` with `j` flipped if not.
+    pub fn observe(&mut self, j: usize, before: Config, locked: bool) {
+        Arc::make_mut(&mut self.belief).observe(j, before, locked);
+        self.config = if locked { before } else { before.flipped(j) };
+    }
+
+    /// Moves to configuration `config` without observing (a robot whose observation failed).
+    pub fn set_config(&mut self, config: Config) {
+        self.config = config;
+    }
+
+    /// The two hypothetical steps of acting on `j` here, unlocked first.
+    pub fn outcomes(&self, j: usize) -> [ScriptOutcome; 2] {
+        self.belief
+            .outcomes(j, self.config)
+            .map(ScriptOutcome::from)
+    }
+}
+
+/// One hypothetical step: its probability, what is observed, and the belief it leaves.
+#[derive(Clone, Debug)]
+pub struct ScriptOutcome {
+    /// The joint acted on.
+    pub joint: usize,
+    /// Whether it was observed locked.
+    pub locked: bool,
+    /// Its predictive probability.
+    pub probability: f64,
+    /// The belief after, at the configuration after.
+    pub belief: ScriptBelief,
+}
+
+impl From<Outcome> for ScriptOutcome {
+    fn from(o: Outcome) -> ScriptOutcome {
+        ScriptOutcome {
+            joint: o.joint,
+            locked: o.locked,
+            probability: o.probability,
+            belief: ScriptBelief::new(Arc::new(o.belief), o.config),
+        }
+    }
+}
+
+thread_local! {
+    /// The joint belief changed by a hypothetical step in [`expected_kl`], reused.
+    static SCRATCH: RefCell<Option<JointBelief>> = const { RefCell::new(None) };
+}
+
+/// `E_ℓ KL(b0 ‖ b')` over the two outcomes `b'` of acting on `j` from `b`: exactly
+/// `Σ_o o.p * b0.kl(o.belief)` over `b.outcomes(j)`, term for term, without building the
+/// outcome beliefs (the step is taken on a scratch copy of the one joint it changes).
+pub fn expected_kl(b0: &Belief, b: &ScriptBelief, j: usize) -> f64 {
+    let (belief, c) = (&*b.belief, b.config);
+    let now = belief.joint(j);
+    let p_locked = belief.predictive_locked(j, c);
+    SCRATCH.with(|cell| {
+        let mut slot = cell.borrow_mut();
+        let scratch = slot.get_or_insert_with(|| now.clone());
+        let mut score = 0.0;
+        for (locked, p) in [(false, 1.0 - p_locked), (true, p_locked)] {
+            scratch.copy_from(now);
+            scratch.observe(belief.space(), belief.beta(), c, locked);
+            // Belief::kl's sum, in joint order, with the changed joint read from the scratch.
+            let kl: f64 = (0..b0.n_joints())
+                .map(|k| {
+                    if k == j {
+                        b0.joint(j).kl(scratch)
+                    } else {
+                        b0.joint_kl(k, belief)
+                    }
+                })
+                .sum();
+            score += p * kl;
+        }
+        score
+    })
+}
+
+fn config_index(c: &ScriptConfig, j: INT) -> ApiResult<usize> {
+    joint(j, c.n)
+}
+
+/// Registers `Config`, `Belief` and `Outcome`.
+pub(crate) fn register(engine: &mut Engine) {
+    engine
+        .register_type_with_name::<ScriptConfig>("Config")
+        .register_indexer_get(|c: &mut ScriptConfig, j: INT| -> ApiResult<INT> {
+            Ok(c.config.bit(config_index(c, j)?) as INT)
+        })
+        .register_fn(
+            "is_open",
+            |c: &mut ScriptConfig, j: INT| -> ApiResult<bool> {
+                Ok(c.config.is_open(config_index(c, j)?))
+            },
+        )
+        .register_fn(
+            "flipped",
+            |c: &mut ScriptConfig, j: INT| -> ApiResult<ScriptConfig> {
+                Ok(ScriptConfig::new(
+                    c.config.flipped(config_index(c, j)?),
+                    c.n,
+                ))
+            },
+        )
+        .register_fn("len", |c: &mut ScriptConfig| c.n as INT)
+        .register_get("bits", |c: &mut ScriptConfig| c.config.0 as INT)
+        .register_fn("to_array", |c: &mut ScriptConfig| -> Array {
+            (0..c.n)
+                .map(|j| Dynamic::from(c.config.bit(j) as INT))
+                .collect()
+        })
+        .register_fn("to_string", |c: &mut ScriptConfig| c.config.to_bits(c.n))
+        .register_fn("to_debug", |c: &mut ScriptConfig| {
+            format!("Config({})", c.config.to_bits(c.n))
+        })
+        .register_fn("==", |a: ScriptConfig, b: ScriptConfig| {
+            a.config == b.config
+        })
+        .register_fn("!=", |a: ScriptConfig, b: ScriptConfig| {
+            a.config != b.config
+        })
+        // `a | b`: joints open in either (e.g. the joints ever opened).
+        .register_fn("|", |a: ScriptConfig, b: ScriptConfig| {
+            ScriptConfig::new(Config(a.config.0 | b.config.0), a.n.max(b.n))
+        });
+
+    engine
+        .register_type_with_name::<ScriptBelief>("Belief")
+        .register_get("n", |b: &mut ScriptBelief| b.n() as INT)
+        .register_get("n_joints", |b: &mut ScriptBelief| b.n() as INT)
+        .register_get("config", |b: &mut ScriptBelief| {
+            ScriptConfig::new(b.config, b.n())
+        })
+        .register_fn("at", |b: &mut ScriptBelief, c: ScriptConfig| {
+            ScriptBelief::new(b.belief.clone(), c.config)
+        })
+        .register_fn(
+            "posterior",
+            |b: &mut ScriptBelief, j: INT| -> ApiResult<Array> {
+                Ok(float_array(b.belief.posterior(joint(j, b.n())?)))
+            },
+        )
+        .register_fn(
+            "observations",
+            |b: &mut ScriptBelief, j: INT| -> ApiResult<INT> {
+                Ok(b.belief.joint(joint(j, b.n())?).n_observations() as INT)
+            },
+        )
+        .register_get("hypotheses", |b: &mut ScriptBelief| -> Array {
+            b.belief
+                .space()
+                .hypotheses()
+                .iter()
+                .map(|h| Dynamic::from(h.label()))
+                .collect()
+        })
+        .register_fn("entropy", |b: &mut ScriptBelief| b.belief.entropy())
+        .register_fn(
+            "entropy",
+            |b: &mut ScriptBelief, j: INT| -> ApiResult<FLOAT> {
+                Ok(b.belief.joint_entropy(joint(j, b.n())?))
+            },
+        )
+        .register_fn(
+            "kl",
+            |b: &mut ScriptBelief, other: ScriptBelief| -> ApiResult<FLOAT> {
+                same_box(b, &other)?;
+                Ok(b.belief.kl(&other.belief))
+            },
+        )
+        .register_fn(
+            "kl",
+            |b: &mut ScriptBelief, j: INT, other: ScriptBelief| -> ApiResult<FLOAT> {
+                same_box(b, &other)?;
+                Ok(b.belief.joint_kl(joint(j, b.n())?, &other.belief))
+            },
+        )
+        .register_fn(
+            "kl_joint",
+            |b: &mut ScriptBelief, j: INT, other: ScriptBelief| -> ApiResult<FLOAT> {
+                same_box(b, &other)?;
+                Ok(b.belief.joint_kl(joint(j, b.n())?, &other.belief))
+            },
+        )
+        .register_fn(
+            "cross_entropy",
+            |b: &mut ScriptBelief, other: ScriptBelief| -> ApiResult<FLOAT> {
+                same_box(b, &other)?;
+                Ok(b.belief.cross_entropy(&other.belief))
+            },
+        )
+        .register_fn(
+            "cross_entropy",
+            |b: &mut ScriptBelief, j: INT, other: ScriptBelief| -> ApiResult<FLOAT> {
+                same_box(b, &other)?;
+                Ok(b.belief
+                    .joint_cross_entropy(joint(j, b.n())?, &other.belief))
+            },
+        )
+        .register_fn(
+            "predictive",
+            |b: &mut ScriptBelief, j: INT| -> ApiResult<FLOAT> {
+                Ok(b.belief.predictive_locked(joint(j, b.n())?, b.config))
+            },
+        )
+        .register_fn(
+            "predictive",
+            |b: &mut ScriptBelief, j: INT, c: ScriptConfig| -> ApiResult<FLOAT> {
+                Ok(b.belief.predictive_locked(joint(j, b.n())?, c.config))
+            },
+        )
+        .register_fn(
+            "expected_kl",
+            |b: &mut ScriptBelief, j: INT| -> ApiResult<FLOAT> {
+                let j = joint(j, b.n())?;
+                Ok(expected_kl(&b.belief, b, j))
+            },
+        )
+        .register_fn(
+            "expected_kl",
+            |b0: &mut ScriptBelief, b: ScriptBelief, j: INT| -> ApiResult<FLOAT> {
+                same_box(b0, &b)?;
+                Ok(expected_kl(&b0.belief, &b, joint(j, b.n())?))
+            },
+        )
+        .register_fn(
+            "outcomes",
+            |b: &mut ScriptBelief, j: INT| -> ApiResult<Array> {
+                let [free, locked] = b.outcomes(joint(j, b.n())?);
+                Ok(vec![Dynamic::from(free), Dynamic::from(locked)])
+            },
+        )
+        .register_fn(
+            "observe",
+            |b: &mut ScriptBelief, j: INT, before: ScriptConfig, locked: bool| -> ApiResult<()> {
+                let j = joint(j, b.n())?;
+                b.observe(j, before.config, locked);
+                Ok(())
+            },
+        )
+        .register_fn("to_string", |b: &mut ScriptBelief| describe_belief(b))
+        .register_fn("to_debug", |b: &mut ScriptBelief| describe_belief(b));
+
+    engine
+        .register_type_with_name::<ScriptOutcome>("Outcome")
+        .register_get("joint", |o: &mut ScriptOutcome| o.joint as INT)
+        .register_get("locked", |o: &mut ScriptOutcome| o.locked)
+        .register_get("probability", |o: &mut ScriptOutcome| o.probability)
+        .register_get("p", |o: &mut ScriptOutcome| o.probability)
+        .register_get("belief", |o: &mut ScriptOutcome| o.belief.clone())
+        .register_get("config", |o: &mut ScriptOutcome| {
+            ScriptConfig::new(o.belief.config, o.belief.n())
+        })
+        .register_fn("to_string", |o: &mut ScriptOutcome| describe_outcome(o))
+        .register_fn("to_debug", |o: &mut ScriptOutcome| describe_outcome(o));
+}
+
+fn same_box(a: &ScriptBelief, b: &ScriptBelief) -> ApiResult<()> {
+    if a.n() == b.n() {
+        Ok(())
+    } else {
+        Err(super::convert::api_error(format!(
+            "the beliefs are over different boxes ({} and {} joints)",
+            a.n(),
+            b.n()
+        )))
+    }
+}
+
+fn describe_belief(b: &ScriptBelief) -> String {
+    format!(
+        "Belief(N = {}, at {}, entropy {:.4})",
+        b.n(),
+        b.config.to_bits(b.n()),
+        b.belief.entropy()
+    )
+}
+
+fn describe_outcome(o: &ScriptOutcome) -> String {
+    let what = if o.locked { "locked" } else { "moved" };
+    format!(
+        "Outcome(joint {} {what}, p = {:.4}, then at {})",
+        o.joint,
+        o.probability,
+        o.belief.config.to_bits(o.belief.n())
+    )
+}

@@ -1,0 +1,450 @@
+//! Driver scripts: experiments that run their own loop with the robot action API.
+//!
+//! `lockbox script FILE [ARGS]` runs a script's top-level code with everything strategy scripts
+//! see plus: `load_layout(path)`, `sim_robot(layout, seed)`, `robot.actuate(j)` (an
+//! `Observation`), `new_belief(layout, prior, alpha)`, `belief.observe(obs)`,
+//! `new_strategy(spec, layout, seed)` with `s.select(belief, history)`, `metrics(belief, layout,
+//! config, ever_open)` and `run_trial(layout, strategy, prior, steps, seed)`. `ARGS` holds the
+//! command-line arguments. Files can be read only as layouts and scripts; nothing is written.
+//! Printing goes where the caller says: the library never prints.
+
+use std::path::Path;
+use std::sync::{Arc, Mutex};
+
+use rhai::{Array, Dynamic, Engine, Map, Scope, FLOAT, INT};
+use thiserror::Error;
+
+use super::belief::{ScriptBelief, ScriptConfig};
+use super::context::lock;
+use super::convert::{api_error, joint, ApiResult};
+use super::engine::{self, sandboxed_engine, Entry, ScriptLimits};
+use super::errors::{ScriptError, ScriptLoadError};
+use super::locate;
+use crate::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext};
+use crate::config::Config;
+use crate::experiment::{resolve, run_trial, TrialSeeds, TrialSetup};
+use crate::history::Step;
+use crate::layout::Layout;
+use crate::metrics::{self, Metrics};
+use crate::rng::{rng_from_seed, TrialRng};
+use crate::sim::{Observation, Robot, SimRobot};
+use crate::strategy::{DecisionContext, Strategy};
+
+/// A driver script has no entry function: its top-level code runs.
+const DRIVER: Entry = Entry {
+    name: "",
+    params: 0,
+    signature: "",
+    role: "driver",
+};
+
+/// Why a driver script failed.
+#[derive(Debug, Error)]
+pub enum DriverError {
+    /// It could not be loaded.
+    #[error(transparent)]
+    Load(#[from] ScriptLoadError),
+    /// It failed while running.
+    #[error(transparent)]
+    Run(#[from] ScriptError),
+}
+
+/// Runs the driver script at `path` with `ARGS = args`; `print` receives what it prints.
+pub fn run_driver(
+    path: &Path,
+    args: &[String],
+    limits: &ScriptLimits,
+    print: impl Fn(&str) + Send + Sync + 'static,
+) -> Result<(), DriverError> {
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|cause| ScriptLoadError::Read {
+        path: shown.clone(),
+        cause,
+    })?;
+    let engine = driver_engine(limits, print);
+    let mut scope = Scope::new();
+    let argv: Array = args.iter().map(|a| Dynamic::from(a.clone())).collect();
+    scope.push_constant("ARGS", argv);
+    let script = engine::compile(&engine, &scope, &text, &shown, &DRIVER)?;
+    locate::reset();
+    engine
+        .run_ast_with_scope(&mut scope, &script.ast)
+        .map_err(|err| {
+            let trace = locate::is_unpositioned_limit(&err).then(locate::last);
+            ScriptError::from_eval_traced(&shown, &err, limits, trace.as_ref(), false)
+        })?;
+    Ok(())
+}
+
+/// The engine of driver scripts: the sandbox, the driver API, `print`/`debug` to `print`, and
+/// the position tracer (a driver cannot be re-run to locate a limit: it has side effects).
+pub fn driver_engine(
+    limits: &ScriptLimits,
+    print: impl Fn(&str) + Send + Sync + 'static,
+) -> Engine {
+    let mut engine = sandboxed_engine(limits);
+    locate::install_tracer(&mut engine);
+    let print = Arc::new(print);
+    let debug = print.clone();
+    engine.on_print(move |text| print(text));
+    engine.on_debug(move |text, _, at| debug(&format!("[debug {at}] {text}")));
+    register(&mut engine, *limits);
+    engine
+}
+
+/// A layout as driver scripts see it.
+#[derive(Clone)]
+pub struct ScriptLayout(Arc<Layout>);
+
+/// A simulated robot; copies of it in a script are the same robot.
+#[derive(Clone)]
+pub struct ScriptRobot {
+    robot: Arc<Mutex<SimRobot>>,
+    n: usize,
+}
+
+/// What one `actuate` observed.
+#[derive(Clone)]
+pub struct ScriptObservation {
+    obs: Arc<Observation>,
+    n: usize,
+}
+
+impl ScriptObservation {
+    fn step(&self) -> Step {
+        let o = &self.obs;
+        Step {
+            joint: o.joint,
+            config_before: o.config_before,
+            config_after: o.config_after,
+            observed: o.perceived_locked,
+            moved: o.moved,
+        }
+    }
+}
+
+/// A strategy (native or script) with its own generator, for drivers that decide step by step.
+#[derive(Clone)]
+pub struct ScriptStrategyHandle {
+    inner: Arc<Mutex<(Box<dyn Strategy + Send>, TrialRng)>>,
+    layout: Arc<Layout>,
+    name: String,
+}
+
+fn metrics_map(m: &Metrics) -> Map {
+    let mut map = Map::new();
+    map.insert("kl_truth".into(), Dynamic::from(m.kl_truth));
+    map.insert("correct".into(), Dynamic::from(m.correct));
+    map.insert("not_opened".into(), Dynamic::from(m.not_opened as INT));
+    map.insert("entropy".into(), Dynamic::from(m.entropy));
+    map.insert("classified".into(), Dynamic::from(m.classified));
+    map
+}
+
+fn observed(value: Option<bool>) -> Dynamic {
+    value.map_or(Dynamic::UNIT, Dynamic::from)
+}
+
+fn new_belief(
+    layout: &Layout,
+    prior: &str,
+    alpha: FLOAT,
+    limits: &ScriptLimits,
+) -> ApiResult<ScriptBelief> {
+    if !(alpha.is_finite() && alpha > 0.0) {
+        return Err(api_error(format!(
+            "new_belief: alpha must be a positive number, got {alpha}"
+        )));
+    }
+    let mut prior =
+        resolve::prior_with_limits(prior, limits).map_err(|e| api_error(e.to_string()))?;
+    let ctx = PriorContext {
+        n_joints: layout.n_joints(),
+        locations: layout.locations(),
+    };
+    let space = Arc::new(HypothesisSpace::one_to_one(layout.n_joints()));
+    let belief = Belief::new(
+        space,
+        BetaPrior { alpha, beta: alpha },
+        prior.as_mut(),
+        &ctx,
+    )
+    .map_err(|e| api_error(e.to_string()))?;
+    Ok(ScriptBelief::new(Arc::new(belief), layout.initial_config()))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn trial_summary(
+    layout: &Layout,
+    strategy: &str,
+    prior: &str,
+    steps: INT,
+    seed: INT,
+    alpha: FLOAT,
+    limits: &ScriptLimits,
+) -> ApiResult<Map> {
+    let steps = usize::try_from(steps)
+        .map_err(|_| api_error(format!("run_trial: steps must be ≥ 0, got {steps}")))?;
+    if !(alpha.is_finite() && alpha > 0.0) {
+        return Err(api_error(format!(
+            "run_trial: alpha must be a positive number, got {alpha}"
+        )));
+    }
+    let truth = layout.truth();
+    let mut strategy = resolve::strategy_with_limits(strategy, &truth, limits)
+        .map_err(|e| api_error(e.to_string()))?;
+    let mut prior =
+        resolve::prior_with_limits(prior, limits).map_err(|e| api_error(e.to_string()))?;
+    let seeds = TrialSeeds {
+        sim: seed as u64,
+        strategy: seed as u64,
+    };
+    let setup = TrialSetup {
+        layout,
+        steps,
+        beta: BetaPrior { alpha, beta: alpha },
+        seeds,
+        trace: false,
+    };
+    let record = run_trial(&setup, prior.as_mut(), strategy.as_mut())
+        .map_err(|e| api_error(format!("run_trial: {e}")))?;
+    let mut summary = Map::new();
+    summary.insert("solved".into(), Dynamic::from(record.solved));
+    summary.insert(
+        "steps_to_open".into(),
+        record
+            .steps_to_open
+            .map_or(Dynamic::UNIT, |t| Dynamic::from(t as INT)),
+    );
+    let joints: Array = record
+        .rows
+        .iter()
+        .filter_map(|r| r.joint)
+        .map(|j| Dynamic::from(j as INT))
+        .collect();
+    summary.insert("joints".into(), Dynamic::from(joints));
+    let rows: Array = record
+        .rows
+        .iter()
+        .map(|r| {
+            let mut row = metrics_map(&r.metrics);
+            row.insert("step".into(), Dynamic::from(r.step as INT));
+            row.insert(
+                "joint".into(),
+                r.joint.map_or(Dynamic::UNIT, |j| Dynamic::from(j as INT)),
+            );
+            row.insert("observed".into(), observed(r.observed));
+            Dynamic::from(row)
+        })
+        .collect();
+    summary.insert("rows".into(), Dynamic::from(rows));
+    let last = record
+        .rows
+        .last()
+        .expect("a trial has a row for t = 0")
+        .metrics;
+    summary.insert("last".into(), Dynamic::from(metrics_map(&last)));
+    Ok(summary)
+}
+
+fn register(engine: &mut Engine, limits: ScriptLimits) {
+    engine
+        .register_type_with_name::<ScriptLayout>("Layout")
+        .register_get("name", |l: &mut ScriptLayout| l.0.name().to_string())
+        .register_get("family", |l: &mut ScriptLayout| l.0.family().to_string())
+        .register_get("n", |l: &mut ScriptLayout| l.0.n_joints() as INT)
+        .register_get("names", |l: &mut ScriptLayout| -> Array {
+            l.0.names().into_iter().map(Dynamic::from).collect()
+        })
+        .register_get("goals", |l: &mut ScriptLayout| -> Array {
+            l.0.goals()
+                .iter()
+                .map(|&g| Dynamic::from(g as INT))
+                .collect()
+        })
+        .register_get("initial_config", |l: &mut ScriptLayout| {
+            ScriptConfig::new(l.0.initial_config(), l.0.n_joints())
+        })
+        .register_fn(
+            "distance",
+            |l: &mut ScriptLayout, i: INT, k: INT| -> ApiResult<FLOAT> {
+                let n = l.0.n_joints();
+                Ok(l.0.distance(joint(i, n)?, joint(k, n)?))
+            },
+        )
+        .register_fn("to_string", |l: &mut ScriptLayout| {
+            format!("Layout({}, {} joints)", l.0.name(), l.0.n_joints())
+        });
+    engine.register_fn("load_layout", |path: &str| -> ApiResult<ScriptLayout> {
+        Layout::load(Path::new(path))
+            .map(|l| ScriptLayout(Arc::new(l)))
+            .map_err(|e| api_error(e.to_string()))
+    });
+
+    engine
+        .register_type_with_name::<ScriptRobot>("Robot")
+        .register_fn(
+            "actuate",
+            |r: &mut ScriptRobot, j: INT| -> ApiResult<ScriptObservation> {
+                let j = joint(j, r.n)?;
+                let obs = lock(&r.robot)
+                    .actuate(j)
+                    .map_err(|e| api_error(e.to_string()))?;
+                Ok(ScriptObservation {
+                    obs: Arc::new(obs),
+                    n: r.n,
+                })
+            },
+        )
+        .register_get("config", |r: &mut ScriptRobot| {
+            ScriptConfig::new(lock(&r.robot).config(), r.n)
+        })
+        .register_get("positions", |r: &mut ScriptRobot| -> Array {
+            lock(&r.robot)
+                .positions()
+                .iter()
+                .map(|&q| Dynamic::from(q))
+                .collect()
+        });
+    engine.register_fn("sim_robot", |layout: ScriptLayout, seed: INT| ScriptRobot {
+        robot: Arc::new(Mutex::new(SimRobot::new(
+            &layout.0,
+            rng_from_seed(seed as u64),
+        ))),
+        n: layout.0.n_joints(),
+    });
+
+    engine
+        .register_type_with_name::<ScriptObservation>("Observation")
+        .register_get("joint", |o: &mut ScriptObservation| o.obs.joint as INT)
+        .register_get("locked", |o: &mut ScriptObservation| {
+            observed(o.obs.perceived_locked)
+        })
+        .register_get("observed", |o: &mut ScriptObservation| {
+            observed(o.obs.perceived_locked)
+        })
+        .register_get("moved", |o: &mut ScriptObservation| o.obs.moved)
+        .register_get("distance", |o: &mut ScriptObservation| o.obs.distance)
+        .register_get("config_before", |o: &mut ScriptObservation| {
+            ScriptConfig::new(o.obs.config_before, o.n)
+        })
+        .register_get("config_after", |o: &mut ScriptObservation| {
+            ScriptConfig::new(o.obs.config_after, o.n)
+        })
+        .register_get("failed_phase", |o: &mut ScriptObservation| {
+            o.obs
+                .failed_phase
+                .map_or(Dynamic::UNIT, |p| Dynamic::from(p.name().to_string()))
+        })
+        .register_fn("to_string", describe_observation)
+        .register_fn("to_debug", describe_observation);
+
+    engine.register_fn(
+        "new_belief",
+        move |layout: ScriptLayout, prior: &str, alpha: FLOAT| {
+            new_belief(&layout.0, prior, alpha, &limits)
+        },
+    );
+    engine.register_fn("new_belief", move |layout: ScriptLayout, prior: &str| {
+        new_belief(&layout.0, prior, BetaPrior::default().alpha, &limits)
+    });
+    // `b.observe(obs)`: adds what the robot perceived (nothing if a phase failed) and moves the
+    // belief to the configuration the robot is in now.
+    engine.register_fn("observe", |b: &mut ScriptBelief, obs: ScriptObservation| {
+        let o = &obs.obs;
+        if let Some(locked) = o.perceived_locked {
+            b.observe(o.joint, o.config_before, locked);
+        }
+        b.set_config(o.config_after);
+    });
+    engine.register_fn(
+        "metrics",
+        |b: ScriptBelief,
+         layout: ScriptLayout,
+         config: ScriptConfig,
+         ever_open: ScriptConfig|
+         -> Map {
+            metrics_map(&metrics::measure(
+                b.belief(),
+                &layout.0.truth(),
+                config.config,
+                ever_open.config,
+            ))
+        },
+    );
+
+    engine
+        .register_type_with_name::<ScriptStrategyHandle>("Strategy")
+        .register_get("name", |s: &mut ScriptStrategyHandle| s.name.clone())
+        .register_fn("select", |s: &mut ScriptStrategyHandle, b: ScriptBelief, history: Array| -> ApiResult<INT> {
+            let steps: Vec<Step> = history
+                .iter()
+                .map(|h| h.clone().try_cast::<ScriptObservation>().map(|o| o.step()))
+                .collect::<Option<_>>()
+                .ok_or_else(|| api_error("s.select(belief, history): history must be an array of the observations robot.actuate returned"))?;
+            let names = s.layout.names();
+            let locations = s.layout.locations();
+            let ctx = DecisionContext { belief: b.belief(), config: b.config(), step: steps.len(), history: &steps, locations: &locations, names: &names };
+            let mut guard = lock(&s.inner);
+            let (strategy, rng) = &mut *guard;
+            let joint = strategy.select(&ctx, rng, &mut Vec::new()).map_err(|e| api_error(e.to_string()))?;
+            Ok(joint as INT)
+        });
+    engine.register_fn(
+        "new_strategy",
+        move |spec: &str, layout: ScriptLayout, seed: INT| -> ApiResult<ScriptStrategyHandle> {
+            let strategy = resolve::strategy_with_limits(spec, &layout.0.truth(), &limits)
+                .map_err(|e| api_error(e.to_string()))?;
+            Ok(ScriptStrategyHandle {
+                name: resolve::display_name(spec),
+                inner: Arc::new(Mutex::new((strategy, rng_from_seed(seed as u64)))),
+                layout: layout.0,
+            })
+        },
+    );
+
+    engine.register_fn(
+        "run_trial",
+        move |layout: ScriptLayout, strategy: &str, prior: &str, steps: INT, seed: INT| {
+            trial_summary(
+                &layout.0,
+                strategy,
+                prior,
+                steps,
+                seed,
+                BetaPrior::default().alpha,
+                &limits,
+            )
+        },
+    );
+    engine.register_fn(
+        "run_trial",
+        move |layout: ScriptLayout,
+              strategy: &str,
+              prior: &str,
+              steps: INT,
+              seed: INT,
+              alpha: FLOAT| {
+            trial_summary(&layout.0, strategy, prior, steps, seed, alpha, &limits)
+        },
+    );
+    // Ever-open bookkeeping without a robot: the configuration with every joint closed.
+    engine.register_fn("closed_config", |layout: ScriptLayout| {
+        ScriptConfig::new(Config::CLOSED, layout.0.n_joints())
+    });
+}
+
+fn describe_observation(o: &mut ScriptObservation) -> String {
+    let what = match (o.obs.perceived_locked, o.obs.failed_phase) {
+        (_, Some(phase)) => format!("no observation ({phase} failed)"),
+        (Some(true), None) => "locked".to_string(),
+        (Some(false), None) => "free".to_string(),
+        (None, None) => "no observation".to_string(),
+    };
+    format!(
+        "Observation(joint {}, {what}, {} -> {})",
+        o.obs.joint,
+        o.obs.config_before.to_bits(o.n),
+        o.obs.config_after.to_bits(o.n)
+    )
+}

@@ -1,0 +1,33 @@
+// expectimax — depth-d expectimax of the KL from the root belief b0 to the leaf (SPEC §3 extra):
+//
+//     V_1(b) = max_j E_ℓ KL(b0 ‖ b')
+//     V_d(b) = max_j E_ℓ V_{d−1}(b')          (b' at the configuration the outcome leaves)
+//
+// and act by the argmax at the root. d = 1 is maxce, d = 2 is maxce2_full (and chooses exactly
+// like them). The work grows as (2N)^d: d = 3 at N = 6 visits 1728 leaves per decision.
+
+fn depth() { 3 }
+
+fn select(ctx) {
+    let untried = ctx.untried(); if !untried.is_empty() { return ctx.choose(untried); }   // untried joints first
+
+    let b0 = ctx.belief;
+    let scores = [];
+    for j in 0..ctx.n { scores.push(expected(b0, b0, j, depth())); }
+    ctx.argmax(scores)
+}
+
+// E_ℓ V_{d−1}(b') of acting on j from b, with E_ℓ KL(b0 ‖ b') at the last step.
+fn expected(b0, b, j, d) {
+    if d == 1 { return b0.expected_kl(b, j); }
+    let value = 0.0;
+    for o in b.outcomes(j) { value += o.p * best(b0, o.belief, d - 1); }
+    value
+}
+
+// V_d(b) = max_j E_ℓ V_{d−1}(b').
+fn best(b0, b, d) {
+    let values = [];
+    for j in 0..b.n { values.push(expected(b0, b, j, d)); }
+    values.max()
+}

@@ -1,0 +1,16 @@
+// maxce — maximum expected cross entropy between the belief now and after (SPEC §3):
+//
+//     argmax_j  E_ℓ KL(b ‖ b')
+//
+// `b.expected_kl(j)` is that expectation over the two hypothetical steps of acting on j:
+// Σ_o o.p * b.kl(o.belief) over b.outcomes(j), computed in one native call (outcomes/maxce.rhai
+// spells the sum out; both choose exactly alike, the one-call form is about twice as fast).
+
+fn select(ctx) {
+    let untried = ctx.untried(); if !untried.is_empty() { return ctx.choose(untried); }   // untried joints first
+
+    let b = ctx.belief;
+    let scores = [];
+    for j in 0..ctx.n { scores.push(b.expected_kl(j)); }
+    ctx.argmax(scores)
+}
