@@ -306,3 +306,51 @@ fn bad_sweep_files_name_the_key_and_line() {
         assert!(err.contains(&format!("bad.toml:{line}:")), "{err}");
     }
 }
+
+#[test]
+fn a_sweep_with_a_broken_script_records_its_failures_and_completes_the_rest() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Fine for two steps, then loops forever: the sweep's operations limit stops it.
+    fs::write(
+        tmp.path().join("stuck.rhai"),
+        "fn select(ctx) {\n    if ctx.step < 2 { return 0; }\n    loop { }\n}\n",
+    )
+    .unwrap();
+    fs::copy(
+        repo().join("strategies/infogain.rhai"),
+        tmp.path().join("infogain.rhai"),
+    )
+    .unwrap();
+    let text = format!(
+        "name = \"broken\"\nlockboxes = [{:?}]\npriors = [\"uniform\"]\nstrategies = [\"maxce\", \"stuck.rhai\", \"infogain.rhai\"]\ntrials = 2\nsteps = 6\nmax_operations = 20000\n",
+        repo().join("lockboxes/serial-4.toml").display().to_string(),
+    );
+    let path = tmp.path().join("broken.toml");
+    fs::write(&path, text).unwrap();
+    let sweep = Sweep::load(&path).unwrap();
+    let out = tmp.path().join("out");
+    let summary = run(&sweep, &out, 2, None);
+    assert_eq!(summary.ran, 6);
+    assert_eq!(summary.failures.len(), 2, "{:?}", summary.failures);
+    for failure in &summary.failures {
+        assert!(failure.contains("serial-4 / uniform / stuck"), "{failure}");
+        assert!(
+            failure.contains("stuck.rhai:3:"),
+            "names the script line: {failure}"
+        );
+        assert!(failure.contains("step 2"), "names the step: {failure}");
+    }
+    let trials = fs::read_to_string(out.join("trials.csv")).unwrap();
+    let completed = trials.lines().skip(1).filter(|l| l.ends_with(',')).count();
+    assert_eq!(
+        completed, 4,
+        "maxce and infogain trials all complete:\n{trials}"
+    );
+    assert_eq!(
+        fs::read_to_string(out.join("steps.csv"))
+            .unwrap()
+            .lines()
+            .count(),
+        1 + 4 * 7
+    );
+}

@@ -110,10 +110,14 @@ fn run_planned(
 ) -> Result<TrialRecord, String> {
     let attempt = || -> Result<TrialRecord, String> {
         let lockbox = &sweep.lockboxes[plan.lockbox];
-        let mut prior = resolve::prior(&sweep.priors[plan.prior]).map_err(|e| e.to_string())?;
-        let mut strategy =
-            resolve::strategy(&sweep.strategies[plan.strategy], &truths[plan.lockbox])
-                .map_err(|e| e.to_string())?;
+        let mut prior = resolve::prior_with_limits(&sweep.priors[plan.prior], &sweep.limits)
+            .map_err(|e| e.to_string())?;
+        let mut strategy = resolve::strategy_with_limits(
+            &sweep.strategies[plan.strategy],
+            &truths[plan.lockbox],
+            &sweep.limits,
+        )
+        .map_err(|e| e.to_string())?;
         let setup = TrialSetup {
             layout: &lockbox.layout,
             steps: sweep.steps,

@@ -11,6 +11,7 @@
 //! steps = 30        # actions per trial
 //! seed = 1          # the sweep seed; every trial's seeds derive from it
 //! alpha = 0.1       # α = β of the cells' Beta prior (default 0.1)
+//! max_operations = 50_000_000   # per script call (default: ScriptLimits' default)
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -22,6 +23,7 @@ use toml::Spanned;
 
 use crate::layout::Layout;
 use crate::rng::derive_seed;
+use crate::script::{is_script_path as is_script, ScriptLimits};
 
 use super::resolve::display_name;
 use super::trial::TrialSeeds;
@@ -64,6 +66,7 @@ struct RawSweep {
     seed: u64,
     #[serde(default = "default_alpha")]
     alpha: Spanned<f64>,
+    max_operations: Option<Spanned<i64>>,
 }
 
 fn default_steps() -> Spanned<i64> {
@@ -104,6 +107,8 @@ pub struct Sweep {
     pub seed: u64,
     /// α = β of the cells' Beta prior.
     pub alpha: f64,
+    /// Limits of every strategy and prior script of the sweep.
+    pub limits: ScriptLimits,
     /// SHA-256 over the definition and the contents of every file it uses.
     pub hash: String,
 }
@@ -121,10 +126,6 @@ pub struct TrialPlan {
     pub strategy: usize,
     /// Trial index within the combination.
     pub trial: usize,
-}
-
-fn is_script(spec: &str) -> bool {
-    spec.ends_with(".rhai") || spec.contains('/') || spec.contains('\\')
 }
 
 impl Sweep {
@@ -172,6 +173,10 @@ impl Sweep {
             Ok(v as usize)
         };
         let trials = positive(&raw.trials, "trials")?;
+        let mut limits = ScriptLimits::default();
+        if let Some(ops) = &raw.max_operations {
+            limits.max_operations = positive(ops, "max_operations")? as u64;
+        }
         let steps = positive(&raw.steps, "steps")?;
         let alpha = *raw.alpha.get_ref();
         if !(alpha.is_finite() && alpha > 0.0) {
@@ -279,6 +284,7 @@ impl Sweep {
             steps,
             seed: raw.seed,
             alpha,
+            limits,
             hash,
         })
     }

@@ -34,6 +34,9 @@ pub struct Args {
     /// α = β of the Beta prior of every cell.
     #[arg(long, default_value_t = 0.1)]
     alpha: f64,
+    /// Operations one call of a strategy or prior script may take.
+    #[arg(long, default_value_t = lockbox::script::ScriptLimits::DEFAULT_MAX_OPERATIONS)]
+    max_operations: u64,
     /// Also write the steps as tidy CSV (the columns of steps.csv).
     #[arg(long)]
     csv: Option<PathBuf>,
@@ -45,8 +48,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let layout = Layout::load(&args.lockbox)?;
     let truth = layout.truth();
-    let mut strategy = resolve::strategy(&args.strategy, &truth)?;
-    let mut prior = resolve::prior(&args.prior)?;
+    let limits = lockbox::script::ScriptLimits {
+        max_operations: args.max_operations,
+        ..Default::default()
+    };
+    let mut strategy = resolve::strategy_with_limits(&args.strategy, &truth, &limits)?;
+    let mut prior = resolve::prior_with_limits(&args.prior, &limits)?;
     let seeds = TrialSeeds {
         sim: args.sim_seed.unwrap_or(args.seed),
         strategy: args.seed,
