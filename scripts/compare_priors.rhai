@@ -12,15 +12,18 @@ let trials = if ARGS.len() > 2 { parse_int(ARGS[2]) } else { 10 };
 let steps = if ARGS.len() > 3 { parse_int(ARGS[3]) } else { 30 };
 let priors = ["strategies/priors/uniform.rhai", "strategies/priors/adversarial.rhai", "strategies/priors/proximity.rhai"];
 
-// The median of a sorted array of numbers.
-fn median(xs) {
-    let n = xs.len();
-    if n % 2 == 1 { xs[n / 2] } else { (xs[n / 2 - 1] + xs[n / 2]) / 2.0 }
+// The median steps to open of `trials` trials, `opened_at` (sorted) holding the solved ones:
+// unsolved trials count as +∞, as in the report, so "-" when half or more did not open.
+fn median(opened_at, trials) {
+    let hi = trials / 2;
+    let lo = if trials % 2 == 1 { hi } else { hi - 1 };
+    if hi >= opened_at.len() { return "-"; }
+    fixed((opened_at[lo] + opened_at[hi]) / 2.0, 1)
 }
 
 let layout = load_layout(layout_path);
 print(`${layout.name}: strategy ${strategy}, ${trials} trials of ${steps} steps`);
-print("prior         solved  median steps to open  mean final kl_truth");
+print("prior         solved  median steps to open  mean final kl_truth   (median: unsolved = ∞)");
 for prior in priors {
     let solved = 0;
     let opened_at = [];
@@ -31,7 +34,7 @@ for prior in priors {
         kl += trial.last.kl_truth;
     }
     opened_at.sort();
-    let median_steps = if opened_at.is_empty() { "-" } else { fixed(median(opened_at), 1) };
+    let median_steps = median(opened_at, trials);
     let name = prior.split("/")[-1].split(".")[0];
     print(name.padded(14) + `${solved}/${trials}`.padded(8) + median_steps.padded(22) + fixed(kl / trials, 4));
 }
