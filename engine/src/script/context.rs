@@ -13,7 +13,7 @@ use rand::Rng;
 use rhai::{Array, Dynamic, Engine, Map, FLOAT, INT};
 
 use super::belief::{ScriptBelief, ScriptConfig};
-use super::convert::{api_error, joint, joint_array, joints, numbers, ApiResult};
+use super::convert::{api_error, joint, joint_array, joints, location_array, numbers, ApiResult};
 use crate::config::Config;
 use crate::history::Step;
 use crate::rng::{rng_from_seed, TrialRng};
@@ -187,11 +187,7 @@ pub(crate) fn register(engine: &mut Engine) {
             },
         )
         .register_get("locations", |c: &mut ScriptContext| -> Array {
-            c.decision
-                .locations
-                .iter()
-                .map(|p| Dynamic::from(vec![Dynamic::from(p[0]), Dynamic::from(p[1])]))
-                .collect()
+            location_array(&c.decision.locations)
         })
         .register_fn(
             "distance",

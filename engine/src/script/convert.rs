@@ -78,6 +78,14 @@ pub(crate) fn float_array(values: &[f64]) -> Array {
     values.iter().map(|&x| Dynamic::from(x)).collect()
 }
 
+/// Joint locations as a script array of `[x, y]` arrays.
+pub(crate) fn location_array(locations: &[[f64; 2]]) -> Array {
+    locations
+        .iter()
+        .map(|p| Dynamic::from(vec![Dynamic::from(p[0]), Dynamic::from(p[1])]))
+        .collect()
+}
+
 /// A value as a message shows it: `"left" (a string)`, `2.5 (a float)`, `() (nothing)`.
 pub(crate) fn describe(value: &Dynamic) -> String {
     if value.is_unit() {

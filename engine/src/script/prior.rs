@@ -10,7 +10,7 @@ use std::sync::Arc;
 
 use rhai::{Array, CallFnOptions, Dynamic, Engine, Scope, FLOAT, INT};
 
-use super::convert::{describe, joint, numbers, ApiResult};
+use super::convert::{describe, joint, location_array, numbers, ApiResult};
 use super::engine::{self, Entry, Script, ScriptLimits};
 use super::errors::{ScriptError, ScriptLoadError};
 use super::locate;
@@ -126,11 +126,7 @@ pub(crate) fn register(engine: &mut Engine) {
             c.ctx.n_joints as INT
         })
         .register_get("locations", |c: &mut ScriptPriorContext| -> Array {
-            c.ctx
-                .locations
-                .iter()
-                .map(|p| Dynamic::from(vec![Dynamic::from(p[0]), Dynamic::from(p[1])]))
-                .collect()
+            location_array(&c.ctx.locations)
         })
         .register_fn(
             "distance",
