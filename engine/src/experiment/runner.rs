@@ -143,11 +143,11 @@ fn run_planned(
     }
 }
 
-/// The bytes of one trial's rows in the three files.
+/// One trial's rows in the three files, formatted (by the worker that ran it).
 struct TrialRows {
-    steps: Vec<u8>,
-    decisions: Vec<u8>,
-    trial: Vec<u8>,
+    steps: String,
+    decisions: String,
+    trial: String,
 }
 
 fn format_rows(
@@ -172,8 +172,13 @@ fn format_rows(
             write_trial(&mut trial, &key, seeds, joints, sweep.steps, Err(&one_line))?;
         }
     }
-    let bytes =
-        |w: csv::Writer<Vec<u8>>| w.into_inner().map_err(|e| csv::Error::from(e.into_error()));
+    let bytes = |w: csv::Writer<Vec<u8>>| -> csv::Result<String> {
+        let bytes = w
+            .into_inner()
+            .map_err(|e| csv::Error::from(e.into_error()))?;
+        // The writer was given only `String`s, so its output is UTF-8.
+        Ok(String::from_utf8(bytes).expect("CSV of strings is UTF-8"))
+    };
     Ok(TrialRows {
         steps: bytes(steps)?,
         decisions: bytes(decisions)?,
@@ -210,17 +215,12 @@ struct Collected {
 }
 
 impl Collected {
-    fn add(&mut self, ordinal: usize, rows: &TrialRows) {
-        let lines = |bytes: &[u8]| -> Vec<String> {
-            String::from_utf8_lossy(bytes)
-                .split_inclusive('\n')
-                .map(str::to_string)
-                .collect()
-        };
-        self.trials.insert(ordinal, lines(&rows.trial));
-        self.steps.insert(ordinal, lines(&rows.steps));
+    /// Keeps a trial's rows, each file's as one block of lines.
+    fn add(&mut self, ordinal: usize, rows: TrialRows) {
+        self.trials.insert(ordinal, vec![rows.trial]);
+        self.steps.insert(ordinal, vec![rows.steps]);
         if !rows.decisions.is_empty() {
-            self.decisions.insert(ordinal, lines(&rows.decisions));
+            self.decisions.insert(ordinal, vec![rows.decisions]);
         }
     }
 
@@ -345,30 +345,42 @@ pub fn run_sweep(
         skipped,
     };
     progress(state);
-    let (sender, receiver) = mpsc::channel::<(TrialPlan, Result<TrialRecord, String>)>();
+    type Finished = (TrialPlan, Option<String>, csv::Result<TrialRows>);
+    let (sender, receiver) = mpsc::channel::<Finished>();
     let written: Result<(), RunError> = std::thread::scope(|scope| {
         let (truths, jobs, trace) = (&truths, &jobs, options.trace);
         scope.spawn(move || {
             pool.install(|| {
                 jobs.par_iter().for_each_with(sender, |sender, plan| {
                     let outcome = run_planned(sweep, truths, plan, trace);
+                    let rows = format_rows(sweep, plan, &outcome);
                     // The receiver only goes away when writing failed; nothing left to do then.
-                    let _ = sender.send((plan.clone(), outcome));
+                    let _ = sender.send((plan.clone(), outcome.err(), rows));
                 });
             });
         });
-        for (plan, outcome) in receiver {
-            let rows = format_rows(sweep, &plan, &outcome).map_err(|e| StoreError::Io {
+        for (plan, failure, rows) in receiver {
+            let rows = rows.map_err(|e| StoreError::Io {
                 path: dir.display().to_string(),
                 cause: e.into(),
             })?;
-            append(&mut steps_file, dir, ResultsFile::Steps, &rows.steps)?;
+            append(
+                &mut steps_file,
+                dir,
+                ResultsFile::Steps,
+                rows.steps.as_bytes(),
+            )?;
             if let Some(file) = decisions_file.as_mut() {
-                append(file, dir, ResultsFile::Decisions, &rows.decisions)?;
+                append(file, dir, ResultsFile::Decisions, rows.decisions.as_bytes())?;
             }
-            append(&mut trials_file, dir, ResultsFile::Trials, &rows.trial)?;
-            collected.add(plan.ordinal, &rows);
-            if let Err(message) = &outcome {
+            append(
+                &mut trials_file,
+                dir,
+                ResultsFile::Trials,
+                rows.trial.as_bytes(),
+            )?;
+            collected.add(plan.ordinal, rows);
+            if let Some(message) = &failure {
                 state.failed += 1;
                 failures.push(format!("{}: {message}", trial_label(sweep, &plan)));
             }
