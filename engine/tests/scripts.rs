@@ -404,7 +404,7 @@ fn an_endless_loop_is_stopped_by_the_operations_limit_where_it_loops() {
             "loop.rhai:3:",
             "stopped after 100000 operations",
             "an endless loop",
-            "ScriptLimits::max_operations",
+            "`max_operations` in a sweep file",
         ],
     );
     // Inside a helper: the helper's line, and the call chain.

@@ -175,7 +175,7 @@ fn describe(err: &EvalAltResult, limits: &ScriptLimits) -> String {
     use EvalAltResult as E;
     match err {
         E::ErrorTooManyOperations(_) => format!(
-            "the script was stopped after {} operations (an endless loop, or more work than the limit allows); make it cheaper, or raise the operations limit (ScriptLimits::max_operations; `lockbox script --max-operations`)",
+            "the script was stopped after {} operations (an endless loop, or more work than the limit allows); make it cheaper, or raise the operations limit (`--max-operations` of `lockbox run` and `lockbox script`, `max_operations` in a sweep file)",
             limits.max_operations
         ),
         E::ErrorStackOverflow(_) => format!(
