@@ -5,6 +5,31 @@
 //! picks its next action by an exploration strategy. This crate is the engine: layouts, the
 //! simulated robot, the belief, strategies (native and Rhai-scripted), metrics and experiments.
 //! The science is `SPEC.md`; the architecture is `ARCHITECTURE.md`.
+//!
+//! One trial of `maxce` on the robot lockbox, with a uniform prior over dependencies:
+//!
+//! ```
+//! use lockbox::belief::{prior::Uniform, BetaPrior};
+//! use lockbox::experiment::{run_trial, TrialSeeds, TrialSetup};
+//! use lockbox::layout::Layout;
+//! use lockbox::strategy;
+//!
+//! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../lockboxes/robot.toml");
+//! let layout = Layout::load(std::path::Path::new(path)).unwrap();
+//! let mut maxce = strategy::native("maxce", &layout.truth()).unwrap();
+//! let setup = TrialSetup {
+//!     layout: &layout,
+//!     steps: 30,
+//!     beta: BetaPrior::default(), // α = β = 0.1
+//!     seeds: TrialSeeds { sim: 1, strategy: 1 },
+//!     trace: false,
+//! };
+//! let record = run_trial(&setup, &mut Uniform, maxce.as_mut()).unwrap();
+//! assert_eq!(record.rows.len(), 31); // t = 0 … 30
+//! let last = record.rows[30].metrics;
+//! assert!(last.kl_truth < record.rows[0].metrics.kl_truth); // it learned something
+//! ```
+#![warn(missing_docs)]
 
 pub mod belief;
 pub mod config;

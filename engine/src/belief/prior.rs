@@ -29,36 +29,63 @@ pub enum PriorError {
     /// Wrong number of weights.
     #[error("prior {prior:?} gave {got} weights for joint {joint}; it must give N+1 = {expected} (index 0 = I, index 1+k = joint k)")]
     WrongLength {
+        /// The prior's name.
         prior: String,
+        /// The joint concerned.
         joint: usize,
+        /// How many weights it gave.
         got: usize,
+        /// How many it must give.
         expected: usize,
     },
     /// A NaN or infinite weight.
     #[error("prior {prior:?} gave a non-finite weight {value} for joint {joint}, hypothesis {index}; weights must be finite numbers ≥ 0")]
     NotFinite {
+        /// The prior's name.
         prior: String,
+        /// The joint concerned.
         joint: usize,
+        /// The hypothesis index.
         index: usize,
+        /// The offending value.
         value: f64,
     },
     /// A negative weight.
     #[error("prior {prior:?} gave a negative weight {value} for joint {joint}, hypothesis {index}; weights must be ≥ 0")]
     Negative {
+        /// The prior's name.
         prior: String,
+        /// The joint concerned.
         joint: usize,
+        /// The hypothesis index.
         index: usize,
+        /// The offending value.
         value: f64,
     },
     /// Every weight zero.
     #[error("prior {prior:?} gave only zero weights for joint {joint}; at least one hypothesis needs a positive weight")]
-    AllZero { prior: String, joint: usize },
+    AllZero {
+        /// The prior's name.
+        prior: String,
+        /// The joint concerned.
+        joint: usize,
+    },
     /// A prior that cannot be formed for this box.
     #[error("prior {prior:?} cannot be used here: {reason}")]
-    Unusable { prior: String, reason: String },
+    Unusable {
+        /// The prior's name.
+        prior: String,
+        /// Why.
+        reason: String,
+    },
     /// An unknown prior name.
     #[error("unknown prior {name:?}; known priors: {known}, or a path to a prior script (*.rhai)")]
-    Unknown { name: String, known: String },
+    Unknown {
+        /// The name as written.
+        name: String,
+        /// The names that are known, comma-separated.
+        known: String,
+    },
 }
 
 /// A prior over every joint's hypotheses.

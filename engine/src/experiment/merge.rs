@@ -19,12 +19,20 @@ pub enum MergeError {
     NoManifest(String),
     /// Folders of different sweeps.
     #[error("{a} and {b} hold different sweeps (sweep hash or settings differ); merge only shards of one sweep")]
-    Different { a: String, b: String },
+    Different {
+        /// One folder.
+        a: String,
+        /// The other folder.
+        b: String,
+    },
     /// The same trial in two folders.
     #[error("trial #{ordinal} of the sweep appears in both {a} and {b}; each shard must hold distinct trials")]
     Duplicate {
+        /// The trial's canonical position.
         ordinal: usize,
+        /// One folder.
         a: String,
+        /// The other folder.
         b: String,
     },
 }

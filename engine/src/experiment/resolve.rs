@@ -20,10 +20,20 @@ use crate::strategy::{self, Strategy, NATIVE_STRATEGIES};
 pub enum ResolveError {
     /// Neither a native strategy nor a script path.
     #[error("unknown strategy {name:?}; known strategies: {known}, or a path to a strategy script (*.rhai)")]
-    UnknownStrategy { name: String, known: String },
+    UnknownStrategy {
+        /// The name as written.
+        name: String,
+        /// The names that are known, comma-separated.
+        known: String,
+    },
     /// Neither a built-in prior nor a script path.
     #[error("unknown prior {name:?}; known priors: {known}, or a path to a prior script (*.rhai)")]
-    UnknownPrior { name: String, known: String },
+    UnknownPrior {
+        /// The name as written.
+        name: String,
+        /// The names that are known, comma-separated.
+        known: String,
+    },
     /// A script that could not be loaded: unreadable, a syntax error (file:line:column), or
     /// without the function its role needs.
     #[error(transparent)]

@@ -73,10 +73,20 @@ pub enum RunError {
     Store(#[from] StoreError),
     /// The folder holds results of another sweep (or shard, or engine version).
     #[error("{dir} holds results of a different run ({what}); rerun with another --out, or delete the folder to start over")]
-    Mismatch { dir: String, what: String },
+    Mismatch {
+        /// The results folder.
+        dir: String,
+        /// What differs.
+        what: String,
+    },
     /// The thread pool could not be built.
     #[error("cannot start {threads} worker threads: {reason}")]
-    Threads { threads: usize, reason: String },
+    Threads {
+        /// The thread count asked for.
+        threads: usize,
+        /// Why.
+        reason: String,
+    },
 }
 
 /// A human label for a trial, used in error messages.

@@ -21,12 +21,20 @@ use super::results::{DECISIONS_HEADER, STEPS_HEADER, TRIALS_HEADER};
 pub enum StoreError {
     /// A file could not be read or written.
     #[error("{path}: {cause}")]
-    Io { path: String, cause: std::io::Error },
+    Io {
+        /// The file.
+        path: String,
+        /// The operating system's reason.
+        cause: std::io::Error,
+    },
     /// A file does not look like what the engine writes.
     #[error("{path}:{line}: {message}")]
     Malformed {
+        /// The file.
         path: String,
+        /// 1-based line.
         line: usize,
+        /// What is wrong and how to fix it.
         message: String,
     },
 }

@@ -33,19 +33,30 @@ use super::trial::TrialSeeds;
 pub enum SweepError {
     /// The file could not be read.
     #[error("{path}: cannot read the sweep file: {cause}")]
-    Read { path: String, cause: std::io::Error },
+    Read {
+        /// The file.
+        path: String,
+        /// The operating system's reason.
+        cause: std::io::Error,
+    },
     /// The file is not a valid sweep.
     #[error("{file}:{line}: {message}")]
     Invalid {
+        /// The sweep file.
         file: String,
+        /// 1-based line.
         line: usize,
+        /// What is wrong and how to fix it.
         message: String,
     },
     /// A lockbox of the sweep is not a valid layout.
     #[error("{file}:{line}: in key `lockboxes`: {source}")]
     Layout {
+        /// The sweep file.
         file: String,
+        /// 1-based line.
         line: usize,
+        /// The layout's own error.
         source: crate::layout::LayoutError,
     },
 }

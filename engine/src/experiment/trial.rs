@@ -73,10 +73,20 @@ pub enum TrialError {
     Prior(#[from] PriorError),
     /// The strategy failed at a step.
     #[error("step {step}: {error}")]
-    Strategy { step: usize, error: StrategyError },
+    Strategy {
+        /// The step at which it failed.
+        step: usize,
+        /// What went wrong.
+        error: StrategyError,
+    },
     /// The robot refused an action.
     #[error("step {step}: {error}")]
-    Robot { step: usize, error: RobotError },
+    Robot {
+        /// The step at which it failed.
+        step: usize,
+        /// What went wrong.
+        error: RobotError,
+    },
 }
 
 /// Runs one trial on the simulated robot of `setup.layout`.

@@ -60,8 +60,11 @@ pub enum StrategyError {
     /// A strategy returned something that is not a joint index.
     #[error("strategy {strategy:?} returned {value}, which is not a joint index (0 … {max})")]
     NotAJoint {
+        /// The strategy's name.
         strategy: String,
+        /// The offending value.
         value: String,
+        /// The largest joint index.
         max: usize,
     },
 }
