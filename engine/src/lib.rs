@@ -41,6 +41,7 @@ pub mod rng;
 pub mod script;
 pub mod sim;
 pub mod strategy;
+mod toml_position;
 
 #[cfg(test)]
 mod test_support;

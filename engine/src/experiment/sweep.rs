@@ -24,6 +24,7 @@ use toml::Spanned;
 use crate::layout::Layout;
 use crate::rng::derive_seed;
 use crate::script::{is_script_path as is_script, ScriptLimits};
+use crate::toml_position::{Locator, Positioned};
 
 use super::resolve::display_name;
 use super::trial::TrialSeeds;
@@ -60,6 +61,19 @@ pub enum SweepError {
         source: crate::layout::LayoutError,
     },
 }
+
+impl From<Positioned> for SweepError {
+    fn from(p: Positioned) -> SweepError {
+        SweepError::Invalid {
+            file: p.file,
+            line: p.line,
+            message: p.message,
+        }
+    }
+}
+
+/// Where the sweep file's keys are documented, for "missing key" messages.
+const SWEEP_DOCS: &str = "scripts/README.md";
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -153,16 +167,10 @@ impl Sweep {
     pub fn parse(text: &str, path: &Path) -> Result<Sweep, SweepError> {
         let file = path.display().to_string();
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        let line_of = |offset: usize| text[..offset.min(text.len())].matches('\n').count() + 1;
-        let invalid = |span: std::ops::Range<usize>, message: String| SweepError::Invalid {
-            file: file.clone(),
-            line: line_of(span.start),
-            message,
-        };
-        let raw: RawSweep = toml::from_str(text).map_err(|e| {
-            let message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
-            invalid(e.span().unwrap_or(0..0), message)
-        })?;
+        let loc: Locator<SweepError> = Locator::new(text, &file, SWEEP_DOCS);
+        let line_of = |offset: usize| loc.line_of(offset);
+        let invalid = |span: std::ops::Range<usize>, message: String| loc.error(span, message);
+        let raw: RawSweep = toml::from_str(text).map_err(|e| loc.toml_error(&e))?;
 
         let name = raw.name.get_ref().trim().to_string();
         if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {

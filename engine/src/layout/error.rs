@@ -1,6 +1,6 @@
 //! Errors of loading a layout: the file, the line, what is wrong and how to fix it.
 
-use std::ops::Range;
+use crate::toml_position::Positioned;
 
 /// Why a layout could not be loaded.
 ///
@@ -47,110 +47,18 @@ impl LayoutError {
     }
 }
 
-/// Turns byte spans of one text into `file:line` errors.
-pub(crate) struct Locator<'a> {
-    text: &'a str,
-    file: &'a str,
-}
-
-impl<'a> Locator<'a> {
-    /// A locator for `text`, read from `file`.
-    pub(crate) fn new(text: &'a str, file: &'a str) -> Locator<'a> {
-        Locator { text, file }
-    }
-
-    /// The 1-based line holding byte `offset` (clamped to the text).
-    pub(crate) fn line_of(&self, offset: usize) -> usize {
-        let mut end = offset.min(self.text.len());
-        // A span from toml always starts on a char boundary, but clamp safely for any input.
-        while !self.text.is_char_boundary(end) {
-            end -= 1;
-        }
-        self.text[..end].matches('\n').count() + 1
-    }
-
-    /// An error at `span` with `message` (newlines folded so that it stays one line).
-    pub(crate) fn error(&self, span: Range<usize>, message: impl Into<String>) -> LayoutError {
+impl From<Positioned> for LayoutError {
+    fn from(p: Positioned) -> LayoutError {
         LayoutError::Invalid {
-            file: self.file.to_string(),
-            line: self.line_of(span.start),
-            message: one_line(&message.into()),
+            file: p.file,
+            line: p.line,
+            message: p.message,
         }
     }
-
-    /// The error for a TOML syntax or schema failure (unknown key, wrong type, missing key).
-    ///
-    /// toml names the key in its unknown-, missing- and duplicate-key messages but not in type
-    /// or value errors ("invalid type: string, expected f64"), so those get the key written
-    /// before the value.
-    pub(crate) fn toml_error(&self, err: &toml::de::Error) -> LayoutError {
-        let span = err.span().unwrap_or(0..0);
-        let message = err.message().trim();
-        let message = if let Some(rest) = message.strip_prefix("unknown field ") {
-            let rest = rest.replacen(", expected one of ", "; the keys allowed here are ", 1);
-            format!(
-                "unknown key {}",
-                rest.replacen(", expected ", "; the key allowed here is ", 1)
-            )
-        } else if let Some(key) = message.strip_prefix("missing field ") {
-            format!("missing key {key}; add it (lockboxes/README.md lists every key)")
-        } else if message.starts_with("duplicate key") {
-            format!("{message}; write each key once")
-        } else if let Some(key) = self.key_before(span.start) {
-            format!("key `{key}`: {message}")
-        } else {
-            message.to_string()
-        };
-        self.error(span, message)
-    }
-
-    /// The key of a `key = value` whose value starts at `offset` on the same line, or the table
-    /// of a `[table]` header there.
-    fn key_before(&self, offset: usize) -> Option<&'a str> {
-        let offset = offset.min(self.text.len());
-        let prefix = self.text.get(..offset)?;
-        let line = &prefix[prefix.rfind('\n').map_or(0, |i| i + 1)..];
-        let is_key_char = |c: char| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.' | '"');
-        let key = match line.rfind('=') {
-            Some(eq) => {
-                let before = line[..eq].trim_end();
-                &before[before.rfind(|c| !is_key_char(c)).map_or(0, |i| i + 1)..]
-            }
-            None if line.trim_start().starts_with('[') => line.trim_start(),
-            None => return None,
-        };
-        let key = key.trim_matches(|c| c == '"' || c == '[' || c == ']' || c == ' ');
-        (!key.is_empty()).then_some(key)
-    }
 }
 
-fn one_line(message: &str) -> String {
-    message.split_whitespace().collect::<Vec<_>>().join(" ")
-}
+/// Positions in a layout file, giving [`LayoutError`]s.
+pub(crate) type Locator<'a> = crate::toml_position::Locator<'a, LayoutError>;
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn type_errors_name_their_key() {
-        let text = "name = \"x\"\n[[joint]]\nrange = [0, \"x\"]\n";
-        let loc = Locator::new(text, "f.toml");
-        let value = text.find("\"x\"]").unwrap();
-        assert_eq!(loc.key_before(value), Some("range"));
-        assert_eq!(loc.key_before(text.find("]]").unwrap()), Some("joint"));
-    }
-
-    #[test]
-    fn lines_count_from_one_and_clamp() {
-        let loc = Locator::new("a\nb\nc", "f.toml");
-        assert_eq!(loc.line_of(0), 1);
-        assert_eq!(loc.line_of(2), 2);
-        assert_eq!(loc.line_of(4), 3);
-        assert_eq!(loc.line_of(99), 3);
-        let err = loc.error(2..3, "bad\n  thing");
-        assert_eq!(loc.key_before(0), None);
-        assert_eq!(err.to_string(), "f.toml:2: bad thing");
-        assert_eq!(err.line(), Some(2));
-    }
-}
+/// Where a layout's keys are documented, for "missing key" messages.
+pub(crate) const LAYOUT_DOCS: &str = "lockboxes/README.md";

@@ -73,7 +73,7 @@ impl Layout {
 
     /// Checks layout `text`; `source` is the file name shown in errors.
     pub fn parse(text: &str, source: &str) -> Result<Layout, LayoutError> {
-        let loc = Locator::new(text, source);
+        let loc = Locator::new(text, source, error::LAYOUT_DOCS);
         let raw: raw::RawLayout = toml::from_str(text).map_err(|err| loc.toml_error(&err))?;
         build::build(raw, &loc)
     }
