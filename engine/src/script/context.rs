@@ -35,7 +35,8 @@ pub struct ScriptStep {
 pub(crate) struct Decision {
     pub belief: ScriptBelief,
     pub step: usize,
-    pub history: Vec<Step>,
+    /// Shared with the strategy, which appends to it: never copied per decision.
+    pub history: Arc<Vec<Step>>,
     pub names: Arc<Vec<String>>,
     pub locations: Arc<Vec<[f64; 2]>>,
 }

@@ -11,6 +11,7 @@ use super::convert::describe;
 use super::engine::{self, Entry, Script, ScriptLimits};
 use super::errors::{ScriptError, ScriptLoadError};
 use super::locate;
+use crate::history::Step;
 use crate::rng::TrialRng;
 use crate::sim::Truth;
 use crate::strategy::{DecisionContext, Strategy, StrategyError};
@@ -33,6 +34,8 @@ pub struct ScriptStrategy {
     trial: Arc<TrialState>,
     names: Arc<Vec<String>>,
     locations: Arc<Vec<[f64; 2]>>,
+    /// The trial's history so far, extended by the new steps at each decision.
+    history: Arc<Vec<Step>>,
 }
 
 impl ScriptStrategy {
@@ -57,6 +60,7 @@ impl ScriptStrategy {
             trial: Arc::new(TrialState::new(Some(truth.clone()))),
             names: Arc::new(Vec::new()),
             locations: Arc::new(Vec::new()),
+            history: Arc::new(Vec::new()),
         })
     }
 
@@ -68,10 +72,19 @@ impl ScriptStrategy {
         if self.locations.as_slice() != ctx.locations {
             self.locations = Arc::new(ctx.locations.to_vec());
         }
+        // A trial's history only grows: append what is new (checking the last known step).
+        let known = self.history.len();
+        let continues = ctx.history.len() >= known
+            && (known == 0 || ctx.history[known - 1] == self.history[known - 1]);
+        if continues {
+            Arc::make_mut(&mut self.history).extend_from_slice(&ctx.history[known..]);
+        } else {
+            self.history = Arc::new(ctx.history.to_vec());
+        }
         let decision = Decision {
             belief: ScriptBelief::new(Arc::new(ctx.belief.clone()), ctx.config),
             step: ctx.step,
-            history: ctx.history.to_vec(),
+            history: self.history.clone(),
             names: self.names.clone(),
             locations: self.locations.clone(),
         };
