@@ -7,22 +7,11 @@ use std::process::Command;
 use lockbox::config::Config;
 use lockbox::layout::{JointKind, Layout, LayoutError, Limit};
 
+mod common;
+use common::{load_layout as load, repo, shipped_layout_files as shipped};
+
 fn lockboxes_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../lockboxes")
-}
-
-fn shipped() -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(lockboxes_dir())
-        .unwrap()
-        .map(|entry| entry.unwrap().path())
-        .filter(|path| path.extension().is_some_and(|ext| ext == "toml"))
-        .collect();
-    files.sort();
-    files
-}
-
-fn load(name: &str) -> Layout {
-    Layout::load(&lockboxes_dir().join(name)).unwrap_or_else(|err| panic!("{err}"))
+    repo().join("lockboxes")
 }
 
 // ---------------------------------------------------------------------------------------------

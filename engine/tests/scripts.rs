@@ -1,7 +1,7 @@
 //! End-to-end tests of the Rhai host: the shipped scripts against the native strategies and
 //! priors, the sandbox's positioned errors, the script API, and driver scripts.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 use std::sync::{Arc, Mutex};
 
@@ -15,28 +15,16 @@ use lockbox::script::driver::{run_driver, DriverError};
 use lockbox::script::ScriptLimits;
 use lockbox::strategy::StrategyError;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+mod common;
+use common::{repo as root, shipped_layouts as layouts};
 
 /// The absolute path of a file of the repository.
 fn shipped(path: &str) -> String {
     root().join(path).display().to_string()
 }
 
-/// Every shipped layout, by file name.
-fn layouts() -> Vec<Layout> {
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(root().join("lockboxes"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    paths.sort();
-    paths.iter().map(|p| Layout::load(p).unwrap()).collect()
-}
-
 fn layout(name: &str) -> Layout {
-    Layout::load(&root().join("lockboxes").join(format!("{name}.toml"))).unwrap()
+    common::load_layout(&format!("{name}.toml"))
 }
 
 /// A serial chain of `n` joints on a line: joint i is locked while joint i−1 is closed.

@@ -3,7 +3,7 @@
 //! `lockbox sim` command, and property tests that no layout text or structure panics the loader
 //! or the simulator.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
 use lockbox::config::Config;
@@ -12,14 +12,11 @@ use lockbox::rng::rng_from_seed;
 use lockbox::sim::{DetectionMode, Observation, Phase, Robot, RobotError, SimRobot};
 use proptest::prelude::*;
 
-fn lockbox_file(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../lockboxes")
-        .join(name)
-}
+mod common;
+use common::load_layout as load;
 
-fn load(name: &str) -> Layout {
-    Layout::load(&lockbox_file(name)).unwrap_or_else(|err| panic!("{err}"))
+fn lockbox_file(name: &str) -> PathBuf {
+    common::repo().join("lockboxes").join(name)
 }
 
 fn robot_box(seed: u64) -> SimRobot {

@@ -9,12 +9,8 @@ use std::time::{Duration, Instant};
 use lockbox::experiment::merge::merge;
 use lockbox::experiment::{run_sweep, RunOptions, Shard, Sweep};
 
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
+mod common;
+use common::repo;
 
 /// Writes a sweep file into `dir` naming repo layouts by absolute path.
 fn sweep_file(
@@ -136,6 +132,21 @@ fn common_random_numbers_give_every_strategy_the_same_simulator_seed() {
     );
 }
 
+/// `lockbox sweep PATH --threads 2 --trace --out OUT`.
+fn sweep_command(path: &Path, out: &Path) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_lockbox"));
+    command.args([
+        "sweep",
+        path.to_str().unwrap(),
+        "--threads",
+        "2",
+        "--trace",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    command
+}
+
 /// Each trial key appears exactly once in trials.csv and has steps + 1 rows in steps.csv.
 fn assert_every_trial_once(dir: &Path, trials: usize, steps: usize) {
     let text = fs::read_to_string(dir.join("trials.csv")).unwrap();
@@ -172,17 +183,7 @@ fn a_sweep_killed_mid_way_resumes_without_duplicates_or_gaps() {
     let sweep = Sweep::load(&path).unwrap();
     run(&sweep, &reference, 2, None);
 
-    let exe = env!("CARGO_BIN_EXE_lockbox");
-    let mut child = Command::new(exe)
-        .args([
-            "sweep",
-            path.to_str().unwrap(),
-            "--threads",
-            "2",
-            "--trace",
-            "--out",
-            out.to_str().unwrap(),
-        ])
+    let mut child = sweep_command(&path, &out)
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
@@ -213,16 +214,7 @@ fn a_sweep_killed_mid_way_resumes_without_duplicates_or_gaps() {
     steps.extend_from_slice(b"serial-6,serial,uniform,maxce2_full,19,123,4,2,1,0.5");
     fs::write(out.join("steps.csv"), steps).unwrap();
 
-    let status = Command::new(exe)
-        .args([
-            "sweep",
-            path.to_str().unwrap(),
-            "--threads",
-            "2",
-            "--trace",
-            "--out",
-            out.to_str().unwrap(),
-        ])
+    let status = sweep_command(&path, &out)
         .stderr(Stdio::null())
         .status()
         .unwrap();

@@ -1,7 +1,6 @@
 //! End-to-end trials on the shipped layouts: the oracle's bound, seeding, and `lockbox run`.
 
 use std::collections::{HashSet, VecDeque};
-use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use lockbox::belief::prior::Uniform;
@@ -10,22 +9,13 @@ use lockbox::experiment::{run_trial, TrialRecord, TrialSeeds, TrialSetup};
 use lockbox::layout::Layout;
 use lockbox::strategy;
 
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
+mod common;
+use common::repo;
 
 fn shipped_layouts() -> Vec<Layout> {
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(repo().join("lockboxes"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    paths.sort();
-    assert_eq!(paths.len(), 19);
-    paths.iter().map(|p| Layout::load(p).unwrap()).collect()
+    let layouts = common::shipped_layouts();
+    assert_eq!(layouts.len(), 19);
+    layouts
 }
 
 /// Minimum number of actions that opens every goal, by a breadth-first search written here from
