@@ -3,6 +3,7 @@
 mod merge;
 mod reference;
 mod report;
+mod robot_options;
 mod run;
 mod script;
 mod sim;

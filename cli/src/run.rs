@@ -7,8 +7,13 @@ use std::process::ExitCode;
 use anyhow::Context;
 use lockbox::belief::BetaPrior;
 use lockbox::experiment::results::{write_steps, TrialKey, STEPS_HEADER};
-use lockbox::experiment::{resolve, run_trial, TrialSeeds, TrialSetup};
+use lockbox::experiment::{run_trial, TrialSeeds, TrialSetup};
 use lockbox::layout::Layout;
+use lockbox::resolve;
+use lockbox::rng::rng_from_seed;
+use lockbox::sim::SimRobot;
+
+use crate::robot_options::RobotOptions;
 
 /// Run one trial of a strategy on a lockbox and print every step.
 #[derive(clap::Args)]
@@ -16,7 +21,8 @@ pub struct Args {
     /// The lockbox layout (TOML).
     #[arg(long)]
     lockbox: PathBuf,
-    /// Strategy: a native name or a script path (`strategies/maxce.rhai`).
+    /// Strategy: a native name or a script path (`strategies/maxce.rhai`); or a bound such as
+    /// `oracle`.
     #[arg(long)]
     strategy: String,
     /// Prior: a built-in name or a prior script path.
@@ -40,41 +46,47 @@ pub struct Args {
     /// Also write the steps as tidy CSV (the columns of steps.csv).
     #[arg(long)]
     csv: Option<PathBuf>,
+    #[command(flatten)]
+    robot: RobotOptions,
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    if !(args.alpha.is_finite() && args.alpha > 0.0) {
-        anyhow::bail!("--alpha must be a positive number, got {}", args.alpha);
-    }
+    let beta = BetaPrior::symmetric(args.alpha).context("--alpha")?;
+    let detection = args.robot.detection()?;
     let layout = Layout::load(&args.lockbox)?;
     let truth = layout.truth();
     let limits = lockbox::script::ScriptLimits {
         max_operations: args.max_operations,
         ..Default::default()
     };
-    let mut strategy = resolve::strategy_with_limits(&args.strategy, &truth, &limits)?;
+    let mut policy = resolve::policy(&args.strategy, Some(&truth), &limits)?;
     let mut prior = resolve::prior_with_limits(&args.prior, &limits)?;
     let seeds = TrialSeeds {
         sim: args.sim_seed.unwrap_or(args.seed),
         strategy: args.seed,
     };
     let setup = TrialSetup {
-        layout: &layout,
+        goals: layout.goals(),
         steps: args.steps,
-        beta: BetaPrior {
-            alpha: args.alpha,
-            beta: args.alpha,
-        },
+        beta,
         seeds,
         trace: false,
     };
-    let record = run_trial(&setup, prior.as_mut(), strategy.as_mut())
-        .with_context(|| format!("trial of {} on {}", args.strategy, args.lockbox.display()))?;
+    let mut robot = SimRobot::new(&layout, rng_from_seed(seeds.sim)).with_detection(detection);
+    let record = run_trial(
+        &setup,
+        &mut robot,
+        Some(&truth),
+        prior.as_mut(),
+        policy.strategy.as_mut(),
+    )
+    .with_context(|| format!("trial of {} on {}", args.strategy, args.lockbox.display()))?;
 
     let names = layout.names();
     println!(
-        "{} — strategy {}, prior {}, seed {}, α = β = {}",
+        "{} — {} {}, prior {}, seed {}, α = β = {}, {detection}",
         layout.name(),
+        policy.role.name(),
         args.strategy,
         args.prior,
         args.seed,
@@ -97,8 +109,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         };
         let m = row.metrics;
         println!(
-            "{:>4}  {:<12} {:<9} {:>9.4} {:>8.4} {:>10} {:>8.4} {:>10.3}",
-            row.step, joint, observed, m.kl_truth, m.correct, m.not_opened, m.entropy, m.classified
+            "{:>4}  {:<12} {:<9} {:>9} {:>8} {:>10} {:>8.4} {:>10}",
+            row.step,
+            joint,
+            observed,
+            shown(m.kl_truth, 4),
+            shown(m.correct, 4),
+            m.not_opened,
+            m.entropy,
+            shown(m.classified, 3)
         );
     }
     let last = record.rows.last().expect("row for t = 0").metrics;
@@ -107,8 +126,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .map(|t| format!("opened at step {t}"))
         .unwrap_or_else(|| "not opened".into());
     println!(
-        "solved: {}, {opened}, final kl_truth {:.4}",
-        record.solved, last.kl_truth
+        "solved: {}, {opened}, final kl_truth {}",
+        record.solved,
+        shown(last.kl_truth, 4)
     );
 
     if let Some(path) = &args.csv {
@@ -121,6 +141,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             family: layout.family().to_string(),
             prior: resolve::display_name(&args.prior),
             strategy: resolve::display_name(&args.strategy),
+            role: policy.role,
             trial: 0,
         };
         write_steps(&mut out, &key, seeds, &record)?;
@@ -128,4 +149,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// A truth metric with `digits` decimals, or `-` when the truth is unknown.
+fn shown(value: Option<f64>, digits: usize) -> String {
+    value.map_or_else(|| "-".to_string(), |v| format!("{v:.digits$}"))
 }

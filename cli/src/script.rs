@@ -4,7 +4,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use lockbox::script::driver::run_driver;
+use lockbox::driver::run_driver;
 use lockbox::script::ScriptLimits;
 
 /// Run a driver script: a Rhai script that loads layouts, drives simulated robots, updates

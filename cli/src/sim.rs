@@ -6,7 +6,10 @@ use std::process::ExitCode;
 use anyhow::{bail, Context};
 use lockbox::layout::Layout;
 use lockbox::rng::rng_from_seed;
-use lockbox::sim::{DetectionMode, Observation, Robot, SimRobot};
+use lockbox::robot::{Observation, Robot};
+use lockbox::sim::SimRobot;
+
+use crate::robot_options::RobotOptions;
 
 /// Actuate joints of a simulated lockbox and print what the robot perceives.
 #[derive(clap::Args)]
@@ -19,22 +22,8 @@ pub struct Args {
     /// Seed of the robot's generator (stochastic rules, perception noise, failures).
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// How the robot detects a lock.
-    #[arg(long, value_enum, default_value_t = Detection::Force)]
-    detection: Detection,
-    /// Detection threshold: force as a fraction of the force limit, or tracking error as a
-    /// fraction of the joint's range (default 0.5 for force, 0.1 for tracking).
-    #[arg(long)]
-    threshold: Option<f64>,
-}
-
-/// The lock detection modes offered on the command line.
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum Detection {
-    /// The force exceeds a threshold.
-    Force,
-    /// The tracking error exceeds a threshold.
-    Tracking,
+    #[command(flatten)]
+    robot: RobotOptions,
 }
 
 /// Runs the actions and prints one line per step.
@@ -45,7 +34,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .iter()
         .map(|action| joint_of(&layout, action.trim()))
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let detection = detection(args.detection, args.threshold)?;
+    let detection = args.robot.detection()?;
     let mut robot = SimRobot::new(&layout, rng_from_seed(args.seed)).with_detection(detection);
     let n = layout.n_joints();
 
@@ -82,7 +71,7 @@ fn describe(layout: &Layout, obs: &Observation) -> String {
     };
     format!(
         "{} ({j}): {perceived}, {movement}; config {}",
-        layout.joints()[j].name,
+        layout.joints()[j].info.name,
         obs.config_after.to_bits(layout.n_joints())
     )
 }
@@ -106,19 +95,5 @@ fn joint_of(layout: &Layout, action: &str) -> anyhow::Result<usize> {
             layout.name(),
             layout.names().join(", ")
         )
-    })
-}
-
-fn detection(mode: Detection, threshold: Option<f64>) -> anyhow::Result<DetectionMode> {
-    if let Some(t) = threshold {
-        if !t.is_finite() {
-            bail!("--threshold {t} is not a number; give a finite threshold, e.g. 0.5");
-        }
-    }
-    Ok(match (mode, threshold) {
-        (Detection::Force, None) => DetectionMode::default(),
-        (Detection::Force, Some(threshold)) => DetectionMode::Force { threshold },
-        (Detection::Tracking, None) => DetectionMode::tracking(),
-        (Detection::Tracking, Some(threshold)) => DetectionMode::Tracking { threshold },
     })
 }

@@ -55,6 +55,12 @@ impl Config {
         }
     }
 
+    /// The joints open in `self` or in `other`.
+    #[inline]
+    pub fn union(self, other: Config) -> Config {
+        Config(self.0 | other.0)
+    }
+
     /// The bits of the first `n` joints as a string of `0`/`1`, joint 0 first.
     pub fn to_bits(self, n: usize) -> String {
         (0..n)

@@ -32,16 +32,23 @@
 #![warn(missing_docs)]
 
 pub mod belief;
+pub mod bound;
 pub mod config;
+pub mod driver;
 pub mod experiment;
 pub mod history;
 pub mod layout;
+pub mod location;
 pub mod metrics;
+pub mod resolve;
 pub mod rng;
+pub mod robot;
 pub mod script;
 pub mod sim;
 pub mod strategy;
+pub mod tie;
 mod toml_position;
+pub mod truth;
 
 #[cfg(test)]
 mod test_support;

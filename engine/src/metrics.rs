@@ -1,33 +1,63 @@
-//! The per-step metrics of SPEC §4, computed from a belief against the ground truth.
+//! The per-step metrics of docs/model.md §4: those of the belief alone, and those that compare
+//! it with the ground truth (left empty when the truth is unknown, as with a real robot).
 
 use crate::belief::{math::log_sum_exp, Belief};
 use crate::config::Config;
-use crate::sim::Truth;
+use crate::history::EverOpen;
+use crate::tie::tied;
+use crate::truth::Truth;
 
-/// Relative tolerance under which two posterior values count as tied (SPEC §3 uses the same).
-pub const TIE_TOLERANCE: f64 = 1e-12;
-
-/// The five metrics of SPEC §4 at one step.
+/// The five metrics of docs/model.md §4 at one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Metrics {
-    /// `−Σ_j ln b_t(D^j ∈ T_j)`, nats (`inf` if the truth has posterior 0).
-    pub kl_truth: f64,
-    /// `Σ_j P_t(ℓ^j = ℓ^j_true(c_t) | h_t)`, expected correctly predicted locking states.
-    pub correct: f64,
+    /// `−Σ_j ln b_t(D^j ∈ T_j)`, nats (`inf` if the truth has posterior 0); `None` without a truth.
+    pub kl_truth: Option<f64>,
+    /// `Σ_j P_t(ℓ^j = ℓ^j_true(c_t) | h_t)`, expected correctly predicted locking states; `None`
+    /// without a truth.
+    pub correct: Option<f64>,
     /// Joints that have not yet been at their open limit.
     pub not_opened: usize,
     /// `Σ_j H[b_t(D^j)]`, nats.
     pub entropy: f64,
-    /// Joints whose most probable hypothesis is consistent with the truth (ties count fractionally).
+    /// Joints whose most probable hypothesis is consistent with the truth (ties count
+    /// fractionally); `None` without a truth.
+    pub classified: Option<f64>,
+}
+
+/// The metrics that compare a belief with the truth.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TruthMetrics {
+    /// See [`Metrics::kl_truth`].
+    pub kl_truth: f64,
+    /// See [`Metrics::correct`].
+    pub correct: f64,
+    /// See [`Metrics::classified`].
     pub classified: f64,
 }
 
-/// Measures the metrics of `belief` at configuration `config`, given the set of joints that have
-/// been open at some time so far (`ever_open`, a bit set like [`Config`]).
+/// Measures the metrics of `belief` at configuration `config`, given the joints that have been
+/// open so far; the truth metrics only when `truth` is known.
+pub fn measure(
+    belief: &Belief,
+    truth: Option<&Truth>,
+    config: Config,
+    ever_open: EverOpen,
+) -> Metrics {
+    let against = truth.map(|truth| against_truth(belief, truth, config));
+    Metrics {
+        kl_truth: against.map(|m| m.kl_truth),
+        correct: against.map(|m| m.correct),
+        not_opened: ever_open.never_opened(belief.n_joints()),
+        entropy: belief.entropy(),
+        classified: against.map(|m| m.classified),
+    }
+}
+
+/// The metrics that need the truth.
 ///
 /// With a stochastic truth, `correct` takes the expectation over the true locking state:
 /// `q P + (1−q)(1−P)` with `q` the true and `P` the predicted locking probability.
-pub fn measure(belief: &Belief, truth: &Truth, config: Config, ever_open: Config) -> Metrics {
+pub fn against_truth(belief: &Belief, truth: &Truth, config: Config) -> TruthMetrics {
     let space = belief.space();
     let n = belief.n_joints();
     let mut kl_truth = 0.0;
@@ -51,36 +81,31 @@ pub fn measure(belief: &Belief, truth: &Truth, config: Config, ever_open: Config
 
         classified += classified_fraction(belief.posterior(j), |h| space.consistent(h, lockers));
     }
-    let not_opened = (0..n).filter(|&j| !ever_open.is_open(j)).count();
-    Metrics {
+    TruthMetrics {
         kl_truth,
         correct,
-        not_opened,
-        entropy: belief.entropy(),
         classified,
     }
 }
 
-/// The fraction of the most probable hypotheses (ties within [`TIE_TOLERANCE`]) that are consistent.
+/// The fraction of the most probable hypotheses (ties by [`tied`]) that are consistent.
 fn classified_fraction(posterior: &[f64], consistent: impl Fn(usize) -> bool) -> f64 {
     let best = posterior.iter().copied().fold(0.0, f64::max);
-    let tied: Vec<usize> = (0..posterior.len())
-        .filter(|&h| best - posterior[h] <= TIE_TOLERANCE * best)
-        .collect();
-    let good = tied.iter().filter(|&&h| consistent(h)).count();
-    good as f64 / tied.len() as f64
-}
-
-/// Whether every goal joint has been open at some time (`ever_open`).
-pub fn solved(truth: &Truth, ever_open: Config) -> bool {
-    truth.goals().iter().all(|&g| ever_open.is_open(g))
+    let (mut ties, mut good) = (0, 0);
+    for (h, &p) in posterior.iter().enumerate() {
+        if tied(p, best) {
+            ties += 1;
+            good += consistent(h) as usize;
+        }
+    }
+    good as f64 / ties as f64
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::belief::BetaPrior;
-    use crate::sim::DiscreteRule;
+    use crate::truth::DiscreteRule;
     use crate::test_support::chain;
 
     fn chain3() -> Truth {
@@ -96,12 +121,17 @@ mod tests {
         // Uniform over 4 hypotheses for each of 3 joints; exactly one consistent each.
         // kl_truth = 3 ln 4; entropy = 3 ln 4; predictive 1/2 everywhere → correct = 3/2;
         // every hypothesis ties → classified = 3 · 1/4; nothing opened yet → not_opened = 3.
-        let m = measure(&uniform(3), &chain3(), Config::CLOSED, Config::CLOSED);
-        assert!((m.kl_truth - 3.0 * 4f64.ln()).abs() < 1e-12);
+        let start = EverOpen::starting_at(Config::CLOSED);
+        let m = measure(&uniform(3), Some(&chain3()), Config::CLOSED, start);
+        assert!((m.kl_truth.unwrap() - 3.0 * 4f64.ln()).abs() < 1e-12);
         assert!((m.entropy - 3.0 * 4f64.ln()).abs() < 1e-12);
-        assert!((m.correct - 1.5).abs() < 1e-12);
-        assert!((m.classified - 0.75).abs() < 1e-12);
+        assert!((m.correct.unwrap() - 1.5).abs() < 1e-12);
+        assert!((m.classified.unwrap() - 0.75).abs() < 1e-12);
         assert_eq!(m.not_opened, 3);
+        // Without a truth the belief's own metrics are the same and the rest are empty.
+        let blind = measure(&uniform(3), None, Config::CLOSED, start);
+        assert_eq!((blind.kl_truth, blind.correct, blind.classified), (None, None, None));
+        assert_eq!((blind.entropy, blind.not_opened), (m.entropy, m.not_opened));
     }
 
     #[test]
@@ -111,13 +141,14 @@ mod tests {
         let mut b = uniform(3);
         b.observe(1, Config(0b000), true);
         b.observe(1, Config(0b001), false);
-        let m = measure(&b, &chain3(), Config(0b011), Config(0b011));
+        let opened = EverOpen::starting_at(Config(0b011));
+        let m = measure(&b, Some(&chain3()), Config(0b011), opened);
         let expected_kl = 2.0 * 4f64.ln() - (2.0f64 / 3.0).ln();
-        assert!((m.kl_truth - expected_kl).abs() < 1e-12);
-        assert!((m.classified - (0.25 + 1.0 + 0.25)).abs() < 1e-12);
+        assert!((m.kl_truth.unwrap() - expected_kl).abs() < 1e-12);
+        assert!((m.classified.unwrap() - (0.25 + 1.0 + 0.25)).abs() < 1e-12);
         assert_eq!(m.not_opened, 1);
-        assert!(!solved(&chain3(), Config(0b011)));
-        assert!(solved(&chain3(), Config(0b100)));
+        assert!(!opened.includes_all(chain3().goals()));
+        assert!(EverOpen::starting_at(Config(0b100)).includes_all(chain3().goals()));
     }
 
     #[test]
@@ -131,7 +162,7 @@ mod tests {
         };
         let truth = Truth::new(3, vec![rule(0), rule(1)], vec![2], Config::CLOSED);
         // Joint 2 consistent with hypotheses 1 and 2 (lockers 0 and 1): b = 1/2 → −ln(1/2).
-        let m = measure(&uniform(3), &truth, Config::CLOSED, Config::CLOSED);
+        let m = against_truth(&uniform(3), &truth, Config::CLOSED);
         let expected = 2.0 * 4f64.ln() + 2f64.ln();
         assert!((m.kl_truth - expected).abs() < 1e-12);
         // Ties over all 4: joint 2 classified 2/4.

@@ -5,7 +5,10 @@ use std::sync::Arc;
 use crate::belief::prior::Uniform;
 use crate::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext};
 use crate::config::Config;
-use crate::sim::{DiscreteRule, Truth};
+use crate::layout::{JointKind, Limit};
+use crate::location::Location;
+use crate::robot::{BoxDescription, JointInfo};
+use crate::truth::{DiscreteRule, Truth};
 
 /// A chain of `n` joints, all closed: joint `i` is locked while joint `i − 1` is closed; the goal
 /// is the last joint.
@@ -26,7 +29,26 @@ pub fn chain(n: usize) -> Truth {
 pub fn line_context(n: usize) -> PriorContext {
     PriorContext {
         n_joints: n,
-        locations: (0..n).map(|i| [i as f64, 0.0]).collect(),
+        locations: (0..n).map(|i| Location::planar(i as f64, 0.0)).collect(),
+    }
+}
+
+/// A box of revolute joints at `locations` (0–90°, open at 90), the last joint the goal.
+pub fn description(locations: &[[f64; 2]]) -> BoxDescription {
+    let joints = locations
+        .iter()
+        .enumerate()
+        .map(|(j, &[x, y])| JointInfo {
+            name: format!("j{j}"),
+            kind: JointKind::Revolute,
+            location: Location::planar(x, y),
+            limits: (0.0, 90.0),
+            open: Limit::Hi,
+        })
+        .collect();
+    BoxDescription {
+        joints,
+        goals: vec![locations.len() - 1],
     }
 }
 

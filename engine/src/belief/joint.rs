@@ -31,7 +31,22 @@ impl Default for BetaPrior {
     }
 }
 
+/// Why a Beta prior was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("α = β must be a positive finite number, got {0}")]
+pub struct BetaPriorError(pub f64);
+
 impl BetaPrior {
+    /// The symmetric prior Beta(α, α) of docs/model.md §2; refuses α that is not a positive
+    /// finite number (the one place this is checked).
+    pub fn symmetric(alpha: f64) -> Result<BetaPrior, BetaPriorError> {
+        if alpha.is_finite() && alpha > 0.0 {
+            Ok(BetaPrior { alpha, beta: alpha })
+        } else {
+            Err(BetaPriorError(alpha))
+        }
+    }
+
     /// Predictive probability that a cell with counts `n1` locked and `n0` unlocked is locked.
     #[inline]
     pub fn locked_probability(&self, n1: u32, n0: u32) -> f64 {

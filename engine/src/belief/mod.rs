@@ -15,7 +15,7 @@ use std::sync::Arc;
 use crate::config::Config;
 
 pub use hypothesis::{Hypothesis, HypothesisSpace, Model, MAX_PARENTS};
-pub use joint::{BetaPrior, JointBelief};
+pub use joint::{BetaPrior, BetaPriorError, JointBelief};
 pub use prior::{Prior, PriorContext, PriorError};
 
 /// The belief `b_t(D)` over every joint's dependency.

@@ -6,20 +6,21 @@
 
 use thiserror::Error;
 
-/// What a prior may know about the box: its size and where the joints are.
+use crate::location::Location;
+
+/// What a prior may know about the box: its size and where the joints are (never its rules).
 #[derive(Clone, Debug)]
 pub struct PriorContext {
     /// Number of joints `N`.
     pub n_joints: usize,
     /// Joint locations `p_j` (any unit).
-    pub locations: Vec<[f64; 2]>,
+    pub locations: Vec<Location>,
 }
 
 impl PriorContext {
     /// Euclidean distance `‖p_i − p_k‖`.
     pub fn distance(&self, i: usize, k: usize) -> f64 {
-        let (a, b) = (self.locations[i], self.locations[k]);
-        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+        self.locations[i].distance(&self.locations[k])
     }
 }
 
@@ -228,7 +229,7 @@ mod tests {
     fn ctx3() -> PriorContext {
         PriorContext {
             n_joints: 3,
-            locations: vec![[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]],
+            locations: [0.0, 1.0, 3.0].map(|x| Location::planar(x, 0.0)).to_vec(),
         }
     }
 

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::resolve::display_name;
+use crate::resolve::display_name;
 use super::sweep::Sweep;
 
 /// One lockbox as the manifest lists it.

@@ -3,7 +3,6 @@
 
 pub mod manifest;
 pub mod merge;
-pub mod resolve;
 pub mod results;
 pub mod runner;
 pub mod store;

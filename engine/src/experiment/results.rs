@@ -6,6 +6,7 @@
 use std::io::Write;
 
 use super::trial::{TrialRecord, TrialSeeds};
+use crate::strategy::Role;
 
 /// Column names of `steps.csv`.
 pub const STEPS_HEADER: &[&str] = &[
@@ -31,6 +32,7 @@ pub const TRIALS_HEADER: &[&str] = &[
     "family",
     "prior",
     "strategy",
+    "role",
     "trial",
     "seed",
     "sim_seed",
@@ -62,6 +64,8 @@ pub struct TrialKey {
     pub prior: String,
     /// Strategy name.
     pub strategy: String,
+    /// Whether it is a strategy or a bound.
+    pub role: Role,
     /// Trial index.
     pub trial: usize,
 }
@@ -93,11 +97,11 @@ pub fn write_steps<W: Write>(
             &row.step.to_string(),
             &opt(row.joint),
             &bit(row.observed),
-            &m.kl_truth.to_string(),
-            &m.correct.to_string(),
+            &opt(m.kl_truth),
+            &opt(m.correct),
             &m.not_opened.to_string(),
             &m.entropy.to_string(),
-            &m.classified.to_string(),
+            &opt(m.classified),
         ])?;
     }
     Ok(())
@@ -117,6 +121,7 @@ pub fn write_trial<W: Write>(
         key.family.clone(),
         key.prior.clone(),
         key.strategy.clone(),
+        key.role.name().to_string(),
         key.trial.to_string(),
         seeds.strategy.to_string(),
         seeds.sim.to_string(),
@@ -133,11 +138,11 @@ pub fn write_trial<W: Write>(
             fields.extend([
                 record.solved.to_string(),
                 opt(record.steps_to_open),
-                last.kl_truth.to_string(),
-                last.correct.to_string(),
+                opt(last.kl_truth),
+                opt(last.correct),
                 last.not_opened.to_string(),
                 last.entropy.to_string(),
-                last.classified.to_string(),
+                opt(last.classified),
                 String::new(),
             ]);
         }

@@ -16,15 +16,16 @@ use rayon::prelude::*;
 use thiserror::Error;
 
 use super::manifest::{Manifest, Shard};
-use super::resolve::{self, display_name};
 use super::results::{write_decisions, write_steps, write_trial, TrialKey};
 use super::store::{
     self, is_failure, read_grouped, write_grouped, Grouped, ResultsFile, StoreError,
 };
 use super::sweep::{Sweep, TrialPlan};
 use super::trial::{run_trial, TrialRecord, TrialSetup};
-use crate::belief::BetaPrior;
-use crate::sim::Truth;
+use crate::resolve::{self, display_name};
+use crate::rng::rng_from_seed;
+use crate::sim::SimRobot;
+use crate::truth::Truth;
 
 /// How to run a sweep.
 #[derive(Clone, Debug)]
@@ -107,6 +108,7 @@ fn key_of(sweep: &Sweep, plan: &TrialPlan) -> TrialKey {
         family: layout.family().to_string(),
         prior: display_name(&sweep.priors[plan.prior]),
         strategy: display_name(&sweep.strategies[plan.strategy]),
+        role: sweep.roles[plan.strategy],
         trial: plan.trial,
     }
 }
@@ -122,23 +124,28 @@ fn run_planned(
         let lockbox = &sweep.lockboxes[plan.lockbox];
         let mut prior = resolve::prior_with_limits(&sweep.priors[plan.prior], &sweep.limits)
             .map_err(|e| e.to_string())?;
-        let mut strategy = resolve::strategy_with_limits(
-            &sweep.strategies[plan.strategy],
-            &truths[plan.lockbox],
-            &sweep.limits,
-        )
-        .map_err(|e| e.to_string())?;
+        let truth = &truths[plan.lockbox];
+        let mut policy =
+            resolve::policy(&sweep.strategies[plan.strategy], Some(truth), &sweep.limits)
+                .map_err(|e| e.to_string())?;
+        let seeds = sweep.seeds(plan);
         let setup = TrialSetup {
-            layout: &lockbox.layout,
+            goals: lockbox.layout.goals(),
             steps: sweep.steps,
-            beta: BetaPrior {
-                alpha: sweep.alpha,
-                beta: sweep.alpha,
-            },
-            seeds: sweep.seeds(plan),
+            beta: sweep.beta,
+            seeds,
             trace,
         };
-        run_trial(&setup, prior.as_mut(), strategy.as_mut()).map_err(|e| e.to_string())
+        let mut robot = SimRobot::new(&lockbox.layout, rng_from_seed(seeds.sim))
+            .with_detection(sweep.detection);
+        run_trial(
+            &setup,
+            &mut robot,
+            Some(truth),
+            prior.as_mut(),
+            policy.strategy.as_mut(),
+        )
+        .map_err(|e| e.to_string())
     };
     match catch_unwind(AssertUnwindSafe(attempt)) {
         Ok(result) => result,

@@ -12,6 +12,8 @@
 //! seed = 1          # the sweep seed; every trial's seeds derive from it
 //! alpha = 0.1       # α = β of the cells' Beta prior (default 0.1)
 //! max_operations = 50_000_000   # per script call (default: ScriptLimits' default)
+//! detection = "force"           # how the simulated robot perceives a lock: force or tracking
+//! threshold = 0.5               # its threshold (default 0.5 for force, 0.1 for tracking)
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -21,12 +23,15 @@ use sha2::{Digest, Sha256};
 use thiserror::Error;
 use toml::Spanned;
 
+use crate::belief::BetaPrior;
 use crate::layout::Layout;
+use crate::resolve::{self, display_name};
 use crate::rng::derive_seed;
 use crate::script::{is_script_path as is_script, ScriptLimits};
+use crate::sim::DetectionMode;
+use crate::strategy::Role;
 use crate::toml_position::{Locator, Positioned};
 
-use super::resolve::display_name;
 use super::trial::TrialSeeds;
 
 /// Why a sweep file was refused.
@@ -92,6 +97,8 @@ struct RawSweep {
     #[serde(default = "default_alpha")]
     alpha: Spanned<f64>,
     max_operations: Option<Spanned<i64>>,
+    detection: Option<Spanned<String>>,
+    threshold: Option<Spanned<f64>>,
 }
 
 fn default_steps() -> Spanned<i64> {
@@ -122,8 +129,10 @@ pub struct Sweep {
     pub lockboxes: Vec<SweepLockbox>,
     /// Prior specs resolved against the sweep file (names stay names).
     pub priors: Vec<String>,
-    /// Strategy specs resolved against the sweep file.
+    /// Strategy specs resolved against the sweep file (bounds among them).
     pub strategies: Vec<String>,
+    /// Whether each of [`Sweep::strategies`] is a strategy or a bound.
+    pub roles: Vec<Role>,
     /// Trials per lockbox × prior × strategy.
     pub trials: usize,
     /// Actions per trial.
@@ -132,6 +141,10 @@ pub struct Sweep {
     pub seed: u64,
     /// α = β of the cells' Beta prior.
     pub alpha: f64,
+    /// The cells' Beta prior, Beta(α, α).
+    pub beta: BetaPrior,
+    /// How the simulated robot perceives a lock.
+    pub detection: DetectionMode,
     /// Limits of every strategy and prior script of the sweep.
     pub limits: ScriptLimits,
     /// SHA-256 over the definition and the contents of every file it uses.
@@ -198,12 +211,21 @@ impl Sweep {
         }
         let steps = positive(&raw.steps, "steps")?;
         let alpha = *raw.alpha.get_ref();
-        if !(alpha.is_finite() && alpha > 0.0) {
-            return Err(invalid(
-                raw.alpha.span(),
-                format!("key `alpha`: must be a positive finite number, got {alpha}"),
-            ));
-        }
+        let beta = BetaPrior::symmetric(alpha)
+            .map_err(|e| invalid(raw.alpha.span(), format!("key `alpha`: {e}")))?;
+        let detection = match (&raw.detection, &raw.threshold) {
+            (None, None) => DetectionMode::default(),
+            (mode, threshold) => {
+                let span = mode
+                    .as_ref()
+                    .map(|m| m.span())
+                    .or(threshold.as_ref().map(|t| t.span()))
+                    .unwrap_or(0..0);
+                let mode = mode.as_ref().map_or("force", |m| m.get_ref().as_str());
+                DetectionMode::parse(mode, threshold.as_ref().map(|t| *t.get_ref()))
+                    .map_err(|e| invalid(span, format!("keys `detection`/`threshold`: {e}")))?
+            }
+        };
 
         let mut hasher = Sha256::new();
         hasher.update(text.as_bytes());
@@ -285,6 +307,12 @@ impl Sweep {
         };
         let priors = specs(&raw.priors, "priors")?;
         let strategies = specs(&raw.strategies, "strategies")?;
+        let mut roles = Vec::with_capacity(strategies.len());
+        for (spec, entry) in strategies.iter().zip(raw.strategies.get_ref()) {
+            let role = resolve::role_of(spec, &limits)
+                .map_err(|e| invalid(entry.span(), format!("key `strategies`: {e}")))?;
+            roles.push(role);
+        }
         for spec in priors.iter().chain(&strategies).filter(|s| is_script(s)) {
             hasher.update(std::fs::read(spec).unwrap_or_default());
         }
@@ -299,10 +327,13 @@ impl Sweep {
             lockboxes,
             priors,
             strategies,
+            roles,
             trials,
             steps,
             seed: raw.seed,
             alpha,
+            beta,
+            detection,
             limits,
             hash,
         })

@@ -1,34 +1,37 @@
 //! One trial: a robot, a belief, a strategy and the metrics, for a fixed number of actions.
+//!
+//! The trial drives any [`Robot`] (the simulator or a real one) through its seam: `describe`,
+//! `reset`, `actuate`. The ground truth is optional and only measures: the strategy never sees
+//! it, and without it the truth metrics are left empty rather than invented.
 
 use std::sync::Arc;
 
 use thiserror::Error;
 
 use crate::belief::{Belief, BetaPrior, HypothesisSpace, Prior, PriorContext, PriorError};
-use crate::config::Config;
-use crate::history::Step;
-use crate::layout::Layout;
+use crate::history::{EverOpen, Step};
 use crate::metrics::{self, Metrics};
 use crate::rng::{rng_from_seed, TrialRng};
-use crate::sim::{Robot, RobotError, SimRobot};
+use crate::robot::{BoxDescription, Robot, RobotError};
 use crate::strategy::{DecisionContext, Strategy, StrategyError};
+use crate::truth::Truth;
 
 /// The seeds of one trial: the robot's and the strategy's generators are separate, so that
 /// trial `k` on a layout sees the same simulator randomness whatever the strategy (common
 /// random numbers).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TrialSeeds {
-    /// Seeds the simulated robot (stochastic latches, perception noise, failures).
+    /// Seeds the robot at its reset (a simulator's latches, perception noise, failures).
     pub sim: u64,
     /// Seeds the strategy (tie-breaking, random choices).
     pub strategy: u64,
 }
 
-/// What a trial needs besides its prior and strategy.
+/// What a trial needs besides its robot, prior and strategy.
 #[derive(Clone, Copy, Debug)]
 pub struct TrialSetup<'a> {
-    /// The lockbox.
-    pub layout: &'a Layout,
+    /// The goal joints of the task (the box is solved when each has been open).
+    pub goals: &'a [usize],
     /// Number of actions `T`.
     pub steps: usize,
     /// The Beta prior of the cells.
@@ -79,6 +82,17 @@ pub enum TrialError {
         /// What went wrong.
         error: StrategyError,
     },
+    /// The robot's description does not fit the task.
+    #[error("the robot has {joints} joints, but goal joint {goal} was asked for")]
+    NoSuchGoal {
+        /// The robot's joint count.
+        joints: usize,
+        /// The goal out of range.
+        goal: usize,
+    },
+    /// The robot could not reset.
+    #[error("reset: {0}")]
+    Reset(RobotError),
     /// The robot refused an action.
     #[error("step {step}: {error}")]
     Robot {
@@ -89,37 +103,46 @@ pub enum TrialError {
     },
 }
 
-/// Runs one trial on the simulated robot of `setup.layout`.
+/// Runs one trial against `robot`: reset with the trial's robot seed, then `setup.steps`
+/// decisions and actions. `truth`, when known, only measures the truth metrics.
 pub fn run_trial(
     setup: &TrialSetup,
+    robot: &mut dyn Robot,
+    truth: Option<&Truth>,
     prior: &mut dyn Prior,
     strategy: &mut dyn Strategy,
 ) -> Result<TrialRecord, TrialError> {
-    let layout = setup.layout;
-    let truth = layout.truth();
-    let mut robot = SimRobot::new(layout, rng_from_seed(setup.seeds.sim));
-    let mut rng: TrialRng = rng_from_seed(setup.seeds.strategy);
-    let locations = layout.locations();
-    let names = layout.names();
-    let prior_ctx = PriorContext {
-        n_joints: layout.n_joints(),
-        locations: locations.clone(),
+    let description = BoxDescription {
+        joints: robot.describe(),
+        goals: setup.goals.to_vec(),
     };
-    let space = Arc::new(HypothesisSpace::one_to_one(layout.n_joints()));
+    let n = description.n_joints();
+    if let Some(&goal) = setup.goals.iter().find(|&&g| g >= n) {
+        return Err(TrialError::NoSuchGoal { joints: n, goal });
+    }
+    let start = robot
+        .reset(Some(setup.seeds.sim))
+        .map_err(TrialError::Reset)?;
+    let mut rng: TrialRng = rng_from_seed(setup.seeds.strategy);
+    let prior_ctx = PriorContext {
+        n_joints: n,
+        locations: description.locations(),
+    };
+    let space = Arc::new(HypothesisSpace::one_to_one(n));
     let mut belief = Belief::new(space, setup.beta, prior, &prior_ctx)?;
 
-    let mut config = robot.config();
-    let mut ever_open = config;
+    let mut config = start.config;
+    let mut ever_open = EverOpen::starting_at(config);
     let mut history: Vec<Step> = Vec::with_capacity(setup.steps);
     let mut rows = Vec::with_capacity(setup.steps + 1);
     let mut decisions = Vec::new();
-    let mut scores = Vec::with_capacity(layout.n_joints());
-    let mut steps_to_open = metrics::solved(&truth, ever_open).then_some(0);
+    let mut scores = Vec::with_capacity(n);
+    let mut steps_to_open = ever_open.includes_all(setup.goals).then_some(0);
     rows.push(StepRow {
         step: 0,
         joint: None,
         observed: None,
-        metrics: metrics::measure(&belief, &truth, config, ever_open),
+        metrics: metrics::measure(&belief, truth, config, ever_open),
     });
 
     for t in 0..setup.steps {
@@ -129,17 +152,16 @@ pub fn run_trial(
             config,
             step: t,
             history: &history,
-            locations: &locations,
-            names: &names,
+            description: &description,
         };
         let joint = strategy
             .select(&ctx, &mut rng, &mut scores)
             .map_err(|error| TrialError::Strategy { step: t, error })?;
-        if joint >= layout.n_joints() {
+        if joint >= n {
             let err = StrategyError::NotAJoint {
                 strategy: strategy.name().to_string(),
                 value: joint.to_string(),
-                max: layout.n_joints() - 1,
+                max: n - 1,
             };
             return Err(TrialError::Strategy {
                 step: t,
@@ -163,15 +185,15 @@ pub fn run_trial(
             moved: obs.moved,
         });
         config = obs.config_after;
-        ever_open = Config(ever_open.0 | config.0);
-        if steps_to_open.is_none() && metrics::solved(&truth, ever_open) {
+        ever_open.record(config);
+        if steps_to_open.is_none() && ever_open.includes_all(setup.goals) {
             steps_to_open = Some(t + 1);
         }
         rows.push(StepRow {
             step: t + 1,
             joint: Some(joint),
             observed: obs.perceived_locked,
-            metrics: metrics::measure(&belief, &truth, config, ever_open),
+            metrics: metrics::measure(&belief, truth, config, ever_open),
         });
     }
     Ok(TrialRecord {

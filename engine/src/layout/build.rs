@@ -7,7 +7,9 @@ use std::collections::HashMap;
 use toml::Spanned;
 
 use super::error::{LayoutError, Locator};
-use super::model::{Joint, JointKind, Limit, LockRule, Noise, PhaseFailures};
+use super::model::{Joint, LockRule, Noise, PhaseFailures};
+use crate::location::Location;
+use crate::robot::{JointInfo, JointKind, Limit};
 use super::raw::{RawFailures, RawJoint, RawLayout, RawNoise, RawPosition, RawRule};
 use super::Layout;
 use crate::config::MAX_JOINTS;
@@ -24,7 +26,7 @@ pub(super) fn build(raw: RawLayout, loc: &Locator) -> Result<Layout, LayoutError
     };
 
     let joints = build_joints(loc, &raw.joint)?;
-    let names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
+    let names: Vec<&str> = joints.iter().map(|j| j.info.name.as_str()).collect();
     let rules = raw
         .rule
         .iter()
@@ -90,19 +92,28 @@ fn build_joints(loc: &Locator, raw: &[Spanned<RawJoint>]) -> Result<Vec<Joint>, 
             ));
         }
         first_line.insert(name, loc.line_of(joint.name.span().start));
-        joints.push(build_joint(loc, joint)?);
+        let built = build_joint(loc, joint)?;
+        let (first, dims) = (&raw[0], built.info.location.dimensions());
+        if let Some(other) = joints.first().map(|j: &Joint| j.info.location.dimensions()) {
+            if other != dims {
+                return Err(loc.error(
+                    joint.location.span(),
+                    format!(
+                        "joint \"{name}\": `location` has {dims} coordinates but joint \"{}\" \
+                         has {other}; give every joint [x, y], or every joint [x, y, z]",
+                        first.get_ref().name.get_ref()
+                    ),
+                ));
+            }
+        }
+        joints.push(built);
     }
     Ok(joints)
 }
 
 fn build_joint(loc: &Locator, raw: &RawJoint) -> Result<Joint, LayoutError> {
     let name = raw.name.get_ref();
-    let (x, y) = pair(
-        loc,
-        &raw.location,
-        &format!("joint \"{name}\": `location`"),
-        "[x, y]",
-    )?;
+    let location = location(loc, &raw.location, name)?;
     let (lo, hi) = pair(
         loc,
         &raw.range,
@@ -143,17 +154,16 @@ fn build_joint(loc: &Locator, raw: &RawJoint) -> Result<Joint, LayoutError> {
             ))
         }
     };
-    let mut joint = Joint {
+    let info = JointInfo {
         name: name.clone(),
         kind,
-        location: [x, y],
+        location,
         limits: (lo, hi),
-        initial: 0.0,
         open,
     };
-    joint.initial = match raw.initial.as_ref().map(|s| (s.get_ref(), s.span())) {
-        None | Some((RawPosition::Closed, _)) => joint.closed_limit(),
-        Some((RawPosition::Open, _)) => joint.open_limit(),
+    let initial = match raw.initial.as_ref().map(|s| (s.get_ref(), s.span())) {
+        None | Some((RawPosition::Closed, _)) => info.closed_limit(),
+        Some((RawPosition::Open, _)) => info.open_limit(),
         Some((RawPosition::At(q), span)) => {
             let q = *q;
             if !q.is_finite() || q < lo || q > hi {
@@ -168,7 +178,28 @@ fn build_joint(loc: &Locator, raw: &RawJoint) -> Result<Joint, LayoutError> {
             q
         }
     };
-    Ok(joint)
+    Ok(Joint { info, initial })
+}
+
+/// A joint's `location`: two or three finite coordinates.
+fn location(loc: &Locator, raw: &Spanned<Vec<f64>>, name: &str) -> Result<Location, LayoutError> {
+    let key = format!("joint \"{name}\": `location`");
+    let numbers = raw.get_ref();
+    if let Some(bad) = numbers.iter().find(|x| !x.is_finite()) {
+        return Err(loc.error(
+            raw.span(),
+            format!("{key} contains {bad}; use finite numbers, as [x, y] or [x, y, z]"),
+        ));
+    }
+    Location::from_coordinates(numbers).ok_or_else(|| {
+        loc.error(
+            raw.span(),
+            format!(
+                "{key} has {} numbers; write it as [x, y] (on a face) or [x, y, z] (in space)",
+                numbers.len()
+            ),
+        )
+    })
 }
 
 fn build_rule(
@@ -181,7 +212,7 @@ fn build_rule(
     let locker = joint_named(loc, &rule.locker, "lock rule `locker`", names)?;
     let target = joint_named(loc, &rule.target, "lock rule `target`", names)?;
     let (a, b) = pair(loc, &rule.interval, "lock rule `interval`", "[a, b]")?;
-    let (lo, hi) = joints[locker].limits;
+    let (lo, hi) = joints[locker].info.limits;
     let locker_name = names[locker];
     if a > b {
         return Err(loc.error(
@@ -205,7 +236,7 @@ fn build_rule(
         None => None,
         Some(spanned) => {
             let q = *spanned.get_ref();
-            let (lo, hi) = joints[target].limits;
+            let (lo, hi) = joints[target].info.limits;
             // A block at a limit would be either no block or a full one: keep it inside, so
             // that an engaged rule always stops its target short of the other limit.
             if !q.is_finite() || q <= lo || q >= hi {

@@ -37,16 +37,14 @@ mod raw;
 use std::path::Path;
 
 pub use error::LayoutError;
-pub use model::{Joint, JointKind, Limit, LockRule, Noise, PhaseFailures};
+pub use model::{Joint, LockRule, Noise, PhaseFailures};
+pub use crate::robot::{JointKind, Limit};
 
 use crate::config::Config;
-use crate::sim::{DiscreteRule, Truth};
+use crate::location::Location;
+use crate::robot::{BoxDescription, JointInfo};
+use crate::truth::{DiscreteRule, Truth};
 use error::Locator;
-
-/// The Euclidean distance between two locations.
-pub fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
-}
 
 /// A validated lockbox: joints, lock rules, goals and noise settings.
 #[derive(Clone, Debug, PartialEq)]
@@ -105,22 +103,35 @@ impl Layout {
 
     /// The index of the joint called `name`.
     pub fn joint_index(&self, name: &str) -> Option<usize> {
-        self.joints.iter().position(|j| j.name == name)
+        self.joints.iter().position(|j| j.info.name == name)
     }
 
     /// The joint names, by index.
     pub fn names(&self) -> Vec<String> {
-        self.joints.iter().map(|j| j.name.clone()).collect()
+        self.joints.iter().map(|j| j.info.name.clone()).collect()
     }
 
     /// The joint locations, by index.
-    pub fn locations(&self) -> Vec<[f64; 2]> {
-        self.joints.iter().map(|j| j.location).collect()
+    pub fn locations(&self) -> Vec<Location> {
+        self.joints.iter().map(|j| j.info.location).collect()
     }
 
     /// The distance between joints `i` and `k`.
     pub fn distance(&self, i: usize, k: usize) -> f64 {
-        distance(self.joints[i].location, self.joints[k].location)
+        self.joints[i].info.location.distance(&self.joints[k].info.location)
+    }
+
+    /// What strategies and priors may know of the box: its joints and goals, not its rules.
+    pub fn box_description(&self) -> BoxDescription {
+        BoxDescription {
+            joints: self.joint_infos(),
+            goals: self.goals.clone(),
+        }
+    }
+
+    /// The public facts of every joint, as a robot describes them.
+    pub fn joint_infos(&self) -> Vec<JointInfo> {
+        self.joints.iter().map(|j| j.info.clone()).collect()
     }
 
     /// The goal joints: the box is solved once each has been at its open limit.
@@ -140,7 +151,7 @@ impl Layout {
 
     /// The configuration the box starts in: each joint at the limit nearest its initial position.
     pub fn initial_config(&self) -> Config {
-        Config::from_open(self.joints.iter().map(|j| j.is_open_at(j.initial)))
+        Config::from_open(self.joints.iter().map(|j| j.info.is_open_at(j.initial)))
     }
 
     /// The ground truth at configuration resolution: each rule reduced to whether its interval
@@ -150,7 +161,7 @@ impl Layout {
             .rules
             .iter()
             .map(|rule| {
-                let locker = &self.joints[rule.locker];
+                let locker = &self.joints[rule.locker].info;
                 DiscreteRule {
                     locker: rule.locker,
                     target: rule.target,

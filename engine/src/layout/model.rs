@@ -1,67 +1,15 @@
 //! The validated parts of a layout: joints, lock rules and noise settings.
 
-/// The mechanical kind of a joint (degrees for revolute, millimetres for prismatic).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum JointKind {
-    /// A door or wheel turning about an axis.
-    Revolute,
-    /// A slide moving along a line.
-    Prismatic,
-}
+use crate::robot::JointInfo;
 
-/// One end of a joint's range.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Limit {
-    /// The lower end, `lo`.
-    Lo,
-    /// The upper end, `hi`.
-    Hi,
-}
-
-/// One joint of a lockbox.
+/// One joint of a lockbox: its public facts and where it starts.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Joint {
-    /// Unique name (letters, digits, `_`, `-`, `.`; not only digits).
-    pub name: String,
-    /// Revolute or prismatic.
-    pub kind: JointKind,
-    /// Position on the box's face (any unit; only distances are compared).
-    pub location: [f64; 2],
-    /// The range `(lo, hi)`, `lo < hi`, both finite.
-    pub limits: (f64, f64),
-    /// Where the joint starts, within `limits`.
+    /// Name (unique: letters, digits, `_`, `-`, `.`; not only digits), kind, location, range
+    /// and open limit.
+    pub info: JointInfo,
+    /// Where the joint starts, within its range.
     pub initial: f64,
-    /// Which limit counts as open (the other is closed).
-    pub open: Limit,
-}
-
-impl Joint {
-    /// The position of the open limit.
-    pub fn open_limit(&self) -> f64 {
-        match self.open {
-            Limit::Lo => self.limits.0,
-            Limit::Hi => self.limits.1,
-        }
-    }
-
-    /// The position of the closed limit.
-    pub fn closed_limit(&self) -> f64 {
-        match self.open {
-            Limit::Lo => self.limits.1,
-            Limit::Hi => self.limits.0,
-        }
-    }
-
-    /// Whether position `q` is nearer the open limit than the closed one (the midpoint counts as
-    /// closed: a joint is open only once it is past half way).
-    pub fn is_open_at(&self, q: f64) -> bool {
-        (q - self.open_limit()).abs() < (q - self.closed_limit()).abs()
-    }
-
-    /// The length of the range, `hi − lo`.
-    pub fn span(&self) -> f64 {
-        self.limits.1 - self.limits.0
-    }
 }
 
 /// A lock rule: `locker` locks `target` while the locker's position lies in `interval`.

@@ -1,8 +1,9 @@
 //! `ctx`: what a strategy script may read when it decides, and the trial's generator.
 //!
 //! A [`ScriptContext`] is two reference-counted halves: the decision (belief, configuration,
-//! step, history: new at every call) and the trial (the generator, the script's own `state` map,
-//! the box's truth for `oracle_actions`: kept across calls). The trial's generator is the
+//! step, history, the box's public description: new at every call) and the trial (the
+//! generator, the script's own `state` map, and — for a script that declares itself a bound,
+//! only — the box's truth for `oracle_actions`: kept across calls). The trial's generator is the
 //! `&mut TrialRng` the strategy was handed; [`ScriptStrategy`](super::ScriptStrategy) moves it in
 //! before calling the script and back out after, so that `ctx.argmax`, `ctx.choose` and
 //! `ctx.random_joint` draw from exactly the stream the native strategies draw from.
@@ -14,13 +15,13 @@ use rhai::{Array, Dynamic, Engine, Map, FLOAT, INT};
 
 use super::belief::{ScriptBelief, ScriptConfig};
 use super::convert::{api_error, joint, joint_array, joints, location_array, numbers, ApiResult};
+use crate::bound::first_actions;
 use crate::config::Config;
-use crate::history::Step;
+use crate::history::{start_of, EverOpen, Step};
 use crate::rng::{rng_from_seed, TrialRng};
-use crate::sim::Truth;
-use crate::strategy::{
-    choose_max, choose_min, choose_uniform, first_actions, untried, DecisionContext,
-};
+use crate::robot::BoxDescription;
+use crate::strategy::{choose_max, choose_min, choose_uniform, untried};
+use crate::truth::Truth;
 
 /// One past action as scripts see it.
 #[derive(Clone, Copy, Debug)]
@@ -37,8 +38,10 @@ pub(crate) struct Decision {
     pub step: usize,
     /// Shared with the strategy, which appends to it: never copied per decision.
     pub history: Arc<Vec<Step>>,
+    /// The box's public description (shared, not copied per decision).
+    pub description: Arc<BoxDescription>,
+    /// The joint names, kept as script strings.
     pub names: Arc<Vec<String>>,
-    pub locations: Arc<Vec<[f64; 2]>>,
 }
 
 /// What lasts for a whole trial.
@@ -49,12 +52,12 @@ pub(crate) struct TrialState {
     pub state: Mutex<Map>,
     /// The scores last passed to `argmax`/`argmin`, for decision traces.
     pub scores: Mutex<Vec<f64>>,
-    /// The true mechanism, for `oracle_actions` (and the goals and start for planning).
+    /// The true mechanism, for `oracle_actions`: given to bounds only.
     pub truth: Option<Truth>,
 }
 
 impl TrialState {
-    /// A fresh trial state.
+    /// A fresh trial state; `truth` only for a bound.
     pub fn new(truth: Option<Truth>) -> TrialState {
         TrialState {
             rng: Mutex::new(rng_from_seed(0)),
@@ -93,44 +96,19 @@ impl ScriptContext {
         f(&mut lock(&self.trial.rng))
     }
 
-    /// The box's mechanism (goals and start for planning), or an error naming `what`.
-    pub(crate) fn truth(&self, what: &str) -> ApiResult<&Truth> {
-        self.trial.truth.as_ref().ok_or_else(|| {
-            api_error(format!(
-                "{what}: this strategy was made without the box's mechanism"
-            ))
-        })
-    }
-
-    /// The joints that have been open at some time: the start, and every configuration since.
-    fn ever_open(&self, start: Config) -> Config {
-        self.decision
-            .history
-            .iter()
-            .fold(start, |open, step| Config(open.0 | step.config_after.0))
+    /// The configuration the trial started in.
+    pub(crate) fn start(&self) -> Config {
+        start_of(&self.decision.history, self.config())
     }
 
     /// The first actions of every shortest opening sequence under `truth` from here; empty when
     /// the box is solved already or cannot be opened.
-    pub(crate) fn first_actions_under(&self, truth: &Truth, start: Config) -> Array {
-        let ever_open = self.ever_open(start);
+    pub(crate) fn first_actions_under(&self, truth: &Truth) -> Array {
+        let ever_open = EverOpen::after(self.start(), &self.decision.history);
         match first_actions(truth, self.config(), ever_open) {
             Some((_, mask)) => joint_array((0..self.n()).filter(|&j| mask >> j & 1 == 1)),
             None => Array::new(),
         }
-    }
-
-    fn with_decision_context<R>(&self, f: impl FnOnce(&DecisionContext) -> R) -> R {
-        let d = &self.decision;
-        let ctx = DecisionContext {
-            belief: d.belief.belief(),
-            config: d.belief.config(),
-            step: d.step,
-            history: &d.history,
-            locations: &d.locations,
-            names: &d.names,
-        };
-        f(&ctx)
     }
 
     fn record_scores(&self, scores: &[f64]) {
@@ -149,6 +127,12 @@ fn scores_of(values: &Array, what: &str) -> ApiResult<Vec<f64>> {
     }
     Ok(scores)
 }
+
+/// Why a strategy may not call `ctx.oracle_actions()`.
+const NOT_A_BOUND: &str = "ctx.oracle_actions() plans under the box's true mechanism, which a \
+    strategy never sees: an explorer cannot know it. A script that is meant as a bound (a \
+    reference line such as the fewest steps to open, labelled \"bound\" and not ranked) \
+    declares it by defining `fn bound() { true }` (see strategies/README.md, Bounds)";
 
 /// Registers `ctx` and history steps.
 pub(crate) fn register(engine: &mut Engine) {
@@ -188,13 +172,13 @@ pub(crate) fn register(engine: &mut Engine) {
             },
         )
         .register_get("locations", |c: &mut ScriptContext| -> Array {
-            location_array(&c.decision.locations)
+            location_array(&c.decision.description.locations())
         })
         .register_fn(
             "distance",
             |c: &mut ScriptContext, i: INT, k: INT| -> ApiResult<FLOAT> {
                 let (i, k) = (joint(i, c.n())?, joint(k, c.n())?);
-                Ok(c.with_decision_context(|d| d.distance(i, k)))
+                Ok(c.decision.description.distance(i, k))
             },
         )
         .register_get("config", |c: &mut ScriptContext| {
@@ -258,8 +242,10 @@ pub(crate) fn register(engine: &mut Engine) {
         .register_fn(
             "oracle_actions",
             |c: &mut ScriptContext| -> ApiResult<Array> {
-                let truth = c.truth("ctx.oracle_actions()")?;
-                Ok(c.first_actions_under(truth, truth.initial()))
+                match &c.trial.truth {
+                    Some(truth) => Ok(c.first_actions_under(truth)),
+                    None => Err(api_error(NOT_A_BOUND)),
+                }
             },
         )
         .register_fn("to_string", describe_context)

@@ -1,5 +1,6 @@
 //! Turning script values into engine values, with errors a script author can act on.
 
+use crate::location::Location;
 use rhai::{Array, Dynamic, EvalAltResult, Position, FLOAT, INT};
 
 /// The result type of registered functions.
@@ -78,11 +79,11 @@ pub(crate) fn float_array(values: &[f64]) -> Array {
     values.iter().map(|&x| Dynamic::from(x)).collect()
 }
 
-/// Joint locations as a script array of `[x, y]` arrays.
-pub(crate) fn location_array(locations: &[[f64; 2]]) -> Array {
+/// Joint locations as a script array of `[x, y]` (or `[x, y, z]`) arrays.
+pub(crate) fn location_array(locations: &[Location]) -> Array {
     locations
         .iter()
-        .map(|p| Dynamic::from(vec![Dynamic::from(p[0]), Dynamic::from(p[1])]))
+        .map(|p| Dynamic::from(float_array(p.coordinates())))
         .collect()
 }
 

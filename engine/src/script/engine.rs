@@ -215,6 +215,33 @@ pub(crate) fn compile(
     })
 }
 
+/// Whether a strategy script declares itself a bound: it defines `fn bound()`, and calling it
+/// gives `true`. Any other return value is an error naming the script.
+pub(crate) fn declares_bound(script: &Script, limits: &ScriptLimits) -> Result<bool, ScriptLoadError> {
+    if !script
+        .ast
+        .iter_functions()
+        .any(|f| f.name == "bound" && f.params.is_empty())
+    {
+        return Ok(false);
+    }
+    let engine = thread_engine(limits);
+    let options = rhai::CallFnOptions::new().eval_ast(false);
+    let value = engine
+        .call_fn_with_options::<rhai::Dynamic>(options, &mut Scope::new(), &script.ast, "bound", ())
+        .map_err(|err| ScriptLoadError::Bound {
+            path: script.shown.clone(),
+            message: err.to_string(),
+        })?;
+    value.as_bool().map_err(|_| ScriptLoadError::Bound {
+        path: script.shown.clone(),
+        message: format!(
+            "fn bound() returned {}; it must return true (or be left out for a strategy)",
+            super::convert::describe(&value)
+        ),
+    })
+}
+
 /// Line and column (1-based) of the first `fn name(` in `text`.
 fn find_fn(text: &str, name: &str) -> Option<(usize, usize)> {
     for (i, line) in text.lines().enumerate() {

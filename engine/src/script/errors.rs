@@ -49,6 +49,14 @@ pub enum ScriptLoadError {
         /// The functions it does define.
         found: String,
     },
+    /// The script's `fn bound()` failed or did not return `true`.
+    #[error("{path}: fn bound(): {message}")]
+    Bound {
+        /// The path as given.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
 }
 
 impl ScriptLoadError {

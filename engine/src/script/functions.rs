@@ -5,7 +5,7 @@ use rhai::{Array, Engine, FLOAT, INT};
 
 use super::convert::{numbers, ApiResult};
 use crate::belief::math::binary_entropy;
-use crate::strategy::tied;
+use crate::tie::tied;
 
 /// Registers the free functions.
 pub(crate) fn register(engine: &mut Engine) {

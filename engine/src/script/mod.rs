@@ -15,7 +15,7 @@
 //!   each an `Outcome` with `probability` (`p`), `locked`, `belief` and `config`, so that
 //!   look-ahead of any depth is a recursion in the script;
 //! - for driver scripts also layouts, simulated robots, beliefs, metrics and whole trials
-//!   ([`driver`]).
+//!   ([`crate::driver`], which builds on this module).
 //!
 //! Scripts are sandboxed ([`ScriptLimits`]): an operations limit, call depth, expression depth and
 //! data sizes; no `eval`, no modules, no files (drivers may load layouts and scripts), and
@@ -28,22 +28,21 @@
 //! reference-counted, so creating and passing them copies pointers, not posteriors.
 //!
 //! ```
-//! use lockbox::experiment::resolve;
-//! use lockbox::layout::Layout;
+//! use lockbox::resolve;
+//! use lockbox::script::ScriptLimits;
+//! use lockbox::strategy::Role;
 //!
-//! let layout = Layout::load(std::path::Path::new("../lockboxes/serial-4.toml")).unwrap();
-//! let strategy = resolve::strategy("../strategies/maxce.rhai", &layout.truth()).unwrap();
-//! assert_eq!(strategy.name(), "maxce");
+//! let maxce = resolve::policy("../strategies/maxce.rhai", None, &ScriptLimits::default()).unwrap();
+//! assert_eq!((maxce.strategy.name(), maxce.role), ("maxce", Role::Strategy));
 //! ```
 
 pub mod belief;
 pub mod context;
-mod convert;
-pub mod driver;
+pub(crate) mod convert;
 pub mod engine;
 pub mod errors;
 mod functions;
-mod locate;
+pub(crate) mod locate;
 pub mod prior;
 mod sample;
 pub mod strategy;

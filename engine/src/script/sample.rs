@@ -12,8 +12,9 @@ use super::belief::{ScriptBelief, ScriptConfig};
 use super::context::ScriptContext;
 use super::convert::{joint, ApiResult};
 use crate::belief::Belief;
+use crate::config::Config;
 use crate::rng::TrialRng;
-use crate::sim::{DiscreteRule, Truth};
+use crate::truth::{DiscreteRule, Truth};
 
 /// A mechanism drawn from a belief: a dependency per joint and its cells' parameters.
 #[derive(Clone, Debug)]
@@ -26,8 +27,14 @@ pub struct Mechanism {
     labels: Vec<String>,
 }
 
-/// Draws a mechanism from `belief` with `rng`; `like` gives the goals and the start.
-pub fn sample_mechanism(belief: &Belief, like: &Truth, rng: &mut TrialRng) -> Mechanism {
+/// Draws a mechanism from `belief` with `rng`, for a box with these `goals` that started at
+/// `start`.
+pub fn sample_mechanism(
+    belief: &Belief,
+    goals: &[usize],
+    start: Config,
+    rng: &mut TrialRng,
+) -> Mechanism {
     let space = belief.space();
     let beta = belief.beta();
     let n = belief.n_joints();
@@ -77,7 +84,7 @@ pub fn sample_mechanism(belief: &Belief, like: &Truth, rng: &mut TrialRng) -> Me
         hypotheses.push(h);
         labels.push(hypothesis.label());
     }
-    let truth = Truth::new(n, rules, like.goals().to_vec(), like.initial());
+    let truth = Truth::new(n, rules, goals.to_vec(), start);
     Mechanism {
         truth,
         hypotheses,
@@ -168,15 +175,14 @@ pub(crate) fn register(engine: &mut Engine) {
     engine.register_fn(
         "sample_mechanism",
         |b: &mut ScriptBelief, ctx: ScriptContext| -> ApiResult<Mechanism> {
-            let like = ctx.truth("b.sample_mechanism(ctx)")?;
-            Ok(ctx.with_rng(|rng| sample_mechanism(b.belief(), like, rng)))
+            let (goals, start) = (&ctx.decision.description.goals, ctx.start());
+            Ok(ctx.with_rng(|rng| sample_mechanism(b.belief(), goals, start, rng)))
         },
     );
     engine.register_fn(
         "plan_first",
         |ctx: &mut ScriptContext, m: Mechanism| -> ApiResult<rhai::Array> {
-            let start = ctx.truth("ctx.plan_first(m)")?.initial();
-            Ok(ctx.first_actions_under(&m.truth, start))
+            Ok(ctx.first_actions_under(&m.truth))
         },
     );
 }

@@ -1,4 +1,7 @@
 //! Script strategies: a script's `fn select(ctx)` behind the [`Strategy`] trait.
+//!
+//! A script is a strategy unless it declares itself a bound with `fn bound() { true }`: only a
+//! bound is given the box's truth (for `ctx.oracle_actions()`), and results label it `bound`.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -13,8 +16,9 @@ use super::errors::{ScriptError, ScriptLoadError};
 use super::locate;
 use crate::history::Step;
 use crate::rng::TrialRng;
-use crate::sim::Truth;
-use crate::strategy::{DecisionContext, Strategy, StrategyError};
+use crate::robot::BoxDescription;
+use crate::strategy::{DecisionContext, Role, Strategy, StrategyError};
+use crate::truth::Truth;
 
 /// What a strategy script must define.
 pub(crate) const SELECT: Entry = Entry {
@@ -32,22 +36,23 @@ pub struct ScriptStrategy {
     name: String,
     limits: ScriptLimits,
     trial: Arc<TrialState>,
+    role: Role,
+    description: Arc<BoxDescription>,
     names: Arc<Vec<String>>,
-    locations: Arc<Vec<[f64; 2]>>,
     /// The trial's history so far, extended by the new steps at each decision.
     history: Arc<Vec<Step>>,
 }
 
 impl ScriptStrategy {
-    /// Loads the strategy script at `path` (compiled once per thread). `truth` is the box's
-    /// mechanism: `ctx.oracle_actions()` plans under it, and planning primitives take the goals
-    /// and the start from it.
-    pub fn load(
-        path: &Path,
-        truth: &Truth,
-        limits: &ScriptLimits,
-    ) -> Result<ScriptStrategy, ScriptLoadError> {
+    /// Loads the strategy script at `path` (compiled once per thread). A script that declares
+    /// itself a bound needs the truth before it runs: see [`ScriptStrategy::given_truth`].
+    pub fn load(path: &Path, limits: &ScriptLimits) -> Result<ScriptStrategy, ScriptLoadError> {
         let script = engine::load(path, limits, &SELECT)?;
+        let role = if engine::declares_bound(&script, limits)? {
+            Role::Bound
+        } else {
+            Role::Strategy
+        };
         let name = path
             .file_stem()
             .and_then(|s| s.to_str())
@@ -57,20 +62,35 @@ impl ScriptStrategy {
             script,
             name,
             limits: *limits,
-            trial: Arc::new(TrialState::new(Some(truth.clone()))),
+            trial: Arc::new(TrialState::new(None)),
+            role,
+            description: Arc::new(BoxDescription {
+                joints: Vec::new(),
+                goals: Vec::new(),
+            }),
             names: Arc::new(Vec::new()),
-            locations: Arc::new(Vec::new()),
             history: Arc::new(Vec::new()),
         })
     }
 
+    /// Whether the script is a strategy or declares itself a bound.
+    pub fn role(&self) -> Role {
+        self.role
+    }
+
+    /// This bound, planning under `truth` (`ctx.oracle_actions()`). Only for a script whose
+    /// [`role`](Self::role) is [`Role::Bound`]: a strategy is never given the truth.
+    pub fn given_truth(mut self, truth: &Truth) -> ScriptStrategy {
+        debug_assert_eq!(self.role, Role::Bound, "only bounds see the truth");
+        self.trial = Arc::new(TrialState::new(Some(truth.clone())));
+        self
+    }
+
     /// The context of one decision.
     fn context(&mut self, ctx: &DecisionContext) -> ScriptContext {
-        if self.names.as_slice() != ctx.names {
-            self.names = Arc::new(ctx.names.to_vec());
-        }
-        if self.locations.as_slice() != ctx.locations {
-            self.locations = Arc::new(ctx.locations.to_vec());
+        if *self.description != *ctx.description {
+            self.description = Arc::new(ctx.description.clone());
+            self.names = Arc::new(ctx.description.names());
         }
         // A trial's history only grows: append what is new (checking the last known step).
         let known = self.history.len();
@@ -85,8 +105,8 @@ impl ScriptStrategy {
             belief: ScriptBelief::new(Arc::new(ctx.belief.clone()), ctx.config),
             step: ctx.step,
             history: self.history.clone(),
+            description: self.description.clone(),
             names: self.names.clone(),
-            locations: self.locations.clone(),
         };
         ScriptContext {
             decision: Arc::new(decision),

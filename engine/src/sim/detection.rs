@@ -42,6 +42,34 @@ impl DetectionMode {
         DetectionMode::Tracking { threshold: 0.1 }
     }
 
+    /// The mode named `mode` (`force` or `tracking`) with `threshold`, or the mode's default
+    /// threshold. A threshold is a fraction strictly between 0 and 1: at or below 0 every push
+    /// reads locked, at or above 1 none does.
+    pub fn parse(mode: &str, threshold: Option<f64>) -> Result<DetectionMode, String> {
+        let default = match mode {
+            "force" => DetectionMode::default(),
+            "tracking" => DetectionMode::tracking(),
+            other => {
+                return Err(format!(
+                    "unknown detection mode {other:?}; use \"force\" or \"tracking\""
+                ))
+            }
+        };
+        let Some(t) = threshold else {
+            return Ok(default);
+        };
+        if !(t.is_finite() && t > 0.0 && t < 1.0) {
+            return Err(format!(
+                "threshold {t} is not a fraction strictly between 0 and 1 (force: of the force \
+                 limit; tracking: of the joint's range)"
+            ));
+        }
+        Ok(match default {
+            DetectionMode::Force { .. } => DetectionMode::Force { threshold: t },
+            DetectionMode::Tracking { .. } => DetectionMode::Tracking { threshold: t },
+        })
+    }
+
     /// The reading after a push that stopped `shortfall` (fraction of the range) short of the
     /// commanded limit; `misread` turns it into the opposite reading (perception noise).
     pub fn reading(self, shortfall: f64, misread: bool) -> f64 {

@@ -1,15 +1,13 @@
-//! The simulated mechanism and the robot action API.
+//! The simulated lockbox: a layout's mechanism at continuous positions behind the [`Robot`]
+//! seam, and how a robot perceives a lock.
 //!
-//! [`Robot`] is the action API a strategy drives, the same for a real robot; [`SimRobot`] is the
-//! simulated lockbox behind it; [`Truth`] is the mechanism at configuration resolution, for
-//! metrics and the oracle. Nothing here does I/O.
+//! [`SimRobot`] is one [`Robot`] among others (a real robot implements the same trait); the
+//! trial never sees which it drives. Nothing here does I/O.
+//!
+//! [`Robot`]: crate::robot::Robot
 
 pub mod detection;
-pub mod robot;
 pub mod simulated;
-pub mod truth;
 
 pub use detection::DetectionMode;
-pub use robot::{JointInfo, Observation, Phase, Robot, RobotError};
 pub use simulated::SimRobot;
-pub use truth::{DiscreteRule, Truth};

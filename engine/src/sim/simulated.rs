@@ -11,10 +11,10 @@
 use rand::Rng;
 
 use super::detection::DetectionMode;
-use super::robot::{JointInfo, Observation, Phase, Robot, RobotError};
 use crate::config::Config;
 use crate::layout::{Joint, Layout, LockRule, Noise};
-use crate::rng::TrialRng;
+use crate::rng::{rng_from_seed, TrialRng};
+use crate::robot::{JointInfo, Observation, Phase, Robot, RobotError, Start};
 
 /// A simulated lockbox and the robot that actuates it.
 #[derive(Clone, Debug)]
@@ -30,6 +30,7 @@ pub struct SimRobot {
 
 impl SimRobot {
     /// A robot at the layout's initial positions, drawing from `rng`, with force detection.
+    /// [`Robot::reset`] with a seed replaces the generator.
     pub fn new(layout: &Layout, rng: TrialRng) -> SimRobot {
         let joints = layout.joints().to_vec();
         let mut rules_on = vec![Vec::new(); joints.len()];
@@ -63,7 +64,7 @@ impl SimRobot {
             self.joints
                 .iter()
                 .zip(&self.positions)
-                .map(|(j, &q)| j.is_open_at(q)),
+                .map(|(j, &q)| j.info.is_open_at(q)),
         )
     }
 
@@ -113,16 +114,20 @@ impl SimRobot {
 
 impl Robot for SimRobot {
     fn describe(&self) -> Vec<JointInfo> {
-        self.joints
-            .iter()
-            .map(|j| JointInfo {
-                name: j.name.clone(),
-                kind: j.kind,
-                location: j.location,
-                limits: j.limits,
-                open: j.open,
-            })
-            .collect()
+        self.joints.iter().map(|j| j.info.clone()).collect()
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<Start, RobotError> {
+        if let Some(seed) = seed {
+            self.rng = rng_from_seed(seed);
+        }
+        for (q, joint) in self.positions.iter_mut().zip(&self.joints) {
+            *q = joint.initial;
+        }
+        Ok(Start {
+            config: self.config(),
+            positions: self.positions.clone(),
+        })
     }
 
     fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
@@ -147,7 +152,7 @@ impl Robot for SimRobot {
                 engaged.push(rule);
             }
         }
-        let spec = &self.joints[joint];
+        let spec = &self.joints[joint].info;
         let from = self.positions[joint];
         let goal = if spec.is_open_at(from) {
             spec.closed_limit()

@@ -1,11 +1,12 @@
-//! `expert`: the heuristic of SPEC §3, derived afresh from the history at every step.
+//! `expert`: the heuristic of docs/model.md §3, derived afresh from the history at every step.
 //!
 //! Untried joints in random order until one moves; then the joints not yet moved, nearest to the
 //! last moved joint first, each once, until one moves; repeat. When every joint has moved, or
 //! every unmoved joint has failed since the last success, the least recently actuated joint.
 
-use super::{choose_uniform, tied, DecisionContext, Strategy, StrategyError};
+use super::{choose_uniform, DecisionContext, Strategy, StrategyError};
 use crate::rng::TrialRng;
+use crate::tie::tied;
 
 /// The expert heuristic.
 pub struct Expert;

@@ -1,12 +1,15 @@
-//! Exploration strategies (SPEC §3): the [`Strategy`] trait and the native reference strategies.
+//! Exploration strategies (docs/model.md §3): the [`Strategy`] trait and the native reference
+//! strategies.
 //!
-//! The native strategies are the fast path and the cross-check for the shipped scripts: both are
-//! built from the same primitives ([`choose_max`], [`untried`], the belief's hypothetical steps),
-//! so on the same seed they make the same choices.
+//! A strategy decides from what an explorer can know: the belief, the history, the box's public
+//! description and its own generator — never the ground truth. (Policies given the truth are
+//! bounds, kept apart in [`crate::bound`].) The native strategies are the fast path and the
+//! cross-check for the shipped scripts: both are built from the same primitives
+//! ([`choose_max`], [`untried`], the belief's hypothetical steps), so on the same seed they make
+//! the same choices.
 
 mod expert;
 mod lookahead;
-mod oracle;
 
 use rand::Rng;
 use thiserror::Error;
@@ -14,13 +17,12 @@ use thiserror::Error;
 use crate::belief::Belief;
 use crate::config::Config;
 use crate::history::Step;
-use crate::metrics::TIE_TOLERANCE;
 use crate::rng::TrialRng;
-use crate::sim::Truth;
+use crate::robot::BoxDescription;
+use crate::tie::tied_with;
 
 pub use expert::Expert;
 pub use lookahead::{Lookahead, LookaheadRule};
-pub use oracle::{first_actions, shortest_opening, Oracle};
 
 /// Everything a strategy may read when it decides.
 pub struct DecisionContext<'a> {
@@ -32,10 +34,8 @@ pub struct DecisionContext<'a> {
     pub step: usize,
     /// Every past action, oldest first.
     pub history: &'a [Step],
-    /// Joint locations `p_j`.
-    pub locations: &'a [[f64; 2]],
-    /// Joint names.
-    pub names: &'a [String],
+    /// The box's public description: joints (names, kinds, ranges, locations) and goals.
+    pub description: &'a BoxDescription,
 }
 
 impl DecisionContext<'_> {
@@ -46,8 +46,7 @@ impl DecisionContext<'_> {
 
     /// `‖p_i − p_k‖`.
     pub fn distance(&self, i: usize, k: usize) -> f64 {
-        let (a, b) = (self.locations[i], self.locations[k]);
-        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+        self.description.distance(i, k)
     }
 }
 
@@ -69,6 +68,25 @@ pub enum StrategyError {
     },
 }
 
+/// Whether a policy explores from what it can know, or is a bound given the truth.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Role {
+    /// Decides from the belief, the history and the box's public description.
+    Strategy,
+    /// Is given the ground truth: a reference line, labelled and never ranked.
+    Bound,
+}
+
+impl Role {
+    /// `"strategy"` or `"bound"`, as results files write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Role::Strategy => "strategy",
+            Role::Bound => "bound",
+        }
+    }
+}
+
 /// A strategy picks the next joint to actuate.
 pub trait Strategy {
     /// The strategy's name as results files show it.
@@ -86,18 +104,11 @@ pub trait Strategy {
 }
 
 /// Names of the native strategies.
-pub const NATIVE_STRATEGIES: &[&str] = &[
-    "random",
-    "expert",
-    "minent",
-    "maxce",
-    "maxce2",
-    "maxce2_full",
-    "oracle",
-];
+pub const NATIVE_STRATEGIES: &[&str] =
+    &["random", "expert", "minent", "maxce", "maxce2", "maxce2_full"];
 
-/// A native strategy by name; `truth` is used only by `oracle`.
-pub fn native(name: &str, truth: &Truth) -> Option<Box<dyn Strategy + Send>> {
+/// A native strategy by name.
+pub fn native(name: &str) -> Option<Box<dyn Strategy + Send>> {
     Some(match name {
         "random" => Box::new(Random),
         "expert" => Box::new(Expert),
@@ -105,7 +116,6 @@ pub fn native(name: &str, truth: &Truth) -> Option<Box<dyn Strategy + Send>> {
         "maxce" => Box::new(Lookahead::new(LookaheadRule::MaxCrossEntropy)),
         "maxce2" => Box::new(Lookahead::new(LookaheadRule::PseudoTwoStep)),
         "maxce2_full" => Box::new(Lookahead::new(LookaheadRule::FullTwoStep)),
-        "oracle" => Box::new(Oracle::new(truth.clone())),
         _ => return None,
     })
 }
@@ -135,30 +145,19 @@ pub fn choose_uniform(candidates: &[usize], rng: &mut TrialRng) -> usize {
     }
 }
 
-/// Whether `a` and `b` are equal within the relative tie tolerance of SPEC §3.
-pub fn tied(a: f64, b: f64) -> bool {
-    a == b || (a - b).abs() <= TIE_TOLERANCE * a.abs().max(b.abs())
-}
-
-/// The index of the largest score; ties (SPEC §3, relative 1e-12) broken uniformly by `rng`.
+/// The index of the largest score; ties ([`crate::tie`]) broken uniformly by `rng`.
 pub fn choose_max(scores: &[f64], rng: &mut TrialRng) -> usize {
     let best = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let ties: Vec<usize> = (0..scores.len())
-        .filter(|&j| tied(scores[j], best))
-        .collect();
-    choose_uniform(&ties, rng)
+    choose_uniform(&tied_with(scores, best), rng)
 }
 
 /// The index of the smallest score; ties broken uniformly by `rng`.
 pub fn choose_min(scores: &[f64], rng: &mut TrialRng) -> usize {
     let best = scores.iter().copied().fold(f64::INFINITY, f64::min);
-    let ties: Vec<usize> = (0..scores.len())
-        .filter(|&j| tied(scores[j], best))
-        .collect();
-    choose_uniform(&ties, rng)
+    choose_uniform(&tied_with(scores, best), rng)
 }
 
-/// Joints never tried: no locking observation of them yet (SPEC §3, untried joints first).
+/// Joints never tried: no locking observation of them yet (docs/model.md §3, untried first).
 pub fn untried(belief: &Belief) -> Vec<usize> {
     (0..belief.n_joints())
         .filter(|&j| belief.joint(j).n_observations() == 0)

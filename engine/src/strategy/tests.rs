@@ -3,8 +3,10 @@
 use super::*;
 use crate::belief::BetaPrior;
 use crate::rng::rng_from_seed;
-use crate::sim::DiscreteRule;
-use crate::test_support::chain;
+use crate::bound::shortest_opening;
+use crate::test_support::{chain, description};
+use crate::tie::tied;
+use crate::truth::{DiscreteRule, Truth};
 
 fn uniform(n: usize) -> Belief {
     crate::test_support::uniform_belief(n, BetaPrior::default())
@@ -100,8 +102,7 @@ fn belief_strategies_try_untried_joints_first() {
         config: Config(0),
         step: 1,
         history: &[],
-        locations: &[[0.0; 2]; 3],
-        names: &[],
+        description: &description(&[[0.0; 2]; 3]),
     };
     let mut rng = rng_from_seed(1);
     let mut s = Lookahead::new(LookaheadRule::MaxCrossEntropy);
@@ -143,14 +144,14 @@ fn run_expert(truth: &Truth, locations: &[[f64; 2]], steps: usize, seed: u64) ->
     let mut rng = rng_from_seed(seed);
     let mut history: Vec<crate::history::Step> = Vec::new();
     let mut c = truth.initial();
+    let description = description(locations);
     for t in 0..steps {
         let ctx = DecisionContext {
             belief: &belief,
             config: c,
             step: t,
             history: &history,
-            locations,
-            names: &[],
+            description: &description,
         };
         let j = Expert.select(&ctx, &mut rng, &mut Vec::new()).unwrap();
         let locked = truth.is_locked(j, c);

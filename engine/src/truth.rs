@@ -1,6 +1,6 @@
 //! The ground truth of a lockbox, seen at the resolution of configurations.
 //!
-//! Metrics (SPEC §4) and the oracle strategy compare the belief against the true mechanism. They
+//! Metrics (docs/model.md §4) and bounds such as the oracle compare the belief against the true mechanism. They
 //! need it as the belief sees the box: each joint at one of its two limits. A lock rule engages
 //! when its locker's position lies in the rule's interval; at a configuration the locker sits at
 //! its closed or open limit, so each rule reduces to "engages when the locker is closed" and/or

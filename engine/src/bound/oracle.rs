@@ -7,10 +7,11 @@
 
 use std::collections::HashMap;
 
-use super::{choose_uniform, DecisionContext, Strategy, StrategyError};
 use crate::config::Config;
+use crate::history::{start_of, EverOpen};
 use crate::rng::TrialRng;
-use crate::sim::Truth;
+use crate::strategy::{choose_uniform, DecisionContext, Strategy, StrategyError};
+use crate::truth::Truth;
 
 /// The oracle strategy.
 pub struct Oracle {
@@ -35,10 +36,7 @@ impl Strategy for Oracle {
         rng: &mut TrialRng,
         _scores: &mut Vec<f64>,
     ) -> Result<usize, StrategyError> {
-        let mut ever_open = self.truth.initial();
-        for step in ctx.history {
-            ever_open = Config(ever_open.0 | step.config_after.0);
-        }
+        let ever_open = EverOpen::after(start_of(ctx.history, ctx.config), ctx.history);
         let first = first_actions(&self.truth, ctx.config, ever_open);
         let candidates: Vec<usize> = match first {
             Some((_, mask)) if mask != 0 => (0..ctx.n_joints())
@@ -57,9 +55,9 @@ fn goal_mask(truth: &Truth) -> u64 {
 /// The length of a shortest opening sequence from `c` (with `ever_open` joints already opened)
 /// and the set (bit mask) of actions that begin one; `None` if the goal cannot be reached.
 /// Length 0 (mask 0) when the box is already solved.
-pub fn first_actions(truth: &Truth, c: Config, ever_open: Config) -> Option<(usize, u64)> {
+pub fn first_actions(truth: &Truth, c: Config, ever_open: EverOpen) -> Option<(usize, u64)> {
     let goals = goal_mask(truth);
-    let start = (c.0, ever_open.0 & goals);
+    let start = (c.0, ever_open.as_config().0 & goals);
     if start.1 == goals {
         return Some((0, 0));
     }
@@ -106,7 +104,7 @@ pub fn first_actions(truth: &Truth, c: Config, ever_open: Config) -> Option<(usi
 /// at each step), or `None` if the goal cannot be reached.
 pub fn shortest_opening(truth: &Truth) -> Option<Vec<usize>> {
     let mut c = truth.initial();
-    let mut ever_open = c;
+    let mut ever_open = EverOpen::starting_at(c);
     let mut sequence = Vec::new();
     loop {
         let (length, mask) = first_actions(truth, c, ever_open)?;
@@ -116,6 +114,6 @@ pub fn shortest_opening(truth: &Truth) -> Option<Vec<usize>> {
         let j = mask.trailing_zeros() as usize;
         sequence.push(j);
         c = c.flipped(j);
-        ever_open = Config(ever_open.0 | c.0);
+        ever_open.record(c);
     }
 }

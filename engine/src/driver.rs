@@ -1,5 +1,8 @@
 //! Driver scripts: experiments that run their own loop with the robot action API.
 //!
+//! Drivers sit above both the script host (whose sandbox and API they extend) and experiments
+//! (whose trials they run), so they are their own module and neither of those depends on them.
+//!
 //! `lockbox script FILE [ARGS]` runs a script's top-level code with everything strategy scripts
 //! see plus: `load_layout(path)`, `sim_robot(layout, seed)`, `robot.actuate(j)` (an
 //! `Observation`), `new_belief(layout, prior, alpha)`, `belief.observe(obs)`,
@@ -14,20 +17,22 @@ use std::sync::{Arc, Mutex};
 use rhai::{Array, Dynamic, Engine, Map, Scope, FLOAT, INT};
 use thiserror::Error;
 
-use super::belief::{ScriptBelief, ScriptConfig};
-use super::context::lock;
-use super::convert::{api_error, joint, ApiResult};
-use super::engine::{self, sandboxed_engine, Entry, ScriptLimits};
-use super::errors::{ScriptError, ScriptLoadError};
-use super::locate;
 use crate::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext};
 use crate::config::Config;
-use crate::experiment::{resolve, run_trial, TrialSeeds, TrialSetup};
-use crate::history::Step;
+use crate::experiment::{run_trial, TrialSeeds, TrialSetup};
+use crate::history::{EverOpen, Step};
 use crate::layout::Layout;
 use crate::metrics::{self, Metrics};
+use crate::resolve;
 use crate::rng::{rng_from_seed, TrialRng};
-use crate::sim::{Observation, Robot, SimRobot};
+use crate::robot::{BoxDescription, Observation, Robot};
+use crate::script::context::lock;
+use crate::script::convert::{api_error, joint, ApiResult};
+use crate::script::engine::{self, sandboxed_engine, Entry, ScriptLimits};
+use crate::script::errors::{ScriptError, ScriptLoadError};
+use crate::script::locate;
+use crate::script::{ScriptBelief, ScriptConfig};
+use crate::sim::SimRobot;
 use crate::strategy::{DecisionContext, Strategy};
 
 /// A driver script has no entry function: its top-level code runs.
@@ -127,17 +132,18 @@ impl ScriptObservation {
 #[derive(Clone)]
 pub struct ScriptStrategyHandle {
     inner: Arc<Mutex<(Box<dyn Strategy + Send>, TrialRng)>>,
-    layout: Arc<Layout>,
+    description: Arc<BoxDescription>,
     name: String,
 }
 
 fn metrics_map(m: &Metrics) -> Map {
+    let maybe = |x: Option<f64>| x.map_or(Dynamic::UNIT, Dynamic::from);
     let mut map = Map::new();
-    map.insert("kl_truth".into(), Dynamic::from(m.kl_truth));
-    map.insert("correct".into(), Dynamic::from(m.correct));
+    map.insert("kl_truth".into(), maybe(m.kl_truth));
+    map.insert("correct".into(), maybe(m.correct));
     map.insert("not_opened".into(), Dynamic::from(m.not_opened as INT));
     map.insert("entropy".into(), Dynamic::from(m.entropy));
-    map.insert("classified".into(), Dynamic::from(m.classified));
+    map.insert("classified".into(), maybe(m.classified));
     map
 }
 
@@ -151,11 +157,7 @@ fn new_belief(
     alpha: FLOAT,
     limits: &ScriptLimits,
 ) -> ApiResult<ScriptBelief> {
-    if !(alpha.is_finite() && alpha > 0.0) {
-        return Err(api_error(format!(
-            "new_belief: alpha must be a positive number, got {alpha}"
-        )));
-    }
+    let beta = BetaPrior::symmetric(alpha).map_err(|e| api_error(format!("new_belief: {e}")))?;
     let mut prior =
         resolve::prior_with_limits(prior, limits).map_err(|e| api_error(e.to_string()))?;
     let ctx = PriorContext {
@@ -163,13 +165,8 @@ fn new_belief(
         locations: layout.locations(),
     };
     let space = Arc::new(HypothesisSpace::one_to_one(layout.n_joints()));
-    let belief = Belief::new(
-        space,
-        BetaPrior { alpha, beta: alpha },
-        prior.as_mut(),
-        &ctx,
-    )
-    .map_err(|e| api_error(e.to_string()))?;
+    let belief =
+        Belief::new(space, beta, prior.as_mut(), &ctx).map_err(|e| api_error(e.to_string()))?;
     Ok(ScriptBelief::new(Arc::new(belief), layout.initial_config()))
 }
 
@@ -185,13 +182,9 @@ fn trial_summary(
 ) -> ApiResult<Map> {
     let steps = usize::try_from(steps)
         .map_err(|_| api_error(format!("run_trial: steps must be ≥ 0, got {steps}")))?;
-    if !(alpha.is_finite() && alpha > 0.0) {
-        return Err(api_error(format!(
-            "run_trial: alpha must be a positive number, got {alpha}"
-        )));
-    }
+    let beta = BetaPrior::symmetric(alpha).map_err(|e| api_error(format!("run_trial: {e}")))?;
     let truth = layout.truth();
-    let mut strategy = resolve::strategy_with_limits(strategy, &truth, limits)
+    let mut policy = resolve::policy(strategy, Some(&truth), limits)
         .map_err(|e| api_error(e.to_string()))?;
     let mut prior =
         resolve::prior_with_limits(prior, limits).map_err(|e| api_error(e.to_string()))?;
@@ -200,14 +193,21 @@ fn trial_summary(
         strategy: seed as u64,
     };
     let setup = TrialSetup {
-        layout,
+        goals: layout.goals(),
         steps,
-        beta: BetaPrior { alpha, beta: alpha },
+        beta,
         seeds,
         trace: false,
     };
-    let record = run_trial(&setup, prior.as_mut(), strategy.as_mut())
-        .map_err(|e| api_error(format!("run_trial: {e}")))?;
+    let mut robot = SimRobot::new(layout, rng_from_seed(seeds.sim));
+    let record = run_trial(
+        &setup,
+        &mut robot,
+        Some(&truth),
+        prior.as_mut(),
+        policy.strategy.as_mut(),
+    )
+    .map_err(|e| api_error(format!("run_trial: {e}")))?;
     let mut summary = Map::new();
     summary.insert("solved".into(), Dynamic::from(record.solved));
     summary.insert(
@@ -366,9 +366,9 @@ fn register(engine: &mut Engine, limits: ScriptLimits) {
          -> Map {
             metrics_map(&metrics::measure(
                 b.belief(),
-                &layout.0.truth(),
+                Some(&layout.0.truth()),
                 config.config,
-                ever_open.config,
+                EverOpen::starting_at(ever_open.config),
             ))
         },
     );
@@ -382,9 +382,7 @@ fn register(engine: &mut Engine, limits: ScriptLimits) {
                 .map(|h| h.clone().try_cast::<ScriptObservation>().map(|o| o.step()))
                 .collect::<Option<_>>()
                 .ok_or_else(|| api_error("s.select(belief, history): history must be an array of the observations robot.actuate returned"))?;
-            let names = s.layout.names();
-            let locations = s.layout.locations();
-            let ctx = DecisionContext { belief: b.belief(), config: b.config(), step: steps.len(), history: &steps, locations: &locations, names: &names };
+            let ctx = DecisionContext { belief: b.belief(), config: b.config(), step: steps.len(), history: &steps, description: &s.description };
             let mut guard = lock(&s.inner);
             let (strategy, rng) = &mut *guard;
             let joint = strategy.select(&ctx, rng, &mut Vec::new()).map_err(|e| api_error(e.to_string()))?;
@@ -393,12 +391,12 @@ fn register(engine: &mut Engine, limits: ScriptLimits) {
     engine.register_fn(
         "new_strategy",
         move |spec: &str, layout: ScriptLayout, seed: INT| -> ApiResult<ScriptStrategyHandle> {
-            let strategy = resolve::strategy_with_limits(spec, &layout.0.truth(), &limits)
+            let policy = resolve::policy(spec, Some(&layout.0.truth()), &limits)
                 .map_err(|e| api_error(e.to_string()))?;
             Ok(ScriptStrategyHandle {
                 name: resolve::display_name(spec),
-                inner: Arc::new(Mutex::new((strategy, rng_from_seed(seed as u64)))),
-                layout: layout.0,
+                inner: Arc::new(Mutex::new((policy.strategy, rng_from_seed(seed as u64)))),
+                description: Arc::new(layout.0.box_description()),
             })
         },
     );

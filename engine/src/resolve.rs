@@ -1,0 +1,156 @@
+//! Turning the names users write (`maxce`, `oracle`, `strategies/mine.rhai`, `adversarial`)
+//! into policies and priors: the one place that knows both the native catalogue and scripts.
+//!
+//! A spec that ends in `.rhai` or contains a path separator is a script path (relative to the
+//! current directory); anything else is a native name. A policy is a strategy or a bound
+//! ([`Role`]); only a bound is handed the truth, and only here. Scripts are compiled once per
+//! thread and run on that thread's engine ([`crate::script::engine`]), so resolving per trial
+//! inside a parallel sweep is cheap.
+
+use std::path::Path;
+
+use thiserror::Error;
+
+use crate::belief::prior::{self, Prior, BUILTIN_PRIORS};
+use crate::bound::{self, NATIVE_BOUNDS};
+use crate::script::{is_script_path, ScriptLimits, ScriptLoadError, ScriptPrior, ScriptStrategy};
+use crate::strategy::{self, Role, Strategy, NATIVE_STRATEGIES};
+use crate::truth::Truth;
+
+/// A resolved policy: what decides, and whether it is a strategy or a bound.
+pub struct Policy {
+    /// The policy, driven like any strategy.
+    pub strategy: Box<dyn Strategy + Send>,
+    /// Strategy or bound.
+    pub role: Role,
+}
+
+/// Why a strategy or prior name could not be resolved.
+#[derive(Debug, Error)]
+pub enum ResolveError {
+    /// Neither a native strategy or bound nor a script path.
+    #[error("unknown strategy {name:?}; known strategies: {known}, or a path to a strategy script (*.rhai)")]
+    UnknownStrategy {
+        /// The name as written.
+        name: String,
+        /// The names that are known, comma-separated.
+        known: String,
+    },
+    /// Neither a built-in prior nor a script path.
+    #[error("unknown prior {name:?}; known priors: {known}, or a path to a prior script (*.rhai)")]
+    UnknownPrior {
+        /// The name as written.
+        name: String,
+        /// The names that are known, comma-separated.
+        known: String,
+    },
+    /// A script that could not be loaded: unreadable, a syntax error (file:line:column), or
+    /// without the function its role needs.
+    #[error(transparent)]
+    Script(#[from] ScriptLoadError),
+    /// A bound asked for where the truth is unknown.
+    #[error("{name:?} is a bound: it plans under the box's true mechanism, which this run does not have (give a layout whose rules are the truth, or use a strategy)")]
+    BoundWithoutTruth {
+        /// The name as written.
+        name: String,
+    },
+}
+
+/// The policy named `spec`: a native strategy or bound, or a script path; a script runs within
+/// `limits`. `truth` is handed to a bound, and to nothing else; `None` when the truth is unknown
+/// (a bound is then refused).
+pub fn policy(
+    spec: &str,
+    truth: Option<&Truth>,
+    limits: &ScriptLimits,
+) -> Result<Policy, ResolveError> {
+    let without_truth = || ResolveError::BoundWithoutTruth {
+        name: spec.to_string(),
+    };
+    if is_script_path(spec) {
+        let script = ScriptStrategy::load(Path::new(spec), limits)?;
+        let role = script.role();
+        let script = match role {
+            Role::Strategy => script,
+            Role::Bound => script.given_truth(truth.ok_or_else(without_truth)?),
+        };
+        return Ok(Policy {
+            strategy: Box::new(script),
+            role,
+        });
+    }
+    if let Some(strategy) = strategy::native(spec) {
+        return Ok(Policy {
+            strategy,
+            role: Role::Strategy,
+        });
+    }
+    if NATIVE_BOUNDS.contains(&spec) {
+        let truth = truth.ok_or_else(without_truth)?;
+        return Ok(Policy {
+            strategy: bound::native(spec, truth).expect("a listed bound"),
+            role: Role::Bound,
+        });
+    }
+    Err(ResolveError::UnknownStrategy {
+        name: spec.to_string(),
+        known: known_policies(),
+    })
+}
+
+/// The native strategies and bounds, comma-separated, for messages.
+fn known_policies() -> String {
+    let bounds = NATIVE_BOUNDS.iter().map(|b| format!("{b} (a bound)"));
+    NATIVE_STRATEGIES
+        .iter()
+        .map(|s| s.to_string())
+        .chain(bounds)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Whether `spec` names a strategy or a bound, checked without a box: a script is loaded (so a
+/// missing file or a syntax error shows here), nothing is run but a script's `fn bound()`.
+pub fn role_of(spec: &str, limits: &ScriptLimits) -> Result<Role, ResolveError> {
+    if is_script_path(spec) {
+        return Ok(ScriptStrategy::load(Path::new(spec), limits)?.role());
+    }
+    if NATIVE_STRATEGIES.contains(&spec) {
+        Ok(Role::Strategy)
+    } else if NATIVE_BOUNDS.contains(&spec) {
+        Ok(Role::Bound)
+    } else {
+        Err(ResolveError::UnknownStrategy {
+            name: spec.to_string(),
+            known: known_policies(),
+        })
+    }
+}
+
+/// The prior named `spec`: a built-in name or a script path, with the default script limits.
+pub fn prior(spec: &str) -> Result<Box<dyn Prior + Send>, ResolveError> {
+    prior_with_limits(spec, &ScriptLimits::default())
+}
+
+/// The prior named `spec`; a script runs within `limits`.
+pub fn prior_with_limits(
+    spec: &str,
+    limits: &ScriptLimits,
+) -> Result<Box<dyn Prior + Send>, ResolveError> {
+    if is_script_path(spec) {
+        return Ok(Box::new(ScriptPrior::load(Path::new(spec), limits)?));
+    }
+    prior::builtin(spec).ok_or_else(|| ResolveError::UnknownPrior {
+        name: spec.to_string(),
+        known: BUILTIN_PRIORS.join(", "),
+    })
+}
+
+/// The name results files show for a strategy or prior spec: the file stem of a script path.
+pub fn display_name(spec: &str) -> String {
+    std::path::Path::new(spec)
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or(spec)
+        .to_string()
+}

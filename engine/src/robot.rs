@@ -1,0 +1,229 @@
+//! The robot seam: what a trial drives, the same for the simulated robot and a real one
+//! (docs/model.md §1, The action). Gymnasium-style and as small: [`Robot::describe`] the joints,
+//! [`Robot::reset`] to the start, [`Robot::actuate`] one joint. Nothing here knows of the
+//! simulator, the layout file or the ground truth.
+
+use std::fmt;
+
+use crate::config::Config;
+use crate::location::Location;
+
+/// What a trial drives: describe the joints, reset to the start, actuate one joint at a time.
+pub trait Robot {
+    /// The joints the robot can actuate, by index.
+    fn describe(&self) -> Vec<JointInfo>;
+
+    /// Puts the box back at its starting positions and returns them as the robot perceives
+    /// them. `seed` reseeds the robot's own randomness (a simulator's latches, noise and
+    /// failures); `None` keeps its generator where it is. A robot without randomness ignores it.
+    fn reset(&mut self, seed: Option<u64>) -> Result<Start, RobotError>;
+
+    /// Approach joint `joint`, grasp it, try to move it to its other limit, release, retract.
+    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError>;
+}
+
+/// Where a reset leaves the box, as the robot perceives it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Start {
+    /// Each joint at the limit it is nearest to.
+    pub config: Config,
+    /// Every joint's position.
+    pub positions: Vec<f64>,
+}
+
+/// The mechanical kind of a joint (degrees for revolute, millimetres for prismatic).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    /// A door or wheel turning about an axis.
+    Revolute,
+    /// A slide moving along a line.
+    Prismatic,
+}
+
+impl JointKind {
+    /// The kind's name as layout files write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "revolute",
+            JointKind::Prismatic => "prismatic",
+        }
+    }
+}
+
+/// One end of a joint's range.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Limit {
+    /// The lower end, `lo`.
+    Lo,
+    /// The upper end, `hi`.
+    Hi,
+}
+
+impl Limit {
+    /// `"lo"` or `"hi"`, as layout files write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Limit::Lo => "lo",
+            Limit::Hi => "hi",
+        }
+    }
+}
+
+/// What is known of one joint before touching it: the public facts of the box.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointInfo {
+    /// The joint's name.
+    pub name: String,
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// Where the joint sits (only distances are compared).
+    pub location: Location,
+    /// The range `(lo, hi)`, `lo < hi`.
+    pub limits: (f64, f64),
+    /// Which limit counts as open.
+    pub open: Limit,
+}
+
+impl JointInfo {
+    /// The position of the open limit.
+    pub fn open_limit(&self) -> f64 {
+        match self.open {
+            Limit::Lo => self.limits.0,
+            Limit::Hi => self.limits.1,
+        }
+    }
+
+    /// The position of the closed limit.
+    pub fn closed_limit(&self) -> f64 {
+        match self.open {
+            Limit::Lo => self.limits.1,
+            Limit::Hi => self.limits.0,
+        }
+    }
+
+    /// Whether position `q` is nearer the open limit than the closed one (the midpoint counts as
+    /// closed: a joint is open only once it is past half way).
+    pub fn is_open_at(&self, q: f64) -> bool {
+        (q - self.open_limit()).abs() < (q - self.closed_limit()).abs()
+    }
+
+    /// The length of the range, `hi − lo`.
+    pub fn span(&self) -> f64 {
+        self.limits.1 - self.limits.0
+    }
+}
+
+/// The public description of a box: what strategies and priors may know before acting. Its
+/// joints (as a robot describes them) and the goal joints of the task; never the lock rules.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoxDescription {
+    /// The joints, by index.
+    pub joints: Vec<JointInfo>,
+    /// The joints whose opening solves the task.
+    pub goals: Vec<usize>,
+}
+
+impl BoxDescription {
+    /// Number of joints, `N`.
+    pub fn n_joints(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// `‖p_i − p_k‖`, the distance between joints `i` and `k`.
+    pub fn distance(&self, i: usize, k: usize) -> f64 {
+        self.joints[i].location.distance(&self.joints[k].location)
+    }
+
+    /// The joint names, by index.
+    pub fn names(&self) -> Vec<String> {
+        self.joints.iter().map(|j| j.name.clone()).collect()
+    }
+
+    /// The joint locations, by index.
+    pub fn locations(&self) -> Vec<Location> {
+        self.joints.iter().map(|j| j.location).collect()
+    }
+}
+
+/// The phases of one action, in the order the robot performs them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Phase {
+    /// Moving to the joint.
+    Approach,
+    /// Closing the gripper on the handle.
+    Grasp,
+    /// Pushing or pulling the joint towards its other limit.
+    Actuate,
+    /// Letting go of the handle.
+    Release,
+    /// Moving back home.
+    Retract,
+}
+
+impl Phase {
+    /// All phases, in order.
+    pub const ALL: [Phase; 5] = [
+        Phase::Approach,
+        Phase::Grasp,
+        Phase::Actuate,
+        Phase::Release,
+        Phase::Retract,
+    ];
+
+    /// The phase's name in lower case, as in layout files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Approach => "approach",
+            Phase::Grasp => "grasp",
+            Phase::Actuate => "actuate",
+            Phase::Release => "release",
+            Phase::Retract => "retract",
+        }
+    }
+}
+
+impl fmt::Display for Phase {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The outcome of one `actuate`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Observation {
+    /// The joint acted on.
+    pub joint: usize,
+    /// The configuration before the action.
+    pub config_before: Config,
+    /// The configuration after the action.
+    pub config_after: Config,
+    /// Every joint's position before the action.
+    pub positions_before: Vec<f64>,
+    /// Every joint's position after the action.
+    pub positions_after: Vec<f64>,
+    /// Whether the robot perceived the joint as locked; `None` when a phase failed, so that the
+    /// action gives no locking observation.
+    pub perceived_locked: Option<bool>,
+    /// Whether the joint's position changed.
+    pub moved: bool,
+    /// How far the joint moved, in its own units (degrees or millimetres).
+    pub distance: f64,
+    /// The phase that failed, if any.
+    pub failed_phase: Option<Phase>,
+}
+
+/// Why a robot could not carry out an action.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RobotError {
+    /// The joint index does not name a joint.
+    #[error("joint {joint} does not exist: the robot has {n_joints} joints (0 to {last})", last = .n_joints.saturating_sub(1))]
+    NoSuchJoint {
+        /// The index asked for.
+        joint: usize,
+        /// How many joints there are.
+        n_joints: usize,
+    },
+    /// The robot failed in a way that is not an observation (e.g. a real robot's fault).
+    #[error("the robot failed: {0}")]
+    Fault(String),
+}
