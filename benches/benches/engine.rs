@@ -13,6 +13,8 @@ use lockbox::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext};
 use lockbox::config::Config;
 use lockbox::experiment::{run_sweep, run_trial, RunOptions, Sweep, TrialSeeds, TrialSetup};
 use lockbox::layout::Layout;
+use lockbox::location::Location;
+use lockbox::sim::SimRobot;
 use lockbox::rng::rng_from_seed;
 use lockbox::strategy::{self, DecisionContext, Strategy};
 use rand::Rng;
@@ -28,7 +30,7 @@ fn repo() -> PathBuf {
 fn belief_after(n: usize, observations: usize, seed: u64) -> Belief {
     let ctx = PriorContext {
         n_joints: n,
-        locations: (0..n).map(|i| [i as f64, 0.0]).collect(),
+        locations: (0..n).map(|i| Location::planar(i as f64, 0.0)).collect(),
     };
     let mut b = Belief::new(
         Arc::new(HypothesisSpace::one_to_one(n)),
@@ -70,13 +72,11 @@ fn belief_update(c: &mut Criterion) {
 
 fn decisions(c: &mut Criterion) {
     let layout = Layout::load(&repo().join("lockboxes/robot.toml")).unwrap();
-    let truth = layout.truth();
     // A belief after a typical opening: every joint tried at least once.
     let b = belief_after(layout.n_joints(), 12, 2);
-    let locations = layout.locations();
-    let names = layout.names();
+    let description = layout.box_description();
     for name in ["maxce", "maxce2", "maxce2_full"] {
-        let mut s = strategy::native(name, &truth).unwrap();
+        let mut s = strategy::native(name).unwrap();
         let mut rng = rng_from_seed(3);
         let mut scores = Vec::new();
         c.bench_function(&format!("decision {name}, robot.toml (N = 5)"), |bench| {
@@ -86,8 +86,7 @@ fn decisions(c: &mut Criterion) {
                     config: Config(0b00011),
                     step: 12,
                     history: &[],
-                    locations: &locations,
-                    names: &names,
+                    description: &description,
                 };
                 black_box(s.select(&ctx, &mut rng, &mut scores).unwrap())
             })
@@ -102,7 +101,7 @@ fn whole_trial(c: &mut Criterion) {
         c.bench_function(&format!("30-step trial {name}, robot.toml"), |bench| {
             bench.iter(|| {
                 let setup = TrialSetup {
-                    layout: &layout,
+                    goals: layout.goals(),
                     steps: 30,
                     beta: BetaPrior::default(),
                     seeds: TrialSeeds {
@@ -111,8 +110,11 @@ fn whole_trial(c: &mut Criterion) {
                     },
                     trace: false,
                 };
-                let mut s: Box<dyn Strategy + Send> = strategy::native(name, &truth).unwrap();
-                black_box(run_trial(&setup, &mut Uniform, s.as_mut()).unwrap())
+                let mut s: Box<dyn Strategy + Send> = strategy::native(name).unwrap();
+                let mut robot = SimRobot::new(&layout, rng_from_seed(1));
+                black_box(
+                    run_trial(&setup, &mut robot, Some(&truth), &mut Uniform, s.as_mut()).unwrap(),
+                )
             })
         });
     }

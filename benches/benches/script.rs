@@ -12,11 +12,13 @@ use std::sync::Arc;
 use criterion::{criterion_group, criterion_main, Criterion};
 use lockbox::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext};
 use lockbox::config::Config;
-use lockbox::experiment::resolve;
+use lockbox::resolve;
 use lockbox::history::Step;
 use lockbox::layout::Layout;
 use lockbox::rng::rng_from_seed;
-use lockbox::sim::{Robot, SimRobot};
+use lockbox::robot::Robot;
+use lockbox::script::ScriptLimits;
+use lockbox::sim::SimRobot;
 use lockbox::strategy::{untried, DecisionContext};
 use rand::seq::SliceRandom;
 use rand::Rng;
@@ -81,17 +83,16 @@ fn state() -> State {
 
 fn decisions(c: &mut Criterion) {
     let s = state();
-    let names = s.layout.names();
-    let locations = s.layout.locations();
+    let description = s.layout.box_description();
     let ctx = DecisionContext {
         belief: &s.belief,
         config: s.config,
         step: s.history.len(),
         history: &s.history,
-        locations: &locations,
-        names: &names,
+        description: &description,
     };
-    let truth = s.layout.truth();
+    let limits = ScriptLimits::default();
+    let strategy = |spec: &str| resolve::policy(spec, None, &limits).unwrap().strategy;
     let mut group = c.benchmark_group("decision serial-6 N=6");
     for name in ["maxce", "maxce2_full"] {
         // The shipped script (one-step expectations by `b.expected_kl`) and the same strategy
@@ -105,12 +106,9 @@ fn decisions(c: &mut Criterion) {
             .display()
             .to_string();
         let mut strategies = [
-            ("native", resolve::strategy(name, &truth).unwrap()),
-            ("script", resolve::strategy(&shipped, &truth).unwrap()),
-            (
-                "script-outcomes",
-                resolve::strategy(&spelled, &truth).unwrap(),
-            ),
+            ("native", strategy(name)),
+            ("script", strategy(&shipped)),
+            ("script-outcomes", strategy(&spelled)),
         ];
         // They must agree, score for score, before their times mean anything.
         let mut reference = None;
