@@ -1,6 +1,10 @@
-// oracle — knows the true mechanism and acts along a shortest sequence that opens the goal
-// (SPEC §3): the lower bound for opening. `ctx.oracle_actions()` is the breadth-first search of
-// the native oracle: the first actions of every shortest opening sequence from here.
+// oracle — a bound, not a strategy: it is given the true mechanism and acts along a shortest
+// sequence that opens the goal (docs/model.md §3), the reference line for steps to open.
+// `ctx.oracle_actions()` is the breadth-first search of the native oracle: the first actions of
+// every shortest opening sequence from here. Only a script that declares itself a bound may
+// call it; results label it "bound" and reports do not rank it.
+
+fn bound() { true }
 
 fn select(ctx) {
     let first = ctx.oracle_actions();

@@ -7,11 +7,9 @@ use std::process::ExitCode;
 use anyhow::Context;
 use lockbox::belief::BetaPrior;
 use lockbox::experiment::results::{write_steps, TrialKey, STEPS_HEADER};
-use lockbox::experiment::{run_trial, TrialSeeds, TrialSetup};
+use lockbox::experiment::{run_simulated, TrialSeeds, TrialSetup};
 use lockbox::layout::Layout;
 use lockbox::resolve;
-use lockbox::rng::rng_from_seed;
-use lockbox::sim::SimRobot;
 
 use crate::robot_options::RobotOptions;
 
@@ -72,11 +70,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         seeds,
         trace: false,
     };
-    let mut robot = SimRobot::new(&layout, rng_from_seed(seeds.sim)).with_detection(detection);
-    let record = run_trial(
+    let record = run_simulated(
+        &layout,
+        detection,
         &setup,
-        &mut robot,
-        Some(&truth),
         prior.as_mut(),
         policy.strategy.as_mut(),
     )

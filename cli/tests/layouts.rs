@@ -88,13 +88,13 @@ fn chains_lock_each_joint_on_the_previous_one() {
 fn arrangements_place_joints_as_documented() {
     let serial = load("serial-5.toml");
     assert_eq!(
-        serial.locations(),
+        coordinates(&serial),
         vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0], [4.0, 0.0]]
     );
 
     let zigzag = load("zigzag-4.toml");
     assert_eq!(
-        zigzag.locations(),
+        coordinates(&zigzag),
         vec![[0.0, 0.0], [1.0, 1.0], [0.0, 2.0], [1.0, 3.0]]
     );
 
@@ -104,7 +104,10 @@ fn arrangements_place_joints_as_documented() {
     let order = [0, 3, 1, 4, 2];
     for (slot, &joint) in order.iter().enumerate() {
         let angle = std::f64::consts::TAU * slot as f64 / 5.0;
-        let [x, y] = ngram.locations()[joint];
+        let location = ngram.locations()[joint];
+        let [x, y] = *location.coordinates() else {
+            panic!("n-gram locations are planar")
+        };
         assert!((x - angle.cos()).abs() < 1e-3 && (y - angle.sin()).abs() < 1e-3);
     }
     for j in 1..5 {
@@ -128,14 +131,14 @@ fn robot_lockbox_is_two_to_one() {
         robot.names(),
         ["door1", "slide2", "wheel3", "slide4", "door5"]
     );
-    let kinds: Vec<JointKind> = robot.joints().iter().map(|j| j.kind).collect();
+    let kinds: Vec<JointKind> = robot.joints().iter().map(|j| j.info.kind).collect();
     use JointKind::{Prismatic as P, Revolute as R};
     assert_eq!(kinds, [R, P, R, P, R]);
     assert_eq!(
-        robot.locations(),
+        coordinates(&robot),
         vec![[6.0, 1.2], [6.8, 4.0], [6.8, 6.5], [4.0, 6.5], [2.2, 7.0]]
     );
-    assert!(robot.joints().iter().all(|j| j.open == Limit::Hi));
+    assert!(robot.joints().iter().all(|j| j.info.open == Limit::Hi));
     assert_eq!(robot.goals(), &[4]);
     assert_eq!(robot.initial_config(), Config::CLOSED);
     let truth = robot.truth();
@@ -504,7 +507,7 @@ fn optional_keys_take_their_defaults() {
     assert_eq!(layout.goals(), &[0], "the last joint");
     assert!(layout.rules().is_empty());
     let door = &layout.joints()[0];
-    assert_eq!((door.open_limit(), door.closed_limit()), (-90.0, 0.0));
+    assert_eq!((door.info.open_limit(), door.info.closed_limit()), (-90.0, 0.0));
     assert_eq!(door.initial, 0.0, "starts closed");
     assert_eq!(layout.initial_config(), Config::CLOSED);
 }
@@ -554,4 +557,9 @@ fn validate_command_reports_each_file() {
         lines[1].starts_with(&format!("{}:17: lock rule `locker`", bad.display())),
         "{stdout}"
     );
+}
+
+/// The layout's joint locations as coordinate arrays.
+fn coordinates(layout: &Layout) -> Vec<Vec<f64>> {
+    layout.locations().iter().map(|l| l.coordinates().to_vec()).collect()
 }

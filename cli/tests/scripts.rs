@@ -7,13 +7,15 @@ use std::sync::{Arc, Mutex};
 
 use lockbox::belief::prior::builtin;
 use lockbox::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext, PriorError};
-use lockbox::experiment::resolve::{self, ResolveError};
-use lockbox::experiment::{run_trial, TrialError, TrialRecord, TrialSeeds, TrialSetup};
+use lockbox::driver::{run_driver, DriverError};
+use lockbox::experiment::{run_simulated, TrialError, TrialRecord, TrialSeeds, TrialSetup};
 use lockbox::layout::Layout;
+use lockbox::location::Location;
+use lockbox::resolve::{self, ResolveError};
 use lockbox::rng::derive_seed;
-use lockbox::script::driver::{run_driver, DriverError};
 use lockbox::script::ScriptLimits;
-use lockbox::strategy::StrategyError;
+use lockbox::sim::DetectionMode;
+use lockbox::strategy::{Strategy, StrategyError};
 
 mod common;
 use common::{repo as root, shipped_layouts as layouts};
@@ -53,7 +55,7 @@ fn script_file(name: &str, text: &str) -> String {
 
 fn setup(layout: &Layout, steps: usize, seed: u64) -> TrialSetup<'_> {
     TrialSetup {
-        layout,
+        goals: layout.goals(),
         steps,
         beta: BetaPrior::default(),
         seeds: TrialSeeds {
@@ -62,6 +64,25 @@ fn setup(layout: &Layout, steps: usize, seed: u64) -> TrialSetup<'_> {
         },
         trace: true,
     }
+}
+
+/// The policy `spec` (a strategy, or a bound given `layout`'s truth) within `limits`.
+fn strategy_on(
+    spec: &str,
+    layout: &Layout,
+    limits: &ScriptLimits,
+) -> Result<Box<dyn Strategy + Send>, ResolveError> {
+    resolve::policy(spec, Some(&layout.truth()), limits).map(|p| p.strategy)
+}
+
+/// A trial on `layout`'s simulated robot.
+fn run_trial(
+    setup: &TrialSetup,
+    layout: &Layout,
+    prior: &mut dyn lockbox::belief::Prior,
+    strategy: &mut dyn Strategy,
+) -> Result<TrialRecord, TrialError> {
+    run_simulated(layout, DetectionMode::default(), setup, prior, strategy)
 }
 
 /// One trial of `strategy` with `prior` (names or paths) within `limits`.
@@ -73,10 +94,9 @@ fn trial_with(
     seed: u64,
     limits: &ScriptLimits,
 ) -> Result<TrialRecord, TrialError> {
-    let mut s = resolve::strategy_with_limits(strategy, &layout.truth(), limits)
-        .unwrap_or_else(|e| panic!("{e}"));
+    let mut s = strategy_on(strategy, layout, limits).unwrap_or_else(|e| panic!("{e}"));
     let mut p = resolve::prior_with_limits(prior, limits).unwrap_or_else(|e| panic!("{e}"));
-    run_trial(&setup(layout, steps, seed), p.as_mut(), s.as_mut())
+    run_trial(&setup(layout, steps, seed), layout, p.as_mut(), s.as_mut())
 }
 
 fn trial(
@@ -279,7 +299,7 @@ fn script_priors_give_exactly_the_native_numbers() {
 fn bad_prior_scripts_are_refused_with_file_position_and_joint() {
     let ctx = PriorContext {
         n_joints: 3,
-        locations: vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]],
+        locations: (0..3).map(|x| Location::planar(x as f64, 0.0)).collect(),
     };
     let weights = |name: &str, text: &str| {
         let path = script_file(name, text);
@@ -344,10 +364,10 @@ fn bad_prior_scripts_are_refused_with_file_position_and_joint() {
 fn select_error(name: &str, text: &str, limits: &ScriptLimits) -> StrategyError {
     let path = script_file(name, text);
     let b = layout("serial-4");
-    let mut s = resolve::strategy_with_limits(&path, &b.truth(), limits)
+    let mut s = strategy_on(&path, &b, limits)
         .unwrap_or_else(|e| panic!("{name}: {e}"));
     let mut p = resolve::prior("uniform").unwrap();
-    match run_trial(&setup(&b, 3, 1), p.as_mut(), s.as_mut()) {
+    match run_trial(&setup(&b, 3, 1), &b, p.as_mut(), s.as_mut()) {
         Err(TrialError::Strategy { step: 0, error }) => error,
         other => panic!("{name}: expected an error at step 0, got {other:?}"),
     }
@@ -362,7 +382,7 @@ fn message(name: &str, text: &str, limits: &ScriptLimits) -> String {
 
 fn load_error(name: &str, text: &str) -> String {
     let path = script_file(name, text);
-    match resolve::strategy(&path, &layout("serial-4").truth()) {
+    match strategy_on(&path, &layout("serial-4"), &ScriptLimits::default()) {
         Err(err @ ResolveError::Script(_)) => err.to_string(),
         Err(other) => panic!("{name}: {other}"),
         Ok(_) => panic!("{name}: loaded"),
@@ -536,7 +556,7 @@ fn syntax_errors_and_missing_select_are_refused_when_loading() {
         &["arity.rhai:3:1:", "`fn select(ctx)`", "it defines select()"],
     );
     let missing = shipped("strategies/no-such-strategy.rhai");
-    let e = resolve::strategy(&missing, &layout("serial-4").truth())
+    let e = strategy_on(&missing, &layout("serial-4"), &ScriptLimits::default())
         .err()
         .unwrap()
         .to_string();
@@ -722,14 +742,15 @@ fn select(ctx) {
 
 #[test]
 fn script_strategies_are_named_by_their_file_stem() {
-    let truth = layout("serial-4").truth();
-    let s = resolve::strategy(&shipped("strategies/maxce2_full.rhai"), &truth).unwrap();
+    let serial4 = layout("serial-4");
+    let defaults = ScriptLimits::default();
+    let s = strategy_on(&shipped("strategies/maxce2_full.rhai"), &serial4, &defaults).unwrap();
     assert_eq!(s.name(), "maxce2_full");
     assert_eq!(
         resolve::display_name("strategies/maxce2_full.rhai"),
         "maxce2_full"
     );
-    let e = resolve::strategy("maxce3", &truth)
+    let e = strategy_on("maxce3", &serial4, &defaults)
         .err()
         .unwrap()
         .to_string();
@@ -771,7 +792,7 @@ fn explore_drives_the_same_trial_as_run_trial() {
     result.unwrap();
     let b = layout("serial-4");
     let setup = TrialSetup {
-        layout: &b,
+        goals: b.goals(),
         steps: 12,
         beta: BetaPrior::default(),
         seeds: TrialSeeds {
@@ -780,15 +801,15 @@ fn explore_drives_the_same_trial_as_run_trial() {
         },
         trace: false,
     };
-    let mut s = resolve::strategy(&maxce, &b.truth()).unwrap();
+    let mut s = strategy_on(&maxce, &b, &ScriptLimits::default()).unwrap();
     let mut p = resolve::prior(&uniform).unwrap();
-    let record = run_trial(&setup, p.as_mut(), s.as_mut()).unwrap();
+    let record = run_trial(&setup, &b, p.as_mut(), s.as_mut()).unwrap();
     assert!(
         out.contains(&format!("joints: {:?}", joints(&record))),
         "{out}"
     );
     let last = record.rows.last().unwrap().metrics;
-    assert!(out.contains(&format!("{:.4}", last.kl_truth)), "{out}");
+    assert!(out.contains(&format!("{:.4}", last.kl_truth.unwrap())), "{out}");
     assert_eq!(
         out.lines()
             .filter(|l| l.starts_with(char::is_numeric))

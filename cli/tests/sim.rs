@@ -9,7 +9,8 @@ use std::process::Command;
 use lockbox::config::Config;
 use lockbox::layout::Layout;
 use lockbox::rng::rng_from_seed;
-use lockbox::sim::{DetectionMode, Observation, Phase, Robot, RobotError, SimRobot};
+use lockbox::robot::{Observation, Phase, Robot, RobotError};
+use lockbox::sim::{DetectionMode, SimRobot};
 use proptest::prelude::*;
 
 mod common;
@@ -100,11 +101,7 @@ fn describe_lists_the_layouts_joints() {
     let info = SimRobot::new(&layout, rng_from_seed(0)).describe();
     assert_eq!(info.len(), 5);
     for (info, joint) in info.iter().zip(layout.joints()) {
-        assert_eq!(info.name, joint.name);
-        assert_eq!(info.kind, joint.kind);
-        assert_eq!(info.location, joint.location);
-        assert_eq!(info.limits, joint.limits);
-        assert_eq!(info.open, joint.open);
+        assert_eq!(info, &joint.info);
     }
 }
 
@@ -607,7 +604,7 @@ fn exercise(
                 prop_assert_eq!(obs.moved, obs.distance > 0.0);
                 prop_assert_eq!(obs.perceived_locked.is_none(), obs.failed_phase.is_some());
                 for (q, spec) in robot.positions().iter().zip(layout.joints()) {
-                    prop_assert!(spec.limits.0 <= *q && *q <= spec.limits.1);
+                    prop_assert!(spec.info.limits.0 <= *q && *q <= spec.info.limits.1);
                 }
                 for k in (0..n).filter(|&k| k != joint) {
                     prop_assert_eq!(obs.positions_before[k], obs.positions_after[k]);

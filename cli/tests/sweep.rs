@@ -147,13 +147,14 @@ fn sweep_command(path: &Path, out: &Path) -> Command {
     command
 }
 
-/// Each trial key appears exactly once in trials.csv and has steps + 1 rows in steps.csv.
+/// Each trial key (lockbox … trial, the first six columns) appears exactly once in trials.csv
+/// and has steps + 1 rows in steps.csv.
 fn assert_every_trial_once(dir: &Path, trials: usize, steps: usize) {
     let text = fs::read_to_string(dir.join("trials.csv")).unwrap();
     let keys: Vec<String> = text
         .lines()
         .skip(1)
-        .map(|l| l.split(',').take(5).collect::<Vec<_>>().join(","))
+        .map(|l| l.split(',').take(6).collect::<Vec<_>>().join(","))
         .collect();
     let unique: std::collections::HashSet<&String> = keys.iter().collect();
     assert_eq!(keys.len(), trials, "trials.csv rows");

@@ -1,13 +1,20 @@
-//! End-to-end trials on the shipped layouts: the oracle's bound, seeding, and `lockbox run`.
+//! End-to-end trials on the shipped layouts: the oracle's bound, seeding, `lockbox run`, and a
+//! trial against a robot written here (not the simulator).
 
 use std::collections::{HashSet, VecDeque};
 use std::process::Command;
 
 use lockbox::belief::prior::Uniform;
 use lockbox::belief::BetaPrior;
-use lockbox::experiment::{run_trial, TrialRecord, TrialSeeds, TrialSetup};
-use lockbox::layout::Layout;
-use lockbox::strategy;
+use lockbox::config::Config;
+use lockbox::experiment::{run_simulated, run_trial, TrialRecord, TrialSeeds, TrialSetup};
+use lockbox::layout::{JointKind, Layout, Limit};
+use lockbox::location::Location;
+use lockbox::resolve;
+use lockbox::robot::{JointInfo, Observation, Robot, RobotError, Start};
+use lockbox::script::ScriptLimits;
+use lockbox::sim::DetectionMode;
+use lockbox::strategy::{self, Role};
 
 mod common;
 use common::repo;
@@ -24,9 +31,9 @@ fn minimum_opening(layout: &Layout) -> usize {
     let joints = layout.joints();
     let at_limit = |k: usize, open_bits: u64| {
         if open_bits >> k & 1 == 1 {
-            joints[k].open_limit()
+            joints[k].info.open_limit()
         } else {
-            joints[k].closed_limit()
+            joints[k].info.closed_limit()
         }
     };
     let locked = |j: usize, bits: u64| {
@@ -58,7 +65,7 @@ fn minimum_opening(layout: &Layout) -> usize {
 
 fn trial(layout: &Layout, name: &str, seed: u64, steps: usize) -> TrialRecord {
     let setup = TrialSetup {
-        layout,
+        goals: layout.goals(),
         steps,
         beta: BetaPrior::default(),
         seeds: TrialSeeds {
@@ -67,8 +74,16 @@ fn trial(layout: &Layout, name: &str, seed: u64, steps: usize) -> TrialRecord {
         },
         trace: false,
     };
-    let mut s = strategy::native(name, &layout.truth()).unwrap();
-    run_trial(&setup, &mut Uniform, s.as_mut()).unwrap()
+    let truth = layout.truth();
+    let mut policy = resolve::policy(name, Some(&truth), &ScriptLimits::default()).unwrap();
+    run_simulated(
+        layout,
+        DetectionMode::default(),
+        &setup,
+        &mut Uniform,
+        policy.strategy.as_mut(),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -115,15 +130,17 @@ fn every_native_strategy_runs_on_every_shipped_layout_with_sane_metrics() {
             for row in &record.rows {
                 let m = row.metrics;
                 let n = layout.n_joints() as f64;
+                let (kl, correct, classified) = (
+                    m.kl_truth.unwrap(),
+                    m.correct.unwrap(),
+                    m.classified.unwrap(),
+                );
                 assert!(
-                    m.kl_truth >= -1e-12 && m.entropy >= -1e-12,
+                    kl >= -1e-12 && m.entropy >= -1e-12,
                     "{name} on {}: {m:?}",
                     layout.name()
                 );
-                assert!(
-                    (0.0..=n + 1e-9).contains(&m.correct)
-                        && (0.0..=n + 1e-9).contains(&m.classified)
-                );
+                assert!((0.0..=n + 1e-9).contains(&correct) && (0.0..=n + 1e-9).contains(&classified));
             }
             // Every joint open implies the goal open: solved no later than not_opened hits 0.
             if let Some(all_open) = record.rows.iter().position(|r| r.metrics.not_opened == 0) {
@@ -189,4 +206,125 @@ fn lockbox_run_prints_steps_and_writes_csv() {
         stderr.contains("unknown strategy \"maxcee\"") && stderr.contains("maxce2_full"),
         "{stderr}"
     );
+}
+
+/// A two-joint box written by hand, not the simulator: a door (joint 0) that is always free and
+/// a drawer (joint 1) locked while the door is closed. It perceives exactly and counts resets.
+struct DoorAndDrawer {
+    open: [bool; 2],
+    resets: usize,
+}
+
+impl Robot for DoorAndDrawer {
+    fn describe(&self) -> Vec<JointInfo> {
+        ["door", "drawer"]
+            .iter()
+            .enumerate()
+            .map(|(j, name)| JointInfo {
+                name: name.to_string(),
+                kind: JointKind::Revolute,
+                location: Location::spatial(j as f64, 0.0, 1.0),
+                limits: (0.0, 90.0),
+                open: Limit::Hi,
+            })
+            .collect()
+    }
+
+    fn reset(&mut self, _seed: Option<u64>) -> Result<Start, RobotError> {
+        self.open = [false; 2];
+        self.resets += 1;
+        Ok(Start {
+            config: Config::CLOSED,
+            positions: vec![0.0, 0.0],
+        })
+    }
+
+    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+        if joint > 1 {
+            return Err(RobotError::NoSuchJoint { joint, n_joints: 2 });
+        }
+        let before = Config::from_open(self.open);
+        let positions_before: Vec<f64> = self.open.iter().map(|&o| if o { 90.0 } else { 0.0 }).collect();
+        let locked = joint == 1 && !self.open[0];
+        if !locked {
+            self.open[joint] = !self.open[joint];
+        }
+        let positions_after: Vec<f64> = self.open.iter().map(|&o| if o { 90.0 } else { 0.0 }).collect();
+        Ok(Observation {
+            joint,
+            config_before: before,
+            config_after: Config::from_open(self.open),
+            distance: (positions_after[joint] - positions_before[joint]).abs(),
+            positions_before,
+            positions_after,
+            perceived_locked: Some(locked),
+            moved: !locked,
+            failed_phase: None,
+        })
+    }
+}
+
+#[test]
+fn a_trial_drives_any_robot_and_leaves_truth_metrics_empty_without_a_truth() {
+    let limits = ScriptLimits::default();
+    let setup = TrialSetup {
+        goals: &[1],
+        steps: 8,
+        beta: BetaPrior::default(),
+        seeds: TrialSeeds { sim: 5, strategy: 5 },
+        trace: false,
+    };
+    let mut robot = DoorAndDrawer { open: [false; 2], resets: 0 };
+    let mut maxce = resolve::policy("maxce", None, &limits).unwrap();
+    let record = run_trial(&setup, &mut robot, None, &mut Uniform, maxce.strategy.as_mut()).unwrap();
+    assert_eq!(robot.resets, 1, "the trial resets the robot once, first");
+    assert_eq!(record.rows.len(), 9);
+    // Each action's observation is the robot's: the drawer is locked exactly while the door is
+    // closed, and the belief's own metrics are recorded at every step.
+    let mut door_open = false;
+    for row in &record.rows[1..] {
+        let j = row.joint.unwrap();
+        assert_eq!(row.observed, Some(j == 1 && !door_open), "{record:?}");
+        if row.observed == Some(false) && j == 0 {
+            door_open = !door_open;
+        }
+        let m = row.metrics;
+        assert_eq!((m.kl_truth, m.correct, m.classified), (None, None, None));
+        assert!(m.entropy.is_finite() && m.entropy >= 0.0);
+    }
+    assert!(record.rows[8].metrics.entropy < record.rows[0].metrics.entropy);
+    assert!(record.solved, "8 actions of maxce open the drawer: {record:?}");
+
+    // A bound needs the truth; without one it is refused with a message that says so.
+    let err = resolve::policy("oracle", None, &limits).err().unwrap().to_string();
+    assert!(err.contains("is a bound") && err.contains("true mechanism"), "{err}");
+    let oracle = resolve::policy("oracle", Some(&common::load_layout("serial-4.toml").truth()), &limits).unwrap();
+    assert_eq!(oracle.role, Role::Bound);
+    // Same seed, same trajectory on this robot too.
+    let mut again = DoorAndDrawer { open: [true; 2], resets: 0 };
+    let mut maxce = resolve::policy("maxce", None, &limits).unwrap();
+    let replay = run_trial(&setup, &mut again, None, &mut Uniform, maxce.strategy.as_mut()).unwrap();
+    assert_eq!(record, replay);
+}
+
+#[test]
+fn lockbox_run_takes_the_robot_options_of_lockbox_sim() {
+    let run = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_lockbox"))
+            .args(["run", "--lockbox"])
+            .arg(repo().join("lockboxes/serial-4.toml"))
+            .args(["--strategy", "maxce", "--steps", "3"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let ok = run(&["--detection", "tracking", "--threshold", "0.2"]);
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    assert!(String::from_utf8_lossy(&ok.stdout).contains("tracking detection (threshold 0.2)"));
+    for bad in [["--threshold", "-1"], ["--threshold", "5"]] {
+        let out = run(&bad);
+        assert!(!out.status.success());
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains("strictly between 0 and 1"), "{stderr}");
+    }
 }

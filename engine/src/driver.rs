@@ -19,7 +19,7 @@ use thiserror::Error;
 
 use crate::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext};
 use crate::config::Config;
-use crate::experiment::{run_trial, TrialSeeds, TrialSetup};
+use crate::experiment::{run_simulated, TrialSeeds, TrialSetup};
 use crate::history::{EverOpen, Step};
 use crate::layout::Layout;
 use crate::metrics::{self, Metrics};
@@ -32,7 +32,7 @@ use crate::script::engine::{self, sandboxed_engine, Entry, ScriptLimits};
 use crate::script::errors::{ScriptError, ScriptLoadError};
 use crate::script::locate;
 use crate::script::{ScriptBelief, ScriptConfig};
-use crate::sim::SimRobot;
+use crate::sim::{DetectionMode, SimRobot};
 use crate::strategy::{DecisionContext, Strategy};
 
 /// A driver script has no entry function: its top-level code runs.
@@ -199,11 +199,10 @@ fn trial_summary(
         seeds,
         trace: false,
     };
-    let mut robot = SimRobot::new(layout, rng_from_seed(seeds.sim));
-    let record = run_trial(
+    let record = run_simulated(
+        layout,
+        DetectionMode::default(),
         &setup,
-        &mut robot,
-        Some(&truth),
         prior.as_mut(),
         policy.strategy.as_mut(),
     )

@@ -67,22 +67,29 @@ impl ResultsFile {
         }
     }
 
-    /// The header line (with its newline).
-    pub fn header(self) -> String {
-        let columns = match self {
+    /// The column names, in order.
+    fn columns(self) -> &'static [&'static str] {
+        match self {
             ResultsFile::Steps => STEPS_HEADER,
             ResultsFile::Trials => TRIALS_HEADER,
             ResultsFile::Decisions => DECISIONS_HEADER,
-        };
-        format!("{}\n", columns.join(","))
+        }
     }
 
-    /// Positions of (lockbox, prior, strategy, trial) in a record.
+    /// The header line (with its newline).
+    pub fn header(self) -> String {
+        format!("{}\n", self.columns().join(","))
+    }
+
+    /// Positions of (lockbox, prior, strategy, trial) in a record, found by name in the header.
     fn key_columns(self) -> [usize; 4] {
-        match self {
-            ResultsFile::Steps | ResultsFile::Trials => [0, 2, 3, 4],
-            ResultsFile::Decisions => [0, 1, 2, 3],
-        }
+        let columns = self.columns();
+        ["lockbox", "prior", "strategy", "trial"].map(|key| {
+            columns
+                .iter()
+                .position(|c| *c == key)
+                .expect("every results file names its trial by these columns")
+        })
     }
 }
 

@@ -10,9 +10,11 @@ use thiserror::Error;
 
 use crate::belief::{Belief, BetaPrior, HypothesisSpace, Prior, PriorContext, PriorError};
 use crate::history::{EverOpen, Step};
+use crate::layout::Layout;
 use crate::metrics::{self, Metrics};
 use crate::rng::{rng_from_seed, TrialRng};
 use crate::robot::{BoxDescription, Robot, RobotError};
+use crate::sim::{DetectionMode, SimRobot};
 use crate::strategy::{DecisionContext, Strategy, StrategyError};
 use crate::truth::Truth;
 
@@ -202,4 +204,21 @@ pub fn run_trial(
         steps_to_open,
         decisions,
     })
+}
+
+/// Runs one trial on the simulated robot of `layout` (perceiving locks by `detection`), measured
+/// against the layout's truth; the goals are the layout's, whatever `setup.goals` says.
+pub fn run_simulated(
+    layout: &Layout,
+    detection: DetectionMode,
+    setup: &TrialSetup,
+    prior: &mut dyn Prior,
+    strategy: &mut dyn Strategy,
+) -> Result<TrialRecord, TrialError> {
+    let setup = TrialSetup {
+        goals: layout.goals(),
+        ..*setup
+    };
+    let mut robot = SimRobot::new(layout, rng_from_seed(setup.seeds.sim)).with_detection(detection);
+    run_trial(&setup, &mut robot, Some(&layout.truth()), prior, strategy)
 }
