@@ -1,4 +1,4 @@
-// expectimax — depth-d expectimax of the KL from the root belief b0 to the leaf (SPEC §3 extra):
+// expectimax — depth-d expectimax of the KL from the root belief b0 to the leaf (docs/model.md §3 extra):
 //
 //     V_1(b) = max_j E_ℓ KL(b0 ‖ b')
 //     V_d(b) = max_j E_ℓ V_{d−1}(b')          (b' at the configuration the outcome leaves)

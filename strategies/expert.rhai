@@ -1,4 +1,4 @@
-// expert — the heuristic of SPEC §3, derived afresh from the history at every step:
+// expert — the heuristic of docs/model.md §3, derived afresh from the history at every step:
 //
 // try untried joints in a random order until one moves; then the joints not yet moved, nearest
 // to the last moved joint first, each once, until one moves; repeat. When every joint has moved,

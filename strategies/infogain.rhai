@@ -1,4 +1,4 @@
-// infogain — information about the next observation itself (uncertainty sampling, SPEC §3 extra):
+// infogain — information about the next observation itself (uncertainty sampling, docs/model.md §3 extra):
 //
 //     argmax_j  H_2(P(ℓ^j = 1 | c))
 //

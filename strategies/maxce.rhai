@@ -1,4 +1,4 @@
-// maxce — maximum expected cross entropy between the belief now and after (SPEC §3):
+// maxce — maximum expected cross entropy between the belief now and after (docs/model.md §3):
 //
 //     argmax_j  E_ℓ KL(b ‖ b')
 //

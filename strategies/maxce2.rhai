@@ -1,4 +1,4 @@
-// maxce2 — pseudo two-step look-ahead (SPEC §3):
+// maxce2 — pseudo two-step look-ahead (docs/model.md §3):
 //
 //     argmax_j  E_ℓ1  (1/N) Σ_j'  E_ℓ2 KL(b ‖ b'')
 //

@@ -1,4 +1,4 @@
-// maxce2_full — full two-step look-ahead (SPEC §3):
+// maxce2_full — full two-step look-ahead (docs/model.md §3):
 //
 //     argmax_j  E_ℓ1  max_j'  E_ℓ2 KL(b ‖ b'')
 //

@@ -1,4 +1,4 @@
-// minent — minimum expected entropy of the whole belief after the action (SPEC §3):
+// minent — minimum expected entropy of the whole belief after the action (docs/model.md §3):
 //
 //     argmin_j  E_ℓ H[b'(D)]  =  argmin_j  E_ℓ H[b'(D^j)] − H[b(D^j)]
 //

@@ -1,4 +1,4 @@
-// minent_joint — the literal per-joint reading of the study's entropy formula (SPEC §3 extra):
+// minent_joint — the literal per-joint reading of the study's entropy formula (docs/model.md §3 extra):
 //
 //     argmin_j  E_ℓ H[b'(D^j)]
 //

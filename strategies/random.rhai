@@ -1,4 +1,4 @@
-// random — uniform over joints (SPEC §3).
+// random — uniform over joints (docs/model.md §3).
 
 fn select(ctx) {
     ctx.random_joint()

@@ -1,4 +1,4 @@
-// thompson — posterior sampling for opening (SPEC §3 extra): sample a mechanism from the belief
+// thompson — posterior sampling for opening (docs/model.md §3 extra): sample a mechanism from the belief
 // (a dependency D^j ~ b(D^j) for every joint, and its cells' locking parameters from their Beta
 // posteriors), plan a shortest opening sequence under it, take its first action.
 

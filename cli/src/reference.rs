@@ -1,4 +1,4 @@
-//! `lockbox reference`: the reference comparison of SPEC §5, results and report in one go.
+//! `lockbox reference`: the reference comparison of docs/model.md §5, results and report in one go.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

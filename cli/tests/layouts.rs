@@ -15,7 +15,7 @@ fn lockboxes_dir() -> PathBuf {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The reference set (SPEC §5).
+// The reference set (docs/model.md §5).
 
 #[test]
 fn every_shipped_layout_validates() {
@@ -562,4 +562,28 @@ fn validate_command_reports_each_file() {
 /// The layout's joint locations as coordinate arrays.
 fn coordinates(layout: &Layout) -> Vec<Vec<f64>> {
     layout.locations().iter().map(|l| l.coordinates().to_vec()).collect()
+}
+
+#[test]
+fn locations_may_be_three_dimensional_but_not_mixed() {
+    let joint = |name: &str, location: &str| {
+        format!("[[joint]]\nname = \"{name}\"\nkind = \"revolute\"\nlocation = {location}\nrange = [0, 90]\n")
+    };
+    let spatial = format!("name = \"space-2\"\n{}{}", joint("a", "[0, 0, 0]"), joint("b", "[2, 3, 6]"));
+    let layout = Layout::parse(&spatial, "space-2.toml").unwrap();
+    assert_eq!(layout.locations()[1].coordinates(), &[2.0, 3.0, 6.0]);
+    // √(2² + 3² + 6²) = 7.
+    assert_eq!(layout.distance(0, 1), 7.0);
+
+    let mixed = format!("name = \"mixed-2\"\n{}{}", joint("a", "[0, 0]"), joint("b", "[2, 3, 6]"));
+    let err = Layout::parse(&mixed, "mixed-2.toml").unwrap_err().to_string();
+    assert!(
+        err.starts_with("mixed-2.toml:10:")
+            && err.contains("has 3 coordinates but joint \"a\" has 2")
+            && err.contains("[x, y, z]"),
+        "{err}"
+    );
+    let four = format!("name = \"four-1\"\n{}", joint("a", "[0, 0, 0, 0]"));
+    let err = Layout::parse(&four, "four-1.toml").unwrap_err().to_string();
+    assert!(err.contains("has 4 numbers; write it as [x, y]"), "{err}");
 }

@@ -938,7 +938,7 @@ fn the_lockbox_script_command_runs_drivers_and_reports_errors() {
 #[test]
 fn script_strategies_on_many_threads_choose_as_on_one() {
     // Each thread builds its own engine and compiles each script once; the trials must not
-    // notice (DESIGN.md: an Engine and AST per worker thread).
+    // notice (an Engine and AST per worker thread).
     let b = layout("robot");
     let names = ["maxce", "maxce2_full", "expert", "thompson"];
     let run = |name: &str, seed: u64| {
@@ -967,4 +967,41 @@ fn script_strategies_on_many_threads_choose_as_on_one() {
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
     assert_eq!(alone, parallel);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bounds: only a script that declares itself one sees the truth.
+
+#[test]
+fn a_strategy_cannot_read_the_truth_and_a_declared_bound_can() {
+    let serial4 = layout("serial-4");
+    let cheat = script_file("cheat.rhai", "fn select(ctx) {\n    ctx.oracle_actions()[0]\n}\n");
+    let err = message("cheat.rhai", "fn select(ctx) {\n    ctx.oracle_actions()[0]\n}\n", &ScriptLimits::default());
+    assert!(
+        err.contains("cheat.rhai:2:9")
+            && err.contains("which a strategy never sees")
+            && err.contains("fn bound() { true }"),
+        "{err}"
+    );
+    let limits = ScriptLimits::default();
+    assert_eq!(
+        resolve::policy(&cheat, None, &limits).unwrap().role,
+        lockbox::strategy::Role::Strategy
+    );
+
+    // Declared, the same one line opens serial-4 in the minimum 4 actions — as a bound.
+    let text = "fn bound() { true }\nfn select(ctx) {\n    ctx.oracle_actions()[0]\n}\n";
+    let bound = script_file("declared.rhai", text);
+    let policy = resolve::policy(&bound, Some(&serial4.truth()), &limits).unwrap();
+    assert_eq!(policy.role, lockbox::strategy::Role::Bound);
+    let record = trial(&serial4, &bound, "uniform", 4, 1).unwrap();
+    assert_eq!(record.steps_to_open, Some(4));
+    // Without a truth a bound is refused, saying why.
+    let err = resolve::policy(&bound, None, &limits).err().unwrap().to_string();
+    assert!(err.contains("is a bound"), "{err}");
+
+    // `fn bound()` must say true.
+    let odd = script_file("odd.rhai", "fn bound() { 42 }\nfn select(ctx) { 0 }\n");
+    let err = resolve::policy(&odd, None, &limits).err().unwrap().to_string();
+    assert!(err.contains("odd.rhai: fn bound(): fn bound() returned 42"), "{err}");
 }

@@ -347,3 +347,60 @@ fn a_sweep_with_a_broken_script_records_its_failures_and_completes_the_rest() {
         1 + 4 * 7
     );
 }
+
+#[test]
+fn bounds_are_labelled_and_robot_options_are_sweep_keys() {
+    let tmp = tempfile::tempdir().unwrap();
+    fs::write(
+        tmp.path().join("peek.rhai"),
+        "// declares itself a bound: it may read the truth\nfn bound() { true }\nfn select(ctx) { ctx.choose(ctx.oracle_actions() + [0]) }\n",
+    )
+    .unwrap();
+    let layout = repo().join("lockboxes/serial-4.toml").display().to_string();
+    let text = |extra: &str| {
+        format!(
+            "name = \"roles\"\nlockboxes = [{layout:?}]\npriors = [\"uniform\"]\nstrategies = [\"maxce\", \"oracle\", \"peek.rhai\"]\ntrials = 1\nsteps = 5\n{extra}"
+        )
+    };
+    let path = tmp.path().join("roles.toml");
+    fs::write(&path, text("detection = \"tracking\"\nthreshold = 0.2\n")).unwrap();
+    let sweep = Sweep::load(&path).unwrap();
+    assert_eq!(
+        sweep.detection,
+        lockbox::sim::DetectionMode::Tracking { threshold: 0.2 }
+    );
+    let out = tmp.path().join("out");
+    run(&sweep, &out, 1, None);
+    let trials = fs::read_to_string(out.join("trials.csv")).unwrap();
+    let roles: Vec<(String, String)> = trials
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[3].to_string(), f[4].to_string())
+        })
+        .collect();
+    let expect = [("maxce", "strategy"), ("oracle", "bound"), ("peek", "bound")];
+    assert_eq!(
+        roles,
+        expect.map(|(s, r)| (s.to_string(), r.to_string())),
+        "{trials}"
+    );
+
+    // A bad threshold and an unknown strategy are refused when the sweep is read, with the line.
+    for (extra, strategies, needle, line) in [
+        ("threshold = 5\n", None, "strictly between 0 and 1", 7),
+        ("detection = \"sonar\"\n", None, "unknown detection mode \"sonar\"", 7),
+        ("", Some("[\"maxce\", \"oracel\"]"), "unknown strategy \"oracel\"", 4),
+    ] {
+        let mut t = text(extra);
+        if let Some(list) = strategies {
+            t = t.replace("[\"maxce\", \"oracle\", \"peek.rhai\"]", list);
+        }
+        let err = Sweep::parse(&t, &path).unwrap_err().to_string();
+        assert!(
+            err.contains(needle) && err.contains(&format!("roles.toml:{line}:")),
+            "{err}"
+        );
+    }
+}

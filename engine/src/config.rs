@@ -1,6 +1,6 @@
 //! The configuration: each joint's position seen only as the limit it is nearest to.
 //!
-//! SPEC §1: `c_j ∈ {0 = closed, 1 = open}`. A configuration is a bit set so that the belief's hot
+//! docs/model.md §1: `c_j ∈ {0 = closed, 1 = open}`. A configuration is a bit set so that the belief's hot
 //! paths (cell lookup, hypothetical steps) copy it for free.
 
 use std::fmt;

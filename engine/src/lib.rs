@@ -3,31 +3,36 @@
 //! A lockbox is a puzzle of joints that lock each other. A robot actuates one joint at a time,
 //! observes whether it moved, keeps an exact Bayesian belief over which joint locks which, and
 //! picks its next action by an exploration strategy. This crate is the engine: layouts, the
-//! simulated robot, the belief, strategies (native and Rhai-scripted), metrics and experiments.
-//! The science is `SPEC.md`; the architecture is `ARCHITECTURE.md`.
+//! robot seam and a simulated robot behind it, the belief, strategies (native and Rhai-scripted)
+//! and bounds, metrics and experiments. The model is `docs/model.md`; the layering of the
+//! modules is `ARCHITECTURE.md`. The engine does no printing: the `lockbox` program does.
 //!
-//! One trial of `maxce` on the robot lockbox, with a uniform prior over dependencies:
+//! One trial of `maxce` on the simulated robot lockbox, with a uniform prior over dependencies:
 //!
 //! ```
 //! use lockbox::belief::{prior::Uniform, BetaPrior};
 //! use lockbox::experiment::{run_trial, TrialSeeds, TrialSetup};
 //! use lockbox::layout::Layout;
+//! use lockbox::rng::rng_from_seed;
+//! use lockbox::sim::SimRobot;
 //! use lockbox::strategy;
 //!
 //! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../lockboxes/robot.toml");
 //! let layout = Layout::load(std::path::Path::new(path)).unwrap();
-//! let mut maxce = strategy::native("maxce", &layout.truth()).unwrap();
+//! let mut robot = SimRobot::new(&layout, rng_from_seed(1)); // any `Robot` will do
+//! let mut maxce = strategy::native("maxce").unwrap();       // strategies never see the truth
 //! let setup = TrialSetup {
-//!     layout: &layout,
+//!     goals: layout.goals(),
 //!     steps: 30,
 //!     beta: BetaPrior::default(), // α = β = 0.1
 //!     seeds: TrialSeeds { sim: 1, strategy: 1 },
 //!     trace: false,
 //! };
-//! let record = run_trial(&setup, &mut Uniform, maxce.as_mut()).unwrap();
+//! let truth = layout.truth(); // only measures: kl_truth, correct, classified
+//! let record = run_trial(&setup, &mut robot, Some(&truth), &mut Uniform, maxce.as_mut()).unwrap();
 //! assert_eq!(record.rows.len(), 31); // t = 0 … 30
-//! let last = record.rows[30].metrics;
-//! assert!(last.kl_truth < record.rows[0].metrics.kl_truth); // it learned something
+//! let (first, last) = (record.rows[0].metrics, record.rows[30].metrics);
+//! assert!(last.kl_truth.unwrap() < first.kl_truth.unwrap()); // it learned something
 //! ```
 #![warn(missing_docs)]
 

@@ -1,7 +1,7 @@
 //! Seeded, portable random generators and the derivation of per-trial seeds.
 //!
 //! Every random draw of a trial comes from a generator the trial owns, seeded from the sweep seed
-//! and the trial's coordinates, never from thread scheduling (DESIGN.md, Determinism). ChaCha8 is
+//! and the trial's coordinates, never from thread scheduling (ARCHITECTURE.md, Cross-cutting concerns). ChaCha8 is
 //! portable: the same seed gives the same stream on every platform and `rand` version we pin.
 
 use rand::SeedableRng;

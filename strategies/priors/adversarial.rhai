@@ -1,4 +1,4 @@
-// adversarial — π_j(I) = 0.7; π_j(k) = 0.3/(N−1) for each k ≠ j; π_j(j) = 0 (SPEC §2).
+// adversarial — π_j(I) = 0.7; π_j(k) = 0.3/(N−1) for each k ≠ j; π_j(j) = 0 (docs/model.md §2).
 // It wrongly says joints are probably independent.
 
 fn prior(ctx, j) {

@@ -1,4 +1,4 @@
-// proximity — π_j(I) = 0.7, the rest split in proportion to 1/‖p_j − p_k‖, k ≠ j (SPEC §2 extra).
+// proximity — π_j(I) = 0.7, the rest split in proportion to 1/‖p_j − p_k‖, k ≠ j (docs/model.md §2 extra).
 
 fn prior(ctx, j) {
     let n = ctx.n;

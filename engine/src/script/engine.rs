@@ -1,7 +1,7 @@
 //! The sandboxed Rhai engine, its limits, and the per-thread engines and compiled scripts.
 //!
-//! DESIGN.md measured that one `Engine`/`AST` shared by two threads gives no speedup while one
-//! per worker thread gives ~2×, and that building an engine costs ~0.3 ms. So each thread builds
+//! Measured on 2 cores: one `Engine`/`AST` shared by two threads gives no speedup while one
+//! per worker thread gives ~2×, and building an engine costs ~0.3 ms. So each thread builds
 //! one engine per set of limits, once, and compiles each script file once; the objects handed out
 //! (compiled scripts) carry their own `Arc<AST>` and fetch the thread's engine at each call.
 

@@ -11,7 +11,7 @@
 //!   the native strategies use (`argmax`, `argmin`, `untried`, `choose`, `random_joint`), a
 //!   per-trial `state` map, and coarse planning primitives (`oracle_actions`, `plan_first`);
 //! - `Belief` ([`ScriptBelief`], a belief *at a configuration*): `posterior(j)`, `entropy`, `kl`,
-//!   `cross_entropy`, `predictive`, and `outcomes(j)` — the two hypothetical steps of SPEC §2,
+//!   `cross_entropy`, `predictive`, and `outcomes(j)` — the two hypothetical steps of docs/model.md §2,
 //!   each an `Outcome` with `probability` (`p`), `locked`, `belief` and `config`, so that
 //!   look-ahead of any depth is a recursion in the script;
 //! - for driver scripts also layouts, simulated robots, beliefs, metrics and whole trials
@@ -22,8 +22,9 @@
 //! `print` goes nowhere except in the `lockbox script` command. Every error names the script
 //! file, line and column ([`errors`]).
 //!
-//! Performance follows DESIGN.md's measurements: each thread builds its [`rhai::Engine`] once and
-//! compiles each script once ([`engine`]); the primitives are coarse (a whole-belief KL, both
+//! Performance follows what was measured (an engine per thread is ~2× faster on 2 cores than one
+//! shared engine): each thread builds its [`rhai::Engine`] once and compiles each script once
+//! ([`engine`]); the primitives are coarse (a whole-belief KL, both
 //! outcomes of a step, a tie-broken argmax are one native call each); beliefs and outcomes are
 //! reference-counted, so creating and passing them copies pointers, not posteriors.
 //!
