@@ -13,17 +13,26 @@ pub struct Args {
     files: Vec<PathBuf>,
 }
 
-/// Prints `path: ok: N joints, M rules` or the error for each file.
+/// Configurations `validate` visits to decide whether a box can be opened.
+const REACH_BUDGET: usize = 1 << 20;
+
+/// Prints `path: ok: N joints, M rules`, a warning for a box whose goal can never be opened, or
+/// the error for each file.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut all_valid = true;
     for path in &args.files {
         match Layout::load(path) {
-            Ok(layout) => println!(
-                "{}: ok: {}, {}",
-                path.display(),
-                count(layout.n_joints(), "joint"),
-                count(layout.rules().len(), "rule")
-            ),
+            Ok(layout) => {
+                let summary = format!(
+                    "{}, {}",
+                    count(layout.n_joints(), "joint"),
+                    count(layout.rules().len(), "rule")
+                );
+                match openable(&layout) {
+                    Ok(()) => println!("{}: ok: {summary}", path.display()),
+                    Err(warning) => println!("{}: warning: {summary}; {warning}", path.display()),
+                }
+            }
             Err(err) => {
                 all_valid = false;
                 println!("{err}");
@@ -35,6 +44,33 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// Whether every goal can be opened from the start; if not, why, in words.
+fn openable(layout: &Layout) -> Result<(), String> {
+    let Some(reach) = layout.truth().reach(REACH_BUDGET) else {
+        return Err(format!(
+            "whether the goal can be opened was not checked: more than {REACH_BUDGET} \
+             configurations are reachable"
+        ));
+    };
+    let shut = reach.unopenable_goals(layout.goals());
+    if shut.is_empty() {
+        return Ok(());
+    }
+    let names = |joints: &mut dyn Iterator<Item = usize>| -> String {
+        joints
+            .map(|j| format!("\"{}\"", layout.joints()[j].info.name))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let stuck = names(&mut (0..layout.n_joints()).filter(|&j| !reach.movable[j]));
+    Err(format!(
+        "the box can never be opened: no sequence of actions opens goal {} (joints that can \
+         never move: {stuck}); look for a lock cycle among their rules, or a rule whose interval \
+         covers its locker's whole range",
+        names(&mut shut.into_iter())
+    ))
 }
 
 fn count(n: usize, noun: &str) -> String {

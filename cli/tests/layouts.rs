@@ -507,7 +507,10 @@ fn optional_keys_take_their_defaults() {
     assert_eq!(layout.goals(), &[0], "the last joint");
     assert!(layout.rules().is_empty());
     let door = &layout.joints()[0];
-    assert_eq!((door.info.open_limit(), door.info.closed_limit()), (-90.0, 0.0));
+    assert_eq!(
+        (door.info.open_limit(), door.info.closed_limit()),
+        (-90.0, 0.0)
+    );
     assert_eq!(door.initial, 0.0, "starts closed");
     assert_eq!(layout.initial_config(), Config::CLOSED);
 }
@@ -561,7 +564,11 @@ fn validate_command_reports_each_file() {
 
 /// The layout's joint locations as coordinate arrays.
 fn coordinates(layout: &Layout) -> Vec<Vec<f64>> {
-    layout.locations().iter().map(|l| l.coordinates().to_vec()).collect()
+    layout
+        .locations()
+        .iter()
+        .map(|l| l.coordinates().to_vec())
+        .collect()
 }
 
 #[test]
@@ -569,14 +576,24 @@ fn locations_may_be_three_dimensional_but_not_mixed() {
     let joint = |name: &str, location: &str| {
         format!("[[joint]]\nname = \"{name}\"\nkind = \"revolute\"\nlocation = {location}\nrange = [0, 90]\n")
     };
-    let spatial = format!("name = \"space-2\"\n{}{}", joint("a", "[0, 0, 0]"), joint("b", "[2, 3, 6]"));
+    let spatial = format!(
+        "name = \"space-2\"\n{}{}",
+        joint("a", "[0, 0, 0]"),
+        joint("b", "[2, 3, 6]")
+    );
     let layout = Layout::parse(&spatial, "space-2.toml").unwrap();
     assert_eq!(layout.locations()[1].coordinates(), &[2.0, 3.0, 6.0]);
     // √(2² + 3² + 6²) = 7.
     assert_eq!(layout.distance(0, 1), 7.0);
 
-    let mixed = format!("name = \"mixed-2\"\n{}{}", joint("a", "[0, 0]"), joint("b", "[2, 3, 6]"));
-    let err = Layout::parse(&mixed, "mixed-2.toml").unwrap_err().to_string();
+    let mixed = format!(
+        "name = \"mixed-2\"\n{}{}",
+        joint("a", "[0, 0]"),
+        joint("b", "[2, 3, 6]")
+    );
+    let err = Layout::parse(&mixed, "mixed-2.toml")
+        .unwrap_err()
+        .to_string();
     assert!(
         err.starts_with("mixed-2.toml:10:")
             && err.contains("has 3 coordinates but joint \"a\" has 2")
@@ -586,4 +603,82 @@ fn locations_may_be_three_dimensional_but_not_mixed() {
     let four = format!("name = \"four-1\"\n{}", joint("a", "[0, 0, 0, 0]"));
     let err = Layout::parse(&four, "four-1.toml").unwrap_err().to_string();
     assert!(err.contains("has 4 numbers; write it as [x, y]"), "{err}");
+}
+
+/// Three revolute joints a, b, c on a line, and `rules` as TOML.
+fn three_joints(name: &str, initial_b: &str, rules: &str) -> String {
+    let joint = |n: &str, x: u8, extra: &str| {
+        format!("[[joint]]\nname = \"{n}\"\nkind = \"revolute\"\nlocation = [{x}, 0]\nrange = [0, 90]\n{extra}")
+    };
+    format!(
+        "name = \"{name}\"\n{}{}{}{rules}",
+        joint("a", 0, ""),
+        joint("b", 1, initial_b),
+        joint("c", 2, "")
+    )
+}
+
+fn rule(locker: &str, target: &str, interval: &str) -> String {
+    format!("[[rule]]\nlocker = \"{locker}\"\ntarget = \"{target}\"\ninterval = {interval}\n")
+}
+
+#[test]
+fn validate_warns_about_boxes_that_can_never_be_opened() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cycle = [
+        rule("a", "b", "[0, 45]"),
+        rule("b", "c", "[0, 45]"),
+        rule("c", "a", "[0, 45]"),
+    ]
+    .concat();
+    let selfish = rule("c", "c", "[0, 90]");
+    let files = [
+        ("cycle.toml", three_joints("cycle-3", "", &cycle)),
+        ("selfish.toml", three_joints("selfish-3", "", &selfish)),
+    ];
+    for (file, text) in &files {
+        std::fs::write(tmp.path().join(file), text).unwrap();
+    }
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lockbox"))
+        .arg("validate")
+        .args(files.iter().map(|(f, _)| tmp.path().join(f)))
+        .arg(repo().join("lockboxes/robot.toml"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert!(
+        lines[0].contains("cycle.toml: warning:")
+            && lines[0].contains("never be opened")
+            && lines[0].contains("never move: \"a\", \"b\", \"c\""),
+        "{stdout}"
+    );
+    assert!(
+        lines[1].contains("selfish.toml: warning:") && lines[1].contains("never move: \"c\""),
+        "{stdout}"
+    );
+    assert!(
+        lines[2].ends_with("robot.toml: ok: 5 joints, 7 rules"),
+        "{stdout}"
+    );
+    assert!(out.status.success(), "a warning is not an error");
+}
+
+#[test]
+fn a_start_where_simulator_and_truth_disagree_is_refused() {
+    // b starts at 30 (nearest its closed limit 0); the rule covers 0 but not 30: the simulator
+    // would let a move while the truth says locked.
+    let text = three_joints("start-3", "initial = 30\n", &rule("b", "a", "[0, 20]"));
+    let err = Layout::parse(&text, "start-3.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with("start-3.toml:18:")
+            && err.contains("its locker \"b\" starts at 30")
+            && err.contains("would disagree"),
+        "{err}"
+    );
+    // Where both sides agree (30 and 0 both inside [0, 40]) the start is fine.
+    let fine = three_joints("start-3", "initial = 30\n", &rule("b", "a", "[0, 40]"));
+    assert!(Layout::parse(&fine, "start-3.toml").is_ok());
 }

@@ -364,8 +364,7 @@ fn bad_prior_scripts_are_refused_with_file_position_and_joint() {
 fn select_error(name: &str, text: &str, limits: &ScriptLimits) -> StrategyError {
     let path = script_file(name, text);
     let b = layout("serial-4");
-    let mut s = strategy_on(&path, &b, limits)
-        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let mut s = strategy_on(&path, &b, limits).unwrap_or_else(|e| panic!("{name}: {e}"));
     let mut p = resolve::prior("uniform").unwrap();
     match run_trial(&setup(&b, 3, 1), &b, p.as_mut(), s.as_mut()) {
         Err(TrialError::Strategy { step: 0, error }) => error,
@@ -809,7 +808,10 @@ fn explore_drives_the_same_trial_as_run_trial() {
         "{out}"
     );
     let last = record.rows.last().unwrap().metrics;
-    assert!(out.contains(&format!("{:.4}", last.kl_truth.unwrap())), "{out}");
+    assert!(
+        out.contains(&format!("{:.4}", last.kl_truth.unwrap())),
+        "{out}"
+    );
     assert_eq!(
         out.lines()
             .filter(|l| l.starts_with(char::is_numeric))
@@ -975,8 +977,15 @@ fn script_strategies_on_many_threads_choose_as_on_one() {
 #[test]
 fn a_strategy_cannot_read_the_truth_and_a_declared_bound_can() {
     let serial4 = layout("serial-4");
-    let cheat = script_file("cheat.rhai", "fn select(ctx) {\n    ctx.oracle_actions()[0]\n}\n");
-    let err = message("cheat.rhai", "fn select(ctx) {\n    ctx.oracle_actions()[0]\n}\n", &ScriptLimits::default());
+    let cheat = script_file(
+        "cheat.rhai",
+        "fn select(ctx) {\n    ctx.oracle_actions()[0]\n}\n",
+    );
+    let err = message(
+        "cheat.rhai",
+        "fn select(ctx) {\n    ctx.oracle_actions()[0]\n}\n",
+        &ScriptLimits::default(),
+    );
     assert!(
         err.contains("cheat.rhai:2:9")
             && err.contains("which a strategy never sees")
@@ -997,11 +1006,20 @@ fn a_strategy_cannot_read_the_truth_and_a_declared_bound_can() {
     let record = trial(&serial4, &bound, "uniform", 4, 1).unwrap();
     assert_eq!(record.steps_to_open, Some(4));
     // Without a truth a bound is refused, saying why.
-    let err = resolve::policy(&bound, None, &limits).err().unwrap().to_string();
+    let err = resolve::policy(&bound, None, &limits)
+        .err()
+        .unwrap()
+        .to_string();
     assert!(err.contains("is a bound"), "{err}");
 
     // `fn bound()` must say true.
     let odd = script_file("odd.rhai", "fn bound() { 42 }\nfn select(ctx) { 0 }\n");
-    let err = resolve::policy(&odd, None, &limits).err().unwrap().to_string();
-    assert!(err.contains("odd.rhai: fn bound(): fn bound() returned 42"), "{err}");
+    let err = resolve::policy(&odd, None, &limits)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("odd.rhai: fn bound(): fn bound() returned 42"),
+        "{err}"
+    );
 }

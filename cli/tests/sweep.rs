@@ -380,7 +380,11 @@ fn bounds_are_labelled_and_robot_options_are_sweep_keys() {
             (f[3].to_string(), f[4].to_string())
         })
         .collect();
-    let expect = [("maxce", "strategy"), ("oracle", "bound"), ("peek", "bound")];
+    let expect = [
+        ("maxce", "strategy"),
+        ("oracle", "bound"),
+        ("peek", "bound"),
+    ];
     assert_eq!(
         roles,
         expect.map(|(s, r)| (s.to_string(), r.to_string())),
@@ -390,8 +394,18 @@ fn bounds_are_labelled_and_robot_options_are_sweep_keys() {
     // A bad threshold and an unknown strategy are refused when the sweep is read, with the line.
     for (extra, strategies, needle, line) in [
         ("threshold = 5\n", None, "strictly between 0 and 1", 7),
-        ("detection = \"sonar\"\n", None, "unknown detection mode \"sonar\"", 7),
-        ("", Some("[\"maxce\", \"oracel\"]"), "unknown strategy \"oracel\"", 4),
+        (
+            "detection = \"sonar\"\n",
+            None,
+            "unknown detection mode \"sonar\"",
+            7,
+        ),
+        (
+            "",
+            Some("[\"maxce\", \"oracel\"]"),
+            "unknown strategy \"oracel\"",
+            4,
+        ),
     ] {
         let mut t = text(extra);
         if let Some(list) = strategies {

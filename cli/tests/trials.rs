@@ -140,7 +140,9 @@ fn every_native_strategy_runs_on_every_shipped_layout_with_sane_metrics() {
                     "{name} on {}: {m:?}",
                     layout.name()
                 );
-                assert!((0.0..=n + 1e-9).contains(&correct) && (0.0..=n + 1e-9).contains(&classified));
+                assert!(
+                    (0.0..=n + 1e-9).contains(&correct) && (0.0..=n + 1e-9).contains(&classified)
+                );
             }
             // Every joint open implies the goal open: solved no later than not_opened hits 0.
             if let Some(all_open) = record.rows.iter().position(|r| r.metrics.not_opened == 0) {
@@ -244,12 +246,20 @@ impl Robot for DoorAndDrawer {
             return Err(RobotError::NoSuchJoint { joint, n_joints: 2 });
         }
         let before = Config::from_open(self.open);
-        let positions_before: Vec<f64> = self.open.iter().map(|&o| if o { 90.0 } else { 0.0 }).collect();
+        let positions_before: Vec<f64> = self
+            .open
+            .iter()
+            .map(|&o| if o { 90.0 } else { 0.0 })
+            .collect();
         let locked = joint == 1 && !self.open[0];
         if !locked {
             self.open[joint] = !self.open[joint];
         }
-        let positions_after: Vec<f64> = self.open.iter().map(|&o| if o { 90.0 } else { 0.0 }).collect();
+        let positions_after: Vec<f64> = self
+            .open
+            .iter()
+            .map(|&o| if o { 90.0 } else { 0.0 })
+            .collect();
         Ok(Observation {
             joint,
             config_before: before,
@@ -271,12 +281,25 @@ fn a_trial_drives_any_robot_and_leaves_truth_metrics_empty_without_a_truth() {
         goals: &[1],
         steps: 8,
         beta: BetaPrior::default(),
-        seeds: TrialSeeds { sim: 5, strategy: 5 },
+        seeds: TrialSeeds {
+            sim: 5,
+            strategy: 5,
+        },
         trace: false,
     };
-    let mut robot = DoorAndDrawer { open: [false; 2], resets: 0 };
+    let mut robot = DoorAndDrawer {
+        open: [false; 2],
+        resets: 0,
+    };
     let mut maxce = resolve::policy("maxce", None, &limits).unwrap();
-    let record = run_trial(&setup, &mut robot, None, &mut Uniform, maxce.strategy.as_mut()).unwrap();
+    let record = run_trial(
+        &setup,
+        &mut robot,
+        None,
+        &mut Uniform,
+        maxce.strategy.as_mut(),
+    )
+    .unwrap();
     assert_eq!(robot.resets, 1, "the trial resets the robot once, first");
     assert_eq!(record.rows.len(), 9);
     // Each action's observation is the robot's: the drawer is locked exactly while the door is
@@ -293,17 +316,41 @@ fn a_trial_drives_any_robot_and_leaves_truth_metrics_empty_without_a_truth() {
         assert!(m.entropy.is_finite() && m.entropy >= 0.0);
     }
     assert!(record.rows[8].metrics.entropy < record.rows[0].metrics.entropy);
-    assert!(record.solved, "8 actions of maxce open the drawer: {record:?}");
+    assert!(
+        record.solved,
+        "8 actions of maxce open the drawer: {record:?}"
+    );
 
     // A bound needs the truth; without one it is refused with a message that says so.
-    let err = resolve::policy("oracle", None, &limits).err().unwrap().to_string();
-    assert!(err.contains("is a bound") && err.contains("true mechanism"), "{err}");
-    let oracle = resolve::policy("oracle", Some(&common::load_layout("serial-4.toml").truth()), &limits).unwrap();
+    let err = resolve::policy("oracle", None, &limits)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("is a bound") && err.contains("true mechanism"),
+        "{err}"
+    );
+    let oracle = resolve::policy(
+        "oracle",
+        Some(&common::load_layout("serial-4.toml").truth()),
+        &limits,
+    )
+    .unwrap();
     assert_eq!(oracle.role, Role::Bound);
     // Same seed, same trajectory on this robot too.
-    let mut again = DoorAndDrawer { open: [true; 2], resets: 0 };
+    let mut again = DoorAndDrawer {
+        open: [true; 2],
+        resets: 0,
+    };
     let mut maxce = resolve::policy("maxce", None, &limits).unwrap();
-    let replay = run_trial(&setup, &mut again, None, &mut Uniform, maxce.strategy.as_mut()).unwrap();
+    let replay = run_trial(
+        &setup,
+        &mut again,
+        None,
+        &mut Uniform,
+        maxce.strategy.as_mut(),
+    )
+    .unwrap();
     assert_eq!(record, replay);
 }
 
@@ -319,7 +366,11 @@ fn lockbox_run_takes_the_robot_options_of_lockbox_sim() {
             .unwrap()
     };
     let ok = run(&["--detection", "tracking", "--threshold", "0.2"]);
-    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
     assert!(String::from_utf8_lossy(&ok.stdout).contains("tracking detection (threshold 0.2)"));
     for bad in [["--threshold", "-1"], ["--threshold", "5"]] {
         let out = run(&bad);

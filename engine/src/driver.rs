@@ -184,8 +184,8 @@ fn trial_summary(
         .map_err(|_| api_error(format!("run_trial: steps must be ≥ 0, got {steps}")))?;
     let beta = BetaPrior::symmetric(alpha).map_err(|e| api_error(format!("run_trial: {e}")))?;
     let truth = layout.truth();
-    let mut policy = resolve::policy(strategy, Some(&truth), limits)
-        .map_err(|e| api_error(e.to_string()))?;
+    let mut policy =
+        resolve::policy(strategy, Some(&truth), limits).map_err(|e| api_error(e.to_string()))?;
     let mut prior =
         resolve::prior_with_limits(prior, limits).map_err(|e| api_error(e.to_string()))?;
     let seeds = TrialSeeds {

@@ -71,10 +71,16 @@ mod tests {
     #[test]
     fn distances_by_hand() {
         // 3-4-5 in the plane; 2-3-6-7 in space.
-        assert_eq!(Location::planar(0.0, 0.0).distance(&Location::planar(3.0, 4.0)), 5.0);
+        assert_eq!(
+            Location::planar(0.0, 0.0).distance(&Location::planar(3.0, 4.0)),
+            5.0
+        );
         let a = Location::spatial(1.0, 1.0, 1.0);
         assert_eq!(a.distance(&Location::spatial(3.0, 4.0, 7.0)), 7.0);
-        assert_eq!(Location::planar(3.0, 4.0).distance(&Location::spatial(0.0, 0.0, 12.0)), 13.0);
+        assert_eq!(
+            Location::planar(3.0, 4.0).distance(&Location::spatial(0.0, 0.0, 12.0)),
+            13.0
+        );
     }
 
     #[test]

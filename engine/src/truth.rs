@@ -120,6 +120,63 @@ impl Truth {
     }
 }
 
+/// What can happen from a box's start: found by visiting every configuration it can reach.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Reach {
+    /// Per joint: whether some reachable configuration lets it move.
+    pub movable: Vec<bool>,
+    /// Per joint: whether it is open in some reachable configuration.
+    pub ever_open: Vec<bool>,
+    /// How many configurations are reachable.
+    pub configurations: usize,
+}
+
+impl Reach {
+    /// The goals that can never be opened, by index.
+    pub fn unopenable_goals(&self, goals: &[usize]) -> Vec<usize> {
+        goals
+            .iter()
+            .copied()
+            .filter(|&g| !self.ever_open[g])
+            .collect()
+    }
+}
+
+impl Truth {
+    /// Every configuration reachable from the start, moving one free joint at a time (a joint
+    /// counts as free where its locking probability is below 1: a latch may stay disengaged).
+    /// `None` when more than `budget` configurations are reachable: the question is then left
+    /// open rather than answered slowly.
+    pub fn reach(&self, budget: usize) -> Option<Reach> {
+        let n = self.n_joints;
+        let mut movable = vec![false; n];
+        let mut ever_open = vec![false; n];
+        let mut seen = std::collections::HashSet::from([self.initial]);
+        let mut frontier = vec![self.initial];
+        while let Some(c) = frontier.pop() {
+            for j in 0..n {
+                ever_open[j] |= c.is_open(j);
+                if self.lock_probability(j, c) >= 1.0 {
+                    continue;
+                }
+                movable[j] = true;
+                let next = c.flipped(j);
+                if seen.insert(next) {
+                    if seen.len() > budget {
+                        return None;
+                    }
+                    frontier.push(next);
+                }
+            }
+        }
+        Some(Reach {
+            movable,
+            ever_open,
+            configurations: seen.len(),
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -133,6 +190,35 @@ mod tests {
         assert!(t.is_locked(1, Config::CLOSED));
         assert!(!t.is_locked(1, Config(0b001)));
         assert!(t.is_locked(2, Config(0b001)));
+    }
+
+    #[test]
+    fn reach_finds_what_a_lock_cycle_keeps_shut() {
+        // A chain opens joint by joint: 4 configurations in a row, every joint movable.
+        let chain = crate::test_support::chain(3);
+        let reach = chain.reach(100).unwrap();
+        assert_eq!(reach.movable, vec![true; 3]);
+        assert_eq!(reach.ever_open, vec![true; 3]);
+        assert!(reach.unopenable_goals(chain.goals()).is_empty());
+        // A cycle 0 → 1 → 2 → 0 (each locked while its locker is closed): nothing ever moves.
+        let rule = |locker, target| DiscreteRule {
+            locker,
+            target,
+            engages_when_closed: true,
+            engages_when_open: false,
+            probability: 1.0,
+        };
+        let cycle = Truth::new(
+            3,
+            vec![rule(0, 1), rule(1, 2), rule(2, 0)],
+            vec![2],
+            Config::CLOSED,
+        );
+        let reach = cycle.reach(100).unwrap();
+        assert_eq!((&reach.movable, reach.configurations), (&vec![false; 3], 1));
+        assert_eq!(reach.unopenable_goals(cycle.goals()), vec![2]);
+        // A budget smaller than the reachable set leaves the question open.
+        assert_eq!(chain.reach(2), None);
     }
 
     #[test]

@@ -41,7 +41,13 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
 /// The top-level module a source file belongs to: `src/belief/joint.rs` → `belief`.
 fn module_of(src: &Path, file: &Path) -> String {
     let relative = file.strip_prefix(src).unwrap();
-    let first = relative.components().next().unwrap().as_os_str().to_str().unwrap();
+    let first = relative
+        .components()
+        .next()
+        .unwrap()
+        .as_os_str()
+        .to_str()
+        .unwrap();
     first.trim_end_matches(".rs").to_string()
 }
 
@@ -80,7 +86,9 @@ fn every_module_uses_only_lower_layers() {
             continue;
         }
         let Some(own) = layer_of(&module) else {
-            violations.push(format!("module `{module}` is in no layer: add it to LAYERS and ARCHITECTURE.md"));
+            violations.push(format!(
+                "module `{module}` is in no layer: add it to LAYERS and ARCHITECTURE.md"
+            ));
             continue;
         };
         for used in used_modules(&fs::read_to_string(file).unwrap()) {
@@ -100,11 +108,18 @@ fn every_module_uses_only_lower_layers() {
             }
         }
     }
-    assert!(violations.is_empty(), "layering violations:\n{}", violations.join("\n"));
+    assert!(
+        violations.is_empty(),
+        "layering violations:\n{}",
+        violations.join("\n")
+    );
     // The table names no module that does not exist.
     for layer in LAYERS {
         for module in *layer {
-            assert!(seen.contains(*module), "LAYERS names `{module}`, which has no source file");
+            assert!(
+                seen.contains(*module),
+                "LAYERS names `{module}`, which has no source file"
+            );
         }
     }
 }

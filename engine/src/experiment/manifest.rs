@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::resolve::display_name;
 use super::sweep::Sweep;
+use crate::resolve::display_name;
 
 /// One lockbox as the manifest lists it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -12,4 +12,6 @@ pub mod trial;
 pub use manifest::{Manifest, Shard};
 pub use runner::{run_sweep, Progress, RunError, RunOptions, SweepSummary};
 pub use sweep::{Sweep, SweepError, TrialPlan};
-pub use trial::{run_simulated, run_trial, StepRow, TrialError, TrialRecord, TrialSeeds, TrialSetup};
+pub use trial::{
+    run_simulated, run_trial, StepRow, TrialError, TrialRecord, TrialSeeds, TrialSetup,
+};

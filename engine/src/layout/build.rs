@@ -8,11 +8,11 @@ use toml::Spanned;
 
 use super::error::{LayoutError, Locator};
 use super::model::{Joint, LockRule, Noise, PhaseFailures};
-use crate::location::Location;
-use crate::robot::{JointInfo, JointKind, Limit};
 use super::raw::{RawFailures, RawJoint, RawLayout, RawNoise, RawPosition, RawRule};
 use super::Layout;
 use crate::config::MAX_JOINTS;
+use crate::location::Location;
+use crate::robot::{JointInfo, JointKind, Limit};
 
 /// Checks `raw` and builds the layout; `loc` places errors in the source text.
 pub(super) fn build(raw: RawLayout, loc: &Locator) -> Result<Layout, LayoutError> {
@@ -32,6 +32,9 @@ pub(super) fn build(raw: RawLayout, loc: &Locator) -> Result<Layout, LayoutError
         .iter()
         .map(|rule| build_rule(loc, rule, &joints, &names))
         .collect::<Result<Vec<_>, _>>()?;
+    for (rule, raw_rule) in rules.iter().zip(&raw.rule) {
+        check_start_agrees(loc, rule, raw_rule, &joints)?;
+    }
     let goals = build_goals(loc, raw.goals.as_ref(), &names)?;
     let noise = build_noise(loc, &raw.noise)?;
 
@@ -44,6 +47,47 @@ pub(super) fn build(raw: RawLayout, loc: &Locator) -> Result<Layout, LayoutError
         goals,
         noise,
     })
+}
+
+/// Refuses a start at which the simulator and the ground truth would disagree about `rule`.
+///
+/// The simulator reads the locker's real position; the belief, the metrics and bounds see each
+/// joint at its nearest limit. Both agree once the locker has moved (it then sits at a limit),
+/// and at the start only if the rule covers the locker's initial position exactly when it covers
+/// the limit that position is nearest to.
+fn check_start_agrees(
+    loc: &Locator,
+    rule: &LockRule,
+    raw: &Spanned<RawRule>,
+    joints: &[Joint],
+) -> Result<(), LayoutError> {
+    let locker = &joints[rule.locker];
+    let q = locker.initial;
+    let nearest = if locker.info.is_open_at(q) {
+        locker.info.open_limit()
+    } else {
+        locker.info.closed_limit()
+    };
+    if rule.covers(q) == rule.covers(nearest) {
+        return Ok(());
+    }
+    let (a, b) = rule.interval;
+    let (held, seen) = if rule.covers(q) {
+        ("holds", "does not cover")
+    } else {
+        ("does not hold", "covers")
+    };
+    Err(loc.error(
+        raw.span(),
+        format!(
+            "lock rule on \"{}\": its locker \"{}\" starts at {q}, where the rule (interval \
+             [{a}, {b}]) {held} the target, but the start counts as the locker's nearest limit \
+             {nearest}, which the interval {seen}; the simulator and the ground truth would \
+             disagree. Start \"{}\" at a limit (initial = \"closed\" or \"open\"), or move the \
+             interval's end past {q} so that both sides agree",
+            joints[rule.target].info.name, locker.info.name, locker.info.name
+        ),
+    ))
 }
 
 /// The family a name belongs to: the name up to the first `-` followed by a digit

@@ -36,9 +36,9 @@ mod raw;
 
 use std::path::Path;
 
+pub use crate::robot::{JointKind, Limit};
 pub use error::LayoutError;
 pub use model::{Joint, LockRule, Noise, PhaseFailures};
-pub use crate::robot::{JointKind, Limit};
 
 use crate::config::Config;
 use crate::location::Location;
@@ -118,7 +118,10 @@ impl Layout {
 
     /// The distance between joints `i` and `k`.
     pub fn distance(&self, i: usize, k: usize) -> f64 {
-        self.joints[i].info.location.distance(&self.joints[k].info.location)
+        self.joints[i]
+            .info
+            .location
+            .distance(&self.joints[k].info.location)
     }
 
     /// What strategies and priors may know of the box: its joints and goals, not its rules.

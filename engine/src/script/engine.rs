@@ -217,7 +217,10 @@ pub(crate) fn compile(
 
 /// Whether a strategy script declares itself a bound: it defines `fn bound()`, and calling it
 /// gives `true`. Any other return value is an error naming the script.
-pub(crate) fn declares_bound(script: &Script, limits: &ScriptLimits) -> Result<bool, ScriptLoadError> {
+pub(crate) fn declares_bound(
+    script: &Script,
+    limits: &ScriptLimits,
+) -> Result<bool, ScriptLoadError> {
     if !script
         .ast
         .iter_functions()
