@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use lockbox::belief::BetaPrior;
-use lockbox::experiment::results::{write_steps, TrialKey, STEPS_HEADER};
+use lockbox::experiment::results::{write_steps, TrialKey};
 use lockbox::experiment::{run_simulated, TrialSeeds, TrialSetup};
 use lockbox::layout::Layout;
 use lockbox::resolve;
@@ -131,8 +131,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(path) = &args.csv {
         let file =
             File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+        // The header comes with the first row, from the row's fields.
         let mut out = csv::Writer::from_writer(file);
-        out.write_record(STEPS_HEADER)?;
         let key = TrialKey {
             lockbox: layout.name().to_string(),
             family: layout.family().to_string(),

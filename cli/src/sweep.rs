@@ -17,7 +17,7 @@ pub struct Args {
     /// Results folder (default: out/<sweep name>, or out/<name>/shard-I-of-N with --shard).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Worker threads (default: one per core).
+    /// Worker threads (default: one per core; at most four per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
     /// Run only shard I of N (0-based, e.g. 0/4); merge the shards with `lockbox merge`.
@@ -65,6 +65,13 @@ pub fn execute(
         shard,
         trace,
     };
+    if threads > RunOptions::max_threads() {
+        eprintln!(
+            "note: --threads {threads} capped at {} (four per core): trials are CPU-bound, more \
+             threads only slow them down",
+            RunOptions::max_threads()
+        );
+    }
     let started = Instant::now();
     let reporter = Reporter::new();
     let summary = run_sweep(sweep, &options, &|p| reporter.report(p))?;

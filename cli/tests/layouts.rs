@@ -682,3 +682,12 @@ fn a_start_where_simulator_and_truth_disagree_is_refused() {
     let fine = three_joints("start-3", "initial = 30\n", &rule("b", "a", "[0, 40]"));
     assert!(Layout::parse(&fine, "start-3.toml").is_ok());
 }
+
+#[test]
+fn name_examples_fit_the_kind_of_name() {
+    let layout_err = Layout::parse("name = \"my box\"\n", "x.toml").unwrap_err().to_string();
+    assert!(layout_err.contains("e.g. \"my-box-4\"") && !layout_err.contains("door1"), "{layout_err}");
+    let text = "name = \"ok-1\"\n[[joint]]\nname = \"a b\"\nkind = \"revolute\"\nlocation = [0, 0]\nrange = [0, 90]\n";
+    let joint_err = Layout::parse(text, "x.toml").unwrap_err().to_string();
+    assert!(joint_err.contains("e.g. \"door1\""), "{joint_err}");
+}

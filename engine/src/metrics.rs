@@ -105,8 +105,8 @@ fn classified_fraction(posterior: &[f64], consistent: impl Fn(usize) -> bool) ->
 mod tests {
     use super::*;
     use crate::belief::BetaPrior;
-    use crate::truth::DiscreteRule;
     use crate::test_support::chain;
+    use crate::truth::DiscreteRule;
 
     fn chain3() -> Truth {
         chain(3)
@@ -130,7 +130,10 @@ mod tests {
         assert_eq!(m.not_opened, 3);
         // Without a truth the belief's own metrics are the same and the rest are empty.
         let blind = measure(&uniform(3), None, Config::CLOSED, start);
-        assert_eq!((blind.kl_truth, blind.correct, blind.classified), (None, None, None));
+        assert_eq!(
+            (blind.kl_truth, blind.correct, blind.classified),
+            (None, None, None)
+        );
         assert_eq!((blind.entropy, blind.not_opened), (m.entropy, m.not_opened));
     }
 

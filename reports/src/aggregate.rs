@@ -102,6 +102,9 @@ pub struct Curve {
     pub trials: usize,
     /// The mean and band at step `t`, at index `t`; `n` drops where shorter trials have ended.
     pub points: Vec<MeanBand>,
+    /// Trials left out because the metric is empty for them (a truth metric of a trial whose
+    /// truth is unknown).
+    pub no_truth: usize,
 }
 
 impl Curve {
@@ -124,15 +127,20 @@ pub fn curves(results: &Results, scope: &Scope, prior: &str, metric: Metric) -> 
                         trials
                             .iter()
                             .filter_map(|t| t.metrics.get(step))
-                            .map(|m| m[metric.index()]),
+                            .filter_map(|m| m[metric.index()]),
                     )
                 })
                 .collect();
+            let no_truth = trials
+                .iter()
+                .filter(|t| t.metrics.iter().all(|m| m[metric.index()].is_none()))
+                .count();
             let trials = trials.len();
             Some(Curve {
                 strategy,
                 trials,
                 points,
+                no_truth,
             })
         })
         .collect()
@@ -215,6 +223,9 @@ pub struct SummaryRow {
     pub steps_to_open: Vec<Option<u32>>,
     /// The median of `steps_to_open` with unsolved trials as `+∞`; `None` with no trials.
     pub median_steps: Option<MedianSteps>,
+    /// Finished trials without the truth metrics (run against a robot whose truth is
+    /// unknown), left out of the three means below.
+    pub no_truth: usize,
     /// Mean `kl_truth` at each trial's last step.
     pub final_kl: MeanBand,
     /// Mean `correct` at each trial's last step.
@@ -252,15 +263,26 @@ pub fn summary(results: &Results, scope: &Scope) -> Vec<SummaryRow> {
                     trials
                         .iter()
                         .filter_map(|t| t.metrics.last())
-                        .map(|m| m[metric.index()]),
+                        .filter_map(|m| m[metric.index()]),
                 )
             };
+            let no_truth = trials
+                .iter()
+                .filter(|t| {
+                    t.metrics.last().is_none_or(|m| {
+                        Metric::ALL
+                            .iter()
+                            .any(|metric| metric.needs_truth() && m[metric.index()].is_none())
+                    })
+                })
+                .count();
             rows.push(SummaryRow {
                 finished: trials.len(),
                 failed,
                 solved: trials.iter().filter(|t| t.solved).count(),
                 median_steps: median_steps(&steps_to_open),
                 steps_to_open,
+                no_truth,
                 final_kl: last(Metric::KlTruth),
                 final_correct: last(Metric::Correct),
                 final_classified: last(Metric::Classified),

@@ -166,7 +166,7 @@ pub(crate) fn report_files(
 ) -> Result<Vec<ReportFile>, ReportError> {
     let mut builder = Builder {
         results,
-        palette: Palette::new(&results.strategies),
+        palette: Palette::new(&results.strategies, &results.bounds),
         prior_slugs: Slugs::default(),
         files: Vec::new(),
     };

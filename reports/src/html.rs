@@ -81,7 +81,7 @@ th { background: #f2f2f2; }
 td.name, th.name { text-align: left; }
 tr.prior th { text-align: left; background: #e6e6e6; }
 td.best { font-weight: bold; background: #d9f0d3; }
-tr.bound td { color: #555; font-style: italic; }
+td.bound { color: #555; font-style: italic; }
 .swatch { display: inline-block; width: 12px; height: 12px; margin-right: 6px;
           vertical-align: -1px; border-radius: 2px; }
 .dim { color: #666; font-size: 13px; }
@@ -102,9 +102,23 @@ fn round(v: f64, decimals: i32) -> f64 {
     (v * f).round() / f
 }
 
-/// A mean's cell: value, its band in the tooltip; `∞` when any trial's value was infinite.
-fn mean_cell(band: &MeanBand, marked: bool) -> String {
+/// A mean's cell: value, its band in the tooltip; `∞` when any trial's value was infinite;
+/// "no truth" when no trial has the value because the truth was unknown (`no_truth` trials
+/// lack it).
+fn mean_cell(band: &MeanBand, marked: bool, no_truth: usize) -> String {
     let class = if marked { " class=\"best\"" } else { "" };
+    if !band.has_mean() && band.excluded == 0 && no_truth > 0 {
+        return format!(
+            "<td title=\"the truth of these {no_truth} trials is unknown, so this metric is empty\">no truth</td>"
+        );
+    }
+    let without = if no_truth > 0 {
+        format!(
+            " <span class=\"dim\" title=\"{no_truth} trials have no truth and are left out\">({no_truth} no truth)</span>"
+        )
+    } else {
+        String::new()
+    };
     if band.excluded > 0 {
         let total = band.n + band.excluded;
         let finite = if band.has_mean() {
@@ -113,7 +127,7 @@ fn mean_cell(band: &MeanBand, marked: bool) -> String {
             String::new()
         };
         return format!(
-            "<td{class} title=\"{} of {total} trials end with kl_truth = ∞{finite}\">∞ <span class=\"dim\">({}/{total})</span></td>",
+            "<td{class} title=\"{} of {total} trials end with kl_truth = ∞{finite}\">∞ <span class=\"dim\">({}/{total})</span>{without}</td>",
             band.excluded, band.excluded
         );
     }
@@ -127,7 +141,7 @@ fn mean_cell(band: &MeanBand, marked: bool) -> String {
         ),
         None => format!("mean {:.4} (n = 1, no interval)", band.mean),
     };
-    format!("<td{class} title=\"{tip}\">{:.2}</td>", band.mean)
+    format!("<td{class} title=\"{tip}\">{:.2}{without}</td>", band.mean)
 }
 
 /// The value a mean column is ranked by: the displayed mean, `+∞` when any trial was `∞`.
@@ -139,8 +153,9 @@ fn mean_rank(band: &MeanBand) -> Option<f64> {
     }
 }
 
-/// Marks of one column within one prior: the bound (oracle) competes only if alone.
-fn marks(
+/// Marks of a steps-to-open column within one prior: bounds compete only among themselves,
+/// when there is no strategy.
+fn steps_marks(
     rows: &[&SummaryRow],
     palette: &Palette,
     better: Better,
@@ -160,6 +175,15 @@ fn marks(
     best(&values, better)
 }
 
+/// Marks of a learning-metric column within one prior: every policy is ranked, bounds too.
+fn metric_marks(
+    rows: &[&SummaryRow],
+    better: Better,
+    value: impl Fn(&SummaryRow) -> Option<f64>,
+) -> Vec<bool> {
+    best(&rows.iter().map(|r| value(r)).collect::<Vec<_>>(), better)
+}
+
 /// The summary table, rows grouped by prior, best of each column marked within its prior.
 fn summary_table(rows: &[SummaryRow], palette: &Palette) -> String {
     let mut html = String::from(
@@ -175,19 +199,15 @@ fn summary_table(rows: &[SummaryRow], palette: &Palette) -> String {
     }
     for prior in priors {
         let group: Vec<&SummaryRow> = rows.iter().filter(|r| r.prior == prior).collect();
-        let success = marks(&group, palette, Better::Higher, |r| {
+        let success = steps_marks(&group, palette, Better::Higher, |r| {
             r.success_rate().map(|s| round(s, 2))
         });
-        let median = marks(&group, palette, Better::Lower, |r| {
+        let median = steps_marks(&group, palette, Better::Lower, |r| {
             r.median_steps.map(MedianSteps::value)
         });
-        let kl = marks(&group, palette, Better::Lower, |r| mean_rank(&r.final_kl));
-        let correct = marks(&group, palette, Better::Higher, |r| {
-            mean_rank(&r.final_correct)
-        });
-        let classified = marks(&group, palette, Better::Higher, |r| {
-            mean_rank(&r.final_classified)
-        });
+        let kl = metric_marks(&group, Better::Lower, |r| mean_rank(&r.final_kl));
+        let correct = metric_marks(&group, Better::Higher, |r| mean_rank(&r.final_correct));
+        let classified = metric_marks(&group, Better::Higher, |r| mean_rank(&r.final_classified));
         let _ = writeln!(
             html,
             "<tr class=\"prior\"><th colspan=\"7\">prior {}</th></tr>",
@@ -195,7 +215,21 @@ fn summary_table(rows: &[SummaryRow], palette: &Palette) -> String {
         );
         for (i, r) in group.iter().enumerate() {
             let style = palette.style(&r.strategy);
-            let best_class = |b: bool| if b { " class=\"best\"" } else { "" };
+            // A bound is labelled, and set apart, on the steps-to-open columns only.
+            let steps_class = |b: bool| {
+                if b {
+                    " class=\"best\""
+                } else if style.bound {
+                    " class=\"bound\" title=\"a bound: given the ground truth, not ranked on steps to open\""
+                } else {
+                    ""
+                }
+            };
+            let bound_label = if style.bound {
+                " <span class=\"dim\">(bound)</span>"
+            } else {
+                ""
+            };
             let trials = if r.failed > 0 {
                 format!(
                     "{} <span class=\"dim\">(+{} failed)</span>",
@@ -221,27 +255,28 @@ fn summary_table(rows: &[SummaryRow], palette: &Palette) -> String {
             };
             let _ = writeln!(
                 html,
-                "<tr{}><td class=\"name\"><span class=\"swatch\" style=\"background:{}\"></span>{}{}</td>\
-                 <td>{trials}</td><td{}>{success_text}</td><td{}>{median_text}</td>{}{}{}</tr>",
-                if style.bound { " class=\"bound\"" } else { "" },
+                "<tr><td class=\"name\"><span class=\"swatch\" style=\"background:{}\"></span>{}</td>\
+                 <td>{trials}</td><td{}>{success_text}{bound_label}</td><td{}>{median_text}{bound_label}</td>{}{}{}</tr>",
                 style.css(),
                 escape(&r.strategy),
-                if style.bound { " (bound)" } else { "" },
-                best_class(success[i]),
-                best_class(median[i]),
-                mean_cell(&r.final_kl, kl[i]),
-                mean_cell(&r.final_correct, correct[i]),
-                mean_cell(&r.final_classified, classified[i]),
+                steps_class(success[i]),
+                steps_class(median[i]),
+                mean_cell(&r.final_kl, kl[i], r.no_truth),
+                mean_cell(&r.final_correct, correct[i], r.no_truth),
+                mean_cell(&r.final_classified, classified[i], r.no_truth),
             );
         }
     }
     html.push_str("</tbody>\n</table>\n");
     html.push_str(
         "<p class=\"dim\">Bold on green: best in its column within the prior (highest success, \
-         lowest median steps, lowest KL, highest correct and classified; ties all marked; the \
-         oracle is the bound and is not ranked). Final values are means over trials at the last \
-         step; hover a cell for its 95% confidence interval. The median counts a trial that did \
-         not open the box as +∞, so it reads \"not opened\" when at least half did not open it.</p>\n",
+         lowest median steps, lowest KL, highest correct and classified; ties all marked). A \
+         bound (given the ground truth, like the oracle) is a reference for steps to open: \
+         labelled (bound) there and not ranked; on the final metrics it is ranked like any \
+         policy. Final values are means over trials at the last step; hover a cell for its 95% \
+         confidence interval; \"no truth\" marks trials whose truth is unknown, left out of the \
+         truth metrics. The median counts a trial that did not open the box as +∞, so it reads \
+         \"not opened\" when at least half did not open it.</p>\n",
     );
     html
 }
@@ -347,7 +382,11 @@ mean) with the count, and is never marked best.</li>
 "not opened" column with their count. The median counts them as +∞.</li>
 <li>Trials that stopped with an error are listed in the warnings and left out of everything
 else. "All lockboxes" pools every trial of a strategy and prior across lockboxes.</li>
-<li>The oracle knows the truth: it is drawn grey and dashed as the bound, not ranked.</li>
+<li>A bound (role <code>bound</code> in trials.csv, such as the oracle) is given the ground
+truth: it is drawn grey and dashed. For steps to open it is a reference, labelled (bound) and not
+ranked; on the learning metrics it is a policy like the others, ranked with them.</li>
+<li>kl_truth, correct and classified need the truth. Trials run against a robot whose truth is
+unknown have none: they are left out of those means and bands, and the table says "no truth".</li>
 </ul>
 "#;
 

@@ -1,7 +1,8 @@
 //! Comparison reports from a lockbox results folder: SVG figures and one HTML page.
 //!
 //! The crate reads only the results files of `docs/results-format.md` (`steps.csv`,
-//! `trials.csv`, `manifest.json`), never engine internals, and writes a report folder:
+//! `trials.csv`, `manifest.json`), into the row structs of `lockbox-results` that the engine
+//! writes them from, never engine internals, and writes a report folder:
 //! `index.html` (self-contained: figures inline, no scripts, no network) and every figure as
 //! an SVG file. Nothing here prints; problems come back as [`ReportError`]s that name the file,
 //! the line and the column.

@@ -1,4 +1,4 @@
-//! The five per-step metrics of SPEC §4, as the results files name them.
+//! The five per-step metrics of docs/model.md §4, as the results files name them.
 
 /// One per-step metric, in the order of the results format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -63,6 +63,12 @@ impl Metric {
     /// The axis label: column name and unit.
     pub fn axis_label(self) -> String {
         format!("{} ({})", self.column(), self.unit())
+    }
+
+    /// Whether the metric compares the belief with the truth, and so is empty for a trial
+    /// whose truth is unknown (`kl_truth`, `correct`, `classified`).
+    pub fn needs_truth(self) -> bool {
+        matches!(self, Metric::KlTruth | Metric::Correct | Metric::Classified)
     }
 
     /// Whether `inf` is a legitimate value (only `kl_truth`: the truth has posterior 0).

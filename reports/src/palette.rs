@@ -1,9 +1,9 @@
 //! One colour per strategy, the same in every figure and table of a report.
+//!
+//! A bound (a policy given the ground truth, like the oracle: `role` `bound` in trials.csv) is
+//! drawn grey and dashed, whatever its name.
 
 use plotters::style::RGBColor;
-
-/// The strategy drawn as the bound (grey, dashed) rather than as a competitor.
-pub const BOUND_STRATEGY: &str = "oracle";
 
 /// Okabe–Ito colours (distinguishable with the common colour-vision deficiencies; its yellow
 /// is left out, unreadable on white), then darker extras. Past the end colours repeat dashed.
@@ -27,9 +27,9 @@ const BOUND_COLOUR: RGBColor = RGBColor(0x70, 0x70, 0x70);
 pub struct StrategyStyle {
     /// Line, band and point colour.
     pub colour: RGBColor,
-    /// Whether its line is dashed (the bound, and colours reused past the palette's end).
+    /// Whether its line is dashed (a bound, and colours reused past the palette's end).
     pub dashed: bool,
-    /// Whether it is the bound (the oracle), not a competitor.
+    /// Whether it is a bound: a reference line for steps to open, not ranked there.
     pub bound: bool,
 }
 
@@ -48,13 +48,13 @@ pub struct Palette {
 }
 
 impl Palette {
-    /// Assigns colours in the given order (the manifest's), the bound strategy aside.
-    pub fn new(strategies: &[String]) -> Palette {
+    /// Assigns colours in the given order (the manifest's), the `bounds` aside.
+    pub fn new(strategies: &[String], bounds: &[String]) -> Palette {
         let mut next = 0;
         let styles = strategies
             .iter()
             .map(|name| {
-                let style = if name == BOUND_STRATEGY {
+                let style = if bounds.contains(name) {
                     StrategyStyle {
                         colour: BOUND_COLOUR,
                         dashed: true,

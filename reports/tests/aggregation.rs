@@ -8,14 +8,14 @@ use lockbox_reports::metric::Metric;
 use lockbox_reports::stats::MedianSteps;
 
 const TRIALS: &str = "\
-lockbox,family,prior,strategy,trial,seed,joints,steps,solved,steps_to_open,final_kl_truth,final_correct,final_not_opened,final_entropy,final_classified,error
-box,serial,uniform,b,0,21,2,2,false,,0.8,1.0,1,0.5,1.0,
-box,serial,uniform,a,0,11,2,2,true,1,0.25,1.0,0,0.4,2.0,
-box,serial,uniform,a,1,12,2,2,true,2,0.40,1.5,0,0.4,2.0,
-box,serial,uniform,b,1,22,2,2,false,,0.6,1.0,1,0.5,1.0,
-box,serial,uniform,a,2,13,2,2,false,,inf,2.0,1,0.4,1.0,
-box,serial,uniform,b,2,23,,,,,,,,,,script error in b.rhai:3:1
-box,serial,uniform,b,3,24,2,2,true,2,0.4,1.0,0,0.5,1.0,
+lockbox,family,prior,strategy,role,trial,seed,sim_seed,joints,steps,solved,steps_to_open,final_kl_truth,final_correct,final_not_opened,final_entropy,final_classified,error
+box,serial,uniform,b,strategy,0,21,100,2,2,false,,0.8,1.0,1,0.5,1.0,
+box,serial,uniform,a,strategy,0,11,100,2,2,true,1,0.25,1.0,0,0.4,2.0,
+box,serial,uniform,a,strategy,1,12,101,2,2,true,2,0.40,1.5,0,0.4,2.0,
+box,serial,uniform,b,strategy,1,22,101,2,2,false,,0.6,1.0,1,0.5,1.0,
+box,serial,uniform,a,strategy,2,13,102,2,2,false,,inf,2.0,1,0.4,1.0,
+box,serial,uniform,b,strategy,2,23,102,2,2,,,,,,,,script error in b.rhai:3:1
+box,serial,uniform,b,strategy,3,24,103,2,2,true,2,0.4,1.0,0,0.5,1.0,
 ";
 
 // Rows in the order trials finished, as the engine writes them (not sorted).
@@ -132,5 +132,59 @@ fn not_opened_mean_per_step_by_hand() {
     let not_opened = curves(&results, &Scope::All, "uniform", Metric::NotOpened);
     // a at step 1: 0, 1, 1 → 2/3.
     assert!(close(not_opened[0].points[1].mean, 2.0 / 3.0));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Empties columns `columns` (0-based) of the rows of `text` that start with `prefix`.
+fn without(text: &str, prefix: &str, columns: &[usize]) -> String {
+    text.lines()
+        .map(|l| {
+            if !l.starts_with(prefix) {
+                return l.to_owned();
+            }
+            let mut fields: Vec<&str> = l.split(',').collect();
+            for &c in columns {
+                fields[c] = "";
+            }
+            fields.join(",")
+        })
+        .map(|l| l + "\n")
+        .collect()
+}
+
+#[test]
+fn empty_truth_metrics_are_left_out_of_means_by_hand() {
+    // Trial a/1 ran against a robot whose truth is unknown: kl_truth, correct and classified
+    // (and their final_ forms) are empty; not_opened and entropy are there.
+    let trials = without(TRIALS, "box,serial,uniform,a,strategy,1,", &[12, 13, 16]);
+    let steps = without(STEPS, "box,serial,uniform,a,1,", &[9, 10, 13]);
+    let dir = common::scratch("aggregation-no-truth");
+    common::write_hand_made(&dir, &trials, &steps, &["uniform"], &["a", "b"]);
+    let results = read_results(&dir).unwrap();
+
+    let kl = curves(&results, &Scope::All, "uniform", Metric::KlTruth);
+    let a = &kl[0];
+    assert_eq!((a.trials, a.no_truth), (3, 1));
+    // Step 1: 0.5 and 0.9 (a/1 left out) → mean 0.7 over n = 2.
+    assert!(close(a.points[1].mean, 0.7) && a.points[1].n == 2);
+    // Step 2: 0.25 and inf → the inf counted apart, n = 1, no band.
+    let p2 = a.points[2];
+    assert_eq!((p2.n, p2.excluded, p2.half_width), (1, 1, None));
+    assert!(close(p2.mean, 0.25));
+    // Metrics without the truth keep every trial: not_opened at step 1 is 0, 1, 1 → 2/3.
+    let not_opened = curves(&results, &Scope::All, "uniform", Metric::NotOpened);
+    assert_eq!(not_opened[0].no_truth, 0);
+    assert!(close(not_opened[0].points[1].mean, 2.0 / 3.0));
+
+    let rows = summary(&results, &Scope::All);
+    let a = &rows[0];
+    assert_eq!((a.finished, a.solved, a.no_truth), (3, 2, 1));
+    // Final correct 1.0 and 2.0 → 1.5; classified 2 and 1 → 1.5; the success rate and the
+    // median keep all three trials.
+    assert_eq!(a.final_correct.n, 2);
+    assert!(close(a.final_correct.mean, 1.5));
+    assert!(close(a.final_classified.mean, 1.5));
+    assert_eq!(a.median_steps, Some(MedianSteps::Steps(2.0)));
+    assert_eq!(rows[1].no_truth, 0);
     let _ = std::fs::remove_dir_all(&dir);
 }

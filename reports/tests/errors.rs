@@ -95,12 +95,63 @@ fn a_missing_column_a_short_row_and_a_bad_flag() {
         "{err}"
     );
     let err = error_after("bad-flag", |dir| {
-        edit_line(&dir.join("trials.csv"), 3, |l| set_field(l, 8, "yes"))
+        edit_line(&dir.join("trials.csv"), 3, |l| set_field(l, 10, "yes"))
     });
     assert!(
         err.contains("trials.csv:3: column `solved`: `yes`, expected true or false"),
         "{err}"
     );
+}
+
+#[test]
+fn values_refused_by_the_row_types_name_their_column() {
+    // Read by the field's own deserializer (not by csv's number parsing), yet placed.
+    let err = error_after("bad-role", |dir| {
+        edit_line(&dir.join("trials.csv"), 2, |l| set_field(l, 4, "referee"))
+    });
+    assert!(
+        err.contains("trials.csv:2: column `role`: unknown variant `referee`"),
+        "{err}"
+    );
+    let err = error_after("bad-observed", |dir| {
+        edit_line(&dir.join("steps.csv"), 3, |l| set_field(l, 8, "2"))
+    });
+    assert!(
+        err.contains("steps.csv:3: column `observed`: invalid value: integer `2`, expected 1 (locked), 0 (free) or empty"),
+        "{err}"
+    );
+    let err = error_after("negative-step", |dir| {
+        edit_line(&dir.join("steps.csv"), 4, |l| set_field(l, 6, "-1"))
+    });
+    assert!(
+        err.ends_with("steps.csv:4: column `step`: `-1` is not a non-negative integer"),
+        "{err}"
+    );
+    let err = error_after("empty-entropy", |dir| {
+        edit_line(&dir.join("steps.csv"), 4, |l| set_field(l, 12, ""))
+    });
+    assert!(
+        err.ends_with("steps.csv:4: column `entropy`: empty, expected a number"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_strategy_has_one_role() {
+    let err = error_after("two-roles", |dir| {
+        let path = dir.join("trials.csv");
+        let text = std::fs::read_to_string(&path).unwrap();
+        // The first oracle trial becomes a strategy; the others stay bounds.
+        let n = text
+            .lines()
+            .position(|l| l.contains(",oracle,bound,"))
+            .unwrap();
+        edit_line(&path, n + 1, |l| {
+            l.replace(",oracle,bound,", ",oracle,strategy,")
+        });
+    });
+    assert!(err.contains("column `role`: "), "{err}");
+    assert!(err.contains("(a strategy has one role)"), "{err}");
 }
 
 #[test]

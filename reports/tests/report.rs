@@ -7,6 +7,8 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
+use lockbox_reports::aggregate::Scope;
+use lockbox_reports::metric::Metric;
 use lockbox_reports::{write_report, Breakdown, ReportOptions};
 
 fn svg_files(dir: &Path, found: &mut Vec<PathBuf>) {
@@ -81,9 +83,12 @@ fn synthetic_sweep_gives_well_formed_figures_and_a_self_contained_page() {
     assert_eq!(summary.figures, svgs.len());
     for svg in &svgs {
         let texts = svg_texts(svg);
+        // The oracle is a bound (trials.csv says so): labelled one for steps to open, a
+        // policy like the others on the learning metrics.
+        let steps_figure = svg.ends_with("steps-to-open.svg");
         for strategy in &fixture.strategies {
-            let entry = if *strategy == "oracle" {
-                "oracle (bound)".to_owned()
+            let entry = if fixture.bounds.contains(strategy) && steps_figure {
+                format!("{strategy} (bound)")
             } else {
                 strategy.to_string()
             };
@@ -132,6 +137,15 @@ fn synthetic_sweep_gives_well_formed_figures_and_a_self_contained_page() {
     assert!(html.contains("class=\"best\""));
     assert!(html.contains("not opened"));
     assert!(html.contains("operations limit reached"));
+    // The bound is ranked on the final metrics (and, knowing the truth, is best there), but
+    // labelled and left unranked on steps to open.
+    let oracle_rows = table_rows(&html, "oracle");
+    assert!(!oracle_rows.is_empty());
+    for row in &oracle_rows {
+        assert!(row.contains("class=\"best\""), "{row}");
+        assert_eq!(row.matches("(bound)").count(), 2, "{row}");
+        assert_eq!(row.matches("class=\"bound\"").count(), 2, "{row}");
+    }
     // Nothing but the report beside the results files.
     let mut names: Vec<String> = std::fs::read_dir(&results)
         .unwrap()
@@ -148,6 +162,15 @@ fn synthetic_sweep_gives_well_formed_figures_and_a_self_contained_page() {
     }
 }
 
+/// The summary-table rows of `strategy`, in every section.
+fn table_rows(html: &str, strategy: &str) -> Vec<String> {
+    html.split("<tr>")
+        .filter_map(|r| r.split("</tr>").next())
+        .filter(|r| r.contains(&format!("</span>{strategy}</td>")))
+        .map(str::to_owned)
+        .collect()
+}
+
 #[test]
 fn any_names_and_a_single_prior_need_no_code_changes() {
     let root = place("other-names");
@@ -158,6 +181,10 @@ fn any_names_and_a_single_prior_need_no_code_changes() {
         strategies: vec![
             "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "s9", "s10", "s11", "oracle",
         ],
+        // The role comes from trials.csv, not from a name: here s3 is the bound and a
+        // strategy called oracle is none.
+        bounds: vec!["s3"],
+        without_truth: Vec::new(),
         trials: 1,
         steps: 4,
         with_infinite_kl: false,
@@ -173,8 +200,65 @@ fn any_names_and_a_single_prior_need_no_code_changes() {
     for svg in [out.join("all/grid.svg"), out.join("all/steps-to-open.svg")] {
         let texts = svg_texts(&svg);
         assert!(texts.contains(&"s11".to_owned()));
+        assert!(texts.contains(&"oracle".to_owned()), "{texts:?}");
+        assert!(!texts.contains(&"oracle (bound)".to_owned()), "{texts:?}");
     }
+    assert!(svg_texts(&out.join("all/steps-to-open.svg")).contains(&"s3 (bound)".to_owned()));
+    assert!(svg_texts(&out.join("all/grid.svg")).contains(&"s3".to_owned()));
+    let html = std::fs::read_to_string(&summary.index_html).unwrap();
+    assert!(table_rows(&html, "s3")[0].contains("(bound)"));
+    assert!(!table_rows(&html, "oracle")[0].contains("(bound)"));
     assert_eq!(summary.figures, 2 * (2 + 5));
+    if std::env::var_os("LOCKBOX_REPORT_KEEP").is_none() {
+        let _ = std::fs::remove_dir_all(&root);
+    }
+}
+
+#[test]
+fn trials_without_a_truth_are_left_out_of_the_truth_metrics() {
+    let root = place("no-truth");
+    let results = root.join("results");
+    let fixture = common::Fixture {
+        without_truth: vec!["zigzag-5"],
+        with_infinite_kl: false,
+        ..common::Fixture::default()
+    };
+    fixture.write(&results);
+    let options = ReportOptions {
+        breakdowns: vec![Breakdown::Lockbox],
+    };
+    let out = results.join("report");
+    let summary = write_report(&results, &out, &options).unwrap();
+    assert_eq!(summary.trials, 2 * 2 * 3 * 5);
+
+    let loaded = lockbox_reports::load::read_results(&results).unwrap();
+    let rows = lockbox_reports::aggregate::summary(&loaded, &Scope::All);
+    for row in &rows {
+        // Half of each strategy's trials (those on zigzag-5) have no truth.
+        assert_eq!((row.finished, row.no_truth), (10, 5));
+        assert_eq!((row.final_kl.n, row.final_kl.excluded), (5, 0));
+        assert_eq!(row.final_correct.n, 5);
+    }
+    let zigzag = lockbox_reports::aggregate::summary(&loaded, &Scope::Lockbox("zigzag-5".into()));
+    assert!(zigzag
+        .iter()
+        .all(|r| !r.final_kl.has_mean() && r.no_truth == 5));
+    let kl = lockbox_reports::aggregate::curves(&loaded, &Scope::All, "uniform", Metric::KlTruth);
+    assert!(kl.iter().all(|c| c.no_truth == 5 && c.points[0].n == 5));
+    let entropy =
+        lockbox_reports::aggregate::curves(&loaded, &Scope::All, "uniform", Metric::Entropy);
+    assert!(entropy
+        .iter()
+        .all(|c| c.no_truth == 0 && c.points[0].n == 10));
+
+    let html = std::fs::read_to_string(&summary.index_html).unwrap();
+    assert!(html.contains(">no truth</td>"));
+    assert!(html.contains("(5 no truth)"));
+    let grid = svg_texts(&out.join("lockbox/zigzag-5/grid.svg"));
+    assert!(
+        grid.iter().any(|t| t.contains("no truth: 15 trials")),
+        "{grid:?}"
+    );
     if std::env::var_os("LOCKBOX_REPORT_KEEP").is_none() {
         let _ = std::fs::remove_dir_all(&root);
     }

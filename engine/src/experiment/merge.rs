@@ -25,6 +25,12 @@ pub enum MergeError {
         /// The other folder.
         b: String,
     },
+    /// The output folder is one of the inputs.
+    #[error("--out {0} is one of the folders being merged; merging into it would overwrite an input: write the merged results to another folder (e.g. the sweep's own folder, one level up)")]
+    OutIsInput(String),
+    /// The output folder holds another sweep's results.
+    #[error("--out {0} already holds the results of a different sweep (its manifest.json differs); merge into an empty or new folder, or delete that one first")]
+    OutHoldsOther(String),
     /// The same trial in two folders.
     #[error("trial #{ordinal} of the sweep appears in both {a} and {b}; each shard must hold distinct trials")]
     Duplicate {
@@ -46,8 +52,14 @@ pub struct MergeSummary {
     pub missing: usize,
 }
 
-/// Merges the results folders `inputs` into `out` (created if needed).
+/// Merges the results folders `inputs` into `out` (created if needed). `out` may not be one of
+/// the inputs, nor hold another sweep's results.
 pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeSummary, MergeError> {
+    let out_shown = out.display().to_string();
+    let out_real = real_path(out);
+    if inputs.iter().any(|dir| real_path(dir) == out_real) {
+        return Err(MergeError::OutIsInput(out_shown));
+    }
     let mut manifest: Option<(Manifest, String)> = None;
     let mut merged: [Grouped; 3] = Default::default();
     let mut origin: std::collections::BTreeMap<usize, String> = Default::default();
@@ -88,6 +100,11 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeSummary, MergeError>
     }
     let (manifest, _) =
         manifest.ok_or_else(|| MergeError::NoManifest("(no folders given)".into()))?;
+    if let Some(existing) = store::read_manifest(out)? {
+        if existing != manifest {
+            return Err(MergeError::OutHoldsOther(out_shown));
+        }
+    }
     std::fs::create_dir_all(out).map_err(|cause| StoreError::Io {
         path: out.display().to_string(),
         cause,
@@ -104,4 +121,25 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeSummary, MergeError>
         trials,
         missing: manifest.total_trials() - trials,
     })
+}
+
+/// `path` made absolute with symbolic links resolved, as far as it exists (a folder that does
+/// not exist yet keeps its remaining components), so that two spellings of one folder compare
+/// equal.
+fn real_path(path: &Path) -> PathBuf {
+    let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let mut existing = absolute.as_path();
+    let mut rest = Vec::new();
+    while existing.canonicalize().is_err() {
+        match (existing.parent(), existing.file_name()) {
+            (Some(parent), Some(name)) => {
+                rest.push(name.to_owned());
+                existing = parent;
+            }
+            _ => return absolute,
+        }
+    }
+    let mut real = existing.canonicalize().unwrap_or_else(|_| existing.to_path_buf());
+    real.extend(rest.iter().rev());
+    real
 }

@@ -1,57 +1,28 @@
-//! The tidy results rows of `docs/results-format.md`: `steps.csv` and `trials.csv`.
+//! A trial's rows of the results files of `docs/results-format.md` (`steps.csv`, `trials.csv`,
+//! `decisions.csv`).
 //!
+//! The rows, and so the columns of each file, are defined once, in the `lockbox-results` crate
+//! ([`schema`]), which the report reads them with; here a trial's record becomes those rows.
 //! Numbers are written with Rust's shortest round-trip formatting, so the same trial always
 //! gives the same bytes.
 
 use std::io::Write;
 
+pub use lockbox_results as schema;
+use schema::{DecisionRow, Row, TrialRow};
+
 use super::trial::{TrialRecord, TrialSeeds};
 use crate::strategy::Role;
 
-/// Column names of `steps.csv`.
-pub const STEPS_HEADER: &[&str] = &[
-    "lockbox",
-    "family",
-    "prior",
-    "strategy",
-    "trial",
-    "seed",
-    "step",
-    "joint",
-    "observed",
-    "kl_truth",
-    "correct",
-    "not_opened",
-    "entropy",
-    "classified",
-];
+/// Column names of `steps.csv`: the fields of [`schema::StepRow`].
+pub const STEPS_HEADER: &[&str] = schema::StepRow::COLUMNS;
 
-/// Column names of `trials.csv`.
-pub const TRIALS_HEADER: &[&str] = &[
-    "lockbox",
-    "family",
-    "prior",
-    "strategy",
-    "role",
-    "trial",
-    "seed",
-    "sim_seed",
-    "joints",
-    "steps",
-    "solved",
-    "steps_to_open",
-    "final_kl_truth",
-    "final_correct",
-    "final_not_opened",
-    "final_entropy",
-    "final_classified",
-    "error",
-];
+/// Column names of `trials.csv`: the fields of [`schema::TrialRow`].
+pub const TRIALS_HEADER: &[&str] = TrialRow::COLUMNS;
 
-/// Column names of `decisions.csv` (one row per trial × step × candidate joint).
-pub const DECISIONS_HEADER: &[&str] = &[
-    "lockbox", "prior", "strategy", "trial", "step", "joint", "score", "chosen",
-];
+/// Column names of `decisions.csv` (one row per trial × step × candidate joint): the fields
+/// of [`schema::DecisionRow`].
+pub const DECISIONS_HEADER: &[&str] = DecisionRow::COLUMNS;
 
 /// Where a trial sits in a sweep: the labels every row of it carries.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
@@ -70,44 +41,123 @@ pub struct TrialKey {
     pub trial: usize,
 }
 
-fn opt<T: ToString>(value: Option<T>) -> String {
-    value.map(|v| v.to_string()).unwrap_or_default()
+/// The `steps.csv` rows of one trial, `t = 0 … T`.
+pub fn step_rows<'a>(
+    key: &'a TrialKey,
+    seeds: TrialSeeds,
+    record: &'a TrialRecord,
+) -> impl Iterator<Item = schema::StepRow> + 'a {
+    record.rows.iter().map(move |row| {
+        let m = row.metrics;
+        schema::StepRow {
+            lockbox: key.lockbox.clone(),
+            family: key.family.clone(),
+            prior: key.prior.clone(),
+            strategy: key.strategy.clone(),
+            trial: key.trial,
+            seed: seeds.strategy,
+            step: row.step,
+            joint: row.joint,
+            observed: row.observed,
+            kl_truth: m.kl_truth,
+            correct: m.correct,
+            not_opened: m.not_opened,
+            entropy: m.entropy,
+            classified: m.classified,
+        }
+    })
 }
 
-fn bit(value: Option<bool>) -> String {
-    opt(value.map(|b| b as u8))
+/// The `trials.csv` row of one trial; `Err` with the message for a trial that failed.
+pub fn trial_row(
+    key: &TrialKey,
+    seeds: TrialSeeds,
+    joints: usize,
+    steps: usize,
+    outcome: Result<&TrialRecord, &str>,
+) -> TrialRow {
+    let mut row = TrialRow {
+        lockbox: key.lockbox.clone(),
+        family: key.family.clone(),
+        prior: key.prior.clone(),
+        strategy: key.strategy.clone(),
+        role: key.role,
+        trial: key.trial,
+        seed: seeds.strategy,
+        sim_seed: seeds.sim,
+        joints,
+        steps,
+        solved: None,
+        steps_to_open: None,
+        final_kl_truth: None,
+        final_correct: None,
+        final_not_opened: None,
+        final_entropy: None,
+        final_classified: None,
+        error: None,
+    };
+    match outcome {
+        Ok(record) => {
+            let last = record
+                .rows
+                .last()
+                .expect("a trial has a row for t = 0")
+                .metrics;
+            row.solved = Some(record.solved);
+            row.steps_to_open = record.steps_to_open;
+            row.final_kl_truth = last.kl_truth;
+            row.final_correct = last.correct;
+            row.final_not_opened = Some(last.not_opened);
+            row.final_entropy = Some(last.entropy);
+            row.final_classified = last.classified;
+        }
+        Err(message) => row.error = Some(message.to_string()),
+    }
+    row
 }
 
-/// Writes the `steps.csv` rows of one trial (no header).
+/// The `decisions.csv` rows of one trial: every scored candidate per step.
+pub fn decision_rows<'a>(
+    key: &'a TrialKey,
+    record: &'a TrialRecord,
+) -> impl Iterator<Item = DecisionRow> + 'a {
+    record
+        .decisions
+        .iter()
+        .enumerate()
+        .flat_map(move |(t, scores)| {
+            let chosen = record.rows[t + 1].joint;
+            scores
+                .iter()
+                .enumerate()
+                .map(move |(j, &score)| DecisionRow {
+                    lockbox: key.lockbox.clone(),
+                    prior: key.prior.clone(),
+                    strategy: key.strategy.clone(),
+                    trial: key.trial,
+                    step: t,
+                    joint: j,
+                    score,
+                    chosen: chosen == Some(j),
+                })
+        })
+}
+
+// The writers below write rows only: a header too if `out` writes headers (csv's default)
+// and has not written one yet, never for a writer built with `has_headers(false)`, as the
+// sweep's are (the store writes each file's header itself).
+
+/// Writes the `steps.csv` rows of one trial.
 pub fn write_steps<W: Write>(
     out: &mut csv::Writer<W>,
     key: &TrialKey,
     seeds: TrialSeeds,
     record: &TrialRecord,
 ) -> csv::Result<()> {
-    for row in &record.rows {
-        let m = row.metrics;
-        out.write_record([
-            key.lockbox.as_str(),
-            &key.family,
-            &key.prior,
-            &key.strategy,
-            &key.trial.to_string(),
-            &seeds.strategy.to_string(),
-            &row.step.to_string(),
-            &opt(row.joint),
-            &bit(row.observed),
-            &opt(m.kl_truth),
-            &opt(m.correct),
-            &m.not_opened.to_string(),
-            &m.entropy.to_string(),
-            &opt(m.classified),
-        ])?;
-    }
-    Ok(())
+    step_rows(key, seeds, record).try_for_each(|row| out.serialize(row))
 }
 
-/// Writes the `trials.csv` row of one trial (no header); `error` for a trial that failed.
+/// Writes the `trials.csv` row of one trial; `error` for a trial that failed.
 pub fn write_trial<W: Write>(
     out: &mut csv::Writer<W>,
     key: &TrialKey,
@@ -116,64 +166,14 @@ pub fn write_trial<W: Write>(
     steps: usize,
     outcome: Result<&TrialRecord, &str>,
 ) -> csv::Result<()> {
-    let mut fields = vec![
-        key.lockbox.clone(),
-        key.family.clone(),
-        key.prior.clone(),
-        key.strategy.clone(),
-        key.role.name().to_string(),
-        key.trial.to_string(),
-        seeds.strategy.to_string(),
-        seeds.sim.to_string(),
-        joints.to_string(),
-        steps.to_string(),
-    ];
-    match outcome {
-        Ok(record) => {
-            let last = record
-                .rows
-                .last()
-                .expect("a trial has a row for t = 0")
-                .metrics;
-            fields.extend([
-                record.solved.to_string(),
-                opt(record.steps_to_open),
-                opt(last.kl_truth),
-                opt(last.correct),
-                last.not_opened.to_string(),
-                last.entropy.to_string(),
-                opt(last.classified),
-                String::new(),
-            ]);
-        }
-        Err(message) => {
-            fields.extend(std::iter::repeat_n(String::new(), 7));
-            fields.push(message.to_string());
-        }
-    }
-    out.write_record(&fields)
+    out.serialize(trial_row(key, seeds, joints, steps, outcome))
 }
 
-/// Writes the `decisions.csv` rows of one trial (no header): every scored candidate per step.
+/// Writes the `decisions.csv` rows of one trial: every scored candidate per step.
 pub fn write_decisions<W: Write>(
     out: &mut csv::Writer<W>,
     key: &TrialKey,
     record: &TrialRecord,
 ) -> csv::Result<()> {
-    for (t, scores) in record.decisions.iter().enumerate() {
-        let chosen = record.rows[t + 1].joint;
-        for (j, score) in scores.iter().enumerate() {
-            out.write_record([
-                key.lockbox.as_str(),
-                &key.prior,
-                &key.strategy,
-                &key.trial.to_string(),
-                &t.to_string(),
-                &j.to_string(),
-                &score.to_string(),
-                &(chosen == Some(j)).to_string(),
-            ])?;
-        }
-    }
-    Ok(())
+    decision_rows(key, record).try_for_each(|row| out.serialize(row))
 }

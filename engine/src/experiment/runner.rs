@@ -10,6 +10,7 @@ use std::fs::{self, File, OpenOptions};
 use std::io::Write;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 
 use rayon::prelude::*;
@@ -20,7 +21,7 @@ use super::results::{write_decisions, write_steps, write_trial, TrialKey};
 use super::store::{
     self, is_failure, read_grouped, write_grouped, Grouped, ResultsFile, StoreError,
 };
-use super::sweep::{Sweep, TrialPlan};
+use super::sweep::{Sweep, TrialPlan, MAX_RESULTS_BYTES};
 use super::trial::{run_trial, TrialRecord, TrialSetup};
 use crate::resolve::{self, display_name};
 use crate::rng::rng_from_seed;
@@ -32,12 +33,29 @@ use crate::truth::Truth;
 pub struct RunOptions {
     /// The results folder.
     pub out_dir: PathBuf,
-    /// Worker threads (0 = one per core).
+    /// Worker threads (0 = one per core; at most [`RunOptions::max_threads`]).
     pub threads: usize,
     /// Run only this shard of the trials.
     pub shard: Option<Shard>,
     /// Also write `decisions.csv` (every candidate's score at every step).
     pub trace: bool,
+}
+
+impl RunOptions {
+    /// The most worker threads a run starts: four per core. Trials are CPU-bound, so more
+    /// threads only add switching (100,000 of them stall the machine).
+    pub fn max_threads() -> usize {
+        4 * std::thread::available_parallelism().map_or(1, |n| n.get())
+    }
+
+    /// The worker threads this run starts: `threads`, or one per core for 0, capped at
+    /// [`RunOptions::max_threads`].
+    pub fn effective_threads(&self) -> usize {
+        match self.threads {
+            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            t => t.min(Self::max_threads()),
+        }
+    }
 }
 
 /// Where a sweep stands, reported after each finished trial.
@@ -79,6 +97,26 @@ pub enum RunError {
         dir: String,
         /// What differs.
         what: String,
+    },
+    /// The run would produce more results than it can hold.
+    #[error("{what} would write about {gigabytes:.1} GB of steps.csv, more than the {limit:.0} GB one run keeps in memory (its rows are written in canonical order at the end); split it with --shard I/N, N ≥ {shards}, or use fewer trials or steps")]
+    TooLarge {
+        /// "this sweep" or "this shard".
+        what: &'static str,
+        /// The estimate.
+        gigabytes: f64,
+        /// The limit.
+        limit: f64,
+        /// The fewest shards that would fit.
+        shards: u64,
+    },
+    /// Another process is writing into the same folder.
+    #[error("{dir} is being written by another lockbox run ({holder}); wait for it to finish, or write to another --out")]
+    Busy {
+        /// The results folder.
+        dir: String,
+        /// Who holds it, as far as known.
+        holder: String,
     },
     /// The thread pool could not be built.
     #[error("cannot start {threads} worker threads: {reason}")]
@@ -175,9 +213,13 @@ fn format_rows(
     let key = key_of(sweep, plan);
     let seeds = sweep.seeds(plan);
     let joints = sweep.lockboxes[plan.lockbox].layout.n_joints();
-    let mut steps = csv::Writer::from_writer(Vec::new());
-    let mut decisions = csv::Writer::from_writer(Vec::new());
-    let mut trial = csv::Writer::from_writer(Vec::new());
+    // Rows only: the store writes each file's header.
+    let writer = || {
+        csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(Vec::new())
+    };
+    let (mut steps, mut decisions, mut trial) = (writer(), writer(), writer());
     match outcome {
         Ok(record) => {
             write_steps(&mut steps, &key, seeds, record)?;
@@ -193,7 +235,7 @@ fn format_rows(
         let bytes = w
             .into_inner()
             .map_err(|e| csv::Error::from(e.into_error()))?;
-        // The writer was given only `String`s, so its output is UTF-8.
+        // The rows hold only text and numbers written as text, so the output is UTF-8.
         Ok(String::from_utf8(bytes).expect("CSV of strings is UTF-8"))
     };
     Ok(TrialRows {
@@ -261,10 +303,6 @@ fn prepare(
     manifest: &Manifest,
 ) -> Result<Collected, RunError> {
     let dir = &options.out_dir;
-    fs::create_dir_all(dir).map_err(|cause| StoreError::Io {
-        path: dir.display().to_string(),
-        cause,
-    })?;
     match store::read_manifest(dir)? {
         Some(existing) if existing != *manifest => {
             let what = if existing.sweep_hash != manifest.sweep_hash {
@@ -274,7 +312,11 @@ fn prepare(
                     short(&manifest.sweep_hash)
                 )
             } else if existing.shard != manifest.shard {
-                format!("shard {:?} there, {:?} now", existing.shard, manifest.shard)
+                format!(
+                    "{} there, {} now",
+                    shard_words(existing.shard),
+                    shard_words(manifest.shard)
+                )
             } else {
                 format!(
                     "engine {} there, {} now",
@@ -313,6 +355,67 @@ fn prepare(
     Ok(collected)
 }
 
+/// A shard as people say it: "shard 0/3", or "the whole sweep".
+fn shard_words(shard: Option<Shard>) -> String {
+    match shard {
+        Some(s) => format!("shard {}/{}", s.index, s.count),
+        None => "the whole sweep".to_string(),
+    }
+}
+
+/// Takes the folder's lock file, `.lock`, for the run: an OS lock, released when the process
+/// ends however it ends. Holds the holder's process id, for the message another run shows.
+fn lock_folder(dir: &Path) -> Result<File, RunError> {
+    let path = dir.join(".lock");
+    let io = |cause| StoreError::Io {
+        path: path.display().to_string(),
+        cause,
+    };
+    let mut file = OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        .map_err(io)?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(fs::TryLockError::WouldBlock) => {
+            let holder = fs::read_to_string(&path).unwrap_or_default();
+            let holder = match holder.trim() {
+                "" => "a process that has just started".to_string(),
+                pid => format!("process {pid}"),
+            };
+            return Err(RunError::Busy {
+                dir: dir.display().to_string(),
+                holder,
+            });
+        }
+        Err(fs::TryLockError::Error(cause)) => return Err(io(cause).into()),
+    }
+    file.set_len(0).map_err(io)?;
+    write!(file, "{}", std::process::id()).map_err(io)?;
+    Ok(file)
+}
+
+/// Refuses a run whose results could not be held in memory.
+fn check_size(sweep: &Sweep, shard: Option<Shard>) -> Result<(), RunError> {
+    let total = sweep.total_trials();
+    let trials = shard.map_or(total, |s| total.div_ceil(s.count));
+    let bytes = sweep.estimated_steps_bytes(trials);
+    if bytes <= MAX_RESULTS_BYTES {
+        return Ok(());
+    }
+    let whole = sweep.estimated_steps_bytes(total);
+    let gb = |b: u64| b as f64 / 1e9;
+    Err(RunError::TooLarge {
+        what: if shard.is_some() { "this shard" } else { "this sweep" },
+        gigabytes: gb(bytes),
+        limit: gb(MAX_RESULTS_BYTES),
+        shards: whole.div_ceil(MAX_RESULTS_BYTES),
+    })
+}
+
 fn short(hash: &str) -> &str {
     &hash[..hash.len().min(12)]
 }
@@ -323,11 +426,16 @@ pub fn run_sweep(
     options: &RunOptions,
     progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<SweepSummary, RunError> {
+    check_size(sweep, options.shard)?;
     let manifest = Manifest::of(sweep, options.shard);
+    fs::create_dir_all(&options.out_dir).map_err(|cause| StoreError::Io {
+        path: options.out_dir.display().to_string(),
+        cause,
+    })?;
+    let _lock = lock_folder(&options.out_dir)?;
     let mut collected = prepare(sweep, options, &manifest)?;
     let owned: Vec<TrialPlan> = sweep
         .plan()
-        .into_iter()
         .filter(|p| options.shard.is_none_or(|s| s.owns(p.ordinal)))
         .collect();
     let total = owned.len();
@@ -338,11 +446,12 @@ pub fn run_sweep(
     let skipped = total - jobs.len();
     let truths: Vec<Truth> = sweep.lockboxes.iter().map(|l| l.layout.truth()).collect();
 
+    let threads = options.effective_threads();
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.threads)
+        .num_threads(threads)
         .build()
         .map_err(|e| RunError::Threads {
-            threads: options.threads,
+            threads,
             reason: e.to_string(),
         })?;
     let dir = &options.out_dir;
@@ -364,11 +473,17 @@ pub fn run_sweep(
     progress(state);
     type Finished = (TrialPlan, Option<String>, csv::Result<TrialRows>);
     let (sender, receiver) = mpsc::channel::<Finished>();
+    // Set when writing fails (a full disk, say): workers start no new trial, so the run stops
+    // at the first failed write instead of computing every remaining trial for nothing.
+    let stop = AtomicBool::new(false);
     let written: Result<(), RunError> = std::thread::scope(|scope| {
-        let (truths, jobs, trace) = (&truths, &jobs, options.trace);
+        let (truths, jobs, trace, stop) = (&truths, &jobs, options.trace, &stop);
         scope.spawn(move || {
             pool.install(|| {
                 jobs.par_iter().for_each_with(sender, |sender, plan| {
+                    if stop.load(Ordering::Relaxed) {
+                        return;
+                    }
                     let outcome = run_planned(sweep, truths, plan, trace);
                     let rows = format_rows(sweep, plan, &outcome);
                     // The receiver only goes away when writing failed; nothing left to do then.
@@ -376,7 +491,7 @@ pub fn run_sweep(
                 });
             });
         });
-        for (plan, failure, rows) in receiver {
+        let mut write = |plan: TrialPlan, failure: Option<String>, rows: csv::Result<TrialRows>| {
             let rows = rows.map_err(|e| StoreError::Io {
                 path: dir.display().to_string(),
                 cause: e.into(),
@@ -403,6 +518,13 @@ pub fn run_sweep(
             }
             state.done += 1;
             progress(state);
+            Ok::<(), RunError>(())
+        };
+        for (plan, failure, rows) in receiver {
+            if let Err(err) = write(plan, failure, rows) {
+                stop.store(true, Ordering::Relaxed);
+                return Err(err);
+            }
         }
         Ok(())
     });

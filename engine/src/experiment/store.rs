@@ -184,28 +184,43 @@ pub fn is_failure(trial_line: &str) -> bool {
 pub fn write_grouped(dir: &Path, file: ResultsFile, grouped: &Grouped) -> Result<(), StoreError> {
     let path = dir.join(file.name());
     let tmp = dir.join(format!(".{}.tmp", file.name()));
-    let mut out = std::io::BufWriter::new(fs::File::create(&tmp).map_err(io(&tmp))?);
-    out.write_all(file.header().as_bytes()).map_err(io(&tmp))?;
-    for lines in grouped.values() {
-        for line in lines {
-            out.write_all(line.as_bytes()).map_err(io(&tmp))?;
+    replace_via(&tmp, &path, |out| {
+        out.write_all(file.header().as_bytes())?;
+        for lines in grouped.values() {
+            for line in lines {
+                out.write_all(line.as_bytes())?;
+            }
         }
-    }
-    out.into_inner()
-        .map_err(|e| StoreError::Io {
-            path: tmp.display().to_string(),
-            cause: e.into_error(),
-        })?
-        .sync_all()
-        .map_err(io(&tmp))?;
-    fs::rename(&tmp, &path).map_err(io(&path))
+        Ok(())
+    })
 }
 
 /// Writes `text` to `path` atomically.
 pub fn write_atomic(path: &Path, text: &str) -> Result<(), StoreError> {
     let tmp: PathBuf = path.with_extension("tmp");
-    fs::write(&tmp, text).map_err(io(&tmp))?;
-    fs::rename(&tmp, path).map_err(io(path))
+    replace_via(&tmp, path, |out| out.write_all(text.as_bytes()))
+}
+
+/// Writes a file through the temporary `tmp` (synced, then renamed over `path`), so `path` is
+/// either the old file or the whole new one. On any failure (a full disk, say) the temporary is
+/// removed and `path` is left as it was.
+fn replace_via(
+    tmp: &Path,
+    path: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<fs::File>) -> std::io::Result<()>,
+) -> Result<(), StoreError> {
+    let attempt = || -> std::io::Result<()> {
+        let mut out = std::io::BufWriter::new(fs::File::create(tmp)?);
+        write(&mut out)?;
+        out.into_inner().map_err(|e| e.into_error())?.sync_all()
+    };
+    let result = attempt()
+        .map_err(io(tmp))
+        .and_then(|()| fs::rename(tmp, path).map_err(io(path)));
+    if result.is_err() {
+        let _ = fs::remove_file(tmp);
+    }
+    result
 }
 
 /// Reads `dir/manifest.json`, or `None` if there is none.

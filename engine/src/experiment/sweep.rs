@@ -56,14 +56,16 @@ pub enum SweepError {
         message: String,
     },
     /// A lockbox of the sweep is not a valid layout.
-    #[error("{file}:{line}: in key `lockboxes`: {source}")]
+    // The layout's error is part of the message, not a `source`: error chains would print it
+    // a second time.
+    #[error("{file}:{line}: in key `lockboxes`: {error}")]
     Layout {
         /// The sweep file.
         file: String,
         /// 1-based line.
         line: usize,
         /// The layout's own error.
-        source: crate::layout::LayoutError,
+        error: crate::layout::LayoutError,
     },
 }
 
@@ -76,6 +78,16 @@ impl From<Positioned> for SweepError {
         }
     }
 }
+
+/// Most actions one trial may be given: a trial's rows are held in memory until it ends.
+pub const MAX_STEPS: usize = 1_000_000;
+
+/// Most bytes of `steps.csv` one run (a whole sweep, or one shard) may produce: a run keeps the
+/// rows in memory to write them in canonical order at the end.
+pub const MAX_RESULTS_BYTES: u64 = 4 << 30;
+
+/// Bytes one `steps.csv` row takes, about (131 on the reference sweep), for size estimates.
+const BYTES_PER_STEP_ROW: u64 = 160;
 
 /// Where the sweep file's keys are documented, for "missing key" messages.
 const SWEEP_DOCS: &str = "scripts/README.md";
@@ -210,6 +222,15 @@ impl Sweep {
             limits.max_operations = positive(ops, "max_operations")? as u64;
         }
         let steps = positive(&raw.steps, "steps")?;
+        if steps > MAX_STEPS {
+            return Err(invalid(
+                raw.steps.span(),
+                format!(
+                    "key `steps`: {steps} actions per trial is more than the {MAX_STEPS} a trial \
+                     may take (its rows are kept in memory until it ends); use fewer steps"
+                ),
+            ));
+        }
         let alpha = *raw.alpha.get_ref();
         let beta = BetaPrior::symmetric(alpha)
             .map_err(|e| invalid(raw.alpha.span(), format!("key `alpha`: {e}")))?;
@@ -260,10 +281,10 @@ impl Sweep {
                 if lockboxes.iter().any(|l| l.path == shown) {
                     continue;
                 }
-                let layout = Layout::load(&found).map_err(|source| SweepError::Layout {
+                let layout = Layout::load(&found).map_err(|error| SweepError::Layout {
                     file: file.clone(),
                     line: line_of(entry.span().start),
-                    source,
+                    error,
                 })?;
                 if let Some(other) = lockboxes.iter().find(|l| l.layout.name() == layout.name()) {
                     return Err(invalid(entry.span(), format!("key `lockboxes`: {} and {} both have the name {:?}; layout names must be unique in a sweep", other.path, shown, layout.name())));
@@ -316,6 +337,16 @@ impl Sweep {
         for spec in priors.iter().chain(&strategies).filter(|s| is_script(s)) {
             hasher.update(std::fs::read(spec).unwrap_or_default());
         }
+        let combinations = lockboxes.len() * priors.len() * strategies.len();
+        if combinations.checked_mul(trials).is_none() {
+            return Err(invalid(
+                raw.trials.span(),
+                format!(
+                    "key `trials`: {trials} trials for each of {combinations} lockbox × prior × \
+                     strategy combinations is more trials than can be counted; use fewer"
+                ),
+            ));
+        }
         let hash = hasher
             .finalize()
             .iter()
@@ -339,27 +370,29 @@ impl Sweep {
         })
     }
 
+    /// Number of trials of the whole sweep.
+    pub fn total_trials(&self) -> usize {
+        self.lockboxes.len() * self.priors.len() * self.strategies.len() * self.trials
+    }
+
+    /// About how many bytes of `steps.csv` `trials` of this sweep's trials write.
+    pub fn estimated_steps_bytes(&self, trials: usize) -> u64 {
+        (trials as u64)
+            .saturating_mul(self.steps as u64 + 1)
+            .saturating_mul(BYTES_PER_STEP_ROW)
+    }
+
     /// Every trial in canonical order: lockbox, then prior, then strategy, then trial index.
-    pub fn plan(&self) -> Vec<TrialPlan> {
-        let mut plan = Vec::with_capacity(
-            self.lockboxes.len() * self.priors.len() * self.strategies.len() * self.trials,
-        );
-        for lockbox in 0..self.lockboxes.len() {
-            for prior in 0..self.priors.len() {
-                for strategy in 0..self.strategies.len() {
-                    for trial in 0..self.trials {
-                        plan.push(TrialPlan {
-                            ordinal: plan.len(),
-                            lockbox,
-                            prior,
-                            strategy,
-                            trial,
-                        });
-                    }
-                }
-            }
-        }
-        plan
+    /// Lazily: a sweep's size is checked before its trials are listed.
+    pub fn plan(&self) -> impl Iterator<Item = TrialPlan> + '_ {
+        let (priors, strategies, trials) = (self.priors.len(), self.strategies.len(), self.trials);
+        (0..self.total_trials()).map(move |ordinal| TrialPlan {
+            ordinal,
+            lockbox: ordinal / (priors * strategies * trials),
+            prior: ordinal / (strategies * trials) % priors,
+            strategy: ordinal / trials % strategies,
+            trial: ordinal % trials,
+        })
     }
 
     /// The seeds of a trial. The robot's seed depends only on the lockbox and the trial index, so

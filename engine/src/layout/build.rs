@@ -16,10 +16,10 @@ use crate::robot::{JointInfo, JointKind, Limit};
 
 /// Checks `raw` and builds the layout; `loc` places errors in the source text.
 pub(super) fn build(raw: RawLayout, loc: &Locator) -> Result<Layout, LayoutError> {
-    check_name(loc, &raw.name, "layout `name`")?;
+    check_name(loc, &raw.name, "layout `name`", "my-box-4")?;
     let family = match &raw.family {
         Some(family) => {
-            check_name(loc, family, "`family`")?;
+            check_name(loc, family, "`family`", "serial")?;
             family.get_ref().clone()
         }
         None => default_family(raw.name.get_ref()),
@@ -125,7 +125,7 @@ fn build_joints(loc: &Locator, raw: &[Spanned<RawJoint>]) -> Result<Vec<Joint>, 
     for joint in raw {
         let joint = joint.get_ref();
         let name = joint.name.get_ref();
-        check_name(loc, &joint.name, "joint `name`")?;
+        check_name(loc, &joint.name, "joint `name`", "door1")?;
         if let Some(line) = first_line.get(name.as_str()) {
             return Err(loc.error(
                 joint.name.span(),
@@ -427,7 +427,13 @@ fn joint_named(
 
 /// Names are letters, digits, `_`, `-` and `.`, and not only digits (a number on the command
 /// line means a joint index).
-fn check_name(loc: &Locator, name: &Spanned<String>, key: &str) -> Result<(), LayoutError> {
+/// Checks a layout, family or joint name; `example` is a valid name of that kind for the message.
+fn check_name(
+    loc: &Locator,
+    name: &Spanned<String>,
+    key: &str,
+    example: &str,
+) -> Result<(), LayoutError> {
     let text = name.get_ref();
     let allowed = |c: char| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.');
     let problem = if text.is_empty() {
@@ -444,7 +450,7 @@ fn check_name(loc: &Locator, name: &Spanned<String>, key: &str) -> Result<(), La
         Some(problem) => Err(loc.error(
             name.span(),
             format!(
-                "{key} \"{text}\" {problem}; use letters, digits, `_`, `-` and `.`, e.g. \"door1\""
+                "{key} \"{text}\" {problem}; use letters, digits, `_`, `-` and `.`, e.g. \"{example}\""
             ),
         )),
     }

@@ -68,24 +68,9 @@ pub enum StrategyError {
     },
 }
 
-/// Whether a policy explores from what it can know, or is a bound given the truth.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Role {
-    /// Decides from the belief, the history and the box's public description.
-    Strategy,
-    /// Is given the ground truth: a reference line, labelled and never ranked.
-    Bound,
-}
-
-impl Role {
-    /// `"strategy"` or `"bound"`, as results files write it.
-    pub fn name(self) -> &'static str {
-        match self {
-            Role::Strategy => "strategy",
-            Role::Bound => "bound",
-        }
-    }
-}
+/// Whether a policy explores from what it can know, or is a bound given the truth. One
+/// definition, shared with the results files (their `role` column).
+pub use lockbox_results::Role;
 
 /// A strategy picks the next joint to actuate.
 pub trait Strategy {
@@ -104,8 +89,14 @@ pub trait Strategy {
 }
 
 /// Names of the native strategies.
-pub const NATIVE_STRATEGIES: &[&str] =
-    &["random", "expert", "minent", "maxce", "maxce2", "maxce2_full"];
+pub const NATIVE_STRATEGIES: &[&str] = &[
+    "random",
+    "expert",
+    "minent",
+    "maxce",
+    "maxce2",
+    "maxce2_full",
+];
 
 /// A native strategy by name.
 pub fn native(name: &str) -> Option<Box<dyn Strategy + Send>> {

@@ -1,72 +1,130 @@
-//! Reading CSV rows by column name, each failure naming the file, the line and the column.
+//! Reading a results file into its row structs (`lockbox-results`), each failure naming the
+//! file, the line and the column.
 
-use std::collections::HashMap;
+use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
+
+use csv::{DeserializeErrorKind, StringRecord};
+use lockbox_results::Row;
 
 use crate::error::ReportError;
 
-/// A CSV file opened for reading, with its header resolved to column positions.
-pub(crate) struct Table {
+/// A results file opened for reading rows of type `T`, its header checked.
+pub(crate) struct Table<T> {
     path: PathBuf,
     reader: csv::Reader<std::fs::File>,
-    columns: HashMap<String, usize>,
+    header: StringRecord,
+    row: PhantomData<T>,
 }
 
-impl Table {
-    /// Opens `path` and checks that its header has every column in `required`.
-    pub(crate) fn open(path: &Path, required: &[&str]) -> Result<Table, ReportError> {
+impl<T: Row> Table<T> {
+    /// Opens `path` and checks that its header has every column of `T`.
+    pub(crate) fn open(path: &Path) -> Result<Table<T>, ReportError> {
         let file = std::fs::File::open(path).map_err(|source| ReportError::Read {
             path: path.to_owned(),
             source,
         })?;
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
+            .trim(csv::Trim::All)
             .from_reader(file);
         let header = reader.headers().map_err(|e| csv_error(path, e))?.clone();
-        let columns: HashMap<String, usize> = header
+        if let Some(column) = T::COLUMNS
             .iter()
-            .enumerate()
-            .map(|(i, name)| (name.trim().to_owned(), i))
-            .collect();
-        for column in required {
-            if !columns.contains_key(*column) {
-                return Err(ReportError::MissingColumn {
-                    path: path.to_owned(),
-                    column: (*column).to_owned(),
-                    found: header.iter().collect::<Vec<_>>().join(", "),
-                });
-            }
+            .find(|c| !header.iter().any(|name| name == **c))
+        {
+            return Err(ReportError::MissingColumn {
+                path: path.to_owned(),
+                column: (*column).to_owned(),
+                found: header.iter().collect::<Vec<_>>().join(", "),
+            });
         }
         Ok(Table {
             path: path.to_owned(),
             reader,
-            columns,
+            header,
+            row: PhantomData,
         })
     }
 
-    /// Calls `each` on every data row, in file order, stopping at the first error.
+    /// Calls `each` on every row, in file order, stopping at the first error.
     pub(crate) fn for_each_row(
         mut self,
-        mut each: impl FnMut(&Row<'_>) -> Result<(), ReportError>,
+        mut each: impl FnMut(&Place<'_>, T) -> Result<(), ReportError>,
     ) -> Result<(), ReportError> {
-        let mut record = csv::StringRecord::new();
+        let mut record = StringRecord::new();
         loop {
             match self.reader.read_record(&mut record) {
                 Ok(false) => return Ok(()),
                 Ok(true) => {
-                    let line = record.position().map_or(0, csv::Position::line);
-                    let row = Row {
+                    let place = Place {
                         path: &self.path,
-                        line,
-                        record: &record,
-                        columns: &self.columns,
+                        line: record.position().map_or(0, csv::Position::line),
                     };
-                    each(&row)?;
+                    let row = record
+                        .deserialize::<T>(Some(&self.header))
+                        .map_err(|e| self.field_error(&place, &record, e))?;
+                    each(&place, row)?;
                 }
                 Err(e) => return Err(csv_error(&self.path, e)),
             }
         }
     }
+
+    /// A field that does not parse, in words, with its column.
+    fn field_error(&self, place: &Place<'_>, record: &StringRecord, e: csv::Error) -> ReportError {
+        let csv::ErrorKind::Deserialize { err, .. } = e.kind() else {
+            return csv_error(&self.path, e);
+        };
+        let Some(index) = err
+            .field()
+            .map(|f| f as usize)
+            .or_else(|| failing_column::<T>(&self.header, record))
+        else {
+            return place.error(err.kind().to_string());
+        };
+        let column = self.header.get(index).unwrap_or("?");
+        let raw = record.get(index).unwrap_or("");
+        let expected = |what: &str| {
+            if raw.is_empty() {
+                format!("empty, expected {what}")
+            } else {
+                format!("`{raw}` is not {what}")
+            }
+        };
+        let problem = match err.kind() {
+            DeserializeErrorKind::ParseFloat(_) => expected("a number"),
+            DeserializeErrorKind::ParseInt(_) => expected("a non-negative integer"),
+            DeserializeErrorKind::ParseBool(_) if raw.is_empty() => {
+                "empty, expected true or false".to_owned()
+            }
+            DeserializeErrorKind::ParseBool(_) => format!("`{raw}`, expected true or false"),
+            DeserializeErrorKind::Message(message) => message.clone(),
+            other => other.to_string(),
+        };
+        place.field_error(column, problem)
+    }
+}
+
+/// The column whose value `T` refuses, for an error that the csv reader did not place (one
+/// raised by a field's own deserializer, such as an unknown role).
+///
+/// Reading only the first `k + 1` columns gives that error once they include the bad one, and
+/// before that at most "missing field" for the columns left out; so the bad column is the
+/// first `k` at which a shortened row fails otherwise.
+fn failing_column<T: Row>(header: &StringRecord, record: &StringRecord) -> Option<usize> {
+    (0..record.len().min(header.len())).find(|&k| {
+        let header: StringRecord = header.iter().take(k + 1).collect();
+        let record: StringRecord = record.iter().take(k + 1).collect();
+        match record.deserialize::<T>(Some(&header)) {
+            Ok(_) => false,
+            Err(e) => !matches!(
+                e.kind(),
+                csv::ErrorKind::Deserialize { err, .. }
+                    if matches!(err.kind(), DeserializeErrorKind::Message(m) if m.starts_with("missing field"))
+            ),
+        }
+    })
 }
 
 /// Turns a csv crate error into one that names the file and line in words.
@@ -97,15 +155,13 @@ fn csv_error(path: &Path, e: csv::Error) -> ReportError {
     }
 }
 
-/// One data row of a [`Table`], read by column name.
-pub(crate) struct Row<'a> {
+/// Where a row is: its file and line, to name in errors about its values.
+pub(crate) struct Place<'a> {
     path: &'a Path,
     line: u64,
-    record: &'a csv::StringRecord,
-    columns: &'a HashMap<String, usize>,
 }
 
-impl Row<'_> {
+impl Place<'_> {
     /// The row's line in the file (the header is line 1).
     pub(crate) fn line(&self) -> u64 {
         self.line
@@ -130,72 +186,38 @@ impl Row<'_> {
         }
     }
 
-    /// The raw text of a column (the header was checked, so the column exists).
-    fn raw(&self, column: &str) -> &str {
-        let i = self.columns[column];
-        self.record.get(i).unwrap_or("").trim()
-    }
-
-    /// A string that must not be empty.
-    pub(crate) fn name(&self, column: &str) -> Result<String, ReportError> {
-        let raw = self.raw(column);
-        if raw.is_empty() {
+    /// A name, which must not be empty.
+    pub(crate) fn name(&self, column: &str, value: String) -> Result<String, ReportError> {
+        if value.is_empty() {
             return Err(self.field_error(column, "empty, expected a name"));
         }
-        Ok(raw.to_owned())
+        Ok(value)
     }
 
-    /// A string that may be empty (`None`).
-    pub(crate) fn optional_text(&self, column: &str) -> Option<String> {
-        let raw = self.raw(column);
-        (!raw.is_empty()).then(|| raw.to_owned())
+    /// A count or index small enough for the report's `u32`s.
+    pub(crate) fn small(&self, column: &str, value: usize) -> Result<u32, ReportError> {
+        u32::try_from(value).map_err(|_| {
+            self.field_error(
+                column,
+                format!("{value} is too large (at most {})", u32::MAX),
+            )
+        })
     }
 
-    /// A non-negative integer.
-    pub(crate) fn integer<T: std::str::FromStr>(&self, column: &str) -> Result<T, ReportError> {
-        self.optional_integer(column)?
-            .ok_or_else(|| self.field_error(column, "empty, expected a non-negative integer"))
-    }
-
-    /// A non-negative integer, or empty (`None`).
-    pub(crate) fn optional_integer<T: std::str::FromStr>(
+    /// A metric value: never `NaN`, and infinite only when `allow_infinite` (and only `+inf`).
+    pub(crate) fn metric(
         &self,
         column: &str,
-    ) -> Result<Option<T>, ReportError> {
-        let raw = self.raw(column);
-        if raw.is_empty() {
-            return Ok(None);
-        }
-        raw.parse()
-            .map(Some)
-            .map_err(|_| self.field_error(column, format!("`{raw}` is not a non-negative integer")))
-    }
-
-    /// `true` or `false`.
-    pub(crate) fn boolean(&self, column: &str) -> Result<bool, ReportError> {
-        match self.raw(column) {
-            "true" => Ok(true),
-            "false" => Ok(false),
-            raw => Err(self.field_error(column, format!("`{raw}`, expected true or false"))),
-        }
-    }
-
-    /// A float; `inf` is accepted only when `allow_infinite` (never `NaN` or `-inf`).
-    pub(crate) fn float(&self, column: &str, allow_infinite: bool) -> Result<f64, ReportError> {
-        let raw = self.raw(column);
-        if raw.is_empty() {
-            return Err(self.field_error(column, "empty, expected a number"));
-        }
-        let value: f64 = raw
-            .parse()
-            .map_err(|_| self.field_error(column, format!("`{raw}` is not a number")))?;
+        value: f64,
+        allow_infinite: bool,
+    ) -> Result<f64, ReportError> {
         if value.is_nan() {
             return Err(self.field_error(column, "NaN is not a valid metric value"));
         }
         if value.is_infinite() && !(allow_infinite && value > 0.0) {
             return Err(self.field_error(
                 column,
-                format!("`{raw}`: only kl_truth may be infinite (and only +inf)"),
+                format!("`{value}`: only kl_truth may be infinite (and only +inf)"),
             ));
         }
         Ok(value)

@@ -1,6 +1,7 @@
 //! Reading a results folder (`docs/results-format.md`) into checked, per-trial data.
 //!
-//! Every problem names the file, the line and the column. What is merely odd (rows of trials
+//! The rows are read into the structs of `lockbox-results`, the same the engine writes them
+//! from. Every problem names the file, the line and the column. What is merely odd (rows of trials
 //! that trials.csv does not list, names missing from the manifest) becomes a warning that the
 //! page shows, not an error.
 
@@ -10,14 +11,18 @@ mod manifest;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+pub use lockbox_results::Role;
 pub use manifest::{LockboxInfo, Manifest};
+
+use lockbox_results::{StepRow, TrialRow, MANIFEST_FILE, STEPS_FILE, TRIALS_FILE};
 
 use crate::error::ReportError;
 use crate::metric::Metric;
 use fields::Table;
 
-/// The metrics after one step, indexed by [`Metric::index`].
-pub type StepMetrics = [f64; 5];
+/// The metrics after one step, indexed by [`Metric::index`]; the truth metrics are `None` when
+/// the trial ran against a robot whose truth is unknown.
+pub type StepMetrics = [Option<f64>; 5];
 
 /// Everything a report needs from one results folder.
 #[derive(Clone, Debug)]
@@ -34,6 +39,8 @@ pub struct Results {
     pub priors: Vec<String>,
     /// Every strategy of the manifest and the trials (fixes colours, even for one absent here).
     pub strategies: Vec<String>,
+    /// The strategies whose trials are bounds (trials.csv's `role`), in the same order.
+    pub bounds: Vec<String>,
     /// Oddities worth showing that did not stop the report.
     pub warnings: Vec<String>,
 }
@@ -49,6 +56,8 @@ pub struct Trial {
     pub prior: String,
     /// The strategy's name.
     pub strategy: String,
+    /// Whether the strategy is a strategy or a bound.
+    pub role: Role,
     /// Index within (lockbox, prior, strategy).
     pub index: u32,
     /// The trial's seed.
@@ -104,22 +113,6 @@ impl Trial {
     }
 }
 
-const TRIAL_COLUMNS: [&str; 11] = [
-    "lockbox",
-    "family",
-    "prior",
-    "strategy",
-    "trial",
-    "seed",
-    "joints",
-    "steps",
-    "solved",
-    "steps_to_open",
-    "error",
-];
-
-const STEP_KEY_COLUMNS: [&str; 5] = ["lockbox", "prior", "strategy", "trial", "step"];
-
 /// Reads and checks `steps.csv`, `trials.csv` and `manifest.json` in `dir`.
 pub fn read_results(dir: &Path) -> Result<Results, ReportError> {
     if !dir.is_dir() {
@@ -128,9 +121,9 @@ pub fn read_results(dir: &Path) -> Result<Results, ReportError> {
             source: std::io::Error::new(std::io::ErrorKind::NotFound, "not a folder"),
         });
     }
-    let steps_path = dir.join("steps.csv");
-    let trials_path = dir.join("trials.csv");
-    let manifest_path = dir.join("manifest.json");
+    let steps_path = dir.join(STEPS_FILE);
+    let trials_path = dir.join(TRIALS_FILE);
+    let manifest_path = dir.join(MANIFEST_FILE);
     let files = [&manifest_path, &trials_path, &steps_path];
     if files.iter().all(|p| !p.is_file()) {
         return Err(ReportError::EmptyResults {
@@ -179,6 +172,15 @@ pub fn read_results(dir: &Path) -> Result<Results, ReportError> {
     }
 
     let (lockboxes, priors, strategies) = ordered_names(&manifest, &trials, &mut warnings);
+    let bounds = strategies
+        .iter()
+        .filter(|s| {
+            trials
+                .iter()
+                .any(|t| &t.strategy == *s && t.role == Role::Bound)
+        })
+        .cloned()
+        .collect();
     Ok(Results {
         dir: dir.to_owned(),
         manifest,
@@ -186,6 +188,7 @@ pub fn read_results(dir: &Path) -> Result<Results, ReportError> {
         lockboxes,
         priors,
         strategies,
+        bounds,
         warnings,
     })
 }
@@ -194,23 +197,43 @@ pub fn read_results(dir: &Path) -> Result<Results, ReportError> {
 fn read_trials(path: &Path) -> Result<Vec<Trial>, ReportError> {
     let mut trials = Vec::new();
     let mut seen: HashMap<(String, String, String, u32), u64> = HashMap::new();
-    Table::open(path, &TRIAL_COLUMNS)?.for_each_row(|row| {
-        let lockbox = row.name("lockbox")?;
-        let prior = row.name("prior")?;
-        let strategy = row.name("strategy")?;
-        let index: u32 = row.integer("trial")?;
+    // The first line of each strategy, with its role: a strategy has one role.
+    let mut roles: HashMap<String, (Role, u64)> = HashMap::new();
+    Table::<TrialRow>::open(path)?.for_each_row(|row, t| {
+        let lockbox = row.name("lockbox", t.lockbox)?;
+        let prior = row.name("prior", t.prior)?;
+        let strategy = row.name("strategy", t.strategy)?;
+        let index = row.small("trial", t.trial)?;
         let key = (lockbox.clone(), prior.clone(), strategy.clone(), index);
         if let Some(first) = seen.insert(key, row.line()) {
             return Err(row.error(format!(
                 "the same trial (lockbox {lockbox}, prior {prior}, strategy {strategy}, trial {index}) is already at line {first}"
             )));
         }
-        let outcome = match row.optional_text("error") {
+        let (role, first) = *roles
+            .entry(strategy.clone())
+            .or_insert((t.role, row.line()));
+        if role != t.role {
+            return Err(row.field_error(
+                "role",
+                format!(
+                    "{}, but strategy {strategy} is a {} at line {first} (a strategy has one role)",
+                    t.role.name(),
+                    role.name()
+                ),
+            ));
+        }
+        let outcome = match t.error {
             Some(error) => Outcome::Failed { error },
             None => {
-                let steps: u32 = row.integer("steps")?;
-                let solved = row.boolean("solved")?;
-                let steps_to_open: Option<u32> = row.optional_integer("steps_to_open")?;
+                let steps = row.small("steps", t.steps)?;
+                let solved = t
+                    .solved
+                    .ok_or_else(|| row.field_error("solved", "empty, expected true or false"))?;
+                let steps_to_open = t
+                    .steps_to_open
+                    .map(|s| row.small("steps_to_open", s))
+                    .transpose()?;
                 match (solved, steps_to_open) {
                     (true, None) => {
                         return Err(row.field_error(
@@ -233,7 +256,7 @@ fn read_trials(path: &Path) -> Result<Vec<Trial>, ReportError> {
                     _ => {}
                 }
                 Outcome::Finished(FinishedTrial {
-                    joints: row.integer("joints")?,
+                    joints: row.small("joints", t.joints)?,
                     steps,
                     solved,
                     steps_to_open,
@@ -243,11 +266,12 @@ fn read_trials(path: &Path) -> Result<Vec<Trial>, ReportError> {
         };
         trials.push(Trial {
             lockbox,
-            family: row.name("family")?,
+            family: row.name("family", t.family)?,
             prior,
             strategy,
+            role: t.role,
             index,
-            seed: row.integer("seed")?,
+            seed: t.seed,
             line: row.line(),
             outcome,
         });
@@ -289,7 +313,7 @@ fn read_steps(
         .iter_mut()
         .map(|t| match &mut t.outcome {
             Outcome::Finished(f) => {
-                f.metrics = vec![[f64::NAN; 5]; f.steps as usize + 1];
+                f.metrics = vec![[None; 5]; f.steps as usize + 1];
                 vec![None; f.steps as usize + 1]
             }
             Outcome::Failed { .. } => Vec::new(),
@@ -297,20 +321,28 @@ fn read_steps(
         .collect();
     let mut orphans = 0usize;
     let mut first_orphan = None;
-    let mut columns: Vec<&str> = STEP_KEY_COLUMNS.to_vec();
-    columns.extend(Metric::ALL.map(Metric::column));
-    Table::open(path, &columns)?.for_each_row(|row| {
-        let key = (
-            row.name("lockbox")?,
-            row.name("prior")?,
-            row.name("strategy")?,
-            row.integer::<u32>("trial")?,
-        );
-        let step: u32 = row.integer("step")?;
-        let mut metrics = [0.0; 5];
+    Table::<StepRow>::open(path)?.for_each_row(|row, s| {
+        let mut metrics: StepMetrics = [None; 5];
         for metric in Metric::ALL {
-            metrics[metric.index()] = row.float(metric.column(), metric.may_be_infinite())?;
+            let value = match metric {
+                Metric::KlTruth => s.kl_truth,
+                Metric::Correct => s.correct,
+                Metric::NotOpened => Some(s.not_opened as f64),
+                Metric::Entropy => Some(s.entropy),
+                Metric::Classified => s.classified,
+            };
+            metrics[metric.index()] = value
+                .map(|v| row.metric(metric.column(), v, metric.may_be_infinite()))
+                .transpose()?;
         }
+        row.name("family", s.family)?;
+        let key = (
+            row.name("lockbox", s.lockbox)?,
+            row.name("prior", s.prior)?,
+            row.name("strategy", s.strategy)?,
+            row.small("trial", s.trial)?,
+        );
+        let step = row.small("step", s.step)?;
         let trial = index.get(&key).map(|&i| (i, &mut trials[i]));
         let Some((
             i,

@@ -138,19 +138,32 @@ fn draw_panel(area: &Area<'_>, panel: &Panel<'_>, palette: &Palette) -> DrawResu
     Ok(())
 }
 
-/// "∞ left out of the means: random 3, maxce 1" when some values were not finite.
+/// "∞ left out of the means: random 3, maxce 1" when some values were not finite, and the
+/// trials without a truth, when some are.
 fn excluded_note(curves: &[Curve]) -> Option<String> {
-    let parts: Vec<String> = curves
-        .iter()
-        .filter(|c| c.excluded() > 0)
-        .map(|c| format!("{} {}", c.strategy, c.excluded()))
-        .collect();
-    (!parts.is_empty()).then(|| {
-        format!(
+    let listed = |count: fn(&Curve) -> usize| -> Vec<String> {
+        curves
+            .iter()
+            .filter(|c| count(c) > 0)
+            .map(|c| format!("{} {}", c.strategy, count(c)))
+            .collect()
+    };
+    let mut notes = Vec::new();
+    let infinite = listed(Curve::excluded);
+    if !infinite.is_empty() {
+        notes.push(format!(
             "kl_truth = ∞ (truth at posterior 0) left out of the means, trial-steps per strategy: {}",
-            parts.join(", ")
-        )
-    })
+            infinite.join(", ")
+        ));
+    }
+    let no_truth = listed(|c| c.no_truth);
+    if !no_truth.is_empty() {
+        notes.push(format!(
+            "no truth (left out), trials per strategy: {}",
+            no_truth.join(", ")
+        ));
+    }
+    (!notes.is_empty()).then(|| notes.join(" · "))
 }
 
 /// One metric under one prior: a line per strategy, legend on the right.
@@ -236,9 +249,13 @@ pub fn metric_grid(figure: &str, set: &CurveSet, palette: &Palette) -> Result<St
                 for (c, prior) in set.priors.iter().enumerate() {
                     let curves = set.get(metric, prior);
                     let excluded: usize = curves.iter().map(Curve::excluded).sum();
+                    let no_truth: usize = curves.iter().map(|c| c.no_truth).sum();
                     let mut caption = format!("{} — prior {prior}", metric.column());
                     if excluded > 0 {
                         caption.push_str(&format!(" (∞ left out: {excluded})"));
+                    }
+                    if no_truth > 0 {
+                        caption.push_str(&format!(" (no truth: {no_truth} trials)"));
                     }
                     let panel = Panel {
                         caption: Some(caption),

@@ -58,7 +58,7 @@ fn legend_width(strategies: &[String]) -> u32 {
     (widest + 56).max(190)
 }
 
-/// Draws a legend at the top of `area`: one entry per strategy (band swatch, line, name),
+/// Draws a curve legend at the top of `area`: one entry per strategy (band swatch, line, name),
 /// then a note on what line and band mean. It lives beside the plot, never over the lines.
 fn draw_legend(
     area: &Area<'_>,
@@ -88,13 +88,10 @@ fn draw_legend(
         } else {
             area.draw(&PathElement::new(vec![(x0, y), (x0 + 30, y)], line))?;
         }
-        let label = if style.bound {
-            format!("{strategy} (bound)")
-        } else {
-            strategy.clone()
-        };
+        // The curves are learning metrics, on which a bound is a policy like the others: its
+        // plain name (it is labelled a bound only for steps to open).
         area.draw(&Text::new(
-            label,
+            strategy.clone(),
             (x0 + 40, y),
             anchored(LEGEND_PX, HPos::Left, VPos::Center),
         ))?;

@@ -1,8 +1,10 @@
-//! Deterministic synthetic results folders, in the exact format of docs/results-format.md.
+//! Deterministic synthetic results folders, in the exact format of docs/results-format.md:
+//! the rows are the shared structs of `lockbox-results`, so the fixture cannot drift from it.
 #![allow(dead_code)] // each test file uses a different part
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
+use lockbox_results::{Role, Row, StepRow, TrialRow, MANIFEST_FILE, STEPS_FILE, TRIALS_FILE};
 
 /// A fresh, empty scratch folder for one test.
 pub fn scratch(name: &str) -> PathBuf {
@@ -34,6 +36,10 @@ pub struct Fixture {
     pub lockboxes: Vec<(&'static str, &'static str, u32)>,
     pub priors: Vec<&'static str>,
     pub strategies: Vec<&'static str>,
+    /// The strategies whose trials are bounds (`role` `bound`).
+    pub bounds: Vec<&'static str>,
+    /// Lockboxes whose truth is unknown: their trials have empty truth metrics.
+    pub without_truth: Vec<&'static str>,
     pub trials: u32,
     pub steps: u32,
     /// Make one trial report `kl_truth = inf` from step 25 on.
@@ -43,12 +49,14 @@ pub struct Fixture {
 }
 
 impl Default for Fixture {
-    /// 2 priors × 3 strategies × 2 lockboxes × 5 trials × 31 steps.
+    /// 2 priors × 3 strategies (the oracle a bound) × 2 lockboxes × 5 trials × 31 steps.
     fn default() -> Self {
         Fixture {
             lockboxes: vec![("serial-4", "serial", 4), ("zigzag-5", "zigzag", 5)],
             priors: vec!["uniform", "adversarial"],
             strategies: vec!["random", "maxce", "oracle"],
+            bounds: vec!["oracle"],
+            without_truth: Vec::new(),
             trials: 5,
             steps: 30,
             with_infinite_kl: true,
@@ -57,16 +65,23 @@ impl Default for Fixture {
     }
 }
 
+/// A CSV writer of rows of `T`, its header (the struct's columns) already written, so that a
+/// file without rows still has one.
+fn writer<T: Row>() -> csv::Writer<Vec<u8>> {
+    let mut out = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new());
+    out.write_record(T::COLUMNS).unwrap();
+    out
+}
+
 impl Fixture {
-    /// Writes steps.csv, trials.csv and manifest.json into `dir`.
+    /// Writes steps.csv, trials.csv and manifest.json into `dir`, the rows built from the
+    /// shared row structs.
     pub fn write(&self, dir: &Path) {
         std::fs::create_dir_all(dir).unwrap();
-        let mut steps = String::from(
-            "lockbox,family,prior,strategy,trial,seed,step,joint,observed,kl_truth,correct,not_opened,entropy,classified\n",
-        );
-        let mut trials = String::from(
-            "lockbox,family,prior,strategy,trial,seed,joints,steps,solved,steps_to_open,final_kl_truth,final_correct,final_not_opened,final_entropy,final_classified,error\n",
-        );
+        let mut steps = writer::<StepRow>();
+        let mut trials = writer::<TrialRow>();
         // Trials are listed in a scrambled order, as a parallel sweep finishes them.
         let mut coords = Vec::new();
         for (li, lb) in self.lockboxes.iter().enumerate() {
@@ -81,16 +96,40 @@ impl Fixture {
         coords.sort_by_key(|c| mix((c.0 * 1000 + c.2 * 100 + c.4 * 10) as u64 + u64::from(c.6)));
         for (li, &(lockbox, family, n), pi, prior, si, strategy, trial) in coords {
             let seed = mix(((li * 97 + pi) * 89 + si) as u64 * 1000 + u64::from(trial));
+            let truth_known = !self.without_truth.contains(&lockbox);
+            let truth = |v: f64| truth_known.then_some(v);
+            let mut row = TrialRow {
+                lockbox: lockbox.into(),
+                family: family.into(),
+                prior: prior.into(),
+                strategy: strategy.into(),
+                role: if self.bounds.contains(&strategy) {
+                    Role::Bound
+                } else {
+                    Role::Strategy
+                },
+                trial: trial as usize,
+                seed,
+                sim_seed: mix(li as u64 * 1000 + u64::from(trial)),
+                joints: n as usize,
+                steps: self.steps as usize,
+                solved: None,
+                steps_to_open: None,
+                final_kl_truth: None,
+                final_correct: None,
+                final_not_opened: None,
+                final_entropy: None,
+                final_classified: None,
+                error: None,
+            };
             if self.with_failed_trial
                 && strategy == "maxce"
                 && prior == "adversarial"
                 && trial == 1
                 && li == 0
             {
-                let _ = writeln!(
-                    trials,
-                    "{lockbox},{family},{prior},{strategy},{trial},{seed},,,,,,,,,,\"maxce.rhai:12:5: operations limit reached\""
-                );
+                row.error = Some("maxce.rhai:12:5: operations limit reached".into());
+                trials.serialize(&row).unwrap();
                 continue;
             }
             // Quality of the strategy and difficulty of the prior shape the curves.
@@ -101,7 +140,6 @@ impl Fixture {
             } * if pi == 0 { 1.0 } else { 0.75 };
             let nf = f64::from(n);
             let mut steps_to_open = None;
-            let mut last = String::new();
             let mut opened = 0.0_f64;
             for t in 0..=self.steps {
                 let tf = f64::from(t);
@@ -127,31 +165,47 @@ impl Fixture {
                         .floor()
                         .clamp(0.0, nf),
                 );
-                let not_opened = nf - opened;
-                if not_opened == 0.0 && steps_to_open.is_none() {
-                    steps_to_open = Some(t);
+                let not_opened = (nf - opened) as usize;
+                if not_opened == 0 && steps_to_open.is_none() {
+                    steps_to_open = Some(t as usize);
                 }
                 let (joint, observed) = if t == 0 {
-                    (String::new(), String::new())
+                    (None, None)
                 } else {
                     (
-                        (mix(seed + u64::from(t)) % u64::from(n)).to_string(),
-                        (mix(seed ^ u64::from(t)) % 2).to_string(),
+                        Some((mix(seed + u64::from(t)) % u64::from(n)) as usize),
+                        Some(mix(seed ^ u64::from(t)) % 2 == 1),
                     )
                 };
-                let _ = writeln!(
-                    steps,
-                    "{lockbox},{family},{prior},{strategy},{trial},{seed},{t},{joint},{observed},{kl},{correct},{not_opened},{entropy},{classified}"
-                );
-                last = format!("{kl},{correct},{not_opened},{entropy},{classified}");
+                steps
+                    .serialize(StepRow {
+                        lockbox: lockbox.into(),
+                        family: family.into(),
+                        prior: prior.into(),
+                        strategy: strategy.into(),
+                        trial: trial as usize,
+                        seed,
+                        step: t as usize,
+                        joint,
+                        observed,
+                        kl_truth: truth(kl),
+                        correct: truth(correct),
+                        not_opened,
+                        entropy,
+                        classified: truth(classified),
+                    })
+                    .unwrap();
+                if t == self.steps {
+                    row.final_kl_truth = truth(kl);
+                    row.final_correct = truth(correct);
+                    row.final_not_opened = Some(not_opened);
+                    row.final_entropy = Some(entropy);
+                    row.final_classified = truth(classified);
+                }
             }
-            let _ = writeln!(
-                trials,
-                "{lockbox},{family},{prior},{strategy},{trial},{seed},{n},{},{},{},{last},",
-                self.steps,
-                steps_to_open.is_some(),
-                steps_to_open.map_or(String::new(), |s| s.to_string())
-            );
+            row.solved = Some(steps_to_open.is_some());
+            row.steps_to_open = steps_to_open;
+            trials.serialize(&row).unwrap();
         }
         let lockboxes: Vec<serde_json::Value> = self
             .lockboxes
@@ -176,10 +230,10 @@ impl Fixture {
             "seed_derivation": "splitmix64 of the coordinates",
             "shard": null,
         });
-        std::fs::write(dir.join("steps.csv"), steps).unwrap();
-        std::fs::write(dir.join("trials.csv"), trials).unwrap();
+        std::fs::write(dir.join(STEPS_FILE), steps.into_inner().unwrap()).unwrap();
+        std::fs::write(dir.join(TRIALS_FILE), trials.into_inner().unwrap()).unwrap();
         std::fs::write(
-            dir.join("manifest.json"),
+            dir.join(MANIFEST_FILE),
             serde_json::to_string_pretty(&manifest).unwrap(),
         )
         .unwrap();

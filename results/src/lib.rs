@@ -1,0 +1,377 @@
+//! The rows of a sweep's results files, defined once.
+//!
+//! This crate is the contract between the engine, which writes a sweep's results files, and
+//! the report, which reads them. Each row is one struct here: [`StepRow`] for `steps.csv`,
+//! [`TrialRow`] for `trials.csv`, [`DecisionRow`] for `decisions.csv`. A file's header is its
+//! struct's field names in order (csv's serde support writes the header from them, and
+//! [`Row::COLUMNS`] lists them), so neither side spells a column out and the two cannot
+//! drift apart. What the files hold, for the people who read them with pandas, polars or R, is
+//! described in `docs/results-format.md`; a change here is a change of that format.
+//!
+//! The values are written so that the same trial always gives the same bytes:
+//!
+//! - floats as Rust's `Display` writes them, the shortest text that reads back to the same
+//!   number (`2`, `0.00000000000000001`, `inf`), not csv's own float format (`2.0`, `1e-17`),
+//!   and read back with `str::parse::<f64>`, which accepts all of these;
+//! - a missing value (`None`) as an empty field;
+//! - `observed` as `1` (locked) or `0` (free); `solved` and `chosen` as `true`/`false`;
+//! - [`Role`] as `strategy` or `bound`.
+//!
+//! ```
+//! use lockbox_results::{Row, StepRow};
+//!
+//! assert_eq!(StepRow::FILE, "steps.csv");
+//! assert_eq!(StepRow::COLUMNS[..3], ["lockbox", "family", "prior"]);
+//! ```
+#![warn(missing_docs)]
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+mod format;
+
+/// The name of a sweep's manifest (described in `docs/results-format.md`, not defined here).
+pub const MANIFEST_FILE: &str = "manifest.json";
+
+/// The name of the file of [`StepRow`]s.
+pub const STEPS_FILE: &str = "steps.csv";
+
+/// The name of the file of [`TrialRow`]s.
+pub const TRIALS_FILE: &str = "trials.csv";
+
+/// The name of the file of [`DecisionRow`]s.
+pub const DECISIONS_FILE: &str = "decisions.csv";
+
+/// A row of one of the results files.
+pub trait Row: Serialize + DeserializeOwned {
+    /// The file's name in a results folder.
+    const FILE: &'static str;
+    /// The file's columns, in order: the struct's field names, which csv writes as the header.
+    const COLUMNS: &'static [&'static str];
+}
+
+/// Defines a row struct and its [`Row`] impl, the columns taken from the field names.
+macro_rules! row {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident in $file:ident {
+            $( $(#[$field_meta:meta])* pub $field:ident : $ty:ty, )*
+        }
+    ) => {
+        $(#[$meta])*
+        pub struct $name {
+            $( $(#[$field_meta])* pub $field: $ty, )*
+        }
+
+        impl Row for $name {
+            const FILE: &'static str = $file;
+            const COLUMNS: &'static [&'static str] = &[$(stringify!($field)),*];
+        }
+    };
+}
+
+/// What a policy of a sweep is: a strategy, or a bound given the ground truth.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Role {
+    /// Decides from the belief, the history and the box's public description.
+    Strategy,
+    /// Is given the ground truth (like the oracle): a reference line for steps to open, never
+    /// ranked there.
+    Bound,
+}
+
+impl Role {
+    /// `"strategy"` or `"bound"`, as the files write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Role::Strategy => "strategy",
+            Role::Bound => "bound",
+        }
+    }
+}
+
+row! {
+    /// One row of `steps.csv`: a trial's metrics after `step` actions, `t = 0 … T`.
+    ///
+    /// The truth metrics (`kl_truth`, `correct`, `classified`) are `None` when the trial ran
+    /// against a robot whose truth is unknown.
+    #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+    pub struct StepRow in STEPS_FILE {
+        /// The layout's name.
+        pub lockbox: String,
+        /// The layout's family (`serial`, `zigzag`, `ngram`, `robot`, …).
+        pub family: String,
+        /// The prior's name (a script prior: its file stem).
+        pub prior: String,
+        /// The policy's name (a script strategy: its file stem).
+        pub strategy: String,
+        /// The trial's index within (lockbox, prior, strategy), from 0.
+        pub trial: usize,
+        /// The seed of the strategy's generator.
+        pub seed: u64,
+        /// `t`: the row holds the metrics after `t` actions.
+        pub step: usize,
+        /// The joint acted on by action `t − 1`; `None` at `t = 0`.
+        pub joint: Option<usize>,
+        /// What that action perceived, `true` = locked (written `1`/`0`); `None` at `t = 0` or
+        /// when a phase of the action failed.
+        #[serde(with = "format::bit_option")]
+        pub observed: Option<bool>,
+        /// KL from the truth to the belief, `−Σ_j ln b_t(D^j ∈ T_j)` (nats; `inf` when the truth
+        /// has posterior 0); `None` without a truth.
+        #[serde(with = "format::float_option")]
+        pub kl_truth: Option<f64>,
+        /// Expected number of joints whose current locking state the belief predicts
+        /// (0 … N); `None` without a truth.
+        #[serde(with = "format::float_option")]
+        pub correct: Option<f64>,
+        /// Joints that have not yet been at their open limit.
+        pub not_opened: usize,
+        /// Entropy of the belief, summed over joints (nats).
+        #[serde(with = "format::float")]
+        pub entropy: f64,
+        /// Joints whose most probable hypothesis is consistent with the truth (0 … N, ties
+        /// counted fractionally); `None` without a truth.
+        #[serde(with = "format::float_option")]
+        pub classified: Option<f64>,
+    }
+}
+
+row! {
+    /// One row of `trials.csv`: a trial's result, or why it failed.
+    ///
+    /// A failed trial has `error` set and its result and metric columns empty (and no rows in
+    /// `steps.csv`).
+    #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+    pub struct TrialRow in TRIALS_FILE {
+        /// The layout's name.
+        pub lockbox: String,
+        /// The layout's family.
+        pub family: String,
+        /// The prior's name.
+        pub prior: String,
+        /// The policy's name.
+        pub strategy: String,
+        /// Whether the policy is a strategy or a bound.
+        pub role: Role,
+        /// The trial's index within (lockbox, prior, strategy), from 0.
+        pub trial: usize,
+        /// The seed of the strategy's generator.
+        pub seed: u64,
+        /// The seed of the simulated robot (common to every policy on a lockbox and trial).
+        pub sim_seed: u64,
+        /// N, the number of joints.
+        pub joints: usize,
+        /// T, the number of actions the trial was given.
+        pub steps: usize,
+        /// Whether every goal joint reached its open limit within T actions; `None` for a
+        /// failed trial.
+        pub solved: Option<bool>,
+        /// The first step at which the box counted as solved; `None` if never.
+        pub steps_to_open: Option<usize>,
+        /// [`StepRow::kl_truth`] at `t = T`.
+        #[serde(with = "format::float_option")]
+        pub final_kl_truth: Option<f64>,
+        /// [`StepRow::correct`] at `t = T`.
+        #[serde(with = "format::float_option")]
+        pub final_correct: Option<f64>,
+        /// [`StepRow::not_opened`] at `t = T`; `None` for a failed trial.
+        pub final_not_opened: Option<usize>,
+        /// [`StepRow::entropy`] at `t = T`; `None` for a failed trial.
+        #[serde(with = "format::float_option")]
+        pub final_entropy: Option<f64>,
+        /// [`StepRow::classified`] at `t = T`.
+        #[serde(with = "format::float_option")]
+        pub final_classified: Option<f64>,
+        /// Why the trial failed (script error, operations limit), on one line; `None` for a
+        /// trial that ran.
+        pub error: Option<String>,
+    }
+}
+
+row! {
+    /// One row of `decisions.csv` (written with `lockbox sweep --trace`): a candidate joint's
+    /// score at one action of a trial, for policies that score joints.
+    #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+    pub struct DecisionRow in DECISIONS_FILE {
+        /// The layout's name.
+        pub lockbox: String,
+        /// The prior's name.
+        pub prior: String,
+        /// The policy's name.
+        pub strategy: String,
+        /// The trial's index within (lockbox, prior, strategy).
+        pub trial: usize,
+        /// The action, from 0 (its result is [`StepRow`] `step + 1`).
+        pub step: usize,
+        /// The candidate joint.
+        pub joint: usize,
+        /// Its score under the policy's criterion.
+        #[serde(with = "format::float")]
+        pub score: f64,
+        /// Whether it was the joint acted on.
+        pub chosen: bool,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The CSV text of `rows`, header first.
+    fn csv_of<T: Row>(rows: &[T]) -> String {
+        let mut out = csv::Writer::from_writer(Vec::new());
+        for row in rows {
+            out.serialize(row).unwrap();
+        }
+        String::from_utf8(out.into_inner().unwrap()).unwrap()
+    }
+
+    fn read_back<T: Row>(text: &str) -> Vec<T> {
+        csv::Reader::from_reader(text.as_bytes())
+            .deserialize()
+            .collect::<Result<_, _>>()
+            .unwrap()
+    }
+
+    fn step(metrics: (Option<f64>, Option<f64>, f64, Option<f64>)) -> StepRow {
+        StepRow {
+            lockbox: "serial-4".into(),
+            family: "serial".into(),
+            prior: "uniform".into(),
+            strategy: "maxce".into(),
+            trial: 3,
+            seed: u64::MAX,
+            step: 0,
+            joint: None,
+            observed: None,
+            kl_truth: metrics.0,
+            correct: metrics.1,
+            not_opened: 4,
+            entropy: metrics.2,
+            classified: metrics.3,
+        }
+    }
+
+    #[test]
+    fn headers_are_the_columns() {
+        fn header<T: Row>(row: T) -> String {
+            csv_of(&[row]).lines().next().unwrap().to_owned()
+        }
+        let s = step((None, None, 1.0, None));
+        assert_eq!(header(s), StepRow::COLUMNS.join(","));
+        assert_eq!(
+            StepRow::COLUMNS.join(","),
+            "lockbox,family,prior,strategy,trial,seed,step,joint,observed,kl_truth,correct,not_opened,entropy,classified"
+        );
+        let t = TrialRow {
+            lockbox: "a".into(),
+            family: "b".into(),
+            prior: "c".into(),
+            strategy: "d".into(),
+            role: Role::Bound,
+            trial: 0,
+            seed: 1,
+            sim_seed: 2,
+            joints: 4,
+            steps: 30,
+            solved: None,
+            steps_to_open: None,
+            final_kl_truth: None,
+            final_correct: None,
+            final_not_opened: None,
+            final_entropy: None,
+            final_classified: None,
+            error: Some("boom, \"quoted\"".into()),
+        };
+        assert_eq!(header(t.clone()), TrialRow::COLUMNS.join(","));
+        assert_eq!(
+            TrialRow::COLUMNS.join(","),
+            "lockbox,family,prior,strategy,role,trial,seed,sim_seed,joints,steps,solved,steps_to_open,final_kl_truth,final_correct,final_not_opened,final_entropy,final_classified,error"
+        );
+        let text = csv_of(std::slice::from_ref(&t));
+        assert!(
+            text.ends_with("a,b,c,d,bound,0,1,2,4,30,,,,,,,,\"boom, \"\"quoted\"\"\"\n"),
+            "{text}"
+        );
+        assert_eq!(read_back::<TrialRow>(&text), [t]);
+        let d = DecisionRow {
+            lockbox: "a".into(),
+            prior: "c".into(),
+            strategy: "d".into(),
+            trial: 1,
+            step: 2,
+            joint: 3,
+            score: -0.5,
+            chosen: true,
+        };
+        assert_eq!(header(d.clone()), DecisionRow::COLUMNS.join(","));
+        assert_eq!(
+            DecisionRow::COLUMNS.join(","),
+            "lockbox,prior,strategy,trial,step,joint,score,chosen"
+        );
+        let text = csv_of(std::slice::from_ref(&d));
+        assert!(text.ends_with("a,c,d,1,2,3,-0.5,true\n"), "{text}");
+        assert_eq!(read_back::<DecisionRow>(&text), [d]);
+    }
+
+    #[test]
+    fn floats_are_written_as_display_and_read_back_exactly() {
+        let mut rows = vec![
+            step((Some(2.0), Some(1e-17), 0.1 + 0.2, Some(f64::INFINITY))),
+            step((None, None, -0.0, None)),
+            step((Some(6.437751649736401), Some(1e300), 5e-324, Some(0.0))),
+        ];
+        rows[1].step = 1;
+        rows[1].joint = Some(2);
+        rows[1].observed = Some(true);
+        rows[2].step = 2;
+        rows[2].joint = Some(0);
+        rows[2].observed = Some(false);
+        let text = csv_of(&rows);
+        let lines: Vec<&str> = text.lines().skip(1).collect();
+        let prefix = "serial-4,serial,uniform,maxce,3,18446744073709551615";
+        let big = format!("1{}", "0".repeat(300));
+        let tiny = format!("0.{}5", "0".repeat(323));
+        assert_eq!(
+            lines,
+            [
+                format!("{prefix},0,,,2,0.00000000000000001,4,0.30000000000000004,inf"),
+                format!("{prefix},1,2,1,,,4,-0,"),
+                format!("{prefix},2,0,0,6.437751649736401,{big},4,{tiny},0"),
+            ]
+        );
+        let back: Vec<StepRow> = read_back(&text);
+        assert_eq!(back.len(), 3);
+        for (a, b) in rows.iter().zip(&back) {
+            // Bit for bit, the sign of zero included.
+            assert_eq!(a.entropy.to_bits(), b.entropy.to_bits());
+            assert_eq!(a.kl_truth.map(f64::to_bits), b.kl_truth.map(f64::to_bits));
+            assert_eq!(a.correct.map(f64::to_bits), b.correct.map(f64::to_bits));
+            assert_eq!(a.observed, b.observed);
+            assert_eq!(a.joint, b.joint);
+        }
+    }
+
+    #[test]
+    fn observed_accepts_only_one_zero_or_empty() {
+        let text = csv_of(&[step((None, None, 1.0, None))]);
+        let bad = text.replacen(",0,,,", ",0,,2,", 1);
+        let err = csv::Reader::from_reader(bad.as_bytes())
+            .deserialize::<StepRow>()
+            .next()
+            .unwrap()
+            .unwrap_err();
+        assert!(
+            err.to_string().contains("1 (locked), 0 (free) or empty"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn roles_are_lowercase_words() {
+        assert_eq!(Role::Strategy.name(), "strategy");
+        assert_eq!(Role::Bound.name(), "bound");
+    }
+}
