@@ -52,6 +52,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let beta = BetaPrior::symmetric(args.alpha).context("--alpha")?;
     let detection = args.robot.detection()?;
     let layout = Layout::load(&args.lockbox)?;
+    // Open the CSV file before the trial runs, so a bad path is said before anything else.
+    let csv_file = match &args.csv {
+        Some(path) => Some(
+            File::create(path)
+                .with_context(|| format!("--csv: cannot create {}", path.display()))?,
+        ),
+        None => None,
+    };
     let truth = layout.truth();
     let limits = lockbox::script::ScriptLimits {
         max_operations: args.max_operations,
@@ -128,9 +136,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         shown(last.kl_truth, 4)
     );
 
-    if let Some(path) = &args.csv {
-        let file =
-            File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    if let (Some(path), Some(file)) = (&args.csv, csv_file) {
         // The header comes with the first row, from the row's fields.
         let mut out = csv::Writer::from_writer(file);
         let key = TrialKey {

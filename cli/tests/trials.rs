@@ -379,3 +379,17 @@ fn lockbox_run_takes_the_robot_options_of_lockbox_sim() {
         assert!(stderr.contains("strictly between 0 and 1"), "{stderr}");
     }
 }
+
+#[test]
+fn a_bad_csv_path_is_refused_before_the_trial_runs() {
+    let out = Command::new(env!("CARGO_BIN_EXE_lockbox"))
+        .args(["run", "--lockbox"])
+        .arg(repo().join("lockboxes/serial-4.toml"))
+        .args(["--strategy", "maxce", "--csv", "/tmp"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("--csv: cannot create /tmp"), "{stderr}");
+    assert!(out.stdout.is_empty(), "nothing printed before the refusal");
+}

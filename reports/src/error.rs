@@ -16,6 +16,13 @@ pub enum ReportError {
         dir: PathBuf,
     },
 
+    /// The path given as a results folder is not a folder.
+    #[error("{}: no such folder; give the results folder of a sweep (e.g. out/quick, which `lockbox sweep scripts/quick.toml` writes)", dir.display())]
+    NotAFolder {
+        /// The path that was given.
+        dir: PathBuf,
+    },
+
     /// One of the three results files is missing.
     #[error("{}: missing (a results folder holds steps.csv, trials.csv and manifest.json)", path.display())]
     MissingFile {
@@ -24,12 +31,13 @@ pub enum ReportError {
     },
 
     /// A file could not be read.
-    #[error("{}: cannot read: {source}", path.display())]
+    // The I/O error is part of the message, not a `source`: error chains would print it twice.
+    #[error("{}: cannot read: {cause}", path.display())]
     Read {
         /// The file.
         path: PathBuf,
         /// Why.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
 
     /// A CSV header lacks a column that the results format requires.
@@ -95,12 +103,12 @@ pub enum ReportError {
     },
 
     /// Writing the report failed.
-    #[error("{}: cannot write: {source}", path.display())]
+    #[error("{}: cannot write: {cause}", path.display())]
     Write {
         /// The file or folder being written.
         path: PathBuf,
         /// Why.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
 
     /// plotters failed to draw a figure.

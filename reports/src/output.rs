@@ -16,9 +16,9 @@ pub(crate) struct Staging {
 }
 
 fn write_err(path: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
-    move |source| ReportError::Write {
+    move |cause| ReportError::Write {
         path: path.to_owned(),
-        source,
+        cause,
     }
 }
 
@@ -106,14 +106,14 @@ impl Staging {
         if replacing {
             std::fs::rename(&self.target, &old).map_err(write_err(&self.target))?;
         }
-        if let Err(source) = std::fs::rename(&self.tmp, &self.target) {
+        if let Err(cause) = std::fs::rename(&self.tmp, &self.target) {
             if replacing {
                 // Put the previous report back rather than leave nothing.
                 let _ = std::fs::rename(&old, &self.target);
             }
             return Err(ReportError::Write {
                 path: self.target.clone(),
-                source,
+                cause,
             });
         }
         self.committed = true;

@@ -227,3 +227,19 @@ fn missing_files_bad_manifest_and_empty_folder() {
     assert_eq!(std::fs::read_dir(&root).unwrap().count(), 0);
     let _ = std::fs::remove_dir_all(&root);
 }
+
+#[test]
+fn a_missing_folder_is_said_once_in_words() {
+    let err = lockbox_reports::load::read_results(std::path::Path::new("/nonexistent/out"))
+        .err()
+        .unwrap();
+    let shown = err.to_string();
+    assert!(
+        shown.starts_with("/nonexistent/out: no such folder;"),
+        "{shown}"
+    );
+    assert!(
+        std::error::Error::source(&err).is_none(),
+        "no chained cause to print twice"
+    );
+}

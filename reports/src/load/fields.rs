@@ -20,9 +20,9 @@ pub(crate) struct Table<T> {
 impl<T: Row> Table<T> {
     /// Opens `path` and checks that its header has every column of `T`.
     pub(crate) fn open(path: &Path) -> Result<Table<T>, ReportError> {
-        let file = std::fs::File::open(path).map_err(|source| ReportError::Read {
+        let file = std::fs::File::open(path).map_err(|cause| ReportError::Read {
             path: path.to_owned(),
-            source,
+            cause,
         })?;
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
@@ -131,9 +131,9 @@ fn failing_column<T: Row>(header: &StringRecord, record: &StringRecord) -> Optio
 fn csv_error(path: &Path, e: csv::Error) -> ReportError {
     let line = e.position().map_or(0, csv::Position::line);
     match e.into_kind() {
-        csv::ErrorKind::Io(source) => ReportError::Read {
+        csv::ErrorKind::Io(cause) => ReportError::Read {
             path: path.to_owned(),
-            source,
+            cause,
         },
         csv::ErrorKind::UnequalLengths {
             expected_len, len, ..

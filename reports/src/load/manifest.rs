@@ -38,9 +38,9 @@ pub struct Manifest {
 
 /// Reads and checks `manifest.json`.
 pub(crate) fn read_manifest(path: &Path) -> Result<Manifest, ReportError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ReportError::Read {
+    let text = std::fs::read_to_string(path).map_err(|cause| ReportError::Read {
         path: path.to_owned(),
-        source,
+        cause,
     })?;
     let bad = |problem: String| ReportError::Manifest {
         path: path.to_owned(),

@@ -116,9 +116,8 @@ impl Trial {
 /// Reads and checks `steps.csv`, `trials.csv` and `manifest.json` in `dir`.
 pub fn read_results(dir: &Path) -> Result<Results, ReportError> {
     if !dir.is_dir() {
-        return Err(ReportError::Read {
-            path: dir.to_owned(),
-            source: std::io::Error::new(std::io::ErrorKind::NotFound, "not a folder"),
+        return Err(ReportError::NotAFolder {
+            dir: dir.to_owned(),
         });
     }
     let steps_path = dir.join(STEPS_FILE);
