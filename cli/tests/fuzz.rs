@@ -24,9 +24,28 @@ use common::repo;
 
 /// Values that tend to break parsers and arithmetic.
 const NASTY: &[&str] = &[
-    "-1", "0", "1", "1e308", "-1e308", "1e-320", "nan", "inf", "9223372036854775807",
-    "18446744073709551616", "0.5", "\"\"", "[]", "{}", "\"x\"", "true", "()", "[0, 0, 0, 0]",
-    "\"../../etc/passwd\"", "\"*\"", "1000000000000", "-0",
+    "-1",
+    "0",
+    "1",
+    "1e308",
+    "-1e308",
+    "1e-320",
+    "nan",
+    "inf",
+    "9223372036854775807",
+    "18446744073709551616",
+    "0.5",
+    "\"\"",
+    "[]",
+    "{}",
+    "\"x\"",
+    "true",
+    "()",
+    "[0, 0, 0, 0]",
+    "\"../../etc/passwd\"",
+    "\"*\"",
+    "1000000000000",
+    "-0",
 ];
 
 /// One edit of a text: replace a number, delete or duplicate a line, or insert a snippet.
@@ -43,7 +62,8 @@ fn edit() -> impl Strategy<Value = Edit> {
         (any::<usize>(), 0..NASTY.len()).prop_map(|(at, v)| Edit::Number(at, v)),
         any::<usize>().prop_map(Edit::DeleteLine),
         any::<usize>().prop_map(Edit::DuplicateLine),
-        (any::<usize>(), "[a-z_ ()\\[\\]{}=;.,\"0-9+*/<>!-]{0,12}").prop_map(|(at, s)| Edit::Insert(at, s)),
+        (any::<usize>(), "[a-z_ ()\\[\\]{}=;.,\"0-9+*/<>!-]{0,12}")
+            .prop_map(|(at, s)| Edit::Insert(at, s)),
     ]
 }
 
@@ -77,7 +97,10 @@ fn apply(text: &str, edits: &[Edit]) -> String {
                 let i = at % lines.len();
                 let line = &mut lines[i];
                 let cut = (at / 7) % (line.len() + 1);
-                let cut = (0..=cut).rev().find(|&c| line.is_char_boundary(c)).unwrap_or(0);
+                let cut = (0..=cut)
+                    .rev()
+                    .find(|&c| line.is_char_boundary(c))
+                    .unwrap_or(0);
                 line.insert_str(cut, s);
             }
         }
@@ -271,6 +294,12 @@ fn edits_do_what_they_say() {
     let text = "a = 1\nb = 22\n";
     assert_eq!(apply(text, &[Edit::Number(1, 0)]), "a = 1\nb = -1\n");
     assert_eq!(apply(text, &[Edit::DeleteLine(0)]), "b = 22\n");
-    assert_eq!(apply(text, &[Edit::DuplicateLine(1)]), "a = 1\nb = 22\nb = 22\n");
-    assert_eq!(apply(text, &[Edit::Insert(0, "x".into())]), "xa = 1\nb = 22\n");
+    assert_eq!(
+        apply(text, &[Edit::DuplicateLine(1)]),
+        "a = 1\nb = 22\nb = 22\n"
+    );
+    assert_eq!(
+        apply(text, &[Edit::Insert(0, "x".into())]),
+        "xa = 1\nb = 22\n"
+    );
 }

@@ -685,8 +685,13 @@ fn a_start_where_simulator_and_truth_disagree_is_refused() {
 
 #[test]
 fn name_examples_fit_the_kind_of_name() {
-    let layout_err = Layout::parse("name = \"my box\"\n", "x.toml").unwrap_err().to_string();
-    assert!(layout_err.contains("e.g. \"my-box-4\"") && !layout_err.contains("door1"), "{layout_err}");
+    let layout_err = Layout::parse("name = \"my box\"\n", "x.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        layout_err.contains("e.g. \"my-box-4\"") && !layout_err.contains("door1"),
+        "{layout_err}"
+    );
     let text = "name = \"ok-1\"\n[[joint]]\nname = \"a b\"\nkind = \"revolute\"\nlocation = [0, 0]\nrange = [0, 90]\n";
     let joint_err = Layout::parse(text, "x.toml").unwrap_err().to_string();
     assert!(joint_err.contains("e.g. \"door1\""), "{joint_err}");

@@ -110,7 +110,10 @@ fn results_are_byte_identical_across_thread_counts_and_shards() {
     let other_sweep = sweep_file(tmp.path(), "other", &["serial-4.toml"], &["random"], 1, 3);
     run(&Sweep::load(&other_sweep).unwrap(), &other, 1, None);
     let err = merge(&shards, &other).unwrap_err().to_string();
-    assert!(err.contains("already holds the results of a different sweep"), "{err}");
+    assert!(
+        err.contains("already holds the results of a different sweep"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -443,27 +446,55 @@ fn lockbox_sweep(args: &[&str]) -> (std::process::ExitStatus, String) {
         .args(args)
         .output()
         .unwrap();
-    (out.status, String::from_utf8_lossy(&out.stderr).into_owned())
+    (
+        out.status,
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 #[test]
 fn sweeps_too_large_to_hold_are_refused_before_anything_is_written() {
     let tmp = tempfile::tempdir().unwrap();
     // 10^12 trials: refused with the figure, and no output folder is made.
-    let huge = sweep_file(tmp.path(), "huge", &["serial-4.toml"], &["random", "maxce"], 1_000_000_000_000, 30);
+    let huge = sweep_file(
+        tmp.path(),
+        "huge",
+        &["serial-4.toml"],
+        &["random", "maxce"],
+        1_000_000_000_000,
+        30,
+    );
     let out = tmp.path().join("out-huge");
     let (status, stderr) = lockbox_sweep(&[huge.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(!status.success());
-    assert!(stderr.contains("GB of steps.csv") && stderr.contains("--shard I/N"), "{stderr}");
+    assert!(
+        stderr.contains("GB of steps.csv") && stderr.contains("--shard I/N"),
+        "{stderr}"
+    );
     assert!(!out.exists(), "nothing written for a refused sweep");
     // 10^8 steps: refused when the sweep is read, naming the key and the line.
-    let long = sweep_file(tmp.path(), "long", &["serial-4.toml"], &["random"], 1, 100_000_000);
+    let long = sweep_file(
+        tmp.path(),
+        "long",
+        &["serial-4.toml"],
+        &["random"],
+        1,
+        100_000_000,
+    );
     let err = Sweep::load(&long).unwrap_err().to_string();
-    assert!(err.contains("long.toml:7: key `steps`") && err.contains("1000000"), "{err}");
+    assert!(
+        err.contains("long.toml:7: key `steps`") && err.contains("1000000"),
+        "{err}"
+    );
     // A count too large to even multiply out (2 priors × 2 strategies × 2^63 − 1).
-    let text = fs::read_to_string(&huge).unwrap().replace("trials = 1000000000000", "trials = 9223372036854775807");
+    let text = fs::read_to_string(&huge)
+        .unwrap()
+        .replace("trials = 1000000000000", "trials = 9223372036854775807");
     let err = Sweep::parse(&text, &huge).unwrap_err().to_string();
-    assert!(err.contains("key `trials`") && err.contains("more trials than can be counted"), "{err}");
+    assert!(
+        err.contains("key `trials`") && err.contains("more trials than can be counted"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -471,7 +502,13 @@ fn thread_counts_beyond_four_per_core_are_capped_and_said() {
     let tmp = tempfile::tempdir().unwrap();
     let path = sweep_file(tmp.path(), "threads", &["serial-4.toml"], &["random"], 2, 3);
     let out = tmp.path().join("out");
-    let (status, stderr) = lockbox_sweep(&[path.to_str().unwrap(), "--threads", "100000", "--out", out.to_str().unwrap()]);
+    let (status, stderr) = lockbox_sweep(&[
+        path.to_str().unwrap(),
+        "--threads",
+        "100000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(status.success(), "{stderr}");
     assert!(stderr.contains("--threads 100000 capped at"), "{stderr}");
 }
@@ -479,17 +516,38 @@ fn thread_counts_beyond_four_per_core_are_capped_and_said() {
 #[test]
 fn a_second_writer_of_one_folder_is_refused_naming_the_first() {
     let tmp = tempfile::tempdir().unwrap();
-    let path = sweep_file(tmp.path(), "busy", &["serial-4.toml", "robot.toml"], &["maxce2_full"], 40, 30);
+    let path = sweep_file(
+        tmp.path(),
+        "busy",
+        &["serial-4.toml", "robot.toml"],
+        &["maxce2_full"],
+        40,
+        30,
+    );
     let out = tmp.path().join("out");
     let mut first = Command::new(env!("CARGO_BIN_EXE_lockbox"))
-        .args(["sweep", path.to_str().unwrap(), "--threads", "1", "--out", out.to_str().unwrap()])
+        .args([
+            "sweep",
+            path.to_str().unwrap(),
+            "--threads",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ])
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
     // Wait until the first run holds the folder (its lock file names it).
     let deadline = Instant::now() + Duration::from_secs(20);
-    while fs::read_to_string(out.join(".lock")).unwrap_or_default().trim() != first.id().to_string() {
-        assert!(Instant::now() < deadline, "the first run never took the folder");
+    while fs::read_to_string(out.join(".lock"))
+        .unwrap_or_default()
+        .trim()
+        != first.id().to_string()
+    {
+        assert!(
+            Instant::now() < deadline,
+            "the first run never took the folder"
+        );
         std::thread::sleep(Duration::from_millis(10));
     }
     let (status, stderr) = lockbox_sweep(&[path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
@@ -505,13 +563,23 @@ fn a_second_writer_of_one_folder_is_refused_naming_the_first() {
     assert!(first.wait().unwrap().success());
     // Once the first is done, the folder is free again: a rerun resumes (nothing left to do).
     let (status, stderr) = lockbox_sweep(&[path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
-    assert!(status.success() && stderr.contains("0 trials run"), "{stderr}");
+    assert!(
+        status.success() && stderr.contains("0 trials run"),
+        "{stderr}"
+    );
 }
 
 #[test]
 fn a_full_disk_stops_the_sweep_at_once_keeps_committed_trials_and_leaves_no_temporaries() {
     let tmp = tempfile::tempdir().unwrap();
-    let path = sweep_file(tmp.path(), "full", &["serial-4.toml", "robot.toml"], &["random", "maxce"], 20, 30);
+    let path = sweep_file(
+        tmp.path(),
+        "full",
+        &["serial-4.toml", "robot.toml"],
+        &["random", "maxce"],
+        20,
+        30,
+    );
     let out = tmp.path().join("out");
     // A file size limit of 64 KiB stands in for a full disk: writes past it fail (EFBIG) the way
     // they fail with ENOSPC, and SIGXFSZ is ignored so the write returns an error.
@@ -527,7 +595,10 @@ fn a_full_disk_stops_the_sweep_at_once_keeps_committed_trials_and_leaves_no_temp
         .unwrap();
     let stderr = String::from_utf8_lossy(&limited.stderr);
     assert!(!limited.status.success(), "{stderr}");
-    assert!(stderr.contains("steps.csv") && stderr.contains("too large"), "names the file and the cause: {stderr}");
+    assert!(
+        stderr.contains("steps.csv") && stderr.contains("too large"),
+        "names the file and the cause: {stderr}"
+    );
     let leftovers: Vec<String> = fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -541,7 +612,10 @@ fn a_full_disk_stops_the_sweep_at_once_keeps_committed_trials_and_leaves_no_temp
     let (status, _) = lockbox_sweep(&[path.to_str().unwrap(), "--out", clean.to_str().unwrap()]);
     assert!(status.success());
     for file in ["steps.csv", "trials.csv"] {
-        assert!(fs::read(out.join(file)).unwrap() == fs::read(clean.join(file)).unwrap(), "{file}");
+        assert!(
+            fs::read(out.join(file)).unwrap() == fs::read(clean.join(file)).unwrap(),
+            "{file}"
+        );
     }
 }
 
@@ -550,12 +624,25 @@ fn mismatch_and_bad_layout_messages_are_for_people() {
     let tmp = tempfile::tempdir().unwrap();
     let path = sweep_file(tmp.path(), "words", &["serial-4.toml"], &["random"], 2, 3);
     let shard = tmp.path().join("shard");
-    let (status, _) = lockbox_sweep(&[path.to_str().unwrap(), "--shard", "0/3", "--out", shard.to_str().unwrap()]);
+    let (status, _) = lockbox_sweep(&[
+        path.to_str().unwrap(),
+        "--shard",
+        "0/3",
+        "--out",
+        shard.to_str().unwrap(),
+    ]);
     assert!(status.success());
-    let (status, stderr) = lockbox_sweep(&[path.to_str().unwrap(), "--out", shard.to_str().unwrap()]);
+    let (status, stderr) =
+        lockbox_sweep(&[path.to_str().unwrap(), "--out", shard.to_str().unwrap()]);
     assert!(!status.success());
-    assert!(stderr.contains("shard 0/3 there, the whole sweep now"), "{stderr}");
-    assert!(!stderr.contains("Some(") && !stderr.contains("None"), "{stderr}");
+    assert!(
+        stderr.contains("shard 0/3 there, the whole sweep now"),
+        "{stderr}"
+    );
+    assert!(
+        !stderr.contains("Some(") && !stderr.contains("None"),
+        "{stderr}"
+    );
 
     // A bad layout inside a sweep: its error is printed once, with both places.
     fs::write(tmp.path().join("bad.toml"), "name = \"bad\"\n").unwrap();
@@ -563,6 +650,9 @@ fn mismatch_and_bad_layout_messages_are_for_people() {
     fs::write(&sweep, "name = \"x\"\nlockboxes = [\"bad.toml\"]\npriors = [\"uniform\"]\nstrategies = [\"random\"]\ntrials = 1\n").unwrap();
     let (status, stderr) = lockbox_sweep(&[sweep.to_str().unwrap()]);
     assert!(!status.success());
-    assert!(stderr.contains("uses-bad.toml:2: in key `lockboxes`: ") && stderr.contains("bad.toml:1:"), "{stderr}");
+    assert!(
+        stderr.contains("uses-bad.toml:2: in key `lockboxes`: ") && stderr.contains("bad.toml:1:"),
+        "{stderr}"
+    );
     assert_eq!(stderr.matches("defines no joints").count(), 1, "{stderr}");
 }

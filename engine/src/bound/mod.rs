@@ -8,8 +8,10 @@
 //! [`Truth`].
 
 mod oracle;
+pub mod plan;
 
-pub use oracle::{first_actions, shortest_opening, Oracle};
+pub use oracle::{shortest_opening, Oracle};
+pub use plan::{first_actions, Plan, PlanError};
 
 use crate::strategy::Strategy;
 use crate::truth::Truth;
@@ -24,3 +26,6 @@ pub fn native(name: &str, truth: &Truth) -> Option<Box<dyn Strategy + Send>> {
         _ => None,
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -102,12 +102,14 @@ impl ScriptContext {
     }
 
     /// The first actions of every shortest opening sequence under `truth` from here; empty when
-    /// the box is solved already or cannot be opened.
-    pub(crate) fn first_actions_under(&self, truth: &Truth) -> Array {
+    /// the box is solved already or cannot be opened; an error when the search runs out of
+    /// budget (a script cannot wait it out: the search is native, out of the operations count).
+    pub(crate) fn first_actions_under(&self, truth: &Truth) -> ApiResult<Array> {
         let ever_open = EverOpen::after(self.start(), &self.decision.history);
         match first_actions(truth, self.config(), ever_open) {
-            Some((_, mask)) => joint_array((0..self.n()).filter(|&j| mask >> j & 1 == 1)),
-            None => Array::new(),
+            Ok(Some(plan)) => Ok(joint_array(plan.first)),
+            Ok(None) => Ok(Array::new()),
+            Err(e) => Err(api_error(e.to_string())),
         }
     }
 
@@ -243,7 +245,7 @@ pub(crate) fn register(engine: &mut Engine) {
             "oracle_actions",
             |c: &mut ScriptContext| -> ApiResult<Array> {
                 match &c.trial.truth {
-                    Some(truth) => Ok(c.first_actions_under(truth)),
+                    Some(truth) => c.first_actions_under(truth),
                     None => Err(api_error(NOT_A_BOUND)),
                 }
             },

@@ -182,7 +182,7 @@ pub(crate) fn register(engine: &mut Engine) {
     engine.register_fn(
         "plan_first",
         |ctx: &mut ScriptContext, m: Mechanism| -> ApiResult<rhai::Array> {
-            Ok(ctx.first_actions_under(&m.truth))
+            ctx.first_actions_under(&m.truth)
         },
     );
 }

@@ -56,6 +56,9 @@ pub enum StrategyError {
     /// A script failed; the message carries the file, line and column.
     #[error("{0}")]
     Script(String),
+    /// A bound could not plan (its search ran out of budget).
+    #[error("{0}")]
+    Bound(String),
     /// A strategy returned something that is not a joint index.
     #[error("strategy {strategy:?} returned {value}, which is not a joint index (0 … {max})")]
     NotAJoint {

@@ -1,12 +1,11 @@
-//! Strategy tests: tie-breaking, the zero-information start, expert and oracle by hand.
+//! Strategy tests: tie-breaking, the zero-information start, the expert by hand.
 
 use super::*;
 use crate::belief::BetaPrior;
 use crate::rng::rng_from_seed;
-use crate::bound::shortest_opening;
 use crate::test_support::{chain, description};
 use crate::tie::tied;
-use crate::truth::{DiscreteRule, Truth};
+use crate::truth::Truth;
 
 fn uniform(n: usize) -> Belief {
     crate::test_support::uniform_belief(n, BetaPrior::default())
@@ -110,31 +109,6 @@ fn belief_strategies_try_untried_joints_first() {
         let j = s.select(&ctx, &mut rng, &mut Vec::new()).unwrap();
         assert_ne!(j, 1, "joint 1 was tried already");
     }
-}
-
-#[test]
-fn oracle_finds_shortest_openings() {
-    assert_eq!(shortest_opening(&chain(4)), Some(vec![0, 1, 2, 3]));
-    // Opened-one: joint 1 locked while joint 0 is OPEN; joints 0 and 1 start free.
-    let mut rules = chain(4).rules().to_vec();
-    rules[0].engages_when_closed = false;
-    rules[0].engages_when_open = true;
-    let opened_one = Truth::new(4, rules, vec![3], Config::CLOSED);
-    assert_eq!(shortest_opening(&opened_one), Some(vec![1, 2, 3]));
-    // An impossible box: joint 1 locks itself whatever it does.
-    let stuck = Truth::new(
-        2,
-        vec![DiscreteRule {
-            locker: 1,
-            target: 1,
-            engages_when_closed: true,
-            engages_when_open: true,
-            probability: 1.0,
-        }],
-        vec![1],
-        Config::CLOSED,
-    );
-    assert_eq!(shortest_opening(&stuck), None);
 }
 
 /// Runs the expert on a chain, feeding it the true outcomes, and returns the joints it chose.

@@ -1,0 +1,208 @@
+//! Shortest openings under a known mechanism: A* over (configuration, goals opened so far), with
+//! an admissible, consistent heuristic from the box's dependency structure, and a budget.
+//!
+//! A plain breadth-first search visits every configuration it can reach before the shortest
+//! opening's depth — exponential in the joint count (24 joints took seconds, 30 never ended).
+//! The heuristic here is the *relaxed* distance to each unopened goal: the number of actions
+//! needed if a joint, once moved to a limit, counted as being at both. On a chain it is exact,
+//! so the search walks straight down the chain. It never overestimates and drops by at most one
+//! per action, so A* still finds every shortest opening, and the same set of first actions the
+//! breadth-first search found (a test compares the two).
+
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap};
+
+use thiserror::Error;
+
+use crate::config::Config;
+use crate::history::EverOpen;
+use crate::truth::Truth;
+
+/// States the search may hold before it gives up: about 100 MB.
+pub const STATE_BUDGET: usize = 2_000_000;
+
+/// A shortest opening from a state: its length and every action that begins one.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Plan {
+    /// Actions needed (0: every goal has been open already).
+    pub length: usize,
+    /// The joints whose actuation begins a shortest opening, ascending (empty when solved).
+    pub first: Vec<usize>,
+}
+
+/// Why no plan was found in time.
+#[derive(Clone, Debug, PartialEq, Eq, Error)]
+#[error("the oracle's search for a shortest opening of this {joints}-joint box held more than {budget} states (about {megabytes} MB) without finishing; the box is too large to plan exactly")]
+pub struct PlanError {
+    /// The box's joint count.
+    pub joints: usize,
+    /// The state budget that was exceeded.
+    pub budget: usize,
+    /// Its memory, roughly.
+    pub megabytes: usize,
+}
+
+/// A search state: the configuration and which goals have been open.
+type State = (u64, u64);
+
+/// The shortest openings from `c` (with `ever_open` joints opened before), within
+/// [`STATE_BUDGET`]; `Ok(None)` when the goal can never be opened.
+pub fn first_actions(
+    truth: &Truth,
+    c: Config,
+    ever_open: EverOpen,
+) -> Result<Option<Plan>, PlanError> {
+    first_actions_within(truth, c, ever_open, STATE_BUDGET)
+}
+
+/// [`first_actions`] with a budget of `max_states` states.
+pub fn first_actions_within(
+    truth: &Truth,
+    c: Config,
+    ever_open: EverOpen,
+    max_states: usize,
+) -> Result<Option<Plan>, PlanError> {
+    let goals = truth.goals().iter().fold(0u64, |m, &g| m | 1 << g);
+    let start: State = (c.0, ever_open.as_config().0 & goals);
+    if start.1 == goals {
+        return Ok(Some(Plan {
+            length: 0,
+            first: Vec::new(),
+        }));
+    }
+    let relaxed = Relaxed::new(truth);
+    let Some(h0) = relaxed.distance(start, goals) else {
+        return Ok(None);
+    };
+    // Per state: the best depth found and the first actions of the shortest paths to it.
+    let mut best: HashMap<State, (usize, u64)> = HashMap::from([(start, (0, 0))]);
+    // Popped by f = g + h, then smaller g first, so that every shortest parent of a state is
+    // expanded before it: its set of first actions is complete when it is popped.
+    let mut open = BinaryHeap::from([Reverse((h0, 0usize, start))]);
+    let mut found: Option<(usize, u64)> = None;
+    while let Some(Reverse((f, g, state))) = open.pop() {
+        if found.is_some_and(|(length, _)| f > length) {
+            break;
+        }
+        let (known, via) = best[&state];
+        if g > known {
+            continue; // a stale entry: the state was reached by a shorter path since
+        }
+        if state.1 == goals {
+            let (_, mask) = found.get_or_insert((g, 0));
+            *mask |= via;
+            continue;
+        }
+        let bits = Config(state.0);
+        for j in 0..truth.n_joints() {
+            if truth.is_locked(j, bits) {
+                continue;
+            }
+            let after = bits.flipped(j).0;
+            let next: State = (after, state.1 | (after & goals));
+            let Some(h) = relaxed.distance(next, goals) else {
+                continue; // no opening from there at all
+            };
+            let via = if g == 0 { 1 << j } else { via };
+            let depth = g + 1;
+            match best.get(&next).map(|&(d, _)| d) {
+                Some(d) if d < depth => {}
+                Some(d) if d == depth => {
+                    if let Some((_, mask)) = best.get_mut(&next) {
+                        *mask |= via;
+                    }
+                }
+                known => {
+                    if known.is_none() && best.len() >= max_states {
+                        return Err(PlanError {
+                            joints: truth.n_joints(),
+                            budget: max_states,
+                            megabytes: max_states * 50 / 1_000_000,
+                        });
+                    }
+                    best.insert(next, (depth, via));
+                    open.push(Reverse((depth + h, depth, next)));
+                }
+            }
+        }
+    }
+    Ok(found.map(|(length, mask)| Plan {
+        length,
+        first: (0..truth.n_joints())
+            .filter(|&j| mask >> j & 1 == 1)
+            .collect(),
+    }))
+}
+
+/// The relaxed problem: a joint that has been at a limit counts as being there for good (and at
+/// its other limit too, once it has been there). What is needed to move joint `j`: that every
+/// rule on `j` which locks (probability ≥ ½, as the oracle plans) has its locker at a limit
+/// where the rule does not engage.
+struct Relaxed {
+    /// Per joint, its rules that lock: (locker, engages when closed, engages when open).
+    rules_on: Vec<Vec<(usize, bool, bool)>>,
+    /// Per joint, whether some locking rule engages at both of its locker's limits.
+    never_moves: Vec<bool>,
+}
+
+impl Relaxed {
+    fn new(truth: &Truth) -> Relaxed {
+        let n = truth.n_joints();
+        let mut rules_on = vec![Vec::new(); n];
+        let mut never_moves = vec![false; n];
+        for r in truth.rules().iter().filter(|r| r.probability >= 0.5) {
+            if r.engages_when_closed && r.engages_when_open {
+                never_moves[r.target] = true;
+            } else {
+                rules_on[r.target].push((r.locker, r.engages_when_closed, r.engages_when_open));
+            }
+        }
+        Relaxed {
+            rules_on,
+            never_moves,
+        }
+    }
+
+    /// A lower bound on the actions from `state` until every goal has been open; `None` when
+    /// even the relaxed problem cannot open them all (nor then can the real one).
+    fn distance(&self, state: State, goals: u64) -> Option<usize> {
+        let n = self.rules_on.len();
+        // level[j][b]: actions until joint j can be at limit b (0 closed, 1 open).
+        let mut level = vec![[usize::MAX; 2]; n];
+        for (j, l) in level.iter_mut().enumerate() {
+            l[(state.0 >> j & 1) as usize] = 0;
+        }
+        let mut changed = true;
+        while changed {
+            changed = false;
+            for j in 0..n {
+                if self.never_moves[j] {
+                    continue;
+                }
+                let mut need = 0;
+                for &(locker, when_closed, when_open) in &self.rules_on[j] {
+                    let free_at = |b: usize| level[locker][b];
+                    let earliest = match (when_closed, when_open) {
+                        (true, false) => free_at(1),
+                        (false, true) => free_at(0),
+                        _ => free_at(0).min(free_at(1)),
+                    };
+                    need = need.max(earliest);
+                }
+                for b in 0..2 {
+                    let from = level[j][1 - b];
+                    let reach = need.max(from).saturating_add(1);
+                    if from != usize::MAX && need != usize::MAX && reach < level[j][b] {
+                        level[j][b] = reach;
+                        changed = true;
+                    }
+                }
+            }
+        }
+        let mut distance = 0;
+        for g in (0..n).filter(|&g| goals >> g & 1 == 1 && state.1 >> g & 1 == 0) {
+            distance = distance.max(level[g][1]);
+        }
+        (distance != usize::MAX).then_some(distance)
+    }
+}
