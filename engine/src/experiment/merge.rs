@@ -139,7 +139,9 @@ fn real_path(path: &Path) -> PathBuf {
             _ => return absolute,
         }
     }
-    let mut real = existing.canonicalize().unwrap_or_else(|_| existing.to_path_buf());
+    let mut real = existing
+        .canonicalize()
+        .unwrap_or_else(|_| existing.to_path_buf());
     real.extend(rest.iter().rev());
     real
 }

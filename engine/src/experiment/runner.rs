@@ -409,7 +409,11 @@ fn check_size(sweep: &Sweep, shard: Option<Shard>) -> Result<(), RunError> {
     let whole = sweep.estimated_steps_bytes(total);
     let gb = |b: u64| b as f64 / 1e9;
     Err(RunError::TooLarge {
-        what: if shard.is_some() { "this shard" } else { "this sweep" },
+        what: if shard.is_some() {
+            "this shard"
+        } else {
+            "this sweep"
+        },
         gigabytes: gb(bytes),
         limit: gb(MAX_RESULTS_BYTES),
         shards: whole.div_ceil(MAX_RESULTS_BYTES),
