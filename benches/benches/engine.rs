@@ -1,5 +1,6 @@
 //! Engine benchmarks: one belief update at N = 12, one decision of `maxce` and `maxce2_full` on
-//! the robot lockbox, a whole 30-step trial, and the quick sweep.
+//! the robot lockbox and on serial chains of 6, 16 and 64 joints (to see how a decision grows
+//! with N), a whole 30-step trial, and the quick sweep.
 //!
 //! Run with `cargo bench -p lockbox-benches --bench engine`.
 
@@ -14,9 +15,11 @@ use lockbox::config::Config;
 use lockbox::experiment::{run_sweep, run_trial, RunOptions, Sweep, TrialSeeds, TrialSetup};
 use lockbox::layout::Layout;
 use lockbox::location::Location;
-use lockbox::sim::SimRobot;
 use lockbox::rng::rng_from_seed;
+use lockbox::robot::Robot;
+use lockbox::sim::SimRobot;
 use lockbox::strategy::{self, DecisionContext, Strategy};
+use rand::seq::SliceRandom;
 use rand::Rng;
 
 fn repo() -> PathBuf {
@@ -94,6 +97,86 @@ fn decisions(c: &mut Criterion) {
     }
 }
 
+/// A serial chain of `n` joints on a line, all closed: joint i is locked while joint i−1 is
+/// closed (the reference serial boxes, at any size up to 64).
+fn serial(n: usize) -> Layout {
+    let mut text = format!("name = \"serial-{n}\"\ngoals = [\"j{}\"]\n", n - 1);
+    for i in 0..n {
+        text += &format!(
+            "[[joint]]\nname = \"j{i}\"\nkind = \"revolute\"\nlocation = [{i}, 0]\nrange = [0, 90]\n"
+        );
+    }
+    for i in 1..n {
+        text += &format!(
+            "[[rule]]\nlocker = \"j{}\"\ntarget = \"j{i}\"\ninterval = [0, 45]\n",
+            i - 1
+        );
+    }
+    Layout::parse(&text, "serial.toml").unwrap()
+}
+
+/// The belief and configuration of a serial chain after a history that does not depend on any
+/// strategy (so every version of the code is timed on the same state): every joint once in a
+/// seeded random order, then the first half of the chain opened in order, then `n / 4` random
+/// joints. Every joint has been tried, and the opened ones have been seen at two configurations.
+fn serial_state(layout: &Layout) -> (Belief, Config) {
+    let n = layout.n_joints();
+    let ctx = PriorContext {
+        n_joints: n,
+        locations: layout.locations(),
+    };
+    let mut belief = Belief::new(
+        Arc::new(HypothesisSpace::one_to_one(n)),
+        BetaPrior::default(),
+        &mut Uniform,
+        &ctx,
+    )
+    .unwrap();
+    let mut robot = SimRobot::new(layout, rng_from_seed(1));
+    let mut rng = rng_from_seed(2);
+    let mut actions: Vec<usize> = (0..n).collect();
+    actions.shuffle(&mut rng);
+    actions.extend(0..n / 2);
+    actions.extend((0..n / 4).map(|_| rng.gen_range(0..n)));
+    for j in actions {
+        let obs = robot.actuate(j).unwrap();
+        if let Some(locked) = obs.perceived_locked {
+            belief.observe(j, obs.config_before, locked);
+        }
+    }
+    assert!(strategy::untried(&belief).is_empty(), "every joint tried");
+    (belief, robot.config())
+}
+
+/// One decision of `maxce` and `maxce2_full` on serial chains: the growth with N.
+fn serial_decisions(c: &mut Criterion) {
+    for n in [6, 16, 64] {
+        let layout = serial(n);
+        let (b, config) = serial_state(&layout);
+        let description = layout.box_description();
+        for name in ["maxce", "maxce2_full"] {
+            let mut s = strategy::native(name).unwrap();
+            let mut rng = rng_from_seed(3);
+            let mut scores = Vec::new();
+            c.bench_function(
+                &format!("decision {name}, serial chain (N = {n})"),
+                |bench| {
+                    bench.iter(|| {
+                        let ctx = DecisionContext {
+                            belief: &b,
+                            config,
+                            step: 2 * n,
+                            history: &[],
+                            description: &description,
+                        };
+                        black_box(s.select(&ctx, &mut rng, &mut scores).unwrap())
+                    })
+                },
+            );
+        }
+    }
+}
+
 fn whole_trial(c: &mut Criterion) {
     let layout = Layout::load(&repo().join("lockboxes/robot.toml")).unwrap();
     let truth = layout.truth();
@@ -145,5 +228,12 @@ fn quick_sweep(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, belief_update, decisions, whole_trial, quick_sweep);
+criterion_group!(
+    benches,
+    belief_update,
+    decisions,
+    serial_decisions,
+    whole_trial,
+    quick_sweep
+);
 criterion_main!(benches);

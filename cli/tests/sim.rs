@@ -680,3 +680,18 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn lockbox_sim_refuses_thresholds_outside_zero_one() {
+    for threshold in ["--threshold=-1", "--threshold=5", "--threshold=nan"] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_lockbox"))
+            .arg("sim")
+            .arg(lockbox_file("serial-4.toml"))
+            .args(["--actions", "0", threshold])
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "{threshold} accepted");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains("strictly between 0 and 1"), "{threshold}: {stderr}");
+    }
+}

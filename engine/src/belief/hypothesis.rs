@@ -78,6 +78,8 @@ pub struct HypothesisSpace {
     /// `cell_offset[h]`: where hypothesis `h`'s cells start in a joint's flat count array.
     cell_offset: Vec<usize>,
     n_cells: usize,
+    /// `readers[k]`: the hypotheses with `k` among their parents, whose cell depends on `c_k`.
+    readers: Vec<Vec<usize>>,
 }
 
 impl HypothesisSpace {
@@ -91,9 +93,13 @@ impl HypothesisSpace {
     fn new(model: Model, n_joints: usize, hypotheses: Vec<Hypothesis>) -> HypothesisSpace {
         let mut cell_offset = Vec::with_capacity(hypotheses.len());
         let mut n_cells = 0;
-        for h in &hypotheses {
+        let mut readers = vec![Vec::new(); n_joints];
+        for (index, h) in hypotheses.iter().enumerate() {
             cell_offset.push(n_cells);
             n_cells += h.n_cells();
+            for &k in h.parents() {
+                readers[k as usize].push(index);
+            }
         }
         HypothesisSpace {
             model,
@@ -101,6 +107,7 @@ impl HypothesisSpace {
             hypotheses,
             cell_offset,
             n_cells,
+            readers,
         }
     }
 
@@ -140,6 +147,12 @@ impl HypothesisSpace {
         self.cell_offset[h] + self.hypotheses[h].cell(c)
     }
 
+    /// The hypotheses whose cell depends on joint `k`'s bit: flipping `c_k` moves exactly these
+    /// to another cell (in the 1-to-1 model, "joint `k` decides" alone).
+    pub fn readers(&self, k: usize) -> &[usize] {
+        &self.readers[k]
+    }
+
     /// The range of hypothesis `h`'s cells in a joint's flat count array.
     pub fn cells_of(&self, h: usize) -> std::ops::Range<usize> {
         self.cell_offset[h]..self.cell_offset[h] + self.hypotheses[h].n_cells()
@@ -177,5 +190,6 @@ mod tests {
         assert!(!space.consistent(0, &[1]));
         assert!(space.consistent(2, &[1, 2]) && space.consistent(3, &[1, 2]));
         assert!(!space.consistent(1, &[1, 2]));
+        assert_eq!(space.readers(1), &[2]);
     }
 }

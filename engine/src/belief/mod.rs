@@ -3,19 +3,24 @@
 //! `b(D) = Π_j b(D^j)`: one [`JointBelief`] per joint, each from its own sufficient statistics.
 //! Joints are held behind `Arc`s so that a hypothetical step ([`Belief::outcomes`]) shares every
 //! joint it does not change: it copies `N` pointers and rebuilds one joint, never the history.
+//! The rebuilt joint remembers the joint it was stepped from ([`Origin`]), so that the divergence
+//! and entropy a script reads from an outcome are the closed forms of `step.rs`, the very numbers
+//! the native look-ahead adds up without building any outcome.
 //! The belief does no I/O and knows nothing of scripts or the simulator.
 
 mod hypothesis;
 mod joint;
 pub mod math;
 pub mod prior;
+pub(crate) mod step;
 
 use std::sync::Arc;
 
 use crate::config::Config;
+use step::StepSums;
 
 pub use hypothesis::{Hypothesis, HypothesisSpace, Model, MAX_PARENTS};
-pub use joint::{BetaPrior, BetaPriorError, JointBelief};
+pub use joint::{BetaPrior, BetaPriorError, JointBelief, Origin};
 pub use prior::{Prior, PriorContext, PriorError};
 
 /// The belief `b_t(D)` over every joint's dependency.
@@ -70,7 +75,7 @@ impl Belief {
     ) -> Belief {
         let joints = priors
             .iter()
-            .map(|p| Arc::new(JointBelief::from_prior(&space, p)))
+            .map(|p| Arc::new(JointBelief::from_prior(&space, &beta, p)))
             .collect();
         Belief {
             space,
@@ -117,7 +122,7 @@ impl Belief {
 
     /// `P(ℓ^j = 1 | c, h_t)`.
     pub fn predictive_locked(&self, j: usize, c: Config) -> f64 {
-        self.joints[j].predictive_locked(&self.space, &self.beta, c)
+        self.joints[j].predictive_locked(&self.space, c)
     }
 
     /// `H[b(D^j)]`.
@@ -131,11 +136,62 @@ impl Belief {
     }
 
     /// `KL(b(D^j) ‖ b'(D^j))`.
+    ///
+    /// When `b'`'s joint came from hypothetical steps ([`Belief::outcomes`]), the divergence is
+    /// the one before the last step plus that step's closed form (`StepSums::kl_step` in
+    /// `step.rs`), so it equals, bit for bit, what the native look-ahead adds for the same steps;
+    /// otherwise it is taken from the posteriors.
     pub fn joint_kl(&self, j: usize, other: &Belief) -> f64 {
-        if Arc::ptr_eq(&self.joints[j], &other.joints[j]) {
+        self.kl_toward(&self.joints[j], &other.joints[j])
+    }
+
+    /// `KL(reference ‖ x)`, along `x`'s origin while it has one: for any `reference`,
+    /// `KL(a ‖ b') = KL(a ‖ b) + ln P(ℓ) − Σ_h a_h ln q_h(ℓ)` when `b'` is `b` after one step.
+    fn kl_toward(&self, reference: &Arc<JointBelief>, x: &Arc<JointBelief>) -> f64 {
+        if Arc::ptr_eq(reference, x) {
             return 0.0;
         }
-        self.joints[j].kl(&other.joints[j])
+        match x.origin() {
+            Some(o) => {
+                // The step's divergence from its own parent is kept; from another, recomputed.
+                let step = if Arc::ptr_eq(reference, &o.parent) {
+                    o.kl
+                } else {
+                    self.step_sums(&o.parent, reference, o.config)
+                        .kl_step(o.locked)
+                };
+                self.kl_toward(reference, &o.parent) + step
+            }
+            None => reference.kl(x),
+        }
+    }
+
+    /// The sums of a step from `from` at `c`, divergences measured from `reference`.
+    fn step_sums(&self, from: &JointBelief, reference: &JointBelief, c: Config) -> StepSums {
+        from.step_sums(reference, |h| self.space.cell_index(h, c))
+    }
+
+    /// `E_ℓ KL(self ‖ b')` over the outcomes `b'` of acting on `j` from `b` at `c`: exactly
+    /// `Σ_o o.p * self.kl(o.belief)` over `b.outcomes(j, c)`, term for term, without building
+    /// the outcomes (scripts' `expected_kl`, docs/model.md §3). (Exactly as long as `b`'s joint
+    /// is fewer hypothetical steps from a real belief than an outcome remembers, 8; past that
+    /// an outcome's divergence is taken from its posterior, equal to rounding.)
+    pub fn expected_kl(&self, b: &Belief, j: usize, c: Config) -> f64 {
+        let before = self.joint_kl(j, b);
+        self.step_sums(&b.joints[j], &self.joints[j], c)
+            .score()
+            .expected_with(|step| {
+                // Belief::kl's sum, in joint order, with the stepped joint's divergence.
+                (0..self.n_joints())
+                    .map(|k| {
+                        if k == j {
+                            before + step
+                        } else {
+                            self.joint_kl(k, b)
+                        }
+                    })
+                    .sum()
+            })
     }
 
     /// `KL(b(D) ‖ b'(D)) = Σ_j KL(b(D^j) ‖ b'(D^j))`; joints the two share cost nothing.
@@ -155,21 +211,28 @@ impl Belief {
 
     /// The two hypothetical steps of acting on `j` at configuration `c`: unlocked (`ℓ = 0`, the
     /// joint flips) first, then locked (`ℓ = 1`, nothing moves).
+    ///
+    /// Probabilities and the changed joint's entropy come from the closed forms of `step.rs`, and
+    /// the changed joint remembers this one as its origin (see [`Belief::joint_kl`]).
     pub fn outcomes(&self, j: usize, c: Config) -> [Outcome; 2] {
-        let p_locked = self.predictive_locked(j, c);
-        let step = |locked: bool, probability: f64| {
+        let now = &self.joints[j];
+        let cell = |h| self.space.cell_index(h, c);
+        let sums = now.step_sums(now, cell);
+        let entropy = now.entropy_sums(cell);
+        let p = sums.probabilities();
+        [false, true].map(|locked| {
+            let stepped =
+                JointBelief::stepped(now, &self.space, &self.beta, c, locked, (&sums, &entropy));
             let mut belief = self.clone();
-            belief.observe(j, c, locked);
-            let config = if locked { c } else { c.flipped(j) };
+            belief.joints[j] = Arc::new(stepped);
             Outcome {
                 joint: j,
                 locked,
-                probability,
+                probability: p[locked as usize],
                 belief,
-                config,
+                config: if locked { c } else { c.flipped(j) },
             }
-        };
-        [step(false, 1.0 - p_locked), step(true, p_locked)]
+        })
     }
 
     /// The log posterior of joint `j` recomputed from its counts with `ln Γ` (SPEC §2's formula

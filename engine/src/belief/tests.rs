@@ -278,3 +278,139 @@ fn the_first_observation_of_a_joint_changes_nothing() {
         assert_eq!(before.kl(&o.belief), 0.0);
     }
 }
+
+/// A random belief (N ≤ 8, either prior, α 0.1 or 0.7) and a configuration, for the closed forms.
+fn random_belief(rng: &mut ChaCha8Rng, case: usize) -> (Belief, Config) {
+    let n = rng.gen_range(1..=8);
+    let alpha = if case.is_multiple_of(2) { 0.1 } else { 0.7 };
+    let beta = BetaPrior::symmetric(alpha).unwrap();
+    let mut b = if case.is_multiple_of(3) {
+        Belief::new(
+            Arc::new(HypothesisSpace::one_to_one(n)),
+            beta,
+            &mut Adversarial,
+            &ctx(n),
+        )
+        .unwrap()
+    } else {
+        uniform_belief(n, beta)
+    };
+    // Few distinct configurations, so that cells fill up and some steps are uninformative.
+    let configs: Vec<Config> = (0..3)
+        .map(|_| Config(rng.gen_range(0..1u64 << n)))
+        .collect();
+    for _ in 0..rng.gen_range(0..30) {
+        let c = configs[rng.gen_range(0..configs.len())];
+        b.observe(rng.gen_range(0..n), c, rng.gen_bool(0.5));
+    }
+    (b, configs[rng.gen_range(0..configs.len())])
+}
+
+/// `b` with the observation added by `Belief::observe`: no origin, so divergences to it are
+/// taken from the posteriors, and its entropy is its posterior's.
+fn observed(b: &Belief, j: usize, c: Config, locked: bool) -> Belief {
+    let mut after = b.clone();
+    after.observe(j, c, locked);
+    after
+}
+
+/// `KL(a ‖ b)` from the posteriors, joint by joint.
+fn kl_of_posteriors(a: &Belief, b: &Belief) -> f64 {
+    (0..a.n_joints()).map(|j| a.joint(j).kl(b.joint(j))).sum()
+}
+
+#[test]
+fn outcomes_in_closed_form_equal_the_observed_beliefs() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for case in 0..400 {
+        let (b, c) = random_belief(&mut rng, case);
+        let j = rng.gen_range(0..b.n_joints());
+        let p_locked = b.predictive_locked(j, c);
+        for o in b.outcomes(j, c) {
+            let direct = observed(&b, j, c, o.locked);
+            assert_eq!(o.belief.posterior(j), direct.posterior(j), "case {case}");
+            let p = if o.locked { p_locked } else { 1.0 - p_locked };
+            assert_eq!(o.probability, p);
+            let (kl, kl_direct) = (b.kl(&o.belief), kl_of_posteriors(&b, &direct));
+            assert!(
+                (kl - kl_direct).abs() < 1e-12,
+                "case {case}: {kl} vs {kl_direct}"
+            );
+            let (h, h_direct) = (o.belief.joint_entropy(j), direct.joint_entropy(j));
+            assert!(
+                (h - h_direct).abs() < 1e-12,
+                "case {case}: {h} vs {h_direct}"
+            );
+            assert!(h >= 0.0 && kl >= -1e-15);
+            assert!(Arc::ptr_eq(
+                &o.belief.joint(j).origin().unwrap().parent,
+                &b.joints[j]
+            ));
+        }
+    }
+}
+
+#[test]
+fn divergences_along_chains_of_steps_equal_those_of_the_posteriors() {
+    // Three hypothetical steps, on one joint or several, from b; and from an unrelated belief.
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    for case in 0..300 {
+        let (b, c) = random_belief(&mut rng, case);
+        let n = b.n_joints();
+        let (mut stepped, mut direct, mut at) = (b.clone(), b.clone(), c);
+        for _ in 0..3 {
+            let j = if rng.gen_bool(0.5) {
+                0
+            } else {
+                rng.gen_range(0..n)
+            };
+            let o = stepped.outcomes(j, at)[rng.gen_range(0..2)].clone();
+            direct.observe(j, at, o.locked);
+            stepped = o.belief;
+            at = o.config;
+            let (kl, kl_direct) = (b.kl(&stepped), kl_of_posteriors(&b, &direct));
+            assert!(
+                (kl - kl_direct).abs() < 1e-12,
+                "case {case}: {kl} vs {kl_direct}"
+            );
+            // expected_kl reads the same closed forms as outcomes + kl, exactly.
+            let j2 = rng.gen_range(0..n);
+            let by_outcomes: f64 = stepped
+                .outcomes(j2, at)
+                .iter()
+                .fold(0.0, |e, o| e + o.probability * b.kl(&o.belief));
+            assert_eq!(b.expected_kl(&stepped, j2, at), by_outcomes, "case {case}");
+        }
+        let (other, _) = random_belief(&mut rng, case);
+        if other.n_joints() == n {
+            let o = &other.outcomes(0, c)[1];
+            let direct = observed(&other, 0, c, true);
+            let (kl, kl_direct) = (b.kl(&o.belief), kl_of_posteriors(&b, &direct));
+            assert!(
+                (kl - kl_direct).abs() <= 1e-12 * kl_direct.max(1.0),
+                "case {case}: {kl} vs {kl_direct}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_long_chain_of_steps_remembers_a_few_and_stays_exact() {
+    let mut b = uniform_belief(3, BetaPrior::default());
+    b.observe(0, Config(0), true);
+    let (mut stepped, mut direct) = (b.clone(), b.clone());
+    for t in 0..40 {
+        let c = Config(t % 4);
+        stepped = stepped.outcomes(0, c)[(t % 3 == 0) as usize].belief.clone();
+        direct.observe(0, c, t % 3 == 0);
+    }
+    // The chain of origins is cut every few steps, so it never grows with the script.
+    let mut length = 0;
+    let mut joint = stepped.joint(0);
+    while let Some(o) = joint.origin() {
+        length += 1;
+        joint = &o.parent;
+    }
+    assert!((1..=8).contains(&length), "{length} steps remembered");
+    assert!((b.kl(&stepped) - kl_of_posteriors(&b, &direct)).abs() < 1e-12);
+}

@@ -6,13 +6,12 @@
 //! configuration: look-ahead of any depth is a recursion over `outcomes`. Cloning one (which
 //! Rhai does whenever a value is read) copies a pointer.
 
-use std::cell::RefCell;
 use std::sync::Arc;
 
 use rhai::{Array, Dynamic, Engine, FLOAT, INT};
 
 use super::convert::{float_array, joint, ApiResult};
-use crate::belief::{Belief, JointBelief, Outcome};
+use crate::belief::{Belief, Outcome};
 use crate::config::Config;
 
 /// A configuration as scripts see it: `c[j]` is 0 (closed) or 1 (open); it knows its length.
@@ -103,39 +102,11 @@ impl From<Outcome> for ScriptOutcome {
     }
 }
 
-thread_local! {
-    /// The joint belief changed by a hypothetical step in [`expected_kl`], reused.
-    static SCRATCH: RefCell<Option<JointBelief>> = const { RefCell::new(None) };
-}
-
 /// `E_ℓ KL(b0 ‖ b')` over the two outcomes `b'` of acting on `j` from `b`: exactly
 /// `Σ_o o.p * b0.kl(o.belief)` over `b.outcomes(j)`, term for term, without building the
-/// outcome beliefs (the step is taken on a scratch copy of the one joint it changes).
+/// outcome beliefs ([`Belief::expected_kl`], the closed form the native look-ahead adds too).
 pub fn expected_kl(b0: &Belief, b: &ScriptBelief, j: usize) -> f64 {
-    let (belief, c) = (&*b.belief, b.config);
-    let now = belief.joint(j);
-    let p_locked = belief.predictive_locked(j, c);
-    SCRATCH.with(|cell| {
-        let mut slot = cell.borrow_mut();
-        let scratch = slot.get_or_insert_with(|| now.clone());
-        let mut score = 0.0;
-        for (locked, p) in [(false, 1.0 - p_locked), (true, p_locked)] {
-            scratch.copy_from(now);
-            scratch.observe(belief.space(), belief.beta(), c, locked);
-            // Belief::kl's sum, in joint order, with the changed joint read from the scratch.
-            let kl: f64 = (0..b0.n_joints())
-                .map(|k| {
-                    if k == j {
-                        b0.joint(j).kl(scratch)
-                    } else {
-                        b0.joint_kl(k, belief)
-                    }
-                })
-                .sum();
-            score += p * kl;
-        }
-        score
-    })
+    b0.expected_kl(&b.belief, j, b.config)
 }
 
 fn config_index(c: &ScriptConfig, j: INT) -> ApiResult<usize> {

@@ -29,7 +29,7 @@ pub(crate) fn register(engine: &mut Engine) {
         }
         Ok(total)
     });
-    // `tied(a, b)`: equal within docs/model.md §3's relative tolerance.
+    // `tied(a, b)`: equal within docs/model.md §3's tie tolerance.
     engine.register_fn("tied", |a: FLOAT, b: FLOAT| tied(a, b));
     // `binary_entropy(p)`: H_2(p) in nats.
     engine.register_fn("binary_entropy", |p: FLOAT| binary_entropy(p));

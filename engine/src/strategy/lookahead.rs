@@ -1,14 +1,31 @@
-//! The belief strategies of SPEC §3: `minent`, `maxce`, `maxce2`, `maxce2_full`.
+//! The belief strategies of docs/model.md §3: `minent`, `maxce`, `maxce2`, `maxce2_full`.
 //!
 //! Each scores every joint by an expectation over hypothetical steps and takes the best, after
-//! the untried-first rule. A hypothetical step changes one joint's posterior, so the scores are
-//! computed on scratch copies of single joints (no allocation once warmed up). The arithmetic is
-//! the same, term for term and in the same order, as the shipped scripts that build the score
-//! from `outcomes` and whole-belief `kl`, so native and scripted choices agree exactly.
+//! the untried-first rule. No step is taken to score one: the closed forms of
+//! [`crate::belief::step`] give each outcome's probability, divergence and entropy from sums over
+//! the current posterior and the cached cell predictives, a few dot products per joint.
+//!
+//! The two-step scores need, for every first action `j` and outcome, every joint's one-step
+//! score at the configuration that outcome leaves. A first step changes only joint `j`'s
+//! posterior, and the configuration only in bit `j` (when `j` moved). For any other joint `j′`
+//! only the hypotheses that read bit `j` then change cell, so only their terms of `j′`'s sums
+//! change: each joint's sums at the current configuration are kept as a tree and the changed leaf
+//! is swapped in along one path. (Subtracting the old term and adding the new one would cost
+//! `O(1)` but would not give the bits a fresh sum gives, which is what the scripts compute; the
+//! path costs `log N` merges and keeps every route equal.) After a locked first reading only `j`
+//! changes, and the one-step scores at the current configuration are reused. The second reading
+//! of `j` itself is scored from `j`'s belief after the first, built once per first outcome. In
+//! all `O(N² log N)` additions and `O(N²)` logarithms, where rebuilding a posterior per
+//! hypothetical step took `O(N³)`.
+//!
+//! The arithmetic is the same, term for term and in the same order, as the shipped scripts'
+//! (`outcomes`, whole-belief `kl`, `expected_kl`), which reach the same closed forms through
+//! [`Belief`], so native and scripted choices agree exactly.
 
 use super::{
     choose_max, choose_min, choose_uniform, untried, DecisionContext, Strategy, StrategyError,
 };
+use crate::belief::step::{StepScore, Trees};
 use crate::belief::{Belief, JointBelief};
 use crate::config::Config;
 use crate::rng::TrialRng;
@@ -38,13 +55,21 @@ impl LookaheadRule {
     }
 }
 
-/// A belief strategy with its scratch buffers.
+/// A belief strategy with its scratch buffers (no allocation once warmed up).
 pub struct Lookahead {
     rule: LookaheadRule,
-    /// Scratch for the joint changed by the first hypothetical step.
+    /// Every hypothesis's cell at the configuration scored.
+    cells: Vec<usize>,
+    /// The same after the first step's outcome.
+    cells_after: Vec<usize>,
+    /// Every joint's step sums at the configuration scored, as trees (two-step rules).
+    trees: Trees,
+    /// Every joint's one-step score at the configuration scored (two-step rules).
+    now: Vec<StepScore>,
+    /// The second steps after a first step that moved its joint (two-step rules).
+    moved: Vec<f64>,
+    /// Joint `j`'s belief after the first step, for the second step on `j` itself.
     first: Option<JointBelief>,
-    /// Scratch for the joint changed by the second.
-    second: Option<JointBelief>,
 }
 
 impl Lookahead {
@@ -52,24 +77,105 @@ impl Lookahead {
     pub fn new(rule: LookaheadRule) -> Lookahead {
         Lookahead {
             rule,
+            cells: Vec::new(),
+            cells_after: Vec::new(),
+            trees: Trees::default(),
+            now: Vec::new(),
+            moved: Vec::new(),
             first: None,
-            second: None,
         }
     }
 
     /// The score of every joint under this strategy's rule, into `scores`.
     pub fn score_all(&mut self, belief: &Belief, c: Config, scores: &mut Vec<f64>) {
-        let template = belief.joint(0);
-        let first = self.first.get_or_insert_with(|| template.clone());
-        let second = self.second.get_or_insert_with(|| template.clone());
+        let space = belief.space();
+        self.cells.clear();
+        self.cells
+            .extend((0..space.len()).map(|h| space.cell_index(h, c)));
         scores.clear();
-        for j in 0..belief.n_joints() {
-            let score = match self.rule {
-                LookaheadRule::MinEntropy => expected_entropy_change(belief, j, c, first),
-                LookaheadRule::MaxCrossEntropy => expected_kl(belief, j, c, first),
-                LookaheadRule::PseudoTwoStep => two_step(belief, j, c, first, second, Second::Mean),
-                LookaheadRule::FullTwoStep => two_step(belief, j, c, first, second, Second::Max),
-            };
+        let cells = &self.cells;
+        match self.rule {
+            LookaheadRule::MinEntropy => scores.extend((0..belief.n_joints()).map(|j| {
+                let now = belief.joint(j);
+                let sums = now.step_sums(now, |h| cells[h]);
+                now.expected_entropy_change(&sums, &now.entropy_sums(|h| cells[h]))
+            })),
+            LookaheadRule::MaxCrossEntropy => scores.extend((0..belief.n_joints()).map(|j| {
+                let now = belief.joint(j);
+                now.step_sums(now, |h| cells[h]).score().expected_kl(0.0)
+            })),
+            LookaheadRule::PseudoTwoStep => self.two_step(belief, c, Second::Mean, scores),
+            LookaheadRule::FullTwoStep => self.two_step(belief, c, Second::Max, scores),
+        }
+    }
+
+    /// `E_ℓ1 [mean or max]_j' E_ℓ2 KL(b ‖ b'')` for every first action `j`, where `b''` differs
+    /// from `b` in `D^j` and `D^j'`.
+    fn two_step(&mut self, belief: &Belief, c: Config, how: Second, scores: &mut Vec<f64>) {
+        let (space, beta) = (belief.space(), belief.beta());
+        let n = belief.n_joints();
+        let cells = &self.cells;
+        self.trees.reset(n, space.len());
+        self.now.clear();
+        for k in 0..n {
+            let joint = belief.joint(k);
+            self.trees.build(k, |h| joint.step_leaf(joint, h, cells[h]));
+            self.now.push(self.trees.root(k).score());
+        }
+        // moved[j·n + j']: E_ℓ2 KL(b ‖ b'') for j' ≠ j after j moved (bit j flipped). Taken one
+        // tree at a time, so that each tree is read from the cache for all its paths.
+        self.moved.clear();
+        self.moved.resize(n * n, 0.0);
+        for j2 in 0..n {
+            let other = belief.joint(j2);
+            for j in (0..n).filter(|&j| j != j2) {
+                let c1 = c.flipped(j);
+                let sums = match space.readers(j) {
+                    &[h] => self.trees.root_with(
+                        j2,
+                        h,
+                        other.step_leaf(other, h, space.cell_index(h, c1)),
+                    ),
+                    _ => other.step_sums(other, |h| space.cell_index(h, c1)),
+                };
+                self.moved[j * n + j2] = sums.score().expected_kl(self.now[j].kl[0]);
+            }
+        }
+        let first = self.first.get_or_insert_with(|| belief.joint(0).clone());
+        for j in 0..n {
+            let now_j = belief.joint(j);
+            let step_j = self.now[j];
+            let mut score = 0.0;
+            for locked in [false, true] {
+                let kl_first = step_j.kl[locked as usize];
+                // j' = j: the second reading of j, from j's belief after the first, at the
+                // configuration after (where only the hypotheses reading bit j change cell).
+                self.cells_after.clone_from(cells);
+                if !locked {
+                    for &h in space.readers(j) {
+                        self.cells_after[h] = space.cell_index(h, c.flipped(j));
+                    }
+                }
+                let after = &self.cells_after;
+                first.copy_from(now_j);
+                first.update(space, beta, c, locked);
+                let same = first
+                    .step_sums(now_j, |h| after[h])
+                    .score()
+                    .expected_kl(kl_first);
+                let mut inner = how.start();
+                for j2 in 0..n {
+                    let value = if j2 == j {
+                        same
+                    } else if locked {
+                        self.now[j2].expected_kl(kl_first)
+                    } else {
+                        self.moved[j * n + j2]
+                    };
+                    inner = how.add(inner, value);
+                }
+                score += step_j.p[locked as usize] * how.finish(inner, n);
+            }
             scores.push(score);
         }
     }
@@ -98,43 +204,6 @@ impl Strategy for Lookahead {
     }
 }
 
-/// `out` := joint `j`'s belief after observing `locked` at `c`, starting from `from`.
-#[inline]
-fn step_into(belief: &Belief, from: &JointBelief, c: Config, locked: bool, out: &mut JointBelief) {
-    out.copy_from(from);
-    out.observe(belief.space(), belief.beta(), c, locked);
-}
-
-/// The outcomes of acting at `c` on a joint whose belief is `joint`: (locked, probability,
-/// configuration after), unlocked first, as [`Belief::outcomes`] orders them.
-#[inline]
-fn outcomes(belief: &Belief, joint: &JointBelief, j: usize, c: Config) -> [(bool, f64, Config); 2] {
-    let p_locked = joint.predictive_locked(belief.space(), belief.beta(), c);
-    [(false, 1.0 - p_locked, c.flipped(j)), (true, p_locked, c)]
-}
-
-/// `E_ℓ (H[b'(D^j)] − H[b(D^j)])`.
-fn expected_entropy_change(belief: &Belief, j: usize, c: Config, first: &mut JointBelief) -> f64 {
-    let now = belief.joint(j);
-    let mut score = 0.0;
-    for (locked, p, _) in outcomes(belief, now, j, c) {
-        step_into(belief, now, c, locked, first);
-        score += p * (first.entropy() - now.entropy());
-    }
-    score
-}
-
-/// `E_ℓ KL(b ‖ b')`; only `D^j` changes.
-fn expected_kl(belief: &Belief, j: usize, c: Config, first: &mut JointBelief) -> f64 {
-    let now = belief.joint(j);
-    let mut score = 0.0;
-    for (locked, p, _) in outcomes(belief, now, j, c) {
-        step_into(belief, now, c, locked, first);
-        score += p * now.kl(first);
-    }
-    score
-}
-
 /// How the second action of a two-step look-ahead is taken.
 #[derive(Clone, Copy)]
 enum Second {
@@ -144,49 +213,26 @@ enum Second {
     Max,
 }
 
-/// `E_ℓ1 [mean or max]_j' E_ℓ2 KL(b ‖ b'')`, where `b''` differs from `b` in `D^j` and `D^j'`.
-fn two_step(
-    belief: &Belief,
-    j: usize,
-    c: Config,
-    first: &mut JointBelief,
-    second: &mut JointBelief,
-    how: Second,
-) -> f64 {
-    let n = belief.n_joints();
-    let now_j = belief.joint(j);
-    let mut score = 0.0;
-    for (locked1, p1, c1) in outcomes(belief, now_j, j, c) {
-        step_into(belief, now_j, c, locked1, first);
-        let kl_first = now_j.kl(first);
-        let mut inner = match how {
+impl Second {
+    /// The fold over the second actions, in joint order as the scripts' `sum` and `max` fold.
+    fn start(self) -> f64 {
+        match self {
             Second::Mean => 0.0,
             Second::Max => f64::NEG_INFINITY,
-        };
-        for j2 in 0..n {
-            let mut value = 0.0;
-            if j2 == j {
-                for (locked2, p2, _) in outcomes(belief, first, j2, c1) {
-                    step_into(belief, first, c1, locked2, second);
-                    value += p2 * now_j.kl(second);
-                }
-            } else {
-                let now_j2 = belief.joint(j2);
-                for (locked2, p2, _) in outcomes(belief, now_j2, j2, c1) {
-                    step_into(belief, now_j2, c1, locked2, second);
-                    value += p2 * (kl_first + now_j2.kl(second));
-                }
-            }
-            match how {
-                Second::Mean => inner += value,
-                Second::Max => inner = inner.max(value),
-            }
         }
-        let inner = match how {
-            Second::Mean => inner / n as f64,
-            Second::Max => inner,
-        };
-        score += p1 * inner;
     }
-    score
+
+    fn add(self, acc: f64, value: f64) -> f64 {
+        match self {
+            Second::Mean => acc + value,
+            Second::Max => acc.max(value),
+        }
+    }
+
+    fn finish(self, acc: f64, n: usize) -> f64 {
+        match self {
+            Second::Mean => acc / n as f64,
+            Second::Max => acc,
+        }
+    }
 }

@@ -1,9 +1,18 @@
-//! Strategy tests: tie-breaking, the zero-information start, the expert by hand.
+//! Strategy tests: tie-breaking, the zero-information start, the closed-form scores against
+//! their definitions and against the scripts, the expert by hand.
+
+use std::sync::Arc;
+
+use proptest::prelude::{
+    any, prop, prop_assert, prop_assert_eq, prop_oneof, proptest, Just, ProptestConfig,
+};
+use proptest::strategy::Strategy as _;
 
 use super::*;
-use crate::belief::BetaPrior;
+use crate::belief::prior::Adversarial;
+use crate::belief::{BetaPrior, HypothesisSpace};
 use crate::rng::rng_from_seed;
-use crate::test_support::{chain, description};
+use crate::test_support::{chain, description, line_context};
 use crate::tie::tied;
 use crate::truth::Truth;
 
@@ -12,10 +21,17 @@ fn uniform(n: usize) -> Belief {
 }
 
 #[test]
-fn ties_are_relative_and_broken_uniformly() {
-    assert!(tied(1.0, 1.0 + 1e-13));
-    assert!(!tied(1.0, 1.0 + 1e-10));
+fn ties_have_an_absolute_floor_and_are_broken_uniformly() {
+    assert!(tied(1.0 + 1e-13, 1.0));
+    assert!(!tied(1.0 + 1e-10, 1.0));
     assert!(tied(0.0, 0.0));
+    // Rounding noise around 0 ties: no joint is chosen by it.
+    let mut rng = rng_from_seed(6);
+    let mut seen = [false; 3];
+    for _ in 0..200 {
+        seen[choose_max(&[1.2e-17, -3e-18, 0.0], &mut rng)] = true;
+    }
+    assert_eq!(seen, [true; 3]);
     let mut rng = rng_from_seed(5);
     let mut counts = [0usize; 3];
     for _ in 0..3000 {
@@ -54,9 +70,223 @@ fn before_anything_moved_every_expected_information_is_exactly_zero() {
     assert!(seen.iter().all(|&s| s));
 }
 
+const RULES: [LookaheadRule; 4] = [
+    LookaheadRule::MinEntropy,
+    LookaheadRule::MaxCrossEntropy,
+    LookaheadRule::PseudoTwoStep,
+    LookaheadRule::FullTwoStep,
+];
+
+/// A belief after a random history, and the configuration it is scored at.
+#[derive(Clone, Debug)]
+struct Case {
+    n: usize,
+    adversarial: bool,
+    alpha: f64,
+    history: Vec<(usize, Config, bool)>,
+    config: Config,
+}
+
+impl Case {
+    fn belief(&self) -> Belief {
+        let beta = BetaPrior::symmetric(self.alpha).unwrap();
+        let mut b = if self.adversarial {
+            Belief::new(
+                Arc::new(HypothesisSpace::one_to_one(self.n)),
+                beta,
+                &mut Adversarial,
+                &line_context(self.n),
+            )
+            .unwrap()
+        } else {
+            crate::test_support::uniform_belief(self.n, beta)
+        };
+        for &(j, c, locked) in &self.history {
+            b.observe(j, c, locked);
+        }
+        b
+    }
+}
+
+/// Random N ≤ 8, both priors (the adversarial one has a zero-prior hypothesis per joint), both
+/// α of the reference sweeps, up to 40 observations at random configurations; configurations
+/// are drawn from few bits so that cells fill up and steps repeat configurations.
+fn cases() -> impl proptest::strategy::Strategy<Value = Case> {
+    (1usize..=8, any::<bool>(), prop_oneof![Just(0.1), Just(0.7)])
+        .prop_flat_map(|(n, adversarial, alpha)| {
+            let config = 0u64..(1 << n);
+            let observation = (0..n, config.clone(), any::<bool>());
+            (
+                Just(n),
+                Just(adversarial),
+                Just(alpha),
+                prop::collection::vec(observation, 0..40),
+                config,
+            )
+        })
+        .prop_map(|(n, adversarial, alpha, history, config)| Case {
+            n,
+            adversarial,
+            alpha,
+            history: history
+                .into_iter()
+                .map(|(j, c, locked)| (j, Config(c), locked))
+                .collect(),
+            config: Config(config),
+        })
+}
+
+/// The scores by their definitions, docs/model.md §3: every hypothetical step taken with
+/// `Belief::observe` on a copy (which keeps no origin, so `Belief::kl` between the two is the
+/// divergence of the posteriors and the entropy is the posterior's own), the predictive summed
+/// from the cell counts.
+mod definition {
+    use super::*;
+
+    pub fn predictive(b: &Belief, j: usize, c: Config) -> f64 {
+        let (space, beta) = (b.space(), b.beta());
+        let mut p = 0.0;
+        for (h, &post) in b.posterior(j).iter().enumerate() {
+            if post > 0.0 {
+                let (n1, n0) = b.joint(j).cell_counts(space.cell_index(h, c));
+                p += post * beta.locked_probability(n1, n0);
+            }
+        }
+        p
+    }
+
+    /// `(probability, belief after, configuration after)`, unlocked first.
+    pub fn outcomes(b: &Belief, j: usize, c: Config) -> [(f64, Belief, Config); 2] {
+        let p = predictive(b, j, c);
+        [false, true].map(|locked| {
+            let mut after = b.clone();
+            after.observe(j, c, locked);
+            let probability = if locked { p } else { 1.0 - p };
+            (probability, after, if locked { c } else { c.flipped(j) })
+        })
+    }
+
+    pub fn scores(rule: LookaheadRule, b: &Belief, c: Config) -> Vec<f64> {
+        let n = b.n_joints();
+        (0..n)
+            .map(|j| match rule {
+                LookaheadRule::MinEntropy => outcomes(b, j, c)
+                    .iter()
+                    .map(|(p, after, _)| p * (after.joint_entropy(j) - b.joint_entropy(j)))
+                    .sum(),
+                LookaheadRule::MaxCrossEntropy => outcomes(b, j, c)
+                    .iter()
+                    .map(|(p, after, _)| p * b.kl(after))
+                    .sum(),
+                LookaheadRule::PseudoTwoStep | LookaheadRule::FullTwoStep => outcomes(b, j, c)
+                    .iter()
+                    .map(|(p1, first, c1)| {
+                        let second = (0..n).map(|j2| -> f64 {
+                            outcomes(first, j2, *c1)
+                                .iter()
+                                .map(|(p2, both, _)| p2 * b.kl(both))
+                                .sum()
+                        });
+                        p1 * if rule == LookaheadRule::PseudoTwoStep {
+                            second.sum::<f64>() / n as f64
+                        } else {
+                            second.fold(f64::NEG_INFINITY, f64::max)
+                        }
+                    })
+                    .sum(),
+            })
+            .collect()
+    }
+}
+
+/// The scores as the shipped scripts build them: from `Belief::outcomes`, whole-belief `kl` and
+/// `entropy` (strategies/outcomes/), or with `expected_kl` for the last step (strategies/).
+fn scripted(rule: LookaheadRule, b: &Belief, c: Config, with_expected_kl: bool) -> Vec<f64> {
+    let n = b.n_joints();
+    let one_step = |from: &Belief, j: usize, at: Config| -> f64 {
+        if with_expected_kl {
+            return b.expected_kl(from, j, at);
+        }
+        let mut value = 0.0;
+        for o in from.outcomes(j, at) {
+            value += o.probability * b.kl(&o.belief);
+        }
+        value
+    };
+    (0..n)
+        .map(|j| {
+            let mut score = 0.0;
+            match rule {
+                LookaheadRule::MinEntropy => {
+                    for o in b.outcomes(j, c) {
+                        score += o.probability * (o.belief.joint_entropy(j) - b.joint_entropy(j));
+                    }
+                }
+                LookaheadRule::MaxCrossEntropy => score = one_step(b, j, c),
+                LookaheadRule::PseudoTwoStep | LookaheadRule::FullTwoStep => {
+                    for o1 in b.outcomes(j, c) {
+                        let second: Vec<f64> = (0..n)
+                            .map(|j2| one_step(&o1.belief, j2, o1.config))
+                            .collect();
+                        let mut sum = 0.0;
+                        for &x in &second {
+                            sum += x;
+                        }
+                        score += o1.probability
+                            * if rule == LookaheadRule::PseudoTwoStep {
+                                sum / n as f64
+                            } else {
+                                second.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                            };
+                    }
+                }
+            }
+            score
+        })
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// The closed forms equal the definitions to 1e-12.
+    #[test]
+    fn closed_form_scores_equal_their_definitions(case in cases()) {
+        let b = case.belief();
+        let mut scores = Vec::new();
+        for rule in RULES {
+            Lookahead::new(rule).score_all(&b, case.config, &mut scores);
+            let expected = definition::scores(rule, &b, case.config);
+            for (j, (&got, &want)) in scores.iter().zip(&expected).enumerate() {
+                prop_assert!(
+                    (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                    "{:?}, joint {}: closed form {} vs definition {}", rule, j, got, want
+                );
+            }
+            if rule != LookaheadRule::MinEntropy {
+                prop_assert!(scores.iter().all(|&s| s >= -1e-15), "{:?}: {:?}", rule, scores);
+            }
+        }
+    }
+
+    /// The native scores are, bit for bit, the scripts' (both spellings): they reach the same
+    /// closed forms through `Belief::outcomes`, `Belief::kl` and `Belief::expected_kl`.
+    #[test]
+    fn native_scores_are_the_scripted_ones_bit_for_bit(case in cases()) {
+        let b = case.belief();
+        let mut scores = Vec::new();
+        for rule in RULES {
+            Lookahead::new(rule).score_all(&b, case.config, &mut scores);
+            prop_assert_eq!(&scores, &scripted(rule, &b, case.config, false), "{:?}, outcomes", rule);
+            prop_assert_eq!(&scores, &scripted(rule, &b, case.config, true), "{:?}, expected_kl", rule);
+        }
+    }
+}
+
 #[test]
 fn one_step_scores_match_the_outcomes_api() {
-    // The native fast path must equal the formula built from Belief::outcomes and whole KL.
+    // A hand-made history: the fast path equals the formula built from Belief::outcomes and
+    // whole-belief kl, exactly, and the definition to rounding.
     let mut b = uniform(4);
     let c = Config(0b0001);
     b.observe(0, Config(0), false);
@@ -64,31 +294,17 @@ fn one_step_scores_match_the_outcomes_api() {
     b.observe(1, c, false);
     b.observe(2, Config(0b0011), true);
     let mut scores = Vec::new();
-    Lookahead::new(LookaheadRule::MaxCrossEntropy).score_all(&b, Config(0b0011), &mut scores);
-    for (j, score) in scores.iter().enumerate() {
-        let expected: f64 = b
-            .outcomes(j, Config(0b0011))
-            .iter()
-            .map(|o| o.probability * b.kl(&o.belief))
-            .sum();
-        assert_eq!(*score, expected, "joint {j}");
-    }
-    Lookahead::new(LookaheadRule::FullTwoStep).score_all(&b, Config(0b0011), &mut scores);
-    for (j, score) in scores.iter().enumerate() {
-        let mut expected = 0.0;
-        for o1 in b.outcomes(j, Config(0b0011)) {
-            let mut best = f64::NEG_INFINITY;
-            for j2 in 0..4 {
-                let mut value = 0.0;
-                for o2 in o1.belief.outcomes(j2, o1.config) {
-                    value += o2.probability * b.kl(&o2.belief);
-                }
-                best = best.max(value);
-            }
-            expected += o1.probability * best;
+    for rule in RULES {
+        Lookahead::new(rule).score_all(&b, Config(0b0011), &mut scores);
+        assert_eq!(
+            scores,
+            scripted(rule, &b, Config(0b0011), false),
+            "{rule:?}"
+        );
+        let expected = definition::scores(rule, &b, Config(0b0011));
+        for (got, want) in scores.iter().zip(&expected) {
+            assert!((got - want).abs() < 1e-14, "{rule:?}: {got} vs {want}");
         }
-        assert_eq!(*score, expected, "joint {j}");
-        assert!(*score >= 0.0);
     }
 }
 
