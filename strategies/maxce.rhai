@@ -5,12 +5,8 @@
 // `b.expected_kl(j)` is that expectation over the two hypothetical steps of acting on j:
 // Σ_o o.p * b.kl(o.belief) over b.outcomes(j), computed in one native call (outcomes/maxce.rhai
 // spells the sum out; both choose exactly alike, the one-call form is about twice as fast).
+// The host tries untried joints first, scores every joint with `score` and takes the best.
 
-fn select(ctx) {
-    let untried = ctx.untried(); if !untried.is_empty() { return ctx.choose(untried); }   // untried joints first
-
-    let b = ctx.belief;
-    let scores = [];
-    for j in 0..ctx.n { scores.push(b.expected_kl(j)); }
-    ctx.argmax(scores)
+fn score(ctx, j) {
+    ctx.belief.expected_kl(j)
 }

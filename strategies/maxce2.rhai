@@ -3,23 +3,17 @@
 //     argmax_j  E_ℓ1  (1/N) Σ_j'  E_ℓ2 KL(b ‖ b'')
 //
 // maxce's score taken one hypothetical step later: for each outcome o1 of acting on j, the
-// second action j' (any joint, j included) is random, so its score E_ℓ2 KL(b ‖ b'') =
-// b.expected_kl(o1.belief, j') is averaged. (maxce2_full.rhai takes the max instead.)
+// second action j' (any joint, j included) is random, so maxce's scores from there,
+// look::second_scores(b, o1.belief) (lib/lookahead.rhai), are averaged. (maxce2_full.rhai takes
+// the max instead.) The host tries untried joints first.
 
-fn select(ctx) {
-    let untried = ctx.untried(); if !untried.is_empty() { return ctx.choose(untried); }   // untried joints first
+import "lookahead" as look;
 
+fn score(ctx, j) {
     let b = ctx.belief;
-    let n = ctx.n;
-    let scores = [];
-    for j in 0..n {
-        let score = 0.0;
-        for o1 in b.outcomes(j) {
-            let second = [];
-            for j2 in 0..n { second.push(b.expected_kl(o1.belief, j2)); }   // E_ℓ2 KL(b ‖ b'')
-            score += o1.p * (second.sum() / n);                                 // mean over j'
-        }
-        scores.push(score);
+    let score = 0.0;
+    for o1 in b.outcomes(j) {
+        score += o1.p * (look::second_scores(b, o1.belief).sum() / b.n);   // mean over j'
     }
-    ctx.argmax(scores)
+    score
 }

@@ -1,19 +1,12 @@
 // minent_joint — the literal per-joint reading of the study's entropy formula (docs/model.md §3 extra):
 //
-//     argmin_j  E_ℓ H[b'(D^j)]
+//     argmin_j  E_ℓ H[b'(D^j)]   (the score is its negative, so the host's argmax is that argmin)
 //
 // It compares different joints' entropies, so it prefers joints it is already sure about; compare
-// it with minent.rhai, which subtracts H[b(D^j)] and so scores what the action would teach.
+// it with minent.rhai, which subtracts from H[b(D^j)] and so scores what the action would teach.
 
-fn select(ctx) {
-    let untried = ctx.untried(); if !untried.is_empty() { return ctx.choose(untried); }   // untried joints first
-
-    let b = ctx.belief;
-    let scores = [];
-    for j in 0..ctx.n {
-        let score = 0.0;
-        for o in b.outcomes(j) { score += o.p * o.belief.entropy(j); }
-        scores.push(score);
-    }
-    ctx.argmin(scores)
+fn score(ctx, j) {
+    let expected = 0.0;
+    for o in ctx.belief.outcomes(j) { expected += o.p * o.belief.entropy(j); }
+    -expected
 }

@@ -14,8 +14,9 @@ use lockbox::config::Config;
 use lockbox::experiment::{run_sweep, run_trial, RunOptions, Sweep, TrialSeeds, TrialSetup};
 use lockbox::layout::Layout;
 use lockbox::location::Location;
-use lockbox::sim::SimRobot;
 use lockbox::rng::rng_from_seed;
+use lockbox::robot::{BoxDescription, JointInfo, JointKind, Limit};
+use lockbox::sim::SimRobot;
 use lockbox::strategy::{self, DecisionContext, Strategy};
 use rand::Rng;
 
@@ -28,10 +29,19 @@ fn repo() -> PathBuf {
 
 /// A uniform belief over `n` joints after `observations` random observations.
 fn belief_after(n: usize, observations: usize, seed: u64) -> Belief {
-    let ctx = PriorContext {
-        n_joints: n,
-        locations: (0..n).map(|i| Location::planar(i as f64, 0.0)).collect(),
-    };
+    let joints = (0..n)
+        .map(|i| JointInfo {
+            name: format!("j{i}"),
+            kind: JointKind::Revolute,
+            location: Location::planar(i as f64, 0.0),
+            limits: (0.0, 90.0),
+            open: Limit::Hi,
+        })
+        .collect();
+    let ctx = PriorContext::new(BoxDescription {
+        joints,
+        goals: vec![n - 1],
+    });
     let mut b = Belief::new(
         Arc::new(HypothesisSpace::one_to_one(n)),
         BetaPrior::default(),

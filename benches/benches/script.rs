@@ -12,9 +12,9 @@ use std::sync::Arc;
 use criterion::{criterion_group, criterion_main, Criterion};
 use lockbox::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext};
 use lockbox::config::Config;
-use lockbox::resolve;
 use lockbox::history::Step;
 use lockbox::layout::Layout;
+use lockbox::resolve;
 use lockbox::rng::rng_from_seed;
 use lockbox::robot::Robot;
 use lockbox::script::ScriptLimits;
@@ -41,10 +41,7 @@ struct State {
 fn state() -> State {
     let layout = Layout::load(&repo().join("lockboxes/serial-6.toml")).unwrap();
     let n = layout.n_joints();
-    let ctx = PriorContext {
-        n_joints: n,
-        locations: layout.locations(),
-    };
+    let ctx = PriorContext::new(layout.box_description());
     let mut prior = resolve::prior("uniform").unwrap();
     let mut belief = Belief::new(
         Arc::new(HypothesisSpace::one_to_one(n)),

@@ -6,6 +6,7 @@ mod report;
 mod robot_options;
 mod run;
 mod script;
+mod script_options;
 mod sim;
 mod sweep;
 mod validate;

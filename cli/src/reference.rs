@@ -30,6 +30,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if !path.is_file() {
         anyhow::bail!("{REFERENCE_SWEEP} not found: run `lockbox reference` from the repository root (where README.md is)");
     }
+    crate::script_options::print_to_stderr();
     let sweep = Sweep::load(path)?;
     let summary = crate::sweep::execute(&sweep, &args.out, args.threads, None, false)?;
     let report_dir = lockbox_reports::default_out_dir(&args.out);

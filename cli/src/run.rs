@@ -1,17 +1,20 @@
 //! `lockbox run`: one trial, printed step by step.
 
 use std::fs::File;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
 use lockbox::belief::BetaPrior;
-use lockbox::experiment::results::{write_steps, TrialKey};
-use lockbox::experiment::{run_simulated, TrialSeeds, TrialSetup};
+use lockbox::experiment::results::{write_decisions, write_steps, TrialKey};
+use lockbox::experiment::{run_simulated, TrialRecord, TrialSeeds, TrialSetup};
 use lockbox::layout::Layout;
 use lockbox::resolve;
+use lockbox::script::params::{label, parse_assignment};
+use lockbox::script::{ParamValue, Params};
 
 use crate::robot_options::RobotOptions;
+use crate::script_options::{print_to_stderr, ScriptOptions};
 
 /// Run one trial of a strategy on a lockbox and print every step.
 #[derive(clap::Args)]
@@ -23,9 +26,16 @@ pub struct Args {
     /// `oracle`.
     #[arg(long)]
     strategy: String,
+    /// A parameter of the strategy script, `name=value` (repeatable); the value is read as an
+    /// integer, a float, true/false, or else text.
+    #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_assignment)]
+    params: Vec<(String, ParamValue)>,
     /// Prior: a built-in name or a prior script path.
     #[arg(long, default_value = "uniform")]
     prior: String,
+    /// A parameter of the prior script, `name=value` (repeatable).
+    #[arg(long = "prior-param", value_name = "NAME=VALUE", value_parser = parse_assignment)]
+    prior_params: Vec<(String, ParamValue)>,
     /// Number of actions.
     #[arg(long, default_value_t = 30)]
     steps: usize,
@@ -38,12 +48,15 @@ pub struct Args {
     /// α = β of the Beta prior of every cell.
     #[arg(long, default_value_t = 0.1)]
     alpha: f64,
-    /// Operations one call of a strategy or prior script may take.
-    #[arg(long, default_value_t = lockbox::script::ScriptLimits::DEFAULT_MAX_OPERATIONS)]
-    max_operations: u64,
+    #[command(flatten)]
+    script: ScriptOptions,
     /// Also write the steps as tidy CSV (the columns of steps.csv).
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// Show every candidate joint's score at each step (for strategies that score joints);
+    /// with a FILE, write them there instead, as the rows of decisions.csv.
+    #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = "-")]
+    trace: Option<PathBuf>,
     #[command(flatten)]
     robot: RobotOptions,
 }
@@ -52,21 +65,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let beta = BetaPrior::symmetric(args.alpha).context("--alpha")?;
     let detection = args.robot.detection()?;
     let layout = Layout::load(&args.lockbox)?;
-    // Open the CSV file before the trial runs, so a bad path is said before anything else.
-    let csv_file = match &args.csv {
-        Some(path) => Some(
-            File::create(path)
-                .with_context(|| format!("--csv: cannot create {}", path.display()))?,
-        ),
-        None => None,
-    };
+    // Open the output files before the trial runs, so a bad path is said before anything else.
+    let csv_file = create(args.csv.as_deref(), "--csv")?;
+    let trace_path = args.trace.as_deref().filter(|p| *p != Path::new("-"));
+    let trace_file = create(trace_path, "--trace")?;
     let truth = layout.truth();
-    let limits = lockbox::script::ScriptLimits {
-        max_operations: args.max_operations,
-        ..Default::default()
-    };
-    let mut policy = resolve::policy(&args.strategy, Some(&truth), &limits)?;
-    let mut prior = resolve::prior_with_limits(&args.prior, &limits)?;
+    let limits = args.script.limits();
+    let params = given(&args.params, "--param")?;
+    let prior_params = given(&args.prior_params, "--prior-param")?;
+    print_to_stderr();
+    let mut policy = resolve::policy_with(&args.strategy, &params, Some(&truth), &limits)?;
+    let mut prior = resolve::prior_with(&args.prior, &prior_params, &limits)?;
     let seeds = TrialSeeds {
         sim: args.sim_seed.unwrap_or(args.seed),
         strategy: args.seed,
@@ -76,7 +85,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         steps: args.steps,
         beta,
         seeds,
-        trace: false,
+        trace: args.trace.is_some(),
     };
     let record = run_simulated(
         &layout,
@@ -88,12 +97,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     .with_context(|| format!("trial of {} on {}", args.strategy, args.lockbox.display()))?;
 
     let names = layout.names();
+    let strategy_label = label(&args.strategy, &params);
+    let prior_label = label(&args.prior, &prior_params);
     println!(
-        "{} — {} {}, prior {}, seed {}, α = β = {}, {detection}",
+        "{} — {} {strategy_label}, prior {prior_label}, seed {}, α = β = {}, {detection}",
         layout.name(),
         policy.role.name(),
-        args.strategy,
-        args.prior,
         args.seed,
         args.alpha
     );
@@ -124,6 +133,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             m.entropy,
             shown(m.classified, 3)
         );
+        if args.trace.is_some() && trace_file.is_none() {
+            print_scores(&record, row.step);
+        }
     }
     let last = record.rows.last().expect("row for t = 0").metrics;
     let opened = record
@@ -136,22 +148,69 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         shown(last.kl_truth, 4)
     );
 
+    let key = TrialKey {
+        lockbox: layout.name().to_string(),
+        family: layout.family().to_string(),
+        prior: label(&resolve::display_name(&args.prior), &prior_params),
+        strategy: label(&resolve::display_name(&args.strategy), &params),
+        role: policy.role,
+        trial: 0,
+    };
     if let (Some(path), Some(file)) = (&args.csv, csv_file) {
         // The header comes with the first row, from the row's fields.
         let mut out = csv::Writer::from_writer(file);
-        let key = TrialKey {
-            lockbox: layout.name().to_string(),
-            family: layout.family().to_string(),
-            prior: resolve::display_name(&args.prior),
-            strategy: resolve::display_name(&args.strategy),
-            role: policy.role,
-            trial: 0,
-        };
         write_steps(&mut out, &key, seeds, &record)?;
         out.flush()
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
+    if let (Some(path), Some(file)) = (trace_path, trace_file) {
+        let mut out = csv::Writer::from_writer(file);
+        write_decisions(&mut out, &key, &record)?;
+        out.flush()
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Creates the file an option names, if it names one.
+fn create(path: Option<&Path>, option: &str) -> anyhow::Result<Option<File>> {
+    path.map(|path| {
+        File::create(path).with_context(|| format!("{option}: cannot create {}", path.display()))
+    })
+    .transpose()
+}
+
+/// The parameters given with `option`, each once.
+fn given(assignments: &[(String, ParamValue)], option: &str) -> anyhow::Result<Params> {
+    let mut params = Params::new();
+    for (name, value) in assignments {
+        if params.insert(name.clone(), value.clone()).is_some() {
+            anyhow::bail!("{option} {name}=…: given twice; give each parameter once");
+        }
+    }
+    Ok(params)
+}
+
+/// The scores of the decision that led to row `step` (none for the start, an untried-first
+/// choice or a strategy that does not score), the chosen joint marked `*`.
+fn print_scores(record: &TrialRecord, step: usize) {
+    let Some(scores) = step
+        .checked_sub(1)
+        .and_then(|t| record.decisions.get(t))
+        .filter(|s| !s.is_empty())
+    else {
+        return;
+    };
+    let chosen = record.rows[step].joint;
+    let cells: Vec<String> = scores
+        .iter()
+        .enumerate()
+        .map(|(j, score)| {
+            let mark = if chosen == Some(j) { "*" } else { "" };
+            format!("{j}{mark}: {score:.6}")
+        })
+        .collect();
+    println!("      scores  {}", cells.join("  "));
 }
 
 /// A truth metric with `digits` decimals, or `-` when the truth is unknown.

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use lockbox::driver::run_driver;
-use lockbox::script::ScriptLimits;
+
+use crate::script_options::{print_to_stderr, ScriptOptions};
 
 /// Run a driver script: a Rhai script that loads layouts, drives simulated robots, updates
 /// beliefs and runs trials itself (see scripts/explore.rhai). Its `print` goes to stdout.
@@ -16,18 +17,17 @@ pub struct Args {
     /// Arguments for the script, as its `ARGS` array of strings.
     #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
     args: Vec<String>,
-    /// Operations the script may take (each strategy or prior script it runs gets the same
-    /// limit per call).
-    #[arg(long, default_value_t = ScriptLimits::DEFAULT_MAX_OPERATIONS)]
-    max_operations: u64,
+    /// Limits of the whole run (each strategy or prior script it runs gets the same limits per
+    /// call).
+    #[command(flatten)]
+    script: ScriptOptions,
 }
 
 /// Runs the script, printing what it prints.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let limits = ScriptLimits {
-        max_operations: args.max_operations,
-        ..ScriptLimits::default()
-    };
+    let limits = args.script.limits();
+    // The driver's own print goes to stdout; strategy and prior scripts it runs print to stderr.
+    print_to_stderr();
     let print = |text: &str| {
         let mut out = std::io::stdout().lock();
         // A closed pipe (`| head`) is not an error worth a panic.

@@ -29,6 +29,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    crate::script_options::print_to_stderr();
     let sweep = Sweep::load(&args.file)?;
     let out = args
         .out

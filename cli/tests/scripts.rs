@@ -10,7 +10,6 @@ use lockbox::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext, PriorErr
 use lockbox::driver::{run_driver, DriverError};
 use lockbox::experiment::{run_simulated, TrialError, TrialRecord, TrialSeeds, TrialSetup};
 use lockbox::layout::Layout;
-use lockbox::location::Location;
 use lockbox::resolve::{self, ResolveError};
 use lockbox::rng::derive_seed;
 use lockbox::script::ScriptLimits;
@@ -199,11 +198,11 @@ fn spelled_out_and_expectimax_lookaheads_choose_as_the_native_ones() {
     // strategies/outcomes/ spells the look-ahead out with `outcomes` and whole-belief `kl`;
     // expectimax at depth 1 is maxce and at depth 2 maxce2_full. One trial per layout each.
     let expectimax = std::fs::read_to_string(root().join("strategies/expectimax.rhai")).unwrap();
-    assert!(expectimax.contains("fn depth() { 3 }"));
+    assert!(expectimax.contains("#{ depth: 3 }"));
     let depth = |d: usize| {
         script_file(
             &format!("expectimax-{d}.rhai"),
-            &expectimax.replace("fn depth() { 3 }", &format!("fn depth() {{ {d} }}")),
+            &expectimax.replace("#{ depth: 3 }", &format!("#{{ depth: {d} }}")),
         )
     };
     let twins = [
@@ -266,10 +265,7 @@ fn the_same_seed_gives_the_same_trial_for_every_shipped_script() {
 #[test]
 fn script_priors_give_exactly_the_native_numbers() {
     for layout in layouts() {
-        let ctx = PriorContext {
-            n_joints: layout.n_joints(),
-            locations: layout.locations(),
-        };
+        let ctx = PriorContext::new(layout.box_description());
         for name in ["uniform", "adversarial", "proximity"] {
             let mut native = builtin(name).unwrap();
             let mut script =
@@ -297,10 +293,7 @@ fn script_priors_give_exactly_the_native_numbers() {
 
 #[test]
 fn bad_prior_scripts_are_refused_with_file_position_and_joint() {
-    let ctx = PriorContext {
-        n_joints: 3,
-        locations: (0..3).map(|x| Location::planar(x as f64, 0.0)).collect(),
-    };
+    let ctx = PriorContext::new(serial(3).box_description());
     let weights = |name: &str, text: &str| {
         let path = script_file(name, text);
         resolve::prior(&path)
@@ -452,7 +445,7 @@ fn huge_data_is_refused_where_it_is_built() {
         &m,
         &[
             "huge.rhai:3:7:",
-            "an array larger than the limit of 1048576 elements",
+            "an array larger than the limit of 65536 elements",
         ],
     );
     let small = ScriptLimits {
@@ -505,11 +498,15 @@ fn eval_modules_and_unknown_functions_are_not_available() {
             "not available to scripts",
         ],
     );
+    // A module comes from a lib/ folder above the script, and from nowhere else.
     let e = load_error(
         "import.rhai",
         "import \"os\" as os;\nfn select(ctx) { 0 }\n",
     );
-    assert_has(&e, &["import.rhai:1:1: syntax error", "'import'"]);
+    assert_has(
+        &e,
+        &["import.rhai:1:1: import \"os\": no folder above the script has a lib/ folder"],
+    );
     let m = message(
         "file.rhai",
         "fn select(ctx) {\n    let f = open_file(\"secrets.txt\");\n    0\n}\n",
@@ -1019,7 +1016,7 @@ fn a_strategy_cannot_read_the_truth_and_a_declared_bound_can() {
         .unwrap()
         .to_string();
     assert!(
-        err.contains("odd.rhai: fn bound(): fn bound() returned 42"),
+        err.contains("odd.rhai:1:1: fn bound(): fn bound() returned 42"),
         "{err}"
     );
 }

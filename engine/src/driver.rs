@@ -28,20 +28,14 @@ use crate::rng::{rng_from_seed, TrialRng};
 use crate::robot::{BoxDescription, Observation, Robot};
 use crate::script::context::lock;
 use crate::script::convert::{api_error, joint, ApiResult};
-use crate::script::engine::{self, sandboxed_engine, Entry, ScriptLimits};
+use crate::script::engine::{sandboxed_engine, ScriptLimits};
 use crate::script::errors::{ScriptError, ScriptLoadError};
+use crate::script::guard::Deadline;
+use crate::script::load::{self, Unit};
 use crate::script::locate;
 use crate::script::{ScriptBelief, ScriptConfig};
 use crate::sim::{DetectionMode, SimRobot};
 use crate::strategy::{DecisionContext, Strategy};
-
-/// A driver script has no entry function: its top-level code runs.
-const DRIVER: Entry = Entry {
-    name: "",
-    params: 0,
-    signature: "",
-    role: "driver",
-};
 
 /// Why a driver script failed.
 #[derive(Debug, Error)]
@@ -70,8 +64,10 @@ pub fn run_driver(
     let mut scope = Scope::new();
     let argv: Array = args.iter().map(|a| Dynamic::from(a.clone())).collect();
     scope.push_constant("ARGS", argv);
-    let script = engine::compile(&engine, &scope, &text, &shown, &DRIVER)?;
+    let script = load::compile(&engine, &scope, &text, &shown, &Unit::Driver)?;
     locate::reset();
+    // The whole run is one call: one time limit (strategy scripts it runs get their own).
+    let _deadline = Deadline::start(limits);
     engine
         .run_ast_with_scope(&mut scope, &script.ast)
         .map_err(|err| {
@@ -160,10 +156,7 @@ fn new_belief(
     let beta = BetaPrior::symmetric(alpha).map_err(|e| api_error(format!("new_belief: {e}")))?;
     let mut prior =
         resolve::prior_with_limits(prior, limits).map_err(|e| api_error(e.to_string()))?;
-    let ctx = PriorContext {
-        n_joints: layout.n_joints(),
-        locations: layout.locations(),
-    };
+    let ctx = PriorContext::new(layout.box_description());
     let space = Arc::new(HypothesisSpace::one_to_one(layout.n_joints()));
     let belief =
         Belief::new(space, beta, prior.as_mut(), &ctx).map_err(|e| api_error(e.to_string()))?;
@@ -349,26 +342,35 @@ fn register(engine: &mut Engine, limits: ScriptLimits) {
     });
     // `b.observe(obs)`: adds what the robot perceived (nothing if a phase failed) and moves the
     // belief to the configuration the robot is in now.
-    engine.register_fn("observe", |b: &mut ScriptBelief, obs: ScriptObservation| {
-        let o = &obs.obs;
-        if let Some(locked) = o.perceived_locked {
-            b.observe(o.joint, o.config_before, locked);
-        }
-        b.set_config(o.config_after);
-    });
+    engine.register_fn(
+        "observe",
+        |b: &mut ScriptBelief, obs: ScriptObservation| -> ApiResult<()> {
+            same_box("b.observe(obs)", b.n(), "the observation", obs.n)?;
+            let o = &obs.obs;
+            if let Some(locked) = o.perceived_locked {
+                b.observe(joint(o.joint as INT, b.n())?, o.config_before, locked);
+            }
+            b.set_config(o.config_after);
+            Ok(())
+        },
+    );
     engine.register_fn(
         "metrics",
         |b: ScriptBelief,
          layout: ScriptLayout,
          config: ScriptConfig,
          ever_open: ScriptConfig|
-         -> Map {
-            metrics_map(&metrics::measure(
+         -> ApiResult<Map> {
+            let n = layout.0.n_joints();
+            same_box("metrics(belief, layout, …)", n, "the belief", b.n())?;
+            same_box("metrics(…, config, …)", n, "the configuration", config.n)?;
+            same_box("metrics(…, ever_open)", n, "ever_open", ever_open.n)?;
+            Ok(metrics_map(&metrics::measure(
                 b.belief(),
                 Some(&layout.0.truth()),
                 config.config,
                 EverOpen::starting_at(ever_open.config),
-            ))
+            )))
         },
     );
 
@@ -376,11 +378,17 @@ fn register(engine: &mut Engine, limits: ScriptLimits) {
         .register_type_with_name::<ScriptStrategyHandle>("Strategy")
         .register_get("name", |s: &mut ScriptStrategyHandle| s.name.clone())
         .register_fn("select", |s: &mut ScriptStrategyHandle, b: ScriptBelief, history: Array| -> ApiResult<INT> {
-            let steps: Vec<Step> = history
+            let n = s.description.n_joints();
+            same_box("s.select(belief, history)", n, "the belief", b.n())?;
+            let observations: Vec<ScriptObservation> = history
                 .iter()
-                .map(|h| h.clone().try_cast::<ScriptObservation>().map(|o| o.step()))
+                .map(|h| h.clone().try_cast::<ScriptObservation>())
                 .collect::<Option<_>>()
                 .ok_or_else(|| api_error("s.select(belief, history): history must be an array of the observations robot.actuate returned"))?;
+            for o in &observations {
+                same_box("s.select(belief, history)", n, "an observation of the history", o.n)?;
+            }
+            let steps: Vec<Step> = observations.iter().map(ScriptObservation::step).collect();
             let ctx = DecisionContext { belief: b.belief(), config: b.config(), step: steps.len(), history: &steps, description: &s.description };
             let mut guard = lock(&s.inner);
             let (strategy, rng) = &mut *guard;
@@ -429,6 +437,18 @@ fn register(engine: &mut Engine, limits: ScriptLimits) {
     engine.register_fn("closed_config", |layout: ScriptLayout| {
         ScriptConfig::new(Config::CLOSED, layout.0.n_joints())
     });
+}
+
+/// Refuses `what` of a box of `got` joints where one of `n` joints is needed (a driver mixing
+/// the beliefs, observations or layouts of two boxes).
+fn same_box(call: &str, n: usize, what: &str, got: usize) -> ApiResult<()> {
+    if n == got {
+        return Ok(());
+    }
+    Err(api_error(format!(
+        "{call}: {what} is of a box with {got} joints, and this needs one with {n}: are two \
+         layouts mixed up?"
+    )))
 }
 
 fn describe_observation(o: &mut ScriptObservation) -> String {

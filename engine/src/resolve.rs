@@ -5,7 +5,8 @@
 //! current directory); anything else is a native name. A policy is a strategy or a bound
 //! ([`Role`]); only a bound is handed the truth, and only here. Scripts are compiled once per
 //! thread and run on that thread's engine ([`crate::script::engine`]), so resolving per trial
-//! inside a parallel sweep is cheap.
+//! inside a parallel sweep is cheap. Parameters ([`Params`]) go to scripts, which declare them;
+//! a native strategy or prior takes none.
 
 use std::path::Path;
 
@@ -13,7 +14,9 @@ use thiserror::Error;
 
 use crate::belief::prior::{self, Prior, BUILTIN_PRIORS};
 use crate::bound::{self, NATIVE_BOUNDS};
-use crate::script::{is_script_path, ScriptLimits, ScriptLoadError, ScriptPrior, ScriptStrategy};
+use crate::script::{
+    is_script_path, Params, ScriptLimits, ScriptLoadError, ScriptPrior, ScriptStrategy,
+};
 use crate::strategy::{self, Role, Strategy, NATIVE_STRATEGIES};
 use crate::truth::Truth;
 
@@ -48,6 +51,16 @@ pub enum ResolveError {
     /// without the function its role needs.
     #[error(transparent)]
     Script(#[from] ScriptLoadError),
+    /// Parameters given to a native strategy or prior.
+    #[error("{kind} {name:?} is built in and takes no parameters (scripts declare theirs with fn params()); remove {given}")]
+    NativeParams {
+        /// `strategy` or `prior`.
+        kind: &'static str,
+        /// The name as written.
+        name: String,
+        /// The parameters given, comma-separated.
+        given: String,
+    },
     /// A bound asked for where the truth is unknown.
     #[error("{name:?} is a bound: it plans under the box's true mechanism, which this run does not have (give a layout whose rules are the truth, or use a strategy)")]
     BoundWithoutTruth {
@@ -64,11 +77,21 @@ pub fn policy(
     truth: Option<&Truth>,
     limits: &ScriptLimits,
 ) -> Result<Policy, ResolveError> {
+    policy_with(spec, &Params::new(), truth, limits)
+}
+
+/// The policy named `spec` given parameters `params` (a script's, which it must declare).
+pub fn policy_with(
+    spec: &str,
+    params: &Params,
+    truth: Option<&Truth>,
+    limits: &ScriptLimits,
+) -> Result<Policy, ResolveError> {
     let without_truth = || ResolveError::BoundWithoutTruth {
         name: spec.to_string(),
     };
     if is_script_path(spec) {
-        let script = ScriptStrategy::load(Path::new(spec), limits)?;
+        let script = ScriptStrategy::load_with(Path::new(spec), params, limits)?;
         let role = script.role();
         let script = match role {
             Role::Strategy => script,
@@ -79,6 +102,7 @@ pub fn policy(
             role,
         });
     }
+    no_params("strategy", spec, params)?;
     if let Some(strategy) = strategy::native(spec) {
         return Ok(Policy {
             strategy,
@@ -109,12 +133,26 @@ fn known_policies() -> String {
         .join(", ")
 }
 
-/// Whether `spec` names a strategy or a bound, checked without a box: a script is loaded (so a
-/// missing file or a syntax error shows here), nothing is run but a script's `fn bound()`.
-pub fn role_of(spec: &str, limits: &ScriptLimits) -> Result<Role, ResolveError> {
-    if is_script_path(spec) {
-        return Ok(ScriptStrategy::load(Path::new(spec), limits)?.role());
+/// Refuses parameters for the built-in `spec`.
+fn no_params(kind: &'static str, spec: &str, params: &Params) -> Result<(), ResolveError> {
+    if params.is_empty() {
+        return Ok(());
     }
+    Err(ResolveError::NativeParams {
+        kind,
+        name: spec.to_string(),
+        given: params.keys().cloned().collect::<Vec<_>>().join(", "),
+    })
+}
+
+/// Whether `spec` names a strategy or a bound, checked without a box: a script is loaded (so a
+/// missing file or a syntax error shows here), nothing is run but a script's declarations
+/// (`fn bound()`, `fn untried_first()`, `fn params()`, against which `params` are checked).
+pub fn role_of(spec: &str, params: &Params, limits: &ScriptLimits) -> Result<Role, ResolveError> {
+    if is_script_path(spec) {
+        return Ok(ScriptStrategy::load_with(Path::new(spec), params, limits)?.role());
+    }
+    no_params("strategy", spec, params)?;
     if NATIVE_STRATEGIES.contains(&spec) {
         Ok(Role::Strategy)
     } else if NATIVE_BOUNDS.contains(&spec) {
@@ -137,9 +175,25 @@ pub fn prior_with_limits(
     spec: &str,
     limits: &ScriptLimits,
 ) -> Result<Box<dyn Prior + Send>, ResolveError> {
+    prior_with(spec, &Params::new(), limits)
+}
+
+/// The prior named `spec` given parameters `params` (a script's, which it must declare); a
+/// script runs within `limits`. Loading checks the name, the script and the parameters, and
+/// computes no weights, so it also serves to check a prior before any trial.
+pub fn prior_with(
+    spec: &str,
+    params: &Params,
+    limits: &ScriptLimits,
+) -> Result<Box<dyn Prior + Send>, ResolveError> {
     if is_script_path(spec) {
-        return Ok(Box::new(ScriptPrior::load(Path::new(spec), limits)?));
+        return Ok(Box::new(ScriptPrior::load_with(
+            Path::new(spec),
+            params,
+            limits,
+        )?));
     }
+    no_params("prior", spec, params)?;
     prior::builtin(spec).ok_or_else(|| ResolveError::UnknownPrior {
         name: spec.to_string(),
         known: BUILTIN_PRIORS.join(", "),

@@ -27,10 +27,8 @@ pub fn chain(n: usize) -> Truth {
 
 /// The prior context of `n` joints on a line, one unit apart.
 pub fn line_context(n: usize) -> PriorContext {
-    PriorContext {
-        n_joints: n,
-        locations: (0..n).map(|i| Location::planar(i as f64, 0.0)).collect(),
-    }
+    let line: Vec<[f64; 2]> = (0..n).map(|i| [i as f64, 0.0]).collect();
+    PriorContext::new(description(&line))
 }
 
 /// A box of revolute joints at `locations` (0–90°, open at 90), the last joint the goal.

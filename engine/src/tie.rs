@@ -16,7 +16,9 @@ pub fn tied(a: f64, b: f64) -> bool {
 
 /// The indices of `values` tied with `best`, in order.
 pub fn tied_with(values: &[f64], best: f64) -> Vec<usize> {
-    (0..values.len()).filter(|&i| tied(values[i], best)).collect()
+    (0..values.len())
+        .filter(|&i| tied(values[i], best))
+        .collect()
 }
 
 #[cfg(test)]

@@ -7,20 +7,35 @@
 use thiserror::Error;
 
 use crate::location::Location;
+use crate::robot::BoxDescription;
 
-/// What a prior may know about the box: its size and where the joints are (never its rules).
+/// What a prior may know about the box: its public description — joints (names, kinds, ranges,
+/// open limits, locations) and goals — never its rules.
 #[derive(Clone, Debug)]
 pub struct PriorContext {
-    /// Number of joints `N`.
-    pub n_joints: usize,
-    /// Joint locations `p_j` (any unit).
-    pub locations: Vec<Location>,
+    /// The box's public description.
+    pub description: BoxDescription,
 }
 
 impl PriorContext {
+    /// The context of a box described by `description`.
+    pub fn new(description: BoxDescription) -> PriorContext {
+        PriorContext { description }
+    }
+
+    /// Number of joints `N`.
+    pub fn n_joints(&self) -> usize {
+        self.description.n_joints()
+    }
+
+    /// Joint locations `p_j` (any unit).
+    pub fn locations(&self) -> Vec<Location> {
+        self.description.locations()
+    }
+
     /// Euclidean distance `‖p_i − p_k‖`.
     pub fn distance(&self, i: usize, k: usize) -> f64 {
-        self.locations[i].distance(&self.locations[k])
+        self.description.distance(i, k)
     }
 }
 
@@ -70,6 +85,16 @@ pub enum PriorError {
         prior: String,
         /// The joint concerned.
         joint: usize,
+    },
+    /// Weights whose sum overflows (or that normalise to nothing).
+    #[error("prior {prior:?} gave weights for joint {joint} that sum to {total}, too large to normalise; only their ratios matter, so scale them down (e.g. divide by the largest)")]
+    Overflow {
+        /// The prior's name.
+        prior: String,
+        /// The joint concerned.
+        joint: usize,
+        /// Their sum.
+        total: f64,
     },
     /// A prior that cannot be formed for this box.
     #[error("prior {prior:?} cannot be used here: {reason}")]
@@ -140,6 +165,15 @@ pub fn validated_weights(
     for w in &mut weights {
         *w /= total;
     }
+    // Finite weights can still sum to infinity (1e308 each): then every normalised weight is
+    // 0 and the belief would be NaN. Only the ratios matter, so smaller weights do.
+    if !weights.iter().any(|&w| w > 0.0) || !total.is_finite() {
+        return Err(PriorError::Overflow {
+            prior: prior.into(),
+            joint: j,
+            total,
+        });
+    }
     Ok(weights)
 }
 
@@ -164,7 +198,7 @@ impl Prior for Uniform {
         "uniform"
     }
     fn weights(&mut self, ctx: &PriorContext, _j: usize) -> Result<Vec<f64>, PriorError> {
-        Ok(vec![1.0 / (ctx.n_joints + 1) as f64; ctx.n_joints + 1])
+        Ok(vec![1.0 / (ctx.n_joints() + 1) as f64; ctx.n_joints() + 1])
     }
 }
 
@@ -176,7 +210,7 @@ impl Prior for Adversarial {
         "adversarial"
     }
     fn weights(&mut self, ctx: &PriorContext, j: usize) -> Result<Vec<f64>, PriorError> {
-        let n = ctx.n_joints;
+        let n = ctx.n_joints();
         let mut w = vec![0.0; n + 1];
         w[0] = 0.7;
         if n > 1 {
@@ -196,7 +230,7 @@ impl Prior for Proximity {
         "proximity"
     }
     fn weights(&mut self, ctx: &PriorContext, j: usize) -> Result<Vec<f64>, PriorError> {
-        let n = ctx.n_joints;
+        let n = ctx.n_joints();
         let mut w = vec![0.0; n + 1];
         w[0] = 0.7;
         let mut total = 0.0;
@@ -227,10 +261,11 @@ mod tests {
     use super::*;
 
     fn ctx3() -> PriorContext {
-        PriorContext {
-            n_joints: 3,
-            locations: [0.0, 1.0, 3.0].map(|x| Location::planar(x, 0.0)).to_vec(),
-        }
+        PriorContext::new(crate::test_support::description(&[
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [3.0, 0.0],
+        ]))
     }
 
     #[test]
@@ -271,6 +306,16 @@ mod tests {
             validated_weights("p", 0, 2, vec![0.0, 0.0]),
             Err(PriorError::AllZero { .. })
         ));
+        assert!(matches!(
+            validated_weights("p", 0, 3, vec![1e308; 3]),
+            Err(PriorError::Overflow { .. })
+        ));
+        // Large but summable weights are fine.
+        let big = 2f64.powi(1020);
+        assert_eq!(
+            validated_weights("p", 0, 2, vec![big, 3.0 * big]).unwrap(),
+            vec![0.25, 0.75]
+        );
         let err = validated_weights("mine", 2, 2, vec![0.0, -0.5])
             .unwrap_err()
             .to_string();

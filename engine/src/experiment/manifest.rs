@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::sweep::Sweep;
-use crate::resolve::display_name;
+use crate::script::Params;
 
 /// One lockbox as the manifest lists it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -88,10 +88,32 @@ pub struct Manifest {
     pub prior_specs: Vec<String>,
     /// Strategy specs as resolved.
     pub strategy_specs: Vec<String>,
+    /// The parameters each prior is given (left out when none is).
+    #[serde(default, skip_serializing_if = "no_params")]
+    pub prior_params: Vec<Params>,
+    /// The parameters each strategy is given (left out when none is).
+    #[serde(default, skip_serializing_if = "no_params")]
+    pub strategy_params: Vec<Params>,
     /// How each trial's seeds derive from the sweep seed.
     pub seed_derivation: String,
     /// The shard this folder holds, or `None` for a whole sweep.
     pub shard: Option<Shard>,
+}
+
+/// Whether no entry has parameters (the manifest then leaves the key out, as before parameters
+/// existed).
+fn no_params(params: &[Params]) -> bool {
+    params.iter().all(Params::is_empty)
+}
+
+/// The parameters of each entry, in order (empty when none has any).
+fn params_of(entries: &[super::sweep::SweepEntry]) -> Vec<Params> {
+    let params: Vec<Params> = entries.iter().map(|e| e.params.clone()).collect();
+    if no_params(&params) {
+        Vec::new()
+    } else {
+        params
+    }
 }
 
 impl Manifest {
@@ -117,10 +139,12 @@ impl Manifest {
                     joints: l.layout.n_joints(),
                 })
                 .collect(),
-            priors: sweep.priors.iter().map(|s| display_name(s)).collect(),
-            strategies: sweep.strategies.iter().map(|s| display_name(s)).collect(),
-            prior_specs: sweep.priors.clone(),
-            strategy_specs: sweep.strategies.clone(),
+            priors: sweep.priors.iter().map(|p| p.label.clone()).collect(),
+            strategies: sweep.strategies.iter().map(|s| s.label.clone()).collect(),
+            prior_specs: sweep.priors.iter().map(|p| p.spec.clone()).collect(),
+            strategy_specs: sweep.strategies.iter().map(|s| s.spec.clone()).collect(),
+            prior_params: params_of(&sweep.priors),
+            strategy_params: params_of(&sweep.strategies),
             seed_derivation: Sweep::SEED_DERIVATION.to_string(),
             shard,
         }

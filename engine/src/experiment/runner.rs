@@ -23,7 +23,7 @@ use super::store::{
 };
 use super::sweep::{Sweep, TrialPlan, MAX_RESULTS_BYTES};
 use super::trial::{run_trial, TrialRecord, TrialSetup};
-use crate::resolve::{self, display_name};
+use crate::resolve;
 use crate::rng::rng_from_seed;
 use crate::sim::SimRobot;
 use crate::truth::Truth;
@@ -133,8 +133,8 @@ pub fn trial_label(sweep: &Sweep, plan: &TrialPlan) -> String {
     format!(
         "trial {} / {} / {} / #{}",
         sweep.lockboxes[plan.lockbox].layout.name(),
-        display_name(&sweep.priors[plan.prior]),
-        display_name(&sweep.strategies[plan.strategy]),
+        sweep.priors[plan.prior].label,
+        sweep.strategies[plan.strategy].label,
         plan.trial
     )
 }
@@ -144,8 +144,8 @@ fn key_of(sweep: &Sweep, plan: &TrialPlan) -> TrialKey {
     TrialKey {
         lockbox: layout.name().to_string(),
         family: layout.family().to_string(),
-        prior: display_name(&sweep.priors[plan.prior]),
-        strategy: display_name(&sweep.strategies[plan.strategy]),
+        prior: sweep.priors[plan.prior].label.clone(),
+        strategy: sweep.strategies[plan.strategy].label.clone(),
         role: sweep.roles[plan.strategy],
         trial: plan.trial,
     }
@@ -160,11 +160,13 @@ fn run_planned(
 ) -> Result<TrialRecord, String> {
     let attempt = || -> Result<TrialRecord, String> {
         let lockbox = &sweep.lockboxes[plan.lockbox];
-        let mut prior = resolve::prior_with_limits(&sweep.priors[plan.prior], &sweep.limits)
+        let prior = &sweep.priors[plan.prior];
+        let mut prior = resolve::prior_with(&prior.spec, &prior.params, &sweep.limits)
             .map_err(|e| e.to_string())?;
         let truth = &truths[plan.lockbox];
+        let strategy = &sweep.strategies[plan.strategy];
         let mut policy =
-            resolve::policy(&sweep.strategies[plan.strategy], Some(truth), &sweep.limits)
+            resolve::policy_with(&strategy.spec, &strategy.params, Some(truth), &sweep.limits)
                 .map_err(|e| e.to_string())?;
         let seeds = sweep.seeds(plan);
         let setup = TrialSetup {

@@ -6,20 +6,26 @@
 //! description = "A few seconds: two layouts, two priors, three strategies."
 //! lockboxes = ["../lockboxes/serial-4.toml", "../lockboxes/robot.toml"]   # paths or globs
 //! priors = ["uniform", "adversarial"]             # built-in names or prior scripts
-//! strategies = ["random", "maxce", "../strategies/infogain.rhai"]
+//! strategies = [
+//!   "random", "maxce", "../strategies/infogain.rhai",
+//!   { script = "../strategies/ucb.rhai", params = { c = [0.1, 0.5, 1.0] } },  # a grid: 3 policies
+//! ]
 //! trials = 3        # per lockbox × prior × strategy
 //! steps = 30        # actions per trial
 //! seed = 1          # the sweep seed; every trial's seeds derive from it
 //! alpha = 0.1       # α = β of the cells' Beta prior (default 0.1)
 //! max_operations = 50_000_000   # per script call (default: ScriptLimits' default)
+//! max_seconds = 10              # wall-clock seconds per script call (default 10)
 //! detection = "force"           # how the simulated robot perceives a lock: force or tracking
 //! threshold = 0.5               # its threshold (default 0.5 for force, 0.1 for tracking)
 //! ```
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 use sha2::{Digest, Sha256};
+use std::ops::Range;
 use thiserror::Error;
 use toml::Spanned;
 
@@ -27,7 +33,8 @@ use crate::belief::BetaPrior;
 use crate::layout::Layout;
 use crate::resolve::{self, display_name};
 use crate::rng::derive_seed;
-use crate::script::{is_script_path as is_script, ScriptLimits};
+use crate::script::params::label;
+use crate::script::{is_script_path as is_script, ParamValue, Params, ScriptLimits};
 use crate::sim::DetectionMode;
 use crate::strategy::Role;
 use crate::toml_position::{Locator, Positioned};
@@ -99,8 +106,8 @@ struct RawSweep {
     #[serde(default)]
     description: String,
     lockboxes: Spanned<Vec<Spanned<String>>>,
-    priors: Spanned<Vec<Spanned<String>>>,
-    strategies: Spanned<Vec<Spanned<String>>>,
+    priors: Spanned<Vec<Spanned<toml::Value>>>,
+    strategies: Spanned<Vec<Spanned<toml::Value>>>,
     trials: Spanned<i64>,
     #[serde(default = "default_steps")]
     steps: Spanned<i64>,
@@ -109,6 +116,7 @@ struct RawSweep {
     #[serde(default = "default_alpha")]
     alpha: Spanned<f64>,
     max_operations: Option<Spanned<i64>>,
+    max_seconds: Option<Spanned<f64>>,
     detection: Option<Spanned<String>>,
     threshold: Option<Spanned<f64>>,
 }
@@ -130,6 +138,29 @@ pub struct SweepLockbox {
     pub layout: Layout,
 }
 
+/// A strategy or prior of a sweep: what to resolve, with which parameters, and its label.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepEntry {
+    /// The spec resolved against the sweep file: a built-in name or a script path.
+    pub spec: String,
+    /// The parameters it is given (none for a built-in).
+    pub params: Params,
+    /// Its name in results, seeds and reports: the name or file stem, with the parameters given,
+    /// `ucb(c=0.1)`.
+    pub label: String,
+}
+
+impl SweepEntry {
+    /// An entry without parameters.
+    pub fn plain(spec: &str) -> SweepEntry {
+        SweepEntry {
+            spec: spec.to_string(),
+            params: Params::new(),
+            label: display_name(spec),
+        }
+    }
+}
+
 /// A validated sweep.
 #[derive(Clone, Debug)]
 pub struct Sweep {
@@ -139,10 +170,10 @@ pub struct Sweep {
     pub description: String,
     /// The lockboxes, in file order (globs expanded in sorted order, duplicates dropped).
     pub lockboxes: Vec<SweepLockbox>,
-    /// Prior specs resolved against the sweep file (names stay names).
-    pub priors: Vec<String>,
-    /// Strategy specs resolved against the sweep file (bounds among them).
-    pub strategies: Vec<String>,
+    /// The priors, resolved against the sweep file (names stay names), grids expanded.
+    pub priors: Vec<SweepEntry>,
+    /// The strategies (bounds among them), resolved against the sweep file, grids expanded.
+    pub strategies: Vec<SweepEntry>,
     /// Whether each of [`Sweep::strategies`] is a strategy or a bound.
     pub roles: Vec<Role>,
     /// Trials per lockbox × prior × strategy.
@@ -221,6 +252,10 @@ impl Sweep {
         if let Some(ops) = &raw.max_operations {
             limits.max_operations = positive(ops, "max_operations")? as u64;
         }
+        if let Some(seconds) = &raw.max_seconds {
+            limits.max_seconds = ScriptLimits::check_seconds(*seconds.get_ref())
+                .map_err(|e| invalid(seconds.span(), format!("key `max_seconds`: {e}")))?;
+        }
         let steps = positive(&raw.steps, "steps")?;
         if steps > MAX_STEPS {
             return Err(invalid(
@@ -296,46 +331,59 @@ impl Sweep {
                 });
             }
         }
-        let specs = |list: &Spanned<Vec<Spanned<String>>>,
-                     key: &str|
-         -> Result<Vec<String>, SweepError> {
+        let entries = |list: &Spanned<Vec<Spanned<toml::Value>>>,
+                       key: &str|
+         -> Result<Vec<(SweepEntry, Range<usize>)>, SweepError> {
             if list.get_ref().is_empty() {
                 return Err(invalid(
                     list.span(),
                     format!("key `{key}`: name at least one"),
                 ));
             }
-            let mut out: Vec<String> = Vec::new();
+            let mut out: Vec<(SweepEntry, Range<usize>)> = Vec::new();
             for entry in list.get_ref() {
-                let spec = entry.get_ref().trim();
-                let resolved = if is_script(spec) {
-                    base.join(spec).to_string_lossy().to_string()
-                } else {
-                    spec.to_string()
-                };
-                if is_script(spec) && !Path::new(&resolved).is_file() {
-                    return Err(invalid(entry.span(), format!("key `{key}`: script {spec:?} not found (looked at {resolved}; paths are relative to the sweep file)")));
+                let expanded = entry_policies(entry.get_ref(), &base)
+                    .map_err(|message| invalid(entry.span(), format!("key `{key}`: {message}")))?;
+                for policy in expanded {
+                    if is_script(&policy.spec) && !Path::new(&policy.spec).is_file() {
+                        return Err(invalid(entry.span(), format!("key `{key}`: script {:?} not found (paths are relative to the sweep file)", policy.spec)));
+                    }
+                    if out.iter().any(|(o, _)| o.label == policy.label) {
+                        return Err(invalid(entry.span(), format!("key `{key}`: {:?} appears twice (or two scripts share the name; results tell policies apart by name)", policy.label)));
+                    }
+                    out.push((policy, entry.span()));
                 }
-                if out
-                    .iter()
-                    .any(|o| display_name(o) == display_name(&resolved))
-                {
-                    return Err(invalid(entry.span(), format!("key `{key}`: {spec:?} appears twice (or two scripts share the name {:?})", display_name(&resolved))));
-                }
-                out.push(resolved);
             }
             Ok(out)
         };
-        let priors = specs(&raw.priors, "priors")?;
-        let strategies = specs(&raw.strategies, "strategies")?;
+        let priors = entries(&raw.priors, "priors")?;
+        for (prior, span) in &priors {
+            resolve::prior_with(&prior.spec, &prior.params, &limits)
+                .map_err(|e| invalid(span.clone(), format!("key `priors`: {e}")))?;
+        }
+        let strategies = entries(&raw.strategies, "strategies")?;
         let mut roles = Vec::with_capacity(strategies.len());
-        for (spec, entry) in strategies.iter().zip(raw.strategies.get_ref()) {
-            let role = resolve::role_of(spec, &limits)
-                .map_err(|e| invalid(entry.span(), format!("key `strategies`: {e}")))?;
+        for (strategy, span) in &strategies {
+            let role = resolve::role_of(&strategy.spec, &strategy.params, &limits)
+                .map_err(|e| invalid(span.clone(), format!("key `strategies`: {e}")))?;
             roles.push(role);
         }
-        for spec in priors.iter().chain(&strategies).filter(|s| is_script(s)) {
-            hasher.update(std::fs::read(spec).unwrap_or_default());
+        let priors: Vec<SweepEntry> = priors.into_iter().map(|(p, _)| p).collect();
+        let strategies: Vec<SweepEntry> = strategies.into_iter().map(|(s, _)| s).collect();
+        let mut hashed: Vec<PathBuf> = Vec::new();
+        for entry in priors
+            .iter()
+            .chain(&strategies)
+            .filter(|e| is_script(&e.spec))
+        {
+            for file in crate::script::engine::script_files(Path::new(&entry.spec), &limits)
+                .unwrap_or_default()
+            {
+                if !hashed.contains(&file) {
+                    hasher.update(std::fs::read(&file).unwrap_or_default());
+                    hashed.push(file);
+                }
+            }
         }
         let combinations = lockboxes.len() * priors.len() * strategies.len();
         if combinations.checked_mul(trials).is_none() {
@@ -407,14 +455,123 @@ impl Sweep {
                 self.seed,
                 &[
                     lockbox,
-                    &display_name(&self.priors[plan.prior]),
-                    &display_name(&self.strategies[plan.strategy]),
+                    &self.priors[plan.prior].label,
+                    &self.strategies[plan.strategy].label,
                     &trial,
                 ],
             ),
         }
     }
 
-    /// How seeds are derived, in words for the manifest.
+    /// How seeds are derived, in words for the manifest (prior and strategy are their labels).
     pub const SEED_DERIVATION: &'static str = "sim_seed = derive_seed(seed, [lockbox, \"sim\", trial]); seed = derive_seed(seed, [lockbox, prior, strategy, trial]); derive_seed is FNV-1a over the labels then SplitMix64 (engine/src/rng.rs); generators are ChaCha8";
+}
+
+/// The policies of one `strategies` or `priors` entry: a name or script path (one), or a table
+/// `{ script = "…", params = { … } }` / `{ name = "…" }`, whose list-valued parameters are the
+/// axes of a grid (one policy per combination, names in order, values as listed). `base` is the
+/// sweep file's folder.
+fn entry_policies(entry: &toml::Value, base: &Path) -> Result<Vec<SweepEntry>, String> {
+    let resolved = |spec: &str| {
+        if is_script(spec) {
+            base.join(spec).to_string_lossy().to_string()
+        } else {
+            spec.to_string()
+        }
+    };
+    let table = match entry {
+        toml::Value::String(spec) => return Ok(vec![SweepEntry::plain(&resolved(spec.trim()))]),
+        toml::Value::Table(table) => table,
+        other => {
+            return Err(format!(
+                "{other} is not a name, a script path or a table such as {{ script = \"../strategies/mine.rhai\", params = {{ c = [0.1, 0.5] }} }}"
+            ))
+        }
+    };
+    if let Some(key) = table
+        .keys()
+        .find(|k| !["script", "name", "params"].contains(&k.as_str()))
+    {
+        return Err(format!(
+            "unknown key {key:?} in an entry; an entry table has `script` (a path) or `name` (a built-in), and `params`"
+        ));
+    }
+    let text = |key: &str| match table.get(key) {
+        None => Ok(None),
+        Some(toml::Value::String(s)) => Ok(Some(s.trim().to_string())),
+        Some(other) => Err(format!("`{key}` must be a string, not {other}")),
+    };
+    let spec = match (text("script")?, text("name")?) {
+        (Some(script), None) if is_script(&script) => resolved(&script),
+        (Some(script), None) => {
+            return Err(format!(
+                "script = {script:?} is not a script path (a .rhai file); for a built-in write name = {script:?}"
+            ))
+        }
+        (None, Some(name)) if !is_script(&name) => name,
+        (None, Some(name)) => {
+            return Err(format!("name = {name:?} is a path; write script = {name:?}"))
+        }
+        _ => return Err("an entry table names exactly one of `script` (a path) and `name` (a built-in)".into()),
+    };
+    let axes = match table.get("params") {
+        None => BTreeMap::new(),
+        Some(toml::Value::Table(params)) => params
+            .iter()
+            .map(|(name, value)| Ok((name.clone(), axis(name, value)?)))
+            .collect::<Result<BTreeMap<String, Vec<ParamValue>>, String>>()?,
+        Some(other) => {
+            return Err(format!(
+                "`params` must be a table such as {{ c = 0.5 }}, not {other}"
+            ))
+        }
+    };
+    let name = display_name(&spec);
+    Ok(grid(&axes)
+        .into_iter()
+        .map(|params| SweepEntry {
+            label: label(&name, &params),
+            spec: spec.clone(),
+            params,
+        })
+        .collect())
+}
+
+/// The values of one parameter: a list (a grid axis) or one value.
+fn axis(name: &str, value: &toml::Value) -> Result<Vec<ParamValue>, String> {
+    let one = |v: &toml::Value| -> Result<ParamValue, String> {
+        match v {
+            toml::Value::Integer(i) => Ok(ParamValue::Int(*i)),
+            toml::Value::Float(x) if x.is_finite() => Ok(ParamValue::Float(*x)),
+            toml::Value::Boolean(b) => Ok(ParamValue::Bool(*b)),
+            toml::Value::String(s) => Ok(ParamValue::Str(s.clone())),
+            other => Err(format!(
+                "parameter {name:?}: {other} is not a number, a boolean or a string (nor a list of them)"
+            )),
+        }
+    };
+    match value {
+        toml::Value::Array(values) if values.is_empty() => Err(format!(
+            "parameter {name:?}: an empty list gives no policy; list at least one value"
+        )),
+        toml::Value::Array(values) => values.iter().map(one).collect(),
+        single => Ok(vec![one(single)?]),
+    }
+}
+
+/// Every combination of one value per axis, in name order, the last name varying fastest.
+fn grid(axes: &BTreeMap<String, Vec<ParamValue>>) -> Vec<Params> {
+    axes.iter()
+        .fold(vec![Params::new()], |combos, (name, values)| {
+            combos
+                .iter()
+                .flat_map(|combo| {
+                    values.iter().map(move |value| {
+                        let mut next = combo.clone();
+                        next.insert(name.clone(), value.clone());
+                        next
+                    })
+                })
+                .collect()
+        })
 }

@@ -126,10 +126,7 @@ pub fn run_trial(
         .reset(Some(setup.seeds.sim))
         .map_err(TrialError::Reset)?;
     let mut rng: TrialRng = rng_from_seed(setup.seeds.strategy);
-    let prior_ctx = PriorContext {
-        n_joints: n,
-        locations: description.locations(),
-    };
+    let prior_ctx = PriorContext::new(description.clone());
     let space = Arc::new(HypothesisSpace::one_to_one(n));
     let mut belief = Belief::new(space, setup.beta, prior, &prior_ctx)?;
 

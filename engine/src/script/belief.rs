@@ -347,3 +347,71 @@ fn describe_outcome(o: &ScriptOutcome) -> String {
         o.belief.config.to_bits(o.belief.n())
     )
 }
+
+// ---------------------------------------------------------------------------------------------
+// `minent`'s one-call score and the cell counts. Kept in this block of their own, apart from
+// `expected_kl` above; registered by `register_entropy_and_counts`.
+
+thread_local! {
+    /// The joint belief changed by a hypothetical step in [`expected_entropy_reduction`].
+    static ENTROPY_SCRATCH: RefCell<Option<JointBelief>> = const { RefCell::new(None) };
+}
+
+/// `E_ℓ (H[b(D^j)] − H[b'(D^j)])` over the two outcomes `b'` of acting on `j` from `b`: the
+/// expected information gain about `D^j`, which `minent` maximises. Term for term the native
+/// `minent` score (the same outcomes in the same order, on a scratch copy of the one joint the
+/// step changes), so script and native choose alike to the last bit.
+pub fn expected_entropy_reduction(b: &ScriptBelief, j: usize) -> f64 {
+    let (belief, c) = (&*b.belief, b.config);
+    let now = belief.joint(j);
+    let p_locked = belief.predictive_locked(j, c);
+    ENTROPY_SCRATCH.with(|cell| {
+        let mut slot = cell.borrow_mut();
+        let scratch = slot.get_or_insert_with(|| now.clone());
+        let mut score = 0.0;
+        for (locked, p) in [(false, 1.0 - p_locked), (true, p_locked)] {
+            scratch.copy_from(now);
+            scratch.observe(belief.space(), belief.beta(), c, locked);
+            score += p * (now.entropy() - scratch.entropy());
+        }
+        score
+    })
+}
+
+/// The Beta cells behind joint `j`'s hypotheses: per hypothesis (0 = `I`, `1 + k` = joint
+/// `k`), per cell (`I` has one; `k` two: `c_k` closed, then open), `[n_locked, n_unlocked]`.
+/// Cell `z` of a hypothesis has the Beta(α + n_locked, β + n_unlocked) posterior.
+pub fn cell_counts(belief: &Belief, j: usize) -> Array {
+    let joint = belief.joint(j);
+    (0..belief.space().len())
+        .map(|h| {
+            let cells: Array = belief
+                .space()
+                .cells_of(h)
+                .map(|z| {
+                    let (n1, n0) = joint.cell_counts(z);
+                    Dynamic::from(vec![Dynamic::from(n1 as INT), Dynamic::from(n0 as INT)])
+                })
+                .collect();
+            Dynamic::from(cells)
+        })
+        .collect()
+}
+
+/// Registers `b.expected_entropy_reduction(j)` and `b.counts(j)`.
+pub(crate) fn register_entropy_and_counts(engine: &mut Engine) {
+    engine
+        .register_fn(
+            "expected_entropy_reduction",
+            |b: &mut ScriptBelief, j: INT| -> ApiResult<FLOAT> {
+                let j = joint(j, b.n())?;
+                Ok(expected_entropy_reduction(b, j))
+            },
+        )
+        .register_fn(
+            "counts",
+            |b: &mut ScriptBelief, j: INT| -> ApiResult<Array> {
+                Ok(cell_counts(&b.belief, joint(j, b.n())?))
+            },
+        );
+}

@@ -11,10 +11,11 @@
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 
 use rand::Rng;
-use rhai::{Array, Dynamic, Engine, Map, FLOAT, INT};
+use rhai::{Array, Dynamic, Engine, Map, INT};
 
 use super::belief::{ScriptBelief, ScriptConfig};
-use super::convert::{api_error, joint, joint_array, joints, location_array, numbers, ApiResult};
+use super::convert::{api_error, joint_array, joints, numbers, ApiResult};
+use super::engine::ScriptLimits;
 use crate::bound::first_actions;
 use crate::config::Config;
 use crate::history::{start_of, EverOpen, Step};
@@ -40,8 +41,6 @@ pub(crate) struct Decision {
     pub history: Arc<Vec<Step>>,
     /// The box's public description (shared, not copied per decision).
     pub description: Arc<BoxDescription>,
-    /// The joint names, kept as script strings.
-    pub names: Arc<Vec<String>>,
 }
 
 /// What lasts for a whole trial.
@@ -54,16 +53,22 @@ pub(crate) struct TrialState {
     pub scores: Mutex<Vec<f64>>,
     /// The true mechanism, for `oracle_actions`: given to bounds only.
     pub truth: Option<Truth>,
+    /// The script's parameters (`ctx.params`).
+    pub params: Map,
+    /// The script's limits (the state map is held to their sizes).
+    pub limits: ScriptLimits,
 }
 
 impl TrialState {
-    /// A fresh trial state; `truth` only for a bound.
-    pub fn new(truth: Option<Truth>) -> TrialState {
+    /// A fresh trial state with the script's `params` and `limits`; `truth` only for a bound.
+    pub fn new(truth: Option<Truth>, params: Map, limits: ScriptLimits) -> TrialState {
         TrialState {
             rng: Mutex::new(rng_from_seed(0)),
             state: Mutex::new(Map::new()),
             scores: Mutex::new(Vec::new()),
             truth,
+            params,
+            limits,
         }
     }
 }
@@ -120,6 +125,8 @@ impl ScriptContext {
     }
 }
 
+/// The scores of `ctx.argmax`/`ctx.argmin`: numbers, at least one, each finite (a NaN would
+/// be silently skipped by the comparison, and all-NaN scores leave nothing to choose).
 fn scores_of(values: &Array, what: &str) -> ApiResult<Vec<f64>> {
     let scores = numbers(values, what)?;
     if scores.is_empty() {
@@ -127,7 +134,18 @@ fn scores_of(values: &Array, what: &str) -> ApiResult<Vec<f64>> {
             "{what}([]): there are no scores to choose from"
         )));
     }
+    if let Some((i, x)) = scores.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(api_error(format!(
+            "{what}: score {i} (of joint {i}, if the scores are by joint) is {x}; scores must \
+             be finite numbers (check the score's formula for 0/0, ln 0 or an overflow)"
+        )));
+    }
     Ok(scores)
+}
+
+/// A past action as scripts see it.
+fn script_step(step: Step, n: usize) -> Dynamic {
+    Dynamic::from(ScriptStep { step, n })
 }
 
 /// Why a strategy may not call `ctx.oracle_actions()`.
@@ -154,35 +172,12 @@ pub(crate) fn register(engine: &mut Engine) {
         .register_fn("to_string", describe_step)
         .register_fn("to_debug", describe_step);
 
+    engine.register_type_with_name::<ScriptContext>("Context");
+    super::description::register::<ScriptContext>(engine, |c| &c.decision.description);
     engine
-        .register_type_with_name::<ScriptContext>("Context")
         .register_get("n", |c: &mut ScriptContext| c.n() as INT)
         .register_get("n_joints", |c: &mut ScriptContext| c.n() as INT)
-        .register_get("joints", |c: &mut ScriptContext| joint_array(0..c.n()))
-        .register_get("names", |c: &mut ScriptContext| -> Array {
-            c.decision
-                .names
-                .iter()
-                .map(|s| Dynamic::from(s.clone()))
-                .collect()
-        })
-        .register_fn(
-            "name",
-            |c: &mut ScriptContext, j: INT| -> ApiResult<String> {
-                let j = joint(j, c.n())?;
-                Ok(c.decision.names.get(j).cloned().unwrap_or_default())
-            },
-        )
-        .register_get("locations", |c: &mut ScriptContext| -> Array {
-            location_array(&c.decision.description.locations())
-        })
-        .register_fn(
-            "distance",
-            |c: &mut ScriptContext, i: INT, k: INT| -> ApiResult<FLOAT> {
-                let (i, k) = (joint(i, c.n())?, joint(k, c.n())?);
-                Ok(c.decision.description.distance(i, k))
-            },
-        )
+        .register_get("params", |c: &mut ScriptContext| c.trial.params.clone())
         .register_get("config", |c: &mut ScriptContext| {
             ScriptConfig::new(c.config(), c.n())
         })
@@ -192,16 +187,36 @@ pub(crate) fn register(engine: &mut Engine) {
             c.decision
                 .history
                 .iter()
-                .map(|&step| Dynamic::from(ScriptStep { step, n }))
+                .map(|&step| script_step(step, n))
+                .collect()
+        })
+        // `ctx.history_from(t)`: the actions from step `t` on (none if `t` is past the end), so
+        // a strategy that keeps its own state reads only what is new.
+        .register_fn("history_from", |c: &mut ScriptContext, t: INT| -> Array {
+            let n = c.n();
+            let from = usize::try_from(t)
+                .unwrap_or(0)
+                .min(c.decision.history.len());
+            c.decision.history[from..]
+                .iter()
+                .map(|&step| script_step(step, n))
                 .collect()
         })
         .register_get("belief", |c: &mut ScriptContext| c.decision.belief.clone())
         .register_get("state", |c: &mut ScriptContext| {
             lock(&c.trial.state).clone()
         })
-        .register_set("state", |c: &mut ScriptContext, map: Map| {
-            *lock(&c.trial.state) = map
-        })
+        // The state lives outside the script's variables, so it is measured here, against the
+        // same limits as the script's own data.
+        .register_set(
+            "state",
+            |c: &mut ScriptContext, map: Map| -> ApiResult<()> {
+                let value = Dynamic::from(map);
+                super::guard::check_value(&value, &c.trial.limits)?;
+                *lock(&c.trial.state) = value.cast::<Map>();
+                Ok(())
+            },
+        )
         // The primitives of the native strategies, on the trial's generator.
         .register_fn(
             "argmax",

@@ -7,23 +7,31 @@
 
 use std::cell::RefCell;
 use std::collections::HashMap;
+use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 use std::sync::Arc;
+use std::time::Duration;
 
 use rhai::module_resolvers::DummyModuleResolver;
-use rhai::{Engine, Scope, AST};
+use rhai::{CallFnOptions, Dynamic, Engine, EvalAltResult, FuncArgs, Scope, AST};
 
 use super::errors::ScriptLoadError;
+use super::guard::{self, Deadline};
+use super::load::{self, Unit};
+use super::output::{Moment, MomentGuard};
 
-/// The sandbox of a script: how much it may compute and hold.
+/// The sandbox of a script: how much it may compute and hold, per call.
 ///
 /// Rhai's own limits are unlimited (or small in debug builds); these defaults are generous
 /// enough for every shipped script at N = 12 and stop a runaway script within seconds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug)]
 pub struct ScriptLimits {
-    /// Operations one call (`select`, `prior`, or a whole driver run) may take.
+    /// Operations one call (`select`, `score`, `prior`, or a whole driver run) may take.
     pub max_operations: u64,
+    /// Wall-clock seconds one call may take: operations do not bound time when one of them
+    /// copies or measures a large value.
+    pub max_seconds: f64,
     /// How deeply script functions may call each other (recursion depth). Each level costs
     /// native stack: in a debug build about 64 levels fill a 2 MiB thread, so stay well below.
     pub max_call_levels: usize,
@@ -31,7 +39,7 @@ pub struct ScriptLimits {
     pub max_expr_depth: usize,
     /// How deeply expressions may nest inside functions (checked when compiling).
     pub max_function_expr_depth: usize,
-    /// Longest string, in bytes.
+    /// Longest string, in bytes (the strings inside one array or map count together).
     pub max_string_size: usize,
     /// Most elements of an array (nested arrays count their elements too).
     pub max_array_size: usize,
@@ -42,38 +50,96 @@ pub struct ScriptLimits {
 impl ScriptLimits {
     /// The default operations limit: a few seconds of script work in a release build.
     pub const DEFAULT_MAX_OPERATIONS: u64 = 50_000_000;
+
+    /// The default time limit of one call, in seconds.
+    pub const DEFAULT_MAX_SECONDS: f64 = 10.0;
+
+    /// The default size limit of arrays and maps. Rhai measures a whole array after each
+    /// `push`, so building one of `n` elements takes time growing as `n²`: 65,536 pushes take
+    /// about a second in a release build; a million would take minutes.
+    pub const DEFAULT_MAX_ELEMENTS: usize = 1 << 16;
+
+    /// [`max_seconds`](Self::max_seconds) as a duration (a limit too large to represent is
+    /// none).
+    pub fn time_limit(&self) -> Duration {
+        Duration::try_from_secs_f64(self.max_seconds).unwrap_or(Duration::MAX)
+    }
+
+    /// Checks a time limit given by a user: a positive number of seconds.
+    pub fn check_seconds(seconds: f64) -> Result<f64, String> {
+        if seconds.is_finite() && seconds > 0.0 {
+            Ok(seconds)
+        } else {
+            Err(format!("{seconds} is not a positive number of seconds"))
+        }
+    }
+
+    /// The fields, with the time limit by its bits, for equality and hashing.
+    fn key(&self) -> (u64, u64, usize, usize, usize, usize, usize, usize) {
+        (
+            self.max_operations,
+            self.max_seconds.to_bits(),
+            self.max_call_levels,
+            self.max_expr_depth,
+            self.max_function_expr_depth,
+            self.max_string_size,
+            self.max_array_size,
+            self.max_map_size,
+        )
+    }
+}
+
+impl PartialEq for ScriptLimits {
+    fn eq(&self, other: &Self) -> bool {
+        self.key() == other.key()
+    }
+}
+
+impl Eq for ScriptLimits {}
+
+impl Hash for ScriptLimits {
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        self.key().hash(state);
+    }
 }
 
 impl Default for ScriptLimits {
     fn default() -> Self {
         ScriptLimits {
             max_operations: Self::DEFAULT_MAX_OPERATIONS,
+            max_seconds: Self::DEFAULT_MAX_SECONDS,
             // Each script call level costs native stack (much more in debug builds); 24 levels
             // fit a 2 MiB worker thread in debug and leave room for any look-ahead recursion.
             max_call_levels: 24,
             max_expr_depth: 64,
             max_function_expr_depth: 48,
             max_string_size: 1 << 20,
-            max_array_size: 1 << 20,
-            max_map_size: 1 << 16,
+            max_array_size: Self::DEFAULT_MAX_ELEMENTS,
+            max_map_size: Self::DEFAULT_MAX_ELEMENTS,
         }
     }
 }
 
+/// Most modules one call may import (each `import` statement run counts once).
+const MAX_MODULES: usize = 64;
+
 /// A new sandboxed engine with the whole script API for strategies and priors registered: no
-/// `eval`, no modules, `print` and `debug` go nowhere, undeclared variables are compile errors.
+/// `eval`, no module resolution at run time (imports are resolved when a script is loaded, see
+/// [`super::load`]), `print` and `debug` go nowhere, undeclared variables are compile errors,
+/// and calls are bounded in operations, time and data ([`super::guard`]).
 pub fn sandboxed_engine(limits: &ScriptLimits) -> Engine {
     let mut engine = Engine::new();
     apply_limits(&mut engine, limits);
     engine.disable_symbol("eval");
-    engine.disable_symbol("import");
     engine.set_module_resolver(DummyModuleResolver::new());
-    engine.set_max_modules(0);
+    engine.set_max_modules(MAX_MODULES);
     engine.on_print(|_| {});
     engine.on_debug(|_, _, _| {});
     engine.set_strict_variables(true);
+    guard::install(&mut engine, limits);
     super::functions::register(&mut engine);
     super::belief::register(&mut engine);
+    super::belief::register_entropy_and_counts(&mut engine);
     super::context::register(&mut engine);
     super::sample::register(&mut engine);
     super::prior::register(&mut engine);
@@ -90,8 +156,8 @@ pub(crate) fn apply_limits(engine: &mut Engine, limits: &ScriptLimits) {
     engine.set_max_map_size(limits.max_map_size);
 }
 
-/// What a script must define to play a role: `fn select(ctx)` for a strategy, `fn prior(ctx, j)`
-/// for a prior.
+/// What a script must define to play a role: `fn prior(ctx, j)` for a prior; a strategy
+/// defines one of `fn select(ctx)` and `fn score(ctx, j)`.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Entry {
     /// The function's name.
@@ -109,19 +175,89 @@ pub(crate) struct Entry {
 pub(crate) struct Script {
     /// The path as the user gave it, for messages.
     pub shown: String,
-    /// The compiled script.
+    /// The compiled script, its imported modules embedded.
     pub ast: Arc<AST>,
-    /// Line and column of the entry function's definition (1-based).
-    pub entry_at: (usize, usize),
+    /// Whether the script has top-level statements (`import`, `const`) that must run before
+    /// each call so that its functions see them. Costs about 0.8 µs a call, so only then.
+    pub eval_ast: bool,
+    /// Where each function is defined: name → (line, column), 1-based.
+    pub functions: Arc<HashMap<String, (usize, usize)>>,
+    /// The files it was compiled from: the script, then every module it imports.
+    pub files: Arc<Vec<PathBuf>>,
 }
 
 impl Script {
-    /// `path:line:column (fn name)`: where the entry function is, for messages.
+    /// Whether the script defines `fn name` with `params` parameters.
+    pub fn defines(&self, name: &str, params: usize) -> bool {
+        self.ast
+            .iter_functions()
+            .any(|f| f.name == name && f.params.len() == params)
+    }
+
+    /// Line and column of `fn name` (1:1 if it has none).
+    pub fn position_of(&self, name: &str) -> (usize, usize) {
+        self.functions.get(name).copied().unwrap_or((1, 1))
+    }
+
+    /// `path:line:column (fn name)`: where a function is, for messages.
+    pub fn label_of(&self, name: &str) -> String {
+        let (line, column) = self.position_of(name);
+        format!("{}:{line}:{column} (fn {name})", self.shown)
+    }
+
+    /// `path:line:column (fn name)` of the role's entry function.
     pub fn entry_label(&self, entry: &Entry) -> String {
-        format!(
-            "{}:{}:{} (fn {})",
-            self.shown, self.entry_at.0, self.entry_at.1, entry.name
-        )
+        self.label_of(entry.name)
+    }
+
+    /// Calls `fn name` on `engine`, stopping it after `budget` of wall-clock time.
+    pub fn call(
+        &self,
+        engine: &Engine,
+        budget: Duration,
+        name: &str,
+        args: impl FuncArgs,
+    ) -> Result<Dynamic, Box<EvalAltResult>> {
+        let _deadline = Deadline::after(budget);
+        let options = CallFnOptions::new().eval_ast(self.eval_ast);
+        engine.call_fn_with_options::<Dynamic>(options, &mut Scope::new(), &self.ast, name, args)
+    }
+
+    /// What `fn name()` declares, if the script defines it (`fn bound()`, `fn params()`, …):
+    /// called once, on this thread's engine.
+    pub fn declared(
+        &self,
+        name: &'static str,
+        limits: &ScriptLimits,
+    ) -> Result<Option<Dynamic>, ScriptLoadError> {
+        if !self.defines(name, 0) {
+            return Ok(None);
+        }
+        let _moment = MomentGuard::set(Moment::Load);
+        let engine = thread_engine(limits);
+        let (line, column) = self.position_of(name);
+        self.call(&engine, limits.time_limit(), name, ())
+            .map(Some)
+            .map_err(|err| ScriptLoadError::Declaration {
+                path: self.shown.clone(),
+                line,
+                column,
+                function: name,
+                message: super::errors::ScriptError::from_eval(&self.shown, &err, limits)
+                    .to_string(),
+            })
+    }
+
+    /// A positioned error about `fn name()`'s declaration.
+    pub fn declaration_error(&self, name: &'static str, message: String) -> ScriptLoadError {
+        let (line, column) = self.position_of(name);
+        ScriptLoadError::Declaration {
+            path: self.shown.clone(),
+            line,
+            column,
+            function: name,
+            message,
+        }
     }
 }
 
@@ -132,7 +268,8 @@ thread_local! {
     static SCRIPTS: RefCell<HashMap<(PathBuf, ScriptLimits), Script>> = RefCell::new(HashMap::new());
 }
 
-/// This thread's sandboxed engine for `limits`, built on first use.
+/// This thread's engine of strategy and prior scripts for `limits`, built on first use: the
+/// sandbox, with `print` and `debug` going to the program's sink ([`super::output`]).
 ///
 /// Returned as an `Rc` so that no borrow of the thread's table is held while a script runs (a
 /// driver script's `run_trial` calls strategy scripts from inside a script call).
@@ -141,25 +278,23 @@ pub(crate) fn thread_engine(limits: &ScriptLimits) -> Rc<Engine> {
         if let Some((_, engine)) = engines.borrow().iter().find(|(l, _)| l == limits) {
             return engine.clone();
         }
-        let engine = Rc::new(sandboxed_engine(limits));
+        let mut engine = sandboxed_engine(limits);
+        super::output::register(&mut engine);
+        let engine = Rc::new(engine);
         engines.borrow_mut().push((*limits, engine.clone()));
         engine
     })
 }
 
-/// Loads the script at `path` for the role `entry`, compiling it once per thread (a file edited
-/// while the process runs is not read again).
-pub(crate) fn load(
-    path: &Path,
-    limits: &ScriptLimits,
-    entry: &Entry,
-) -> Result<Script, ScriptLoadError> {
+/// Loads the strategy or prior script at `path`, compiling it (and the modules it imports)
+/// once per thread: a file edited while the process runs is not read again.
+pub(crate) fn load(path: &Path, limits: &ScriptLimits) -> Result<Script, ScriptLoadError> {
     let shown = path.display().to_string();
     let canonical = path.canonicalize().map_err(|cause| ScriptLoadError::Read {
         path: shown.clone(),
         cause,
     })?;
-    let key = (canonical, *limits);
+    let key = (canonical.clone(), *limits);
     if let Some(script) = SCRIPTS.with(|scripts| scripts.borrow().get(&key).cloned()) {
         return Ok(Script { shown, ..script });
     }
@@ -168,51 +303,49 @@ pub(crate) fn load(
         cause,
     })?;
     let engine = thread_engine(limits);
-    let script = compile(&engine, &Scope::new(), &text, &shown, entry)?;
+    let unit = Unit::Functions {
+        file: canonical,
+        limits: *limits,
+    };
+    let script = load::compile(&engine, &Scope::new(), &text, &shown, &unit)?;
     SCRIPTS.with(|scripts| scripts.borrow_mut().insert(key, script.clone()));
     Ok(script)
 }
 
-/// Compiles `text` (shown in messages as `shown`) and checks that it defines `entry`.
-pub(crate) fn compile(
-    engine: &Engine,
-    scope: &Scope,
-    text: &str,
-    shown: &str,
-    entry: &Entry,
-) -> Result<Script, ScriptLoadError> {
-    let mut ast = engine
-        .compile_with_scope(scope, text)
-        .map_err(|err| ScriptLoadError::syntax(shown, &err))?;
-    ast.set_source(shown);
-    let defined = ast
-        .iter_functions()
-        .any(|f| f.name == entry.name && f.params.len() == entry.params);
-    if entry.params > 0 && !defined {
-        let found: Vec<String> = ast
-            .iter_functions()
-            .map(|f| format!("{}({})", f.name, f.params.join(", ")))
-            .collect();
-        let (line, column) = find_fn(text, entry.name).unwrap_or((1, 1));
-        return Err(ScriptLoadError::MissingEntry {
-            path: shown.to_string(),
-            line,
-            column,
-            signature: entry.signature,
-            role: entry.role,
-            found: if found.is_empty() {
-                "it defines no functions".to_string()
-            } else {
-                format!("it defines {}", found.join(", "))
-            },
-        });
+/// The files the strategy or prior script at `path` is made of: the script, then every module
+/// it imports (for hashing what a sweep uses).
+pub fn script_files(path: &Path, limits: &ScriptLimits) -> Result<Vec<PathBuf>, ScriptLoadError> {
+    Ok(load(path, limits)?.files.to_vec())
+}
+
+/// Checks that `script` defines `entry`, naming what it defines instead.
+pub(crate) fn require(script: &Script, entry: &Entry) -> Result<(), ScriptLoadError> {
+    if script.defines(entry.name, entry.params) {
+        return Ok(());
     }
-    let entry_at = find_fn(text, entry.name).unwrap_or((1, 1));
-    Ok(Script {
-        shown: shown.to_string(),
-        ast: Arc::new(ast),
-        entry_at,
+    let (line, column) = script.functions.get(entry.name).copied().unwrap_or((1, 1));
+    Err(ScriptLoadError::MissingEntry {
+        path: script.shown.clone(),
+        line,
+        column,
+        signature: entry.signature,
+        role: entry.role,
+        found: defined_functions(script),
     })
+}
+
+/// "it defines f(a), g()", for messages.
+pub(crate) fn defined_functions(script: &Script) -> String {
+    let found: Vec<String> = script
+        .ast
+        .iter_functions()
+        .map(|f| format!("{}({})", f.name, f.params.join(", ")))
+        .collect();
+    if found.is_empty() {
+        "it defines no functions".to_string()
+    } else {
+        format!("it defines {}", found.join(", "))
+    }
 }
 
 /// Whether a strategy script declares itself a bound: it defines `fn bound()`, and calling it
@@ -221,32 +354,39 @@ pub(crate) fn declares_bound(
     script: &Script,
     limits: &ScriptLimits,
 ) -> Result<bool, ScriptLoadError> {
-    if !script
-        .ast
-        .iter_functions()
-        .any(|f| f.name == "bound" && f.params.is_empty())
-    {
-        return Ok(false);
+    declared_flag(
+        script,
+        "bound",
+        "true (or be left out for a strategy)",
+        limits,
+    )
+    .map(|flag| flag == Some(true))
+}
+
+/// What `fn name()` returns, which must be a boolean (`must` says which, for messages).
+pub(crate) fn declared_flag(
+    script: &Script,
+    name: &'static str,
+    must: &str,
+    limits: &ScriptLimits,
+) -> Result<Option<bool>, ScriptLoadError> {
+    let Some(value) = script.declared(name, limits)? else {
+        return Ok(None);
+    };
+    match value.as_bool() {
+        Ok(flag) => Ok(Some(flag)),
+        Err(_) => Err(script.declaration_error(
+            name,
+            format!(
+                "fn {name}() returned {}; it must return {must}",
+                super::convert::describe(&value)
+            ),
+        )),
     }
-    let engine = thread_engine(limits);
-    let options = rhai::CallFnOptions::new().eval_ast(false);
-    let value = engine
-        .call_fn_with_options::<rhai::Dynamic>(options, &mut Scope::new(), &script.ast, "bound", ())
-        .map_err(|err| ScriptLoadError::Bound {
-            path: script.shown.clone(),
-            message: err.to_string(),
-        })?;
-    value.as_bool().map_err(|_| ScriptLoadError::Bound {
-        path: script.shown.clone(),
-        message: format!(
-            "fn bound() returned {}; it must return true (or be left out for a strategy)",
-            super::convert::describe(&value)
-        ),
-    })
 }
 
 /// Line and column (1-based) of the first `fn name(` in `text`.
-fn find_fn(text: &str, name: &str) -> Option<(usize, usize)> {
+pub(crate) fn find_fn(text: &str, name: &str) -> Option<(usize, usize)> {
     for (i, line) in text.lines().enumerate() {
         let mut from = 0;
         while let Some(at) = line[from..].find("fn ") {

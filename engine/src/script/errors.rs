@@ -42,19 +42,76 @@ pub enum ScriptLoadError {
         line: usize,
         /// Its column, else 1.
         column: usize,
-        /// The function expected, e.g. `select(ctx)`.
+        /// The function expected, e.g. `prior(ctx, j)`.
         signature: &'static str,
         /// `strategy`, `prior`.
         role: &'static str,
         /// The functions it does define.
         found: String,
     },
-    /// The script's `fn bound()` failed or did not return `true`.
-    #[error("{path}: fn bound(): {message}")]
-    Bound {
+    /// A function the host calls once when loading (`fn bound()`, `fn untried_first()`,
+    /// `fn params()`) failed or returned something it cannot use.
+    #[error("{path}:{line}:{column}: fn {function}(): {message}")]
+    Declaration {
         /// The path as given.
         path: String,
+        /// Line of the function.
+        line: usize,
+        /// Its column.
+        column: usize,
+        /// The function.
+        function: &'static str,
         /// What went wrong.
+        message: String,
+    },
+    /// A strategy script that defines both, or neither, of `fn select(ctx)` and `fn score(ctx, j)`.
+    #[error("{path}:{line}:{column}: {message}")]
+    Entry {
+        /// The path as given.
+        path: String,
+        /// Where the offending function is (1 if none).
+        line: usize,
+        /// Its column.
+        column: usize,
+        /// What is wrong and what to do.
+        message: String,
+    },
+    /// Code outside functions other than `import` and `const`.
+    #[error("{path}:{line}:{column}: {what} holds only `fn` definitions, `import` and `const` outside functions: {why}")]
+    TopLevel {
+        /// The path as given (a module's path for a module).
+        path: String,
+        /// 1-based line of the statement.
+        line: usize,
+        /// Its column.
+        column: usize,
+        /// `a strategy or prior script`, `a lib module`.
+        what: &'static str,
+        /// Why it is refused and what to do.
+        why: &'static str,
+    },
+    /// An `import` that cannot be resolved.
+    #[error("{path}:{line}:{column}: {message}")]
+    Import {
+        /// The path as given.
+        path: String,
+        /// 1-based line of the import.
+        line: usize,
+        /// Its column.
+        column: usize,
+        /// What is wrong (the module's own error, with its file and line, for a bad module).
+        message: String,
+    },
+    /// Parameters the script does not declare, or of the wrong type.
+    #[error("{path}:{line}:{column}: {message}")]
+    Params {
+        /// The path as given.
+        path: String,
+        /// Line of `fn params()` (1 if none).
+        line: usize,
+        /// Its column.
+        column: usize,
+        /// What does not fit.
         message: String,
     },
 }
@@ -64,8 +121,8 @@ impl ScriptLoadError {
     pub(crate) fn syntax(path: &str, err: &ParseError) -> ScriptLoadError {
         let (line, column) = line_column(err.position());
         let mut message = err.err_type().to_string();
-        if message.contains("'eval'") || message.contains("'import'") {
-            message.push_str(" (eval and modules are not available to scripts)");
+        if message.contains("'eval'") {
+            message.push_str(" (eval is not available to scripts)");
         }
         ScriptLoadError::Syntax {
             path: path.to_string(),
@@ -109,10 +166,16 @@ impl ScriptError {
         let mut calls = Vec::new();
         let mut position = err.position();
         let mut inner = err;
-        while let EvalAltResult::ErrorInFunctionCall(name, _, nested, at) = inner {
+        // A function of an imported module has the module's file as its source: an error
+        // inside it is at a line of that file.
+        let mut file = path.to_string();
+        while let EvalAltResult::ErrorInFunctionCall(name, source, nested, at) = inner {
             calls.push(name.to_string());
             if !at.is_none() {
                 position = *at;
+            }
+            if !source.is_empty() {
+                file = source.clone();
             }
             inner = nested;
         }
@@ -123,6 +186,9 @@ impl ScriptError {
             let at_call =
                 matches!(inner, EvalAltResult::ErrorStackOverflow(_)) && !trace.call.is_none();
             position = if at_call { trace.call } else { trace.position };
+            if let Some(source) = &trace.source {
+                file = source.clone();
+            }
             calls = trace
                 .calls
                 .iter()
@@ -136,7 +202,7 @@ impl ScriptError {
         }
         let (line, column) = line_column(position);
         ScriptError {
-            path: path.to_string(),
+            path: file,
             line,
             column,
             message,
@@ -171,7 +237,8 @@ fn call_chain(calls: &[String]) -> String {
     parts.join(" → ")
 }
 
-fn line_column(position: Position) -> (usize, usize) {
+/// Line and column (1-based; 0 when unknown) of a Rhai position.
+pub(crate) fn line_column(position: Position) -> (usize, usize) {
     (
         position.line().unwrap_or(0),
         position.position().unwrap_or(0),
@@ -206,7 +273,12 @@ fn describe(err: &EvalAltResult, limits: &ScriptLimits) -> String {
         E::ErrorVariableNotFound(name, _) => {
             format!("unknown variable {name} (a script function sees only its parameters and its own variables)")
         }
-        E::ErrorModuleNotFound(..) | E::ErrorTooManyModules(..) => "modules are not available to scripts".to_string(),
+        E::ErrorModuleNotFound(name, _) => format!("there is no module {name:?} here: a script imports modules with a literal name at its top (import \"name\" as h;), resolved from its lib/ folder when it is loaded"),
+        E::ErrorTooManyModules(..) => "the script imported too many modules in one call".to_string(),
+        err if super::guard::is_time_up(err) => format!(
+            "the script was stopped after {} s (an endless loop, or more work than the limit allows); make it cheaper, or raise the time limit (`--max-seconds` of `lockbox run` and `lockbox script`, `max_seconds` in a sweep file)",
+            limits.max_seconds
+        ),
         E::ErrorRuntime(value, _) => value.to_string(),
         other => {
             let text = other.to_string();

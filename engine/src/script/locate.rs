@@ -7,9 +7,14 @@
 //! with a debugger that records the position and the script call stack of every node it visits;
 //! the last one recorded is where the limit hit. The fast path pays nothing for this. Driver
 //! scripts, which have side effects and cannot be re-run, keep the tracer on from the start.
+//!
+//! The re-run is given at most [`RERUN_BUDGET`] of wall-clock time: a script stopped by its time
+//! limit (or by an operations limit the slower tracer does not reach in that time) is then
+//! located where it was running when the re-run stopped — in a runaway loop, the loop.
 
 use std::cell::RefCell;
 use std::rc::Rc;
+use std::time::Duration;
 
 use rhai::debugger::{DebuggerCommand, DebuggerEvent};
 use rhai::{ASTNode, Engine, EvalAltResult, Expr, ImmutableString, Position, Stmt};
@@ -25,6 +30,16 @@ pub(crate) struct Trace {
     pub call: Position,
     /// The script functions it was in, outermost first.
     pub calls: Vec<ImmutableString>,
+    /// The file it was in, when Rhai knows it (an imported module's own file).
+    pub source: Option<String>,
+}
+
+/// The longest a re-run to locate a limit may take.
+pub(crate) const RERUN_BUDGET: Duration = Duration::from_secs(2);
+
+/// The time budget of a re-run under `limits`.
+pub(crate) fn rerun_budget(limits: &ScriptLimits) -> Duration {
+    limits.time_limit().min(RERUN_BUDGET)
 }
 
 thread_local! {
@@ -49,7 +64,7 @@ pub(crate) fn install_tracer(engine: &mut Engine) {
     #[allow(deprecated)]
     engine.register_debugger(
         |_, debugger| debugger,
-        |context, event, node, _source, position| {
+        |context, event, node, source, position| {
             // Only steps: when an error unwinds, the exit events report the functions' ends.
             if !matches!(event, DebuggerEvent::Step | DebuggerEvent::Start) {
                 return Ok(DebuggerCommand::StepInto);
@@ -58,6 +73,9 @@ pub(crate) fn install_tracer(engine: &mut Engine) {
                 let mut trace = trace.borrow_mut();
                 if !position.is_none() {
                     trace.position = position;
+                    if trace.source.as_deref() != source {
+                        trace.source = source.map(str::to_string);
+                    }
                     let is_call = match node {
                         ASTNode::Expr(Expr::FnCall(call, _) | Expr::MethodCall(call, _))
                         | ASTNode::Stmt(Stmt::FnCall(call, _)) => !call.is_operator_call(),

@@ -2,25 +2,32 @@
 //!
 //! Strategies, acquisition functions, priors and experiment drivers can be written as Rhai
 //! scripts and used without recompiling (`--strategy strategies/maxce.rhai`). A strategy script
-//! defines `fn select(ctx)` returning a joint; a prior script defines `fn prior(ctx, j)` returning
-//! `N+1` weights; a driver script (`lockbox script FILE`) runs its own loop with the robot API.
+//! defines `fn score(ctx, j)` returning joint `j`'s score (the host applies the untried-first
+//! rule, takes the best and records every score) or `fn select(ctx)` returning a joint; a prior
+//! script defines `fn prior(ctx, j)` returning `N+1` weights; a driver script (`lockbox script
+//! FILE`) runs its own loop with the robot API. Strategy and prior scripts may declare named
+//! parameters (`fn params()`, [`params`]) and import modules from a `lib/` folder ([`load`]).
 //!
 //! What scripts see (registered here and nowhere else):
-//! - `ctx` ([`ScriptContext`]): the box (`n`, `names`, `locations`, `distance(i, k)`), the state
-//!   (`config`, `step`, `history`, `belief`), the trial's generator through the same primitives
-//!   the native strategies use (`argmax`, `argmin`, `untried`, `choose`, `random_joint`), a
-//!   per-trial `state` map, and coarse planning primitives (`oracle_actions`, `plan_first`);
-//! - `Belief` ([`ScriptBelief`], a belief *at a configuration*): `posterior(j)`, `entropy`, `kl`,
-//!   `cross_entropy`, `predictive`, and `outcomes(j)` — the two hypothetical steps of docs/model.md §2,
-//!   each an `Outcome` with `probability` (`p`), `locked`, `belief` and `config`, so that
-//!   look-ahead of any depth is a recursion in the script;
+//! - `ctx` ([`ScriptContext`]): the box's public description (`n`, `names`, `kinds`,
+//!   `range(j)`, `open_limit(j)`, `locations`, `distance(i, k)`, `goals`), the state (`config`,
+//!   `step`, `history`, `belief`), the parameters (`params`), the trial's generator through the
+//!   same primitives the native strategies use (`argmax`, `argmin`, `untried`, `choose`,
+//!   `random_joint`), a per-trial `state` map, and coarse planning primitives
+//!   (`oracle_actions`, `plan_first`); a prior's `ctx` has the description and the parameters;
+//! - `Belief` ([`ScriptBelief`], a belief *at a configuration*): `posterior(j)`, `counts(j)`,
+//!   `entropy`, `kl`, `cross_entropy`, `predictive`, `expected_kl`,
+//!   `expected_entropy_reduction`, and `outcomes(j)` — the two hypothetical steps of
+//!   docs/model.md §2, each an `Outcome` with `probability` (`p`), `locked`, `belief` and
+//!   `config`, so that look-ahead of any depth is a recursion in the script;
 //! - for driver scripts also layouts, simulated robots, beliefs, metrics and whole trials
 //!   ([`crate::driver`], which builds on this module).
 //!
-//! Scripts are sandboxed ([`ScriptLimits`]): an operations limit, call depth, expression depth and
-//! data sizes; no `eval`, no modules, no files (drivers may load layouts and scripts), and
-//! `print` goes nowhere except in the `lockbox script` command. Every error names the script
-//! file, line and column ([`errors`]).
+//! Scripts are sandboxed ([`ScriptLimits`]): operations, wall-clock time and data sizes per call
+//! ([`guard`]), call and expression depth; no `eval`, no files (drivers may load layouts and
+//! scripts; modules are read when a script is loaded, never while it runs), no network. `print`
+//! and `debug` go to the sink the program installs ([`output`]), and nowhere by default. Every
+//! error names the script file, line and column ([`errors`]).
 //!
 //! Performance follows what was measured (an engine per thread is ~2× faster on 2 cores than one
 //! shared engine): each thread builds its [`rhai::Engine`] once and compiles each script once
@@ -40,10 +47,15 @@
 pub mod belief;
 pub mod context;
 pub(crate) mod convert;
+mod description;
 pub mod engine;
 pub mod errors;
 mod functions;
+pub(crate) mod guard;
+pub(crate) mod load;
 pub(crate) mod locate;
+pub mod output;
+pub mod params;
 pub mod prior;
 mod sample;
 pub mod strategy;
@@ -52,9 +64,11 @@ pub use belief::{ScriptBelief, ScriptConfig, ScriptOutcome};
 pub use context::{ScriptContext, ScriptStep};
 pub use engine::ScriptLimits;
 pub use errors::{ScriptError, ScriptLoadError};
+pub use output::{clear_output, set_output, Moment, ScriptMessage, ScriptOutput};
+pub use params::{ParamValue, Params};
 pub use prior::ScriptPrior;
 pub use sample::Mechanism;
-pub use strategy::ScriptStrategy;
+pub use strategy::{Decides, ScriptStrategy};
 
 /// Whether a strategy or prior spec names a script rather than a built-in: it ends in `.rhai`
 /// or contains a path separator.

@@ -3,17 +3,20 @@
 //! The script returns `N+1` raw weights (index 0 = `I`, index `1 + k` = joint `k`); they are
 //! checked here with the belief's own [`validated_weights`] so that a bad weight is reported with
 //! the script's file and position, and handed on raw, so that the belief normalises them exactly
-//! as it normalises a built-in prior's.
+//! as it normalises a built-in prior's. Its `ctx` is the box's public description (as a
+//! strategy's) and the script's parameters.
 
 use std::path::Path;
 use std::sync::Arc;
 
-use rhai::{Array, CallFnOptions, Dynamic, Engine, Scope, FLOAT, INT};
+use rhai::{Engine, Map, INT};
 
-use super::convert::{describe, joint, location_array, numbers, ApiResult};
+use super::convert::{describe, numbers};
 use super::engine::{self, Entry, Script, ScriptLimits};
 use super::errors::{ScriptError, ScriptLoadError};
 use super::locate;
+use super::output::{Moment, MomentGuard};
+use super::params::{self, Params};
 use crate::belief::prior::validated_weights;
 use crate::belief::{Prior, PriorContext, PriorError};
 
@@ -30,18 +33,33 @@ pub struct ScriptPrior {
     script: Script,
     name: String,
     limits: ScriptLimits,
+    params: Arc<Map>,
 }
 
-/// `ctx` of a prior script: the box's size and joint locations.
+/// `ctx` of a prior script: the box's public description and the script's parameters.
 #[derive(Clone)]
 pub struct ScriptPriorContext {
     ctx: Arc<PriorContext>,
+    params: Arc<Map>,
 }
 
 impl ScriptPrior {
-    /// Loads the prior script at `path` (compiled once per thread).
+    /// Loads the prior script at `path` (compiled once per thread) with its declared
+    /// parameters.
     pub fn load(path: &Path, limits: &ScriptLimits) -> Result<ScriptPrior, ScriptLoadError> {
-        let script = engine::load(path, limits, &PRIOR)?;
+        ScriptPrior::load_with(path, &Params::new(), limits)
+    }
+
+    /// Loads the prior script at `path` with parameters `given` (each one the script declares
+    /// in `fn params()`).
+    pub fn load_with(
+        path: &Path,
+        given: &Params,
+        limits: &ScriptLimits,
+    ) -> Result<ScriptPrior, ScriptLoadError> {
+        let script = engine::load(path, limits)?;
+        engine::require(&script, &PRIOR)?;
+        let params = params::of_script(&script, given, limits)?;
         let name = path
             .file_stem()
             .and_then(|s| s.to_str())
@@ -51,7 +69,13 @@ impl ScriptPrior {
             script,
             name,
             limits: *limits,
+            params: Arc::new(params),
         })
+    }
+
+    /// The parameters the script runs with.
+    pub fn params(&self) -> &Map {
+        &self.params
     }
 
     fn unusable(&self, reason: String) -> PriorError {
@@ -68,23 +92,20 @@ impl Prior for ScriptPrior {
     }
 
     fn weights(&mut self, ctx: &PriorContext, j: usize) -> Result<Vec<f64>, PriorError> {
+        let _moment = MomentGuard::set(Moment::Prior(j));
         let script_ctx = ScriptPriorContext {
             ctx: Arc::new(ctx.clone()),
+            params: self.params.clone(),
         };
-        let ast = self.script.ast.clone();
-        let run = |engine: &Engine| {
-            let options = CallFnOptions::new().eval_ast(false);
-            engine.call_fn_with_options::<Dynamic>(
-                options,
-                &mut Scope::new(),
-                &ast,
-                PRIOR.name,
-                (script_ctx.clone(), j as INT),
-            )
+        let run = |engine: &Engine, budget| {
+            self.script
+                .call(engine, budget, PRIOR.name, (script_ctx.clone(), j as INT))
         };
-        let value = run(&engine::thread_engine(&self.limits)).map_err(|err| {
+        let engine = engine::thread_engine(&self.limits);
+        let value = run(&engine, self.limits.time_limit()).map_err(|err| {
             let trace = if locate::is_unpositioned_limit(&err) {
-                locate::locate(&self.limits, |engine| run(engine).map(|_| ()))
+                let budget = locate::rerun_budget(&self.limits);
+                locate::locate(&self.limits, |engine| run(engine, budget).map(|_| ()))
             } else {
                 None
             };
@@ -100,7 +121,7 @@ impl Prior for ScriptPrior {
             )
         })?;
         let label = self.script.entry_label(&PRIOR);
-        let expected = ctx.n_joints + 1;
+        let expected = ctx.n_joints() + 1;
         let array = match value.as_array_ref() {
             Ok(array) => array.clone(),
             Err(_) => return Err(self.unusable(format!("{label} returned {} for joint {j}; it must return an array of N+1 = {expected} weights", describe(&value)))),
@@ -119,20 +140,12 @@ impl Prior for ScriptPrior {
 
 /// Registers the prior's `ctx`.
 pub(crate) fn register(engine: &mut Engine) {
+    engine.register_type_with_name::<ScriptPriorContext>("PriorContext");
+    super::description::register::<ScriptPriorContext>(engine, |c| &c.ctx.description);
     engine
-        .register_type_with_name::<ScriptPriorContext>("PriorContext")
-        .register_get("n", |c: &mut ScriptPriorContext| c.ctx.n_joints as INT)
+        .register_get("n", |c: &mut ScriptPriorContext| c.ctx.n_joints() as INT)
         .register_get("n_joints", |c: &mut ScriptPriorContext| {
-            c.ctx.n_joints as INT
+            c.ctx.n_joints() as INT
         })
-        .register_get("locations", |c: &mut ScriptPriorContext| -> Array {
-            location_array(&c.ctx.locations)
-        })
-        .register_fn(
-            "distance",
-            |c: &mut ScriptPriorContext, i: INT, k: INT| -> ApiResult<FLOAT> {
-                let n = c.ctx.n_joints;
-                Ok(c.ctx.distance(joint(i, n)?, joint(k, n)?))
-            },
-        );
+        .register_get("params", |c: &mut ScriptPriorContext| (*c.params).clone());
 }

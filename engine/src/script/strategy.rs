@@ -1,58 +1,86 @@
-//! Script strategies: a script's `fn select(ctx)` behind the [`Strategy`] trait.
+//! Script strategies behind the [`Strategy`] trait: a script's `fn select(ctx)` (a whole
+//! policy) or `fn score(ctx, j)` (an acquisition function).
 //!
-//! A script is a strategy unless it declares itself a bound with `fn bound() { true }`: only a
-//! bound is given the box's truth (for `ctx.oracle_actions()`), and results label it `bound`.
+//! A strategy script defines exactly one of the two. For a score script the host does what every
+//! native belief strategy does around its criterion: the untried-first rule of docs/model.md §3
+//! (while some joint has no observation, one of them uniformly, with no scores — unless the
+//! script declares `fn untried_first() { false }`), then `score(ctx, j)` for every joint, each a
+//! finite number, and the best by [`choose_max`] with the trial's generator; every score is kept
+//! as the decision's trace. A script is a strategy unless it declares itself a bound with
+//! `fn bound() { true }`: only a bound is given the box's truth (for `ctx.oracle_actions()`).
 
 use std::path::Path;
 use std::sync::Arc;
 
-use rhai::{CallFnOptions, Dynamic, Scope};
+use rhai::{Dynamic, Engine, Map, INT};
 
 use super::belief::ScriptBelief;
 use super::context::{lock, Decision, ScriptContext, TrialState};
-use super::convert::describe;
-use super::engine::{self, Entry, Script, ScriptLimits};
+use super::convert::{describe, number};
+use super::engine::{self, defined_functions, Script, ScriptLimits};
 use super::errors::{ScriptError, ScriptLoadError};
 use super::locate;
+use super::output::{Moment, MomentGuard};
+use super::params::{self, Params};
 use crate::history::Step;
 use crate::rng::TrialRng;
 use crate::robot::BoxDescription;
-use crate::strategy::{DecisionContext, Role, Strategy, StrategyError};
+use crate::strategy::{
+    choose_max, choose_uniform, untried, DecisionContext, Role, Strategy, StrategyError,
+};
 use crate::truth::Truth;
 
-/// What a strategy script must define.
-pub(crate) const SELECT: Entry = Entry {
-    name: "select",
-    params: 1,
-    signature: "select(ctx)",
-    role: "strategy",
-};
+/// How a strategy script decides.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Decides {
+    /// `fn select(ctx)` returns the joint.
+    Select,
+    /// `fn score(ctx, j)` scores each joint and the host takes the best.
+    Score {
+        /// Whether the host applies the untried-first rule first (`fn untried_first()`,
+        /// default true).
+        untried_first: bool,
+    },
+}
 
-/// A strategy defined by a script's `fn select(ctx)`.
+/// A strategy defined by a script.
 ///
 /// Made for one trial: its `ctx.state` map lasts as long as the strategy does.
 pub struct ScriptStrategy {
     script: Script,
+    decides: Decides,
     name: String,
     limits: ScriptLimits,
     trial: Arc<TrialState>,
     role: Role,
     description: Arc<BoxDescription>,
-    names: Arc<Vec<String>>,
     /// The trial's history so far, extended by the new steps at each decision.
     history: Arc<Vec<Step>>,
 }
 
 impl ScriptStrategy {
-    /// Loads the strategy script at `path` (compiled once per thread). A script that declares
-    /// itself a bound needs the truth before it runs: see [`ScriptStrategy::given_truth`].
+    /// Loads the strategy script at `path` (compiled once per thread) with its declared
+    /// parameters. A script that declares itself a bound needs the truth before it runs: see
+    /// [`ScriptStrategy::given_truth`].
     pub fn load(path: &Path, limits: &ScriptLimits) -> Result<ScriptStrategy, ScriptLoadError> {
-        let script = engine::load(path, limits, &SELECT)?;
+        ScriptStrategy::load_with(path, &Params::new(), limits)
+    }
+
+    /// Loads the strategy script at `path` with parameters `given` (each one the script
+    /// declares in `fn params()`).
+    pub fn load_with(
+        path: &Path,
+        given: &Params,
+        limits: &ScriptLimits,
+    ) -> Result<ScriptStrategy, ScriptLoadError> {
+        let script = engine::load(path, limits)?;
+        let decides = decides(&script, limits)?;
         let role = if engine::declares_bound(&script, limits)? {
             Role::Bound
         } else {
             Role::Strategy
         };
+        let params = params::of_script(&script, given, limits)?;
         let name = path
             .file_stem()
             .and_then(|s| s.to_str())
@@ -60,15 +88,15 @@ impl ScriptStrategy {
             .to_string();
         Ok(ScriptStrategy {
             script,
+            decides,
             name,
             limits: *limits,
-            trial: Arc::new(TrialState::new(None)),
+            trial: Arc::new(TrialState::new(None, params, *limits)),
             role,
             description: Arc::new(BoxDescription {
                 joints: Vec::new(),
                 goals: Vec::new(),
             }),
-            names: Arc::new(Vec::new()),
             history: Arc::new(Vec::new()),
         })
     }
@@ -78,11 +106,25 @@ impl ScriptStrategy {
         self.role
     }
 
+    /// How the script decides.
+    pub fn decides(&self) -> Decides {
+        self.decides
+    }
+
+    /// The parameters the script runs with (its defaults, overridden by those given).
+    pub fn params(&self) -> &Map {
+        &self.trial.params
+    }
+
     /// This bound, planning under `truth` (`ctx.oracle_actions()`). Only for a script whose
     /// [`role`](Self::role) is [`Role::Bound`]: a strategy is never given the truth.
     pub fn given_truth(mut self, truth: &Truth) -> ScriptStrategy {
         debug_assert_eq!(self.role, Role::Bound, "only bounds see the truth");
-        self.trial = Arc::new(TrialState::new(Some(truth.clone())));
+        self.trial = Arc::new(TrialState::new(
+            Some(truth.clone()),
+            self.trial.params.clone(),
+            self.limits,
+        ));
         self
     }
 
@@ -90,7 +132,6 @@ impl ScriptStrategy {
     fn context(&mut self, ctx: &DecisionContext) -> ScriptContext {
         if *self.description != *ctx.description {
             self.description = Arc::new(ctx.description.clone());
-            self.names = Arc::new(ctx.description.names());
         }
         // A trial's history only grows: append what is new (checking the last known step).
         let known = self.history.len();
@@ -106,7 +147,6 @@ impl ScriptStrategy {
             step: ctx.step,
             history: self.history.clone(),
             description: self.description.clone(),
-            names: self.names.clone(),
         };
         ScriptContext {
             decision: Arc::new(decision),
@@ -114,44 +154,180 @@ impl ScriptStrategy {
         }
     }
 
-    /// Runs `select` with the trial's generator moved into the context for the call. A call
-    /// stopped by a limit is run again from the same generator and state to find where.
-    fn call(&mut self, ctx: &DecisionContext, rng: &mut TrialRng) -> Result<Dynamic, ScriptError> {
-        let script_ctx = self.context(ctx);
-        let ast = self.script.ast.clone();
-        let run = |engine: &rhai::Engine| {
-            let options = CallFnOptions::new().eval_ast(false);
-            engine.call_fn_with_options::<Dynamic>(
-                options,
-                &mut Scope::new(),
-                &ast,
-                SELECT.name,
-                (script_ctx.clone(),),
-            )
+    /// Calls `fn select(ctx)` or `fn score(ctx, j)` (`joint`). A call stopped by a limit is
+    /// run again from the same generator and state to find where. The trial's generator must
+    /// be in the context already.
+    fn call(&self, ctx: &ScriptContext, joint: Option<usize>) -> Result<Dynamic, StrategyError> {
+        let run = |engine: &Engine, budget| match joint {
+            None => self.script.call(engine, budget, "select", (ctx.clone(),)),
+            Some(j) => self
+                .script
+                .call(engine, budget, "score", (ctx.clone(), j as INT)),
         };
-        lock(&self.trial.scores).clear();
-        std::mem::swap(&mut *lock(&self.trial.rng), rng);
         let saved = (
             lock(&self.trial.rng).clone(),
             lock(&self.trial.state).clone(),
         );
-        let result = run(&engine::thread_engine(&self.limits));
-        let result = result.map_err(|err| {
+        let engine = engine::thread_engine(&self.limits);
+        run(&engine, self.limits.time_limit()).map_err(|err| {
             let trace = locate::is_unpositioned_limit(&err).then(|| {
                 *lock(&self.trial.rng) = saved.0;
                 *lock(&self.trial.state) = saved.1;
-                locate::locate(&self.limits, |engine| run(engine).map(|_| ()))
+                let budget = locate::rerun_budget(&self.limits);
+                locate::locate(&self.limits, |engine| run(engine, budget).map(|_| ()))
             });
-            ScriptError::from_eval_traced(
+            let err = ScriptError::from_eval_traced(
                 &self.script.shown,
                 &err,
                 &self.limits,
                 trace.flatten().as_ref(),
                 true,
-            )
-        });
+            );
+            StrategyError::Script(err.to_string())
+        })
+    }
+
+    /// Runs `f` with the trial's generator moved into the script's context (once per
+    /// decision, however many calls it makes).
+    fn with_rng<R>(&self, rng: &mut TrialRng, f: impl FnOnce(&Self) -> R) -> R {
+        std::mem::swap(&mut *lock(&self.trial.rng), rng);
+        let result = f(self);
         std::mem::swap(&mut *lock(&self.trial.rng), rng);
         result
+    }
+
+    /// A decision of `fn select(ctx)`: its joint, and the scores it passed to `ctx.argmax`.
+    fn select_joint(
+        &mut self,
+        ctx: &DecisionContext,
+        rng: &mut TrialRng,
+        scores: &mut Vec<f64>,
+    ) -> Result<usize, StrategyError> {
+        let script_ctx = self.context(ctx);
+        lock(&self.trial.scores).clear();
+        let value = self.with_rng(rng, |s| s.call(&script_ctx, None))?;
+        let n = ctx.n_joints();
+        let joint = value
+            .as_int()
+            .ok()
+            .and_then(|j| usize::try_from(j).ok())
+            .filter(|&j| j < n);
+        let Some(joint) = joint else {
+            return Err(StrategyError::NotAJoint {
+                strategy: self.script.label_of("select"),
+                value: describe(&value),
+                max: n - 1,
+            });
+        };
+        let recorded = lock(&self.trial.scores);
+        if recorded.len() == n {
+            scores.extend_from_slice(&recorded);
+        }
+        Ok(joint)
+    }
+
+    /// A decision of `fn score(ctx, j)`: untried first (if the script keeps the rule), else the
+    /// best-scoring joint; every score goes into `scores`.
+    fn best_scored(
+        &mut self,
+        ctx: &DecisionContext,
+        rng: &mut TrialRng,
+        scores: &mut Vec<f64>,
+        untried_first: bool,
+    ) -> Result<usize, StrategyError> {
+        if untried_first {
+            let untried = untried(ctx.belief);
+            if !untried.is_empty() {
+                return Ok(choose_uniform(&untried, rng));
+            }
+        }
+        let script_ctx = self.context(ctx);
+        let n = ctx.n_joints();
+        let values = self.with_rng(rng, |s| {
+            (0..n)
+                .map(|j| s.score_of(&script_ctx, j))
+                .collect::<Result<Vec<f64>, StrategyError>>()
+        })?;
+        scores.extend_from_slice(&values);
+        Ok(choose_max(&values, rng))
+    }
+
+    /// Joint `j`'s score, which must be a finite number.
+    fn score_of(&self, ctx: &ScriptContext, j: usize) -> Result<f64, StrategyError> {
+        let value = self.call(ctx, Some(j))?;
+        match number(&value) {
+            Some(x) if x.is_finite() => Ok(x),
+            _ => Err(StrategyError::Script(format!(
+                "{} returned {} for joint {j}; a score must be a finite number (an integer or \
+                 a float, not NaN or infinite)",
+                self.script.label_of("score"),
+                describe(&value)
+            ))),
+        }
+    }
+}
+
+/// How `script` decides: it must define exactly one of `fn select(ctx)` and `fn score(ctx, j)`;
+/// `fn untried_first()` (a score script's only) says whether the host applies that rule.
+fn decides(script: &Script, limits: &ScriptLimits) -> Result<Decides, ScriptLoadError> {
+    let select = script.defines("select", 1);
+    let score = script.defines("score", 2);
+    let entry_error = |at: &str, message: String| {
+        let (line, column) = script.position_of(at);
+        ScriptLoadError::Entry {
+            path: script.shown.clone(),
+            line,
+            column,
+            message,
+        }
+    };
+    match (select, score) {
+        (true, true) => Err(entry_error(
+            "score",
+            format!(
+                "the script defines both fn select(ctx) (line {}) and fn score(ctx, j); a strategy \
+                 defines exactly one: select to return the joint itself, score to return each \
+                 joint's score and let the host take the best",
+                script.position_of("select").0
+            ),
+        )),
+        (false, false) => {
+            let near = ["select", "score"]
+                .into_iter()
+                .find(|name| script.functions.contains_key(*name))
+                .unwrap_or("select");
+            let (line, column) = if script.functions.contains_key(near) {
+                script.position_of(near)
+            } else {
+                (1, 1)
+            };
+            Err(ScriptLoadError::MissingEntry {
+                path: script.shown.clone(),
+                line,
+                column,
+                signature: "select(ctx)` (returning the joint) or `fn score(ctx, j)` (returning joint j's score)",
+                role: "strategy",
+                found: defined_functions(script),
+            })
+        }
+        (true, false) => {
+            if script.defines("untried_first", 0) {
+                return Err(script.declaration_error(
+                    "untried_first",
+                    "only a score script has the host apply the untried-first rule; a select \
+                     script applies it itself (or not): remove fn untried_first()"
+                        .into(),
+                ));
+            }
+            Ok(Decides::Select)
+        }
+        (false, true) => {
+            let untried_first =
+                engine::declared_flag(script, "untried_first", "true or false", limits)?;
+            Ok(Decides::Score {
+                untried_first: untried_first.unwrap_or(true),
+            })
+        }
     }
 }
 
@@ -166,26 +342,10 @@ impl Strategy for ScriptStrategy {
         rng: &mut TrialRng,
         scores: &mut Vec<f64>,
     ) -> Result<usize, StrategyError> {
-        let value = self
-            .call(ctx, rng)
-            .map_err(|err| StrategyError::Script(err.to_string()))?;
-        let n = ctx.n_joints();
-        let joint = value
-            .as_int()
-            .ok()
-            .and_then(|j| usize::try_from(j).ok())
-            .filter(|&j| j < n);
-        let Some(joint) = joint else {
-            return Err(StrategyError::NotAJoint {
-                strategy: self.script.entry_label(&SELECT),
-                value: describe(&value),
-                max: n - 1,
-            });
-        };
-        let recorded = lock(&self.trial.scores);
-        if recorded.len() == n {
-            scores.extend_from_slice(&recorded);
+        let _moment = MomentGuard::set(Moment::Step(ctx.step));
+        match self.decides {
+            Decides::Select => self.select_joint(ctx, rng, scores),
+            Decides::Score { untried_first } => self.best_scored(ctx, rng, scores, untried_first),
         }
-        Ok(joint)
     }
 }

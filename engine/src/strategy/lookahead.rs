@@ -6,9 +6,7 @@
 //! the same, term for term and in the same order, as the shipped scripts that build the score
 //! from `outcomes` and whole-belief `kl`, so native and scripted choices agree exactly.
 
-use super::{
-    choose_max, choose_min, choose_uniform, untried, DecisionContext, Strategy, StrategyError,
-};
+use super::{choose_max, choose_uniform, untried, DecisionContext, Strategy, StrategyError};
 use crate::belief::{Belief, JointBelief};
 use crate::config::Config;
 use crate::rng::TrialRng;
@@ -16,7 +14,8 @@ use crate::rng::TrialRng;
 /// Which criterion a [`Lookahead`] strategy applies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LookaheadRule {
-    /// `minent`: `argmin_j E_ℓ H[b'(D^j)] − H[b(D^j)]`.
+    /// `minent`: `argmax_j H[b(D^j)] − E_ℓ H[b'(D^j)]`, the expected information gain (the
+    /// argmin of the expected entropy change, with the same ties).
     MinEntropy,
     /// `maxce`: `argmax_j E_ℓ KL(b ‖ b')`.
     MaxCrossEntropy,
@@ -65,7 +64,7 @@ impl Lookahead {
         scores.clear();
         for j in 0..belief.n_joints() {
             let score = match self.rule {
-                LookaheadRule::MinEntropy => expected_entropy_change(belief, j, c, first),
+                LookaheadRule::MinEntropy => expected_entropy_gain(belief, j, c, first),
                 LookaheadRule::MaxCrossEntropy => expected_kl(belief, j, c, first),
                 LookaheadRule::PseudoTwoStep => two_step(belief, j, c, first, second, Second::Mean),
                 LookaheadRule::FullTwoStep => two_step(belief, j, c, first, second, Second::Max),
@@ -91,10 +90,7 @@ impl Strategy for Lookahead {
             return Ok(choose_uniform(&untried, rng));
         }
         self.score_all(ctx.belief, ctx.config, scores);
-        Ok(match self.rule {
-            LookaheadRule::MinEntropy => choose_min(scores, rng),
-            _ => choose_max(scores, rng),
-        })
+        Ok(choose_max(scores, rng))
     }
 }
 
@@ -113,13 +109,14 @@ fn outcomes(belief: &Belief, joint: &JointBelief, j: usize, c: Config) -> [(bool
     [(false, 1.0 - p_locked, c.flipped(j)), (true, p_locked, c)]
 }
 
-/// `E_ℓ (H[b'(D^j)] − H[b(D^j)])`.
-fn expected_entropy_change(belief: &Belief, j: usize, c: Config, first: &mut JointBelief) -> f64 {
+/// `E_ℓ (H[b(D^j)] − H[b'(D^j)])`: exactly the negated expected entropy change (IEEE negation
+/// commutes with the products and the sum), so its argmax is the old argmin, ties included.
+fn expected_entropy_gain(belief: &Belief, j: usize, c: Config, first: &mut JointBelief) -> f64 {
     let now = belief.joint(j);
     let mut score = 0.0;
     for (locked, p, _) in outcomes(belief, now, j, c) {
         step_into(belief, now, c, locked, first);
-        score += p * (first.entropy() - now.entropy());
+        score += p * (now.entropy() - first.entropy());
     }
     score
 }
