@@ -349,8 +349,9 @@ fn describe_outcome(o: &ScriptOutcome) -> String {
 }
 
 // ---------------------------------------------------------------------------------------------
-// `minent`'s one-call score and the cell counts. Kept in this block of their own, apart from
-// `expected_kl` above; registered by `register_entropy_and_counts`.
+// `minent`'s one-call score, maxce's score of every joint in one call (for two-step look-ahead),
+// and the cell counts. Kept in this block of their own, apart from `expected_kl` above (which
+// they call, never change); registered by `register_entropy_and_counts`.
 
 thread_local! {
     /// The joint belief changed by a hypothetical step in [`expected_entropy_reduction`].
@@ -398,9 +399,27 @@ pub fn cell_counts(belief: &Belief, j: usize) -> Array {
         .collect()
 }
 
-/// Registers `b.expected_entropy_reduction(j)` and `b.counts(j)`.
+/// `[E_ℓ KL(b0 ‖ b') of acting on j from b, for j = 0 … N−1]`: [`expected_kl`] of every joint,
+/// in one call (a two-step look-ahead needs all of them after each first outcome).
+pub fn expected_kls(b0: &Belief, b: &ScriptBelief) -> Array {
+    (0..b.n())
+        .map(|j| Dynamic::from(expected_kl(b0, b, j)))
+        .collect()
+}
+
+/// Registers `b.expected_entropy_reduction(j)`, `b0.expected_kls(b)` and `b.counts(j)`.
 pub(crate) fn register_entropy_and_counts(engine: &mut Engine) {
     engine
+        .register_fn("expected_kls", |b: &mut ScriptBelief| {
+            expected_kls(&b.belief.clone(), b)
+        })
+        .register_fn(
+            "expected_kls",
+            |b0: &mut ScriptBelief, b: ScriptBelief| -> ApiResult<Array> {
+                same_box(b0, &b)?;
+                Ok(expected_kls(&b0.belief, &b))
+            },
+        )
         .register_fn(
             "expected_entropy_reduction",
             |b: &mut ScriptBelief, j: INT| -> ApiResult<FLOAT> {
