@@ -170,7 +170,20 @@ pub(crate) fn of_script(
     limits: &ScriptLimits,
 ) -> Result<Map, ScriptLoadError> {
     let declared = match script.declared("params", limits)? {
-        None => Map::new(),
+        None => {
+            if let Some(name) = given.keys().next() {
+                let (line, column) = script.position_of("params");
+                return Err(ScriptLoadError::Params {
+                    path: script.shown.clone(),
+                    line,
+                    column,
+                    message: format!(
+                        "parameter {name:?} is not declared by the script: it has no fn params(); declare its parameters there with their defaults, e.g. fn params() {{ #{{ {name}: 1.0 }} }}"
+                    ),
+                });
+            }
+            Map::new()
+        }
         Some(value) => {
             let shown = describe(&value);
             value.try_cast::<Map>().ok_or_else(|| {

@@ -1,0 +1,922 @@
+//! End-to-end tests of what researchers write: score scripts, parameters (command line and
+//! sweep grids), `import` from a lib folder, what may stand outside functions, what `ctx` and
+//! a prior's `ctx` show, the cell counts, and where `print` goes.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::{Arc, Mutex};
+
+use lockbox::belief::BetaPrior;
+use lockbox::experiment::manifest::Manifest;
+use lockbox::experiment::{
+    run_simulated, run_sweep, RunOptions, Sweep, TrialRecord, TrialSeeds, TrialSetup,
+};
+use lockbox::layout::Layout;
+use lockbox::resolve;
+use lockbox::rng::derive_seed;
+use lockbox::script::{set_output, Moment, ParamValue, Params, ScriptLimits, ScriptMessage};
+use lockbox::sim::DetectionMode;
+
+mod common;
+use common::repo;
+
+/// A fresh folder of this test binary's own.
+fn folder(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("lockbox-script-api")
+        .join(name);
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Writes `text` to `dir/name` (making folders) and returns the path as text.
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let path = dir.join(name);
+    fs::create_dir_all(path.parent().unwrap()).unwrap();
+    fs::write(&path, text).unwrap();
+    path.display().to_string()
+}
+
+fn shipped(path: &str) -> String {
+    repo().join(path).display().to_string()
+}
+
+fn layout(name: &str) -> Layout {
+    common::load_layout(&format!("{name}.toml"))
+}
+
+/// A trial of `strategy` (with `params`) under `prior` on `layout`.
+fn trial_with(
+    layout: &Layout,
+    strategy: &str,
+    params: &Params,
+    prior: &str,
+    steps: usize,
+) -> Result<TrialRecord, String> {
+    let limits = ScriptLimits::default();
+    let mut s = resolve::policy_with(strategy, params, Some(&layout.truth()), &limits)
+        .map_err(|e| e.to_string())?
+        .strategy;
+    let mut p = resolve::prior_with_limits(prior, &limits).map_err(|e| e.to_string())?;
+    let setup = TrialSetup {
+        goals: layout.goals(),
+        steps,
+        beta: BetaPrior::default(),
+        seeds: TrialSeeds {
+            sim: 3,
+            strategy: 4,
+        },
+        trace: true,
+    };
+    run_simulated(
+        layout,
+        DetectionMode::default(),
+        &setup,
+        p.as_mut(),
+        s.as_mut(),
+    )
+    .map_err(|e| e.to_string())
+}
+
+fn trial(layout: &Layout, strategy: &str, steps: usize) -> Result<TrialRecord, String> {
+    trial_with(layout, strategy, &Params::new(), "uniform", steps)
+}
+
+fn joints(record: &TrialRecord) -> Vec<usize> {
+    record.rows.iter().filter_map(|r| r.joint).collect()
+}
+
+fn load_error(path: &str) -> String {
+    match resolve::policy(path, None, &ScriptLimits::default()) {
+        Ok(_) => panic!("{path}: loaded"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn assert_has(text: &str, parts: &[&str]) {
+    for part in parts {
+        assert!(text.contains(part), "{part:?} not in: {text}");
+    }
+}
+
+fn params(pairs: &[(&str, ParamValue)]) -> Params {
+    pairs
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.clone()))
+        .collect()
+}
+
+// ---------------------------------------------------------------------------------------------
+// fn score(ctx, j)
+
+#[test]
+fn a_score_script_gets_untried_first_the_best_joint_and_every_score_recorded() {
+    let dir = folder("score");
+    let box4 = layout("serial-4");
+    // Integer scores are numbers too: the last joint always scores best once all are tried.
+    let last = write(&dir, "last.rhai", "fn score(ctx, j) { j }\n");
+    let record = trial(&box4, &last, 8).unwrap();
+    let chosen = joints(&record);
+    let mut first: Vec<usize> = chosen[..4].to_vec();
+    first.sort_unstable();
+    assert_eq!(first, vec![0, 1, 2, 3], "untried joints first: {chosen:?}");
+    assert_eq!(&chosen[4..], &[3, 3, 3, 3]);
+    assert!(
+        record.decisions[..4].iter().all(Vec::is_empty),
+        "no scores while untried"
+    );
+    assert!(record.decisions[4..]
+        .iter()
+        .all(|d| d == &vec![0.0, 1.0, 2.0, 3.0]));
+
+    // Without the rule the host scores from the first step.
+    let eager = write(
+        &dir,
+        "eager.rhai",
+        "fn untried_first() { false }\nfn score(ctx, j) { if j == 2 { 1.0 } else { 0.0 } }\n",
+    );
+    let record = trial(&box4, &eager, 3).unwrap();
+    assert_eq!(joints(&record), vec![2, 2, 2]);
+    assert_eq!(record.decisions[0], vec![0.0, 0.0, 1.0, 0.0]);
+
+    // A score script is the same trial as the select script that spells the host's work out.
+    let spelled = write(
+        &dir,
+        "spelled.rhai",
+        "fn select(ctx) {\n    let untried = ctx.untried(); if !untried.is_empty() { return ctx.choose(untried); }\n    let s = []; for j in 0..ctx.n { s.push(ctx.belief.expected_kl(j)); }\n    ctx.argmax(s)\n}\n",
+    );
+    let scored = write(
+        &dir,
+        "scored.rhai",
+        "fn score(ctx, j) { ctx.belief.expected_kl(j) }\n",
+    );
+    let robot = layout("robot");
+    assert_eq!(
+        trial(&robot, &spelled, 20).unwrap(),
+        trial(&robot, &scored, 20).unwrap()
+    );
+}
+
+#[test]
+fn a_strategy_defines_select_or_score_and_says_so_when_it_does_not() {
+    let dir = folder("entries");
+    let both = write(
+        &dir,
+        "both.rhai",
+        "fn select(ctx) { 0 }\n\nfn score(ctx, j) { 0 }\n",
+    );
+    assert_has(
+        &load_error(&both),
+        &[
+            "both.rhai:3:1:",
+            "defines both fn select(ctx) (line 1) and fn score(ctx, j)",
+        ],
+    );
+    let neither = write(&dir, "neither.rhai", "fn helper(x) { x }\n");
+    assert_has(
+        &load_error(&neither),
+        &[
+            "neither.rhai:1:1: a strategy script must define `fn select(ctx)`",
+            "`fn score(ctx, j)`",
+            "it defines helper(x)",
+        ],
+    );
+    let arity = write(&dir, "arity.rhai", "// j is missing\nfn score(ctx) { 0 }\n");
+    assert_has(
+        &load_error(&arity),
+        &["arity.rhai:2:1:", "it defines score(ctx)"],
+    );
+    let misplaced = write(
+        &dir,
+        "misplaced.rhai",
+        "fn untried_first() { false }\nfn select(ctx) { 0 }\n",
+    );
+    assert_has(
+        &load_error(&misplaced),
+        &[
+            "misplaced.rhai:1:1: fn untried_first():",
+            "only a score script",
+        ],
+    );
+    let odd = write(
+        &dir,
+        "odd.rhai",
+        "fn score(ctx, j) { 0 }\nfn untried_first() { 1 }\n",
+    );
+    assert_has(
+        &load_error(&odd),
+        &[
+            "odd.rhai:2:1: fn untried_first(): fn untried_first() returned 1",
+            "true or false",
+        ],
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parameters
+
+#[test]
+fn parameters_are_declared_with_defaults_read_as_ctx_params_and_checked() {
+    let dir = folder("params");
+    let box4 = layout("serial-4");
+    let text = "fn params() { #{ c: 0.5, k: 2, on: true, mode: \"left\" } }\n\nfn select(ctx) {\n    let p = ctx.params;\n    if type_of(p.c) != \"f64\" || type_of(p.k) != \"i64\" { throw `types ${type_of(p.c)} ${type_of(p.k)}`; }\n    ctx.params.k\n}\n";
+    let script = write(&dir, "knobs.rhai", text);
+    // Defaults.
+    let record = trial_with(&box4, &script, &Params::new(), "uniform", 2).unwrap();
+    assert_eq!(joints(&record), vec![2, 2]);
+    // Given values override; an integer where the default is a float becomes that float.
+    let given = params(&[("k", ParamValue::Int(1)), ("c", ParamValue::Int(3))]);
+    let record = trial_with(&box4, &script, &given, "uniform", 2).unwrap();
+    assert_eq!(joints(&record), vec![1, 1]);
+    let limits = ScriptLimits::default();
+    let error = |given: Params| {
+        resolve::policy_with(&script, &given, None, &limits)
+            .err()
+            .unwrap()
+            .to_string()
+    };
+    assert_has(
+        &error(params(&[("d", ParamValue::Int(1))])),
+        &[
+            "knobs.rhai:1:1:",
+            "parameter \"d\" is not declared",
+            "declares c, k, mode, on",
+        ],
+    );
+    assert_has(
+        &error(params(&[("k", ParamValue::Float(2.5))])),
+        &[
+            "knobs.rhai:1:1:",
+            "parameter \"k\": the script's default is 2",
+            "2.5 (a float)",
+        ],
+    );
+    assert_has(
+        &error(params(&[("on", ParamValue::Str("yes".into()))])),
+        &["parameter \"on\"", "true (a boolean)"],
+    );
+    // Built-ins take none; a script without fn params() declares none.
+    let native = resolve::policy_with(
+        "maxce",
+        &params(&[("c", ParamValue::Int(1))]),
+        None,
+        &limits,
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert_has(
+        &native,
+        &[
+            "strategy \"maxce\" is built in and takes no parameters",
+            "remove c",
+        ],
+    );
+    let plain = resolve::policy_with(
+        &shipped("strategies/maxce.rhai"),
+        &params(&[("c", ParamValue::Int(1))]),
+        None,
+        &limits,
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert_has(
+        &plain,
+        &[
+            "maxce.rhai:1:1:",
+            "parameter \"c\" is not declared by the script",
+        ],
+    );
+    let bad = write(
+        &dir,
+        "bad.rhai",
+        "fn params() { 3 }\nfn select(ctx) { 0 }\n",
+    );
+    assert_has(
+        &load_error(&bad),
+        &[
+            "bad.rhai:1:1: fn params(): fn params() returned 3",
+            "object map",
+        ],
+    );
+}
+
+#[test]
+fn prior_scripts_take_parameters_and_see_the_box() {
+    let dir = folder("prior-params");
+    let text = "fn params() { #{ independent: 0.7 } }\n\nfn prior(ctx, j) {\n    if ctx.names[j] != ctx.name(j) || ctx.goals != [ctx.n - 1] { throw \"description\"; }\n    if ctx.kind(j) != \"revolute\" || ctx.range(j) != [0.0, 90.0] || ctx.open_limit(j) != 90.0 || ctx.closed_limit(j) != 0.0 { throw \"joint\"; }\n    let w = []; w.pad(ctx.n + 1, (1.0 - ctx.params.independent) / ctx.n);\n    w[0] = ctx.params.independent;\n    w\n}\n";
+    let path = write(&dir, "tunable.rhai", text);
+    let limits = ScriptLimits::default();
+    let ctx = lockbox::belief::PriorContext::new(layout("serial-4").box_description());
+    let weights = |given: Params| {
+        resolve::prior_with(&path, &given, &limits)
+            .unwrap()
+            .weights(&ctx, 1)
+            .unwrap()
+    };
+    assert_eq!(weights(Params::new())[0], 0.7);
+    assert_eq!(
+        weights(params(&[("independent", ParamValue::Float(0.2))]))[0],
+        0.2
+    );
+    let native = resolve::prior_with("uniform", &params(&[("x", ParamValue::Int(1))]), &limits)
+        .err()
+        .unwrap()
+        .to_string();
+    assert_has(
+        &native,
+        &["prior \"uniform\" is built in and takes no parameters"],
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sweeps: entries with parameters, grids, labels, seeds, the manifest.
+
+fn sweep_text(strategies: &str, priors: &str) -> String {
+    format!(
+        "name = \"grid\"\nlockboxes = [{:?}]\npriors = {priors}\nstrategies = {strategies}\ntrials = 2\nsteps = 6\nseed = 5\n",
+        shipped("lockboxes/serial-4.toml")
+    )
+}
+
+#[test]
+fn a_list_of_parameter_values_in_a_sweep_is_a_grid_of_labelled_policies() {
+    let dir = folder("grid");
+    write(
+        &dir,
+        "ucb.rhai",
+        "fn params() { #{ c: 0.5, k: 1 } }\nfn score(ctx, j) { ctx.belief.expected_kl(j) + ctx.params.c * ctx.params.k }\n",
+    );
+    write(
+        &dir,
+        "flat.rhai",
+        "fn params() { #{ w: 1.0 } }\nfn prior(ctx, j) { let w = []; w.pad(ctx.n + 1, ctx.params.w); w }\n",
+    );
+    let text = sweep_text(
+        "[\n  \"maxce\",\n  { name = \"random\" },\n  { script = \"ucb.rhai\", params = { k = [1, 2], c = [0.1, 1.0] } },\n]",
+        "[\"uniform\", { script = \"flat.rhai\", params = { w = 2.0 } }]",
+    );
+    let path = dir.join("grid.toml");
+    fs::write(&path, &text).unwrap();
+    let sweep = Sweep::load(&path).unwrap();
+    let labels: Vec<&str> = sweep.strategies.iter().map(|s| s.label.as_str()).collect();
+    assert_eq!(
+        labels,
+        [
+            "maxce",
+            "random",
+            "ucb(c=0.1,k=1)",
+            "ucb(c=0.1,k=2)",
+            "ucb(c=1.0,k=1)",
+            "ucb(c=1.0,k=2)"
+        ]
+    );
+    let priors: Vec<&str> = sweep.priors.iter().map(|p| p.label.as_str()).collect();
+    assert_eq!(priors, ["uniform", "flat(w=2.0)"]);
+    // Seeds derive from the labels.
+    let plan = sweep
+        .plan()
+        .find(|p| p.strategy == 3 && p.prior == 1)
+        .unwrap();
+    assert_eq!(
+        sweep.seeds(&plan).strategy,
+        derive_seed(
+            5,
+            &[
+                "serial-4",
+                "flat(w=2.0)",
+                "ucb(c=0.1,k=2)",
+                &plan.trial.to_string()
+            ]
+        )
+    );
+    // The manifest records every policy's parameters; results carry the labels.
+    let manifest = Manifest::of(&sweep, None);
+    assert_eq!(manifest.strategies[2], "ucb(c=0.1,k=1)");
+    assert!(manifest.strategy_params[0].is_empty());
+    assert_eq!(manifest.strategy_params[5]["c"], ParamValue::Float(1.0));
+    assert_eq!(manifest.strategy_params[5]["k"], ParamValue::Int(2));
+    assert_eq!(manifest.prior_params[1]["w"], ParamValue::Float(2.0));
+    let json = manifest.to_json();
+    assert!(
+        json.contains("\"strategy_params\"") && json.contains("\"k\": 2"),
+        "{json}"
+    );
+    let out = dir.join("out");
+    let summary = run_sweep(
+        &sweep,
+        &RunOptions {
+            out_dir: out.clone(),
+            threads: 1,
+            shard: None,
+            trace: false,
+        },
+        &|_| {},
+    )
+    .unwrap();
+    assert!(summary.failures.is_empty(), "{:?}", summary.failures);
+    let trials = fs::read_to_string(out.join("trials.csv")).unwrap();
+    assert!(
+        trials.contains("flat(w=2.0),\"ucb(c=1.0,k=2)\""),
+        "{trials}"
+    );
+    let report = lockbox_results_read(&out);
+    assert_eq!(report, 2 * 6 * 2);
+
+    // Without parameters the manifest has no parameter keys, as before they existed.
+    let plain = dir.join("plain.toml");
+    fs::write(&plain, sweep_text("[\"maxce\"]", "[\"uniform\"]")).unwrap();
+    let json = Manifest::of(&Sweep::load(&plain).unwrap(), None).to_json();
+    assert!(!json.contains("params"), "{json}");
+}
+
+/// Trials listed in a results folder's trials.csv.
+fn lockbox_results_read(dir: &Path) -> usize {
+    fs::read_to_string(dir.join("trials.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1
+}
+
+#[test]
+fn bad_entries_and_parameters_in_a_sweep_are_refused_with_their_line() {
+    let dir = folder("bad-grid");
+    write(
+        &dir,
+        "ucb.rhai",
+        "fn params() { #{ c: 0.5 } }\nfn score(ctx, j) { ctx.params.c }\n",
+    );
+    let cases = [
+        (
+            "[\n  \"maxce\",\n  { script = \"ucb.rhai\", params = { d = [1, 2] } },\n]",
+            "[\"uniform\"]",
+            6,
+            "parameter \"d\" is not declared",
+        ),
+        (
+            "[\n  { name = \"maxce\", params = { c = 1 } },\n]",
+            "[\"uniform\"]",
+            5,
+            "is built in and takes no parameters",
+        ),
+        (
+            "[\"maxce\"]",
+            "[\n  \"uniform\",\n  \"unifrom\",\n]",
+            5,
+            "unknown prior \"unifrom\"",
+        ),
+        (
+            "[{ script = \"ucb.rhai\", params = { c = [] } }]",
+            "[\"uniform\"]",
+            4,
+            "an empty list gives no policy",
+        ),
+        (
+            "[{ script = \"ucb.rhai\", name = \"maxce\" }]",
+            "[\"uniform\"]",
+            4,
+            "exactly one of `script`",
+        ),
+        (
+            "[{ script = \"maxce\" }]",
+            "[\"uniform\"]",
+            4,
+            "for a built-in write name = \"maxce\"",
+        ),
+        (
+            "[{ script = \"ucb.rhai\", params = { c = [0.1, 0.1] } }]",
+            "[\"uniform\"]",
+            4,
+            "appears twice",
+        ),
+        (
+            "[{ script = \"ucb.rhai\", param = { c = 1 } }]",
+            "[\"uniform\"]",
+            4,
+            "unknown key \"param\"",
+        ),
+        (
+            "[{ script = \"ucb.rhai\", params = { c = { x = 1 } } }]",
+            "[\"uniform\"]",
+            4,
+            "not a number, a boolean or a string",
+        ),
+        (
+            "[3]",
+            "[\"uniform\"]",
+            4,
+            "is not a name, a script path or a table",
+        ),
+    ];
+    for (strategies, priors, line, message) in cases {
+        let text = sweep_text(strategies, priors);
+        let err = Sweep::parse(&text, &dir.join("bad.toml"))
+            .unwrap_err()
+            .to_string();
+        assert_has(&err, &[&format!("bad.toml:{line}:"), message]);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// import from lib/, and what may stand outside functions.
+
+#[test]
+fn scripts_import_modules_from_the_nearest_lib_folder() {
+    let dir = folder("imports");
+    write(
+        &dir,
+        "lib/helpers.rhai",
+        "// helpers\nimport \"shared/inner\" as inner;\n\nfn scaled(x) { x * 2.0 + inner::one() }\n",
+    );
+    write(
+        &dir,
+        "lib/shared/inner.rhai",
+        "fn one() { 1.0 }\n\nfn fail() {\n    throw \"inner trouble\";\n}\n",
+    );
+    let strategy = write(
+        &dir,
+        "strategies/deep/mine.rhai",
+        "import \"helpers\" as h;\nconst OFFSET = 10;\n\nfn score(ctx, j) {\n    if ctx.step == 7 { inner_fail(); }\n    h::scaled(j) + global::OFFSET\n}\n\nfn inner_fail() { h::inner::fail() }\n",
+    );
+    let box4 = layout("serial-4");
+    let record = trial(&box4, &strategy, 6).unwrap();
+    assert_eq!(record.decisions[4], vec![11.0, 13.0, 15.0, 17.0]);
+    // An error inside a module names the module's file and line.
+    let err = trial(&box4, &strategy, 9).unwrap_err();
+    assert_has(&err, &["step 7:", "inner.rhai:4:5: inner trouble"]);
+    // Priors import too.
+    let prior = write(
+        &dir,
+        "strategies/flat.rhai",
+        "import \"shared/inner\" as inner;\nfn prior(ctx, j) { let w = []; w.pad(ctx.n + 1, inner::one()); w }\n",
+    );
+    trial_with(&box4, "random", &Params::new(), &prior, 2).unwrap();
+}
+
+#[test]
+fn imports_that_cannot_be_resolved_are_refused_where_they_are_written() {
+    let dir = folder("bad-imports");
+    write(
+        &dir,
+        "lib/cycle_a.rhai",
+        "import \"cycle_b\" as b;\nfn a() { 1 }\n",
+    );
+    write(
+        &dir,
+        "lib/cycle_b.rhai",
+        "import \"cycle_a\" as a;\nfn b() { 2 }\n",
+    );
+    write(&dir, "lib/busy.rhai", "fn f() { 1 }\n\nlet x = 3;\n");
+    write(&dir, "lib/broken.rhai", "fn f() {\n    let = 1;\n}\n");
+    let case = |name: &str, import: &str| {
+        let path = write(
+            &dir,
+            name,
+            &format!("// imports\n{import}\nfn score(ctx, j) {{ 0 }}\n"),
+        );
+        load_error(&path)
+    };
+    assert_has(
+        &case("dots.rhai", "import \"../secret\" as s;"),
+        &["dots.rhai:2:1: import \"../secret\": a module name is letters, digits and _"],
+    );
+    assert_has(
+        &case("absolute.rhai", "import \"/etc/passwd\" as s;"),
+        &["absolute.rhai:2:1:", "a module name is"],
+    );
+    assert_has(
+        &case("missing.rhai", "import \"nope\" as n;"),
+        &[
+            "missing.rhai:2:1: import \"nope\": there is no ",
+            "lib/nope.rhai",
+        ],
+    );
+    assert_has(
+        &case("cycle.rhai", "import \"cycle_a\" as a;"),
+        &[
+            "cycle.rhai:2:1: import \"cycle_a\":",
+            "cycle (cycle_a → cycle_b → cycle_a)",
+        ],
+    );
+    assert_has(
+        &case("busy.rhai", "import \"busy\" as b;"),
+        &[
+            "busy.rhai:2:1: import \"busy\":",
+            "lib/busy.rhai:3:1: a lib module holds only",
+        ],
+    );
+    assert_has(
+        &case("broken.rhai", "import \"broken\" as b;"),
+        &[
+            "broken.rhai:2:1: import \"broken\":",
+            "lib/broken.rhai:2:9: syntax error",
+        ],
+    );
+    assert_has(
+        &case("computed.rhai", "fn name() { \"x\" }\nimport name() as n;"),
+        &["computed.rhai:3:1: import needs the module's name written out"],
+    );
+    // No lib/ folder above: the file system is not searched any further.
+    let alone = folder("no-lib");
+    let path = write(
+        &alone,
+        "solo.rhai",
+        "import \"helpers\" as h;\nfn score(ctx, j) { 0 }\n",
+    );
+    assert_has(
+        &load_error(&path),
+        &["solo.rhai:1:1: import \"helpers\": no folder above the script has a lib/ folder"],
+    );
+    // Drivers run their own code and import nothing.
+    let driver = write(&dir, "driver.rhai", "import \"busy\" as b;\nprint(1);\n");
+    let err =
+        lockbox::driver::run_driver(Path::new(&driver), &[], &ScriptLimits::default(), |_| {})
+            .unwrap_err()
+            .to_string();
+    assert_has(
+        &err,
+        &["driver.rhai:1:1: a driver script cannot import modules"],
+    );
+}
+
+#[test]
+fn code_outside_functions_is_refused_with_its_line_and_why() {
+    let dir = folder("top-level");
+    let cases = [
+        (
+            "loop.rhai",
+            "fn select(ctx) { 0 }\n\nloop { }\n",
+            "loop.rhai:3:1:",
+            "never runs code outside them",
+        ),
+        (
+            "let.rhai",
+            "let weight = 2;\nfn select(ctx) { 0 }\n",
+            "let.rhai:1:1:",
+            "make it a `const` and read it as global::NAME",
+        ),
+        (
+            "call.rhai",
+            "fn select(ctx) { 0 }\nprint(\"hello\");\n",
+            "call.rhai:2:1:",
+            "move this into a function",
+        ),
+    ];
+    for (name, text, at, why) in cases {
+        let err = load_error(&write(&dir, name, text));
+        assert_has(
+            &err,
+            &[
+                at,
+                "holds only `fn` definitions, `import` and `const` outside functions",
+                why,
+            ],
+        );
+    }
+    let prior = write(
+        &dir,
+        "prior.rhai",
+        "fn prior(ctx, j) { [1, 1, 1, 1, 1] }\nwhile true { }\n",
+    );
+    let err = resolve::prior(&prior).err().unwrap().to_string();
+    assert_has(&err, &["prior.rhai:2:1:"]);
+    // A constant is fine, and functions read it as global::NAME.
+    let ok = write(
+        &dir,
+        "const.rhai",
+        "const JOINT = 1;\nfn select(ctx) { global::JOINT }\n",
+    );
+    assert_eq!(
+        joints(&trial(&layout("serial-4"), &ok, 2).unwrap()),
+        vec![1, 1]
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// What ctx shows.
+
+#[test]
+fn ctx_shows_the_boxs_public_description_history_and_cell_counts() {
+    let dir = folder("ctx");
+    let text = r#"
+fn check(ok, what) { if !ok { throw what; } }
+
+fn select(ctx) {
+    check(ctx.names == ["door1", "slide2", "wheel3", "slide4", "door5"] && ctx.name(1) == "slide2", "names");
+    check(ctx.kinds == ["revolute", "prismatic", "revolute", "prismatic", "revolute"] && ctx.kind(2) == "revolute", "kinds");
+    check(ctx.range(2) == [0.0, 180.0] && ctx.open_limit(1) == 40.0 && ctx.closed_limit(1) == 0.0, "ranges");
+    check(ctx.goals == [4] && ctx.joints == [0, 1, 2, 3, 4], "goals");
+    check(ctx.history_from(0).len() == ctx.step && ctx.history_from(ctx.step).is_empty() && ctx.history_from(99).is_empty(), "history_from");
+    if ctx.step > 0 {
+        check(ctx.history_from(ctx.step - 1)[0].joint == ctx.history[ctx.step - 1].joint, "last step");
+    }
+    let b = ctx.belief;
+    for j in 0..ctx.n {
+        let counts = b.counts(j);
+        check(counts.len() == ctx.n + 1 && counts[0].len() == 1 && counts[1].len() == 2, "cells per hypothesis");
+        // Every hypothesis sees every observation of j in one of its cells.
+        for cells in counts {
+            let seen = 0;
+            for cell in cells { seen += cell[0] + cell[1]; }
+            check(seen == b.observations(j), `counts of joint ${j}`);
+        }
+        // Hypothesis I's one cell: the locked and the free readings of j.
+        let locked = 0; let free = 0;
+        for step in ctx.history { if step.joint == j && step.observed == true { locked += 1; } if step.joint == j && step.observed == false { free += 1; } }
+        check(counts[0][0] == [locked, free], `cell of I for joint ${j}`);
+        check((b.expected_entropy_reduction(j) - (b.outcomes(j)[0].p * (b.entropy(j) - b.outcomes(j)[0].belief.entropy(j)) + b.outcomes(j)[1].p * (b.entropy(j) - b.outcomes(j)[1].belief.entropy(j)))).abs() < 1e-15, "entropy reduction");
+        check(b.expected_kls()[j] == b.expected_kl(j) && b.expected_kls(b)[j] == b.expected_kl(b, j), "expected_kls");
+    }
+    ctx.random_joint()
+}
+"#;
+    let path = write(&dir, "ctx.rhai", text);
+    trial(&layout("robot"), &path, 12).unwrap();
+    // A joint whose open limit is its low end.
+    let lo = layout_text_with_lo_open();
+    let check = write(
+        &dir,
+        "lo.rhai",
+        "fn select(ctx) {\n    if ctx.open_limit(0) != 0.0 || ctx.closed_limit(0) != 50.0 { throw `limits ${ctx.open_limit(0)}`; }\n    0\n}\n",
+    );
+    trial(&lo, &check, 1).unwrap();
+}
+
+/// A one-joint box whose joint opens towards its low end.
+fn layout_text_with_lo_open() -> Layout {
+    Layout::parse(
+        "name = \"lo\"\n[[joint]]\nname = \"slide\"\nkind = \"prismatic\"\nlocation = [0, 0]\nrange = [0, 50]\nopen = \"lo\"\ninitial = \"closed\"\n",
+        "lo.toml",
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+// ---------------------------------------------------------------------------------------------
+// print and debug
+
+#[test]
+fn print_and_debug_go_to_the_programs_sink_with_script_line_and_moment() {
+    let dir = folder("print");
+    let seen: Arc<Mutex<Vec<ScriptMessage>>> = Arc::default();
+    let sink = seen.clone();
+    set_output(move |m| {
+        if m.script.contains("lockbox-script-api/print") {
+            sink.lock().unwrap().push(m.clone());
+        }
+    });
+    let strategy = write(
+        &dir,
+        "talk.rhai",
+        "fn score(ctx, j) {\n    if j == 0 { print(`step ${ctx.step}`); }\n    if j == 1 { debug([j, 2]); }\n    0\n}\n",
+    );
+    let prior = write(
+        &dir,
+        "talking-prior.rhai",
+        "fn prior(ctx, j) {\n    print(j);\n    let w = []; w.pad(ctx.n + 1, 1.0); w\n}\n",
+    );
+    trial_with(&layout("serial-4"), &strategy, &Params::new(), &prior, 5).unwrap();
+    let messages = seen.lock().unwrap().clone();
+    let prints: Vec<String> = messages.iter().map(|m| m.to_string()).collect();
+    let of = |script: &str| {
+        messages
+            .iter()
+            .filter(|m| m.script.ends_with(script))
+            .collect::<Vec<_>>()
+    };
+    let priors = of("talking-prior.rhai");
+    assert_eq!(priors.len(), 4, "{prints:?}");
+    assert_eq!(priors[2].moment, Moment::Prior(2));
+    assert_eq!(
+        (priors[2].line, priors[2].column, priors[2].text.as_str()),
+        (2, 5, "2")
+    );
+    let talk = of("talk.rhai");
+    // Joints are scored from step 4 (untried first): one print and one debug per decision.
+    assert_eq!(talk.len(), 2, "{prints:?}");
+    assert_eq!(
+        (talk[0].moment, talk[0].line, talk[0].text.as_str()),
+        (Moment::Step(4), 2, "step 4")
+    );
+    assert!(talk[1].debug && talk[1].text == "[1, 2]", "{prints:?}");
+    assert!(
+        prints
+            .iter()
+            .any(|p| p.ends_with("talk.rhai:3:17: step 4: [debug] [1, 2]")),
+        "{prints:?}"
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// The command line.
+
+fn lockbox(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_lockbox"))
+        .current_dir(repo())
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).to_string(),
+        String::from_utf8_lossy(&out.stderr).to_string(),
+    )
+}
+
+#[test]
+fn lockbox_run_takes_parameters_shows_scores_and_writes_decisions() {
+    let dir = folder("cli");
+    let (ok, stdout, stderr) = lockbox(&[
+        "run",
+        "--lockbox",
+        "lockboxes/serial-4.toml",
+        "--strategy",
+        "strategies/expectimax.rhai",
+        "--param",
+        "depth=1",
+        "--steps",
+        "6",
+        "--trace",
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.contains("strategy strategies/expectimax.rhai(depth=1)"),
+        "{stdout}"
+    );
+    let scored: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.trim_start().starts_with("scores"))
+        .collect();
+    assert_eq!(scored.len(), 2, "{stdout}");
+    assert!(
+        scored[0].contains("*: ") && scored[0].contains("3: "),
+        "{stdout}"
+    );
+
+    let decisions = dir.join("decisions.csv");
+    let (ok, _, stderr) = lockbox(&[
+        "run",
+        "--lockbox",
+        "lockboxes/serial-4.toml",
+        "--strategy",
+        "maxce",
+        "--steps",
+        "6",
+        "--trace",
+        decisions.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let rows = fs::read_to_string(&decisions).unwrap();
+    assert!(
+        rows.starts_with("lockbox,prior,strategy,trial,step,joint,score,chosen\n"),
+        "{rows}"
+    );
+    assert_eq!(rows.lines().count(), 1 + 2 * 4);
+
+    let prior = write(&dir, "p.rhai", "fn params() { #{ w: 1.0 } }\nfn prior(ctx, j) { print(ctx.params.w); let w = []; w.pad(ctx.n + 1, ctx.params.w); w }\n");
+    let (ok, stdout, stderr) = lockbox(&[
+        "run",
+        "--lockbox",
+        "lockboxes/serial-4.toml",
+        "--strategy",
+        "random",
+        "--prior",
+        &prior,
+        "--prior-param",
+        "w=3",
+        "--steps",
+        "1",
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains(&format!("prior {prior}(w=3)")), "{stdout}");
+    assert!(
+        stderr.contains("p.rhai:2:20: prior of joint 0: 3.0"),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = lockbox(&[
+        "run",
+        "--lockbox",
+        "lockboxes/serial-4.toml",
+        "--strategy",
+        "strategies/expectimax.rhai",
+        "--param",
+        "depht=2",
+    ]);
+    assert!(
+        !ok && stderr.contains("parameter \"depht\" is not declared"),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = lockbox(&[
+        "run",
+        "--lockbox",
+        "lockboxes/serial-4.toml",
+        "--strategy",
+        "random",
+        "--param",
+        "oops",
+    ]);
+    assert!(!ok && stderr.contains("write name=value"), "{stderr}");
+}
