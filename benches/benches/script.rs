@@ -1,5 +1,6 @@
-//! Script vs native: the time of one decision of `maxce` and `maxce2_full` at N = 6, in one run:
-//! the native strategy, the shipped script, and the script spelled out with `outcomes` only.
+//! Script vs native: the time of one decision of `minent`, `maxce` and `maxce2_full` at N = 6, in
+//! one run: the native strategy, the shipped script (a `fn score`), and the `fn select` spelled
+//! out with `outcomes` only (strategies/outcomes/).
 //!
 //! The state is serial-6 after 8 actions (every joint once in a seeded random order, then two
 //! random joints), so that no joint is untried and every decision scores all joints. Run with
@@ -91,7 +92,7 @@ fn decisions(c: &mut Criterion) {
     let limits = ScriptLimits::default();
     let strategy = |spec: &str| resolve::policy(spec, None, &limits).unwrap().strategy;
     let mut group = c.benchmark_group("decision serial-6 N=6");
-    for name in ["maxce", "maxce2_full"] {
+    for name in ["minent", "maxce", "maxce2_full"] {
         // The shipped script (one-step expectations by `b.expected_kl`) and the same strategy
         // spelled out with `outcomes` only (strategies/outcomes/).
         let shipped = repo()

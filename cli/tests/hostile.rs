@@ -401,3 +401,26 @@ fn an_unknown_prior_or_strategy_name_in_a_sweep_is_refused_when_it_is_read() {
     .to_string();
     assert_has(&err, &["b.toml:3:", "broken.rhai:3:1: syntax error"]);
 }
+
+#[test]
+fn a_score_that_never_returns_is_stopped_inside_fn_score() {
+    let dir = folder("score-loop");
+    let limits = ScriptLimits {
+        max_operations: 200_000,
+        ..ScriptLimits::default()
+    };
+    let path = write(
+        &dir,
+        "stuck.rhai",
+        "fn untried_first() { false }\n\nfn score(ctx, j) {\n    if j == 3 { spin(); }\n    0.0\n}\n\nfn spin() {\n    loop { }\n}\n",
+    );
+    assert_has(
+        &trial_error(&path, 2, &limits),
+        &[
+            "step 0: ",
+            "stuck.rhai:9:",
+            "stopped after 200000 operations",
+            "(in fn score → fn spin)",
+        ],
+    );
+}

@@ -920,3 +920,42 @@ fn lockbox_run_takes_parameters_shows_scores_and_writes_decisions() {
     ]);
     assert!(!ok && stderr.contains("write name=value"), "{stderr}");
 }
+
+#[test]
+fn properties_of_ctx_beliefs_and_outcomes_are_read_only() {
+    let dir = folder("read-only");
+    let box4 = layout("serial-4");
+    for (name, line) in [
+        ("push.rhai", "ctx.history.push(1);"),
+        (
+            "assign.rhai",
+            "ctx.belief = ctx.belief.at(ctx.config.flipped(0));",
+        ),
+        ("names.rhai", "ctx.names.push(\"extra\");"),
+        (
+            "outcome.rhai",
+            "let o = ctx.belief.outcomes(0)[0]; o.belief = ctx.belief;",
+        ),
+    ] {
+        let path = write(
+            &dir,
+            name,
+            &format!("fn select(ctx) {{\n    {line}\n    0\n}}\n"),
+        );
+        let err = trial(&box4, &path, 1).unwrap_err();
+        assert_has(
+            &err,
+            &[
+                &format!("{name}:2:"),
+                "is read-only: copy it into a variable",
+            ],
+        );
+    }
+    // Reading through properties, and changing a copy, are fine.
+    let path = write(
+        &dir,
+        "copy.rhai",
+        "fn select(ctx) {\n    let h = ctx.history; h.push(1);\n    let n = ctx.names.len() + ctx.belief.posterior(0).len();\n    ctx.config.is_open(0); ctx.belief.config.flipped(1);\n    if n != 9 { throw n; }\n    0\n}\n",
+    );
+    trial(&box4, &path, 2).unwrap();
+}

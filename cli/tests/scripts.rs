@@ -206,6 +206,7 @@ fn spelled_out_and_expectimax_lookaheads_choose_as_the_native_ones() {
         )
     };
     let twins = [
+        ("minent", shipped("strategies/outcomes/minent.rhai")),
         ("maxce", shipped("strategies/outcomes/maxce.rhai")),
         ("maxce2", shipped("strategies/outcomes/maxce2.rhai")),
         (
@@ -667,7 +668,7 @@ fn the_default_limits_are_generous_for_every_shipped_script_at_twelve_joints() {
     .map(|n| format!("strategies/{n}.rhai"))
     .collect();
     names.extend(
-        ["maxce", "maxce2", "maxce2_full"]
+        ["minent", "maxce", "maxce2", "maxce2_full"]
             .iter()
             .map(|n| format!("strategies/outcomes/{n}.rhai")),
     );

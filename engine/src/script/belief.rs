@@ -271,17 +271,19 @@ pub(crate) fn register(engine: &mut Engine) {
                 Ok(b.belief.predictive_locked(joint(j, b.n())?, c.config))
             },
         )
+        // By value: `ctx.belief.expected_kl(j)` with a `&mut` receiver would have Rhai write
+        // `ctx.belief` back after every call (a native call per score).
         .register_fn(
             "expected_kl",
-            |b: &mut ScriptBelief, j: INT| -> ApiResult<FLOAT> {
+            |b: ScriptBelief, j: INT| -> ApiResult<FLOAT> {
                 let j = joint(j, b.n())?;
-                Ok(expected_kl(&b.belief, b, j))
+                Ok(expected_kl(&b.belief, &b, j))
             },
         )
         .register_fn(
             "expected_kl",
-            |b0: &mut ScriptBelief, b: ScriptBelief, j: INT| -> ApiResult<FLOAT> {
-                same_box(b0, &b)?;
+            |b0: ScriptBelief, b: ScriptBelief, j: INT| -> ApiResult<FLOAT> {
+                same_box(&b0, &b)?;
                 Ok(expected_kl(&b0.belief, &b, joint(j, b.n())?))
             },
         )
@@ -350,8 +352,9 @@ fn describe_outcome(o: &ScriptOutcome) -> String {
 
 // ---------------------------------------------------------------------------------------------
 // `minent`'s one-call score, maxce's score of every joint in one call (for two-step look-ahead),
-// and the cell counts. Kept in this block of their own, apart from `expected_kl` above (which
-// they call, never change); registered by `register_entropy_and_counts`.
+// the cell counts, and the write-backs of read-only properties. Kept in this block of their own,
+// apart from `expected_kl` above (which they call, never change); registered by
+// `register_entropy_and_counts`.
 
 thread_local! {
     /// The joint belief changed by a hypothetical step in [`expected_entropy_reduction`].
@@ -407,24 +410,47 @@ pub fn expected_kls(b0: &Belief, b: &ScriptBelief) -> Array {
         .collect()
 }
 
-/// Registers `b.expected_entropy_reduction(j)`, `b0.expected_kls(b)` and `b.counts(j)`.
+impl ScriptBelief {
+    /// Whether `other` is this very belief at this configuration (a copy, not a changed one).
+    pub fn same_as(&self, other: &ScriptBelief) -> bool {
+        Arc::ptr_eq(&self.belief, &other.belief) && self.config == other.config
+    }
+}
+
+/// Registers `b.expected_entropy_reduction(j)`, `b0.expected_kls(b)`, `b.counts(j)`, and the
+/// write-backs of the read-only properties of beliefs and outcomes
+/// ([`super::convert::register_read_only`]: `o.belief.entropy()` writes `o.belief` back).
 pub(crate) fn register_entropy_and_counts(engine: &mut Engine) {
+    use super::convert::{register_write_back, same_len};
+    register_write_back::<ScriptBelief, ScriptConfig>(engine, "config", |b, c| {
+        c.config == b.config && c.n == b.n()
+    });
+    register_write_back::<ScriptBelief, Array>(engine, "hypotheses", |b, a| {
+        same_len(b.belief.space().len(), a)
+    });
+    register_write_back::<ScriptOutcome, ScriptBelief>(engine, "belief", |o, b| {
+        o.belief.same_as(b)
+    });
+    register_write_back::<ScriptOutcome, ScriptConfig>(engine, "config", |o, c| {
+        c.config == o.belief.config && c.n == o.belief.n()
+    });
     engine
-        .register_fn("expected_kls", |b: &mut ScriptBelief| {
-            expected_kls(&b.belief.clone(), b)
+        .register_fn("expected_kls", |b: ScriptBelief| {
+            expected_kls(&b.belief, &b)
         })
         .register_fn(
             "expected_kls",
-            |b0: &mut ScriptBelief, b: ScriptBelief| -> ApiResult<Array> {
-                same_box(b0, &b)?;
+            |b0: ScriptBelief, b: ScriptBelief| -> ApiResult<Array> {
+                same_box(&b0, &b)?;
                 Ok(expected_kls(&b0.belief, &b))
             },
         )
         .register_fn(
             "expected_entropy_reduction",
-            |b: &mut ScriptBelief, j: INT| -> ApiResult<FLOAT> {
+            // By value, as `expected_kl`: no write-back of `ctx.belief` after each call.
+            |b: ScriptBelief, j: INT| -> ApiResult<FLOAT> {
                 let j = joint(j, b.n())?;
-                Ok(expected_entropy_reduction(b, j))
+                Ok(expected_entropy_reduction(&b, j))
             },
         )
         .register_fn(

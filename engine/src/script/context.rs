@@ -14,7 +14,9 @@ use rand::Rng;
 use rhai::{Array, Dynamic, Engine, Map, INT};
 
 use super::belief::{ScriptBelief, ScriptConfig};
-use super::convert::{api_error, joint_array, joints, numbers, ApiResult};
+use super::convert::{
+    api_error, joint_array, joints, numbers, register_read_only, same_len, ApiResult,
+};
 use super::engine::ScriptLimits;
 use crate::bound::first_actions;
 use crate::config::Config;
@@ -163,33 +165,59 @@ pub(crate) fn register(engine: &mut Engine) {
             s.step.observed.map_or(Dynamic::UNIT, Dynamic::from)
         })
         .register_get("moved", |s: &mut ScriptStep| s.step.moved)
-        .register_get("config_before", |s: &mut ScriptStep| {
-            ScriptConfig::new(s.step.config_before, s.n)
-        })
-        .register_get("config_after", |s: &mut ScriptStep| {
-            ScriptConfig::new(s.step.config_after, s.n)
-        })
         .register_fn("to_string", describe_step)
         .register_fn("to_debug", describe_step);
 
+    register_read_only::<ScriptStep, ScriptConfig>(
+        engine,
+        "config_before",
+        |s| ScriptConfig::new(s.step.config_before, s.n),
+        |s, c| c.config == s.step.config_before,
+    );
+    register_read_only::<ScriptStep, ScriptConfig>(
+        engine,
+        "config_after",
+        |s| ScriptConfig::new(s.step.config_after, s.n),
+        |s, c| c.config == s.step.config_after,
+    );
+
     engine.register_type_with_name::<ScriptContext>("Context");
-    super::description::register::<ScriptContext>(engine, |c| &c.decision.description);
-    engine
-        .register_get("n", |c: &mut ScriptContext| c.n() as INT)
-        .register_get("n_joints", |c: &mut ScriptContext| c.n() as INT)
-        .register_get("params", |c: &mut ScriptContext| c.trial.params.clone())
-        .register_get("config", |c: &mut ScriptContext| {
-            ScriptConfig::new(c.config(), c.n())
-        })
-        .register_get("step", |c: &mut ScriptContext| c.decision.step as INT)
-        .register_get("history", |c: &mut ScriptContext| -> Array {
+    register_read_only::<ScriptContext, ScriptBelief>(
+        engine,
+        "belief",
+        |c| c.decision.belief.clone(),
+        |c, b| c.decision.belief.same_as(b),
+    );
+    register_read_only::<ScriptContext, ScriptConfig>(
+        engine,
+        "config",
+        |c| ScriptConfig::new(c.config(), c.n()),
+        |c, v| v.config == c.config(),
+    );
+    register_read_only::<ScriptContext, Map>(
+        engine,
+        "params",
+        |c| c.trial.params.clone(),
+        |c, m| m.len() == c.trial.params.len(),
+    );
+    register_read_only::<ScriptContext, Array>(
+        engine,
+        "history",
+        |c| {
             let n = c.n();
             c.decision
                 .history
                 .iter()
                 .map(|&step| script_step(step, n))
                 .collect()
-        })
+        },
+        |c, a| same_len(c.decision.history.len(), a),
+    );
+    super::description::register::<ScriptContext>(engine, |c| &c.decision.description);
+    engine
+        .register_get("n", |c: &mut ScriptContext| c.n() as INT)
+        .register_get("n_joints", |c: &mut ScriptContext| c.n() as INT)
+        .register_get("step", |c: &mut ScriptContext| c.decision.step as INT)
         // `ctx.history_from(t)`: the actions from step `t` on (none if `t` is past the end), so
         // a strategy that keeps its own state reads only what is new.
         .register_fn("history_from", |c: &mut ScriptContext, t: INT| -> Array {
@@ -202,7 +230,6 @@ pub(crate) fn register(engine: &mut Engine) {
                 .map(|&step| script_step(step, n))
                 .collect()
         })
-        .register_get("belief", |c: &mut ScriptContext| c.decision.belief.clone())
         .register_get("state", |c: &mut ScriptContext| {
             lock(&c.trial.state).clone()
         })

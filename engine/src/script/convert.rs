@@ -1,7 +1,7 @@
 //! Turning script values into engine values, with errors a script author can act on.
 
 use crate::location::Location;
-use rhai::{Array, Dynamic, EvalAltResult, Position, FLOAT, INT};
+use rhai::{Array, Dynamic, Engine, EvalAltResult, Position, Variant, FLOAT, INT};
 
 /// The result type of registered functions.
 pub(crate) type ApiResult<T> = Result<T, Box<EvalAltResult>>;
@@ -104,4 +104,53 @@ pub(crate) fn describe(value: &Dynamic) -> String {
         other => return format!("{value} (a {other})"),
     };
     format!("{value} ({kind})")
+}
+
+/// Registers the read-only property `name` of `T`: its getter, and a setter that accepts the
+/// value only if `unchanged` says it is the one the getter gives.
+///
+/// Rhai writes a property back after calling a method on it (`ctx.belief.expected_kl(j)` calls
+/// the setter of `belief` with the belief the getter gave), in case the method changed it.
+/// Without a setter that write-back fails on a slow path — it formats an error message and
+/// tries an indexer, at every call — and a change (`ctx.history.push(x)`) is silently lost;
+/// with this one it costs a comparison, and a change or an assignment is an error that says
+/// the property is read-only.
+pub(crate) fn register_read_only<T, V>(
+    engine: &mut Engine,
+    name: &'static str,
+    get: fn(&T) -> V,
+    unchanged: fn(&T, &V) -> bool,
+) where
+    T: Variant + Clone,
+    V: Variant + Clone,
+{
+    engine.register_get(name, move |t: &mut T| get(t));
+    register_write_back::<T, V>(engine, name, unchanged);
+}
+
+/// The setter half of [`register_read_only`], for a property whose getter is registered
+/// elsewhere.
+pub(crate) fn register_write_back<T, V>(
+    engine: &mut Engine,
+    name: &'static str,
+    unchanged: fn(&T, &V) -> bool,
+) where
+    T: Variant + Clone,
+    V: Variant + Clone,
+{
+    engine.register_set(name, move |t: &mut T, value: V| -> ApiResult<()> {
+        if unchanged(t, &value) {
+            Ok(())
+        } else {
+            Err(api_error(format!(
+                "`{name}` is read-only: copy it into a variable (let x = ….{name};) to change the copy"
+            )))
+        }
+    });
+}
+
+/// Whether `value` is an array of `len` elements (a read-only array's write-back: changes are
+/// what the length shows; elements set in place on a copy are lost either way).
+pub(crate) fn same_len(len: usize, value: &Array) -> bool {
+    value.len() == len
 }

@@ -3,7 +3,9 @@
 
 use rhai::{Array, Dynamic, Engine, Variant, FLOAT, INT};
 
-use super::convert::{float_array, joint, joint_array, location_array, ApiResult};
+use super::convert::{
+    api_error, float_array, joint, joint_array, location_array, same_len, ApiResult,
+};
 use crate::robot::{BoxDescription, JointInfo};
 
 /// Joint `j` of `description`, if it has one.
@@ -11,26 +13,44 @@ fn info(description: &BoxDescription, j: INT) -> ApiResult<&JointInfo> {
     Ok(&description.joints[joint(j, description.n_joints())?])
 }
 
+/// The arrays of the description, by property name: one element per joint, except `goals`.
+const ARRAYS: [(&str, fn(&BoxDescription) -> Array); 5] = [
+    ("joints", |d| joint_array(0..d.n_joints())),
+    ("names", |d| {
+        d.joints
+            .iter()
+            .map(|j| Dynamic::from(j.name.clone()))
+            .collect()
+    }),
+    ("kinds", |d| {
+        d.joints
+            .iter()
+            .map(|j| Dynamic::from(j.kind.name().to_string()))
+            .collect()
+    }),
+    ("locations", |d| location_array(&d.locations())),
+    ("goals", |d| joint_array(d.goals.iter().copied())),
+];
+
 /// Registers the description's properties on the context type `T`, read through `of`.
 pub(crate) fn register<T: Variant + Clone>(engine: &mut Engine, of: fn(&T) -> &BoxDescription) {
+    for (name, array) in ARRAYS {
+        // Read-only (see `convert::register_read_only`): a write-back must be an unchanged copy.
+        engine
+            .register_get(name, move |c: &mut T| array(of(c)))
+            .register_set(name, move |c: &mut T, a: Array| -> ApiResult<()> {
+                if same_len(array(of(c)).len(), &a) {
+                    Ok(())
+                } else {
+                    Err(api_error(format!(
+                        "`{name}` is read-only: copy it into a variable (let x = ctx.{name};) to change the copy"
+                    )))
+                }
+            });
+    }
     engine
-        .register_get("joints", move |c: &mut T| joint_array(0..of(c).n_joints()))
-        .register_get("names", move |c: &mut T| -> Array {
-            of(c)
-                .joints
-                .iter()
-                .map(|j| Dynamic::from(j.name.clone()))
-                .collect()
-        })
         .register_fn("name", move |c: &mut T, j: INT| -> ApiResult<String> {
             Ok(info(of(c), j)?.name.clone())
-        })
-        .register_get("kinds", move |c: &mut T| -> Array {
-            of(c)
-                .joints
-                .iter()
-                .map(|j| Dynamic::from(j.kind.name().to_string()))
-                .collect()
         })
         .register_fn("kind", move |c: &mut T, j: INT| -> ApiResult<String> {
             Ok(info(of(c), j)?.kind.name().to_string())
@@ -47,9 +67,6 @@ pub(crate) fn register<T: Variant + Clone>(engine: &mut Engine, of: fn(&T) -> &B
             "closed_limit",
             move |c: &mut T, j: INT| -> ApiResult<FLOAT> { Ok(info(of(c), j)?.closed_limit()) },
         )
-        .register_get("locations", move |c: &mut T| -> Array {
-            location_array(&of(c).locations())
-        })
         .register_fn(
             "distance",
             move |c: &mut T, i: INT, k: INT| -> ApiResult<FLOAT> {
@@ -57,8 +74,5 @@ pub(crate) fn register<T: Variant + Clone>(engine: &mut Engine, of: fn(&T) -> &B
                 let (i, k) = (joint(i, d.n_joints())?, joint(k, d.n_joints())?);
                 Ok(d.distance(i, k))
             },
-        )
-        .register_get("goals", move |c: &mut T| {
-            joint_array(of(c).goals.iter().copied())
-        });
+        );
 }

@@ -339,6 +339,7 @@ pub(crate) fn defined_functions(script: &Script) -> String {
     let found: Vec<String> = script
         .ast
         .iter_functions()
+        .filter(|f| f.name != super::load::SCORE_ALL)
         .map(|f| format!("{}({})", f.name, f.params.join(", ")))
         .collect();
     if found.is_empty() {

@@ -23,6 +23,32 @@ use rhai::{
 use super::engine::{find_fn, sandboxed_engine, Script, ScriptLimits};
 use super::errors::{line_column, ScriptLoadError};
 
+/// The function the host calls once per decision of a score script: every joint's
+/// `score(ctx, j)` in one call into the engine. A call's setup (its runtime state, its empty
+/// function-lookup caches, the script's `import`s) is paid once per decision rather than once
+/// per joint, and for boxes of up to [`UNROLLED`] joints the calls are written out in one array
+/// literal: measured at N = 6, a Rhai `for` loop that collects the scores costs about 0.4 µs a
+/// joint, as much as the call of a cheap score itself. Elements are evaluated in order, so the
+/// scores draw from the trial's generator in joint order, as a loop would.
+pub(crate) const SCORE_ALL: &str = "lockbox_score_all";
+
+/// Boxes up to this many joints have their score calls written out.
+const UNROLLED: usize = 16;
+
+/// [`SCORE_ALL`]'s definition, added to every script that defines `fn score(ctx, j)`.
+fn score_all_text() -> String {
+    let cases: Vec<String> = (1..=UNROLLED)
+        .map(|n| {
+            let calls: Vec<String> = (0..n).map(|j| format!("score(ctx, {j})")).collect();
+            format!("{n} => [{}],", calls.join(", "))
+        })
+        .collect();
+    format!(
+        "fn {SCORE_ALL}(ctx) {{ switch ctx.n {{ {} _ => {{ let scores = []; for j in 0..ctx.n {{ scores.push(score(ctx, j)); }} scores }} }} }}",
+        cases.join(" ")
+    )
+}
+
 /// What kind of file is being compiled.
 pub(crate) enum Unit {
     /// A strategy or prior script (`file`, canonical): functions, `import` and `const` only.
@@ -73,9 +99,13 @@ pub(crate) fn compile(
             !ast.statements().is_empty()
         }
     };
+    if matches!(unit, Unit::Functions { .. }) && defines(&ast, "score", 2) {
+        ast = with_score_all(engine, &ast, shown)?;
+    }
     ast.set_source(shown);
     let functions = ast
         .iter_functions()
+        .filter(|f| f.name != SCORE_ALL)
         .map(|f| {
             let at = find_fn(text, f.name).unwrap_or((1, 1));
             (f.name.to_string(), at)
@@ -88,6 +118,27 @@ pub(crate) fn compile(
         functions: Arc::new(functions),
         files: Arc::new(files),
     })
+}
+
+fn defines(ast: &AST, name: &str, params: usize) -> bool {
+    ast.iter_functions()
+        .any(|f| f.name == name && f.params.len() == params)
+}
+
+/// `ast` with [`SCORE_ALL`] added (a script may not define it itself).
+fn with_score_all(engine: &Engine, ast: &AST, shown: &str) -> Result<AST, ScriptLoadError> {
+    if defines(ast, SCORE_ALL, 1) {
+        return Err(ScriptLoadError::Entry {
+            path: shown.to_string(),
+            line: 1,
+            column: 1,
+            message: format!("the name fn {SCORE_ALL}(ctx) is the host's own; rename it"),
+        });
+    }
+    let helper = engine
+        .compile(score_all_text())
+        .map_err(|err| ScriptLoadError::syntax(shown, &err))?;
+    Ok(ast.merge(&helper))
 }
 
 /// Refuses statements outside functions other than `import` and `const`.

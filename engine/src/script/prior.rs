@@ -146,6 +146,11 @@ pub(crate) fn register(engine: &mut Engine) {
         .register_get("n", |c: &mut ScriptPriorContext| c.ctx.n_joints() as INT)
         .register_get("n_joints", |c: &mut ScriptPriorContext| {
             c.ctx.n_joints() as INT
-        })
-        .register_get("params", |c: &mut ScriptPriorContext| (*c.params).clone());
+        });
+    super::convert::register_read_only::<ScriptPriorContext, Map>(
+        engine,
+        "params",
+        |c| (*c.params).clone(),
+        |c, m| m.len() == c.params.len(),
+    );
 }

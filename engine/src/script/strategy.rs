@@ -12,13 +12,14 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use rhai::{Dynamic, Engine, Map, INT};
+use rhai::{Dynamic, Engine, Map, Position};
 
 use super::belief::ScriptBelief;
 use super::context::{lock, Decision, ScriptContext, TrialState};
 use super::convert::{describe, number};
 use super::engine::{self, defined_functions, Script, ScriptLimits};
 use super::errors::{ScriptError, ScriptLoadError};
+use super::load::SCORE_ALL;
 use super::locate;
 use super::output::{Moment, MomentGuard};
 use super::params::{self, Params};
@@ -154,16 +155,12 @@ impl ScriptStrategy {
         }
     }
 
-    /// Calls `fn select(ctx)` or `fn score(ctx, j)` (`joint`). A call stopped by a limit is
-    /// run again from the same generator and state to find where. The trial's generator must
-    /// be in the context already.
-    fn call(&self, ctx: &ScriptContext, joint: Option<usize>) -> Result<Dynamic, StrategyError> {
-        let run = |engine: &Engine, budget| match joint {
-            None => self.script.call(engine, budget, "select", (ctx.clone(),)),
-            Some(j) => self
-                .script
-                .call(engine, budget, "score", (ctx.clone(), j as INT)),
-        };
+    /// Calls `fn select(ctx)`, or for a score script every joint's `fn score(ctx, j)` at once
+    /// ([`SCORE_ALL`]: the limits then hold for the decision's scores together). A call stopped
+    /// by a limit is run again from the same generator and state to find where. The trial's
+    /// generator must be in the context already.
+    fn call(&self, ctx: &ScriptContext, entry: &'static str) -> Result<Dynamic, StrategyError> {
+        let run = |engine: &Engine, budget| self.script.call(engine, budget, entry, (ctx.clone(),));
         let saved = (
             lock(&self.trial.rng).clone(),
             lock(&self.trial.state).clone(),
@@ -174,7 +171,16 @@ impl ScriptStrategy {
                 *lock(&self.trial.rng) = saved.0;
                 *lock(&self.trial.state) = saved.1;
                 let budget = locate::rerun_budget(&self.limits);
-                locate::locate(&self.limits, |engine| run(engine, budget).map(|_| ()))
+                let mut trace =
+                    locate::locate(&self.limits, |engine| run(engine, budget).map(|_| ()))?;
+                if entry == SCORE_ALL && trace.calls.len() <= 1 {
+                    // Stopped in the host's loop over the joints, between two scores: say
+                    // `fn score`, not a line of the host's helper.
+                    let (line, column) = self.script.position_of("score");
+                    trace.position = Position::new(line as u16, column as u16);
+                    trace.source = None;
+                }
+                Some(trace)
             });
             let err = ScriptError::from_eval_traced(
                 &self.script.shown,
@@ -205,7 +211,7 @@ impl ScriptStrategy {
     ) -> Result<usize, StrategyError> {
         let script_ctx = self.context(ctx);
         lock(&self.trial.scores).clear();
-        let value = self.with_rng(rng, |s| s.call(&script_ctx, None))?;
+        let value = self.with_rng(rng, |s| s.call(&script_ctx, "select"))?;
         let n = ctx.n_joints();
         let joint = value
             .as_int()
@@ -242,26 +248,34 @@ impl ScriptStrategy {
             }
         }
         let script_ctx = self.context(ctx);
-        let n = ctx.n_joints();
-        let values = self.with_rng(rng, |s| {
-            (0..n)
-                .map(|j| s.score_of(&script_ctx, j))
-                .collect::<Result<Vec<f64>, StrategyError>>()
-        })?;
+        let values = self.with_rng(rng, |s| s.call(&script_ctx, SCORE_ALL))?;
+        let values = values.into_array().unwrap_or_default();
+        let values: Vec<f64> = values
+            .iter()
+            .enumerate()
+            .map(|(j, value)| self.score_value(j, value))
+            .collect::<Result<_, _>>()?;
+        if values.len() != ctx.n_joints() {
+            return Err(StrategyError::Script(format!(
+                "{}: scored {} joints of {}",
+                self.script.label_of("score"),
+                values.len(),
+                ctx.n_joints()
+            )));
+        }
         scores.extend_from_slice(&values);
         Ok(choose_max(&values, rng))
     }
 
-    /// Joint `j`'s score, which must be a finite number.
-    fn score_of(&self, ctx: &ScriptContext, j: usize) -> Result<f64, StrategyError> {
-        let value = self.call(ctx, Some(j))?;
-        match number(&value) {
+    /// Joint `j`'s score as `fn score` returned it, which must be a finite number.
+    fn score_value(&self, j: usize, value: &Dynamic) -> Result<f64, StrategyError> {
+        match number(value) {
             Some(x) if x.is_finite() => Ok(x),
             _ => Err(StrategyError::Script(format!(
                 "{} returned {} for joint {j}; a score must be a finite number (an integer or \
                  a float, not NaN or infinite)",
                 self.script.label_of("score"),
-                describe(&value)
+                describe(value)
             ))),
         }
     }
