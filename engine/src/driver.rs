@@ -8,8 +8,11 @@
 //! `Observation`), `new_belief(layout, prior, alpha)`, `belief.observe(obs)`,
 //! `new_strategy(spec, layout, seed)` with `s.select(belief, history)`, `metrics(belief, layout,
 //! config, ever_open)` and `run_trial(layout, strategy, prior, steps, seed)`. `ARGS` holds the
-//! command-line arguments. Files can be read only as layouts and scripts; nothing is written.
-//! Printing goes where the caller says: the library never prints.
+//! command-line arguments (scripts/README.md documents every object and property). Files can
+//! be read only as layouts and scripts; nothing is written; a driver cannot `import`. A belief,
+//! observation or history of another box than the call needs is an error, not a panic. The
+//! whole run is one call for the limits. Printing goes where the caller says: the library
+//! never prints.
 
 use std::path::Path;
 use std::sync::{Arc, Mutex};

@@ -13,8 +13,11 @@ fn info(description: &BoxDescription, j: INT) -> ApiResult<&JointInfo> {
     Ok(&description.joints[joint(j, description.n_joints())?])
 }
 
+/// An array property of the description, computed from it.
+type ArrayOf = fn(&BoxDescription) -> Array;
+
 /// The arrays of the description, by property name: one element per joint, except `goals`.
-const ARRAYS: [(&str, fn(&BoxDescription) -> Array); 5] = [
+const ARRAYS: [(&str, ArrayOf); 5] = [
     ("joints", |d| joint_array(0..d.n_joints())),
     ("names", |d| {
         d.joints
