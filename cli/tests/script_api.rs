@@ -959,3 +959,29 @@ fn properties_of_ctx_beliefs_and_outcomes_are_read_only() {
     );
     trial(&box4, &path, 2).unwrap();
 }
+
+#[test]
+fn a_score_script_scores_every_joint_of_a_large_box() {
+    // Up to 16 joints the host writes the calls out; beyond, it loops: the same scores.
+    let dir = folder("large");
+    let mut text = "name = \"serial-20\"\n".to_string();
+    for i in 0..20 {
+        text += &format!("[[joint]]\nname = \"j{i}\"\nkind = \"revolute\"\nlocation = [{i}, 0]\nrange = [0, 90]\n");
+    }
+    for i in 1..20 {
+        text += &format!(
+            "[[rule]]\nlocker = \"j{}\"\ntarget = \"j{i}\"\ninterval = [0, 45]\n",
+            i - 1
+        );
+    }
+    let big = Layout::parse(&text, "serial-20.toml").unwrap();
+    let script = write(
+        &dir,
+        "index.rhai",
+        "fn untried_first() { false }\nfn score(ctx, j) { j * 1.0 }\n",
+    );
+    let record = trial(&big, &script, 2).unwrap();
+    let expected: Vec<f64> = (0..20).map(|j| j as f64).collect();
+    assert_eq!(record.decisions[0], expected);
+    assert_eq!(joints(&record), vec![19, 19]);
+}
