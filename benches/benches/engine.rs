@@ -16,7 +16,7 @@ use lockbox::experiment::{run_sweep, run_trial, RunOptions, Sweep, TrialSeeds, T
 use lockbox::layout::Layout;
 use lockbox::location::Location;
 use lockbox::rng::rng_from_seed;
-use lockbox::robot::Robot;
+use lockbox::robot::{BoxDescription, JointInfo, JointKind, Limit, Robot};
 use lockbox::sim::SimRobot;
 use lockbox::strategy::{self, DecisionContext, Strategy};
 use rand::seq::SliceRandom;
@@ -31,10 +31,19 @@ fn repo() -> PathBuf {
 
 /// A uniform belief over `n` joints after `observations` random observations.
 fn belief_after(n: usize, observations: usize, seed: u64) -> Belief {
-    let ctx = PriorContext {
-        n_joints: n,
-        locations: (0..n).map(|i| Location::planar(i as f64, 0.0)).collect(),
-    };
+    let joints = (0..n)
+        .map(|i| JointInfo {
+            name: format!("j{i}"),
+            kind: JointKind::Revolute,
+            location: Location::planar(i as f64, 0.0),
+            limits: (0.0, 90.0),
+            open: Limit::Hi,
+        })
+        .collect();
+    let ctx = PriorContext::new(BoxDescription {
+        joints,
+        goals: vec![n - 1],
+    });
     let mut b = Belief::new(
         Arc::new(HypothesisSpace::one_to_one(n)),
         BetaPrior::default(),
@@ -121,10 +130,7 @@ fn serial(n: usize) -> Layout {
 /// joints. Every joint has been tried, and the opened ones have been seen at two configurations.
 fn serial_state(layout: &Layout) -> (Belief, Config) {
     let n = layout.n_joints();
-    let ctx = PriorContext {
-        n_joints: n,
-        locations: layout.locations(),
-    };
+    let ctx = PriorContext::new(layout.box_description());
     let mut belief = Belief::new(
         Arc::new(HypothesisSpace::one_to_one(n)),
         BetaPrior::default(),

@@ -692,6 +692,9 @@ fn lockbox_sim_refuses_thresholds_outside_zero_one() {
             .unwrap();
         assert!(!out.status.success(), "{threshold} accepted");
         let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(stderr.contains("strictly between 0 and 1"), "{threshold}: {stderr}");
+        assert!(
+            stderr.contains("strictly between 0 and 1"),
+            "{threshold}: {stderr}"
+        );
     }
 }

@@ -41,10 +41,7 @@ fn shipped_scripts_score_exactly_as_the_native_strategies() {
     for case in 0..12 {
         let n = rng.gen_range(2..=6);
         let description = line(n);
-        let ctx = PriorContext {
-            n_joints: n,
-            locations: description.locations(),
-        };
+        let ctx = PriorContext::new(description.clone());
         let space = Arc::new(HypothesisSpace::one_to_one(n));
         let mut b = Belief::new(space, BetaPrior::default(), &mut Uniform, &ctx).unwrap();
         for j in 0..n {

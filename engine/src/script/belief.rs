@@ -242,17 +242,19 @@ pub(crate) fn register(engine: &mut Engine) {
                 Ok(b.belief.predictive_locked(joint(j, b.n())?, c.config))
             },
         )
+        // By value: `ctx.belief.expected_kl(j)` with a `&mut` receiver would have Rhai write
+        // `ctx.belief` back after every call (a native call per score).
         .register_fn(
             "expected_kl",
-            |b: &mut ScriptBelief, j: INT| -> ApiResult<FLOAT> {
+            |b: ScriptBelief, j: INT| -> ApiResult<FLOAT> {
                 let j = joint(j, b.n())?;
-                Ok(expected_kl(&b.belief, b, j))
+                Ok(expected_kl(&b.belief, &b, j))
             },
         )
         .register_fn(
             "expected_kl",
-            |b0: &mut ScriptBelief, b: ScriptBelief, j: INT| -> ApiResult<FLOAT> {
-                same_box(b0, &b)?;
+            |b0: ScriptBelief, b: ScriptBelief, j: INT| -> ApiResult<FLOAT> {
+                same_box(&b0, &b)?;
                 Ok(expected_kl(&b0.belief, &b, joint(j, b.n())?))
             },
         )
@@ -317,4 +319,98 @@ fn describe_outcome(o: &ScriptOutcome) -> String {
         o.probability,
         o.belief.config.to_bits(o.belief.n())
     )
+}
+
+// ---------------------------------------------------------------------------------------------
+// `minent`'s one-call score, maxce's score of every joint in one call (for two-step look-ahead),
+// the cell counts, and the write-backs of read-only properties. Kept in this block of their own,
+// apart from `expected_kl` above (which they call, never change); registered by
+// `register_entropy_and_counts`.
+
+/// `E_ℓ (H[b(D^j)] − H[b'(D^j)])` over the two outcomes `b'` of acting on `j` from `b`: the
+/// expected information gain about `D^j`, which `minent` maximises. The native `minent`'s own
+/// function, so script and native choose alike to the last bit.
+pub fn expected_entropy_reduction(b: &ScriptBelief, j: usize) -> f64 {
+    let (belief, c) = (&*b.belief, b.config);
+    let space = belief.space();
+    crate::strategy::information_gain(belief, j, |h| space.cell_index(h, c))
+}
+
+/// The Beta cells behind joint `j`'s hypotheses: per hypothesis (0 = `I`, `1 + k` = joint
+/// `k`), per cell (`I` has one; `k` two: `c_k` closed, then open), `[n_locked, n_unlocked]`.
+/// Cell `z` of a hypothesis has the Beta(α + n_locked, β + n_unlocked) posterior.
+pub fn cell_counts(belief: &Belief, j: usize) -> Array {
+    let joint = belief.joint(j);
+    (0..belief.space().len())
+        .map(|h| {
+            let cells: Array = belief
+                .space()
+                .cells_of(h)
+                .map(|z| {
+                    let (n1, n0) = joint.cell_counts(z);
+                    Dynamic::from(vec![Dynamic::from(n1 as INT), Dynamic::from(n0 as INT)])
+                })
+                .collect();
+            Dynamic::from(cells)
+        })
+        .collect()
+}
+
+/// `[E_ℓ KL(b0 ‖ b') of acting on j from b, for j = 0 … N−1]`: [`expected_kl`] of every joint,
+/// in one call (a two-step look-ahead needs all of them after each first outcome).
+pub fn expected_kls(b0: &Belief, b: &ScriptBelief) -> Array {
+    (0..b.n())
+        .map(|j| Dynamic::from(expected_kl(b0, b, j)))
+        .collect()
+}
+
+impl ScriptBelief {
+    /// Whether `other` is this very belief at this configuration (a copy, not a changed one).
+    pub fn same_as(&self, other: &ScriptBelief) -> bool {
+        Arc::ptr_eq(&self.belief, &other.belief) && self.config == other.config
+    }
+}
+
+/// Registers `b.expected_entropy_reduction(j)`, `b0.expected_kls(b)`, `b.counts(j)`, and the
+/// write-backs of the read-only properties of beliefs and outcomes
+/// ([`super::convert::register_read_only`]: `o.belief.entropy()` writes `o.belief` back).
+pub(crate) fn register_entropy_and_counts(engine: &mut Engine) {
+    use super::convert::{register_write_back, same_len};
+    register_write_back::<ScriptBelief, ScriptConfig>(engine, "config", |b, c| {
+        c.config == b.config && c.n == b.n()
+    });
+    register_write_back::<ScriptBelief, Array>(engine, "hypotheses", |b, a| {
+        same_len(b.belief.space().len(), a)
+    });
+    register_write_back::<ScriptOutcome, ScriptBelief>(engine, "belief", |o, b| {
+        o.belief.same_as(b)
+    });
+    register_write_back::<ScriptOutcome, ScriptConfig>(engine, "config", |o, c| {
+        c.config == o.belief.config && c.n == o.belief.n()
+    });
+    engine
+        .register_fn("expected_kls", |b: ScriptBelief| {
+            expected_kls(&b.belief, &b)
+        })
+        .register_fn(
+            "expected_kls",
+            |b0: ScriptBelief, b: ScriptBelief| -> ApiResult<Array> {
+                same_box(&b0, &b)?;
+                Ok(expected_kls(&b0.belief, &b))
+            },
+        )
+        .register_fn(
+            "expected_entropy_reduction",
+            // By value, as `expected_kl`: no write-back of `ctx.belief` after each call.
+            |b: ScriptBelief, j: INT| -> ApiResult<FLOAT> {
+                let j = joint(j, b.n())?;
+                Ok(expected_entropy_reduction(&b, j))
+            },
+        )
+        .register_fn(
+            "counts",
+            |b: &mut ScriptBelief, j: INT| -> ApiResult<Array> {
+                Ok(cell_counts(&b.belief, joint(j, b.n())?))
+            },
+        );
 }

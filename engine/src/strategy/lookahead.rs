@@ -22,9 +22,7 @@
 //! (`outcomes`, whole-belief `kl`, `expected_kl`), which reach the same closed forms through
 //! [`Belief`], so native and scripted choices agree exactly.
 
-use super::{
-    choose_max, choose_min, choose_uniform, untried, DecisionContext, Strategy, StrategyError,
-};
+use super::{choose_max, choose_uniform, untried, DecisionContext, Strategy, StrategyError};
 use crate::belief::step::{StepScore, Trees};
 use crate::belief::{Belief, JointBelief};
 use crate::config::Config;
@@ -33,7 +31,8 @@ use crate::rng::TrialRng;
 /// Which criterion a [`Lookahead`] strategy applies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LookaheadRule {
-    /// `minent`: `argmin_j E_ℓ H[b'(D^j)] − H[b(D^j)]`.
+    /// `minent`: `argmax_j H[b(D^j)] − E_ℓ H[b'(D^j)]`, the expected information gain (the
+    /// argmin of the expected entropy change, with the same ties).
     MinEntropy,
     /// `maxce`: `argmax_j E_ℓ KL(b ‖ b')`.
     MaxCrossEntropy,
@@ -44,7 +43,7 @@ pub enum LookaheadRule {
 }
 
 impl LookaheadRule {
-    /// The strategy name of SPEC §3.
+    /// The strategy name of docs/model.md §3.
     pub fn name(self) -> &'static str {
         match self {
             LookaheadRule::MinEntropy => "minent",
@@ -95,11 +94,8 @@ impl Lookahead {
         scores.clear();
         let cells = &self.cells;
         match self.rule {
-            LookaheadRule::MinEntropy => scores.extend((0..belief.n_joints()).map(|j| {
-                let now = belief.joint(j);
-                let sums = now.step_sums(now, |h| cells[h]);
-                now.expected_entropy_change(&sums, &now.entropy_sums(|h| cells[h]))
-            })),
+            LookaheadRule::MinEntropy => scores
+                .extend((0..belief.n_joints()).map(|j| information_gain(belief, j, |h| cells[h]))),
             LookaheadRule::MaxCrossEntropy => scores.extend((0..belief.n_joints()).map(|j| {
                 let now = belief.joint(j);
                 now.step_sums(now, |h| cells[h]).score().expected_kl(0.0)
@@ -197,11 +193,18 @@ impl Strategy for Lookahead {
             return Ok(choose_uniform(&untried, rng));
         }
         self.score_all(ctx.belief, ctx.config, scores);
-        Ok(match self.rule {
-            LookaheadRule::MinEntropy => choose_min(scores, rng),
-            _ => choose_max(scores, rng),
-        })
+        Ok(choose_max(scores, rng))
     }
+}
+
+/// `minent`'s score of joint `j`: the expected information gain `H[b(D^j)] − E_ℓ H[b'(D^j)]`,
+/// with `cell(h)` the cell hypothesis `h` reads at the current configuration. It is exactly the
+/// negated expected entropy change (negation is exact), so its argmax is the argmin of the
+/// change, ties included. Scripts' `b.expected_entropy_reduction(j)` is this function too.
+pub fn information_gain(belief: &Belief, j: usize, cell: impl Fn(usize) -> usize + Copy) -> f64 {
+    let now = belief.joint(j);
+    let sums = now.step_sums(now, cell);
+    -now.expected_entropy_change(&sums, &now.entropy_sums(cell))
 }
 
 /// How the second action of a two-step look-ahead is taken.

@@ -22,7 +22,7 @@ use crate::robot::BoxDescription;
 use crate::tie::tied_with;
 
 pub use expert::Expert;
-pub use lookahead::{Lookahead, LookaheadRule};
+pub use lookahead::{information_gain, Lookahead, LookaheadRule};
 
 /// Everything a strategy may read when it decides.
 pub struct DecisionContext<'a> {

@@ -172,7 +172,7 @@ mod definition {
             .map(|j| match rule {
                 LookaheadRule::MinEntropy => outcomes(b, j, c)
                     .iter()
-                    .map(|(p, after, _)| p * (after.joint_entropy(j) - b.joint_entropy(j)))
+                    .map(|(p, after, _)| p * (b.joint_entropy(j) - after.joint_entropy(j)))
                     .sum(),
                 LookaheadRule::MaxCrossEntropy => outcomes(b, j, c)
                     .iter()
@@ -219,7 +219,7 @@ fn scripted(rule: LookaheadRule, b: &Belief, c: Config, with_expected_kl: bool) 
             match rule {
                 LookaheadRule::MinEntropy => {
                     for o in b.outcomes(j, c) {
-                        score += o.probability * (o.belief.joint_entropy(j) - b.joint_entropy(j));
+                        score += o.probability * (b.joint_entropy(j) - o.belief.joint_entropy(j));
                     }
                 }
                 LookaheadRule::MaxCrossEntropy => score = one_step(b, j, c),
