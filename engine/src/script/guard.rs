@@ -90,7 +90,8 @@ pub(crate) fn install(engine: &mut Engine, limits: &ScriptLimits) {
     // Rhai marks `on_var` deprecated only to say it is volatile ("This API is NOT deprecated").
     #[allow(deprecated)]
     engine.on_var(move |_, _, context| {
-        if SCAN_DUE.with(|due| due.replace(false)) {
+        if SCAN_DUE.with(Cell::get) {
+            SCAN_DUE.with(|due| due.set(false));
             check_scope(context.scope(), &limits)?;
         }
         Ok(None)

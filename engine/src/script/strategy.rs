@@ -55,6 +55,8 @@ pub struct ScriptStrategy {
     trial: Arc<TrialState>,
     role: Role,
     description: Arc<BoxDescription>,
+    /// The address of the description last handed in (equal to `description`).
+    described: usize,
     /// The trial's history so far, extended by the new steps at each decision.
     history: Arc<Vec<Step>>,
 }
@@ -98,6 +100,7 @@ impl ScriptStrategy {
                 joints: Vec::new(),
                 goals: Vec::new(),
             }),
+            described: 0,
             history: Arc::new(Vec::new()),
         })
     }
@@ -131,15 +134,20 @@ impl ScriptStrategy {
 
     /// The context of one decision.
     fn context(&mut self, ctx: &DecisionContext) -> ScriptContext {
-        if *self.description != *ctx.description {
+        // A trial hands the same description at every step: compare it only when it is not.
+        let at = std::ptr::from_ref(ctx.description) as usize;
+        if at != self.described && *self.description != *ctx.description {
             self.description = Arc::new(ctx.description.clone());
         }
+        self.described = at;
         // A trial's history only grows: append what is new (checking the last known step).
         let known = self.history.len();
         let continues = ctx.history.len() >= known
             && (known == 0 || ctx.history[known - 1] == self.history[known - 1]);
         if continues {
-            Arc::make_mut(&mut self.history).extend_from_slice(&ctx.history[known..]);
+            if ctx.history.len() > known {
+                Arc::make_mut(&mut self.history).extend_from_slice(&ctx.history[known..]);
+            }
         } else {
             self.history = Arc::new(ctx.history.to_vec());
         }
