@@ -165,8 +165,9 @@ pub fn validated_weights(
     for w in &mut weights {
         *w /= total;
     }
-    // Finite weights can still sum to infinity (1e308 each): then every normalised weight is
-    // 0 and the belief would be NaN. Only the ratios matter, so smaller weights do.
+    // Finite weights can still sum to infinity (1e308 each): every normalised weight is then 0
+    // and the belief would be NaN. Checked on the normalised weights; only their ratios matter,
+    // so the prior can always scale them down.
     if !weights.iter().any(|&w| w > 0.0) || !total.is_finite() {
         return Err(PriorError::Overflow {
             prior: prior.into(),
