@@ -2,7 +2,6 @@
 //! unbounded memory — NaN scores, observations and histories from another box, data Rhai does
 //! not measure, wall-clock time, overflowing priors, unknown names in a sweep.
 
-use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -19,19 +18,10 @@ mod common;
 use common::repo;
 
 fn folder(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("lockbox-hostile")
-        .join(name);
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch_folder("lockbox-hostile", name)
 }
 
-fn write(dir: &Path, name: &str, text: &str) -> String {
-    let path = dir.join(name);
-    fs::write(&path, text).unwrap();
-    path.display().to_string()
-}
+use common::write_file as write;
 
 fn layout(name: &str) -> Layout {
     common::load_layout(&format!("{name}.toml"))

@@ -21,23 +21,11 @@ use lockbox::sim::DetectionMode;
 mod common;
 use common::repo;
 
-/// A fresh folder of this test binary's own.
 fn folder(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("lockbox-script-api")
-        .join(name);
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch_folder("lockbox-script-api", name)
 }
 
-/// Writes `text` to `dir/name` (making folders) and returns the path as text.
-fn write(dir: &Path, name: &str, text: &str) -> String {
-    let path = dir.join(name);
-    fs::create_dir_all(path.parent().unwrap()).unwrap();
-    fs::write(&path, text).unwrap();
-    path.display().to_string()
-}
+use common::write_file as write;
 
 fn shipped(path: &str) -> String {
     repo().join(path).display().to_string()

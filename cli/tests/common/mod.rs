@@ -36,3 +36,19 @@ pub fn shipped_layouts() -> Vec<Layout> {
 pub fn load_layout(file: &str) -> Layout {
     Layout::load(&repo().join("lockboxes").join(file)).unwrap_or_else(|err| panic!("{err}"))
 }
+
+/// A fresh, empty folder `name` under this test binary's own scratch folder `area`.
+pub fn scratch_folder(area: &str, name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(area).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Writes `text` to `dir/name` (making folders) and returns the path as text.
+pub fn write_file(dir: &Path, name: &str, text: &str) -> String {
+    let path = dir.join(name);
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    std::fs::write(&path, text).unwrap();
+    path.display().to_string()
+}
