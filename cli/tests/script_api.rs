@@ -518,11 +518,11 @@ fn scripts_import_modules_from_the_nearest_lib_folder() {
     write(
         &dir,
         "lib/helpers.rhai",
-        "// helpers\nimport \"shared/inner\" as inner;\n\nfn scaled(x) { x * 2.0 + inner::one() }\n",
+        "// helpers\nimport \"helpers/inner\" as inner;\n\nfn scaled(x) { x * 2.0 + inner::one() }\n",
     );
     write(
         &dir,
-        "lib/shared/inner.rhai",
+        "lib/helpers/inner.rhai",
         "fn one() { 1.0 }\n\nfn fail() {\n    throw \"inner trouble\";\n}\n",
     );
     let strategy = write(
@@ -540,7 +540,7 @@ fn scripts_import_modules_from_the_nearest_lib_folder() {
     let prior = write(
         &dir,
         "strategies/flat.rhai",
-        "import \"shared/inner\" as inner;\nfn prior(ctx, j) { let w = []; w.pad(ctx.n + 1, inner::one()); w }\n",
+        "import \"helpers/inner\" as inner;\nfn prior(ctx, j) { let w = []; w.pad(ctx.n + 1, inner::one()); w }\n",
     );
     trial_with(&box4, "random", &Params::new(), &prior, 2).unwrap();
 }

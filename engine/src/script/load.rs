@@ -181,7 +181,7 @@ fn imports_of(ast: &AST, shown: &str) -> Result<Vec<(String, Position)>, ScriptL
                     found.push((name.to_string(), *at));
                 }
                 Expr::StringConstant(name, _) => {
-                    bad = Some((format!("import {name:?}: a module name is letters, digits and _ in segments joined by /, e.g. \"lookahead\" or \"shared/two_step\" (no .., no path of its own, no .rhai)"), *at));
+                    bad = Some((format!("import {name:?}: a module name is letters, digits and _ in segments joined by /, e.g. \"lookahead\" or \"helpers/two_step\" (no .., no path of its own, no .rhai)"), *at));
                     return false;
                 }
                 _ => {
@@ -397,7 +397,7 @@ mod tests {
 
     #[test]
     fn module_names_are_plain_segments() {
-        for good in ["lookahead", "shared/two_step", "a1_b"] {
+        for good in ["lookahead", "helpers/two_step", "a1_b"] {
             assert!(is_module_name(good), "{good}");
         }
         for bad in [
