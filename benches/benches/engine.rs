@@ -55,7 +55,7 @@ fn belief_after(n: usize, observations: usize, seed: u64) -> Belief {
     for _ in 0..observations {
         b.observe(
             rng.gen_range(0..n),
-            Config(rng.gen_range(0..1u64 << n)),
+            &Config::from_word(rng.gen_range(0..1u64 << n)),
             rng.gen_bool(0.5),
         );
     }
@@ -72,13 +72,13 @@ fn belief_update(c: &mut Criterion) {
             joint.observe(
                 &space,
                 &beta,
-                black_box(Config(0b1010_0110_0101)),
+                black_box(&Config::from_word(0b1010_0110_0101)),
                 black_box(true),
             )
         })
     });
     c.bench_function("hypothetical step (Belief::outcomes), N = 12", |bench| {
-        bench.iter(|| black_box(b.outcomes(black_box(5), Config(0b1010_0110_0101))))
+        bench.iter(|| black_box(b.outcomes(black_box(5), &Config::from_word(0b1010_0110_0101))))
     });
 }
 
@@ -95,7 +95,7 @@ fn decisions(c: &mut Criterion) {
             bench.iter(|| {
                 let ctx = DecisionContext {
                     belief: &b,
-                    config: Config(0b00011),
+                    config: Config::from_word(0b00011),
                     step: 12,
                     history: &[],
                     description: &description,
@@ -147,7 +147,7 @@ fn serial_state(layout: &Layout) -> (Belief, Config) {
     for j in actions {
         let obs = robot.actuate(j).unwrap();
         if let Some(locked) = obs.perceived_locked {
-            belief.observe(j, obs.config_before, locked);
+            belief.observe(j, &obs.config_before, locked);
         }
     }
     assert!(strategy::untried(&belief).is_empty(), "every joint tried");
@@ -170,7 +170,7 @@ fn serial_decisions(c: &mut Criterion) {
                     bench.iter(|| {
                         let ctx = DecisionContext {
                             belief: &b,
-                            config,
+                            config: config.clone(),
                             step: 2 * n,
                             history: &[],
                             description: &description,

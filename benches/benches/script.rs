@@ -60,7 +60,7 @@ fn state() -> State {
     for j in actions {
         let obs = robot.actuate(j).unwrap();
         if let Some(locked) = obs.perceived_locked {
-            belief.observe(j, obs.config_before, locked);
+            belief.observe(j, &obs.config_before, locked);
         }
         history.push(Step {
             joint: j,

@@ -76,7 +76,7 @@ fn chains_lock_each_joint_on_the_previous_one() {
                 }
                 // At the start: opened-one leaves joints 0 and 1 free, otherwise only joint 0.
                 let free: Vec<usize> = (0..n)
-                    .filter(|&j| !truth.is_locked(j, Config::CLOSED))
+                    .filter(|&j| !truth.is_locked(j, &Config::CLOSED))
                     .collect();
                 assert_eq!(free, if opened_one { vec![0, 1] } else { vec![0] });
             }
@@ -394,14 +394,51 @@ fn no_joints() {
 
 #[test]
 fn too_many_joints() {
+    // The limit is what a trial's belief can hold in memory (6,192 joints in 4 GiB).
+    let n = lockbox::config::MAX_JOINTS + 1;
     let mut text = String::from("name = \"big\"\n");
-    for j in 0..65 {
+    for j in 0..n {
         text += &format!(
             "[[joint]]\nname = \"j{j}\"\nkind = \"revolute\"\nlocation = [{j}, 0]\nrange = [0, 1]\n"
         );
     }
-    // Joint 64 (the 65th) starts at line 2 + 64·5.
-    expect_error(&text, 2 + 64 * 5, &["65 joints", "64"]);
+    // Joint 6192 (the 6193rd) starts at line 2 + 6192·5.
+    expect_error(
+        &text,
+        2 + (n - 1) * 5,
+        &["6193 joints", "4.0 GiB", "at most 6192 joints"],
+    );
+}
+
+#[test]
+fn a_box_of_two_hundred_joints_loads_validates_and_runs() {
+    let layout = load("large/serial-200.toml");
+    assert_eq!(layout.n_joints(), 200);
+    let truth = layout.truth();
+    // Only joint 0 is free at the start; joint 199 moves once joint 198 is open.
+    let free: Vec<usize> = (0..200)
+        .filter(|&j| !truth.is_locked(j, &layout.initial_config()))
+        .collect();
+    assert_eq!(free, vec![0]);
+    assert!(!truth.is_locked(199, &Config::from_open((0..200).map(|j| j == 198))));
+    // A trial past the untried phase: every joint once, then maxce's own choices.
+    let out = Command::new(env!("CARGO_BIN_EXE_lockbox"))
+        .current_dir(repo())
+        .args(["run", "--lockbox", "lockboxes/large/serial-200.toml"])
+        .args(["--strategy", "maxce", "--steps", "205"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("\n 205  "), "{stdout}");
+    assert!(
+        stdout.contains("j199"),
+        "every joint is tried once: {stdout}"
+    );
 }
 
 #[test]

@@ -47,7 +47,7 @@ fn robot_opens_in_five_actions_along_the_chain() {
         assert_eq!(obs.config_after.to_bits(5), *bits);
         assert_eq!(obs.config_after, obs.config_before.flipped(joint));
     }
-    assert_eq!(robot.config(), Config(0b11111));
+    assert_eq!(robot.config(), Config::from_word(0b11111));
     assert_eq!(robot.positions(), &[90.0, 40.0, 180.0, 40.0, 90.0]);
 }
 
@@ -181,7 +181,7 @@ fn partial_block_stops_the_joint_and_reads_locked() {
     act(&mut robot, 0);
     let free = act(&mut robot, 1);
     assert_eq!((free.perceived_locked, free.distance), (Some(false), 30.0));
-    assert_eq!(free.config_after, Config(0b11));
+    assert_eq!(free.config_after, Config::from_word(0b11));
 }
 
 #[test]
@@ -192,7 +192,7 @@ fn partial_block_past_half_way_opens_the_configuration() {
     assert_eq!(obs.perceived_locked, Some(true));
     assert_eq!(
         obs.config_after,
-        Config(0b10),
+        Config::from_word(0b10),
         "30 of [0, 40] counts as open"
     );
     // Nearer open now, the next push goes towards closed: the block is not on that way, and an
@@ -260,7 +260,7 @@ fn failed_phases_give_no_observation() {
         assert_eq!(obs.failed_phase, Some(phase));
         assert_eq!(obs.perceived_locked, None);
         assert_eq!(obs.moved, moves, "{phase}");
-        assert_eq!(obs.config_after == Config(0b01), moves);
+        assert_eq!(obs.config_after == Config::from_word(0b01), moves);
     }
 }
 
@@ -292,12 +292,12 @@ proptest! {
         let truth = layout.truth();
         let n = layout.n_joints();
         let mut robot = SimRobot::new(&layout, rng_from_seed(0));
-        prop_assert_eq!(robot.config(), truth.initial());
+        prop_assert_eq!(&robot.config(), truth.initial());
         for joint in actions.into_iter().map(|a| a % n) {
             let obs = act(&mut robot, joint);
-            let locked = truth.is_locked(joint, obs.config_before);
+            let locked = truth.is_locked(joint, &obs.config_before);
             prop_assert_eq!(obs.perceived_locked, Some(locked));
-            let expected = if locked { obs.config_before } else { obs.config_before.flipped(joint) };
+            let expected = if locked { obs.config_before.clone() } else { obs.config_before.flipped(joint) };
             prop_assert_eq!(obs.config_after, expected);
         }
     }

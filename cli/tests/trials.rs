@@ -43,7 +43,10 @@ fn minimum_opening(layout: &Layout) -> usize {
             .any(|r| r.target == j && r.probability >= 0.5 && r.covers(at_limit(r.locker, bits)))
     };
     let goals: u64 = layout.goals().iter().map(|&g| 1u64 << g).sum();
-    let start = layout.initial_config().0;
+    let start = layout
+        .initial_config()
+        .as_word()
+        .expect("a shipped box has ≤ 64 joints");
     let mut seen = HashSet::from([(start, start & goals)]);
     let mut queue = VecDeque::from([(start, start & goals, 0usize)]);
     while let Some((bits, opened, depth)) = queue.pop_front() {

@@ -119,8 +119,8 @@ impl ScriptObservation {
         let o = &self.obs;
         Step {
             joint: o.joint,
-            config_before: o.config_before,
-            config_after: o.config_after,
+            config_before: o.config_before.clone(),
+            config_after: o.config_after.clone(),
             observed: o.perceived_locked,
             moved: o.moved,
         }
@@ -321,10 +321,10 @@ fn register(engine: &mut Engine, limits: ScriptLimits) {
         .register_get("moved", |o: &mut ScriptObservation| o.obs.moved)
         .register_get("distance", |o: &mut ScriptObservation| o.obs.distance)
         .register_get("config_before", |o: &mut ScriptObservation| {
-            ScriptConfig::new(o.obs.config_before, o.n)
+            ScriptConfig::new(o.obs.config_before.clone(), o.n)
         })
         .register_get("config_after", |o: &mut ScriptObservation| {
-            ScriptConfig::new(o.obs.config_after, o.n)
+            ScriptConfig::new(o.obs.config_after.clone(), o.n)
         })
         .register_get("failed_phase", |o: &mut ScriptObservation| {
             o.obs
@@ -351,9 +351,9 @@ fn register(engine: &mut Engine, limits: ScriptLimits) {
             same_box("b.observe(obs)", b.n(), "the observation", obs.n)?;
             let o = &obs.obs;
             if let Some(locked) = o.perceived_locked {
-                b.observe(joint(o.joint as INT, b.n())?, o.config_before, locked);
+                b.observe(joint(o.joint as INT, b.n())?, &o.config_before, locked);
             }
-            b.set_config(o.config_after);
+            b.set_config(o.config_after.clone());
             Ok(())
         },
     );
@@ -371,8 +371,8 @@ fn register(engine: &mut Engine, limits: ScriptLimits) {
             Ok(metrics_map(&metrics::measure(
                 b.belief(),
                 Some(&layout.0.truth()),
-                config.config,
-                EverOpen::starting_at(ever_open.config),
+                &config.config,
+                &EverOpen::starting_at(ever_open.config),
             )))
         },
     );
@@ -392,7 +392,7 @@ fn register(engine: &mut Engine, limits: ScriptLimits) {
                 same_box("s.select(belief, history)", n, "an observation of the history", o.n)?;
             }
             let steps: Vec<Step> = observations.iter().map(ScriptObservation::step).collect();
-            let ctx = DecisionContext { belief: b.belief(), config: b.config(), step: steps.len(), history: &steps, description: &s.description };
+            let ctx = DecisionContext { belief: b.belief(), config: b.config().clone(), step: steps.len(), history: &steps, description: &s.description };
             let mut guard = lock(&s.inner);
             let (strategy, rng) = &mut *guard;
             let joint = strategy.select(&ctx, rng, &mut Vec::new()).map_err(|e| api_error(e.to_string()))?;

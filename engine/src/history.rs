@@ -3,7 +3,7 @@
 use crate::config::Config;
 
 /// One past action.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Step {
     /// The joint actuated.
     pub joint: usize,
@@ -19,7 +19,7 @@ pub struct Step {
 
 /// The joints that have been at their open limit at some time so far ("ever opened"): what
 /// `not_opened` counts and what decides whether the box is solved (docs/model.md §4).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
 pub struct EverOpen(Config);
 
 impl EverOpen {
@@ -29,41 +29,43 @@ impl EverOpen {
     }
 
     /// After `history`, which began at `start`.
-    pub fn after(start: Config, history: &[Step]) -> EverOpen {
-        let mut opened = EverOpen::starting_at(start);
+    pub fn after(start: &Config, history: &[Step]) -> EverOpen {
+        let mut opened = EverOpen::starting_at(start.clone());
         for step in history {
-            opened.record(step.config_after);
+            opened.record(&step.config_after);
         }
         opened
     }
 
     /// Notes that the box reached configuration `c`.
-    pub fn record(&mut self, c: Config) {
+    pub fn record(&mut self, c: &Config) {
         self.0 = self.0.union(c);
     }
 
     /// Whether joint `j` has been open.
-    pub fn is_open(self, j: usize) -> bool {
+    pub fn is_open(&self, j: usize) -> bool {
         self.0.is_open(j)
     }
 
     /// Whether every one of `joints` has been open (for the goals: the box is solved).
-    pub fn includes_all(self, joints: &[usize]) -> bool {
+    pub fn includes_all(&self, joints: &[usize]) -> bool {
         joints.iter().all(|&j| self.is_open(j))
     }
 
     /// How many of the first `n` joints have never been open.
-    pub fn never_opened(self, n: usize) -> usize {
+    pub fn never_opened(&self, n: usize) -> usize {
         (0..n).filter(|&j| !self.is_open(j)).count()
     }
 
     /// The set as a configuration (bit `j` set: joint `j` has been open).
-    pub fn as_config(self) -> Config {
-        self.0
+    pub fn as_config(&self) -> &Config {
+        &self.0
     }
 }
 
 /// The configuration a trial started in: before its first action, or now if it has none.
-pub fn start_of(history: &[Step], now: Config) -> Config {
-    history.first().map_or(now, |step| step.config_before)
+pub fn start_of(history: &[Step], now: &Config) -> Config {
+    history
+        .first()
+        .map_or_else(|| now.clone(), |step| step.config_before.clone())
 }

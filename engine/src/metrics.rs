@@ -40,8 +40,8 @@ pub struct TruthMetrics {
 pub fn measure(
     belief: &Belief,
     truth: Option<&Truth>,
-    config: Config,
-    ever_open: EverOpen,
+    config: &Config,
+    ever_open: &EverOpen,
 ) -> Metrics {
     let against = truth.map(|truth| against_truth(belief, truth, config));
     Metrics {
@@ -57,7 +57,7 @@ pub fn measure(
 ///
 /// With a stochastic truth, `correct` takes the expectation over the true locking state:
 /// `q P + (1−q)(1−P)` with `q` the true and `P` the predicted locking probability.
-pub fn against_truth(belief: &Belief, truth: &Truth, config: Config) -> TruthMetrics {
+pub fn against_truth(belief: &Belief, truth: &Truth, config: &Config) -> TruthMetrics {
     let space = belief.space();
     let n = belief.n_joints();
     let mut kl_truth = 0.0;
@@ -122,14 +122,14 @@ mod tests {
         // kl_truth = 3 ln 4; entropy = 3 ln 4; predictive 1/2 everywhere → correct = 3/2;
         // every hypothesis ties → classified = 3 · 1/4; nothing opened yet → not_opened = 3.
         let start = EverOpen::starting_at(Config::CLOSED);
-        let m = measure(&uniform(3), Some(&chain3()), Config::CLOSED, start);
+        let m = measure(&uniform(3), Some(&chain3()), &Config::CLOSED, &start);
         assert!((m.kl_truth.unwrap() - 3.0 * 4f64.ln()).abs() < 1e-12);
         assert!((m.entropy - 3.0 * 4f64.ln()).abs() < 1e-12);
         assert!((m.correct.unwrap() - 1.5).abs() < 1e-12);
         assert!((m.classified.unwrap() - 0.75).abs() < 1e-12);
         assert_eq!(m.not_opened, 3);
         // Without a truth the belief's own metrics are the same and the rest are empty.
-        let blind = measure(&uniform(3), None, Config::CLOSED, start);
+        let blind = measure(&uniform(3), None, &Config::CLOSED, &start);
         assert_eq!(
             (blind.kl_truth, blind.correct, blind.classified),
             (None, None, None)
@@ -142,16 +142,16 @@ mod tests {
         // Joint 1: locked at 000, unlocked at 100 → posterior (1/9, 2/3, 1/9, 1/9) (see belief
         // tests); the truth "joint 0" is hypothesis 1, the argmax: classified 1 for joint 1.
         let mut b = uniform(3);
-        b.observe(1, Config(0b000), true);
-        b.observe(1, Config(0b001), false);
-        let opened = EverOpen::starting_at(Config(0b011));
-        let m = measure(&b, Some(&chain3()), Config(0b011), opened);
+        b.observe(1, &Config::from_word(0b000), true);
+        b.observe(1, &Config::from_word(0b001), false);
+        let opened = EverOpen::starting_at(Config::from_word(0b011));
+        let m = measure(&b, Some(&chain3()), &Config::from_word(0b011), &opened);
         let expected_kl = 2.0 * 4f64.ln() - (2.0f64 / 3.0).ln();
         assert!((m.kl_truth.unwrap() - expected_kl).abs() < 1e-12);
         assert!((m.classified.unwrap() - (0.25 + 1.0 + 0.25)).abs() < 1e-12);
         assert_eq!(m.not_opened, 1);
         assert!(!opened.includes_all(chain3().goals()));
-        assert!(EverOpen::starting_at(Config(0b100)).includes_all(chain3().goals()));
+        assert!(EverOpen::starting_at(Config::from_word(0b100)).includes_all(chain3().goals()));
     }
 
     #[test]
@@ -165,7 +165,7 @@ mod tests {
         };
         let truth = Truth::new(3, vec![rule(0), rule(1)], vec![2], Config::CLOSED);
         // Joint 2 consistent with hypotheses 1 and 2 (lockers 0 and 1): b = 1/2 → −ln(1/2).
-        let m = against_truth(&uniform(3), &truth, Config::CLOSED);
+        let m = against_truth(&uniform(3), &truth, &Config::CLOSED);
         let expected = 2.0 * 4f64.ln() + 2f64.ln();
         assert!((m.kl_truth - expected).abs() < 1e-12);
         // Ties over all 4: joint 2 classified 2/4.

@@ -26,7 +26,7 @@ pub struct DiscreteRule {
 impl DiscreteRule {
     /// Whether the rule is active (could engage) at configuration `c`.
     #[inline]
-    pub fn active_at(&self, c: Config) -> bool {
+    pub fn active_at(&self, c: &Config) -> bool {
         if c.is_open(self.locker) {
             self.engages_when_open
         } else {
@@ -95,13 +95,13 @@ impl Truth {
     }
 
     /// The configuration the box starts in.
-    pub fn initial(&self) -> Config {
-        self.initial
+    pub fn initial(&self) -> &Config {
+        &self.initial
     }
 
     /// Probability that joint `j` is locked when tried at configuration `c`: one minus the
     /// probability that no active rule engages (rules engage independently).
-    pub fn lock_probability(&self, j: usize, c: Config) -> f64 {
+    pub fn lock_probability(&self, j: usize, c: &Config) -> f64 {
         let mut free = 1.0;
         for rule in self
             .rules
@@ -115,7 +115,7 @@ impl Truth {
 
     /// Whether joint `j` is locked at `c`, counting a stochastic rule as engaged when its
     /// probability is at least one half (the most likely outcome).
-    pub fn is_locked(&self, j: usize, c: Config) -> bool {
+    pub fn is_locked(&self, j: usize, c: &Config) -> bool {
         self.lock_probability(j, c) >= 0.5
     }
 }
@@ -151,17 +151,17 @@ impl Truth {
         let n = self.n_joints;
         let mut movable = vec![false; n];
         let mut ever_open = vec![false; n];
-        let mut seen = std::collections::HashSet::from([self.initial]);
-        let mut frontier = vec![self.initial];
+        let mut seen = std::collections::HashSet::from([self.initial.clone()]);
+        let mut frontier = vec![self.initial.clone()];
         while let Some(c) = frontier.pop() {
             for j in 0..n {
                 ever_open[j] |= c.is_open(j);
-                if self.lock_probability(j, c) >= 1.0 {
+                if self.lock_probability(j, &c) >= 1.0 {
                     continue;
                 }
                 movable[j] = true;
                 let next = c.flipped(j);
-                if seen.insert(next) {
+                if seen.insert(next.clone()) {
                     if seen.len() > budget {
                         return None;
                     }
@@ -186,10 +186,10 @@ mod tests {
         let t = crate::test_support::chain(3);
         assert_eq!(t.lockers(0), &[] as &[usize]);
         assert_eq!(t.lockers(2), &[1]);
-        assert!(!t.is_locked(0, Config::CLOSED));
-        assert!(t.is_locked(1, Config::CLOSED));
-        assert!(!t.is_locked(1, Config(0b001)));
-        assert!(t.is_locked(2, Config(0b001)));
+        assert!(!t.is_locked(0, &Config::CLOSED));
+        assert!(t.is_locked(1, &Config::CLOSED));
+        assert!(!t.is_locked(1, &Config::from_word(0b001)));
+        assert!(t.is_locked(2, &Config::from_word(0b001)));
     }
 
     #[test]
@@ -231,8 +231,8 @@ mod tests {
             probability: p,
         };
         let t = Truth::new(3, vec![rule(0, 0.5), rule(1, 0.5)], vec![2], Config::CLOSED);
-        assert!((t.lock_probability(2, Config::CLOSED) - 0.75).abs() < 1e-15);
-        assert!((t.lock_probability(2, Config(0b01)) - 0.5).abs() < 1e-15);
-        assert_eq!(t.lock_probability(2, Config(0b11)), 0.0);
+        assert!((t.lock_probability(2, &Config::CLOSED) - 0.75).abs() < 1e-15);
+        assert!((t.lock_probability(2, &Config::from_word(0b01)) - 0.5).abs() < 1e-15);
+        assert_eq!(t.lock_probability(2, &Config::from_word(0b11)), 0.0);
     }
 }

@@ -45,16 +45,20 @@ fn shipped_scripts_score_exactly_as_the_native_strategies() {
         let space = Arc::new(HypothesisSpace::one_to_one(n));
         let mut b = Belief::new(space, BetaPrior::default(), &mut Uniform, &ctx).unwrap();
         for j in 0..n {
-            b.observe(j, Config(rng.gen_range(0..1 << n)), rng.gen_bool(0.5));
+            b.observe(
+                j,
+                &Config::from_word(rng.gen_range(0..1 << n)),
+                rng.gen_bool(0.5),
+            );
         }
         for _ in 0..rng.gen_range(0..12) {
             b.observe(
                 rng.gen_range(0..n),
-                Config(rng.gen_range(0..1 << n)),
+                &Config::from_word(rng.gen_range(0..1 << n)),
                 rng.gen_bool(0.5),
             );
         }
-        let config = Config(rng.gen_range(0..1 << n));
+        let config = Config::from_word(rng.gen_range(0..1 << n));
         let ctx = DecisionContext {
             belief: &b,
             config,

@@ -14,7 +14,7 @@ pub const MAX_PARENTS: usize = 4;
 /// One hypothesis about a joint's dependency: the joints whose configuration decides its locking.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Hypothesis {
-    parents: [u8; MAX_PARENTS],
+    parents: [u16; MAX_PARENTS],
     len: u8,
 }
 
@@ -28,12 +28,12 @@ impl Hypothesis {
     /// The hypothesis that joint `k`'s configuration decides the locking.
     pub fn single(k: usize) -> Hypothesis {
         let mut parents = [0; MAX_PARENTS];
-        parents[0] = k as u8;
+        parents[0] = k as u16;
         Hypothesis { parents, len: 1 }
     }
 
     /// The parent joints, ascending.
-    pub fn parents(&self) -> &[u8] {
+    pub fn parents(&self) -> &[u16] {
         &self.parents[..self.len as usize]
     }
 
@@ -44,7 +44,7 @@ impl Hypothesis {
 
     /// The cell `z_h(c)` an observation at configuration `c` falls in.
     #[inline]
-    pub fn cell(&self, c: Config) -> usize {
+    pub fn cell(&self, c: &Config) -> usize {
         let mut z = 0;
         for (i, &k) in self.parents().iter().enumerate() {
             z |= c.bit(k as usize) << i;
@@ -88,6 +88,14 @@ impl HypothesisSpace {
         let mut hypotheses = vec![Hypothesis::INDEPENDENT];
         hypotheses.extend((0..n_joints).map(Hypothesis::single));
         HypothesisSpace::new(Model::OneToOne, n_joints, hypotheses)
+    }
+
+    /// The bytes the space's vectors hold (their capacities).
+    pub fn heap_bytes(&self) -> usize {
+        let readers: usize = self.readers.iter().map(|r| r.capacity()).sum();
+        self.hypotheses.capacity() * size_of::<Hypothesis>()
+            + (self.cell_offset.capacity() + readers + self.readers.capacity() * 3)
+                * size_of::<usize>()
     }
 
     fn new(model: Model, n_joints: usize, hypotheses: Vec<Hypothesis>) -> HypothesisSpace {
@@ -143,7 +151,7 @@ impl HypothesisSpace {
 
     /// Index into a joint's flat count array of hypothesis `h`'s cell at configuration `c`.
     #[inline]
-    pub fn cell_index(&self, h: usize, c: Config) -> usize {
+    pub fn cell_index(&self, h: usize, c: &Config) -> usize {
         self.cell_offset[h] + self.hypotheses[h].cell(c)
     }
 
@@ -182,9 +190,9 @@ mod tests {
         assert_eq!(space.len(), 4);
         assert_eq!(space.n_cells(), 1 + 2 * 3);
         let c = Config::from_open([false, true, false]);
-        assert_eq!(space.cell_index(0, c), 0);
-        assert_eq!(space.cell_index(1, c), 1); // joint 0 closed: first cell of h=1
-        assert_eq!(space.cell_index(2, c), 4); // joint 1 open: second cell of h=2
+        assert_eq!(space.cell_index(0, &c), 0);
+        assert_eq!(space.cell_index(1, &c), 1); // joint 0 closed: first cell of h=1
+        assert_eq!(space.cell_index(2, &c), 4); // joint 1 open: second cell of h=2
         assert_eq!(space.hypotheses()[2].label(), "1");
         assert!(space.consistent(0, &[]));
         assert!(!space.consistent(0, &[1]));

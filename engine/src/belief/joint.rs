@@ -127,7 +127,7 @@ impl JointBelief {
     }
 
     /// Adds the observation "locked = `locked` at configuration `c`".
-    pub fn observe(&mut self, space: &HypothesisSpace, beta: &BetaPrior, c: Config, locked: bool) {
+    pub fn observe(&mut self, space: &HypothesisSpace, beta: &BetaPrior, c: &Config, locked: bool) {
         self.update(space, beta, c, locked);
         self.entropy = entropy(&self.post, &self.log_post);
     }
@@ -139,7 +139,7 @@ impl JointBelief {
         &mut self,
         space: &HypothesisSpace,
         beta: &BetaPrior,
-        c: Config,
+        c: &Config,
         locked: bool,
     ) {
         let l = locked as usize;
@@ -177,7 +177,7 @@ impl JointBelief {
         parent: &Arc<JointBelief>,
         space: &HypothesisSpace,
         beta: &BetaPrior,
-        c: Config,
+        c: &Config,
         locked: bool,
         sums: (&StepSums, &EntropySums),
     ) -> JointBelief {
@@ -188,7 +188,7 @@ impl JointBelief {
         if depth <= MAX_ORIGIN_DEPTH {
             child.origin = Some(Origin {
                 parent: Arc::clone(parent),
-                config: c,
+                config: c.clone(),
                 locked,
                 kl: sums.0.kl_step(locked),
                 depth,
@@ -258,7 +258,7 @@ impl JointBelief {
     }
 
     /// docs/model.md §2 predictive: `P(ℓ = 1 | c) = Σ_h b(h) (α + n1_z)/(α + β + n_z)`.
-    pub fn predictive_locked(&self, space: &HypothesisSpace, c: Config) -> f64 {
+    pub fn predictive_locked(&self, space: &HypothesisSpace, c: &Config) -> f64 {
         self.step_sums(self, |h| space.cell_index(h, c)).p_locked
     }
 
@@ -322,6 +322,14 @@ impl JointBelief {
 }
 
 impl JointBelief {
+    /// The bytes this belief's vectors hold (their capacities).
+    pub fn heap_bytes(&self) -> usize {
+        let floats = self.log_weight.capacity() + self.log_post.capacity() + self.post.capacity();
+        floats * size_of::<f64>()
+            + (self.n1.capacity() + self.n0.capacity()) * size_of::<u32>()
+            + self.cells.capacity() * size_of::<Cell>()
+    }
+
     /// Overwrites `self` with `other`, reusing `self`'s buffers (no allocation once sized).
     ///
     /// The hot paths of look-ahead keep one scratch belief and copy into it; a scratch copy

@@ -105,6 +105,19 @@ impl Belief {
         &self.priors[j]
     }
 
+    /// The bytes this belief holds on the heap (vector capacities; what it shares with the
+    /// beliefs it was cloned from counted in full): what limits the joint count of a box
+    /// ([`crate::config::MAX_JOINTS`]).
+    pub fn heap_bytes(&self) -> usize {
+        let priors: usize = self
+            .priors
+            .iter()
+            .map(|p| p.capacity() * size_of::<f64>())
+            .sum();
+        let joints: usize = self.joints.iter().map(|b| b.heap_bytes()).sum();
+        self.space.heap_bytes() + priors + joints + self.joints.capacity() * size_of::<usize>()
+    }
+
     /// The belief over joint `j`'s dependency.
     pub fn joint(&self, j: usize) -> &JointBelief {
         &self.joints[j]
@@ -116,12 +129,12 @@ impl Belief {
     }
 
     /// Adds the observation of joint `j` at configuration `c` (before the action).
-    pub fn observe(&mut self, j: usize, c: Config, locked: bool) {
+    pub fn observe(&mut self, j: usize, c: &Config, locked: bool) {
         Arc::make_mut(&mut self.joints[j]).observe(&self.space, &self.beta, c, locked);
     }
 
     /// `P(ℓ^j = 1 | c, h_t)`.
-    pub fn predictive_locked(&self, j: usize, c: Config) -> f64 {
+    pub fn predictive_locked(&self, j: usize, c: &Config) -> f64 {
         self.joints[j].predictive_locked(&self.space, c)
     }
 
@@ -157,7 +170,7 @@ impl Belief {
                 let step = if Arc::ptr_eq(reference, &o.parent) {
                     o.kl
                 } else {
-                    self.step_sums(&o.parent, reference, o.config)
+                    self.step_sums(&o.parent, reference, &o.config)
                         .kl_step(o.locked)
                 };
                 self.kl_toward(reference, &o.parent) + step
@@ -167,7 +180,7 @@ impl Belief {
     }
 
     /// The sums of a step from `from` at `c`, divergences measured from `reference`.
-    fn step_sums(&self, from: &JointBelief, reference: &JointBelief, c: Config) -> StepSums {
+    fn step_sums(&self, from: &JointBelief, reference: &JointBelief, c: &Config) -> StepSums {
         from.step_sums(reference, |h| self.space.cell_index(h, c))
     }
 
@@ -176,7 +189,7 @@ impl Belief {
     /// the outcomes (scripts' `expected_kl`, docs/model.md §3). (Exactly as long as `b`'s joint
     /// is fewer hypothetical steps from a real belief than an outcome remembers, 8; past that
     /// an outcome's divergence is taken from its posterior, equal to rounding.)
-    pub fn expected_kl(&self, b: &Belief, j: usize, c: Config) -> f64 {
+    pub fn expected_kl(&self, b: &Belief, j: usize, c: &Config) -> f64 {
         let before = self.joint_kl(j, b);
         self.step_sums(&b.joints[j], &self.joints[j], c)
             .score()
@@ -214,7 +227,7 @@ impl Belief {
     ///
     /// Probabilities and the changed joint's entropy come from the closed forms of `step.rs`, and
     /// the changed joint remembers this one as its origin (see [`Belief::joint_kl`]).
-    pub fn outcomes(&self, j: usize, c: Config) -> [Outcome; 2] {
+    pub fn outcomes(&self, j: usize, c: &Config) -> [Outcome; 2] {
         let now = &self.joints[j];
         let cell = |h| self.space.cell_index(h, c);
         let sums = now.step_sums(now, cell);
@@ -230,7 +243,7 @@ impl Belief {
                 locked,
                 probability: p[locked as usize],
                 belief,
-                config: if locked { c } else { c.flipped(j) },
+                config: if locked { c.clone() } else { c.flipped(j) },
             }
         })
     }

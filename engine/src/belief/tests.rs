@@ -5,6 +5,7 @@ use std::sync::Arc;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::math::ln_beta;
 use super::prior::Adversarial;
 use super::*;
 use crate::config::Config;
@@ -29,13 +30,13 @@ fn posterior_after_a_hand_made_history() {
     //   h=1: c_1 = 0 both times: 1/12;   h=2: c_2 = 0 both times: 1/12
     // Posterior ∝ (1/12, 1/2, 1/12, 1/12), sum 3/4 → (1/9, 2/3, 1/9, 1/9).
     let mut b = uniform_belief(3, BetaPrior::default());
-    b.observe(1, Config(0b000), true);
+    b.observe(1, &Config::from_word(0b000), true);
     assert_eq!(
         b.posterior(1),
         &[0.25; 4],
         "first observation is uninformative"
     );
-    b.observe(1, Config(0b001), false);
+    b.observe(1, &Config::from_word(0b001), false);
     assert_close(
         b.posterior(1),
         &[1.0 / 9.0, 2.0 / 3.0, 1.0 / 9.0, 1.0 / 9.0],
@@ -48,7 +49,7 @@ fn posterior_after_a_hand_made_history() {
     //   h=1, h=2, cell 0 (n1 = n0 = 1): 1/2.
     //   P = 1/9·1/2 + 2/3·1/12 + 2/9·1/2 = 1/18 + 1/18 + 1/9 = 2/9.
     let expected = 2.0 / 9.0;
-    assert!((b.predictive_locked(1, Config(0b001)) - expected).abs() < 1e-14);
+    assert!((b.predictive_locked(1, &Config::from_word(0b001)) - expected).abs() < 1e-14);
 }
 
 #[test]
@@ -63,8 +64,8 @@ fn hand_made_history_with_laplace_cells() {
             beta: 1.0,
         },
     );
-    b.observe(1, Config(0b000), true);
-    b.observe(1, Config(0b001), false);
+    b.observe(1, &Config::from_word(0b000), true);
+    b.observe(1, &Config::from_word(0b001), false);
     let expected = [2.0 / 9.0, 1.0 / 3.0, 2.0 / 9.0, 2.0 / 9.0];
     assert_close(b.posterior(1), &expected, 1e-14);
     let recomputed: Vec<f64> = b
@@ -81,7 +82,7 @@ fn random_history(rng: &mut ChaCha8Rng, n: usize, len: usize) -> Vec<(usize, Con
         .map(|_| {
             (
                 rng.gen_range(0..n),
-                Config(rng.gen_range(0..1u64 << n)),
+                Config::from_word(rng.gen_range(0..1u64 << n)),
                 rng.gen_bool(0.5),
             )
         })
@@ -114,7 +115,7 @@ fn incremental_equals_recomputed_over_random_histories() {
         };
         let len = rng.gen_range(0..40);
         for (j, c, locked) in random_history(&mut rng, n, len) {
-            b.observe(j, c, locked);
+            b.observe(j, &c, locked);
         }
         for j in 0..n {
             let incremental = b.joint(j).log_posterior();
@@ -143,11 +144,11 @@ fn kl_is_non_negative_and_zero_on_itself() {
         let n = rng.gen_range(2..=5);
         let mut b = uniform_belief(n, BetaPrior::default());
         for (j, c, locked) in random_history(&mut rng, n, 10) {
-            b.observe(j, c, locked);
+            b.observe(j, &c, locked);
         }
         let mut later = b.clone();
         for (j, c, locked) in random_history(&mut rng, n, 5) {
-            later.observe(j, c, locked);
+            later.observe(j, &c, locked);
         }
         assert!(b.kl(&later) >= 0.0);
         assert!(later.kl(&b) >= 0.0);
@@ -171,7 +172,7 @@ fn a_hypothesis_with_prior_zero_keeps_posterior_zero() {
     .unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     for (j, c, locked) in random_history(&mut rng, n, 60) {
-        b.observe(j, c, locked);
+        b.observe(j, &c, locked);
     }
     for j in 0..n {
         // Adversarial: π_j(j) = 0, hypothesis index 1 + j.
@@ -183,16 +184,16 @@ fn a_hypothesis_with_prior_zero_keeps_posterior_zero() {
 #[test]
 fn outcomes_share_unchanged_joints_and_match_observe() {
     let mut b = uniform_belief(4, BetaPrior::default());
-    b.observe(2, Config(0b0000), true);
-    b.observe(2, Config(0b0010), false);
-    let c = Config(0b0010);
-    let [free, locked] = b.outcomes(2, c);
+    b.observe(2, &Config::from_word(0b0000), true);
+    b.observe(2, &Config::from_word(0b0010), false);
+    let c = Config::from_word(0b0010);
+    let [free, locked] = b.outcomes(2, &c);
     assert!(!free.locked && locked.locked);
     assert!((free.probability + locked.probability - 1.0).abs() < 1e-15);
     assert_eq!(free.config, c.flipped(2));
     assert_eq!(locked.config, c);
     let mut direct = b.clone();
-    direct.observe(2, c, true);
+    direct.observe(2, &c, true);
     assert_eq!(locked.belief.posterior(2), direct.posterior(2));
     for j in [0, 1, 3] {
         assert!(
@@ -227,8 +228,8 @@ fn factorised_posterior_equals_brute_force_over_all_structures() {
             let alpha = 0.1;
             let history = random_history(&mut rng, n, 12);
             let mut b = uniform_belief(n, BetaPrior { alpha, beta: alpha });
-            for &(j, c, locked) in &history {
-                b.observe(j, c, locked);
+            for (j, c, locked) in &history {
+                b.observe(*j, c, *locked);
             }
             // Enumerate every structure D = (D^0, …, D^{N−1}), D^j ∈ {I, 0, …, N−1}.
             let h = n + 1;
@@ -241,7 +242,7 @@ fn factorised_posterior_equals_brute_force_over_all_structures() {
                 for (j, &d) in structure.iter().enumerate() {
                     // Split joint j's observations into cells: one cell for I, c_k for d = 1 + k.
                     let mut cells = [Vec::new(), Vec::new()];
-                    for &(jj, c, locked) in &history {
+                    for &(jj, ref c, locked) in &history {
                         if jj == j {
                             let z = if d == 0 { 0 } else { c.bit(d - 1) };
                             cells[z].push(locked);
@@ -269,11 +270,11 @@ fn factorised_posterior_equals_brute_force_over_all_structures() {
 #[test]
 fn the_first_observation_of_a_joint_changes_nothing() {
     let mut b = uniform_belief(5, BetaPrior::default());
-    b.observe(0, Config(0), false);
-    b.observe(1, Config(1), true);
+    b.observe(0, &Config::from_word(0), false);
+    b.observe(1, &Config::from_word(1), true);
     let before = b.clone();
     // Joint 3 has never been observed: both outcomes leave its posterior bit for bit unchanged.
-    for o in before.outcomes(3, Config(0b11)) {
+    for o in before.outcomes(3, &Config::from_word(0b11)) {
         assert_eq!(o.belief.posterior(3), before.posterior(3));
         assert_eq!(before.kl(&o.belief), 0.0);
     }
@@ -297,18 +298,19 @@ fn random_belief(rng: &mut ChaCha8Rng, case: usize) -> (Belief, Config) {
     };
     // Few distinct configurations, so that cells fill up and some steps are uninformative.
     let configs: Vec<Config> = (0..3)
-        .map(|_| Config(rng.gen_range(0..1u64 << n)))
+        .map(|_| Config::from_word(rng.gen_range(0..1u64 << n)))
         .collect();
     for _ in 0..rng.gen_range(0..30) {
-        let c = configs[rng.gen_range(0..configs.len())];
+        let c = &configs[rng.gen_range(0..configs.len())];
         b.observe(rng.gen_range(0..n), c, rng.gen_bool(0.5));
     }
-    (b, configs[rng.gen_range(0..configs.len())])
+    let c = configs[rng.gen_range(0..configs.len())].clone();
+    (b, c)
 }
 
 /// `b` with the observation added by `Belief::observe`: no origin, so divergences to it are
 /// taken from the posteriors, and its entropy is its posterior's.
-fn observed(b: &Belief, j: usize, c: Config, locked: bool) -> Belief {
+fn observed(b: &Belief, j: usize, c: &Config, locked: bool) -> Belief {
     let mut after = b.clone();
     after.observe(j, c, locked);
     after
@@ -325,9 +327,9 @@ fn outcomes_in_closed_form_equal_the_observed_beliefs() {
     for case in 0..400 {
         let (b, c) = random_belief(&mut rng, case);
         let j = rng.gen_range(0..b.n_joints());
-        let p_locked = b.predictive_locked(j, c);
-        for o in b.outcomes(j, c) {
-            let direct = observed(&b, j, c, o.locked);
+        let p_locked = b.predictive_locked(j, &c);
+        for o in b.outcomes(j, &c) {
+            let direct = observed(&b, j, &c, o.locked);
             assert_eq!(o.belief.posterior(j), direct.posterior(j), "case {case}");
             let p = if o.locked { p_locked } else { 1.0 - p_locked };
             assert_eq!(o.probability, p);
@@ -357,15 +359,15 @@ fn divergences_along_chains_of_steps_equal_those_of_the_posteriors() {
     for case in 0..300 {
         let (b, c) = random_belief(&mut rng, case);
         let n = b.n_joints();
-        let (mut stepped, mut direct, mut at) = (b.clone(), b.clone(), c);
+        let (mut stepped, mut direct, mut at) = (b.clone(), b.clone(), c.clone());
         for _ in 0..3 {
             let j = if rng.gen_bool(0.5) {
                 0
             } else {
                 rng.gen_range(0..n)
             };
-            let o = stepped.outcomes(j, at)[rng.gen_range(0..2)].clone();
-            direct.observe(j, at, o.locked);
+            let o = stepped.outcomes(j, &at)[rng.gen_range(0..2)].clone();
+            direct.observe(j, &at, o.locked);
             stepped = o.belief;
             at = o.config;
             let (kl, kl_direct) = (b.kl(&stepped), kl_of_posteriors(&b, &direct));
@@ -376,15 +378,15 @@ fn divergences_along_chains_of_steps_equal_those_of_the_posteriors() {
             // expected_kl reads the same closed forms as outcomes + kl, exactly.
             let j2 = rng.gen_range(0..n);
             let by_outcomes: f64 = stepped
-                .outcomes(j2, at)
+                .outcomes(j2, &at)
                 .iter()
                 .fold(0.0, |e, o| e + o.probability * b.kl(&o.belief));
-            assert_eq!(b.expected_kl(&stepped, j2, at), by_outcomes, "case {case}");
+            assert_eq!(b.expected_kl(&stepped, j2, &at), by_outcomes, "case {case}");
         }
         let (other, _) = random_belief(&mut rng, case);
         if other.n_joints() == n {
-            let o = &other.outcomes(0, c)[1];
-            let direct = observed(&other, 0, c, true);
+            let o = &other.outcomes(0, &c)[1];
+            let direct = observed(&other, 0, &c, true);
             let (kl, kl_direct) = (b.kl(&o.belief), kl_of_posteriors(&b, &direct));
             assert!(
                 (kl - kl_direct).abs() <= 1e-12 * kl_direct.max(1.0),
@@ -397,12 +399,14 @@ fn divergences_along_chains_of_steps_equal_those_of_the_posteriors() {
 #[test]
 fn a_long_chain_of_steps_remembers_a_few_and_stays_exact() {
     let mut b = uniform_belief(3, BetaPrior::default());
-    b.observe(0, Config(0), true);
+    b.observe(0, &Config::from_word(0), true);
     let (mut stepped, mut direct) = (b.clone(), b.clone());
     for t in 0..40 {
-        let c = Config(t % 4);
-        stepped = stepped.outcomes(0, c)[(t % 3 == 0) as usize].belief.clone();
-        direct.observe(0, c, t % 3 == 0);
+        let c = Config::from_word(t % 4);
+        stepped = stepped.outcomes(0, &c)[(t % 3 == 0) as usize]
+            .belief
+            .clone();
+        direct.observe(0, &c, t % 3 == 0);
     }
     // The chain of origins is cut every few steps, so it never grows with the script.
     let mut length = 0;
@@ -413,4 +417,72 @@ fn a_long_chain_of_steps_remembers_a_few_and_stays_exact() {
     }
     assert!((1..=8).contains(&length), "{length} steps remembered");
     assert!((b.kl(&stepped) - kl_of_posteriors(&b, &direct)).abs() < 1e-12);
+}
+
+#[test]
+fn a_box_of_two_hundred_joints_learns_a_locker_past_the_first_word() {
+    // Joint 5 is locked exactly while joint 150 is closed; joint 199 varies too, independently.
+    let n = 200;
+    let mut b = uniform_belief(n, BetaPrior::default());
+    let at =
+        |open_150: bool, open_199: bool| Config::CLOSED.with(150, open_150).with(199, open_199);
+    for t in 0..12 {
+        let (open_150, open_199) = (t % 2 == 0, t % 3 == 0);
+        b.observe(5, &at(open_150, open_199), !open_150);
+    }
+    let posterior = b.posterior(5);
+    let best = (0..posterior.len())
+        .max_by(|&x, &y| posterior[x].total_cmp(&posterior[y]))
+        .unwrap();
+    assert_eq!(
+        best,
+        1 + 150,
+        "hypothesis index 1 + k is \"joint k decides\""
+    );
+    // By hand: under I one cell with 6 locked, 6 unlocked; under 150 two pure cells of 6; under
+    // 199 cells (2, 2) and (4, 4); the other 198 hypotheses see one cell, like I.
+    let a = BetaPrior::default().alpha;
+    let ln_ml = |cells: &[(f64, f64)]| -> f64 {
+        cells
+            .iter()
+            .map(|&(n1, n0)| ln_beta(a + n1, a + n0) - ln_beta(a, a))
+            .sum()
+    };
+    let independent = ln_ml(&[(6.0, 6.0)]);
+    let ratio_150 = (ln_ml(&[(6.0, 0.0), (0.0, 6.0)]) - independent).exp();
+    let ratio_199 = (ln_ml(&[(2.0, 2.0), (4.0, 4.0)]) - independent).exp();
+    let expected = ratio_150 / (ratio_150 + ratio_199 + 199.0);
+    assert!(
+        (posterior[1 + 150] - expected).abs() < 1e-12,
+        "{} vs {expected}",
+        posterior[1 + 150]
+    );
+    // Joints that never moved cannot be told from I: the same posterior, bit for bit.
+    assert_eq!(posterior[1 + 7], posterior[0]);
+    let recomputed = b.recomputed_log_posterior(5);
+    for (h, &p) in posterior.iter().enumerate() {
+        assert!(
+            (p.ln() - recomputed[h]).abs() < 1e-12 || p == 0.0,
+            "hypothesis {h}"
+        );
+    }
+    assert!((posterior.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn the_belief_of_a_large_box_fits_the_memory_figure_the_joint_limit_is_built_on() {
+    use crate::config::BELIEF_BYTES_PER_JOINT_SQUARED;
+    for n in [10, 64, 200] {
+        let mut b = uniform_belief(n, BetaPrior::default());
+        b.observe(0, &Config::CLOSED.with(n - 1, true), true);
+        let bytes = b.heap_bytes();
+        assert!(
+            bytes <= BELIEF_BYTES_PER_JOINT_SQUARED * n * n,
+            "{n} joints: {bytes} bytes, more than {BELIEF_BYTES_PER_JOINT_SQUARED}·n²"
+        );
+        assert!(
+            bytes >= 88 * n * n,
+            "{n} joints: {bytes} bytes: the figure is not loose"
+        );
+    }
 }

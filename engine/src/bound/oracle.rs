@@ -34,8 +34,8 @@ impl Strategy for Oracle {
         rng: &mut TrialRng,
         _scores: &mut Vec<f64>,
     ) -> Result<usize, StrategyError> {
-        let ever_open = EverOpen::after(start_of(ctx.history, ctx.config), ctx.history);
-        let plan = first_actions(&self.truth, ctx.config, ever_open)
+        let ever_open = EverOpen::after(&start_of(ctx.history, &ctx.config), ctx.history);
+        let plan = first_actions(&self.truth, &ctx.config, &ever_open)
             .map_err(|e| StrategyError::Bound(e.to_string()))?;
         let candidates: Vec<usize> = match plan {
             Some(plan) if !plan.first.is_empty() => plan.first,
@@ -48,11 +48,11 @@ impl Strategy for Oracle {
 /// One shortest opening sequence from the box's initial configuration (the lowest-index choice
 /// at each step), `Ok(None)` if the goal cannot be reached.
 pub fn shortest_opening(truth: &Truth) -> Result<Option<Vec<usize>>, PlanError> {
-    let mut c = truth.initial();
-    let mut ever_open = EverOpen::starting_at(c);
+    let mut c = truth.initial().clone();
+    let mut ever_open = EverOpen::starting_at(c.clone());
     let mut sequence = Vec::new();
     loop {
-        let Some(plan) = first_actions(truth, c, ever_open)? else {
+        let Some(plan) = first_actions(truth, &c, &ever_open)? else {
             return Ok(None);
         };
         let Some(&j) = plan.first.first() else {
@@ -60,6 +60,6 @@ pub fn shortest_opening(truth: &Truth) -> Result<Option<Vec<usize>>, PlanError> 
         };
         sequence.push(j);
         c = c.flipped(j);
-        ever_open.record(c);
+        ever_open.record(&c);
     }
 }

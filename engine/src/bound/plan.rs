@@ -43,14 +43,14 @@ pub struct PlanError {
 }
 
 /// A search state: the configuration and which goals have been open.
-type State = (u64, u64);
+type State = (Config, Config);
 
 /// The shortest openings from `c` (with `ever_open` joints opened before), within
 /// [`STATE_BUDGET`]; `Ok(None)` when the goal can never be opened.
 pub fn first_actions(
     truth: &Truth,
-    c: Config,
-    ever_open: EverOpen,
+    c: &Config,
+    ever_open: &EverOpen,
 ) -> Result<Option<Plan>, PlanError> {
     first_actions_within(truth, c, ever_open, STATE_BUDGET)
 }
@@ -58,12 +58,12 @@ pub fn first_actions(
 /// [`first_actions`] with a budget of `max_states` states.
 pub fn first_actions_within(
     truth: &Truth,
-    c: Config,
-    ever_open: EverOpen,
+    c: &Config,
+    ever_open: &EverOpen,
     max_states: usize,
 ) -> Result<Option<Plan>, PlanError> {
-    let goals = truth.goals().iter().fold(0u64, |m, &g| m | 1 << g);
-    let start: State = (c.0, ever_open.as_config().0 & goals);
+    let goals = Config::from_open((0..truth.n_joints()).map(|j| truth.goals().contains(&j)));
+    let start: State = (c.clone(), ever_open.as_config().intersection(&goals));
     if start.1 == goals {
         return Ok(Some(Plan {
             length: 0,
@@ -71,45 +71,51 @@ pub fn first_actions_within(
         }));
     }
     let relaxed = Relaxed::new(truth);
-    let Some(h0) = relaxed.distance(start, goals) else {
+    let Some(h0) = relaxed.distance(&start, &goals) else {
         return Ok(None);
     };
-    // Per state: the best depth found and the first actions of the shortest paths to it.
-    let mut best: HashMap<State, (usize, u64)> = HashMap::from([(start, (0, 0))]);
+    // Per state: the best depth found and the first actions (as a joint set) of the shortest
+    // paths to it.
+    let mut best: HashMap<State, (usize, Config)> =
+        HashMap::from([(start.clone(), (0, Config::CLOSED))]);
     // Popped by f = g + h, then smaller g first, so that every shortest parent of a state is
     // expanded before it: its set of first actions is complete when it is popped.
     let mut open = BinaryHeap::from([Reverse((h0, 0usize, start))]);
-    let mut found: Option<(usize, u64)> = None;
+    let mut found: Option<(usize, Config)> = None;
     while let Some(Reverse((f, g, state))) = open.pop() {
-        if found.is_some_and(|(length, _)| f > length) {
+        if found.as_ref().is_some_and(|(length, _)| f > *length) {
             break;
         }
-        let (known, via) = best[&state];
+        let (known, via) = best[&state].clone();
         if g > known {
             continue; // a stale entry: the state was reached by a shorter path since
         }
         if state.1 == goals {
-            let (_, mask) = found.get_or_insert((g, 0));
-            *mask |= via;
+            let (_, mask) = found.get_or_insert((g, Config::CLOSED));
+            *mask = mask.union(&via);
             continue;
         }
-        let bits = Config(state.0);
         for j in 0..truth.n_joints() {
-            if truth.is_locked(j, bits) {
+            if truth.is_locked(j, &state.0) {
                 continue;
             }
-            let after = bits.flipped(j).0;
-            let next: State = (after, state.1 | (after & goals));
-            let Some(h) = relaxed.distance(next, goals) else {
+            let after = state.0.flipped(j);
+            let opened = state.1.union(&after.intersection(&goals));
+            let next: State = (after, opened);
+            let Some(h) = relaxed.distance(&next, &goals) else {
                 continue; // no opening from there at all
             };
-            let via = if g == 0 { 1 << j } else { via };
+            let via = if g == 0 {
+                Config::CLOSED.flipped(j)
+            } else {
+                via.clone()
+            };
             let depth = g + 1;
-            match best.get(&next).map(|&(d, _)| d) {
+            match best.get(&next).map(|(d, _)| *d) {
                 Some(d) if d < depth => {}
                 Some(d) if d == depth => {
                     if let Some((_, mask)) = best.get_mut(&next) {
-                        *mask |= via;
+                        *mask = mask.union(&via);
                     }
                 }
                 known => {
@@ -120,7 +126,7 @@ pub fn first_actions_within(
                             megabytes: max_states * 50 / 1_000_000,
                         });
                     }
-                    best.insert(next, (depth, via));
+                    best.insert(next.clone(), (depth, via));
                     open.push(Reverse((depth + h, depth, next)));
                 }
             }
@@ -128,9 +134,7 @@ pub fn first_actions_within(
     }
     Ok(found.map(|(length, mask)| Plan {
         length,
-        first: (0..truth.n_joints())
-            .filter(|&j| mask >> j & 1 == 1)
-            .collect(),
+        first: mask.open_joints().collect(),
     }))
 }
 
@@ -165,12 +169,12 @@ impl Relaxed {
 
     /// A lower bound on the actions from `state` until every goal has been open; `None` when
     /// even the relaxed problem cannot open them all (nor then can the real one).
-    fn distance(&self, state: State, goals: u64) -> Option<usize> {
+    fn distance(&self, state: &State, goals: &Config) -> Option<usize> {
         let n = self.rules_on.len();
         // level[j][b]: actions until joint j can be at limit b (0 closed, 1 open).
         let mut level = vec![[usize::MAX; 2]; n];
         for (j, l) in level.iter_mut().enumerate() {
-            l[(state.0 >> j & 1) as usize] = 0;
+            l[state.0.bit(j)] = 0;
         }
         let mut changed = true;
         while changed {
@@ -200,7 +204,7 @@ impl Relaxed {
             }
         }
         let mut distance = 0;
-        for g in (0..n).filter(|&g| goals >> g & 1 == 1 && state.1 >> g & 1 == 0) {
+        for g in (0..n).filter(|&g| goals.is_open(g) && !state.1.is_open(g)) {
             distance = distance.max(level[g][1]);
         }
         (distance != usize::MAX).then_some(distance)

@@ -13,9 +13,13 @@ use crate::truth::{DiscreteRule, Truth};
 
 /// The breadth-first search the oracle used before: every state up to the shortest depth. Kept
 /// as the definition the A* search must agree with.
-fn breadth_first(truth: &Truth, c: Config, ever_open: EverOpen) -> Option<Plan> {
+fn breadth_first(truth: &Truth, c: &Config, ever_open: &EverOpen) -> Option<Plan> {
     let goals = truth.goals().iter().fold(0u64, |m, &g| m | 1 << g);
-    let start = (c.0, ever_open.as_config().0 & goals);
+    let word = |c: &Config| {
+        c.as_word()
+            .expect("the breadth-first search is kept for boxes of ≤ 64 joints")
+    };
+    let start = (word(c), word(ever_open.as_config()) & goals);
     if start.1 == goals {
         return Some(Plan {
             length: 0,
@@ -32,11 +36,11 @@ fn breadth_first(truth: &Truth, c: Config, ever_open: EverOpen) -> Option<Plan> 
         for &(bits, opened) in &frontier {
             let origin = reached[&(bits, opened)].1;
             for j in 0..truth.n_joints() {
-                if truth.is_locked(j, Config(bits)) {
+                if truth.is_locked(j, &Config::from_word(bits)) {
                     continue;
                 }
-                let after = Config(bits).flipped(j);
-                let state = (after.0, opened | (after.0 & goals));
+                let after = Config::from_word(bits).flipped(j);
+                let state = (word(&after), opened | (word(&after) & goals));
                 let via = if depth == 1 { 1 << j } else { origin };
                 if state.1 == goals {
                     found |= via;
@@ -99,7 +103,12 @@ fn a_long_chain_is_planned_at_once_and_an_exhausted_budget_is_an_error() {
     // 60 joints: the breadth-first search would never finish; the relaxed distance is exact on
     // a chain, so A* walks straight down it.
     let long = chain(60);
-    let plan = first_actions(&long, Config::CLOSED, EverOpen::starting_at(Config::CLOSED)).unwrap();
+    let plan = first_actions(
+        &long,
+        &Config::CLOSED,
+        &EverOpen::starting_at(Config::CLOSED),
+    )
+    .unwrap();
     assert_eq!(
         plan,
         Some(Plan {
@@ -111,13 +120,18 @@ fn a_long_chain_is_planned_at_once_and_an_exhausted_budget_is_an_error() {
     let free = Truth::new(24, vec![], vec![0, 23], Config::CLOSED);
     let err = first_actions_within(
         &free,
-        Config::CLOSED,
-        EverOpen::starting_at(Config::CLOSED),
+        &Config::CLOSED,
+        &EverOpen::starting_at(Config::CLOSED),
         10,
     )
     .unwrap_err();
     assert!(err.to_string().contains("more than 10 states"), "{err}");
-    let plan = first_actions(&free, Config::CLOSED, EverOpen::starting_at(Config::CLOSED)).unwrap();
+    let plan = first_actions(
+        &free,
+        &Config::CLOSED,
+        &EverOpen::starting_at(Config::CLOSED),
+    )
+    .unwrap();
     assert_eq!(
         plan,
         Some(Plan {
@@ -153,7 +167,12 @@ fn random_truth() -> impl Strategy<Value = (Truth, u64, u64)> {
                 .map(|(l, t, c, o, p)| rule(l, t, c, o, p))
                 .collect();
             (
-                Truth::new(n, rules, goals.into_iter().collect(), Config(start)),
+                Truth::new(
+                    n,
+                    rules,
+                    goals.into_iter().collect(),
+                    Config::from_word(start),
+                ),
                 start,
                 opened & a & b,
             )
@@ -166,10 +185,10 @@ proptest! {
     /// A* gives the shortest length and exactly the breadth-first set of first actions.
     #[test]
     fn a_star_agrees_with_breadth_first_search((truth, start, opened) in random_truth()) {
-        let ever_open = EverOpen::starting_at(Config(opened | start));
-        let c = Config(start);
-        let expected = breadth_first(&truth, c, ever_open);
-        prop_assert_eq!(first_actions(&truth, c, ever_open).unwrap(), expected);
+        let ever_open = EverOpen::starting_at(Config::from_word(opened | start));
+        let c = Config::from_word(start);
+        let expected = breadth_first(&truth, &c, &ever_open);
+        prop_assert_eq!(first_actions(&truth, &c, &ever_open).unwrap(), expected);
     }
 }
 
@@ -186,21 +205,21 @@ fn a_star_agrees_with_breadth_first_search_along_walks_on_every_shipped_layout()
         }
         let truth = crate::layout::Layout::load(&path).unwrap().truth();
         for _ in 0..5 {
-            let mut c = truth.initial();
-            let mut ever_open = EverOpen::starting_at(c);
+            let mut c = truth.initial().clone();
+            let mut ever_open = EverOpen::starting_at(c.clone());
             for _ in 0..12 {
-                let expected = breadth_first(&truth, c, ever_open);
+                let expected = breadth_first(&truth, &c, &ever_open);
                 assert_eq!(
-                    first_actions(&truth, c, ever_open).unwrap(),
+                    first_actions(&truth, &c, &ever_open).unwrap(),
                     expected,
                     "{}",
                     path.display()
                 );
                 compared += 1;
                 let j = rng.gen_range(0..truth.n_joints());
-                if !truth.is_locked(j, c) {
+                if !truth.is_locked(j, &c) {
                     c = c.flipped(j);
-                    ever_open.record(c);
+                    ever_open.record(&c);
                 }
             }
         }

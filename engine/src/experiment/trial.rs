@@ -131,7 +131,7 @@ pub fn run_trial(
     let mut belief = Belief::new(space, setup.beta, prior, &prior_ctx)?;
 
     let mut config = start.config;
-    let mut ever_open = EverOpen::starting_at(config);
+    let mut ever_open = EverOpen::starting_at(config.clone());
     let mut history: Vec<Step> = Vec::with_capacity(setup.steps);
     let mut rows = Vec::with_capacity(setup.steps + 1);
     let mut decisions = Vec::new();
@@ -141,14 +141,14 @@ pub fn run_trial(
         step: 0,
         joint: None,
         observed: None,
-        metrics: metrics::measure(&belief, truth, config, ever_open),
+        metrics: metrics::measure(&belief, truth, &config, &ever_open),
     });
 
     for t in 0..setup.steps {
         scores.clear();
         let ctx = DecisionContext {
             belief: &belief,
-            config,
+            config: config.clone(),
             step: t,
             history: &history,
             description: &description,
@@ -174,17 +174,17 @@ pub fn run_trial(
             .actuate(joint)
             .map_err(|error| TrialError::Robot { step: t, error })?;
         if let Some(locked) = obs.perceived_locked {
-            belief.observe(joint, obs.config_before, locked);
+            belief.observe(joint, &obs.config_before, locked);
         }
         history.push(Step {
             joint,
-            config_before: obs.config_before,
-            config_after: obs.config_after,
+            config_before: obs.config_before.clone(),
+            config_after: obs.config_after.clone(),
             observed: obs.perceived_locked,
             moved: obs.moved,
         });
         config = obs.config_after;
-        ever_open.record(config);
+        ever_open.record(&config);
         if steps_to_open.is_none() && ever_open.includes_all(setup.goals) {
             steps_to_open = Some(t + 1);
         }
@@ -192,7 +192,7 @@ pub fn run_trial(
             step: t + 1,
             joint: Some(joint),
             observed: obs.perceived_locked,
-            metrics: metrics::measure(&belief, truth, config, ever_open),
+            metrics: metrics::measure(&belief, truth, &config, &ever_open),
         });
     }
     Ok(TrialRecord {

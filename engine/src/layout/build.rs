@@ -10,7 +10,7 @@ use super::error::{LayoutError, Locator};
 use super::model::{Joint, LockRule, Noise, PhaseFailures};
 use super::raw::{RawFailures, RawJoint, RawLayout, RawNoise, RawPosition, RawRule};
 use super::Layout;
-use crate::config::MAX_JOINTS;
+use crate::config::{BELIEF_BYTES_PER_JOINT_SQUARED, BELIEF_MEMORY_BUDGET, MAX_JOINTS};
 use crate::location::Location;
 use crate::robot::{JointInfo, JointKind, Limit};
 
@@ -114,9 +114,13 @@ fn build_joints(loc: &Locator, raw: &[Spanned<RawJoint>]) -> Result<Vec<Joint>, 
         return Err(loc.error(
             raw[MAX_JOINTS].span(),
             format!(
-                "the layout defines {} joints, more than the {MAX_JOINTS} a lockbox may have; \
-                 remove joints",
-                raw.len()
+                "the layout defines {} joints; a trial's belief over them would take {:.1} GiB \
+                 ({BELIEF_BYTES_PER_JOINT_SQUARED} bytes × joints²), more than the {} GiB it may \
+                 use, which holds at most {MAX_JOINTS} joints; remove joints",
+                raw.len(),
+                (BELIEF_BYTES_PER_JOINT_SQUARED * raw.len() * raw.len()) as f64
+                    / (1u64 << 30) as f64,
+                BELIEF_MEMORY_BUDGET >> 30
             ),
         ));
     }

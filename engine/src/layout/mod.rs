@@ -195,9 +195,11 @@ mod tests {
         let lockers: Vec<Vec<usize>> = (0..4).map(|j| truth.lockers(j).to_vec()).collect();
         assert_eq!(lockers, vec![vec![], vec![0], vec![1], vec![2]]);
         assert_eq!(truth.goals(), &[3]);
-        assert_eq!(truth.initial(), Config::CLOSED);
+        assert_eq!(truth.initial(), &Config::CLOSED);
         // All locked but the first: only joint 0 is free at the start.
-        let locked: Vec<bool> = (0..4).map(|j| truth.is_locked(j, Config::CLOSED)).collect();
+        let locked: Vec<bool> = (0..4)
+            .map(|j| truth.is_locked(j, &Config::CLOSED))
+            .collect();
         assert_eq!(locked, vec![false, true, true, true]);
     }
 
@@ -215,7 +217,7 @@ mod tests {
         "#;
         let layout = Layout::parse(text, "one.toml").unwrap();
         // Open is lo = 0, closed is hi = 40; 15 is nearer 0.
-        assert_eq!(layout.initial_config(), Config(1));
+        assert_eq!(layout.initial_config(), Config::from_word(1));
         assert_eq!(layout.family(), "one");
         assert!(layout.noise().is_exact());
     }

@@ -10,12 +10,12 @@ use std::sync::Arc;
 
 use rhai::{Array, Dynamic, Engine, FLOAT, INT};
 
-use super::convert::{float_array, joint, ApiResult};
+use super::convert::{api_error, float_array, joint, ApiResult};
 use crate::belief::{Belief, Outcome};
 use crate::config::Config;
 
 /// A configuration as scripts see it: `c[j]` is 0 (closed) or 1 (open); it knows its length.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ScriptConfig {
     /// The configuration.
     pub config: Config,
@@ -49,8 +49,8 @@ impl ScriptBelief {
     }
 
     /// The configuration it stands at.
-    pub fn config(&self) -> Config {
-        self.config
+    pub fn config(&self) -> &Config {
+        &self.config
     }
 
     /// Number of joints.
@@ -60,9 +60,13 @@ impl ScriptBelief {
 
     /// Adds the observation of joint `j` at `before` and moves to the configuration it leaves:
     /// `before` if locked, `before` with `j` flipped if not.
-    pub fn observe(&mut self, j: usize, before: Config, locked: bool) {
+    pub fn observe(&mut self, j: usize, before: &Config, locked: bool) {
         Arc::make_mut(&mut self.belief).observe(j, before, locked);
-        self.config = if locked { before } else { before.flipped(j) };
+        self.config = if locked {
+            before.clone()
+        } else {
+            before.flipped(j)
+        };
     }
 
     /// Moves to configuration `config` without observing (a robot whose observation failed).
@@ -73,7 +77,7 @@ impl ScriptBelief {
     /// The two hypothetical steps of acting on `j` here, unlocked first.
     pub fn outcomes(&self, j: usize) -> [ScriptOutcome; 2] {
         self.belief
-            .outcomes(j, self.config)
+            .outcomes(j, &self.config)
             .map(ScriptOutcome::from)
     }
 }
@@ -106,7 +110,7 @@ impl From<Outcome> for ScriptOutcome {
 /// `Σ_o o.p * b0.kl(o.belief)` over `b.outcomes(j)`, term for term, without building the
 /// outcome beliefs ([`Belief::expected_kl`], the closed form the native look-ahead adds too).
 pub fn expected_kl(b0: &Belief, b: &ScriptBelief, j: usize) -> f64 {
-    b0.expected_kl(&b.belief, j, b.config)
+    b0.expected_kl(&b.belief, j, &b.config)
 }
 
 fn config_index(c: &ScriptConfig, j: INT) -> ApiResult<usize> {
@@ -136,7 +140,16 @@ pub(crate) fn register(engine: &mut Engine) {
             },
         )
         .register_fn("len", |c: &mut ScriptConfig| c.n as INT)
-        .register_get("bits", |c: &mut ScriptConfig| c.config.0 as INT)
+        .register_get("bits", |c: &mut ScriptConfig| -> ApiResult<INT> {
+            c.config.as_word().map(|word| word as INT).ok_or_else(|| {
+                api_error(format!(
+                    "`c.bits` holds joints 0…63 as one integer, and this {}-joint \
+                     configuration has a joint beyond 63 open; read it with `c[j]` or \
+                     `c.to_array()`",
+                    c.n
+                ))
+            })
+        })
         .register_fn("to_array", |c: &mut ScriptConfig| -> Array {
             (0..c.n)
                 .map(|j| Dynamic::from(c.config.bit(j) as INT))
@@ -154,7 +167,7 @@ pub(crate) fn register(engine: &mut Engine) {
         })
         // `a | b`: joints open in either (e.g. the joints ever opened).
         .register_fn("|", |a: ScriptConfig, b: ScriptConfig| {
-            ScriptConfig::new(Config(a.config.0 | b.config.0), a.n.max(b.n))
+            ScriptConfig::new(a.config.union(&b.config), a.n.max(b.n))
         });
 
     engine
@@ -162,7 +175,7 @@ pub(crate) fn register(engine: &mut Engine) {
         .register_get("n", |b: &mut ScriptBelief| b.n() as INT)
         .register_get("n_joints", |b: &mut ScriptBelief| b.n() as INT)
         .register_get("config", |b: &mut ScriptBelief| {
-            ScriptConfig::new(b.config, b.n())
+            ScriptConfig::new(b.config.clone(), b.n())
         })
         .register_fn("at", |b: &mut ScriptBelief, c: ScriptConfig| {
             ScriptBelief::new(b.belief.clone(), c.config)
@@ -233,13 +246,13 @@ pub(crate) fn register(engine: &mut Engine) {
         .register_fn(
             "predictive",
             |b: &mut ScriptBelief, j: INT| -> ApiResult<FLOAT> {
-                Ok(b.belief.predictive_locked(joint(j, b.n())?, b.config))
+                Ok(b.belief.predictive_locked(joint(j, b.n())?, &b.config))
             },
         )
         .register_fn(
             "predictive",
             |b: &mut ScriptBelief, j: INT, c: ScriptConfig| -> ApiResult<FLOAT> {
-                Ok(b.belief.predictive_locked(joint(j, b.n())?, c.config))
+                Ok(b.belief.predictive_locked(joint(j, b.n())?, &c.config))
             },
         )
         // By value: `ctx.belief.expected_kl(j)` with a `&mut` receiver would have Rhai write
@@ -269,7 +282,7 @@ pub(crate) fn register(engine: &mut Engine) {
             "observe",
             |b: &mut ScriptBelief, j: INT, before: ScriptConfig, locked: bool| -> ApiResult<()> {
                 let j = joint(j, b.n())?;
-                b.observe(j, before.config, locked);
+                b.observe(j, &before.config, locked);
                 Ok(())
             },
         )
@@ -284,7 +297,7 @@ pub(crate) fn register(engine: &mut Engine) {
         .register_get("p", |o: &mut ScriptOutcome| o.probability)
         .register_get("belief", |o: &mut ScriptOutcome| o.belief.clone())
         .register_get("config", |o: &mut ScriptOutcome| {
-            ScriptConfig::new(o.belief.config, o.belief.n())
+            ScriptConfig::new(o.belief.config.clone(), o.belief.n())
         })
         .register_fn("to_string", |o: &mut ScriptOutcome| describe_outcome(o))
         .register_fn("to_debug", |o: &mut ScriptOutcome| describe_outcome(o));
@@ -331,7 +344,7 @@ fn describe_outcome(o: &ScriptOutcome) -> String {
 /// expected information gain about `D^j`, which `minent` maximises. The native `minent`'s own
 /// function, so script and native choose alike to the last bit.
 pub fn expected_entropy_reduction(b: &ScriptBelief, j: usize) -> f64 {
-    let (belief, c) = (&*b.belief, b.config);
+    let (belief, c) = (&*b.belief, &b.config);
     let space = belief.space();
     crate::strategy::information_gain(belief, j, |h| space.cell_index(h, c))
 }

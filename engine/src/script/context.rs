@@ -27,7 +27,7 @@ use crate::strategy::{choose_max, choose_min, choose_uniform, untried};
 use crate::truth::Truth;
 
 /// One past action as scripts see it.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct ScriptStep {
     /// The action.
     pub step: Step,
@@ -94,7 +94,7 @@ impl ScriptContext {
     }
 
     /// The current configuration.
-    pub fn config(&self) -> Config {
+    pub fn config(&self) -> &Config {
         self.decision.belief.config()
     }
 
@@ -112,8 +112,8 @@ impl ScriptContext {
     /// the box is solved already or cannot be opened; an error when the search runs out of
     /// budget (a script cannot wait it out: the search is native, out of the operations count).
     pub(crate) fn first_actions_under(&self, truth: &Truth) -> ApiResult<Array> {
-        let ever_open = EverOpen::after(self.start(), &self.decision.history);
-        match first_actions(truth, self.config(), ever_open) {
+        let ever_open = EverOpen::after(&self.start(), &self.decision.history);
+        match first_actions(truth, self.config(), &ever_open) {
             Ok(Some(plan)) => Ok(joint_array(plan.first)),
             Ok(None) => Ok(Array::new()),
             Err(e) => Err(api_error(e.to_string())),
@@ -171,13 +171,13 @@ pub(crate) fn register(engine: &mut Engine) {
     register_read_only::<ScriptStep, ScriptConfig>(
         engine,
         "config_before",
-        |s| ScriptConfig::new(s.step.config_before, s.n),
+        |s| ScriptConfig::new(s.step.config_before.clone(), s.n),
         |s, c| c.config == s.step.config_before,
     );
     register_read_only::<ScriptStep, ScriptConfig>(
         engine,
         "config_after",
-        |s| ScriptConfig::new(s.step.config_after, s.n),
+        |s| ScriptConfig::new(s.step.config_after.clone(), s.n),
         |s, c| c.config == s.step.config_after,
     );
 
@@ -191,8 +191,8 @@ pub(crate) fn register(engine: &mut Engine) {
     register_read_only::<ScriptContext, ScriptConfig>(
         engine,
         "config",
-        |c| ScriptConfig::new(c.config(), c.n()),
-        |c, v| v.config == c.config(),
+        |c| ScriptConfig::new(c.config().clone(), c.n()),
+        |c, v| &v.config == c.config(),
     );
     register_read_only::<ScriptContext, Map>(
         engine,
@@ -208,7 +208,7 @@ pub(crate) fn register(engine: &mut Engine) {
             c.decision
                 .history
                 .iter()
-                .map(|&step| script_step(step, n))
+                .map(|step| script_step(step.clone(), n))
                 .collect()
         },
         |c, a| same_len(c.decision.history.len(), a),
@@ -227,7 +227,7 @@ pub(crate) fn register(engine: &mut Engine) {
                 .min(c.decision.history.len());
             c.decision.history[from..]
                 .iter()
-                .map(|&step| script_step(step, n))
+                .map(|step| script_step(step.clone(), n))
                 .collect()
         })
         .register_get("state", |c: &mut ScriptContext| {

@@ -166,7 +166,7 @@ pub(crate) fn register(engine: &mut Engine) {
         .register_fn(
             "locked",
             |m: &mut Mechanism, j: INT, c: ScriptConfig| -> ApiResult<bool> {
-                Ok(m.truth.is_locked(joint(j, m.hypotheses.len())?, c.config))
+                Ok(m.truth.is_locked(joint(j, m.hypotheses.len())?, &c.config))
             },
         )
         .register_fn("to_string", describe)

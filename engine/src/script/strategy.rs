@@ -152,7 +152,7 @@ impl ScriptStrategy {
             self.history = Arc::new(ctx.history.to_vec());
         }
         let decision = Decision {
-            belief: ScriptBelief::new(Arc::new(ctx.belief.clone()), ctx.config),
+            belief: ScriptBelief::new(Arc::new(ctx.belief.clone()), ctx.config.clone()),
             step: ctx.step,
             history: self.history.clone(),
             description: self.description.clone(),

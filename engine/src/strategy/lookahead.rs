@@ -86,7 +86,7 @@ impl Lookahead {
     }
 
     /// The score of every joint under this strategy's rule, into `scores`.
-    pub fn score_all(&mut self, belief: &Belief, c: Config, scores: &mut Vec<f64>) {
+    pub fn score_all(&mut self, belief: &Belief, c: &Config, scores: &mut Vec<f64>) {
         let space = belief.space();
         self.cells.clear();
         self.cells
@@ -107,7 +107,7 @@ impl Lookahead {
 
     /// `E_ℓ1 [mean or max]_j' E_ℓ2 KL(b ‖ b'')` for every first action `j`, where `b''` differs
     /// from `b` in `D^j` and `D^j'`.
-    fn two_step(&mut self, belief: &Belief, c: Config, how: Second, scores: &mut Vec<f64>) {
+    fn two_step(&mut self, belief: &Belief, c: &Config, how: Second, scores: &mut Vec<f64>) {
         let (space, beta) = (belief.space(), belief.beta());
         let n = belief.n_joints();
         let cells = &self.cells;
@@ -130,9 +130,9 @@ impl Lookahead {
                     &[h] => self.trees.root_with(
                         j2,
                         h,
-                        other.step_leaf(other, h, space.cell_index(h, c1)),
+                        other.step_leaf(other, h, space.cell_index(h, &c1)),
                     ),
-                    _ => other.step_sums(other, |h| space.cell_index(h, c1)),
+                    _ => other.step_sums(other, |h| space.cell_index(h, &c1)),
                 };
                 self.moved[j * n + j2] = sums.score().expected_kl(self.now[j].kl[0]);
             }
@@ -149,7 +149,7 @@ impl Lookahead {
                 self.cells_after.clone_from(cells);
                 if !locked {
                     for &h in space.readers(j) {
-                        self.cells_after[h] = space.cell_index(h, c.flipped(j));
+                        self.cells_after[h] = space.cell_index(h, &c.flipped(j));
                     }
                 }
                 let after = &self.cells_after;
@@ -192,7 +192,7 @@ impl Strategy for Lookahead {
         if !untried.is_empty() {
             return Ok(choose_uniform(&untried, rng));
         }
-        self.score_all(ctx.belief, ctx.config, scores);
+        self.score_all(ctx.belief, &ctx.config, scores);
         Ok(choose_max(scores, rng))
     }
 }

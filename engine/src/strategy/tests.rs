@@ -48,14 +48,14 @@ fn before_anything_moved_every_expected_information_is_exactly_zero() {
     for rule in [LookaheadRule::MinEntropy, LookaheadRule::MaxCrossEntropy] {
         let mut s = Lookahead::new(rule);
         let mut scores = Vec::new();
-        s.score_all(&belief, Config::CLOSED, &mut scores);
+        s.score_all(&belief, &Config::CLOSED, &mut scores);
         assert_eq!(scores, vec![0.0; 5], "{rule:?}");
     }
     // Two steps can learn (the second try of the same joint lands in a used cell), but by
     // symmetry every first action scores the same: a tie again.
     for rule in [LookaheadRule::PseudoTwoStep, LookaheadRule::FullTwoStep] {
         let mut scores = Vec::new();
-        Lookahead::new(rule).score_all(&belief, Config::CLOSED, &mut scores);
+        Lookahead::new(rule).score_all(&belief, &Config::CLOSED, &mut scores);
         assert!(
             scores[0] > 0.0 && scores.iter().all(|&s| s == scores[0]),
             "{rule:?}: {scores:?}"
@@ -101,8 +101,8 @@ impl Case {
         } else {
             crate::test_support::uniform_belief(self.n, beta)
         };
-        for &(j, c, locked) in &self.history {
-            b.observe(j, c, locked);
+        for (j, c, locked) in &self.history {
+            b.observe(*j, c, *locked);
         }
         b
     }
@@ -130,9 +130,9 @@ fn cases() -> impl proptest::strategy::Strategy<Value = Case> {
             alpha,
             history: history
                 .into_iter()
-                .map(|(j, c, locked)| (j, Config(c), locked))
+                .map(|(j, c, locked)| (j, Config::from_word(c), locked))
                 .collect(),
-            config: Config(config),
+            config: Config::from_word(config),
         })
 }
 
@@ -143,7 +143,7 @@ fn cases() -> impl proptest::strategy::Strategy<Value = Case> {
 mod definition {
     use super::*;
 
-    pub fn predictive(b: &Belief, j: usize, c: Config) -> f64 {
+    pub fn predictive(b: &Belief, j: usize, c: &Config) -> f64 {
         let (space, beta) = (b.space(), b.beta());
         let mut p = 0.0;
         for (h, &post) in b.posterior(j).iter().enumerate() {
@@ -156,17 +156,21 @@ mod definition {
     }
 
     /// `(probability, belief after, configuration after)`, unlocked first.
-    pub fn outcomes(b: &Belief, j: usize, c: Config) -> [(f64, Belief, Config); 2] {
+    pub fn outcomes(b: &Belief, j: usize, c: &Config) -> [(f64, Belief, Config); 2] {
         let p = predictive(b, j, c);
         [false, true].map(|locked| {
             let mut after = b.clone();
             after.observe(j, c, locked);
             let probability = if locked { p } else { 1.0 - p };
-            (probability, after, if locked { c } else { c.flipped(j) })
+            (
+                probability,
+                after,
+                if locked { c.clone() } else { c.flipped(j) },
+            )
         })
     }
 
-    pub fn scores(rule: LookaheadRule, b: &Belief, c: Config) -> Vec<f64> {
+    pub fn scores(rule: LookaheadRule, b: &Belief, c: &Config) -> Vec<f64> {
         let n = b.n_joints();
         (0..n)
             .map(|j| match rule {
@@ -182,7 +186,7 @@ mod definition {
                     .iter()
                     .map(|(p1, first, c1)| {
                         let second = (0..n).map(|j2| -> f64 {
-                            outcomes(first, j2, *c1)
+                            outcomes(first, j2, &*c1)
                                 .iter()
                                 .map(|(p2, both, _)| p2 * b.kl(both))
                                 .sum()
@@ -201,9 +205,9 @@ mod definition {
 
 /// The scores as the shipped scripts build them: from `Belief::outcomes`, whole-belief `kl` and
 /// `entropy` (strategies/outcomes/), or with `expected_kl` for the last step (strategies/).
-fn scripted(rule: LookaheadRule, b: &Belief, c: Config, with_expected_kl: bool) -> Vec<f64> {
+fn scripted(rule: LookaheadRule, b: &Belief, c: &Config, with_expected_kl: bool) -> Vec<f64> {
     let n = b.n_joints();
-    let one_step = |from: &Belief, j: usize, at: Config| -> f64 {
+    let one_step = |from: &Belief, j: usize, at: &Config| -> f64 {
         if with_expected_kl {
             return b.expected_kl(from, j, at);
         }
@@ -226,7 +230,7 @@ fn scripted(rule: LookaheadRule, b: &Belief, c: Config, with_expected_kl: bool) 
                 LookaheadRule::PseudoTwoStep | LookaheadRule::FullTwoStep => {
                     for o1 in b.outcomes(j, c) {
                         let second: Vec<f64> = (0..n)
-                            .map(|j2| one_step(&o1.belief, j2, o1.config))
+                            .map(|j2| one_step(&o1.belief, j2, &o1.config))
                             .collect();
                         let mut sum = 0.0;
                         for &x in &second {
@@ -255,8 +259,8 @@ proptest! {
         let b = case.belief();
         let mut scores = Vec::new();
         for rule in RULES {
-            Lookahead::new(rule).score_all(&b, case.config, &mut scores);
-            let expected = definition::scores(rule, &b, case.config);
+            Lookahead::new(rule).score_all(&b, &case.config, &mut scores);
+            let expected = definition::scores(rule, &b, &case.config);
             for (j, (&got, &want)) in scores.iter().zip(&expected).enumerate() {
                 prop_assert!(
                     (got - want).abs() <= 1e-12 * want.abs().max(1.0),
@@ -276,9 +280,9 @@ proptest! {
         let b = case.belief();
         let mut scores = Vec::new();
         for rule in RULES {
-            Lookahead::new(rule).score_all(&b, case.config, &mut scores);
-            prop_assert_eq!(&scores, &scripted(rule, &b, case.config, false), "{:?}, outcomes", rule);
-            prop_assert_eq!(&scores, &scripted(rule, &b, case.config, true), "{:?}, expected_kl", rule);
+            Lookahead::new(rule).score_all(&b, &case.config, &mut scores);
+            prop_assert_eq!(&scores, &scripted(rule, &b, &case.config, false), "{:?}, outcomes", rule);
+            prop_assert_eq!(&scores, &scripted(rule, &b, &case.config, true), "{:?}, expected_kl", rule);
         }
     }
 }
@@ -288,20 +292,20 @@ fn one_step_scores_match_the_outcomes_api() {
     // A hand-made history: the fast path equals the formula built from Belief::outcomes and
     // whole-belief kl, exactly, and the definition to rounding.
     let mut b = uniform(4);
-    let c = Config(0b0001);
-    b.observe(0, Config(0), false);
-    b.observe(1, Config(0), true);
-    b.observe(1, c, false);
-    b.observe(2, Config(0b0011), true);
+    let c = Config::from_word(0b0001);
+    b.observe(0, &Config::from_word(0), false);
+    b.observe(1, &Config::from_word(0), true);
+    b.observe(1, &c, false);
+    b.observe(2, &Config::from_word(0b0011), true);
     let mut scores = Vec::new();
     for rule in RULES {
-        Lookahead::new(rule).score_all(&b, Config(0b0011), &mut scores);
+        Lookahead::new(rule).score_all(&b, &Config::from_word(0b0011), &mut scores);
         assert_eq!(
             scores,
-            scripted(rule, &b, Config(0b0011), false),
+            scripted(rule, &b, &Config::from_word(0b0011), false),
             "{rule:?}"
         );
-        let expected = definition::scores(rule, &b, Config(0b0011));
+        let expected = definition::scores(rule, &b, &Config::from_word(0b0011));
         for (got, want) in scores.iter().zip(&expected) {
             assert!((got - want).abs() < 1e-14, "{rule:?}: {got} vs {want}");
         }
@@ -311,10 +315,10 @@ fn one_step_scores_match_the_outcomes_api() {
 #[test]
 fn belief_strategies_try_untried_joints_first() {
     let mut b = uniform(3);
-    b.observe(1, Config(0), true);
+    b.observe(1, &Config::from_word(0), true);
     let ctx = DecisionContext {
         belief: &b,
-        config: Config(0),
+        config: Config::from_word(0),
         step: 1,
         history: &[],
         description: &description(&[[0.0; 2]; 3]),
@@ -333,23 +337,23 @@ fn run_expert(truth: &Truth, locations: &[[f64; 2]], steps: usize, seed: u64) ->
     let belief = uniform(n);
     let mut rng = rng_from_seed(seed);
     let mut history: Vec<crate::history::Step> = Vec::new();
-    let mut c = truth.initial();
+    let mut c = truth.initial().clone();
     let description = description(locations);
     for t in 0..steps {
         let ctx = DecisionContext {
             belief: &belief,
-            config: c,
+            config: c.clone(),
             step: t,
             history: &history,
             description: &description,
         };
         let j = Expert.select(&ctx, &mut rng, &mut Vec::new()).unwrap();
-        let locked = truth.is_locked(j, c);
-        let after = if locked { c } else { c.flipped(j) };
+        let locked = truth.is_locked(j, &c);
+        let after = if locked { c.clone() } else { c.flipped(j) };
         history.push(crate::history::Step {
             joint: j,
             config_before: c,
-            config_after: after,
+            config_after: after.clone(),
             observed: Some(locked),
             moved: !locked,
         });
