@@ -107,7 +107,7 @@ fn decisions(c: &mut Criterion) {
 }
 
 /// A serial chain of `n` joints on a line, all closed: joint i is locked while joint i−1 is
-/// closed (the reference serial boxes, at any size up to 64).
+/// closed (the reference serial boxes, at any size).
 fn serial(n: usize) -> Layout {
     let mut text = format!("name = \"serial-{n}\"\ngoals = [\"j{}\"]\n", n - 1);
     for i in 0..n {
@@ -156,7 +156,7 @@ fn serial_state(layout: &Layout) -> (Belief, Config) {
 
 /// One decision of `maxce` and `maxce2_full` on serial chains: the growth with N.
 fn serial_decisions(c: &mut Criterion) {
-    for n in [6, 16, 64] {
+    for n in [6, 16, 64, 200] {
         let layout = serial(n);
         let (b, config) = serial_state(&layout);
         let description = layout.box_description();
