@@ -69,6 +69,9 @@ pub struct Lookahead {
     moved: Vec<f64>,
     /// Joint `j`'s belief after the first step, for the second step on `j` itself.
     first: Option<JointBelief>,
+    /// `c` with joint `j` moved, per `j`: built once per decision, since past 64 joints each
+    /// one is an allocation.
+    flipped: Vec<Config>,
 }
 
 impl Lookahead {
@@ -82,6 +85,7 @@ impl Lookahead {
             now: Vec::new(),
             moved: Vec::new(),
             first: None,
+            flipped: Vec::new(),
         }
     }
 
@@ -122,17 +126,19 @@ impl Lookahead {
         // tree at a time, so that each tree is read from the cache for all its paths.
         self.moved.clear();
         self.moved.resize(n * n, 0.0);
+        self.flipped.clear();
+        self.flipped.extend((0..n).map(|j| c.flipped(j)));
         for j2 in 0..n {
             let other = belief.joint(j2);
             for j in (0..n).filter(|&j| j != j2) {
-                let c1 = c.flipped(j);
+                let c1 = &self.flipped[j];
                 let sums = match space.readers(j) {
                     &[h] => self.trees.root_with(
                         j2,
                         h,
-                        other.step_leaf(other, h, space.cell_index(h, &c1)),
+                        other.step_leaf(other, h, space.cell_index(h, c1)),
                     ),
-                    _ => other.step_sums(other, |h| space.cell_index(h, &c1)),
+                    _ => other.step_sums(other, |h| space.cell_index(h, c1)),
                 };
                 self.moved[j * n + j2] = sums.score().expected_kl(self.now[j].kl[0]);
             }
@@ -149,7 +155,7 @@ impl Lookahead {
                 self.cells_after.clone_from(cells);
                 if !locked {
                     for &h in space.readers(j) {
-                        self.cells_after[h] = space.cell_index(h, &c.flipped(j));
+                        self.cells_after[h] = space.cell_index(h, &self.flipped[j]);
                     }
                 }
                 let after = &self.cells_after;
