@@ -198,6 +198,7 @@ fn whole_trial(c: &mut Criterion) {
                         strategy: 2,
                     },
                     trace: false,
+                    parents: 1,
                 };
                 let mut s: Box<dyn Strategy + Send> = strategy::native(name).unwrap();
                 let mut robot = SimRobot::new(&layout, rng_from_seed(1));

@@ -48,6 +48,10 @@ pub struct Args {
     /// α = β of the Beta prior of every cell.
     #[arg(long, default_value_t = 0.1)]
     alpha: f64,
+    /// Largest parent set of the belief: 1 (one locker or none, the default), 2 or 3 (any
+    /// Boolean function of up to that many joints)
+    #[arg(long, default_value_t = 1)]
+    parents: usize,
     #[command(flatten)]
     script: ScriptOptions,
     /// Also write the steps as tidy CSV (the columns of steps.csv).
@@ -86,6 +90,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         beta,
         seeds,
         trace: args.trace.is_some(),
+        parents: args.parents,
     };
     let record = run_simulated(
         &layout,
@@ -98,7 +103,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 
     let names = layout.names();
     let strategy_label = label(&args.strategy, &params);
-    let prior_label = label(&args.prior, &prior_params);
+    let mut prior_label = label(&args.prior, &prior_params);
+    if args.parents != 1 {
+        prior_label = format!("{prior_label} (parents={})", args.parents);
+    }
     println!(
         "{} — {} {strategy_label}, prior {prior_label}, seed {}, α = β = {}, {detection}",
         layout.name(),

@@ -218,6 +218,7 @@ proptest! {
                 beta: BetaPrior::default(),
                 seeds: TrialSeeds { sim: seed, strategy: seed },
                 trace: true,
+                parents: 1,
             };
             let result = run_simulated(&layout, DetectionMode::default(), &setup, &mut Uniform, policy.strategy.as_mut());
             if let Err(err) = result {
@@ -244,6 +245,7 @@ proptest! {
                 beta: BetaPrior::default(),
                 seeds: TrialSeeds { sim: 1, strategy: 1 },
                 trace: false,
+                parents: 1,
             };
             let _ = run_simulated(&layout, DetectionMode::default(), &setup, prior.as_mut(), maxce.strategy.as_mut());
         }

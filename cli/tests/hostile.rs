@@ -47,6 +47,7 @@ fn trial_error(strategy: &str, steps: usize, limits: &ScriptLimits) -> String {
             strategy: 2,
         },
         trace: false,
+        parents: 1,
     };
     match run_simulated(&b, DetectionMode::default(), &setup, p.as_mut(), s.as_mut()) {
         Ok(_) => panic!("{strategy}: no error"),
@@ -336,6 +337,7 @@ fn prior_weights_that_overflow_are_refused_naming_the_script() {
             strategy: 1,
         },
         trace: false,
+        parents: 1,
     };
     let err = run_simulated(
         &b,

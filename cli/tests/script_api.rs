@@ -57,6 +57,7 @@ fn trial_with(
             strategy: 4,
         },
         trace: true,
+        parents: 1,
     };
     run_simulated(
         layout,

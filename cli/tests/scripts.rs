@@ -62,6 +62,7 @@ fn setup(layout: &Layout, steps: usize, seed: u64) -> TrialSetup<'_> {
             strategy: seed ^ 0x5eed,
         },
         trace: true,
+        parents: 1,
     }
 }
 
@@ -797,6 +798,7 @@ fn explore_drives_the_same_trial_as_run_trial() {
             strategy: 7,
         },
         trace: false,
+        parents: 1,
     };
     let mut s = strategy_on(&maxce, &b, &ScriptLimits::default()).unwrap();
     let mut p = resolve::prior(&uniform).unwrap();

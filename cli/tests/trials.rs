@@ -76,6 +76,7 @@ fn trial(layout: &Layout, name: &str, seed: u64, steps: usize) -> TrialRecord {
             strategy: seed,
         },
         trace: false,
+        parents: 1,
     };
     let truth = layout.truth();
     let mut policy = resolve::policy(name, Some(&truth), &ScriptLimits::default()).unwrap();
@@ -289,6 +290,7 @@ fn a_trial_drives_any_robot_and_leaves_truth_metrics_empty_without_a_truth() {
             strategy: 5,
         },
         trace: false,
+        parents: 1,
     };
     let mut robot = DoorAndDrawer {
         open: [false; 2],

@@ -20,6 +20,7 @@ use std::sync::{Arc, Mutex};
 use rhai::{Array, Dynamic, Engine, Map, Scope, FLOAT, INT};
 use thiserror::Error;
 
+use crate::belief::hypothesis::MAX_MODEL_PARENTS;
 use crate::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext};
 use crate::config::Config;
 use crate::experiment::{run_simulated, TrialSeeds, TrialSetup};
@@ -150,17 +151,30 @@ fn observed(value: Option<bool>) -> Dynamic {
     value.map_or(Dynamic::UNIT, Dynamic::from)
 }
 
+/// A parent-set size given by a script: 1 to [`MAX_MODEL_PARENTS`].
+fn parents_of(what: &str, parents: INT) -> ApiResult<usize> {
+    usize::try_from(parents)
+        .ok()
+        .filter(|k| (1..=MAX_MODEL_PARENTS).contains(k))
+        .ok_or_else(|| {
+            api_error(format!(
+                "{what}: parents must be 1 (one locker or none) to {MAX_MODEL_PARENTS}, got {parents}"
+            ))
+        })
+}
+
 fn new_belief(
     layout: &Layout,
     prior: &str,
     alpha: FLOAT,
+    parents: usize,
     limits: &ScriptLimits,
 ) -> ApiResult<ScriptBelief> {
     let beta = BetaPrior::symmetric(alpha).map_err(|e| api_error(format!("new_belief: {e}")))?;
     let mut prior =
         resolve::prior_with_limits(prior, limits).map_err(|e| api_error(e.to_string()))?;
-    let ctx = PriorContext::new(layout.box_description());
-    let space = Arc::new(HypothesisSpace::one_to_one(layout.n_joints()));
+    let ctx = PriorContext::new(layout.box_description()).with_parents(parents);
+    let space = Arc::new(HypothesisSpace::with_parents(layout.n_joints(), parents));
     let belief =
         Belief::new(space, beta, prior.as_mut(), &ctx).map_err(|e| api_error(e.to_string()))?;
     Ok(ScriptBelief::new(Arc::new(belief), layout.initial_config()))
@@ -174,6 +188,7 @@ fn trial_summary(
     steps: INT,
     seed: INT,
     alpha: FLOAT,
+    parents: usize,
     limits: &ScriptLimits,
 ) -> ApiResult<Map> {
     let steps = usize::try_from(steps)
@@ -194,6 +209,7 @@ fn trial_summary(
         beta,
         seeds,
         trace: false,
+        parents,
     };
     let record = run_simulated(
         layout,
@@ -337,12 +353,20 @@ fn register(engine: &mut Engine, limits: ScriptLimits) {
     engine.register_fn(
         "new_belief",
         move |layout: ScriptLayout, prior: &str, alpha: FLOAT| {
-            new_belief(&layout.0, prior, alpha, &limits)
+            new_belief(&layout.0, prior, alpha, 1, &limits)
         },
     );
     engine.register_fn("new_belief", move |layout: ScriptLayout, prior: &str| {
-        new_belief(&layout.0, prior, BetaPrior::default().alpha, &limits)
+        new_belief(&layout.0, prior, BetaPrior::default().alpha, 1, &limits)
     });
+    // `new_belief(layout, prior, alpha, parents)`: a belief over parent sets of up to `parents`.
+    engine.register_fn(
+        "new_belief",
+        move |layout: ScriptLayout, prior: &str, alpha: FLOAT, parents: INT| {
+            let parents = parents_of("new_belief", parents)?;
+            new_belief(&layout.0, prior, alpha, parents, &limits)
+        },
+    );
     // `b.observe(obs)`: adds what the robot perceived (nothing if a phase failed) and moves the
     // belief to the configuration the robot is in now.
     engine.register_fn(
@@ -421,6 +445,7 @@ fn register(engine: &mut Engine, limits: ScriptLimits) {
                 steps,
                 seed,
                 BetaPrior::default().alpha,
+                1,
                 &limits,
             )
         },
@@ -433,7 +458,20 @@ fn register(engine: &mut Engine, limits: ScriptLimits) {
               steps: INT,
               seed: INT,
               alpha: FLOAT| {
-            trial_summary(&layout.0, strategy, prior, steps, seed, alpha, &limits)
+            trial_summary(&layout.0, strategy, prior, steps, seed, alpha, 1, &limits)
+        },
+    );
+    engine.register_fn(
+        "run_trial",
+        move |layout: ScriptLayout,
+              strategy: &str,
+              prior: &str,
+              steps: INT,
+              seed: INT,
+              alpha: FLOAT,
+              parents: INT| {
+            let parents = parents_of("run_trial", parents)?;
+            trial_summary(&layout.0, strategy, prior, steps, seed, alpha, parents, &limits)
         },
     );
     // Ever-open bookkeeping without a robot: the configuration with every joint closed.

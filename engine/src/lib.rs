@@ -27,6 +27,7 @@
 //!     beta: BetaPrior::default(), // α = β = 0.1
 //!     seeds: TrialSeeds { sim: 1, strategy: 1 },
 //!     trace: false,
+//!     parents: 1,
 //! };
 //! let truth = layout.truth(); // only measures: kl_truth, correct, classified
 //! let record = run_trial(&setup, &mut robot, Some(&truth), &mut Uniform, maxce.as_mut()).unwrap();

@@ -12,10 +12,10 @@ use std::path::Path;
 
 use thiserror::Error;
 
-use crate::belief::prior::{self, Prior, BUILTIN_PRIORS};
+use crate::belief::prior::{self, Prior, SizePenalised, BUILTIN_PRIORS};
 use crate::bound::{self, NATIVE_BOUNDS};
 use crate::script::{
-    is_script_path, Params, ScriptLimits, ScriptLoadError, ScriptPrior, ScriptStrategy,
+    is_script_path, ParamValue, Params, ScriptLimits, ScriptLoadError, ScriptPrior, ScriptStrategy,
 };
 use crate::strategy::{self, Role, Strategy, NATIVE_STRATEGIES};
 use crate::truth::Truth;
@@ -51,6 +51,14 @@ pub enum ResolveError {
     /// without the function its role needs.
     #[error(transparent)]
     Script(#[from] ScriptLoadError),
+    /// A bad parameter of a built-in prior that takes parameters.
+    #[error("prior {name:?}: {message}")]
+    BuiltinParam {
+        /// The prior's name.
+        name: &'static str,
+        /// What is wrong and what to do.
+        message: String,
+    },
     /// Parameters given to a native strategy or prior.
     #[error("{kind} {name:?} is built in and takes no parameters (scripts declare theirs with fn params()); remove {given}")]
     NativeParams {
@@ -193,11 +201,39 @@ pub fn prior_with(
             limits,
         )?));
     }
+    if spec == SizePenalised::NAME {
+        return size_penalised(params);
+    }
     no_params("prior", spec, params)?;
     prior::builtin(spec).ok_or_else(|| ResolveError::UnknownPrior {
         name: spec.to_string(),
         known: BUILTIN_PRIORS.join(", "),
     })
+}
+
+/// `size-penalised`, with its one parameter `gamma` (γ > 0, default 0.5).
+fn size_penalised(params: &Params) -> Result<Box<dyn Prior + Send>, ResolveError> {
+    let mut prior = SizePenalised::default();
+    for (key, value) in params {
+        let gamma = match (key.as_str(), value) {
+            ("gamma", ParamValue::Float(x)) => *x,
+            ("gamma", ParamValue::Int(i)) => *i as f64,
+            _ => {
+                return Err(ResolveError::BuiltinParam {
+                    name: SizePenalised::NAME,
+                    message: format!("`{key}` is not one of its parameters; it takes `gamma`"),
+                })
+            }
+        };
+        if !(gamma.is_finite() && gamma > 0.0) {
+            return Err(ResolveError::BuiltinParam {
+                name: SizePenalised::NAME,
+                message: format!("`gamma` must be a positive number, got {gamma}"),
+            });
+        }
+        prior.gamma = gamma;
+    }
+    Ok(Box::new(prior))
 }
 
 /// The name results files show for a strategy or prior spec: the file stem of a script path.

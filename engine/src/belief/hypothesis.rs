@@ -27,14 +27,30 @@ impl Hypothesis {
 
     /// The hypothesis that joint `k`'s configuration decides the locking.
     pub fn single(k: usize) -> Hypothesis {
-        let mut parents = [0; MAX_PARENTS];
-        parents[0] = k as u16;
-        Hypothesis { parents, len: 1 }
+        Hypothesis::set(&[k])
+    }
+
+    /// The hypothesis that the joints `parents` (ascending, at most [`MAX_PARENTS`]) decide.
+    pub fn set(parents: &[usize]) -> Hypothesis {
+        debug_assert!(parents.len() <= MAX_PARENTS && parents.is_sorted());
+        let mut stored = [0; MAX_PARENTS];
+        for (slot, &k) in stored.iter_mut().zip(parents) {
+            *slot = k as u16;
+        }
+        Hypothesis {
+            parents: stored,
+            len: parents.len() as u8,
+        }
     }
 
     /// The parent joints, ascending.
     pub fn parents(&self) -> &[u16] {
         &self.parents[..self.len as usize]
+    }
+
+    /// Whether joint `k` is one of the parents.
+    pub fn has_parent(&self, k: usize) -> bool {
+        self.parents().contains(&(k as u16))
     }
 
     /// Number of Beta cells: one per joint configuration of the parents.
@@ -67,6 +83,56 @@ impl Hypothesis {
 pub enum Model {
     /// SPEC §2: `D^j ∈ {I, 0, …, N−1}`.
     OneToOne,
+    /// docs/model.md §2, "several lockers": `D^j` is a set of at most `max` joints (2 or 3),
+    /// each configuration of the set with its own cell.
+    ParentSets {
+        /// The largest set size `K`.
+        max: usize,
+    },
+}
+
+/// Most parents the multi-parent model supports (`parents = 1 … 3`).
+pub const MAX_MODEL_PARENTS: usize = 3;
+
+/// The parent sets of a box of `n_joints` joints with at most `max` parents, in index order:
+/// the empty set `I`, then every single joint `0 … N−1`, then every pair `{a, b}` (a < b) in
+/// lexicographic order, then every triple. With `max = 1` this is the 1-to-1 list.
+pub fn parent_sets(n_joints: usize, max: usize) -> Vec<Hypothesis> {
+    let mut sets = vec![Hypothesis::INDEPENDENT];
+    let mut current = Vec::with_capacity(max);
+    for size in 1..=max.min(n_joints) {
+        push_sets_of_size(n_joints, size, 0, &mut current, &mut sets);
+    }
+    sets
+}
+
+fn push_sets_of_size(
+    n: usize,
+    size: usize,
+    from: usize,
+    current: &mut Vec<usize>,
+    out: &mut Vec<Hypothesis>,
+) {
+    if current.len() == size {
+        out.push(Hypothesis::set(current));
+        return;
+    }
+    for k in from..n {
+        current.push(k);
+        push_sets_of_size(n, size, k + 1, current, out);
+        current.pop();
+    }
+}
+
+/// How many parent sets [`parent_sets`] lists: `Σ_{s ≤ max} C(N, s)`.
+pub fn count_parent_sets(n_joints: usize, max: usize) -> usize {
+    let mut total = 0usize;
+    let mut binomial = 1usize; // C(N, s)
+    for s in 0..=max.min(n_joints) {
+        total = total.saturating_add(binomial);
+        binomial = binomial.saturating_mul(n_joints - s) / (s + 1);
+    }
+    total
 }
 
 /// The hypotheses of every joint (the same list for each) and their cell layout.
@@ -88,6 +154,24 @@ impl HypothesisSpace {
         let mut hypotheses = vec![Hypothesis::INDEPENDENT];
         hypotheses.extend((0..n_joints).map(Hypothesis::single));
         HypothesisSpace::new(Model::OneToOne, n_joints, hypotheses)
+    }
+
+    /// The multi-parent model with sets of at most `max` joints; with `max = 1`, exactly
+    /// [`HypothesisSpace::one_to_one`].
+    pub fn with_parents(n_joints: usize, max: usize) -> HypothesisSpace {
+        if max <= 1 {
+            return HypothesisSpace::one_to_one(n_joints);
+        }
+        let model = Model::ParentSets { max };
+        HypothesisSpace::new(model, n_joints, parent_sets(n_joints, max))
+    }
+
+    /// The largest parent set a hypothesis may have (1 in the 1-to-1 model).
+    pub fn max_parents(&self) -> usize {
+        match self.model {
+            Model::OneToOne => 1,
+            Model::ParentSets { max } => max,
+        }
     }
 
     /// The bytes the space's vectors hold (their capacities).
@@ -167,7 +251,8 @@ impl HypothesisSpace {
     }
 
     /// Whether hypothesis `h` is consistent with the true lockers of a joint (SPEC §4, metric 1):
-    /// `I` when there are none; in the 1-to-1 model any one true locker.
+    /// `I` when there are none; in the 1-to-1 model any one true locker; with parent sets, the
+    /// set of true lockers itself (`true_lockers` ascending).
     pub fn consistent(&self, h: usize, true_lockers: &[usize]) -> bool {
         let parents = self.hypotheses[h].parents();
         match self.model {
@@ -176,6 +261,10 @@ impl HypothesisSpace {
                 [k] => true_lockers.contains(&(*k as usize)),
                 _ => false,
             },
+            Model::ParentSets { .. } => {
+                parents.len() == true_lockers.len()
+                    && parents.iter().zip(true_lockers).all(|(&a, &b)| a as usize == b)
+            }
         }
     }
 }
@@ -199,5 +288,38 @@ mod tests {
         assert!(space.consistent(2, &[1, 2]) && space.consistent(3, &[1, 2]));
         assert!(!space.consistent(1, &[1, 2]));
         assert_eq!(space.readers(1), &[2]);
+    }
+
+    #[test]
+    fn parent_sets_are_listed_by_size_then_lexicographically() {
+        let labels: Vec<String> = parent_sets(4, 2).iter().map(Hypothesis::label).collect();
+        assert_eq!(
+            labels,
+            ["I", "0", "1", "2", "3", "0+1", "0+2", "0+3", "1+2", "1+3", "2+3"]
+        );
+        for (n, k) in [(4, 2), (6, 2), (12, 2), (6, 3), (2, 3), (5, 1)] {
+            assert_eq!(parent_sets(n, k).len(), count_parent_sets(n, k), "N = {n}, K = {k}");
+        }
+        assert_eq!(count_parent_sets(12, 2), 1 + 12 + 66);
+        let one = HypothesisSpace::with_parents(5, 1);
+        assert_eq!(one.model(), Model::OneToOne);
+        assert_eq!(one.hypotheses(), HypothesisSpace::one_to_one(5).hypotheses());
+    }
+
+    #[test]
+    fn a_pair_has_four_cells_and_is_consistent_only_with_its_own_set() {
+        let space = HypothesisSpace::with_parents(3, 2);
+        // Hypotheses: I, 0, 1, 2, 0+1, 0+2, 1+2; cells 1 + 3·2 + 3·4.
+        assert_eq!(space.len(), 7);
+        assert_eq!(space.n_cells(), 1 + 6 + 12);
+        let c = Config::from_open([true, false, true]);
+        // 0+2: joint 0 open (bit 0 of the cell), joint 2 open (bit 1) → cell 3 of that set.
+        assert_eq!(space.cell_index(5, &c), space.cells_of(5).start + 3);
+        assert_eq!(space.cell_index(6, &c), space.cells_of(6).start + 2);
+        assert!(space.consistent(5, &[0, 2]));
+        assert!(!space.consistent(1, &[0, 2]) && !space.consistent(4, &[0, 2]));
+        assert!(space.consistent(0, &[]) && space.consistent(2, &[1]));
+        assert_eq!(space.readers(2), &[3, 5, 6]);
+        assert_eq!(space.max_parents(), 2);
     }
 }

@@ -8,7 +8,7 @@
 //! the native look-ahead adds up without building any outcome.
 //! The belief does no I/O and knows nothing of scripts or the simulator.
 
-mod hypothesis;
+pub mod hypothesis;
 mod joint;
 pub mod math;
 pub mod prior;

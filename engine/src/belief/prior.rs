@@ -1,11 +1,13 @@
 //! Priors `π_j` over each joint's hypotheses, behind one interface.
 //!
-//! A prior gives one weight per hypothesis (index 0 = `I`, index `1 + k` = joint `k`); the
-//! weights are validated (finite, non-negative, not all zero) and normalised here, whoever made
-//! them: a built-in prior or a script.
+//! A prior gives one weight per hypothesis (index 0 = `I`, index `1 + k` = joint `k`, then the
+//! larger parent sets in the order of [`parent_sets`] when the model has them); the weights are
+//! validated (finite, non-negative, not all zero) and normalised here, whoever made them: a
+//! built-in prior or a script.
 
 use thiserror::Error;
 
+use super::hypothesis::{count_parent_sets, parent_sets, Hypothesis};
 use crate::location::Location;
 use crate::robot::BoxDescription;
 
@@ -15,12 +17,33 @@ use crate::robot::BoxDescription;
 pub struct PriorContext {
     /// The box's public description.
     pub description: BoxDescription,
+    /// The largest parent set of the belief's hypotheses (1: the 1-to-1 model).
+    pub parents: usize,
 }
 
 impl PriorContext {
-    /// The context of a box described by `description`.
+    /// The context of a box described by `description`, for the 1-to-1 model.
     pub fn new(description: BoxDescription) -> PriorContext {
-        PriorContext { description }
+        PriorContext {
+            description,
+            parents: 1,
+        }
+    }
+
+    /// The same box for a belief over parent sets of at most `parents` joints.
+    pub fn with_parents(mut self, parents: usize) -> PriorContext {
+        self.parents = parents;
+        self
+    }
+
+    /// The hypotheses a prior weighs, in index order (the same for every joint).
+    pub fn hypotheses(&self) -> Vec<Hypothesis> {
+        parent_sets(self.n_joints(), self.parents)
+    }
+
+    /// How many weights a prior gives per joint: `N + 1` in the 1-to-1 model.
+    pub fn n_hypotheses(&self) -> usize {
+        count_parent_sets(self.n_joints(), self.parents)
     }
 
     /// Number of joints `N`.
@@ -43,7 +66,7 @@ impl PriorContext {
 #[derive(Debug, Error, PartialEq)]
 pub enum PriorError {
     /// Wrong number of weights.
-    #[error("prior {prior:?} gave {got} weights for joint {joint}; it must give N+1 = {expected} (index 0 = I, index 1+k = joint k)")]
+    #[error("prior {prior:?} gave {got} weights for joint {joint}; it must give one per hypothesis, {expected} (index 0 = I, index 1+k = joint k, then the larger parent sets in order)")]
     WrongLength {
         /// The prior's name.
         prior: String,
@@ -179,7 +202,7 @@ pub fn validated_weights(
 }
 
 /// Names of the built-in priors.
-pub const BUILTIN_PRIORS: &[&str] = &["uniform", "adversarial", "proximity"];
+pub const BUILTIN_PRIORS: &[&str] = &["uniform", "adversarial", "proximity", "size-penalised"];
 
 /// A built-in prior by name.
 pub fn builtin(name: &str) -> Option<Box<dyn Prior + Send>> {
@@ -187,6 +210,7 @@ pub fn builtin(name: &str) -> Option<Box<dyn Prior + Send>> {
         "uniform" => Some(Box::new(Uniform)),
         "adversarial" => Some(Box::new(Adversarial)),
         "proximity" => Some(Box::new(Proximity)),
+        SizePenalised::NAME => Some(Box::new(SizePenalised::default())),
         _ => None,
     }
 }
@@ -199,7 +223,8 @@ impl Prior for Uniform {
         "uniform"
     }
     fn weights(&mut self, ctx: &PriorContext, _j: usize) -> Result<Vec<f64>, PriorError> {
-        Ok(vec![1.0 / (ctx.n_joints() + 1) as f64; ctx.n_joints() + 1])
+        let h = ctx.n_hypotheses();
+        Ok(vec![1.0 / h as f64; h])
     }
 }
 
@@ -211,12 +236,16 @@ impl Prior for Adversarial {
         "adversarial"
     }
     fn weights(&mut self, ctx: &PriorContext, j: usize) -> Result<Vec<f64>, PriorError> {
-        let n = ctx.n_joints();
-        let mut w = vec![0.0; n + 1];
+        // 0.7 on I; 0.3 spread evenly over the non-empty sets without j (with single lockers,
+        // the N − 1 other joints).
+        let sets = ctx.hypotheses();
+        let without_j = |h: &Hypothesis| !h.parents().is_empty() && !h.has_parent(j);
+        let count = sets.iter().filter(|h| without_j(h)).count();
+        let mut w = vec![0.0; sets.len()];
         w[0] = 0.7;
-        if n > 1 {
-            for k in (0..n).filter(|&k| k != j) {
-                w[1 + k] = 0.3 / (n - 1) as f64;
+        for (weight, h) in w.iter_mut().zip(&sets) {
+            if without_j(h) {
+                *weight = 0.3 / count as f64;
             }
         }
         Ok(w)
@@ -226,15 +255,53 @@ impl Prior for Adversarial {
 /// SPEC §2 extra: `π_j(I) = 0.7`, the rest split in proportion to `1/‖p_j − p_k‖`, `k ≠ j`.
 pub struct Proximity;
 
+/// `size-penalised`: `P(|S| = k) ∝ γ^k` over the set sizes the model has, uniform among the
+/// sets of one size (`C(N, k)` of them, `j` itself included). With single lockers and γ = 1 it
+/// is 1/2 on `I` and 1/2 spread over the joints.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SizePenalised {
+    /// The penalty per parent, `γ > 0` (0.5 unless given as the parameter `gamma`).
+    pub gamma: f64,
+}
+
+impl SizePenalised {
+    /// The prior's name.
+    pub const NAME: &'static str = "size-penalised";
+}
+
+impl Default for SizePenalised {
+    fn default() -> SizePenalised {
+        SizePenalised { gamma: 0.5 }
+    }
+}
+
+impl Prior for SizePenalised {
+    fn name(&self) -> &str {
+        SizePenalised::NAME
+    }
+
+    fn weights(&mut self, ctx: &PriorContext, _j: usize) -> Result<Vec<f64>, PriorError> {
+        let sets = ctx.hypotheses();
+        let mut per_size = vec![0usize; ctx.parents.min(ctx.n_joints()) + 1];
+        for h in &sets {
+            per_size[h.parents().len()] += 1;
+        }
+        let size_weight: Vec<f64> = (0..per_size.len())
+            .map(|k| self.gamma.powi(k as i32) / per_size[k] as f64)
+            .collect();
+        Ok(sets.iter().map(|h| size_weight[h.parents().len()]).collect())
+    }
+}
+
 impl Prior for Proximity {
     fn name(&self) -> &str {
         "proximity"
     }
     fn weights(&mut self, ctx: &PriorContext, j: usize) -> Result<Vec<f64>, PriorError> {
+        // 0.7 on I; 0.3 over the non-empty sets without j, in proportion to the product of
+        // 1/distance over the set's joints (with single lockers, 1/distance).
         let n = ctx.n_joints();
-        let mut w = vec![0.0; n + 1];
-        w[0] = 0.7;
-        let mut total = 0.0;
+        let mut closeness = vec![0.0; n];
         for k in (0..n).filter(|&k| k != j) {
             let d = ctx.distance(j, k);
             if d <= 0.0 {
@@ -245,8 +312,19 @@ impl Prior for Proximity {
                     ),
                 });
             }
-            w[1 + k] = 1.0 / d;
-            total += 1.0 / d;
+            closeness[k] = 1.0 / d;
+        }
+        let sets = ctx.hypotheses();
+        let mut w = vec![0.0; sets.len()];
+        w[0] = 0.7;
+        let mut total = 0.0;
+        for (weight, h) in w.iter_mut().zip(&sets).skip(1) {
+            *weight = h
+                .parents()
+                .iter()
+                .map(|&k| closeness[k as usize])
+                .product::<f64>();
+            total += *weight;
         }
         if total > 0.0 {
             for x in &mut w[1..] {

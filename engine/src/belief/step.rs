@@ -321,6 +321,47 @@ impl Trees {
         }
         node
     }
+
+    /// The root of tree `t` with several leaves replaced: `changes` holds `(leaf, value)` with
+    /// leaves ascending, and is used (with `scratch`) as the buffer of the paths' nodes. Each
+    /// node on a changed path is merged once, from its children as they are after the changes,
+    /// so the root has the bits of a tree built with those leaves ([`Trees::root_with`] for one).
+    pub fn root_with_leaves(
+        &self,
+        t: usize,
+        changes: &mut Vec<(usize, StepSums)>,
+        scratch: &mut Vec<(usize, StepSums)>,
+    ) -> StepSums {
+        let tree = self.tree(t);
+        if changes.is_empty() {
+            return tree[1];
+        }
+        for change in changes.iter_mut() {
+            change.0 += self.width;
+        }
+        while changes[0].0 > 1 {
+            scratch.clear();
+            let mut i = 0;
+            while i < changes.len() {
+                let (node, value) = changes[i];
+                let merged = if node & 1 == 0 {
+                    match changes.get(i + 1) {
+                        Some(&(sibling, right)) if sibling == node | 1 => {
+                            i += 1;
+                            value.merge(right)
+                        }
+                        _ => value.merge(tree[node | 1]),
+                    }
+                } else {
+                    tree[node & !1].merge(value)
+                };
+                scratch.push((node >> 1, merged));
+                i += 1;
+            }
+            std::mem::swap(changes, scratch);
+        }
+        changes[0].1
+    }
 }
 
 #[cfg(test)]

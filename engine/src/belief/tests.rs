@@ -486,3 +486,116 @@ fn the_belief_of_a_large_box_fits_the_memory_figure_the_joint_limit_is_built_on(
         );
     }
 }
+
+/// The parent sets of size ≤ 2 in the documented order, built here independently: `I`, every
+/// joint, every pair (a < b) in lexicographic order.
+fn sets_up_to_pairs(n: usize) -> Vec<Vec<usize>> {
+    let mut sets = vec![vec![]];
+    sets.extend((0..n).map(|k| vec![k]));
+    for a in 0..n {
+        for b in a + 1..n {
+            sets.push(vec![a, b]);
+        }
+    }
+    sets
+}
+
+#[test]
+fn parent_set_posterior_equals_brute_force_over_all_structures() {
+    // K = 2, N ≤ 4: every structure D = (D^0, …, D^{N−1}) with D^j a set of ≤ 2 joints, each
+    // set's cells the joint configurations of its parents; prior and likelihood in log space.
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    for n in 1..=4usize {
+        for (case, adversarial) in [false, true, false, true].into_iter().enumerate() {
+            let alpha = if case < 2 { 0.1 } else { 0.7 };
+            let beta = BetaPrior::symmetric(alpha).unwrap();
+            let context = ctx(n).with_parents(2);
+            let space = Arc::new(HypothesisSpace::with_parents(n, 2));
+            let mut b = if adversarial {
+                Belief::new(space, beta, &mut Adversarial, &context).unwrap()
+            } else {
+                Belief::new(space, beta, &mut super::prior::Uniform, &context).unwrap()
+            };
+            let history = random_history(&mut rng, n, 14);
+            for (j, c, locked) in &history {
+                b.observe(*j, c, *locked);
+            }
+            let sets = sets_up_to_pairs(n);
+            let h = sets.len();
+            // The prior by its definition: uniform 1/|H|; adversarial 0.7 on I and 0.3 spread
+            // over the non-empty sets without j.
+            let prior = |j: usize, set: &[usize]| -> f64 {
+                if !adversarial {
+                    return 1.0 / h as f64;
+                }
+                let others = sets.iter().filter(|s| !s.is_empty() && !s.contains(&j)).count();
+                match set {
+                    [] => 0.7,
+                    s if s.contains(&j) => 0.0,
+                    _ => 0.3 / others as f64,
+                }
+            };
+            let log_likelihood = |j: usize, set: &[usize]| -> f64 {
+                let mut cells = vec![Vec::new(); 1 << set.len()];
+                for (jj, c, locked) in &history {
+                    if *jj == j {
+                        let z: usize = set.iter().enumerate().map(|(i, &k)| c.bit(k) << i).sum();
+                        cells[z].push(*locked);
+                    }
+                }
+                cells
+                    .iter()
+                    .map(|o| beta_bernoulli_sequence(alpha, alpha, o).ln())
+                    .sum()
+            };
+            let mut log_weights = Vec::with_capacity(h.pow(n as u32));
+            for code in 0..h.pow(n as u32) {
+                let structure: Vec<usize> = (0..n).map(|j| code / h.pow(j as u32) % h).collect();
+                let mut log_w = 0.0;
+                for (j, &d) in structure.iter().enumerate() {
+                    log_w += prior(j, &sets[d]).ln() + log_likelihood(j, &sets[d]);
+                }
+                log_weights.push((structure, log_w));
+            }
+            let top = log_weights
+                .iter()
+                .map(|(_, w)| *w)
+                .fold(f64::NEG_INFINITY, f64::max);
+            let mut marginal = vec![vec![0.0; h]; n];
+            let mut total = 0.0;
+            for (structure, log_w) in &log_weights {
+                let w = (log_w - top).exp();
+                total += w;
+                for (j, &d) in structure.iter().enumerate() {
+                    marginal[j][d] += w;
+                }
+            }
+            for (j, weights) in marginal.iter().enumerate() {
+                let expected: Vec<f64> = weights.iter().map(|w| w / total).collect();
+                assert_close(b.posterior(j), &expected, 1e-12);
+                let sum: f64 = b.posterior(j).iter().sum();
+                assert!((sum - 1.0).abs() < 1e-12);
+            }
+        }
+    }
+}
+
+#[test]
+fn one_parent_is_the_one_to_one_model_to_the_bit() {
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    for n in [1, 3, 6] {
+        let history = random_history(&mut rng, n, 20);
+        let beta = BetaPrior::default();
+        let one = Arc::new(HypothesisSpace::with_parents(n, 1));
+        let mut a = Belief::new(one, beta, &mut Adversarial, &ctx(n).with_parents(1)).unwrap();
+        let old = Arc::new(HypothesisSpace::one_to_one(n));
+        let mut b = Belief::new(old, beta, &mut Adversarial, &ctx(n)).unwrap();
+        for (j, c, locked) in &history {
+            a.observe(*j, c, *locked);
+            b.observe(*j, c, *locked);
+        }
+        for j in 0..n {
+            assert_eq!(a.posterior(j), b.posterior(j));
+        }
+    }
+}

@@ -175,6 +175,7 @@ fn run_planned(
             beta: sweep.beta,
             seeds,
             trace,
+            parents: sweep.prior_parents[plan.prior],
         };
         let mut robot = SimRobot::new(&lockbox.layout, rng_from_seed(seeds.sim))
             .with_detection(sweep.detection);

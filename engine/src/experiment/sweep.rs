@@ -14,6 +14,7 @@
 //! steps = 30        # actions per trial
 //! seed = 1          # the sweep seed; every trial's seeds derive from it
 //! alpha = 0.1       # α = β of the cells' Beta prior (default 0.1)
+//! parents = [1, 2]  # largest parent set of the belief; a list is an axis, like priors (default 1)
 //! max_operations = 50_000_000   # per script call (default: ScriptLimits' default)
 //! max_seconds = 10              # wall-clock seconds per script call (default 10)
 //! detection = "force"           # how the simulated robot perceives a lock: force or tracking
@@ -29,6 +30,7 @@ use std::ops::Range;
 use thiserror::Error;
 use toml::Spanned;
 
+use crate::belief::hypothesis::MAX_MODEL_PARENTS;
 use crate::belief::BetaPrior;
 use crate::layout::Layout;
 use crate::resolve::{self, display_name};
@@ -115,6 +117,7 @@ struct RawSweep {
     seed: u64,
     #[serde(default = "default_alpha")]
     alpha: Spanned<f64>,
+    parents: Option<Spanned<Vec<Spanned<i64>>>>,
     max_operations: Option<Spanned<i64>>,
     max_seconds: Option<Spanned<f64>>,
     detection: Option<Spanned<String>>,
@@ -170,8 +173,14 @@ pub struct Sweep {
     pub description: String,
     /// The lockboxes, in file order (globs expanded in sorted order, duplicates dropped).
     pub lockboxes: Vec<SweepLockbox>,
-    /// The priors, resolved against the sweep file (names stay names), grids expanded.
+    /// The priors, resolved against the sweep file (names stay names), grids expanded, each
+    /// once per value of `parents` (labelled `uniform (parents=2)` when that is not 1).
     pub priors: Vec<SweepEntry>,
+    /// The largest parent set of the belief, per entry of [`Sweep::priors`].
+    pub prior_parents: Vec<usize>,
+    /// The label a prior entry's trials derive their strategy seeds from: the prior's label
+    /// without the parents, so that the models of one prior meet the same random numbers.
+    pub prior_seed_labels: Vec<String>,
     /// The strategies (bounds among them), resolved against the sweep file, grids expanded.
     pub strategies: Vec<SweepEntry>,
     /// Whether each of [`Sweep::strategies`] is a strategy or a bound.
@@ -368,7 +377,21 @@ impl Sweep {
                 .map_err(|e| invalid(span.clone(), format!("key `strategies`: {e}")))?;
             roles.push(role);
         }
-        let priors: Vec<SweepEntry> = priors.into_iter().map(|(p, _)| p).collect();
+        let parents = parents_axis(raw.parents.as_ref(), &invalid)?;
+        let mut prior_parents = Vec::new();
+        let mut prior_seed_labels = Vec::new();
+        let priors: Vec<SweepEntry> = priors
+            .into_iter()
+            .flat_map(|(p, _)| parents.iter().map(move |&k| (p.clone(), k)))
+            .map(|(mut p, k)| {
+                prior_parents.push(k);
+                prior_seed_labels.push(p.label.clone());
+                if k != 1 {
+                    p.label = format!("{} (parents={k})", p.label);
+                }
+                p
+            })
+            .collect();
         let strategies: Vec<SweepEntry> = strategies.into_iter().map(|(s, _)| s).collect();
         let mut hashed: Vec<PathBuf> = Vec::new();
         for entry in priors
@@ -405,6 +428,8 @@ impl Sweep {
             description: raw.description.trim().to_string(),
             lockboxes,
             priors,
+            prior_parents,
+            prior_seed_labels,
             strategies,
             roles,
             trials,
@@ -455,7 +480,7 @@ impl Sweep {
                 self.seed,
                 &[
                     lockbox,
-                    &self.priors[plan.prior].label,
+                    &self.prior_seed_labels[plan.prior],
                     &self.strategies[plan.strategy].label,
                     &trial,
                 ],
@@ -464,7 +489,44 @@ impl Sweep {
     }
 
     /// How seeds are derived, in words for the manifest (prior and strategy are their labels).
-    pub const SEED_DERIVATION: &'static str = "sim_seed = derive_seed(seed, [lockbox, \"sim\", trial]); seed = derive_seed(seed, [lockbox, prior, strategy, trial]); derive_seed is FNV-1a over the labels then SplitMix64 (engine/src/rng.rs); generators are ChaCha8";
+    pub const SEED_DERIVATION: &'static str = "sim_seed = derive_seed(seed, [lockbox, \"sim\", trial]); seed = derive_seed(seed, [lockbox, prior, strategy, trial]) with prior's label without its (parents=K) suffix; derive_seed is FNV-1a over the labels then SplitMix64 (engine/src/rng.rs); generators are ChaCha8";
+}
+
+/// The values of the `parents` key: each 1 ≤ K ≤ 3, listed once; `[1]` when absent.
+fn parents_axis(
+    raw: Option<&Spanned<Vec<Spanned<i64>>>>,
+    invalid: &impl Fn(Range<usize>, String) -> SweepError,
+) -> Result<Vec<usize>, SweepError> {
+    let Some(raw) = raw else {
+        return Ok(vec![1]);
+    };
+    if raw.get_ref().is_empty() {
+        return Err(invalid(
+            raw.span(),
+            "key `parents`: list at least one value, e.g. parents = [1, 2]".into(),
+        ));
+    }
+    let mut values = Vec::new();
+    for value in raw.get_ref() {
+        let k = *value.get_ref();
+        if !(1..=MAX_MODEL_PARENTS as i64).contains(&k) {
+            return Err(invalid(
+                value.span(),
+                format!(
+                    "key `parents`: {k} is not a parent-set size the belief has; use 1 (one \
+                     locker or none) to {MAX_MODEL_PARENTS}"
+                ),
+            ));
+        }
+        if values.contains(&(k as usize)) {
+            return Err(invalid(
+                value.span(),
+                format!("key `parents`: {k} is listed twice; list each value once"),
+            ));
+        }
+        values.push(k as usize);
+    }
+    Ok(values)
 }
 
 /// The policies of one `strategies` or `priors` entry: a name or script path (one), or a table

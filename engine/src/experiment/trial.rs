@@ -8,7 +8,9 @@ use std::sync::Arc;
 
 use thiserror::Error;
 
+use crate::belief::hypothesis::{count_parent_sets, MAX_MODEL_PARENTS};
 use crate::belief::{Belief, BetaPrior, HypothesisSpace, Prior, PriorContext, PriorError};
+use crate::config::BELIEF_MEMORY_BUDGET;
 use crate::history::{EverOpen, Step};
 use crate::layout::Layout;
 use crate::metrics::{self, Metrics};
@@ -42,6 +44,9 @@ pub struct TrialSetup<'a> {
     pub seeds: TrialSeeds,
     /// Whether to keep every decision's scores.
     pub trace: bool,
+    /// The largest parent set the belief considers: 1 for the 1-to-1 model, 2 or 3 for sets
+    /// (docs/model.md §2).
+    pub parents: usize,
 }
 
 /// The metrics after `step` actions, with the action that led there.
@@ -76,6 +81,14 @@ pub enum TrialError {
     /// The prior's weights were refused.
     #[error(transparent)]
     Prior(#[from] PriorError),
+    /// The belief cannot consider parent sets of this size here.
+    #[error("parents = {parents}: {reason}")]
+    Parents {
+        /// The size asked for.
+        parents: usize,
+        /// Why it cannot be.
+        reason: String,
+    },
     /// The strategy failed at a step.
     #[error("step {step}: {error}")]
     Strategy {
@@ -126,8 +139,9 @@ pub fn run_trial(
         .reset(Some(setup.seeds.sim))
         .map_err(TrialError::Reset)?;
     let mut rng: TrialRng = rng_from_seed(setup.seeds.strategy);
-    let prior_ctx = PriorContext::new(description.clone());
-    let space = Arc::new(HypothesisSpace::one_to_one(n));
+    check_parents(n, setup.parents)?;
+    let prior_ctx = PriorContext::new(description.clone()).with_parents(setup.parents);
+    let space = Arc::new(HypothesisSpace::with_parents(n, setup.parents));
     let mut belief = Belief::new(space, setup.beta, prior, &prior_ctx)?;
 
     let mut config = start.config;
@@ -201,6 +215,41 @@ pub fn run_trial(
         steps_to_open,
         decisions,
     })
+}
+
+/// Refuses a parent-set size the model does not have, or a belief too large for memory.
+fn check_parents(n: usize, parents: usize) -> Result<(), TrialError> {
+    if !(1..=MAX_MODEL_PARENTS).contains(&parents) {
+        return Err(TrialError::Parents {
+            parents,
+            reason: format!("the belief considers 1 to {MAX_MODEL_PARENTS} parents per joint"),
+        });
+    }
+    let bytes = belief_bytes(n, parents);
+    if bytes > BELIEF_MEMORY_BUDGET {
+        return Err(TrialError::Parents {
+            parents,
+            reason: format!(
+                "a belief over parent sets of up to {parents} of {n} joints has {} hypotheses \
+                 per joint and would take {:.1} GiB, more than the {} GiB a trial may use; use \
+                 fewer parents or a smaller box",
+                count_parent_sets(n, parents),
+                bytes as f64 / (1u64 << 30) as f64,
+                BELIEF_MEMORY_BUDGET >> 30
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The bytes a belief over `n` joints with parent sets of up to `parents` joints takes, about:
+/// per joint and hypothesis a prior, weights and posterior (32 bytes) and `2^|S|` cells of
+/// counts with cached logarithms (32 bytes each).
+pub fn belief_bytes(n: usize, parents: usize) -> usize {
+    let hypotheses = count_parent_sets(n, parents);
+    let cells_per_hypothesis = 1usize << parents.min(MAX_MODEL_PARENTS);
+    n.saturating_mul(hypotheses)
+        .saturating_mul(32 + 32 * cells_per_hypothesis)
 }
 
 /// Runs one trial on the simulated robot of `layout` (perceiving locks by `detection`), measured

@@ -192,6 +192,10 @@ pub(crate) fn register(engine: &mut Engine) {
                 Ok(b.belief.joint(joint(j, b.n())?).n_observations() as INT)
             },
         )
+        // `b.parent_sets`: each hypothesis's parents as an array of joints, in index order.
+        .register_get("parent_sets", |b: &mut ScriptBelief| -> Array {
+            super::prior::parent_set_arrays(b.belief.space().hypotheses())
+        })
         .register_get("hypotheses", |b: &mut ScriptBelief| -> Array {
             b.belief
                 .space()

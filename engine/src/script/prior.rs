@@ -9,16 +9,16 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use rhai::{Engine, Map, INT};
+use rhai::{Array, Dynamic, Engine, Map, INT};
 
-use super::convert::{describe, numbers};
+use super::convert::{describe, joint_array, numbers};
 use super::engine::{self, Entry, Script, ScriptLimits};
 use super::errors::{ScriptError, ScriptLoadError};
 use super::locate;
 use super::output::{Moment, MomentGuard};
 use super::params::{self, Params};
 use crate::belief::prior::validated_weights;
-use crate::belief::{Prior, PriorContext, PriorError};
+use crate::belief::{Hypothesis, Prior, PriorContext, PriorError};
 
 /// What a prior script must define.
 pub(crate) const PRIOR: Entry = Entry {
@@ -121,10 +121,10 @@ impl Prior for ScriptPrior {
             )
         })?;
         let label = self.script.entry_label(&PRIOR);
-        let expected = ctx.n_joints() + 1;
+        let expected = ctx.n_hypotheses();
         let array = match value.as_array_ref() {
             Ok(array) => array.clone(),
-            Err(_) => return Err(self.unusable(format!("{label} returned {} for joint {j}; it must return an array of N+1 = {expected} weights", describe(&value)))),
+            Err(_) => return Err(self.unusable(format!("{label} returned {} for joint {j}; it must return an array of {expected} weights, one per entry of ctx.hypotheses", describe(&value)))),
         };
         let weights =
             numbers(&array, &format!("{label}: the weights for joint {j}")).map_err(|err| {
@@ -138,6 +138,14 @@ impl Prior for ScriptPrior {
     }
 }
 
+/// Each hypothesis's parent set as an array of joint indices.
+pub(crate) fn parent_set_arrays(hypotheses: &[Hypothesis]) -> Array {
+    hypotheses
+        .iter()
+        .map(|h| Dynamic::from(joint_array(h.parents().iter().map(|&k| k as usize))))
+        .collect()
+}
+
 /// Registers the prior's `ctx`.
 pub(crate) fn register(engine: &mut Engine) {
     engine.register_type_with_name::<ScriptPriorContext>("PriorContext");
@@ -146,6 +154,13 @@ pub(crate) fn register(engine: &mut Engine) {
         .register_get("n", |c: &mut ScriptPriorContext| c.ctx.n_joints() as INT)
         .register_get("n_joints", |c: &mut ScriptPriorContext| {
             c.ctx.n_joints() as INT
+        })
+        // `ctx.parents`: the largest parent set of the belief (1: one locker or none).
+        .register_get("parents", |c: &mut ScriptPriorContext| c.ctx.parents as INT)
+        // `ctx.hypotheses`: the parent set of every hypothesis, in the order the weights go:
+        // `[]` (I), `[0]`, …, `[N−1]`, then the pairs `[a, b]` (a < b) and so on.
+        .register_get("hypotheses", |c: &mut ScriptPriorContext| -> Array {
+            parent_set_arrays(&c.ctx.hypotheses())
         });
     super::convert::register_read_only::<ScriptPriorContext, Map>(
         engine,

@@ -23,7 +23,7 @@
 //! [`Belief`], so native and scripted choices agree exactly.
 
 use super::{choose_max, choose_uniform, untried, DecisionContext, Strategy, StrategyError};
-use crate::belief::step::{StepScore, Trees};
+use crate::belief::step::{StepScore, StepSums, Trees};
 use crate::belief::{Belief, JointBelief};
 use crate::config::Config;
 use crate::rng::TrialRng;
@@ -72,6 +72,10 @@ pub struct Lookahead {
     /// `c` with joint `j` moved, per `j`: built once per decision, since past 64 joints each
     /// one is an allocation.
     flipped: Vec<Config>,
+    /// The changed leaves of a tree, and the buffer of their paths (parent-set models, where
+    /// several hypotheses read one bit).
+    changes: Vec<(usize, StepSums)>,
+    scratch: Vec<(usize, StepSums)>,
 }
 
 impl Lookahead {
@@ -86,6 +90,8 @@ impl Lookahead {
             moved: Vec::new(),
             first: None,
             flipped: Vec::new(),
+            changes: Vec::new(),
+            scratch: Vec::new(),
         }
     }
 
@@ -138,7 +144,14 @@ impl Lookahead {
                         h,
                         other.step_leaf(other, h, space.cell_index(h, c1)),
                     ),
-                    _ => other.step_sums(other, |h| space.cell_index(h, c1)),
+                    readers => {
+                        self.changes.clear();
+                        self.changes.extend(readers.iter().map(|&h| {
+                            (h, other.step_leaf(other, h, space.cell_index(h, c1)))
+                        }));
+                        self.trees
+                            .root_with_leaves(j2, &mut self.changes, &mut self.scratch)
+                    }
                 };
                 self.moved[j * n + j2] = sums.score().expected_kl(self.now[j].kl[0]);
             }

@@ -9,7 +9,7 @@ use proptest::prelude::{
 use proptest::strategy::Strategy as _;
 
 use super::*;
-use crate::belief::prior::Adversarial;
+use crate::belief::prior::{Adversarial, Uniform};
 use crate::belief::{BetaPrior, HypothesisSpace};
 use crate::rng::rng_from_seed;
 use crate::test_support::{chain, description, line_context};
@@ -81,6 +81,8 @@ const RULES: [LookaheadRule; 4] = [
 #[derive(Clone, Debug)]
 struct Case {
     n: usize,
+    /// The largest parent set: 1, or 2 (hypotheses that share a bit with many others).
+    parents: usize,
     adversarial: bool,
     alpha: f64,
     history: Vec<(usize, Config, bool)>,
@@ -90,16 +92,12 @@ struct Case {
 impl Case {
     fn belief(&self) -> Belief {
         let beta = BetaPrior::symmetric(self.alpha).unwrap();
+        let space = Arc::new(HypothesisSpace::with_parents(self.n, self.parents));
+        let ctx = line_context(self.n).with_parents(self.parents);
         let mut b = if self.adversarial {
-            Belief::new(
-                Arc::new(HypothesisSpace::one_to_one(self.n)),
-                beta,
-                &mut Adversarial,
-                &line_context(self.n),
-            )
-            .unwrap()
+            Belief::new(space, beta, &mut Adversarial, &ctx).unwrap()
         } else {
-            crate::test_support::uniform_belief(self.n, beta)
+            Belief::new(space, beta, &mut Uniform, &ctx).unwrap()
         };
         for (j, c, locked) in &self.history {
             b.observe(*j, c, *locked);
@@ -108,24 +106,28 @@ impl Case {
     }
 }
 
-/// Random N ≤ 8, both priors (the adversarial one has a zero-prior hypothesis per joint), both
-/// α of the reference sweeps, up to 40 observations at random configurations; configurations
-/// are drawn from few bits so that cells fill up and steps repeat configurations.
+/// Random N ≤ 8 (≤ 5 with parent pairs), both priors (the adversarial one has zero-prior
+/// hypotheses per joint), both α of the reference sweeps, up to 40 observations at random
+/// configurations; configurations are drawn from few bits so that cells fill up and steps
+/// repeat configurations.
 fn cases() -> impl proptest::strategy::Strategy<Value = Case> {
-    (1usize..=8, any::<bool>(), prop_oneof![Just(0.1), Just(0.7)])
-        .prop_flat_map(|(n, adversarial, alpha)| {
+    let parents = prop_oneof![2 => Just(1usize), 1 => Just(2usize)];
+    (1usize..=8, parents, any::<bool>(), prop_oneof![Just(0.1), Just(0.7)])
+        .prop_flat_map(|(n, parents, adversarial, alpha)| {
+            let n = if parents > 1 { n.min(5) } else { n };
             let config = 0u64..(1 << n);
             let observation = (0..n, config.clone(), any::<bool>());
             (
-                Just(n),
+                (Just(n), Just(parents)),
                 Just(adversarial),
                 Just(alpha),
                 prop::collection::vec(observation, 0..40),
                 config,
             )
         })
-        .prop_map(|(n, adversarial, alpha, history, config)| Case {
+        .prop_map(|((n, parents), adversarial, alpha, history, config)| Case {
             n,
+            parents,
             adversarial,
             alpha,
             history: history
