@@ -262,7 +262,7 @@ proptest! {
     fn the_binary_never_panics_on_edited_files(
         layout_edits in prop::collection::vec(edit(), 1..4),
         sweep_edits in prop::collection::vec(edit(), 1..3),
-        which in 0usize..19,
+        which in 0usize..22,
     ) {
         let files = common::shipped_layout_files();
         let tmp = tempfile::tempdir().unwrap();

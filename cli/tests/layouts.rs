@@ -24,7 +24,10 @@ fn every_shipped_layout_validates() {
         .iter()
         .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
         .collect();
-    let mut expected = vec!["robot".to_string()];
+    // The reference set, and the boxes whose joints have two lockers (multi-parent beliefs).
+    let mut expected: Vec<String> = ["robot", "pairs-5", "either-5", "crossed-5"]
+        .map(String::from)
+        .to_vec();
     for family in ["serial", "zigzag", "ngram"] {
         for n in 4..=6 {
             expected.push(format!("{family}-{n}"));
@@ -46,7 +49,7 @@ fn every_shipped_layout_validates() {
         );
         assert!(
             layout.noise().is_exact(),
-            "{}: reference layouts are noise-free",
+            "{}: shipped layouts are noise-free",
             layout.name()
         );
     }
@@ -732,4 +735,49 @@ fn name_examples_fit_the_kind_of_name() {
     let text = "name = \"ok-1\"\n[[joint]]\nname = \"a b\"\nkind = \"revolute\"\nlocation = [0, 0]\nrange = [0, 90]\n";
     let joint_err = Layout::parse(text, "x.toml").unwrap_err().to_string();
     assert!(joint_err.contains("e.g. \"door1\""), "{joint_err}");
+}
+
+#[test]
+fn rule_groups_lock_only_together_and_are_validated() {
+    // BASE's rule ends with its interval on line 19; a second rule on the slide follows.
+    let second = "\n[[rule]]\nlocker = \"slide\"\ntarget = \"slide\"\ninterval = [30, 40]\n";
+    let grouped = format!(
+        "{}{}",
+        base_with(19, "interval = [0, 45]\ngroup = \"either\""),
+        second.replace("[30, 40]", "[0, 10]\ngroup = \"either\"")
+    );
+    let layout = Layout::parse(&grouped, "lockboxes/mine.toml").unwrap();
+    let truth = layout.truth();
+    // The slide is held only while the door is closed *and* the slide itself is closed.
+    assert!(truth.is_locked(1, &Config::from_open([false, false])));
+    assert!(!truth.is_locked(1, &Config::from_open([true, false])));
+    assert!(!truth.is_locked(1, &Config::from_open([false, true])));
+    assert_eq!(truth.lockers(1), &[0, 1]);
+    // Without the group, either rule locks.
+    let ungrouped = base_plus(&second.replace("[30, 40]", "[0, 10]"));
+    let either = Layout::parse(&ungrouped, "lockboxes/mine.toml")
+        .unwrap()
+        .truth();
+    assert!(either.is_locked(1, &Config::from_open([true, false])));
+    // A group of one, an empty name, a partial block in a group.
+    expect_error(
+        &base_with(19, "interval = [0, 45]\ngroup = \"alone\""),
+        20,
+        &["`group` \"alone\"", "one rule", "second rule"],
+    );
+    expect_error(
+        &base_with(19, "interval = [0, 45]\ngroup = \" \""),
+        20,
+        &["`group` is empty"],
+    );
+    let blocked = format!(
+        "{}{}",
+        base_with(19, "interval = [0, 45]\nblock_at = 20\ngroup = \"g\""),
+        second.replace("[30, 40]", "[0, 10]\ngroup = \"g\"")
+    );
+    expect_error(
+        &blocked,
+        21,
+        &["`block_at`", "remove `block_at` or `group`"],
+    );
 }

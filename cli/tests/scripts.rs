@@ -150,13 +150,13 @@ fn assert_twins(
 
 #[test]
 fn script_strategies_choose_exactly_as_the_native_ones() {
-    // 200 trials of 30 steps spread over the 19 layouts × 7 strategies × 2 priors: trial k runs
-    // layout k mod 19 and strategy k mod 7 (coprime, so the first 133 trials meet every layout
+    // 200 trials of 30 steps spread over the 22 layouts × 7 strategies × 2 priors: trial k runs
+    // layout k mod 22 and strategy k mod 7 (coprime, so the first 154 trials meet every layout
     // with every strategy) with the prior alternating every 7 trials. The scripted side also
     // uses the prior scripts, so the whole chain is compared: every joint chosen, every metric,
     // and every score the strategy computed (the decision traces).
     let layouts = layouts();
-    assert_eq!(layouts.len(), 19, "the shipped layouts");
+    assert_eq!(layouts.len(), 22, "the shipped layouts");
     let strategies = [
         "random",
         "expert",
@@ -308,7 +308,7 @@ fn bad_prior_scripts_are_refused_with_file_position_and_joint() {
     assert!(
         short.contains("short.rhai:1:1 (fn prior)")
             && short.contains("gave 2 weights for joint 1")
-            && short.contains("N+1 = 4"),
+            && short.contains("4 here (with one locker or none that is N+1"),
         "{short}"
     );
     let negative = weights("negative.rhai", "fn prior(ctx, j) { [1, -1, 1, 1] }\n");
@@ -325,7 +325,7 @@ fn bad_prior_scripts_are_refused_with_file_position_and_joint() {
     let scalar = weights("scalar.rhai", "fn prior(ctx, j) { 0.5 }\n");
     assert!(
         scalar.contains("returned 0.5 (a float) for joint 1")
-            && scalar.contains("array of N+1 = 4 weights"),
+            && scalar.contains("array of 4 weights, one per entry of ctx.hypotheses"),
         "{scalar}"
     );
     let thrown = weights("thrown.rhai", "fn prior(ctx, j) {\n    if j == 1 { throw \"no prior for joint 1\"; }\n    [1, 1, 1, 1]\n}\n");

@@ -286,7 +286,7 @@ proptest! {
     /// exactly what `Truth` says at the configuration before each action, and flips the joint's
     /// bit exactly when it is free.
     #[test]
-    fn simulator_agrees_with_truth(file in 0usize..19, actions in prop::collection::vec(0usize..6, 0..40)) {
+    fn simulator_agrees_with_truth(file in 0usize..22, actions in prop::collection::vec(0usize..6, 0..40)) {
         let files = shipped_names();
         let layout = load(&files[file]);
         let truth = layout.truth();
@@ -310,7 +310,7 @@ fn shipped_names() -> Vec<String> {
         .filter(|name| name.ends_with(".toml"))
         .collect();
     names.sort();
-    assert_eq!(names.len(), 19);
+    assert_eq!(names.len(), 22);
     names
 }
 

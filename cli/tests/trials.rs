@@ -21,7 +21,7 @@ use common::repo;
 
 fn shipped_layouts() -> Vec<Layout> {
     let layouts = common::shipped_layouts();
-    assert_eq!(layouts.len(), 19);
+    assert_eq!(layouts.len(), 22);
     layouts
 }
 
@@ -36,11 +36,22 @@ fn minimum_opening(layout: &Layout) -> usize {
             joints[k].info.closed_limit()
         }
     };
+    // A rule holds on its own, or with its group: a group holds only while all its rules do.
+    let engaged = |r: &lockbox::layout::LockRule, bits: u64| {
+        r.probability >= 0.5 && r.covers(at_limit(r.locker, bits))
+    };
     let locked = |j: usize, bits: u64| {
-        layout
-            .rules()
-            .iter()
-            .any(|r| r.target == j && r.probability >= 0.5 && r.covers(at_limit(r.locker, bits)))
+        layout.rules().iter().any(|r| {
+            r.target == j
+                && match r.group {
+                    None => engaged(r, bits),
+                    Some(g) => layout
+                        .rules()
+                        .iter()
+                        .filter(|m| m.group == Some(g))
+                        .all(|m| engaged(m, bits)),
+                }
+        })
     };
     let goals: u64 = layout.goals().iter().map(|&g| 1u64 << g).sum();
     let start = layout
@@ -102,6 +113,11 @@ fn oracle_opens_every_shipped_layout_in_the_minimum_number_of_actions() {
             || layout.name().starts_with("ngram")
         {
             let expected = layout.n_joints() - usize::from(layout.name().ends_with("opened-one"));
+            assert_eq!(minimum, expected, "{}", layout.name());
+        }
+        // The two-locker boxes, by hand (their files' headers): 0–4; 2, 3, 4; 0, 2, 0, 3, 4.
+        let by_hand = [("pairs-5", 5), ("either-5", 3), ("crossed-5", 5)];
+        if let Some(&(_, expected)) = by_hand.iter().find(|(name, _)| *name == layout.name()) {
             assert_eq!(minimum, expected, "{}", layout.name());
         }
     }

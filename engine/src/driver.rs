@@ -471,7 +471,9 @@ fn register(engine: &mut Engine, limits: ScriptLimits) {
               alpha: FLOAT,
               parents: INT| {
             let parents = parents_of("run_trial", parents)?;
-            trial_summary(&layout.0, strategy, prior, steps, seed, alpha, parents, &limits)
+            trial_summary(
+                &layout.0, strategy, prior, steps, seed, alpha, parents, &limits,
+            )
         },
     );
     // Ever-open bookkeeping without a robot: the configuration with every joint closed.

@@ -162,6 +162,7 @@ mod tests {
             engages_when_closed: true,
             engages_when_open: false,
             probability: 1.0,
+            group: None,
         };
         let truth = Truth::new(3, vec![rule(0), rule(1)], vec![2], Config::CLOSED);
         // Joint 2 consistent with hypotheses 1 and 2 (lockers 0 and 1): b = 1/2 → −ln(1/2).

@@ -20,6 +20,7 @@ pub fn chain(n: usize) -> Truth {
             engages_when_closed: true,
             engages_when_open: false,
             probability: 1.0,
+            group: None,
         })
         .collect();
     Truth::new(n, rules, vec![n - 1], Config::CLOSED)

@@ -21,6 +21,9 @@ pub struct DiscreteRule {
     pub engages_when_open: bool,
     /// Probability that the rule engages each time the target is tried (1 for a plain lock).
     pub probability: f64,
+    /// The rule's group: rules of one group lock their target only when all of them engage;
+    /// `None` for a rule that locks on its own.
+    pub group: Option<usize>,
 }
 
 impl DiscreteRule {
@@ -100,15 +103,31 @@ impl Truth {
     }
 
     /// Probability that joint `j` is locked when tried at configuration `c`: one minus the
-    /// probability that no active rule engages (rules engage independently).
+    /// probability that no lock holds. A lock is an ungrouped rule, or a group of rules that
+    /// holds when every one of them engages; rules engage independently.
     pub fn lock_probability(&self, j: usize, c: &Config) -> f64 {
         let mut free = 1.0;
-        for rule in self
-            .rules
-            .iter()
-            .filter(|r| r.target == j && r.active_at(c))
-        {
-            free *= 1.0 - rule.probability;
+        for (index, rule) in self.rules.iter().enumerate() {
+            if rule.target != j {
+                continue;
+            }
+            match rule.group {
+                None if rule.active_at(c) => free *= 1.0 - rule.probability,
+                None => {}
+                // A group is counted once, at its first rule.
+                Some(g) if self.rules[..index].iter().all(|r| r.group != Some(g)) => {
+                    let mut holds = 1.0;
+                    for member in self.rules.iter().filter(|r| r.group == Some(g)) {
+                        holds *= if member.active_at(c) {
+                            member.probability
+                        } else {
+                            0.0
+                        };
+                    }
+                    free *= 1.0 - holds;
+                }
+                Some(_) => {}
+            }
         }
         1.0 - free
     }
@@ -207,6 +226,7 @@ mod tests {
             engages_when_closed: true,
             engages_when_open: false,
             probability: 1.0,
+            group: None,
         };
         let cycle = Truth::new(
             3,
@@ -229,6 +249,7 @@ mod tests {
             engages_when_closed: true,
             engages_when_open: false,
             probability: p,
+            group: None,
         };
         let t = Truth::new(3, vec![rule(0, 0.5), rule(1, 0.5)], vec![2], Config::CLOSED);
         assert!((t.lock_probability(2, &Config::CLOSED) - 0.75).abs() < 1e-15);

@@ -263,7 +263,10 @@ impl HypothesisSpace {
             },
             Model::ParentSets { .. } => {
                 parents.len() == true_lockers.len()
-                    && parents.iter().zip(true_lockers).all(|(&a, &b)| a as usize == b)
+                    && parents
+                        .iter()
+                        .zip(true_lockers)
+                        .all(|(&a, &b)| a as usize == b)
             }
         }
     }
@@ -298,12 +301,19 @@ mod tests {
             ["I", "0", "1", "2", "3", "0+1", "0+2", "0+3", "1+2", "1+3", "2+3"]
         );
         for (n, k) in [(4, 2), (6, 2), (12, 2), (6, 3), (2, 3), (5, 1)] {
-            assert_eq!(parent_sets(n, k).len(), count_parent_sets(n, k), "N = {n}, K = {k}");
+            assert_eq!(
+                parent_sets(n, k).len(),
+                count_parent_sets(n, k),
+                "N = {n}, K = {k}"
+            );
         }
         assert_eq!(count_parent_sets(12, 2), 1 + 12 + 66);
         let one = HypothesisSpace::with_parents(5, 1);
         assert_eq!(one.model(), Model::OneToOne);
-        assert_eq!(one.hypotheses(), HypothesisSpace::one_to_one(5).hypotheses());
+        assert_eq!(
+            one.hypotheses(),
+            HypothesisSpace::one_to_one(5).hypotheses()
+        );
     }
 
     #[test]

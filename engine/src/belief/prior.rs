@@ -66,7 +66,7 @@ impl PriorContext {
 #[derive(Debug, Error, PartialEq)]
 pub enum PriorError {
     /// Wrong number of weights.
-    #[error("prior {prior:?} gave {got} weights for joint {joint}; it must give one per hypothesis, {expected} (index 0 = I, index 1+k = joint k, then the larger parent sets in order)")]
+    #[error("prior {prior:?} gave {got} weights for joint {joint}; it must give one weight per hypothesis, {expected} here (with one locker or none that is N+1: index 0 = I, index 1+k = joint k; with parent sets, the order of ctx.hypotheses)")]
     WrongLength {
         /// The prior's name.
         prior: String,
@@ -289,7 +289,10 @@ impl Prior for SizePenalised {
         let size_weight: Vec<f64> = (0..per_size.len())
             .map(|k| self.gamma.powi(k as i32) / per_size[k] as f64)
             .collect();
-        Ok(sets.iter().map(|h| size_weight[h.parents().len()]).collect())
+        Ok(sets
+            .iter()
+            .map(|h| size_weight[h.parents().len()])
+            .collect())
     }
 }
 

@@ -528,7 +528,10 @@ fn parent_set_posterior_equals_brute_force_over_all_structures() {
                 if !adversarial {
                     return 1.0 / h as f64;
                 }
-                let others = sets.iter().filter(|s| !s.is_empty() && !s.contains(&j)).count();
+                let others = sets
+                    .iter()
+                    .filter(|s| !s.is_empty() && !s.contains(&j))
+                    .count();
                 match set {
                     [] => 0.7,
                     s if s.contains(&j) => 0.0,

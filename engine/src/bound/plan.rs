@@ -140,37 +140,49 @@ pub fn first_actions_within(
 
 /// The relaxed problem: a joint that has been at a limit counts as being there for good (and at
 /// its other limit too, once it has been there). What is needed to move joint `j`: that every
-/// rule on `j` which locks (probability ≥ ½, as the oracle plans) has its locker at a limit
-/// where the rule does not engage.
+/// lock on `j` which holds (probability ≥ ½, as the oracle plans) is lifted — a lock is one rule,
+/// lifted when its locker is at a limit where the rule does not engage, or a group of rules,
+/// lifted as soon as any one of them is.
 struct Relaxed {
-    /// Per joint, its rules that lock: (locker, engages when closed, engages when open).
-    rules_on: Vec<Vec<(usize, bool, bool)>>,
-    /// Per joint, whether some locking rule engages at both of its locker's limits.
-    never_moves: Vec<bool>,
+    /// Per joint, its locks; per lock, its rules: (locker, engages when closed, engages when
+    /// open).
+    locks_on: Vec<Vec<Vec<(usize, bool, bool)>>>,
 }
 
 impl Relaxed {
     fn new(truth: &Truth) -> Relaxed {
         let n = truth.n_joints();
-        let mut rules_on = vec![Vec::new(); n];
-        let mut never_moves = vec![false; n];
-        for r in truth.rules().iter().filter(|r| r.probability >= 0.5) {
-            if r.engages_when_closed && r.engages_when_open {
-                never_moves[r.target] = true;
-            } else {
-                rules_on[r.target].push((r.locker, r.engages_when_closed, r.engages_when_open));
+        let mut locks_on: Vec<Vec<Vec<(usize, bool, bool)>>> = vec![Vec::new(); n];
+        let mut seen_groups: Vec<usize> = Vec::new();
+        for r in truth.rules() {
+            let as_rule = |r: &crate::truth::DiscreteRule| {
+                (r.locker, r.engages_when_closed, r.engages_when_open)
+            };
+            match r.group {
+                None if r.probability >= 0.5 => locks_on[r.target].push(vec![as_rule(r)]),
+                None => {}
+                Some(g) if !seen_groups.contains(&g) => {
+                    seen_groups.push(g);
+                    let members: Vec<_> = truth
+                        .rules()
+                        .iter()
+                        .filter(|m| m.group == Some(g))
+                        .collect();
+                    let holds: f64 = members.iter().map(|m| m.probability).product();
+                    if holds >= 0.5 {
+                        locks_on[r.target].push(members.into_iter().map(as_rule).collect());
+                    }
+                }
+                Some(_) => {}
             }
         }
-        Relaxed {
-            rules_on,
-            never_moves,
-        }
+        Relaxed { locks_on }
     }
 
     /// A lower bound on the actions from `state` until every goal has been open; `None` when
     /// even the relaxed problem cannot open them all (nor then can the real one).
     fn distance(&self, state: &State, goals: &Config) -> Option<usize> {
-        let n = self.rules_on.len();
+        let n = self.locks_on.len();
         // level[j][b]: actions until joint j can be at limit b (0 closed, 1 open).
         let mut level = vec![[usize::MAX; 2]; n];
         for (j, l) in level.iter_mut().enumerate() {
@@ -180,23 +192,30 @@ impl Relaxed {
         while changed {
             changed = false;
             for j in 0..n {
-                if self.never_moves[j] {
-                    continue;
-                }
                 let mut need = 0;
-                for &(locker, when_closed, when_open) in &self.rules_on[j] {
-                    let free_at = |b: usize| level[locker][b];
-                    let earliest = match (when_closed, when_open) {
-                        (true, false) => free_at(1),
-                        (false, true) => free_at(0),
-                        _ => free_at(0).min(free_at(1)),
-                    };
-                    need = need.max(earliest);
+                for lock in &self.locks_on[j] {
+                    // The lock is lifted when its first rule can be: a rule engaging at both
+                    // limits never is.
+                    let mut lifted = usize::MAX;
+                    for &(locker, when_closed, when_open) in lock {
+                        let free_at = |b: usize| level[locker][b];
+                        let earliest = match (when_closed, when_open) {
+                            (true, false) => free_at(1),
+                            (false, true) => free_at(0),
+                            (false, false) => free_at(0).min(free_at(1)),
+                            (true, true) => usize::MAX,
+                        };
+                        lifted = lifted.min(earliest);
+                    }
+                    need = need.max(lifted);
+                }
+                if need == usize::MAX {
+                    continue;
                 }
                 for b in 0..2 {
                     let from = level[j][1 - b];
                     let reach = need.max(from).saturating_add(1);
-                    if from != usize::MAX && need != usize::MAX && reach < level[j][b] {
+                    if from != usize::MAX && reach < level[j][b] {
                         level[j][b] = reach;
                         changed = true;
                     }

@@ -76,6 +76,7 @@ fn rule(locker: usize, target: usize, closed: bool, open: bool, p: f64) -> Discr
         engages_when_closed: closed,
         engages_when_open: open,
         probability: p,
+        group: None,
     }
 }
 
@@ -224,5 +225,9 @@ fn a_star_agrees_with_breadth_first_search_along_walks_on_every_shipped_layout()
             }
         }
     }
-    assert_eq!(compared, 19 * 5 * 12);
+    assert_eq!(
+        compared,
+        22 * 5 * 12,
+        "every shipped layout (the 19 of the reference set, three more)"
+    );
 }

@@ -27,11 +27,12 @@ pub(super) fn build(raw: RawLayout, loc: &Locator) -> Result<Layout, LayoutError
 
     let joints = build_joints(loc, &raw.joint)?;
     let names: Vec<&str> = joints.iter().map(|j| j.info.name.as_str()).collect();
-    let rules = raw
+    let mut rules = raw
         .rule
         .iter()
         .map(|rule| build_rule(loc, rule, &joints, &names))
         .collect::<Result<Vec<_>, _>>()?;
+    assign_groups(loc, &mut rules, &raw.rule, &names)?;
     for (rule, raw_rule) in rules.iter().zip(&raw.rule) {
         check_start_agrees(loc, rule, raw_rule, &joints)?;
     }
@@ -307,7 +308,67 @@ fn build_rule(
         interval: (a, b),
         probability,
         block_at,
+        group: None,
     })
+}
+
+/// Gives each grouped rule its group: the rules of one target that name the same `group` lock
+/// it only together. A group needs two rules or more, and its rules block the whole range.
+fn assign_groups(
+    loc: &Locator,
+    rules: &mut [LockRule],
+    raw: &[Spanned<RawRule>],
+    names: &[&str],
+) -> Result<(), LayoutError> {
+    let mut groups: Vec<(usize, &str)> = Vec::new();
+    for (rule, raw_rule) in rules.iter_mut().zip(raw) {
+        let Some(group) = &raw_rule.get_ref().group else {
+            continue;
+        };
+        let name = group.get_ref().as_str();
+        if name.trim().is_empty() {
+            return Err(loc.error(
+                group.span(),
+                "lock rule `group` is empty; name the group, e.g. group = \"either\"",
+            ));
+        }
+        if raw_rule.get_ref().block_at.is_some() {
+            return Err(loc.error(
+                group.span(),
+                format!(
+                    "lock rule `group` {name:?} on a rule with `block_at`: a group holds its \
+                     target only while all its rules engage, which a partial block cannot say; \
+                     remove `block_at` or `group`"
+                ),
+            ));
+        }
+        let key = (rule.target, name);
+        let id = match groups.iter().position(|g| *g == key) {
+            Some(id) => id,
+            None => {
+                groups.push(key);
+                groups.len() - 1
+            }
+        };
+        rule.group = Some(id);
+    }
+    for (id, &(target, name)) in groups.iter().enumerate() {
+        let members = rules.iter().filter(|r| r.group == Some(id)).count();
+        if members < 2 {
+            let at = rules.iter().position(|r| r.group == Some(id)).unwrap_or(0);
+            let span = raw[at].get_ref().group.as_ref().map_or(0..0, |g| g.span());
+            return Err(loc.error(
+                span,
+                format!(
+                    "lock rule `group` {name:?} on \"{}\" has one rule; a group locks its target \
+                     only while every one of its rules engages, so give it a second rule on \
+                     \"{}\" or remove `group`",
+                    names[target], names[target]
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn build_goals(

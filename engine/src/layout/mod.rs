@@ -171,6 +171,7 @@ impl Layout {
                     engages_when_closed: rule.covers(locker.closed_limit()),
                     engages_when_open: rule.covers(locker.open_limit()),
                     probability: rule.probability,
+                    group: rule.group,
                 }
             })
             .collect();

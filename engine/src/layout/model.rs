@@ -26,6 +26,10 @@ pub struct LockRule {
     /// A partial block, strictly inside the target's range: when engaged, the target moves up
     /// to this position if it lies on its way, else stays put. `None` blocks the whole range.
     pub block_at: Option<f64>,
+    /// The rule's group, if it has one: the rules of a group hold their target only while every
+    /// one of them engages ("free as soon as either condition is lifted"). An index into the
+    /// layout's groups; ungrouped rules hold on their own.
+    pub group: Option<usize>,
 }
 
 impl LockRule {

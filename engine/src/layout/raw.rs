@@ -48,6 +48,7 @@ pub(super) struct RawRule {
     pub interval: Spanned<Vec<f64>>,
     pub probability: Option<Spanned<f64>>,
     pub block_at: Option<Spanned<f64>>,
+    pub group: Option<Spanned<String>>,
 }
 
 /// The `[noise]` table.

@@ -61,6 +61,7 @@ pub fn sample_mechanism(
                 engages_when_closed: true,
                 engages_when_open: true,
                 probability: theta[0],
+                group: None,
             }),
             [k] => {
                 let k = *k as usize;
@@ -70,6 +71,7 @@ pub fn sample_mechanism(
                     engages_when_closed: true,
                     engages_when_open: false,
                     probability: theta[0],
+                    group: None,
                 });
                 rules.push(DiscreteRule {
                     locker: k,
@@ -77,6 +79,7 @@ pub fn sample_mechanism(
                     engages_when_closed: false,
                     engages_when_open: true,
                     probability: theta[1],
+                    group: None,
                 });
             }
             _ => unreachable!("the 1-to-1 model has at most one parent"),

@@ -145,13 +145,26 @@ impl Robot for SimRobot {
         }
 
         // Which rules hold the joint this time: active ones (locker in the interval), each
-        // stochastic one drawn anew.
+        // stochastic one drawn anew; a grouped rule holds only if its whole group engaged.
         let mut engaged = Vec::new();
         for rule in &self.rules_on[joint] {
             if rule.covers(self.positions[rule.locker]) && chance(&mut self.rng, rule.probability) {
                 engaged.push(rule);
             }
         }
+        let rules_on = &self.rules_on[joint];
+        let whole_group = |g: usize, engaged: &[&LockRule]| {
+            rules_on
+                .iter()
+                .filter(|r| r.group == Some(g))
+                .all(|r| engaged.iter().any(|e| std::ptr::eq(*e, r)))
+        };
+        let holding: Vec<&LockRule> = engaged
+            .iter()
+            .copied()
+            .filter(|r| r.group.is_none_or(|g| whole_group(g, &engaged)))
+            .collect();
+        let engaged = holding;
         let spec = &self.joints[joint].info;
         let from = self.positions[joint];
         let goal = if spec.is_open_at(from) {

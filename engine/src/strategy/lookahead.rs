@@ -146,9 +146,11 @@ impl Lookahead {
                     ),
                     readers => {
                         self.changes.clear();
-                        self.changes.extend(readers.iter().map(|&h| {
-                            (h, other.step_leaf(other, h, space.cell_index(h, c1)))
-                        }));
+                        self.changes.extend(
+                            readers
+                                .iter()
+                                .map(|&h| (h, other.step_leaf(other, h, space.cell_index(h, c1)))),
+                        );
                         self.trees
                             .root_with_leaves(j2, &mut self.changes, &mut self.scratch)
                     }

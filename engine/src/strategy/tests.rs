@@ -112,7 +112,12 @@ impl Case {
 /// repeat configurations.
 fn cases() -> impl proptest::strategy::Strategy<Value = Case> {
     let parents = prop_oneof![2 => Just(1usize), 1 => Just(2usize)];
-    (1usize..=8, parents, any::<bool>(), prop_oneof![Just(0.1), Just(0.7)])
+    (
+        1usize..=8,
+        parents,
+        any::<bool>(),
+        prop_oneof![Just(0.1), Just(0.7)],
+    )
         .prop_flat_map(|(n, parents, adversarial, alpha)| {
             let n = if parents > 1 { n.min(5) } else { n };
             let config = 0u64..(1 << n);
