@@ -31,6 +31,12 @@ fn repo() -> PathBuf {
 
 /// A uniform belief over `n` joints after `observations` random observations.
 fn belief_after(n: usize, observations: usize, seed: u64) -> Belief {
+    belief_with_parents(n, 1, observations, seed)
+}
+
+/// A uniform belief over parent sets of up to `parents` of `n` joints after `observations`
+/// random observations.
+fn belief_with_parents(n: usize, parents: usize, observations: usize, seed: u64) -> Belief {
     let joints = (0..n)
         .map(|i| JointInfo {
             name: format!("j{i}"),
@@ -43,9 +49,10 @@ fn belief_after(n: usize, observations: usize, seed: u64) -> Belief {
     let ctx = PriorContext::new(BoxDescription {
         joints,
         goals: vec![n - 1],
-    });
+    })
+    .with_parents(parents);
     let mut b = Belief::new(
-        Arc::new(HypothesisSpace::one_to_one(n)),
+        Arc::new(HypothesisSpace::with_parents(n, parents)),
         BetaPrior::default(),
         &mut Uniform,
         &ctx,
@@ -80,6 +87,50 @@ fn belief_update(c: &mut Criterion) {
     c.bench_function("hypothetical step (Belief::outcomes), N = 12", |bench| {
         bench.iter(|| black_box(b.outcomes(black_box(5), &Config::from_word(0b1010_0110_0101))))
     });
+}
+
+/// The multi-parent belief with pairs (K = 2; 1 + N + C(N, 2) hypotheses per joint): an update
+/// and a decision of `maxce` and `maxce2_full`, every joint tried.
+fn parent_pairs(c: &mut Criterion) {
+    for n in [6, 12] {
+        let b = belief_with_parents(n, 2, 5 * n, 4);
+        assert!(strategy::untried(&b).is_empty(), "every joint tried");
+        let config = Config::from_word(0b1010_0110_0101 & ((1 << n) - 1));
+        let (space, beta) = (b.space().clone(), *b.beta());
+        let mut joint = b.joint(n / 2).clone();
+        c.bench_function(&format!("belief update, K = 2, N = {n}"), |bench| {
+            bench.iter(|| joint.observe(&space, &beta, black_box(&config), black_box(true)))
+        });
+        let description = BoxDescription {
+            joints: (0..n)
+                .map(|i| JointInfo {
+                    name: format!("j{i}"),
+                    kind: JointKind::Revolute,
+                    location: Location::planar(i as f64, 0.0),
+                    limits: (0.0, 90.0),
+                    open: Limit::Hi,
+                })
+                .collect(),
+            goals: vec![n - 1],
+        };
+        for name in ["maxce", "maxce2_full"] {
+            let mut s = strategy::native(name).unwrap();
+            let mut rng = rng_from_seed(3);
+            let mut scores = Vec::new();
+            c.bench_function(&format!("decision {name}, K = 2, N = {n}"), |bench| {
+                bench.iter(|| {
+                    let ctx = DecisionContext {
+                        belief: &b,
+                        config: config.clone(),
+                        step: 5 * n,
+                        history: &[],
+                        description: &description,
+                    };
+                    black_box(s.select(&ctx, &mut rng, &mut scores).unwrap())
+                })
+            });
+        }
+    }
 }
 
 fn decisions(c: &mut Criterion) {
@@ -238,6 +289,7 @@ fn quick_sweep(c: &mut Criterion) {
 criterion_group!(
     benches,
     belief_update,
+    parent_pairs,
     decisions,
     serial_decisions,
     whole_trial,
