@@ -656,3 +656,74 @@ fn mismatch_and_bad_layout_messages_are_for_people() {
     );
     assert_eq!(stderr.matches("defines no joints").count(), 1, "{stderr}");
 }
+
+#[test]
+fn parents_is_an_axis_with_shared_random_numbers_and_one_is_the_plain_sweep() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = sweep_file(tmp.path(), "plain", &["robot.toml"], &["maxce"], 3, 20);
+    let text = fs::read_to_string(&base).unwrap();
+    let one = tmp.path().join("one.toml");
+    fs::write(&one, format!("{text}parents = [1]\n")).unwrap();
+    let both = tmp.path().join("both.toml");
+    fs::write(&both, format!("{text}parents = [1, 2]\n")).unwrap();
+    // `parents = [1]` is the sweep without the key: the same rows, byte for byte.
+    let (plain_out, one_out) = (tmp.path().join("plain-out"), tmp.path().join("one-out"));
+    run(&Sweep::load(&base).unwrap(), &plain_out, 2, None);
+    run(&Sweep::load(&one).unwrap(), &one_out, 1, None);
+    for file in ["steps.csv", "trials.csv", "decisions.csv"] {
+        assert_eq!(
+            fs::read(plain_out.join(file)).unwrap(),
+            fs::read(one_out.join(file)).unwrap(),
+            "{file}"
+        );
+    }
+    // Two values: each prior twice, the second labelled, with the first's seeds.
+    let sweep = Sweep::load(&both).unwrap();
+    let labels: Vec<&str> = sweep.priors.iter().map(|p| p.label.as_str()).collect();
+    assert_eq!(
+        labels,
+        [
+            "uniform",
+            "uniform (parents=2)",
+            "adversarial",
+            "adversarial (parents=2)"
+        ]
+    );
+    assert_eq!(sweep.prior_parents, [1, 2, 1, 2]);
+    let out = tmp.path().join("both-out");
+    run(&sweep, &out, 2, None);
+    let trials = fs::read_to_string(out.join("trials.csv")).unwrap();
+    let seeds_of = |prior: &str| -> Vec<String> {
+        trials
+            .lines()
+            .filter(|l| l.split(',').nth(2) == Some(prior))
+            .map(|l| l.split(',').nth(6).unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(seeds_of("uniform").len(), 3);
+    assert_eq!(seeds_of("uniform"), seeds_of("uniform (parents=2)"));
+    // The plain rows of the two-valued sweep are the plain sweep's.
+    let plain_trials = fs::read_to_string(plain_out.join("trials.csv")).unwrap();
+    for line in plain_trials.lines().skip(1) {
+        assert!(trials.contains(line), "{line}");
+    }
+    // Bad values name the key and the line.
+    for (value, words) in [
+        ("[0]", "0 is not a parent-set size"),
+        ("[4]", "4 is not a parent-set size"),
+        ("[2, 2]", "listed twice"),
+        ("[]", "at least one value"),
+    ] {
+        let err = Sweep::parse(
+            &format!("{text}parents = {value}\n"),
+            &tmp.path().join("bad.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains("key `parents`") && err.contains(words),
+            "{err}"
+        );
+        assert!(err.contains("bad.toml:9:"), "{err}");
+    }
+}

@@ -78,6 +78,16 @@ fn minimum_opening(layout: &Layout) -> usize {
 }
 
 fn trial(layout: &Layout, name: &str, seed: u64, steps: usize) -> TrialRecord {
+    trial_with_parents(layout, name, seed, steps, 1).unwrap()
+}
+
+fn trial_with_parents(
+    layout: &Layout,
+    name: &str,
+    seed: u64,
+    steps: usize,
+    parents: usize,
+) -> Result<TrialRecord, lockbox::experiment::TrialError> {
     let setup = TrialSetup {
         goals: layout.goals(),
         steps,
@@ -87,7 +97,7 @@ fn trial(layout: &Layout, name: &str, seed: u64, steps: usize) -> TrialRecord {
             strategy: seed,
         },
         trace: false,
-        parents: 1,
+        parents,
     };
     let truth = layout.truth();
     let mut policy = resolve::policy(name, Some(&truth), &ScriptLimits::default()).unwrap();
@@ -98,7 +108,6 @@ fn trial(layout: &Layout, name: &str, seed: u64, steps: usize) -> TrialRecord {
         &mut Uniform,
         policy.strategy.as_mut(),
     )
-    .unwrap()
 }
 
 #[test]
@@ -413,4 +422,43 @@ fn a_bad_csv_path_is_refused_before_the_trial_runs() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("--csv: cannot create /tmp"), "{stderr}");
     assert!(out.stdout.is_empty(), "nothing printed before the refusal");
+}
+
+#[test]
+fn parent_sets_learn_the_two_locker_structure_and_refuse_what_cannot_be() {
+    // 100 actions of maxce on the robot box: with pairs the MAP structure is the truth (every
+    // joint classified, no ties) — which a 1-to-1 belief cannot reach for slide2, wheel3 and
+    // slide4, whose true parent sets have two joints.
+    let layout = Layout::load(&repo().join("lockboxes/robot.toml")).unwrap();
+    let record = trial_with_parents(&layout, "maxce", 3, 100, 2).unwrap();
+    let last = record.rows.last().unwrap().metrics;
+    assert_eq!(last.classified, Some(5.0));
+    let prior_kl = record.rows[0].metrics.kl_truth.unwrap();
+    assert!(
+        last.kl_truth.unwrap() < prior_kl / 4.0,
+        "{:?} from {prior_kl}",
+        last.kl_truth
+    );
+    // A size the model does not have, and a belief too large for memory, are refused.
+    let err = trial_with_parents(&layout, "maxce", 3, 10, 4)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("parents = 4") && err.contains("1 to 3"),
+        "{err}"
+    );
+    let mut text = String::from("name = \"wide\"\n");
+    for j in 0..2000 {
+        text += &format!(
+            "[[joint]]\nname = \"j{j}\"\nkind = \"revolute\"\nlocation = [{j}, 0]\nrange = [0, 90]\n"
+        );
+    }
+    let wide = Layout::parse(&text, "wide.toml").unwrap();
+    let err = trial_with_parents(&wide, "random", 1, 1, 2)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("2001001 hypotheses") && err.contains("GiB") && err.contains("fewer parents"),
+        "{err}"
+    );
 }
