@@ -974,3 +974,53 @@ fn a_score_script_scores_every_joint_of_a_large_box() {
     assert_eq!(record.decisions[0], expected);
     assert_eq!(joints(&record), vec![19, 19]);
 }
+
+#[test]
+fn scripts_see_parent_sets_and_prior_scripts_weigh_them() {
+    let dir = folder("parent-sets");
+    // A prior favouring the empty set and the pairs, by the sets the context lists.
+    let prior = write(
+        &dir,
+        "pairs.rhai",
+        "fn prior(ctx, j) {\n    if ctx.parents != 2 { throw \"expected pairs\"; }\n    \
+         ctx.hypotheses.map(|s| if s.len() == 1 { 1.0 } else { 2.0 })\n}\n",
+    );
+    let robot = common::repo()
+        .join("lockboxes/robot.toml")
+        .display()
+        .to_string();
+    let driver = write(
+        &dir,
+        "sets.rhai",
+        &format!(
+            "let layout = load_layout({robot:?});\n\
+             let b = new_belief(layout, {prior:?}, 0.1, 2);\n\
+             print(b.parent_sets.len());\n\
+             print(b.parent_sets[5]);\n\
+             print(b.hypotheses[15]);\n\
+             print(b.posterior(0)[0]);\n\
+             print(b.posterior(0)[1]);\n\
+             let run = run_trial(layout, \"maxce\", \"uniform\", 100, 3, 0.1, 2);\n\
+             print(run.last.classified);\n\
+             new_belief(layout, \"uniform\", 0.1, 4);\n"
+        ),
+    );
+    let printed = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let sink = printed.clone();
+    let err = lockbox::driver::run_driver(
+        Path::new(&driver),
+        &[],
+        &ScriptLimits::default(),
+        move |line| sink.lock().unwrap().push(line.to_string()),
+    )
+    .unwrap_err()
+    .to_string();
+    // 16 sets for 5 joints: I, five singles ([4] is index 5), ten pairs (3+4 the last).
+    let lines = printed.lock().unwrap().clone();
+    // Weights 2 (I and the 10 pairs) and 1 (the 5 singles): 2/27 and 1/27.
+    assert_eq!(lines[..3], ["16", "[4]", "3+4"]);
+    assert_eq!(lines[3].parse::<f64>().unwrap(), 2.0 / 27.0);
+    assert_eq!(lines[4].parse::<f64>().unwrap(), 1.0 / 27.0);
+    assert_eq!(lines[5], "5.0");
+    assert_has(&err, &["new_belief: parents must be 1", "got 4"]);
+}
