@@ -253,6 +253,7 @@ impl HypothesisSpace {
     /// Whether hypothesis `h` is consistent with the true lockers of a joint (SPEC §4, metric 1):
     /// `I` when there are none; in the 1-to-1 model any one true locker; with parent sets, the
     /// set of true lockers itself (`true_lockers` ascending).
+    #[inline]
     pub fn consistent(&self, h: usize, true_lockers: &[usize]) -> bool {
         let parents = self.hypotheses[h].parents();
         match self.model {

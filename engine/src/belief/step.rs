@@ -216,6 +216,7 @@ impl EntropySums {
 /// joins only empty sums, which changes nothing), and the blocks go into a stack of complete
 /// subtrees (a binary counter); the incomplete ones are joined from the smallest up, which is
 /// how the padded tree joins them.
+#[inline]
 pub(crate) fn fold<S: Sums>(n: usize, mut leaf: impl FnMut(usize) -> S) -> S {
     const BLOCK: usize = 4;
     const DEPTH: usize = 20;

@@ -153,18 +153,20 @@ impl Robot for SimRobot {
             }
         }
         let rules_on = &self.rules_on[joint];
-        let whole_group = |g: usize, engaged: &[&LockRule]| {
-            rules_on
+        if rules_on.iter().any(|r| r.group.is_some()) {
+            let whole_group = |g: usize, engaged: &[&LockRule]| {
+                rules_on
+                    .iter()
+                    .filter(|r| r.group == Some(g))
+                    .all(|r| engaged.iter().any(|e| std::ptr::eq(*e, r)))
+            };
+            let holding: Vec<&LockRule> = engaged
                 .iter()
-                .filter(|r| r.group == Some(g))
-                .all(|r| engaged.iter().any(|e| std::ptr::eq(*e, r)))
-        };
-        let holding: Vec<&LockRule> = engaged
-            .iter()
-            .copied()
-            .filter(|r| r.group.is_none_or(|g| whole_group(g, &engaged)))
-            .collect();
-        let engaged = holding;
+                .copied()
+                .filter(|r| r.group.is_none_or(|g| whole_group(g, &engaged)))
+                .collect();
+            engaged = holding;
+        }
         let spec = &self.joints[joint].info;
         let from = self.positions[joint];
         let goal = if spec.is_open_at(from) {
