@@ -4,11 +4,11 @@
 //
 // maxce's score taken one hypothetical step later: for each outcome of acting on j, the second
 // action j' (any joint, j included) is random, so maxce's scores from there are averaged
-// (lib/lookahead.rhai; maxce2_full.rhai takes the max instead). The host tries untried joints
-// first.
-
-import "lookahead" as look;
+// (maxce2_full.rhai takes the max instead). `b.two_step_kl(j, "mean")` is that expectation in
+// one native call; lib/lookahead.rhai writes the same sum out in Rhai (`look::two_step(b, j,
+// "mean")`, over `b.outcomes` and `b.expected_kls`) and chooses exactly alike, more slowly.
+// The host tries untried joints first.
 
 fn score(ctx, j) {
-    look::two_step(ctx.belief, j, "mean")
+    ctx.belief.two_step_kl(j, "mean")
 }

@@ -1,6 +1,9 @@
 //! The shipped Rhai scripts (strategies/ and strategies/outcomes/) against the native strategies
-//! on random beliefs: the same scores, bit for bit, and the same choice on the same seed. (An
-//! integration test: it spans the strategy, script and resolve layers.)
+//! on random beliefs: the same scores, bit for bit, and the same choice on the same seed — the
+//! shipped score scripts both as the host runs them (their one-expression scores evaluated by a
+//! kernel) and through the interpreter, and the two-step look-ahead also as written out in
+//! strategies/lib/lookahead.rhai. (An integration test: it spans the strategy, script and
+//! resolve layers.)
 
 use std::sync::Arc;
 
@@ -12,8 +15,8 @@ use lockbox::location::Location;
 use lockbox::resolve;
 use lockbox::rng::rng_from_seed;
 use lockbox::robot::{BoxDescription, JointInfo};
-use lockbox::script::ScriptLimits;
-use lockbox::strategy::{native, DecisionContext};
+use lockbox::script::{ScriptLimits, ScriptStrategy};
+use lockbox::strategy::{native, DecisionContext, Strategy};
 use rand::Rng;
 
 /// `n` revolute joints on a line, the last one the goal.
@@ -37,6 +40,20 @@ fn line(n: usize) -> BoxDescription {
 fn shipped_scripts_score_exactly_as_the_native_strategies() {
     let limits = ScriptLimits::default();
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../strategies");
+    // maxce2 and maxce2_full as they were written before `two_step_kl`: importing the module.
+    let lib = tempfile::tempdir().unwrap();
+    std::fs::create_dir(lib.path().join("lib")).unwrap();
+    std::fs::copy(
+        root.join("lib/lookahead.rhai"),
+        lib.path().join("lib/lookahead.rhai"),
+    )
+    .unwrap();
+    for (name, second) in [("maxce2", "mean"), ("maxce2_full", "max")] {
+        let text = format!(
+            "import \"lookahead\" as look;\nfn score(ctx, j) {{ look::two_step(ctx.belief, j, \"{second}\") }}\n"
+        );
+        std::fs::write(lib.path().join(format!("{name}.rhai")), text).unwrap();
+    }
     let mut rng = rng_from_seed(7);
     for case in 0..12 {
         let n = rng.gen_range(2..=6);
@@ -68,13 +85,27 @@ fn shipped_scripts_score_exactly_as_the_native_strategies() {
                 .unwrap()
                 .select(&ctx, &mut rng_from_seed(case), &mut scores)
                 .unwrap();
-            let mut paths = vec![root.join(format!("{name}.rhai"))];
+            let shipped = root.join(format!("{name}.rhai"));
+            let mut scripts: Vec<(String, Box<dyn Strategy>)> = Vec::new();
+            let spec = shipped.display().to_string();
+            let kernel = resolve::policy(&spec, None, &limits).unwrap().strategy;
+            scripts.push((spec.clone(), kernel));
+            let interpreted = ScriptStrategy::load(&shipped, &limits).unwrap();
+            assert!(interpreted.has_kernel(), "{spec} is one expression");
+            scripts.push((format!("{spec} (interpreted)"), Box::new(interpreted.interpreted())));
+            let mut paths = Vec::new();
             if name != "minent" {
                 paths.push(root.join(format!("outcomes/{name}.rhai")));
             }
+            if name.starts_with("maxce2") {
+                paths.push(lib.path().join(format!("{name}.rhai")));
+            }
             for path in paths {
                 let spec = path.display().to_string();
-                let mut script = resolve::policy(&spec, None, &limits).unwrap().strategy;
+                let script = resolve::policy(&spec, None, &limits).unwrap().strategy;
+                scripts.push((spec, script));
+            }
+            for (spec, mut script) in scripts {
                 let mut script_scores = Vec::new();
                 let chosen = script
                     .select(&ctx, &mut rng_from_seed(case), &mut script_scores)

@@ -364,6 +364,53 @@ pub fn expected_kls(b0: &Belief, b: &ScriptBelief) -> Array {
         .collect()
 }
 
+/// How the second action of a two-step look-ahead is taken: at random (the mean over `j'`,
+/// maxce2) or after seeing the first outcome (the max, maxce2_full).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SecondStep {
+    /// `(1/N) Σ_j'`.
+    Mean,
+    /// `max_j'`.
+    Max,
+}
+
+impl SecondStep {
+    /// `"mean"` or `"max"`, as scripts write it.
+    pub fn named(name: &str) -> Option<SecondStep> {
+        match name {
+            "mean" => Some(SecondStep::Mean),
+            "max" => Some(SecondStep::Max),
+            _ => None,
+        }
+    }
+}
+
+/// `E_ℓ1 [mean or max]_j' E_ℓ2 KL(b ‖ b'')` of acting on `j` from `b`, then on `j'` (any joint,
+/// `j` included) at the configuration the first outcome left: `lib/lookahead.rhai`'s
+/// `two_step(b, j, second)` in one native call, term for term — the first outcomes by
+/// `outcomes`, the second step's scores by [`expected_kls`], `max` folded from −∞ and `sum`
+/// left to right from 0 as the script functions do, then divided by N — so it equals that
+/// script, and the native `maxce2` and `maxce2_full`, to the last bit.
+pub fn two_step_kl(b: &ScriptBelief, j: usize, second: SecondStep) -> f64 {
+    let n = b.n();
+    let mut score = 0.0;
+    for o1 in b.outcomes(j) {
+        let scores = (0..n).map(|k| expected_kl(&b.belief, &o1.belief, k));
+        let value = match second {
+            SecondStep::Max => scores.fold(f64::NEG_INFINITY, f64::max),
+            SecondStep::Mean => {
+                let mut total = 0.0;
+                for x in scores {
+                    total += x;
+                }
+                total / n as f64
+            }
+        };
+        score += o1.probability * value;
+    }
+    score
+}
+
 impl ScriptBelief {
     /// Whether `other` is this very belief at this configuration (a copy, not a changed one).
     pub fn same_as(&self, other: &ScriptBelief) -> bool {
@@ -371,7 +418,8 @@ impl ScriptBelief {
     }
 }
 
-/// Registers `b.expected_entropy_reduction(j)`, `b0.expected_kls(b)`, `b.counts(j)`, and the
+/// Registers `b.expected_entropy_reduction(j)`, `b0.expected_kls(b)`, `b.two_step_kl(j, second)`,
+/// `b.counts(j)`, and the
 /// write-backs of the read-only properties of beliefs and outcomes
 /// ([`super::convert::register_read_only`]: `o.belief.entropy()` writes `o.belief` back).
 pub(crate) fn register_entropy_and_counts(engine: &mut Engine) {
@@ -405,6 +453,20 @@ pub(crate) fn register_entropy_and_counts(engine: &mut Engine) {
             |b: ScriptBelief, j: INT| -> ApiResult<FLOAT> {
                 let j = joint(j, b.n())?;
                 Ok(expected_entropy_reduction(&b, j))
+            },
+        )
+        .register_fn(
+            "two_step_kl",
+            // By value, as `expected_kl`.
+            |b: ScriptBelief, j: INT, second: &str| -> ApiResult<FLOAT> {
+                let j = joint(j, b.n())?;
+                let second = SecondStep::named(second).ok_or_else(|| {
+                    super::convert::api_error(format!(
+                        "b.two_step_kl(j, {second:?}): the second step is \"mean\" (a random \
+                         second action, maxce2) or \"max\" (the best one, maxce2_full)"
+                    ))
+                })?;
+                Ok(two_step_kl(&b, j, second))
             },
         )
         .register_fn(

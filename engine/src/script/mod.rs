@@ -52,6 +52,7 @@ pub mod engine;
 pub mod errors;
 mod functions;
 pub(crate) mod guard;
+mod kernel;
 pub(crate) mod load;
 pub(crate) mod locate;
 pub mod output;

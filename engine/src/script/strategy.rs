@@ -19,6 +19,7 @@ use super::context::{lock, Decision, ScriptContext, TrialState};
 use super::convert::{describe, number};
 use super::engine::{self, defined_functions, Script, ScriptLimits};
 use super::errors::{ScriptError, ScriptLoadError};
+use super::kernel::{Kernel, Value};
 use super::load::SCORE_ALL;
 use super::locate;
 use super::output::{Moment, MomentGuard};
@@ -59,6 +60,9 @@ pub struct ScriptStrategy {
     described: usize,
     /// The trial's history so far, extended by the new steps at each decision.
     history: Arc<Vec<Step>>,
+    /// A score script's `fn score` as a native expression, its parameters bound, when it is
+    /// one ([`super::kernel`]).
+    kernel: Option<Kernel>,
 }
 
 impl ScriptStrategy {
@@ -84,6 +88,10 @@ impl ScriptStrategy {
             Role::Strategy
         };
         let params = params::of_script(&script, given, limits)?;
+        let kernel = match decides {
+            Decides::Score { .. } => Kernel::of_score(&script.ast).and_then(|k| k.bind(&params)),
+            Decides::Select => None,
+        };
         let name = path
             .file_stem()
             .and_then(|s| s.to_str())
@@ -102,7 +110,21 @@ impl ScriptStrategy {
             }),
             described: 0,
             history: Arc::new(Vec::new()),
+            kernel,
         })
+    }
+
+    /// Whether the host evaluates this score script's `fn score` itself, as a native
+    /// expression ([`super::kernel`]), rather than calling it in the interpreter.
+    pub fn has_kernel(&self) -> bool {
+        self.kernel.is_some()
+    }
+
+    /// This strategy with every score computed by the interpreter, never by a kernel: the
+    /// reference the kernels are tested against.
+    pub fn interpreted(mut self) -> ScriptStrategy {
+        self.kernel = None;
+        self
     }
 
     /// Whether the script is a strategy or declares itself a bound.
@@ -255,6 +277,10 @@ impl ScriptStrategy {
                 return Ok(choose_uniform(&untried, rng));
             }
         }
+        if let Some(values) = self.kernel_scores(ctx)? {
+            scores.extend_from_slice(&values);
+            return Ok(choose_max(&values, rng));
+        }
         let script_ctx = self.context(ctx);
         let values = self.with_rng(rng, |s| s.call(&script_ctx, SCORE_ALL))?;
         let values = values.into_array().unwrap_or_default();
@@ -273,6 +299,32 @@ impl ScriptStrategy {
         }
         scores.extend_from_slice(&values);
         Ok(choose_max(&values, rng))
+    }
+
+    /// Every joint's score by the kernel, if the script has one, the limits leave it room and it
+    /// meets nothing the interpreter would refuse (`None`: interpret the decision instead).
+    fn kernel_scores(&self, ctx: &DecisionContext) -> Result<Option<Vec<f64>>, StrategyError> {
+        let Some(kernel) = &self.kernel else {
+            return Ok(None);
+        };
+        if !kernel.fits(&self.limits, ctx.n_joints()) {
+            return Ok(None);
+        }
+        let Some(values) = kernel.score_all(ctx.belief, ctx.config) else {
+            return Ok(None);
+        };
+        values
+            .into_iter()
+            .enumerate()
+            .map(|(j, value)| {
+                let value = match value {
+                    Value::Int(i) => Dynamic::from(i),
+                    Value::Float(x) => Dynamic::from(x),
+                };
+                self.score_value(j, &value)
+            })
+            .collect::<Result<_, _>>()
+            .map(Some)
     }
 
     /// Joint `j`'s score as `fn score` returned it, which must be a finite number.
