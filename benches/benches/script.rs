@@ -1,6 +1,9 @@
 //! Script vs native: the time of one decision of `minent`, `maxce` and `maxce2_full` at N = 6, in
-//! one run: the native strategy, the shipped script (a `fn score`), and the `fn select` spelled
-//! out with `outcomes` only (strategies/outcomes/).
+//! one run: the native strategy, the shipped script (a `fn score`, evaluated by the host as a
+//! kernel), the same script through the interpreter, and the `fn select` spelled out with
+//! `outcomes` only (strategies/outcomes/). `floor/interpreted` is the interpreter's own minimum
+//! for a score decision: `fn score(ctx, j) { 0.0 }` (benches/scripts/constant.rhai) called for
+//! every joint.
 //!
 //! The state is serial-6 after 8 actions (every joint once in a seeded random order, then two
 //! random joints), so that no joint is untried and every decision scores all joints. Run with
@@ -18,9 +21,9 @@ use lockbox::layout::Layout;
 use lockbox::resolve;
 use lockbox::rng::rng_from_seed;
 use lockbox::robot::Robot;
-use lockbox::script::ScriptLimits;
+use lockbox::script::{ScriptLimits, ScriptStrategy};
 use lockbox::sim::SimRobot;
-use lockbox::strategy::{untried, DecisionContext};
+use lockbox::strategy::{untried, DecisionContext, Strategy};
 use rand::seq::SliceRandom;
 use rand::Rng;
 
@@ -103,9 +106,13 @@ fn decisions(c: &mut Criterion) {
             .join(format!("strategies/outcomes/{name}.rhai"))
             .display()
             .to_string();
-        let mut strategies = [
+        let interpreted = ScriptStrategy::load(Path::new(&shipped), &limits)
+            .unwrap()
+            .interpreted();
+        let mut strategies: [(&str, Box<dyn Strategy + Send>); 4] = [
             ("native", strategy(name)),
             ("script", strategy(&shipped)),
+            ("script-interpreted", Box::new(interpreted)),
             ("script-outcomes", strategy(&spelled)),
         ];
         // They must agree, score for score, before their times mean anything.
@@ -140,6 +147,20 @@ fn decisions(c: &mut Criterion) {
             });
         }
     }
+    let floor = repo().join("benches/scripts/constant.rhai");
+    let mut floor = ScriptStrategy::load(&floor, &limits).unwrap().interpreted();
+    let mut rng = rng_from_seed(4);
+    let mut scores = Vec::with_capacity(6);
+    group.bench_function("floor/interpreted", |bench| {
+        bench.iter(|| {
+            scores.clear();
+            black_box(
+                floor
+                    .select(black_box(&ctx), &mut rng, &mut scores)
+                    .unwrap(),
+            )
+        })
+    });
     group.finish();
 }
 

@@ -702,6 +702,16 @@ fn select(ctx) {
     if ctx.step > 0 {
         check(ctx.history_from(ctx.step - 1)[0].joint == ctx.history[ctx.step - 1].joint, "last step");
     }
+    // The history's summaries, against the history itself.
+    let last = []; let moved = [];
+    for j in 0..ctx.n { last.push(-1); moved.push(-1); }
+    let t = 0;
+    for step in ctx.history { last[step.joint] = t; if step.moved { moved[step.joint] = t; } t += 1; }
+    check(ctx.last_actuated() == last && ctx.last_moved() == moved, "last_actuated, last_moved");
+    let others = [1, 2, 3, 4];
+    let d = []; for j in others { d.push(ctx.distance(0, j)); }
+    let near = []; for i in 0..4 { if tied(d[i], d.min()) { near.push(others[i]); } }
+    check(ctx.nearest(0, others) == near && near.len() >= 1 && ctx.nearest(2, [2, 3]) == [2] && ctx.nearest(0, []) == [], "nearest");
     let b = ctx.belief;
     for j in 0..ctx.n {
         let counts = b.counts(j);

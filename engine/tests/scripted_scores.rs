@@ -92,7 +92,10 @@ fn shipped_scripts_score_exactly_as_the_native_strategies() {
             scripts.push((spec.clone(), kernel));
             let interpreted = ScriptStrategy::load(&shipped, &limits).unwrap();
             assert!(interpreted.has_kernel(), "{spec} is one expression");
-            scripts.push((format!("{spec} (interpreted)"), Box::new(interpreted.interpreted())));
+            scripts.push((
+                format!("{spec} (interpreted)"),
+                Box::new(interpreted.interpreted()),
+            ));
             let mut paths = Vec::new();
             if name != "minent" {
                 paths.push(root.join(format!("outcomes/{name}.rhai")));

@@ -49,8 +49,9 @@ pub(crate) struct Decision {
 pub(crate) struct TrialState {
     /// The trial's generator while a script runs (a placeholder between calls).
     pub rng: Mutex<TrialRng>,
-    /// The script's own map, kept across decisions.
-    pub state: Mutex<Map>,
+    /// The script's own map, kept across decisions; shared, so that the copy a call keeps (to
+    /// run it again after a limit, see [`super::locate`]) copies a pointer, not the map.
+    pub state: Mutex<Arc<Map>>,
     /// The scores last passed to `argmax`/`argmin`, for decision traces.
     pub scores: Mutex<Vec<f64>>,
     /// The true mechanism, for `oracle_actions`: given to bounds only.
@@ -66,7 +67,7 @@ impl TrialState {
     pub fn new(truth: Option<Truth>, params: Map, limits: ScriptLimits) -> TrialState {
         TrialState {
             rng: Mutex::new(rng_from_seed(0)),
-            state: Mutex::new(Map::new()),
+            state: Mutex::new(Arc::new(Map::new())),
             scores: Mutex::new(Vec::new()),
             truth,
             params,
@@ -143,6 +144,18 @@ fn scores_of(values: &Array, what: &str) -> ApiResult<Vec<f64>> {
         )));
     }
     Ok(scores)
+}
+
+/// For each joint, the last step of the history that acted on it and satisfies `counts` (-1 if
+/// none).
+fn last_steps(c: &ScriptContext, counts: impl Fn(&Step) -> bool) -> Array {
+    let mut last = vec![-1 as INT; c.n()];
+    for (t, step) in c.decision.history.iter().enumerate() {
+        if counts(step) {
+            last[step.joint] = t as INT;
+        }
+    }
+    last.into_iter().map(Dynamic::from).collect()
 }
 
 /// A past action as scripts see it.
@@ -230,8 +243,18 @@ pub(crate) fn register(engine: &mut Engine) {
                 .map(|&step| script_step(step, n))
                 .collect()
         })
+        // `ctx.last_actuated()` and `ctx.last_moved()`: for each joint, the step (an index into
+        // the history) at which it was last actuated, or last moved; -1 if never. What a
+        // heuristic over the history (expert.rhai) needs, read natively at every decision
+        // instead of kept by the script.
+        .register_fn("last_actuated", |c: &mut ScriptContext| {
+            last_steps(c, |_| true)
+        })
+        .register_fn("last_moved", |c: &mut ScriptContext| {
+            last_steps(c, |step| step.moved)
+        })
         .register_get("state", |c: &mut ScriptContext| {
-            lock(&c.trial.state).clone()
+            Map::clone(&lock(&c.trial.state))
         })
         // The state lives outside the script's variables, so it is measured here, against the
         // same limits as the script's own data.
@@ -240,7 +263,7 @@ pub(crate) fn register(engine: &mut Engine) {
             |c: &mut ScriptContext, map: Map| -> ApiResult<()> {
                 let value = Dynamic::from(map);
                 super::guard::check_value(&value, &c.trial.limits)?;
-                *lock(&c.trial.state) = value.cast::<Map>();
+                *lock(&c.trial.state) = Arc::new(value.cast::<Map>());
                 Ok(())
             },
         )

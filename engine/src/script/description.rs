@@ -4,9 +4,10 @@
 use rhai::{Array, Dynamic, Engine, Variant, FLOAT, INT};
 
 use super::convert::{
-    api_error, float_array, joint, joint_array, location_array, same_len, ApiResult,
+    api_error, float_array, joint, joint_array, joints, location_array, same_len, ApiResult,
 };
 use crate::robot::{BoxDescription, JointInfo};
+use crate::tie::tied;
 
 /// Joint `j` of `description`, if it has one.
 fn info(description: &BoxDescription, j: INT) -> ApiResult<&JointInfo> {
@@ -77,5 +78,31 @@ pub(crate) fn register<T: Variant + Clone>(engine: &mut Engine, of: fn(&T) -> &B
                 let (i, k) = (joint(i, d.n_joints())?, joint(k, d.n_joints())?);
                 Ok(d.distance(i, k))
             },
+        )
+        // `ctx.nearest(from, among)`: the joints of `among` nearest to joint `from`, in their
+        // order (all of them when distances tie by the tie rule; `[]` for `[]`).
+        .register_fn(
+            "nearest",
+            move |c: &mut T, from: INT, among: Array| -> ApiResult<Array> {
+                let d = of(c);
+                let from = joint(from, d.n_joints())?;
+                let among = joints(&among, d.n_joints(), "ctx.nearest")?;
+                Ok(joint_array(nearest(d, from, &among)))
+            },
         );
+}
+
+/// The joints of `among` nearest to `from`, in their order, all of those tied for nearest: the
+/// expert heuristic's rule (docs/model.md §3), the minimum folded from +∞ as
+/// [`crate::strategy::Expert`] folds it.
+fn nearest(d: &BoxDescription, from: usize, among: &[usize]) -> Vec<usize> {
+    let best = among
+        .iter()
+        .map(|&j| d.distance(from, j))
+        .fold(f64::INFINITY, f64::min);
+    among
+        .iter()
+        .copied()
+        .filter(|&j| tied(d.distance(from, j), best))
+        .collect()
 }

@@ -12,7 +12,9 @@
 //!   for the strategy's lifetime, so read once);
 //! - `ctx.belief.P(args)` for the pure primitives of [`Primitive`] (`expected_kl`,
 //!   `expected_entropy_reduction`, `two_step_kl`, `entropy`, `predictive`, `observations`), each
-//!   the very Rust function the registered script method calls;
+//!   the registered script method's arithmetic (the one-step scores with the configuration's
+//!   cells found once per decision, the two-step ones for every joint at once, as the native
+//!   strategies find them);
 //! - `+`, `-`, `*`, `/` and unary `-`, with Rhai's own rules (integers checked, an integer with
 //!   a float promoted to a float, floats IEEE),
 //!
@@ -30,12 +32,11 @@
 
 use rhai::{ASTFlags, ASTNode, Expr, ImmutableString, Map, Stmt, AST, INT};
 
-use std::sync::Arc;
-
-use super::belief::{two_step_kl, ScriptBelief, SecondStep};
+use super::belief::SecondStep;
 use super::engine::ScriptLimits;
 use crate::belief::Belief;
 use crate::config::Config;
+use crate::strategy::{Lookahead, LookaheadRule};
 
 /// The belief primitives a kernel may call: pure, one native call each, returning a number.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,7 +53,8 @@ enum Primitive {
     Predictive,
     /// `b.observations(j)`: how many observations of `j` there are (an integer).
     Observations,
-    /// `b.two_step_kl(j, "mean")` or `(j, "max")`: [`super::belief::two_step_kl`].
+    /// `b.two_step_kl(j, "mean")` or `(j, "max")`: [`super::belief::two_step_kl`], every
+    /// joint's at once.
     TwoStepKl(SecondStep),
 }
 
@@ -88,12 +90,19 @@ impl Primitive {
         };
         let float = Value::Float;
         Some(match (self, joint) {
-            (Primitive::ExpectedKl, Some(j)) => float(belief.expected_kl(belief, j, config)),
+            // `b.expected_kl(j)` is `Belief::expected_kl(b, b, j)`: a sum over the joints of
+            // `KL(b ‖ b')`, all of them 0 but the stepped one's `0 + step`, and adding +0.0 to a
+            // sum changes no bit (nor can `0 + step` be −0.0), so it is the native maxce's
+            // `expected_kl(0.0)` of the step's sums, computed here from the cells of the
+            // configuration found once per decision, as the native strategy does.
+            (Primitive::ExpectedKl, Some(j)) => {
+                let cells = at.cells();
+                let now = belief.joint(j);
+                float(now.step_sums(now, |h| cells[h]).score().expected_kl(0.0))
+            }
             (Primitive::ExpectedEntropyReduction, Some(j)) => {
-                let space = belief.space();
-                float(crate::strategy::information_gain(belief, j, |h| {
-                    space.cell_index(h, config)
-                }))
+                let cells = at.cells();
+                float(crate::strategy::information_gain(belief, j, |h| cells[h]))
             }
             (Primitive::Entropy, None) => float(belief.entropy()),
             (Primitive::JointEntropy, Some(j)) => float(belief.joint_entropy(j)),
@@ -101,7 +110,7 @@ impl Primitive {
             (Primitive::Observations, Some(j)) => {
                 Value::Int(belief.joint(j).n_observations() as INT)
             }
-            (Primitive::TwoStepKl(second), Some(j)) => float(two_step_kl(at.shared(), j, second)),
+            (Primitive::TwoStepKl(second), Some(j)) => float(at.two_step(second)[j]),
             _ => return None,
         })
     }
@@ -123,15 +132,41 @@ impl Primitive {
 struct At<'a> {
     belief: &'a Belief,
     config: Config,
-    /// The belief as scripts hold it, made on first use (the look-ahead primitives take one).
-    shared: Option<ScriptBelief>,
+    /// Every hypothesis's cell at the configuration, found on first use.
+    cells: Vec<usize>,
+    /// Every joint's two-step score, by second step, found on first use.
+    two_step: Vec<(SecondStep, Vec<f64>)>,
 }
 
 impl At<'_> {
-    fn shared(&mut self) -> &ScriptBelief {
-        let (belief, config) = (self.belief, self.config);
-        self.shared
-            .get_or_insert_with(|| ScriptBelief::new(Arc::new(belief.clone()), config))
+    /// Every joint's `b.two_step_kl(j, second)`, all found at once by the native look-ahead
+    /// (`maxce2`, `maxce2_full`), whose arithmetic is that function's term for term
+    /// ([`crate::strategy::Lookahead`]; the script cross-check holds the two equal bit for bit).
+    fn two_step(&mut self, second: SecondStep) -> &[f64] {
+        let i = match self.two_step.iter().position(|(s, _)| *s == second) {
+            Some(i) => i,
+            None => {
+                let rule = match second {
+                    SecondStep::Mean => LookaheadRule::PseudoTwoStep,
+                    SecondStep::Max => LookaheadRule::FullTwoStep,
+                };
+                let mut scores = Vec::new();
+                Lookahead::new(rule).score_all(self.belief, self.config, &mut scores);
+                self.two_step.push((second, scores));
+                self.two_step.len() - 1
+            }
+        };
+        &self.two_step[i].1
+    }
+
+    /// Every hypothesis's cell at the configuration.
+    fn cells(&mut self) -> &[usize] {
+        if self.cells.is_empty() {
+            let space = self.belief.space();
+            self.cells
+                .extend((0..space.len()).map(|h| space.cell_index(h, self.config)));
+        }
+        &self.cells
     }
 }
 
@@ -258,9 +293,9 @@ impl Kernel {
             nodes: root.count(),
             root,
         };
-        let shadowed = ast.iter_functions().any(|f| {
-            kernel.root.names().iter().any(|&name| name == f.name)
-        });
+        let shadowed = ast
+            .iter_functions()
+            .any(|f| kernel.root.names().iter().any(|&name| name == f.name));
         (!shadowed).then_some(kernel)
     }
 
@@ -288,7 +323,8 @@ impl Kernel {
         let mut at = At {
             belief,
             config,
-            shared: None,
+            cells: Vec::new(),
+            two_step: Vec::new(),
         };
         (0..belief.n_joints())
             .map(|j| self.root.eval(&mut at, j as INT))
@@ -598,9 +634,18 @@ mod tests {
         };
         let cases = [
             // The last joint asks for joint 4, which the box does not have.
-            ("fn score(ctx, j) { ctx.belief.expected_kl(j + 1) }", "joint 4 does not exist"),
-            ("fn score(ctx, j) { ctx.belief.observations(j) / 0 }", "Division by zero"),
-            ("fn score(ctx, j) { ctx.belief.entropy(j) / 0.0 }", "for joint 0"),
+            (
+                "fn score(ctx, j) { ctx.belief.expected_kl(j + 1) }",
+                "joint 4 does not exist",
+            ),
+            (
+                "fn score(ctx, j) { ctx.belief.observations(j) / 0 }",
+                "Division by zero",
+            ),
+            (
+                "fn score(ctx, j) { ctx.belief.entropy(j) / 0.0 }",
+                "for joint 0",
+            ),
         ];
         for (i, (text, says)) in cases.iter().enumerate() {
             let path = write(dir.path(), i, text);

@@ -31,9 +31,11 @@
 //!
 //! Performance follows what was measured (an engine per thread is ~2× faster on 2 cores than one
 //! shared engine): each thread builds its [`rhai::Engine`] once and compiles each script once
-//! ([`engine`]); the primitives are coarse (a whole-belief KL, both
-//! outcomes of a step, a tie-broken argmax are one native call each); beliefs and outcomes are
-//! reference-counted, so creating and passing them copies pointers, not posteriors.
+//! ([`engine`]); a `fn score` that is one expression over pure belief primitives is evaluated by
+//! the host without the interpreter, bit for bit alike (`kernel`); the primitives are coarse (a
+//! whole-belief KL, both outcomes of a step, a two-step look-ahead, a tie-broken argmax are one
+//! native call each); beliefs and outcomes are reference-counted, so creating and passing them
+//! copies pointers, not posteriors.
 //!
 //! ```
 //! use lockbox::resolve;
