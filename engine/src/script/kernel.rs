@@ -293,9 +293,8 @@ impl Kernel {
             nodes: root.count(),
             root,
         };
-        let shadowed = ast
-            .iter_functions()
-            .any(|f| kernel.root.names().iter().any(|&name| name == f.name));
+        let names = kernel.root.names();
+        let shadowed = ast.iter_functions().any(|f| names.contains(&f.name));
         (!shadowed).then_some(kernel)
     }
 
