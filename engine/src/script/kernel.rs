@@ -132,8 +132,8 @@ impl Primitive {
 struct At<'a> {
     belief: &'a Belief,
     config: Config,
-    /// Every hypothesis's cell at the configuration, found on first use.
-    cells: Vec<usize>,
+    /// Every hypothesis's cell at the configuration, found on first use (the caller's buffer).
+    cells: &'a mut Vec<usize>,
     /// Every joint's two-step score, by second step, found on first use.
     two_step: Vec<(SecondStep, Vec<f64>)>,
 }
@@ -172,7 +172,7 @@ impl At<'_> {
 
 /// A number as Rhai holds it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum Value {
+enum Value {
     /// An `INT`.
     Int(INT),
     /// A `FLOAT`.
@@ -181,7 +181,7 @@ pub(crate) enum Value {
 
 impl Value {
     /// As a score: an integer converted to a float, as the host converts a returned integer.
-    pub fn as_f64(self) -> f64 {
+    fn as_f64(self) -> f64 {
         match self {
             Value::Int(i) => i as f64,
             Value::Float(x) => x,
@@ -316,18 +316,34 @@ impl Kernel {
         limits.max_operations >= needed
     }
 
-    /// Every joint's score on `belief` at `config`, joint 0 first; `None` if one of them is
-    /// something the interpreter would refuse.
-    pub fn score_all(&self, belief: &Belief, config: Config) -> Option<Vec<Value>> {
+    /// Every joint's score on `belief` at `config`, joint 0 first, appended to `out` (integers
+    /// converted to floats, as the host converts them); `false`, and `out` as it was, if one of
+    /// them is something the interpreter would refuse. `cells` is a buffer of the caller's.
+    pub fn score_all(
+        &self,
+        belief: &Belief,
+        config: Config,
+        cells: &mut Vec<usize>,
+        out: &mut Vec<f64>,
+    ) -> bool {
+        cells.clear();
         let mut at = At {
             belief,
             config,
-            cells: Vec::new(),
+            cells,
             two_step: Vec::new(),
         };
-        (0..belief.n_joints())
-            .map(|j| self.root.eval(&mut at, j as INT))
-            .collect()
+        let start = out.len();
+        for j in 0..belief.n_joints() {
+            match self.root.eval(&mut at, j as INT) {
+                Some(value) => out.push(value.as_f64()),
+                None => {
+                    out.truncate(start);
+                    return false;
+                }
+            }
+        }
+        true
     }
 }
 

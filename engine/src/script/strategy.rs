@@ -19,7 +19,7 @@ use super::context::{lock, Decision, ScriptContext, TrialState};
 use super::convert::{describe, number};
 use super::engine::{self, defined_functions, Script, ScriptLimits};
 use super::errors::{ScriptError, ScriptLoadError};
-use super::kernel::{Kernel, Value};
+use super::kernel::Kernel;
 use super::load::SCORE_ALL;
 use super::locate;
 use super::output::{Moment, MomentGuard};
@@ -63,6 +63,8 @@ pub struct ScriptStrategy {
     /// A score script's `fn score` as a native expression, its parameters bound, when it is
     /// one ([`super::kernel`]).
     kernel: Option<Kernel>,
+    /// The kernel's buffer of cells, kept across decisions.
+    cells: Vec<usize>,
 }
 
 impl ScriptStrategy {
@@ -111,6 +113,7 @@ impl ScriptStrategy {
             described: 0,
             history: Arc::new(Vec::new()),
             kernel,
+            cells: Vec::new(),
         })
     }
 
@@ -277,9 +280,9 @@ impl ScriptStrategy {
                 return Ok(choose_uniform(&untried, rng));
             }
         }
-        if let Some(values) = self.kernel_scores(ctx)? {
-            scores.extend_from_slice(&values);
-            return Ok(choose_max(&values, rng));
+        let start = scores.len();
+        if self.kernel_scores(ctx, scores)? {
+            return Ok(choose_max(&scores[start..], rng));
         }
         let script_ctx = self.context(ctx);
         let values = self.with_rng(rng, |s| s.call(&script_ctx, SCORE_ALL))?;
@@ -301,30 +304,30 @@ impl ScriptStrategy {
         Ok(choose_max(&values, rng))
     }
 
-    /// Every joint's score by the kernel, if the script has one, the limits leave it room and it
-    /// meets nothing the interpreter would refuse (`None`: interpret the decision instead).
-    fn kernel_scores(&self, ctx: &DecisionContext) -> Result<Option<Vec<f64>>, StrategyError> {
+    /// Every joint's score by the kernel, appended to `scores`, if the script has one, the
+    /// limits leave it room and it meets nothing the interpreter would refuse (`false`, and
+    /// `scores` as it was: interpret the decision instead).
+    fn kernel_scores(
+        &mut self,
+        ctx: &DecisionContext,
+        scores: &mut Vec<f64>,
+    ) -> Result<bool, StrategyError> {
         let Some(kernel) = &self.kernel else {
-            return Ok(None);
+            return Ok(false);
         };
-        if !kernel.fits(&self.limits, ctx.n_joints()) {
-            return Ok(None);
+        let start = scores.len();
+        if !kernel.fits(&self.limits, ctx.n_joints())
+            || !kernel.score_all(ctx.belief, ctx.config, &mut self.cells, scores)
+        {
+            return Ok(false);
         }
-        let Some(values) = kernel.score_all(ctx.belief, ctx.config) else {
-            return Ok(None);
-        };
-        values
-            .into_iter()
-            .enumerate()
-            .map(|(j, value)| {
-                let value = match value {
-                    Value::Int(i) => Dynamic::from(i),
-                    Value::Float(x) => Dynamic::from(x),
-                };
-                self.score_value(j, &value)
-            })
-            .collect::<Result<_, _>>()
-            .map(Some)
+        let bad = scores[start..].iter().position(|x| !x.is_finite());
+        if let Some(j) = bad {
+            let err = self.score_value(j, &Dynamic::from(scores[start + j]));
+            scores.truncate(start);
+            return err.map(|_| false);
+        }
+        Ok(true)
     }
 
     /// Joint `j`'s score as `fn score` returned it, which must be a finite number.
