@@ -524,6 +524,7 @@ mod tests {
     const KERNELS: &[&str] = &[
         "fn score(ctx, j) { ctx.belief.expected_kl(j) }",
         "fn score(ctx, j) { ctx.belief.expected_entropy_reduction(j) }",
+        "fn score(ctx, j) { (1.0 - ctx.belief.predictive(j)) * ctx.belief.expected_kl(j) }",
         "fn score(c, k) { return -c.belief.entropy(k) * 2 + c.belief.predictive(k) / 3.0; }",
         "fn params() { #{ w: 0.5 } }\nfn score(ctx, j) { ctx.belief.expected_kl(j) + ctx.params.w * ctx.belief.entropy() }",
         "fn params() { #{ w: 3 } }\nfn score(ctx, j) { ctx.belief.observations(j) * ctx.params.w - j / 2 + 1 }",
