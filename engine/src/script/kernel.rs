@@ -166,7 +166,7 @@ impl At<'_> {
             self.cells
                 .extend((0..space.len()).map(|h| space.cell_index(h, self.config)));
         }
-        &self.cells
+        self.cells.as_slice()
     }
 }
 
