@@ -3,10 +3,11 @@
 //!
 //! An acquisition function is most often a single expression — `ctx.belief.expected_kl(j)`,
 //! `ctx.belief.expected_entropy_reduction(j) + ctx.params.c * ctx.belief.entropy(j)`. Interpreted,
-//! each joint's score costs a script call, a property read and a method call, about a
-//! microsecond at N = 6, while the native primitive it calls costs some 40 ns: the interpreter,
-//! not the arithmetic, is then the whole price of a decision. When the script is loaded its
-//! `score` body is read once; if it is exactly one expression made of
+//! each joint's score costs a script call, a property read and a method call: about 2 µs a joint
+//! even for a constant score (`floor/interpreted` in benches/benches/script.rs), ten times the
+//! native primitive it calls, so the interpreter, not the arithmetic, is the price of a
+//! decision. When the script is loaded its `score` body is read once; if it is exactly one
+//! expression made of
 //!
 //! - number literals, the joint parameter `j`, and `ctx.params.NAME` (a number parameter, fixed
 //!   for the strategy's lifetime, so read once);
@@ -26,9 +27,10 @@
 //! A kernel cannot loop, allocate script data or print, and does a bounded amount of native
 //! work, so the sandbox's limits cannot stop it — but they must stop what they would have
 //! stopped: a kernel runs only when the operations limit is far above what the interpreter
-//! would count ([`Kernel::fits`]). A kernel never reports an error: on anything the
+//! would count ([`Kernel::fits`]). A kernel raises no error of its own: on anything the
 //! interpreter would refuse (a joint out of range, an integer overflow, a division by zero)
-//! it gives way and the decision is interpreted, which raises the positioned error.
+//! it gives way and the decision is interpreted, which raises the positioned error; a NaN or
+//! infinite score is refused by the host with the same message as an interpreted one.
 
 use rhai::{ASTFlags, ASTNode, Expr, ImmutableString, Map, Stmt, AST, INT};
 
