@@ -108,7 +108,7 @@ impl Primitive {
             }
             (Primitive::Entropy, None) => float(belief.entropy()),
             (Primitive::JointEntropy, Some(j)) => float(belief.joint_entropy(j)),
-            (Primitive::Predictive, Some(j)) => float(belief.predictive_locked(j, &config)),
+            (Primitive::Predictive, Some(j)) => float(belief.predictive_locked(j, config)),
             (Primitive::Observations, Some(j)) => {
                 Value::Int(belief.joint(j).n_observations() as INT)
             }
@@ -153,7 +153,7 @@ impl At<'_> {
                     SecondStep::Max => LookaheadRule::FullTwoStep,
                 };
                 let mut scores = Vec::new();
-                Lookahead::new(rule).score_all(self.belief, &self.config, &mut scores);
+                Lookahead::new(rule).score_all(self.belief, self.config, &mut scores);
                 self.two_step.push((second, scores));
                 self.two_step.len() - 1
             }
@@ -166,7 +166,7 @@ impl At<'_> {
         if self.cells.is_empty() {
             let space = self.belief.space();
             self.cells
-                .extend((0..space.len()).map(|h| space.cell_index(h, &self.config)));
+                .extend((0..space.len()).map(|h| space.cell_index(h, self.config)));
         }
         self.cells.as_slice()
     }
