@@ -38,6 +38,7 @@
 
 pub mod belief;
 pub mod bound;
+pub mod bridge;
 pub mod config;
 pub mod driver;
 pub mod experiment;
@@ -45,6 +46,8 @@ pub mod history;
 pub mod layout;
 pub mod location;
 pub mod metrics;
+pub mod recording;
+pub mod replay;
 pub mod resolve;
 pub mod rng;
 pub mod robot;

@@ -20,6 +20,12 @@ pub trait Robot {
 
     /// Approach joint `joint`, grasp it, try to move it to its other limit, release, retract.
     fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError>;
+
+    /// How long the last `actuate` took, in seconds, as the robot measured it; `None` for a
+    /// robot that does not say (the simulator). Recordings keep it beside the wall time.
+    fn last_action_seconds(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// Where a reset leaves the box, as the robot perceives it.
@@ -226,4 +232,10 @@ pub enum RobotError {
     /// The robot failed in a way that is not an observation (e.g. a real robot's fault).
     #[error("the robot failed: {0}")]
     Fault(String),
+    /// The run was asked to stop (Ctrl-C) between two actions; nothing failed.
+    #[error("stopped on request after {actions} actions")]
+    Stopped {
+        /// The actions done before the stop.
+        actions: usize,
+    },
 }

@@ -10,14 +10,14 @@ use std::path::{Path, PathBuf};
 const LAYERS: &[&[&str]] = &[
     &["config", "rng", "location", "tie", "toml_position"],
     &["history", "robot", "truth"],
-    &["layout", "belief"],
-    &["sim", "metrics"],
+    &["layout", "belief", "bridge"],
+    &["sim", "metrics", "recording"],
     &["strategy"],
     &["bound"],
     &["script"],
     &["resolve"],
     &["experiment"],
-    &["driver"],
+    &["driver", "replay"],
 ];
 
 /// Test-only fixtures, compiled only under `cfg(test)`; they may use anything.

@@ -1,0 +1,223 @@
+//! [`RemoteRobot`]: a robot on the other end of the protocol, behind the [`Robot`] seam.
+//!
+//! The robot reports positions; the engine turns them into configurations (each joint at the
+//! limit it is nearest to, [`JointInfo::is_open_at`]) and movements, exactly as the simulator
+//! does, so the trial cannot tell a served simulator from the one in process.
+
+use std::time::Duration;
+
+use super::link::{Address, Link};
+use super::protocol::{Actuated, Reply, Request, PROTOCOL_VERSION};
+use crate::config::Config;
+use crate::robot::{JointInfo, Observation, Robot, RobotError, Start};
+
+/// The per-call timeout when none is given: long enough for a real arm's slowest action
+/// (approach, grasp, push, release, retract) with room to spare.
+pub const DEFAULT_TIMEOUT: Duration = Duration::from_secs(60);
+
+/// The longest wait for the reply to `bye`.
+const BYE_TIMEOUT: Duration = Duration::from_secs(5);
+
+/// A robot reached over the protocol.
+pub struct RemoteRobot {
+    link: Link,
+    timeout: Duration,
+    robot: String,
+    joints: Vec<JointInfo>,
+    next_id: u64,
+    /// Where the joints are, as last reported (the "before" of the next action).
+    positions: Vec<f64>,
+    last_seconds: Option<f64>,
+    closed: bool,
+}
+
+impl RemoteRobot {
+    /// Connects to the robot at `address` and shakes hands; `timeout` bounds every call.
+    pub fn connect(address: &Address, timeout: Duration) -> Result<RemoteRobot, RobotError> {
+        let link = Link::open(address, timeout).map_err(RobotError::Fault)?;
+        let mut remote = RemoteRobot {
+            link,
+            timeout,
+            robot: String::new(),
+            joints: Vec::new(),
+            next_id: 0,
+            positions: Vec::new(),
+            last_seconds: None,
+            closed: false,
+        };
+        match remote.call(Request::Hello {
+            protocol: PROTOCOL_VERSION,
+        })? {
+            Reply::Hello { robot, joints, .. } => {
+                remote.robot = robot;
+                remote.joints = joints;
+            }
+            other => unreachable!("parse returns the expected reply, not {other:?}"),
+        }
+        Ok(remote)
+    }
+
+    /// The robot's name, from its `hello`.
+    pub fn name(&self) -> &str {
+        &self.robot
+    }
+
+    /// Where the robot is.
+    pub fn address(&self) -> &Address {
+        self.link.address()
+    }
+
+    /// Ends the session with `bye` (also done, best effort, when the robot is dropped).
+    pub fn close(mut self) -> Result<(), RobotError> {
+        self.bye()
+    }
+
+    fn bye(&mut self) -> Result<(), RobotError> {
+        if std::mem::replace(&mut self.closed, true) {
+            return Ok(());
+        }
+        // A goodbye is not worth a real arm's full timeout.
+        self.timeout = self.timeout.min(BYE_TIMEOUT);
+        self.call(Request::Bye).map(|_| ())
+    }
+
+    /// Sends `request` and waits for its reply; an `error` reply is a fault with its message.
+    fn call(&mut self, request: Request) -> Result<Reply, RobotError> {
+        let id = self.next_id;
+        self.next_id += 1;
+        let kind = request.kind();
+        let doing = match &request {
+            Request::Actuate { joint } => format!("waiting for request {id} (actuate joint {joint})"),
+            _ => format!("waiting for request {id} ({kind})"),
+        };
+        self.link
+            .send(&request.to_line(id))
+            .map_err(RobotError::Fault)?;
+        let line = self
+            .link
+            .receive(self.timeout, &doing)
+            .map_err(RobotError::Fault)?;
+        let address = self.link.address().to_string();
+        match Reply::parse(&line, id, kind) {
+            Ok(Reply::Error { message }) => Err(RobotError::Fault(format!(
+                "{address}: the robot refused request {id} ({kind}): {message}"
+            ))),
+            Ok(reply) => Ok(reply),
+            Err(e) => Err(RobotError::Fault(format!("{address}: {e}"))),
+        }
+    }
+
+    /// Checks a reported position list: one finite number per joint.
+    fn check_positions(&self, positions: &[f64], what: &str) -> Result<(), RobotError> {
+        if positions.len() != self.joints.len() {
+            return Err(RobotError::Fault(format!(
+                "{}: the {what} reply has {} positions, but the robot described {} joints",
+                self.link.address(),
+                positions.len(),
+                self.joints.len()
+            )));
+        }
+        Ok(())
+    }
+
+    fn config_at(&self, positions: &[f64]) -> Config {
+        Config::from_open(
+            self.joints
+                .iter()
+                .zip(positions)
+                .map(|(j, &q)| j.is_open_at(q)),
+        )
+    }
+}
+
+impl Robot for RemoteRobot {
+    fn describe(&self) -> Vec<JointInfo> {
+        self.joints.clone()
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<Start, RobotError> {
+        let Reply::Reset { positions } = self.call(Request::Reset { seed })? else {
+            unreachable!("parse returns the expected reply")
+        };
+        self.check_positions(&positions, "reset")?;
+        self.positions = positions.clone();
+        self.last_seconds = None;
+        Ok(Start {
+            config: self.config_at(&positions),
+            positions,
+        })
+    }
+
+    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+        let n_joints = self.joints.len();
+        if joint >= n_joints {
+            return Err(RobotError::NoSuchJoint { joint, n_joints });
+        }
+        if self.positions.is_empty() {
+            return Err(RobotError::Fault(format!(
+                "{}: actuate before reset; reset the robot first",
+                self.link.address()
+            )));
+        }
+        let Reply::Actuate(reply) = self.call(Request::Actuate { joint })? else {
+            unreachable!("parse returns the expected reply")
+        };
+        let Actuated {
+            joint: echoed,
+            locked,
+            positions,
+            failed_phase,
+            seconds,
+        } = reply;
+        let address = self.link.address();
+        if echoed != joint {
+            return Err(RobotError::Fault(format!(
+                "{address}: asked to actuate joint {joint}, the robot replied for joint {echoed}"
+            )));
+        }
+        self.check_positions(&positions, "actuate")?;
+        match (locked, failed_phase) {
+            (Some(_), Some(phase)) => {
+                return Err(RobotError::Fault(format!(
+                    "{address}: the actuate reply for joint {joint} says both `locked` and that phase {phase} failed; a failed action perceives nothing (send \"locked\": null)"
+                )))
+            }
+            (None, None) => {
+                return Err(RobotError::Fault(format!(
+                    "{address}: the actuate reply for joint {joint} has `locked` null but no `failed_phase`; say which phase failed, or whether the joint was locked"
+                )))
+            }
+            _ => {}
+        }
+        if seconds < 0.0 {
+            return Err(RobotError::Fault(format!(
+                "{address}: the actuate reply for joint {joint} says it took {seconds} s; durations are ≥ 0"
+            )));
+        }
+        let positions_before = std::mem::replace(&mut self.positions, positions.clone());
+        let distance = (positions[joint] - positions_before[joint]).abs();
+        self.last_seconds = Some(seconds);
+        Ok(Observation {
+            joint,
+            config_before: self.config_at(&positions_before),
+            config_after: self.config_at(&positions),
+            positions_before,
+            positions_after: positions,
+            perceived_locked: locked,
+            moved: distance > 0.0,
+            distance,
+            failed_phase,
+        })
+    }
+
+    fn last_action_seconds(&self) -> Option<f64> {
+        self.last_seconds
+    }
+}
+
+impl Drop for RemoteRobot {
+    fn drop(&mut self) {
+        // Best effort: a broken link refuses at once, a working one says goodbye.
+        let _ = self.bye();
+    }
+}

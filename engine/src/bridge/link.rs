@@ -1,0 +1,316 @@
+//! The line channel to a robot: a TCP connection or a child process's stdin/stdout, with a
+//! per-call timeout.
+//!
+//! Both are read the same way: a thread reads lines (at most [`MAX_LINE_BYTES`] each) into a
+//! channel, so that waiting for a reply is a `recv_timeout` whichever the transport. After a
+//! timeout or a lost connection the link is broken for good: a late reply would otherwise be
+//! taken for the answer to the next request.
+
+use std::io::{self, BufRead, BufReader, Read, Write};
+use std::net::{TcpStream, ToSocketAddrs};
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
+use std::thread;
+use std::time::{Duration, Instant};
+
+use super::protocol::{quote, MAX_LINE_BYTES};
+
+/// Where a robot is: `tcp://HOST:PORT`, or `exec:COMMAND ARGS` (a program started by the
+/// engine, speaking on its stdin and stdout).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Address {
+    /// A server listening on `host:port`.
+    Tcp(String),
+    /// A program and its arguments.
+    Exec(Vec<String>),
+}
+
+impl Address {
+    /// Reads `tcp://HOST:PORT` or `exec:COMMAND ARGS` (arguments split at spaces; `'…'` or
+    /// `"…"` keep spaces in one argument).
+    pub fn parse(text: &str) -> Result<Address, String> {
+        let text = text.trim();
+        if let Some(rest) = text.strip_prefix("tcp://") {
+            let (host, port) = rest.rsplit_once(':').unwrap_or((rest, ""));
+            if host.is_empty() || port.parse::<u16>().is_err() {
+                return Err(format!(
+                    "robot address {text:?}: write tcp://HOST:PORT, e.g. tcp://127.0.0.1:5555"
+                ));
+            }
+            Ok(Address::Tcp(rest.to_string()))
+        } else if let Some(rest) = text.strip_prefix("exec:") {
+            let words = split_words(rest).map_err(|e| format!("robot address {text:?}: {e}"))?;
+            if words.is_empty() {
+                return Err(format!(
+                    "robot address {text:?}: name a program after exec:, e.g. \"exec:python3 adapters/python/lockbox_robot.py\""
+                ));
+            }
+            Ok(Address::Exec(words))
+        } else {
+            Err(format!(
+                "robot address {text:?}: write tcp://HOST:PORT or \"exec:COMMAND ARGS\""
+            ))
+        }
+    }
+}
+
+impl std::fmt::Display for Address {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Address::Tcp(at) => write!(f, "tcp://{at}"),
+            Address::Exec(words) => write!(f, "exec:{}", words.join(" ")),
+        }
+    }
+}
+
+/// Splits a command line at spaces, quotes keeping spaces inside one word.
+fn split_words(text: &str) -> Result<Vec<String>, String> {
+    let mut words = Vec::new();
+    let mut word: Option<String> = None;
+    let mut quote: Option<char> = None;
+    for c in text.chars() {
+        match (quote, c) {
+            (Some(q), c) if c == q => quote = None,
+            (Some(_), c) => word.get_or_insert_with(String::new).push(c),
+            (None, '\'' | '"') => {
+                quote = Some(c);
+                word.get_or_insert_with(String::new);
+            }
+            (None, c) if c.is_whitespace() => words.extend(word.take()),
+            (None, c) => word.get_or_insert_with(String::new).push(c),
+        }
+    }
+    if let Some(q) = quote {
+        return Err(format!("the quote {q} is not closed"));
+    }
+    words.extend(word);
+    Ok(words)
+}
+
+/// What the reading thread hands over.
+type Received = Result<Option<String>, String>;
+
+/// An open line channel to a robot.
+pub struct Link {
+    address: Address,
+    writer: Option<Box<dyn Write + Send>>,
+    lines: Receiver<Received>,
+    child: Option<Child>,
+    broken: Option<String>,
+}
+
+impl Link {
+    /// Connects to (or starts) the robot at `address`, waiting at most `timeout` for a TCP
+    /// connection.
+    pub fn open(address: &Address, timeout: Duration) -> Result<Link, String> {
+        let (writer, reader, child): (Box<dyn Write + Send>, Box<dyn Read + Send>, _) =
+            match address {
+                Address::Tcp(at) => {
+                    let stream = connect(at, timeout)?;
+                    let reader = stream
+                        .try_clone()
+                        .map_err(|e| format!("{address}: cannot read the connection: {e}"))?;
+                    (Box::new(stream), Box::new(reader), None)
+                }
+                Address::Exec(words) => {
+                    let mut command = Command::new(&words[0]);
+                    command
+                        .args(&words[1..])
+                        .stdin(Stdio::piped())
+                        .stdout(Stdio::piped())
+                        .stderr(Stdio::inherit());
+                    // Its own process group: a Ctrl-C at the terminal goes to the engine, which
+                    // ends the session cleanly, and not straight to the robot mid-action.
+                    #[cfg(unix)]
+                    std::os::unix::process::CommandExt::process_group(&mut command, 0);
+                    let mut child = command.spawn().map_err(|e| {
+                        format!("{address}: cannot start {:?}: {e}", words[0])
+                    })?;
+                    let stdin = child.stdin.take().expect("piped stdin");
+                    let stdout = child.stdout.take().expect("piped stdout");
+                    (Box::new(stdin), Box::new(stdout), Some(child))
+                }
+            };
+        let (send, lines) = mpsc::channel();
+        thread::spawn(move || {
+            let mut reader = BufReader::new(reader);
+            loop {
+                let line = read_line(&mut reader);
+                let end = !matches!(line, Ok(Some(_)));
+                if send.send(line).is_err() || end {
+                    return;
+                }
+            }
+        });
+        Ok(Link {
+            address: address.clone(),
+            writer: Some(writer),
+            lines,
+            child,
+            broken: None,
+        })
+    }
+
+    /// The address, for messages.
+    pub fn address(&self) -> &Address {
+        &self.address
+    }
+
+    /// Sends one line (a newline is added).
+    pub fn send(&mut self, line: &str) -> Result<(), String> {
+        if let Some(why) = &self.broken {
+            return Err(why.clone());
+        }
+        let writer = self.writer.as_mut().expect("open until dropped");
+        let sent = writer
+            .write_all(line.as_bytes())
+            .and_then(|()| writer.write_all(b"\n"))
+            .and_then(|()| writer.flush());
+        sent.map_err(|e| self.break_with(format!("the connection is lost ({e})")))
+    }
+
+    /// The next line, waiting at most `timeout`; `what` names the awaited reply in errors.
+    pub fn receive(&mut self, timeout: Duration, what: &str) -> Result<String, String> {
+        if let Some(why) = &self.broken {
+            return Err(why.clone());
+        }
+        let received = match self.lines.recv_timeout(timeout) {
+            Ok(Ok(Some(line))) => return Ok(line),
+            Ok(Ok(None)) | Err(RecvTimeoutError::Disconnected) => {
+                let ended = self.exit_status().map_or(String::new(), |s| format!("; {s}"));
+                format!("the robot closed the connection while {what}{ended}")
+            }
+            Ok(Err(e)) => format!("the connection failed while {what}: {e}"),
+            Err(RecvTimeoutError::Timeout) => format!(
+                "no reply within {} s while {what} (the per-call timeout; raise it with --robot-timeout or `robot_timeout`)",
+                timeout.as_secs_f64()
+            ),
+        };
+        Err(self.break_with(received))
+    }
+
+    fn break_with(&mut self, why: String) -> String {
+        let why = format!("{}: {why}", self.address);
+        self.broken = Some(format!("{why} (the session is over)"));
+        why
+    }
+
+    /// How the child ended, if it has.
+    fn exit_status(&mut self) -> Option<String> {
+        let child = self.child.as_mut()?;
+        // The pipe closes a moment before the process is reaped.
+        let until = Instant::now() + Duration::from_millis(500);
+        while Instant::now() < until {
+            if let Ok(Some(status)) = child.try_wait() {
+                return Some(format!("the program exited with {status}"));
+            }
+            thread::sleep(Duration::from_millis(10));
+        }
+        None
+    }
+}
+
+impl Drop for Link {
+    /// Closes the channel; a child gets a moment to exit on its own, then is killed.
+    fn drop(&mut self) {
+        drop(self.writer.take());
+        if let Some(mut child) = self.child.take() {
+            let until = Instant::now() + Duration::from_secs(2);
+            while Instant::now() < until {
+                if let Ok(Some(_)) = child.try_wait() {
+                    return;
+                }
+                thread::sleep(Duration::from_millis(10));
+            }
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+    }
+}
+
+fn connect(at: &str, timeout: Duration) -> Result<TcpStream, String> {
+    let addresses: Vec<_> = at
+        .to_socket_addrs()
+        .map_err(|e| format!("tcp://{at}: cannot resolve the address: {e}"))?
+        .collect();
+    let mut last = None;
+    for address in addresses {
+        match TcpStream::connect_timeout(&address, timeout) {
+            Ok(stream) => {
+                // One small line per message: send it now, not after 40 ms.
+                let _ = stream.set_nodelay(true);
+                return Ok(stream);
+            }
+            Err(e) => last = Some(e),
+        }
+    }
+    Err(match last {
+        Some(e) => format!("tcp://{at}: cannot connect: {e} (is the robot's server running?)"),
+        None => format!("tcp://{at}: the address resolves to nothing"),
+    })
+}
+
+/// One line without its end, `None` at the end of the stream; a line longer than
+/// [`MAX_LINE_BYTES`] or not UTF-8 is an error naming its start.
+pub fn read_line(reader: &mut impl BufRead) -> Received {
+    let mut bytes = Vec::new();
+    let read = reader
+        .take(MAX_LINE_BYTES as u64 + 1)
+        .read_until(b'\n', &mut bytes)
+        .map_err(|e: io::Error| e.to_string())?;
+    if read == 0 {
+        return Ok(None);
+    }
+    if bytes.len() > MAX_LINE_BYTES {
+        let start = String::from_utf8_lossy(&bytes[..80]).to_string();
+        return Err(format!(
+            "a line longer than {MAX_LINE_BYTES} bytes: received {}",
+            quote(&start)
+        ));
+    }
+    while matches!(bytes.last(), Some(b'\n' | b'\r')) {
+        bytes.pop();
+    }
+    String::from_utf8(bytes).map(Some).map_err(|e| {
+        let start = String::from_utf8_lossy(e.as_bytes()).to_string();
+        format!("a line that is not UTF-8: received {}", quote(&start))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_addresses() {
+        assert_eq!(
+            Address::parse("tcp://127.0.0.1:5555"),
+            Ok(Address::Tcp("127.0.0.1:5555".into()))
+        );
+        assert_eq!(
+            Address::parse("exec:python3 'my adapter.py' --fake"),
+            Ok(Address::Exec(vec![
+                "python3".into(),
+                "my adapter.py".into(),
+                "--fake".into()
+            ]))
+        );
+        assert!(Address::parse("tcp://host").unwrap_err().contains("tcp://HOST:PORT"));
+        assert!(Address::parse("exec:  ").unwrap_err().contains("name a program"));
+        assert!(Address::parse("exec:a 'b").unwrap_err().contains("not closed"));
+        assert!(Address::parse("robot.local:5").is_err());
+    }
+
+    #[test]
+    fn reads_lines_with_a_limit() {
+        let mut input = io::Cursor::new(b"one\r\ntwo\nthree".to_vec());
+        assert_eq!(read_line(&mut input), Ok(Some("one".into())));
+        assert_eq!(read_line(&mut input), Ok(Some("two".into())));
+        assert_eq!(read_line(&mut input), Ok(Some("three".into())));
+        assert_eq!(read_line(&mut input), Ok(None));
+        let mut long = io::Cursor::new(vec![b'x'; MAX_LINE_BYTES + 10]);
+        assert!(read_line(&mut long).unwrap_err().contains("longer than"));
+        let mut bad = io::Cursor::new(b"\xff\xfe\n".to_vec());
+        assert!(read_line(&mut bad).unwrap_err().contains("not UTF-8"));
+    }
+}

@@ -1,0 +1,676 @@
+//! Recordings: every trial against a robot writes what happened as it goes, one JSON line per
+//! event, so that a crash, a dropped connection or a Ctrl-C keeps everything done so far and
+//! `lockbox replay` can recompute the belief and every metric from it.
+//!
+//! A recording is a header line (the robot, its description and the trial's settings) then one
+//! line per reset, action, fault or stop, and an `end` line when the trial is over
+//! (docs/robot-protocol.md, "Recordings"). [`Recorder`] wraps any [`Robot`] and writes them;
+//! [`Recording::load`] reads them back and [`ReplayRobot`] plays them to a trial again.
+
+use std::fs::File;
+use std::io::{BufRead, BufReader, LineWriter, Write};
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+use thiserror::Error;
+
+use crate::bridge::protocol::{joint_from_json, joint_to_json};
+use crate::config::Config;
+use crate::robot::{JointInfo, Observation, Phase, Robot, RobotError, Start};
+
+/// The recording format's version, the header's `recording` field.
+pub const RECORDING_VERSION: u64 = 1;
+
+/// Why a recording could not be written or read.
+#[derive(Debug, Error)]
+pub enum RecordingError {
+    /// The file could not be created, written or read.
+    #[error("{path}: {cause}")]
+    Io {
+        /// The recording.
+        path: String,
+        /// The operating system's reason.
+        cause: std::io::Error,
+    },
+    /// A line is not what a recording holds.
+    #[error("{path}:{line}: {message}")]
+    Invalid {
+        /// The recording.
+        path: String,
+        /// 1-based line.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// The settings of the recorded trial: what a replay needs to recompute it, and the names its
+/// results rows carry.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrialInfo {
+    /// The lockbox's name in results (the layout's, or the robot's without a layout).
+    pub lockbox: String,
+    /// Its family in results.
+    pub family: String,
+    /// The layout file the robot was checked against, if one was given (its truth measures).
+    pub layout: Option<String>,
+    /// The prior as given: a built-in name or a script path.
+    pub prior: String,
+    /// The prior script's parameters.
+    pub prior_params: Map<String, Value>,
+    /// The prior's label in results.
+    pub prior_label: String,
+    /// The strategy's label in results.
+    pub strategy: String,
+    /// `strategy` or `bound`.
+    pub role: lockbox_results::Role,
+    /// The goal joints.
+    pub goals: Vec<usize>,
+    /// Actions the trial was to take.
+    pub steps: usize,
+    /// α = β of the cells' Beta prior.
+    pub alpha: f64,
+    /// The robot's seed (sent with `reset`).
+    pub sim_seed: u64,
+    /// The strategy's seed.
+    pub seed: u64,
+    /// The trial's index in its sweep (0 for `lockbox run`).
+    pub trial: usize,
+}
+
+/// The first line of a recording.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Header {
+    /// Where the robot was (`tcp://…`, `exec:…`, or `in-process`).
+    pub robot: String,
+    /// The robot's own name (from its `hello`).
+    pub robot_name: String,
+    /// The robot's description.
+    pub joints: Vec<JointInfo>,
+    /// The trial's settings.
+    pub trial: TrialInfo,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawHeader {
+    recording: u64,
+    robot: String,
+    robot_name: String,
+    joints: Vec<Value>,
+    trial: TrialInfo,
+}
+
+/// One line after the header.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "event", rename_all = "lowercase", deny_unknown_fields)]
+pub enum Event {
+    /// The robot was reset.
+    Reset {
+        /// The seed sent.
+        seed: Option<u64>,
+        /// The starting configuration, joint 0 first (`1` = open).
+        config: String,
+        /// The starting positions.
+        positions: Vec<f64>,
+        /// Seconds the reset took, measured by the engine.
+        wall_seconds: f64,
+    },
+    /// One action and what the robot perceived.
+    Actuate {
+        /// Actions before this one.
+        step: usize,
+        /// The joint actuated.
+        joint: usize,
+        /// Perceived locked or free; `null` when a phase failed.
+        locked: Option<bool>,
+        /// The phase that failed, if one did.
+        failed_phase: Option<String>,
+        /// Whether the joint's position changed.
+        moved: bool,
+        /// How far it moved.
+        distance: f64,
+        /// The configuration before, joint 0 first.
+        config_before: String,
+        /// The configuration after.
+        config_after: String,
+        /// Every position before.
+        positions_before: Vec<f64>,
+        /// Every position after.
+        positions_after: Vec<f64>,
+        /// Seconds the action took as the robot measured it (`null` if it does not say).
+        seconds: Option<f64>,
+        /// Seconds the call took, measured by the engine (round trip included).
+        wall_seconds: f64,
+    },
+    /// The robot failed (a fault, a timeout, a lost connection): the trial stops here.
+    Fault {
+        /// Actions done before the fault.
+        step: usize,
+        /// What happened.
+        message: String,
+    },
+    /// The run was stopped on request (Ctrl-C) before this step.
+    Stopped {
+        /// Actions done.
+        step: usize,
+    },
+    /// The trial is over.
+    End {
+        /// Actions done.
+        actions: usize,
+        /// Why it ended early, if it did.
+        error: Option<String>,
+    },
+}
+
+/// A robot whose every reset and action is written to a recording as it happens.
+pub struct Recorder<'r> {
+    robot: &'r mut dyn Robot,
+    out: LineWriter<File>,
+    path: String,
+    n: usize,
+    actions: usize,
+    stop: Option<&'r AtomicBool>,
+    ended: bool,
+}
+
+impl<'r> Recorder<'r> {
+    /// Creates the recording at `path` (replacing one there) and writes its header.
+    pub fn create(
+        path: &Path,
+        robot: &'r mut dyn Robot,
+        address: &str,
+        robot_name: &str,
+        trial: &TrialInfo,
+    ) -> Result<Recorder<'r>, RecordingError> {
+        let shown = path.display().to_string();
+        let file = File::create(path).map_err(|cause| RecordingError::Io {
+            path: shown.clone(),
+            cause,
+        })?;
+        let joints = robot.describe();
+        let header = RawHeader {
+            recording: RECORDING_VERSION,
+            robot: address.to_string(),
+            robot_name: robot_name.to_string(),
+            joints: joints.iter().map(joint_to_json).collect(),
+            trial: trial.clone(),
+        };
+        let mut recorder = Recorder {
+            n: joints.len(),
+            robot,
+            out: LineWriter::new(file),
+            path: shown,
+            actions: 0,
+            stop: None,
+            ended: false,
+        };
+        let line = serde_json::to_string(&header).expect("a header is JSON");
+        recorder.write(&line)?;
+        Ok(recorder)
+    }
+
+    /// This recorder, refusing further actions once `stop` is set (the action under way, if
+    /// any, finishes and is recorded first).
+    pub fn with_stop(mut self, stop: &'r AtomicBool) -> Recorder<'r> {
+        self.stop = Some(stop);
+        self
+    }
+
+    /// Actions recorded so far.
+    pub fn actions(&self) -> usize {
+        self.actions
+    }
+
+    /// Writes the `end` line: the trial finished, or stopped with `error`.
+    pub fn finish(mut self, error: Option<&str>) -> Result<(), RecordingError> {
+        self.ended = true;
+        let event = Event::End {
+            actions: self.actions,
+            error: error.map(str::to_string),
+        };
+        self.event(&event)
+    }
+
+    fn event(&mut self, event: &Event) -> Result<(), RecordingError> {
+        let line = serde_json::to_string(event).expect("an event is JSON");
+        self.write(&line)
+    }
+
+    fn write(&mut self, line: &str) -> Result<(), RecordingError> {
+        // A LineWriter hands each complete line to the file at once: a crash loses nothing
+        // written before it.
+        writeln!(self.out, "{line}").map_err(|cause| RecordingError::Io {
+            path: self.path.clone(),
+            cause,
+        })
+    }
+
+    /// An event the trial cannot go on without: a recording that cannot be written stops it.
+    fn record(&mut self, event: &Event) -> Result<(), RobotError> {
+        self.event(event)
+            .map_err(|e| RobotError::Fault(format!("cannot write the recording: {e}")))
+    }
+
+    fn fault(&mut self, error: RobotError) -> RobotError {
+        let event = Event::Fault {
+            step: self.actions,
+            message: error.to_string(),
+        };
+        match self.record(&event) {
+            Ok(()) => error,
+            Err(unwritten) => unwritten,
+        }
+    }
+}
+
+/// A configuration as a recording writes it: `0`/`1` per joint, joint 0 first.
+pub fn config_bits(config: Config, n: usize) -> String {
+    (0..n)
+        .map(|j| if config.is_open(j) { '1' } else { '0' })
+        .collect()
+}
+
+fn config_from_bits(bits: &str, n: usize) -> Result<Config, String> {
+    if bits.len() != n || bits.chars().any(|c| c != '0' && c != '1') {
+        return Err(format!(
+            "configuration {bits:?} is not {n} characters 0 or 1 (one per joint)"
+        ));
+    }
+    Ok(Config::from_open(bits.chars().map(|c| c == '1')))
+}
+
+impl Robot for Recorder<'_> {
+    fn describe(&self) -> Vec<JointInfo> {
+        self.robot.describe()
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<Start, RobotError> {
+        let started = Instant::now();
+        let start = self.robot.reset(seed).map_err(|e| self.fault(e))?;
+        self.record(&Event::Reset {
+            seed,
+            config: config_bits(start.config, self.n),
+            positions: start.positions.clone(),
+            wall_seconds: started.elapsed().as_secs_f64(),
+        })?;
+        Ok(start)
+    }
+
+    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+        if self.stop.is_some_and(|s| s.load(Ordering::SeqCst)) {
+            self.record(&Event::Stopped { step: self.actions })?;
+            return Err(RobotError::Stopped {
+                actions: self.actions,
+            });
+        }
+        let started = Instant::now();
+        let obs = self.robot.actuate(joint).map_err(|e| self.fault(e))?;
+        let wall_seconds = started.elapsed().as_secs_f64();
+        self.record(&Event::Actuate {
+            step: self.actions,
+            joint,
+            locked: obs.perceived_locked,
+            failed_phase: obs.failed_phase.map(|p| p.name().to_string()),
+            moved: obs.moved,
+            distance: obs.distance,
+            config_before: config_bits(obs.config_before, self.n),
+            config_after: config_bits(obs.config_after, self.n),
+            positions_before: obs.positions_before.clone(),
+            positions_after: obs.positions_after.clone(),
+            seconds: self.robot.last_action_seconds(),
+            wall_seconds,
+        })?;
+        self.actions += 1;
+        Ok(obs)
+    }
+
+    fn last_action_seconds(&self) -> Option<f64> {
+        self.robot.last_action_seconds()
+    }
+}
+
+impl Drop for Recorder<'_> {
+    /// A recorder dropped without [`Recorder::finish`] (an error on the way out) still says
+    /// where it ended.
+    fn drop(&mut self) {
+        if !self.ended {
+            let event = Event::End {
+                actions: self.actions,
+                error: Some("the trial did not finish".into()),
+            };
+            let _ = self.event(&event);
+        }
+    }
+}
+
+/// A recording, read back.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Recording {
+    /// Its header.
+    pub header: Header,
+    /// The reset, if the trial got that far.
+    pub start: Option<Start>,
+    /// Every recorded action, in order.
+    pub actions: Vec<Observation>,
+    /// Why the trial stopped early, if it did (a fault, a stop, an error; `None` for a trial
+    /// that ended normally or a recording cut off by a crash).
+    pub stopped: Option<String>,
+    /// Whether the recording has its `end` line (a crash leaves none).
+    pub ended: bool,
+}
+
+impl Recording {
+    /// Reads the recording at `path`; a bad line is an error naming it.
+    pub fn load(path: &Path) -> Result<Recording, RecordingError> {
+        let shown = path.display().to_string();
+        let io = |cause| RecordingError::Io {
+            path: shown.clone(),
+            cause,
+        };
+        let file = File::open(path).map_err(io)?;
+        let invalid = |line: usize, message: String| RecordingError::Invalid {
+            path: shown.clone(),
+            line,
+            message,
+        };
+        let mut lines = BufReader::new(file).lines();
+        let first = lines
+            .next()
+            .transpose()
+            .map_err(io)?
+            .ok_or_else(|| invalid(1, "the file is empty; a recording starts with its header".into()))?;
+        let raw: RawHeader = serde_json::from_str(&first)
+            .map_err(|e| invalid(1, format!("not a recording header: {e}")))?;
+        if raw.recording != RECORDING_VERSION {
+            return Err(invalid(
+                1,
+                format!(
+                    "recording format {} is not the {RECORDING_VERSION} this engine reads",
+                    raw.recording
+                ),
+            ));
+        }
+        let joints = raw
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(j, v)| joint_from_json(v, &format!("joint {j}")))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| invalid(1, e))?;
+        let n = joints.len();
+        let mut recording = Recording {
+            header: Header {
+                robot: raw.robot,
+                robot_name: raw.robot_name,
+                joints,
+                trial: raw.trial,
+            },
+            start: None,
+            actions: Vec::new(),
+            stopped: None,
+            ended: false,
+        };
+        for (index, line) in lines.enumerate() {
+            let number = index + 2;
+            let line = line.map_err(io)?;
+            if line.trim().is_empty() {
+                continue;
+            }
+            if recording.ended {
+                return Err(invalid(number, "a line after the `end` line".into()));
+            }
+            let event: Event = serde_json::from_str(&line)
+                .map_err(|e| invalid(number, format!("not a recording event: {e}")))?;
+            recording
+                .add(event, n)
+                .map_err(|message| invalid(number, message))?;
+        }
+        Ok(recording)
+    }
+
+    fn add(&mut self, event: Event, n: usize) -> Result<(), String> {
+        let positions = |p: &[f64], what: &str| {
+            if p.len() == n {
+                Ok(())
+            } else {
+                Err(format!("{what}: {} positions for {n} joints", p.len()))
+            }
+        };
+        match event {
+            Event::Reset {
+                config, positions: p, ..
+            } => {
+                if self.start.is_some() {
+                    return Err("a second reset; a recording holds one trial".into());
+                }
+                positions(&p, "reset")?;
+                self.start = Some(Start {
+                    config: config_from_bits(&config, n)?,
+                    positions: p,
+                });
+            }
+            Event::Actuate {
+                step,
+                joint,
+                locked,
+                failed_phase,
+                moved,
+                distance,
+                config_before,
+                config_after,
+                positions_before,
+                positions_after,
+                ..
+            } => {
+                if self.start.is_none() {
+                    return Err("an action before the reset".into());
+                }
+                if step != self.actions.len() {
+                    return Err(format!(
+                        "action of step {step} where step {} comes next",
+                        self.actions.len()
+                    ));
+                }
+                if joint >= n {
+                    return Err(format!("joint {joint} of a robot with {n} joints"));
+                }
+                positions(&positions_before, "positions_before")?;
+                positions(&positions_after, "positions_after")?;
+                let failed_phase = failed_phase
+                    .map(|name| {
+                        Phase::ALL
+                            .into_iter()
+                            .find(|p| p.name() == name)
+                            .ok_or_else(|| format!("{name:?} is not a phase"))
+                    })
+                    .transpose()?;
+                self.actions.push(Observation {
+                    joint,
+                    config_before: config_from_bits(&config_before, n)?,
+                    config_after: config_from_bits(&config_after, n)?,
+                    positions_before,
+                    positions_after,
+                    perceived_locked: locked,
+                    moved,
+                    distance,
+                    failed_phase,
+                });
+            }
+            Event::Fault { message, .. } => self.stopped = Some(message),
+            Event::Stopped { step } => {
+                self.stopped = Some(format!("stopped on request after {step} actions"))
+            }
+            Event::End { error, .. } => {
+                self.ended = true;
+                if self.stopped.is_none() {
+                    self.stopped = error;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A robot that plays a recording back: the recorded start, then the recorded actions in
+/// order (asking for another joint than the recording has is an error).
+pub struct ReplayRobot {
+    joints: Vec<JointInfo>,
+    start: Option<Start>,
+    actions: std::vec::IntoIter<Observation>,
+    done: usize,
+}
+
+impl ReplayRobot {
+    /// The robot of `recording`.
+    pub fn new(recording: &Recording) -> ReplayRobot {
+        ReplayRobot {
+            joints: recording.header.joints.clone(),
+            start: recording.start.clone(),
+            actions: recording.actions.clone().into_iter(),
+            done: 0,
+        }
+    }
+}
+
+impl Robot for ReplayRobot {
+    fn describe(&self) -> Vec<JointInfo> {
+        self.joints.clone()
+    }
+
+    fn reset(&mut self, _seed: Option<u64>) -> Result<Start, RobotError> {
+        self.start
+            .clone()
+            .ok_or_else(|| RobotError::Fault("the recording ends before the reset".into()))
+    }
+
+    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+        let obs = self.actions.next().ok_or_else(|| {
+            RobotError::Fault(format!("the recording ends after {} actions", self.done))
+        })?;
+        if obs.joint != joint {
+            return Err(RobotError::Fault(format!(
+                "action {}: the replay asked for joint {joint}, the recording has joint {}",
+                self.done, obs.joint
+            )));
+        }
+        self.done += 1;
+        Ok(obs)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::rng_from_seed;
+    use crate::layout::Layout;
+    use crate::sim::SimRobot;
+
+    fn serial_4() -> Layout {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../lockboxes/serial-4.toml");
+        Layout::load(Path::new(path)).unwrap()
+    }
+
+    fn info() -> TrialInfo {
+        TrialInfo {
+            lockbox: "two".into(),
+            family: "test".into(),
+            layout: None,
+            prior: "uniform".into(),
+            prior_params: Map::new(),
+            prior_label: "uniform".into(),
+            strategy: "random".into(),
+            role: lockbox_results::Role::Strategy,
+            goals: vec![1],
+            steps: 3,
+            alpha: 0.1,
+            sim_seed: 4,
+            seed: 5,
+            trial: 0,
+        }
+    }
+
+    #[test]
+    fn records_and_plays_back_every_action() {
+        let layout = serial_4();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("trial.jsonl");
+        let mut sim = SimRobot::new(&layout, rng_from_seed(4));
+        let mut live = Vec::new();
+        {
+            let mut recorder = Recorder::create(&path, &mut sim, "in-process", "sim", &info()).unwrap();
+            let start = recorder.reset(Some(4)).unwrap();
+            for joint in [1, 0, 1] {
+                live.push(recorder.actuate(joint).unwrap());
+            }
+            assert_eq!(recorder.actions(), 3);
+            assert_eq!(start.config, layout.initial_config());
+            recorder.finish(None).unwrap();
+        }
+        let recording = Recording::load(&path).unwrap();
+        assert_eq!(recording.header.trial, info());
+        assert_eq!(recording.header.joints, layout.joint_infos());
+        assert_eq!(recording.actions, live);
+        assert!(recording.ended && recording.stopped.is_none());
+
+        let mut replay = ReplayRobot::new(&recording);
+        replay.reset(None).unwrap();
+        assert_eq!(replay.actuate(1).unwrap(), live[0]);
+        let wrong = replay.actuate(1).unwrap_err().to_string();
+        assert!(wrong.contains("asked for joint 1, the recording has joint 0"), "{wrong}");
+    }
+
+    #[test]
+    fn a_stop_is_recorded_and_refuses_the_next_action() {
+        let layout = serial_4();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("stopped.jsonl");
+        let stop = AtomicBool::new(false);
+        let mut sim = SimRobot::new(&layout, rng_from_seed(1));
+        {
+            let mut recorder = Recorder::create(&path, &mut sim, "in-process", "sim", &info())
+                .unwrap()
+                .with_stop(&stop);
+            recorder.reset(None).unwrap();
+            recorder.actuate(0).unwrap();
+            stop.store(true, Ordering::SeqCst);
+            assert_eq!(
+                recorder.actuate(1),
+                Err(RobotError::Stopped { actions: 1 })
+            );
+            // Dropped without `finish`: the end line still comes.
+        }
+        let recording = Recording::load(&path).unwrap();
+        assert_eq!(recording.actions.len(), 1);
+        assert_eq!(
+            recording.stopped.as_deref(),
+            Some("stopped on request after 1 actions")
+        );
+        assert!(recording.ended);
+    }
+
+    #[test]
+    fn bad_lines_are_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bad.jsonl");
+        std::fs::write(&path, "{\"recording\": 1}\n").unwrap();
+        let err = Recording::load(&path).unwrap_err().to_string();
+        assert!(err.contains("bad.jsonl:1: not a recording header"), "{err}");
+        let layout = serial_4();
+        let mut sim = SimRobot::new(&layout, rng_from_seed(1));
+        Recorder::create(&path, &mut sim, "x", "sim", &info())
+            .unwrap()
+            .finish(None)
+            .unwrap();
+        let mut text = std::fs::read_to_string(&path).unwrap();
+        text.insert_str(text.find('\n').unwrap() + 1, "{\"event\":\"dance\"}\n");
+        std::fs::write(&path, text).unwrap();
+        let err = Recording::load(&path).unwrap_err().to_string();
+        assert!(err.contains("bad.jsonl:2: not a recording event"), "{err}");
+    }
+}
