@@ -1,12 +1,16 @@
 //! The `lockbox` command-line program: the only place that prints or exits.
 
+mod interrupt;
 mod merge;
 mod reference;
+mod replay;
 mod report;
 mod robot_options;
+mod robot_run;
 mod run;
 mod script;
 mod script_options;
+mod serve_sim;
 mod sim;
 mod sweep;
 mod validate;
@@ -41,6 +45,10 @@ enum Command {
     Reference(reference::Args),
     /// Run a driver script (Rhai) that drives its own loop with the robot API.
     Script(script::Args),
+    /// Serve a layout's simulated robot over the robot protocol (docs/robot-protocol.md).
+    ServeSim(serve_sim::Args),
+    /// Recompute a recorded trial's belief and metrics from its recording.
+    Replay(replay::Args),
 }
 
 fn main() -> ExitCode {
@@ -54,6 +62,8 @@ fn main() -> ExitCode {
         Command::Report(args) => report::run(args),
         Command::Reference(args) => reference::run(args),
         Command::Script(args) => script::run(args),
+        Command::ServeSim(args) => serve_sim::run(args),
+        Command::Replay(args) => replay::run(args),
     };
     match result {
         Ok(code) => code,

@@ -9,19 +9,23 @@ use lockbox::belief::BetaPrior;
 use lockbox::experiment::results::{write_decisions, write_steps, TrialKey};
 use lockbox::experiment::{run_simulated, TrialRecord, TrialSeeds, TrialSetup};
 use lockbox::layout::Layout;
+use lockbox::recording::TrialInfo;
+use lockbox::robot::Robot;
 use lockbox::resolve;
 use lockbox::script::params::{label, parse_assignment};
 use lockbox::script::{ParamValue, Params};
 
 use crate::robot_options::RobotOptions;
+use crate::robot_run::{self, Ended, RemoteOptions};
 use crate::script_options::{print_to_stderr, ScriptOptions};
 
 /// Run one trial of a strategy on a lockbox and print every step.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The lockbox layout (TOML).
-    #[arg(long)]
-    lockbox: PathBuf,
+    /// The lockbox layout (TOML); optional with --robot (it then gives the truth metrics and
+    /// must match the robot's description).
+    #[arg(long, required_unless_present = "robot")]
+    lockbox: Option<PathBuf>,
     /// Strategy: a native name or a script path (`strategies/maxce.rhai`); or a bound such as
     /// `oracle`.
     #[arg(long)]
@@ -59,53 +63,157 @@ pub struct Args {
     trace: Option<PathBuf>,
     #[command(flatten)]
     robot: RobotOptions,
+    #[command(flatten)]
+    remote: RemoteOptions,
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let beta = BetaPrior::symmetric(args.alpha).context("--alpha")?;
     let detection = args.robot.detection()?;
-    let layout = Layout::load(&args.lockbox)?;
+    let layout = args.lockbox.as_deref().map(Layout::load).transpose()?;
     // Open the output files before the trial runs, so a bad path is said before anything else.
     let csv_file = create(args.csv.as_deref(), "--csv")?;
     let trace_path = args.trace.as_deref().filter(|p| *p != Path::new("-"));
     let trace_file = create(trace_path, "--trace")?;
-    let truth = layout.truth();
+    let truth = layout.as_ref().map(Layout::truth);
     let limits = args.script.limits();
     let params = given(&args.params, "--param")?;
     let prior_params = given(&args.prior_params, "--prior-param")?;
     print_to_stderr();
-    let mut policy = resolve::policy_with(&args.strategy, &params, Some(&truth), &limits)?;
+    let mut policy = resolve::policy_with(&args.strategy, &params, truth.as_ref(), &limits)?;
     let mut prior = resolve::prior_with(&args.prior, &prior_params, &limits)?;
     let seeds = TrialSeeds {
         sim: args.sim_seed.unwrap_or(args.seed),
         strategy: args.seed,
     };
-    let setup = TrialSetup {
-        goals: layout.goals(),
-        steps: args.steps,
-        beta,
-        seeds,
-        trace: args.trace.is_some(),
-    };
-    let record = run_simulated(
-        &layout,
-        detection,
-        &setup,
-        prior.as_mut(),
-        policy.strategy.as_mut(),
-    )
-    .with_context(|| format!("trial of {} on {}", args.strategy, args.lockbox.display()))?;
-
-    let names = layout.names();
     let strategy_label = label(&args.strategy, &params);
     let prior_label = label(&args.prior, &prior_params);
+    let key_strategy = label(&resolve::display_name(&args.strategy), &params);
+    let key_prior = label(&resolve::display_name(&args.prior), &prior_params);
+    let on = |what: &str| match &args.lockbox {
+        Some(path) => format!("{what} of {} on {}", args.strategy, path.display()),
+        None => format!("{what} of {}", args.strategy),
+    };
+
+    let (record, names, lockbox_name, family, robot_words) = match &args.remote.robot {
+        None => {
+            let layout = layout.as_ref().expect("clap requires --lockbox without --robot");
+            let setup = TrialSetup {
+                goals: layout.goals(),
+                steps: args.steps,
+                beta,
+                seeds,
+                trace: args.trace.is_some(),
+            };
+            let record = run_simulated(
+                layout,
+                detection,
+                &setup,
+                prior.as_mut(),
+                policy.strategy.as_mut(),
+            )
+            .with_context(|| on("trial"))?;
+            let family = layout.family().to_string();
+            (record, layout.names(), layout.name().to_string(), family, detection.to_string())
+        }
+        Some(address) => {
+            let checked = layout.as_ref().zip(args.lockbox.as_deref());
+            let mut robot = robot_run::connect(address, &args.remote, checked)?;
+            let joints: Vec<String> = robot.describe().into_iter().map(|j| j.name).collect();
+            let goals = robot_run::goals(&args.remote, layout.as_ref(), &joints)?;
+            let (lockbox_name, family) = match &layout {
+                Some(layout) => (layout.name().to_string(), layout.family().to_string()),
+                None => (robot.name().to_string(), "robot".to_string()),
+            };
+            let info = TrialInfo {
+                lockbox: lockbox_name.clone(),
+                family: family.clone(),
+                layout: args.lockbox.as_ref().map(|p| p.display().to_string()),
+                prior: args.prior.clone(),
+                prior_params: to_json(&prior_params)?,
+                prior_label: key_prior.clone(),
+                strategy: key_strategy.clone(),
+                role: policy.role,
+                goals: goals.clone(),
+                steps: args.steps,
+                alpha: args.alpha,
+                sim_seed: seeds.sim,
+                seed: seeds.strategy,
+                trial: 0,
+            };
+            let path = args.remote.record.clone().unwrap_or_else(|| {
+                robot_run::default_recording(&lockbox_name, &key_strategy, args.seed)
+            });
+            let setup = TrialSetup {
+                goals: &goals,
+                steps: args.steps,
+                beta,
+                seeds,
+                trace: args.trace.is_some(),
+            };
+            let ended = robot_run::run_recorded(
+                &mut robot,
+                &path,
+                &info,
+                &setup,
+                truth.as_ref(),
+                prior.as_mut(),
+                policy.strategy.as_mut(),
+            )
+            .with_context(|| on("trial"))?;
+            let record = match ended {
+                Ended::Finished(record) => record,
+                Ended::Stopped(actions) => {
+                    eprintln!(
+                        "stopped after {actions} actions; the recording {} holds them: `lockbox replay {}` recomputes their metrics",
+                        path.display(),
+                        path.display()
+                    );
+                    return Ok(ExitCode::from(130));
+                }
+            };
+            robot
+                .close()
+                .map_err(|e| anyhow::anyhow!("after the trial: {e}"))?;
+            (record, joints, lockbox_name, family, format!("robot {address}"))
+        }
+    };
+
     println!(
-        "{} — {} {strategy_label}, prior {prior_label}, seed {}, α = β = {}, {detection}",
-        layout.name(),
+        "{lockbox_name} — {} {strategy_label}, prior {prior_label}, seed {}, α = β = {}, {robot_words}",
         policy.role.name(),
         args.seed,
         args.alpha
     );
+    print_table(&record, &names, args.trace.is_some() && trace_file.is_none());
+
+    let key = TrialKey {
+        lockbox: lockbox_name,
+        family,
+        prior: key_prior,
+        strategy: key_strategy,
+        role: policy.role,
+        trial: 0,
+    };
+    if let (Some(path), Some(file)) = (&args.csv, csv_file) {
+        // The header comes with the first row, from the row's fields.
+        let mut out = csv::Writer::from_writer(file);
+        write_steps(&mut out, &key, seeds, &record)?;
+        out.flush()
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    if let (Some(path), Some(file)) = (trace_path, trace_file) {
+        let mut out = csv::Writer::from_writer(file);
+        write_decisions(&mut out, &key, &record)?;
+        out.flush()
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The trial's rows as a table, one line per step (with each decision's scores if `scores`),
+/// and whether it solved the box: what `run` and `replay` print.
+pub fn print_table(record: &TrialRecord, names: &[String], scores: bool) {
     println!(
         "{:>4}  {:<12} {:<9} {:>9} {:>8} {:>10} {:>8} {:>10}",
         "step", "joint", "observed", "kl_truth", "correct", "not_opened", "entropy", "classified"
@@ -133,7 +241,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             m.entropy,
             shown(m.classified, 3)
         );
-        if args.trace.is_some() && trace_file.is_none() {
+        if scores {
             print_scores(&record, row.step);
         }
     }
@@ -147,29 +255,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         record.solved,
         shown(last.kl_truth, 4)
     );
+}
 
-    let key = TrialKey {
-        lockbox: layout.name().to_string(),
-        family: layout.family().to_string(),
-        prior: label(&resolve::display_name(&args.prior), &prior_params),
-        strategy: label(&resolve::display_name(&args.strategy), &params),
-        role: policy.role,
-        trial: 0,
-    };
-    if let (Some(path), Some(file)) = (&args.csv, csv_file) {
-        // The header comes with the first row, from the row's fields.
-        let mut out = csv::Writer::from_writer(file);
-        write_steps(&mut out, &key, seeds, &record)?;
-        out.flush()
-            .with_context(|| format!("cannot write {}", path.display()))?;
+/// Parameters as a recording keeps them.
+fn to_json(params: &Params) -> anyhow::Result<serde_json::Map<String, serde_json::Value>> {
+    match serde_json::to_value(params).context("parameters as JSON")? {
+        serde_json::Value::Object(map) => Ok(map),
+        other => anyhow::bail!("parameters as JSON: {other} is not an object"),
     }
-    if let (Some(path), Some(file)) = (trace_path, trace_file) {
-        let mut out = csv::Writer::from_writer(file);
-        write_decisions(&mut out, &key, &record)?;
-        out.flush()
-            .with_context(|| format!("cannot write {}", path.display()))?;
-    }
-    Ok(ExitCode::SUCCESS)
 }
 
 /// Creates the file an option names, if it names one.

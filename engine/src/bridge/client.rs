@@ -221,3 +221,41 @@ impl Drop for RemoteRobot {
         let _ = self.bye();
     }
 }
+
+/// Why a robot's description does not match a layout's joints, or `None` if it does: the
+/// first difference, in the words of both (positions are compared exactly, as layouts write
+/// them).
+pub fn description_mismatch(robot: &[JointInfo], layout: &[JointInfo]) -> Option<String> {
+    if robot.len() != layout.len() {
+        return Some(format!(
+            "the robot describes {} joints, the layout {}",
+            robot.len(),
+            layout.len()
+        ));
+    }
+    for (j, (r, l)) in robot.iter().zip(layout).enumerate() {
+        let differs = |what: &str, robot: String, layout: String| {
+            Some(format!(
+                "joint {j} ({}): the robot says {what} {robot}, the layout {layout}",
+                l.name
+            ))
+        };
+        if r.name != l.name {
+            return differs("name", format!("{:?}", r.name), format!("{:?}", l.name));
+        }
+        if r.kind != l.kind {
+            return differs("kind", r.kind.name().into(), l.kind.name().into());
+        }
+        if r.limits != l.limits {
+            return differs("limits", format!("{:?}", r.limits), format!("{:?}", l.limits));
+        }
+        if r.open != l.open {
+            return differs("open", r.open.name().into(), l.open.name().into());
+        }
+        if r.location != l.location {
+            let at = |loc: &crate::location::Location| format!("{:?}", loc.coordinates());
+            return differs("location", at(&r.location), at(&l.location));
+        }
+    }
+    None
+}

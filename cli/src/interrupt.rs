@@ -1,0 +1,28 @@
+//! Ctrl-C: the first asks the run to stop cleanly (the action under way finishes and is
+//! recorded, the recording is closed); a second one ends the program at once.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Once;
+
+static STOP: AtomicBool = AtomicBool::new(false);
+static INSTALL: Once = Once::new();
+
+/// The flag a Ctrl-C sets, with the handler installed on first use.
+pub fn stop_flag() -> &'static AtomicBool {
+    INSTALL.call_once(|| {
+        let installed = ctrlc::set_handler(|| {
+            if STOP.swap(true, Ordering::SeqCst) {
+                eprintln!("\ninterrupted again: exiting without waiting");
+                std::process::exit(130);
+            }
+            eprintln!(
+                "\ninterrupted: finishing the action under way and closing the recording \
+                 (Ctrl-C again to quit at once)"
+            );
+        });
+        if let Err(e) = installed {
+            eprintln!("note: Ctrl-C will end the program at once ({e})");
+        }
+    });
+    &STOP
+}

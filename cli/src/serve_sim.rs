@@ -1,0 +1,69 @@
+//! `lockbox serve-sim LAYOUT --listen HOST:PORT`: the simulated robot served over the robot
+//! protocol, a test partner for adapters and a check of the bridge.
+
+use std::net::TcpListener;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::Ordering;
+
+use anyhow::{bail, Context};
+use lockbox::bridge::server::{serve_listener, serve_session, SessionEnd};
+use lockbox::layout::Layout;
+use lockbox::rng::rng_from_seed;
+use lockbox::robot::Robot;
+use lockbox::sim::SimRobot;
+
+use crate::robot_options::RobotOptions;
+
+/// Serve the simulated robot of a layout over the robot protocol (docs/robot-protocol.md).
+#[derive(clap::Args)]
+pub struct Args {
+    /// The layout file.
+    layout: PathBuf,
+    /// Where to listen, HOST:PORT (port 0 picks a free one; the address is printed).
+    #[arg(long, value_name = "HOST:PORT", required_unless_present = "stdio")]
+    listen: Option<String>,
+    /// Speak the protocol on stdin/stdout instead, one session (for `--robot "exec:…"`).
+    #[arg(long, conflicts_with = "listen")]
+    stdio: bool,
+    /// Seed of the robot's generator until a `reset` brings its own.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    #[command(flatten)]
+    robot: RobotOptions,
+}
+
+/// Serves until Ctrl-C (or, with `--stdio`, until the session ends).
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let layout = Layout::load(&args.layout)?;
+    let detection = args.robot.detection()?;
+    let name = format!("serve-sim {}", layout.name());
+    let robot = || -> Box<dyn Robot> {
+        Box::new(SimRobot::new(&layout, rng_from_seed(args.seed)).with_detection(detection))
+    };
+    if args.stdio {
+        let mut sim = robot();
+        let stdin = std::io::stdin().lock();
+        let stdout = std::io::stdout().lock();
+        serve_session(sim.as_mut(), &name, stdin, stdout).context("serving on stdin/stdout")?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let at = args.listen.as_deref().expect("clap requires --listen");
+    let listener = TcpListener::bind(at).with_context(|| format!("--listen {at}: cannot listen"))?;
+    let local = listener.local_addr().context("the listening address")?;
+    let stop = crate::interrupt::stop_flag();
+    // The first line says where: tests and scripts that asked for port 0 read it.
+    println!("listening on tcp://{local} ({}, {detection}); Ctrl-C to stop", layout.name());
+    let mut log = |peer: &str, ended: std::io::Result<SessionEnd>| match ended {
+        Ok(SessionEnd::Bye) => eprintln!("{peer}: session ended (bye)"),
+        Ok(SessionEnd::Closed) => eprintln!("{peer}: connection closed without bye"),
+        Err(e) => eprintln!("{peer}: connection failed: {e}"),
+    };
+    serve_listener(&listener, &name, &mut { robot }, stop, &mut log)
+        .with_context(|| format!("serving on {local}"))?;
+    if !stop.load(Ordering::SeqCst) {
+        bail!("the server stopped unexpectedly");
+    }
+    eprintln!("stopped");
+    Ok(ExitCode::SUCCESS)
+}
