@@ -1,0 +1,248 @@
+#!/usr/bin/env python3
+"""A lockbox robot adapter: the robot side of the lockbox robot protocol, standard library only.
+
+The protocol (docs/robot-protocol.md) is JSON lines: the engine sends one request per line and
+this program answers each with one line. To connect a real robot, replace the three functions
+marked "REPLACE" below -- describe(), reset(seed) and actuate(joint) -- and leave the rest
+alone. As shipped, they drive FakeLockbox, a three-joint box in memory, so the adapter can be
+tried and tested without hardware:
+
+    # over the child process's stdin/stdout: the engine starts the adapter itself
+    lockbox run --robot "exec:python3 adapters/python/lockbox_robot.py" --goals lid --strategy maxce
+
+    # over TCP: start the adapter, then point the engine at it
+    python3 adapters/python/lockbox_robot.py --listen 127.0.0.1:5555
+    lockbox run --robot tcp://127.0.0.1:5555 --lockbox adapters/python/fake.toml --strategy maxce
+
+Over stdin/stdout, stdout belongs to the protocol: log to stderr (log() below does).
+"""
+
+import argparse
+import json
+import random
+import socket
+import sys
+import time
+
+PROTOCOL_VERSION = 1
+ROBOT_NAME = "python fake lockbox"
+PHASES = ("approach", "grasp", "actuate", "release", "retract")
+
+
+def log(*words):
+    """Prints to stderr: stdout may be the protocol channel."""
+    print("lockbox_robot:", *words, file=sys.stderr, flush=True)
+
+
+class FakeLockbox:
+    """Three joints in memory: the door is locked while the bolt is closed, the lid while the
+    door is closed. Everything starts closed. With `noise`, a perception is misread with that
+    probability, drawn from the generator `reset` seeds."""
+
+    JOINTS = [
+        # name, kind, [lo, hi], location, open limit
+        {"name": "bolt", "kind": "prismatic", "limits": [0.0, 20.0], "location": [0.0, 0.0], "open": "hi"},
+        {"name": "door", "kind": "revolute", "limits": [0.0, 90.0], "location": [1.0, 0.0], "open": "hi"},
+        {"name": "lid", "kind": "revolute", "limits": [0.0, 120.0], "location": [2.0, 0.0], "open": "hi"},
+    ]
+    # target -> locker: the target is locked while the locker is closed.
+    LOCKED_WHILE_CLOSED = {1: 0, 2: 1}
+
+    def __init__(self, noise=0.0):
+        self.noise = noise
+        self.rng = random.Random(0)
+        self.positions = [j["limits"][0] for j in self.JOINTS]
+
+    def is_open(self, j):
+        lo, hi = self.JOINTS[j]["limits"]
+        return self.positions[j] > (lo + hi) / 2
+
+    def reset(self, seed):
+        if seed is not None:
+            self.rng = random.Random(seed)
+        self.positions = [j["limits"][0] for j in self.JOINTS]
+        return list(self.positions)
+
+    def actuate(self, j):
+        locker = self.LOCKED_WHILE_CLOSED.get(j)
+        locked = locker is not None and not self.is_open(locker)
+        if not locked:
+            lo, hi = self.JOINTS[j]["limits"]
+            self.positions[j] = lo if self.is_open(j) else hi
+        if self.noise > 0 and self.rng.random() < self.noise:
+            locked = not locked
+        return locked, list(self.positions)
+
+
+BOX = FakeLockbox()
+
+
+# ---------------------------------------------------------------------------------------------
+# REPLACE these three functions to connect a real robot.
+# ---------------------------------------------------------------------------------------------
+
+def describe():
+    """REPLACE: the robot's joints, in index order, each a dict with
+    name (unique), kind ("revolute": degrees, or "prismatic": millimetres),
+    limits [lo, hi] with lo < hi, location [x, y] or [x, y, z] (any unit; only distances
+    between joints are used), and open ("lo" or "hi": which limit counts as open)."""
+    return [dict(j) for j in FakeLockbox.JOINTS]
+
+
+def reset(seed):
+    """REPLACE: bring the box to its starting positions and return every joint's position, in
+    joint order. `seed` (an int, or None) is for a robot with randomness of its own; a real
+    robot usually ignores it."""
+    return BOX.reset(seed)
+
+
+def actuate(joint):
+    """REPLACE: approach joint `joint`, grasp it, try to move it to its other limit, release,
+    retract. Return a dict:
+      locked: True if the joint was perceived as locked, False if it moved freely, None if a
+              phase failed (then nothing was perceived);
+      positions: every joint's position afterwards, in joint order;
+      failed_phase: None, or the phase that failed ("approach", "grasp", "actuate",
+                    "release", "retract").
+    Raise RobotFault("why") if the robot cannot act at all (an e-stop, say): the engine
+    records the fault and ends the trial."""
+    locked, positions = BOX.actuate(joint)
+    return {"locked": locked, "positions": positions, "failed_phase": None}
+
+
+# ---------------------------------------------------------------------------------------------
+# The protocol: nothing below needs changing for a new robot.
+# ---------------------------------------------------------------------------------------------
+
+class RobotFault(Exception):
+    """The robot cannot carry out a request; the message goes to the engine."""
+
+
+class BadRequest(Exception):
+    """A request this adapter cannot read."""
+
+
+def _fields(request, allowed):
+    unknown = sorted(set(request) - set(allowed))
+    if unknown:
+        raise BadRequest("unknown field `%s` in a %s request" % (unknown[0], request.get("type")))
+
+
+def handle(request, n_joints, delay=0.0):
+    """The reply (a dict) to one request (a dict); raises BadRequest or RobotFault."""
+    kind = request.get("type")
+    if kind == "hello":
+        _fields(request, ("id", "type", "protocol"))
+        if request.get("protocol") != PROTOCOL_VERSION:
+            raise BadRequest(
+                "the engine speaks protocol version %s, this adapter version %d"
+                % (request.get("protocol"), PROTOCOL_VERSION))
+        return {"type": "hello", "protocol": PROTOCOL_VERSION, "robot": ROBOT_NAME,
+                "joints": describe()}
+    if kind == "reset":
+        _fields(request, ("id", "type", "seed"))
+        seed = request.get("seed")
+        if seed is not None and (not isinstance(seed, int) or isinstance(seed, bool) or seed < 0):
+            raise BadRequest("`seed` must be a whole number >= 0 or null, not %r" % (seed,))
+        return {"type": "reset", "positions": [float(q) for q in reset(seed)]}
+    if kind == "actuate":
+        _fields(request, ("id", "type", "joint"))
+        joint = request.get("joint")
+        if not isinstance(joint, int) or isinstance(joint, bool) or not 0 <= joint < n_joints:
+            raise BadRequest("joint %r does not exist: the robot has %d joints (0 to %d)"
+                             % (joint, n_joints, n_joints - 1))
+        started = time.monotonic()
+        if delay:
+            time.sleep(delay)
+        outcome = actuate(joint)
+        failed = outcome.get("failed_phase")
+        if failed is not None and failed not in PHASES:
+            raise RobotFault("actuate() returned failed_phase %r, not one of %s" % (failed, PHASES))
+        return {"type": "actuate", "joint": joint,
+                "locked": None if failed is not None else bool(outcome["locked"]),
+                "positions": [float(q) for q in outcome["positions"]],
+                "failed_phase": failed, "seconds": time.monotonic() - started}
+    if kind == "bye":
+        _fields(request, ("id", "type"))
+        return {"type": "bye"}
+    raise BadRequest("unknown request type %r; protocol %d has hello, reset, actuate, bye"
+                     % (kind, PROTOCOL_VERSION))
+
+
+def serve(lines_in, write_line, delay=0.0):
+    """Answers requests from the iterable `lines_in` through `write_line(text)` until `bye` or
+    the end of input. Returns True after a bye."""
+    n_joints = len(describe())
+    for line in lines_in:
+        if not line.strip():
+            continue
+        request_id = None
+        try:
+            request = json.loads(line)
+            if not isinstance(request, dict):
+                raise BadRequest("a request is a JSON object, not %s" % type(request).__name__)
+            request_id = request.get("id")
+            if not isinstance(request_id, int) or isinstance(request_id, bool) or request_id < 0:
+                raise BadRequest("missing or bad field `id` (a whole number >= 0)")
+            reply = handle(request, n_joints, delay)
+        except ValueError as e:  # not JSON
+            reply = {"type": "error", "message": "a line that is not JSON (%s): received `%s`"
+                     % (e, line.strip()[:200])}
+        except (BadRequest, RobotFault) as e:
+            reply = {"type": "error", "message": str(e)}
+        reply = dict(reply, id=request_id)
+        write_line(json.dumps(reply))
+        if reply["type"] == "bye":
+            return True
+    return False
+
+
+def serve_stdio(delay):
+    def write_line(text):
+        sys.stdout.write(text + "\n")
+        sys.stdout.flush()
+    serve(sys.stdin, write_line, delay)
+
+
+def serve_tcp(address, delay):
+    host, _, port = address.rpartition(":")
+    server = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    server.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    server.bind((host, int(port)))
+    server.listen(1)
+    # The first line of stdout says where (port 0 picks a free one).
+    print("listening on tcp://%s:%d" % server.getsockname()[:2], flush=True)
+    while True:
+        connection, peer = server.accept()
+        connection.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        with connection, connection.makefile("r", encoding="utf-8", newline="\n") as lines:
+            def write_line(text):
+                connection.sendall((text + "\n").encode("utf-8"))
+            try:
+                ended = serve(lines, write_line, delay)
+                log("%s:%d: session ended (%s)" % (peer[0], peer[1], "bye" if ended else "closed"))
+            except OSError as e:
+                log("%s:%d: connection failed: %s" % (peer[0], peer[1], e))
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--listen", metavar="HOST:PORT",
+                        help="serve over TCP (default: over stdin/stdout)")
+    parser.add_argument("--delay", type=float, default=0.0, metavar="SECONDS",
+                        help="wait this long in every actuate, like a slow arm (for tests)")
+    parser.add_argument("--noise", type=float, default=0.0, metavar="P",
+                        help="the fake box misreads a perception with probability P")
+    args = parser.parse_args(argv)
+    BOX.noise = args.noise
+    try:
+        if args.listen:
+            serve_tcp(args.listen, args.delay)
+        else:
+            serve_stdio(args.delay)
+    except KeyboardInterrupt:
+        pass
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,385 @@
+//! The bridge end to end: `lockbox run --robot` against `serve-sim` and the Python adapter,
+//! recordings and `lockbox replay`, and every fault of the issue with its message and the
+//! recording it leaves.
+
+use std::path::{Path, PathBuf};
+use std::process::Stdio;
+use std::time::Duration;
+
+mod common;
+use common::bridge::{
+    events, lockbox, python3, recording_lines, run, scripted_robot, succeeded, text, Misstep,
+    Server,
+};
+use common::{repo, scratch_folder};
+
+/// `lockbox run` of `strategy` on `layout` with `extra` options, its steps CSV at `csv`.
+fn run_trial(layout: &str, strategy: &str, seed: &str, csv: &Path, extra: &[&str]) -> Vec<u8> {
+    let csv_text = csv.display().to_string();
+    let mut args = vec![
+        "run", "--lockbox", layout, "--strategy", strategy, "--seed", seed, "--steps", "25",
+        "--csv", &csv_text,
+    ];
+    args.extend_from_slice(extra);
+    let output = run(&args);
+    succeeded(&output);
+    std::fs::read(csv).unwrap()
+}
+
+fn path_text(path: &Path) -> String {
+    path.display().to_string()
+}
+
+#[test]
+fn serve_sim_gives_byte_identical_results_over_tcp_and_exec_and_in_replay() {
+    let dir = scratch_folder("bridge", "identical");
+    // robot.toml has stochastic latches, perception noise and phase failures: the robot seed
+    // crosses the protocol with `reset`, so the served simulator draws what the local one does.
+    for (layout, strategy, seed) in [
+        ("lockboxes/robot.toml", "maxce", "3"),
+        ("lockboxes/robot.toml", "random", "11"),
+        ("lockboxes/zigzag-5-opened-one.toml", "strategies/infogain.rhai", "5"),
+    ] {
+        let server = Server::serve_sim(layout);
+        let local = run_trial(layout, strategy, seed, &dir.join("local.csv"), &[]);
+        let record = dir.join("tcp.jsonl");
+        let tcp = run_trial(
+            layout,
+            strategy,
+            seed,
+            &dir.join("tcp.csv"),
+            &["--robot", &server.address, "--record", &path_text(&record)],
+        );
+        assert_eq!(local, tcp, "{layout} {strategy} over tcp");
+        let exec_address = format!(
+            "exec:{} serve-sim {layout} --stdio",
+            env!("CARGO_BIN_EXE_lockbox")
+        );
+        let exec = run_trial(
+            layout,
+            strategy,
+            seed,
+            &dir.join("exec.csv"),
+            &["--robot", &exec_address, "--record", &path_text(&dir.join("exec.jsonl"))],
+        );
+        assert_eq!(local, exec, "{layout} {strategy} over exec");
+
+        let replayed = dir.join("replay.csv");
+        succeeded(&run(&["replay", &path_text(&record), "--csv", &path_text(&replayed)]));
+        assert_eq!(local, std::fs::read(&replayed).unwrap(), "{layout} replayed");
+        let lines = recording_lines(&record);
+        assert_eq!(events(&lines, "actuate").len(), 25);
+        assert_eq!(lines.last().unwrap()["event"], "end");
+    }
+}
+
+#[test]
+fn python_adapter_unit_tests_pass() {
+    let output = python3()
+        .args(["-m", "unittest", "discover", "-s", "adapters/python", "-v"])
+        .env("PYTHONDONTWRITEBYTECODE", "1")
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "python adapter tests failed:\n{}",
+        text(&output.stderr)
+    );
+    assert!(text(&output.stderr).contains("OK"));
+}
+
+#[test]
+fn python_adapter_over_exec_and_tcp_behaves_like_the_simulator_of_its_layout() {
+    python3();
+    let dir = scratch_folder("bridge", "python");
+    let layout = "adapters/python/fake.toml";
+    let local = run_trial(layout, "maxce", "2", &dir.join("local.csv"), &[]);
+    let exec = run_trial(
+        layout,
+        "maxce",
+        "2",
+        &dir.join("exec.csv"),
+        &[
+            "--robot",
+            "exec:python3 adapters/python/lockbox_robot.py",
+            "--record",
+            &path_text(&dir.join("exec.jsonl")),
+        ],
+    );
+    assert_eq!(local, exec, "over exec");
+    let mut command = python3();
+    command.args(["adapters/python/lockbox_robot.py", "--listen", "127.0.0.1:0"]);
+    let server = Server::start(command);
+    let tcp = run_trial(
+        layout,
+        "maxce",
+        "2",
+        &dir.join("tcp.csv"),
+        &["--robot", &server.address, "--record", &path_text(&dir.join("tcp.jsonl"))],
+    );
+    assert_eq!(local, tcp, "over tcp");
+    // The adapter reports how long each action took.
+    let lines = recording_lines(&dir.join("tcp.jsonl"));
+    assert!(events(&lines, "actuate")
+        .iter()
+        .all(|a| a["seconds"].as_f64().is_some_and(|s| s >= 0.0)));
+}
+
+#[test]
+fn without_a_layout_the_robots_description_is_used_and_truth_metrics_are_empty() {
+    python3();
+    let dir = scratch_folder("bridge", "no-layout");
+    let csv = dir.join("steps.csv");
+    let output = run(&[
+        "run", "--robot", "exec:python3 adapters/python/lockbox_robot.py", "--goals", "lid",
+        "--strategy", "expert", "--steps", "6", "--csv", &path_text(&csv), "--record",
+        &path_text(&dir.join("r.jsonl")),
+    ]);
+    succeeded(&output);
+    let stdout = text(&output.stdout);
+    assert!(stdout.starts_with("python fake lockbox — strategy expert"), "{stdout}");
+    let mut rows = csv::Reader::from_path(&csv).unwrap();
+    let header = rows.headers().unwrap().clone();
+    let kl = header.iter().position(|h| h == "kl_truth").unwrap();
+    let lockbox = header.iter().position(|h| h == "lockbox").unwrap();
+    for row in rows.records() {
+        let row = row.unwrap();
+        assert_eq!(&row[kl], "", "no truth, no kl_truth");
+        assert_eq!(&row[lockbox], "python fake lockbox");
+    }
+    // Without --goals there is nothing to solve: said, not guessed.
+    let output = run(&[
+        "run", "--robot", "exec:python3 adapters/python/lockbox_robot.py", "--strategy", "expert",
+    ]);
+    assert!(!output.status.success());
+    assert!(text(&output.stderr).contains("--goals: name the goal joints"));
+    assert!(text(&output.stderr).contains("bolt, door, lid"));
+}
+
+#[test]
+fn a_layout_that_does_not_match_the_robot_is_refused() {
+    python3();
+    let output = run(&[
+        "run", "--robot", "exec:python3 adapters/python/lockbox_robot.py", "--lockbox",
+        "lockboxes/serial-4.toml", "--strategy", "maxce",
+    ]);
+    assert_eq!(output.status.code(), Some(2));
+    let stderr = text(&output.stderr);
+    assert!(
+        stderr.contains("does not match --lockbox lockboxes/serial-4.toml: the robot describes 3 joints, the layout 4"),
+        "{stderr}"
+    );
+}
+
+/// Runs a 6-step trial against the scripted robot, expecting it to fail; returns stderr and the
+/// recording's lines.
+fn faulty_trial(name: &str, address: &str, extra: &[&str]) -> (String, Vec<serde_json::Value>) {
+    faulty_trial_to(name, address, "drawer", extra)
+}
+
+/// [`faulty_trial`] with goal joint `goal`.
+fn faulty_trial_to(
+    name: &str,
+    address: &str,
+    goal: &str,
+    extra: &[&str],
+) -> (String, Vec<serde_json::Value>) {
+    let dir = scratch_folder("bridge-faults", name);
+    let record = dir.join("r.jsonl");
+    let mut args = vec![
+        "run", "--robot", address, "--goals", goal, "--strategy", "expert", "--steps", "6",
+        "--record",
+    ];
+    let record_text = path_text(&record);
+    args.push(&record_text);
+    args.extend_from_slice(extra);
+    let output = run(&args);
+    assert_eq!(output.status.code(), Some(2), "{}", text(&output.stderr));
+    let lines = if record.exists() {
+        recording_lines(&record)
+    } else {
+        Vec::new()
+    };
+    (text(&output.stderr), lines)
+}
+
+/// The trial failed at the third action (request 4) and the recording keeps the two before it.
+fn kept_two_actions(stderr: &str, lines: &[serde_json::Value]) {
+    assert!(stderr.contains("step 2:"), "{stderr}");
+    assert!(stderr.contains("holds the 2 actions done"), "{stderr}");
+    assert_eq!(events(lines, "actuate").len(), 2);
+    assert_eq!(events(lines, "fault").len(), 1);
+    assert_eq!(lines.last().unwrap()["event"], "end");
+}
+
+#[test]
+fn fault_a_slow_robot_times_out() {
+    let address = scripted_robot(4, Misstep::Sleep(Duration::from_secs(5)));
+    let (stderr, lines) = faulty_trial("slow", &address, &["--robot-timeout", "0.3"]);
+    assert!(
+        stderr.contains("no reply within 0.3 s while waiting for request 4 (actuate joint"),
+        "{stderr}"
+    );
+    kept_two_actions(&stderr, &lines);
+}
+
+#[test]
+fn fault_the_connection_drops_mid_trial() {
+    let address = scripted_robot(4, Misstep::Close);
+    let (stderr, lines) = faulty_trial("drop", &address, &[]);
+    assert!(
+        stderr.contains("the robot closed the connection while waiting for request 4"),
+        "{stderr}"
+    );
+    kept_two_actions(&stderr, &lines);
+}
+
+#[test]
+fn fault_the_adapter_process_dies_mid_trial() {
+    python3();
+    // The adapter answers only the first four requests (hello, reset, two actions), then exits.
+    let address = "exec:python3 -c \"import itertools, sys; sys.path.insert(0, 'adapters/python'); import lockbox_robot as r; r.serve(itertools.islice(sys.stdin, 4), lambda t: print(t, flush=True))\"";
+    let (stderr, lines) = faulty_trial_to("dies", address, "lid", &[]);
+    assert!(
+        stderr.contains("the robot closed the connection while waiting for request 4")
+            || stderr.contains("the connection is lost"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("exit status: 0") || stderr.contains("connection is lost"), "{stderr}");
+    kept_two_actions(&stderr, &lines);
+}
+
+#[test]
+fn fault_a_garbage_line() {
+    let address = scripted_robot(4, Misstep::Line("Traceback (most recent call last):".into()));
+    let (stderr, lines) = faulty_trial("garbage", &address, &[]);
+    assert!(
+        stderr.contains("a line that is not JSON") && stderr.contains("received `Traceback (most recent call last):`"),
+        "{stderr}"
+    );
+    kept_two_actions(&stderr, &lines);
+}
+
+#[test]
+fn fault_a_reply_to_the_wrong_request() {
+    let address = scripted_robot(4, Misstep::Field("id", "3"));
+    let (stderr, lines) = faulty_trial("wrong-id", &address, &[]);
+    assert!(
+        stderr.contains("a reply to request 3, while waiting for the reply to request 4 (actuate)"),
+        "{stderr}"
+    );
+    kept_two_actions(&stderr, &lines);
+}
+
+#[test]
+fn fault_an_unknown_field() {
+    let address = scripted_robot(4, Misstep::Field("torque", "1.5"));
+    let (stderr, lines) = faulty_trial("unknown-field", &address, &[]);
+    assert!(stderr.contains("unknown field `torque`"), "{stderr}");
+    assert!(stderr.contains(r#""torque":1.5"#), "quotes what was received: {stderr}");
+    kept_two_actions(&stderr, &lines);
+}
+
+#[test]
+fn fault_a_wrong_number_of_joints() {
+    let address = scripted_robot(4, Misstep::Field("positions", "[0.0, 30.0, 5.0]"));
+    let (stderr, lines) = faulty_trial("joints", &address, &[]);
+    assert!(
+        stderr.contains("the actuate reply has 3 positions, but the robot described 2 joints"),
+        "{stderr}"
+    );
+    kept_two_actions(&stderr, &lines);
+}
+
+#[test]
+fn fault_a_joint_index_out_of_range() {
+    let address = scripted_robot(4, Misstep::Field("joint", "7"));
+    let (stderr, lines) = faulty_trial("joint-index", &address, &[]);
+    assert!(stderr.contains("the robot replied for joint 7"), "{stderr}");
+    kept_two_actions(&stderr, &lines);
+}
+
+#[test]
+fn fault_a_protocol_version_mismatch() {
+    let address = scripted_robot(0, Misstep::Field("protocol", "2"));
+    let (stderr, lines) = faulty_trial("version", &address, &[]);
+    assert!(
+        stderr.contains("the robot speaks protocol version 2, this engine version 1"),
+        "{stderr}"
+    );
+    assert!(lines.is_empty(), "no trial began, so no recording");
+}
+
+#[test]
+fn ctrl_c_mid_action_waits_for_the_reply_records_it_and_exits_cleanly() {
+    python3();
+    let dir = scratch_folder("bridge", "ctrl-c");
+    let record = dir.join("r.jsonl");
+    let mut child = lockbox()
+        .args([
+            "run", "--robot", "exec:python3 adapters/python/lockbox_robot.py --delay 0.4",
+            "--lockbox", "adapters/python/fake.toml", "--strategy", "random", "--steps", "100",
+            "--record", &path_text(&record),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until two actions are recorded: the robot is then in the middle of the third.
+    let recorded = |path: &PathBuf| {
+        std::fs::read_to_string(path)
+            .map(|t| t.matches("\"event\":\"actuate\"").count())
+            .unwrap_or(0)
+    };
+    while recorded(&record) < 2 {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended early");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let kill = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let output = child.wait_with_output().unwrap();
+    let stderr = text(&output.stderr);
+    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("finishing the action under way"), "{stderr}");
+    assert!(stderr.contains("stopped after"), "{stderr}");
+    let lines = recording_lines(&record);
+    let actions = events(&lines, "actuate").len();
+    assert!((3..100).contains(&actions), "the action under way was recorded: {actions}");
+    assert_eq!(events(&lines, "stopped").len(), 1);
+    assert_eq!(lines.last().unwrap()["event"], "end");
+    // What was recorded replays.
+    let replay = run(&["replay", &path_text(&record)]);
+    succeeded(&replay);
+    assert!(text(&replay.stdout).contains(&format!("({actions} actions of 100)")));
+    assert!(text(&replay.stderr).contains("stopped on request"));
+}
+
+#[test]
+fn replay_of_a_cut_off_recording_replays_what_it_holds() {
+    let dir = scratch_folder("bridge", "cut-off");
+    let record = dir.join("r.jsonl");
+    let server = Server::serve_sim("lockboxes/serial-4.toml");
+    let full = run_trial(
+        "lockboxes/serial-4.toml",
+        "maxce",
+        "1",
+        &dir.join("full.csv"),
+        &["--robot", &server.address, "--record", &path_text(&record)],
+    );
+    // A crash after action 10: the header, the reset and ten actions survive.
+    let text_all = std::fs::read_to_string(&record).unwrap();
+    let kept: Vec<&str> = text_all.lines().take(12).collect();
+    std::fs::write(&record, kept.join("\n") + "\n").unwrap();
+    let csv = dir.join("cut.csv");
+    let output = run(&["replay", &path_text(&record), "--csv", &path_text(&csv)]);
+    succeeded(&output);
+    assert!(text(&output.stderr).contains("no end line"));
+    // Its rows are the first eleven (t = 0 … 10) of the full run.
+    let full_text = String::from_utf8(full).unwrap();
+    let expected: Vec<&str> = full_text.lines().take(12).collect();
+    assert_eq!(std::fs::read_to_string(&csv).unwrap(), expected.join("\n") + "\n");
+    assert!(repo().join("lockboxes/serial-4.toml").exists());
+}
