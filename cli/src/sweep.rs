@@ -7,7 +7,9 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
-use lockbox::experiment::{run_sweep, Progress, RunOptions, Shard, Sweep, SweepSummary};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use lockbox::experiment::{run_sweep_until, Progress, RunOptions, Shard, Sweep, SweepSummary};
 
 /// Run a sweep (TOML) of lockboxes × priors × strategies × trials.
 #[derive(clap::Args)]
@@ -36,6 +38,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .clone()
         .unwrap_or_else(|| default_out(&sweep, args.shard));
     let summary = execute(&sweep, &out, args.threads, args.shard, args.trace)?;
+    if interrupt_of(&sweep).load(Ordering::SeqCst) {
+        eprintln!(
+            "stopped on request: {} trials not run; rerun the same command to run them",
+            summary.total - summary.skipped - summary.ran
+        );
+        return Ok(ExitCode::from(130));
+    }
     Ok(if summary.failures.is_empty() {
         ExitCode::SUCCESS
     } else {
@@ -75,7 +84,7 @@ pub fn execute(
     }
     let started = Instant::now();
     let reporter = Reporter::new();
-    let summary = run_sweep(sweep, &options, &|p| reporter.report(p))?;
+    let summary = run_sweep_until(sweep, &options, &|p| reporter.report(p), interrupt_of(sweep))?;
     reporter.finish();
     let seconds = started.elapsed().as_secs_f64();
     eprintln!(
@@ -98,6 +107,16 @@ pub fn execute(
         }
     }
     Ok(summary)
+}
+
+/// What stops a sweep early: Ctrl-C for a sweep on a robot (whose action under way must finish
+/// and be recorded); nothing for the simulator, whose trials are cheap to redo.
+fn interrupt_of(sweep: &Sweep) -> &'static AtomicBool {
+    static NEVER: AtomicBool = AtomicBool::new(false);
+    match sweep.robot {
+        Some(_) => crate::interrupt::stop_flag(),
+        None => &NEVER,
+    }
 }
 
 /// A progress bar on a terminal; a plain line every few seconds otherwise (logs, CI, Slurm).

@@ -383,3 +383,96 @@ fn replay_of_a_cut_off_recording_replays_what_it_holds() {
     assert_eq!(std::fs::read_to_string(&csv).unwrap(), expected.join("\n") + "\n");
     assert!(repo().join("lockboxes/serial-4.toml").exists());
 }
+
+/// Writes a sweep of `lockboxes` (absolute paths) into `dir`, on `robot` if given.
+fn sweep_file(dir: &Path, name: &str, lockboxes: &[&str], robot: Option<&str>) -> String {
+    let lockboxes: Vec<String> = lockboxes
+        .iter()
+        .map(|l| format!("{:?}", path_text(&repo().join(l))))
+        .collect();
+    let mut text = format!(
+        "name = {name:?}\nlockboxes = [{}]\npriors = [\"uniform\", \"adversarial\"]\nstrategies = [\"random\", \"maxce\", \"oracle\"]\ntrials = 2\nsteps = 12\nseed = 9\n",
+        lockboxes.join(", ")
+    );
+    if let Some(robot) = robot {
+        text.push_str(&format!("robot = {robot:?}\n"));
+    }
+    common::write_file(dir, &format!("{name}.toml"), &text)
+}
+
+fn results(out: &Path) -> (String, String) {
+    let read = |f: &str| std::fs::read_to_string(out.join(f)).unwrap();
+    (read("steps.csv"), read("trials.csv"))
+}
+
+#[test]
+fn a_sweep_through_serve_sim_gives_the_results_of_the_simulator() {
+    let dir = scratch_folder("bridge", "sweep");
+    let lockboxes = ["lockboxes/robot.toml", "lockboxes/serial-4.toml"];
+    let local = sweep_file(&dir, "local", &lockboxes, None);
+    let served = format!("exec:{} serve-sim {{layout}} --stdio", env!("CARGO_BIN_EXE_lockbox"));
+    let remote = sweep_file(&dir, "remote", &lockboxes, Some(&served));
+    let (out_local, out_remote) = (dir.join("out-local"), dir.join("out-remote"));
+    succeeded(&run(&["sweep", &local, "--out", &path_text(&out_local)]));
+    succeeded(&run(&["sweep", &remote, "--out", &path_text(&out_remote)]));
+    assert_eq!(results(&out_local), results(&out_remote));
+    let recordings = std::fs::read_dir(out_remote.join("recordings")).unwrap().count();
+    assert_eq!(recordings, 2 * 2 * 3 * 2, "one recording per trial");
+}
+
+#[test]
+fn a_sweep_whose_robot_dies_resumes_with_the_unfinished_trials() {
+    python3();
+    let dir = scratch_folder("bridge", "sweep-dies");
+    let layout = "adapters/python/fake.toml";
+    let local = sweep_file(&dir, "local", &[layout], None);
+    // The adapter dies after six requests of the first session that finds the marker file.
+    let marker = dir.join("die-once");
+    std::fs::write(&marker, "").unwrap();
+    let adapter = format!(
+        "exec:python3 -c \"import itertools, os, sys; sys.path.insert(0, 'adapters/python'); import lockbox_robot as r; dies = os.path.exists('{m}'); dies and os.remove('{m}'); r.serve(itertools.islice(sys.stdin, 6) if dies else sys.stdin, lambda t: print(t, flush=True))\"",
+        m = path_text(&marker)
+    );
+    let remote = sweep_file(&dir, "remote", &[layout], Some(&adapter));
+    let (out_local, out_remote) = (dir.join("out-local"), dir.join("out-remote"));
+    succeeded(&run(&["sweep", &local, "--out", &path_text(&out_local)]));
+
+    let first = run(&["sweep", &remote, "--out", &path_text(&out_remote)]);
+    assert_eq!(first.status.code(), Some(1), "{}", text(&first.stderr));
+    let stderr = text(&first.stderr);
+    assert!(stderr.contains("1 failed"), "{stderr}");
+    assert!(stderr.contains("the robot closed the connection while waiting for request 6"), "{stderr}");
+    let (_, trials) = results(&out_remote);
+    assert!(trials.contains("closed the connection"), "the failure is in trials.csv");
+    // The failed trial's recording keeps its four actions.
+    let failed = std::fs::read_dir(out_remote.join("recordings"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| std::fs::read_to_string(p).unwrap().contains("\"event\":\"fault\""))
+        .expect("a recording with the fault");
+    assert_eq!(events(&recording_lines(&failed), "actuate").len(), 4);
+
+    let rerun = run(&["sweep", &remote, "--out", &path_text(&out_remote)]);
+    succeeded(&rerun);
+    assert!(text(&rerun.stderr).contains("1 trials run"), "{}", text(&rerun.stderr));
+    assert!(text(&rerun.stderr).contains("11 already done"));
+    assert_eq!(results(&out_local), results(&out_remote));
+}
+
+#[test]
+fn a_sweep_on_one_robot_names_one_layout() {
+    let dir = scratch_folder("bridge", "sweep-keys");
+    let two = sweep_file(
+        &dir,
+        "two",
+        &["lockboxes/robot.toml", "lockboxes/serial-4.toml"],
+        Some("tcp://127.0.0.1:5555"),
+    );
+    let output = run(&["sweep", &two]);
+    assert_eq!(output.status.code(), Some(2));
+    let stderr = text(&output.stderr);
+    assert!(stderr.contains("two.toml:8: key `robot`: one robot is one box, but `lockboxes` names 2"), "{stderr}");
+    let bad = sweep_file(&dir, "bad", &["lockboxes/robot.toml"], Some("robot.local"));
+    let stderr = text(&run(&["sweep", &bad]).stderr);
+    assert!(stderr.contains("bad.toml:8: key `robot`: robot address \"robot.local\""), "{stderr}");
+}

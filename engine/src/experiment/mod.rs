@@ -3,6 +3,7 @@
 
 pub mod manifest;
 pub mod merge;
+pub mod remote;
 pub mod results;
 pub mod runner;
 pub mod store;
@@ -10,7 +11,7 @@ pub mod sweep;
 pub mod trial;
 
 pub use manifest::{Manifest, Shard};
-pub use runner::{run_sweep, Progress, RunError, RunOptions, SweepSummary};
+pub use runner::{run_sweep, run_sweep_until, Progress, RunError, RunOptions, SweepSummary};
 pub use sweep::{Sweep, SweepError, TrialPlan};
 pub use trial::{
     run_simulated, run_trial, StepRow, TrialError, TrialRecord, TrialSeeds, TrialSetup,

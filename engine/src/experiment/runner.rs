@@ -23,6 +23,7 @@ use super::store::{
 };
 use super::sweep::{Sweep, TrialPlan, MAX_RESULTS_BYTES};
 use super::trial::{run_trial, TrialRecord, TrialSetup};
+use super::remote;
 use crate::resolve;
 use crate::rng::rng_from_seed;
 use crate::sim::SimRobot;
@@ -157,6 +158,7 @@ fn run_planned(
     truths: &[Truth],
     plan: &TrialPlan,
     trace: bool,
+    (out_dir, stop): (&Path, &AtomicBool),
 ) -> Result<TrialRecord, String> {
     let attempt = || -> Result<TrialRecord, String> {
         let lockbox = &sweep.lockboxes[plan.lockbox];
@@ -176,6 +178,12 @@ fn run_planned(
             seeds,
             trace,
         };
+        if let Some(robot) = &sweep.robot {
+            let (prior, strategy) = (prior.as_mut(), policy.strategy.as_mut());
+            return remote::run_on_robot(
+                sweep, robot, plan, &setup, truth, prior, strategy, out_dir, stop,
+            );
+        }
         let mut robot = SimRobot::new(&lockbox.layout, rng_from_seed(seeds.sim))
             .with_detection(sweep.detection);
         run_trial(
@@ -432,6 +440,18 @@ pub fn run_sweep(
     options: &RunOptions,
     progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<SweepSummary, RunError> {
+    run_sweep_until(sweep, options, progress, &AtomicBool::new(false))
+}
+
+/// [`run_sweep`], stopping early once `interrupt` is set (Ctrl-C): no new trial starts, an
+/// action under way on a robot finishes and is recorded, and a trial cut short is not
+/// written, so the rerun of the sweep runs it again.
+pub fn run_sweep_until(
+    sweep: &Sweep,
+    options: &RunOptions,
+    progress: &(dyn Fn(Progress) + Sync),
+    interrupt: &AtomicBool,
+) -> Result<SweepSummary, RunError> {
     check_size(sweep, options.shard)?;
     let manifest = Manifest::of(sweep, options.shard);
     fs::create_dir_all(&options.out_dir).map_err(|cause| StoreError::Io {
@@ -452,7 +472,11 @@ pub fn run_sweep(
     let skipped = total - jobs.len();
     let truths: Vec<Truth> = sweep.lockboxes.iter().map(|l| l.layout.truth()).collect();
 
-    let threads = options.effective_threads();
+    // One robot: its trials one after another.
+    let threads = match sweep.robot {
+        Some(_) => 1,
+        None => options.effective_threads(),
+    };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -487,10 +511,13 @@ pub fn run_sweep(
         scope.spawn(move || {
             pool.install(|| {
                 jobs.par_iter().for_each_with(sender, |sender, plan| {
-                    if stop.load(Ordering::Relaxed) {
+                    if stop.load(Ordering::Relaxed) || interrupt.load(Ordering::SeqCst) {
                         return;
                     }
-                    let outcome = run_planned(sweep, truths, plan, trace);
+                    let outcome = run_planned(sweep, truths, plan, trace, (dir, interrupt));
+                    if outcome.is_err() && interrupt.load(Ordering::SeqCst) {
+                        return; // cut short, not failed: the rerun runs it
+                    }
                     let rows = format_rows(sweep, plan, &outcome);
                     // The receiver only goes away when writing failed; nothing left to do then.
                     let _ = sender.send((plan.clone(), outcome.err(), rows));
@@ -541,7 +568,7 @@ pub fn run_sweep(
     Ok(SweepSummary {
         total,
         skipped,
-        ran: jobs.len(),
+        ran: state.done,
         failures,
     })
 }

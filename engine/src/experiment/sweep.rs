@@ -18,6 +18,8 @@
 //! max_seconds = 10              # wall-clock seconds per script call (default 10)
 //! detection = "force"           # how the simulated robot perceives a lock: force or tracking
 //! threshold = 0.5               # its threshold (default 0.5 for force, 0.1 for tracking)
+//! robot = "tcp://127.0.0.1:5555" # run on a robot over the protocol, trials one after another
+//! robot_timeout = 60             # seconds to wait for each reply of the robot (default 60)
 //! ```
 
 use std::collections::BTreeMap;
@@ -39,6 +41,7 @@ use crate::sim::DetectionMode;
 use crate::strategy::Role;
 use crate::toml_position::{Locator, Positioned};
 
+use super::remote::SweepRobot;
 use super::trial::TrialSeeds;
 
 /// Why a sweep file was refused.
@@ -119,6 +122,8 @@ struct RawSweep {
     max_seconds: Option<Spanned<f64>>,
     detection: Option<Spanned<String>>,
     threshold: Option<Spanned<f64>>,
+    robot: Option<Spanned<String>>,
+    robot_timeout: Option<Spanned<f64>>,
 }
 
 fn default_steps() -> Spanned<i64> {
@@ -190,6 +195,8 @@ pub struct Sweep {
     pub detection: DetectionMode,
     /// Limits of every strategy and prior script of the sweep.
     pub limits: ScriptLimits,
+    /// The robot the trials run on, one after another, instead of the simulator.
+    pub robot: Option<SweepRobot>,
     /// SHA-256 over the definition and the contents of every file it uses.
     pub hash: String,
 }
@@ -331,6 +338,23 @@ impl Sweep {
                 });
             }
         }
+        let robot = match &raw.robot {
+            None => {
+                if let Some(t) = &raw.robot_timeout {
+                    let message = "key `robot_timeout`: there is no `robot`; give one, or drop the timeout";
+                    return Err(invalid(t.span(), message.into()));
+                }
+                None
+            }
+            Some(address) => {
+                let timeout = raw.robot_timeout.as_ref().map(|t| (*t.get_ref(), t.span()));
+                let robot = SweepRobot::check(address.get_ref(), timeout, &lockboxes)
+                    .map_err(|(span, message)| {
+                        invalid(span.unwrap_or_else(|| address.span()), message)
+                    })?;
+                Some(robot)
+            }
+        };
         let entries = |list: &Spanned<Vec<Spanned<toml::Value>>>,
                        key: &str|
          -> Result<Vec<(SweepEntry, Range<usize>)>, SweepError> {
@@ -414,6 +438,7 @@ impl Sweep {
             beta,
             detection,
             limits,
+            robot,
             hash,
         })
     }

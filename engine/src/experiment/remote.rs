@@ -1,0 +1,160 @@
+//! Sweeps on a robot reached over the protocol (the sweep file's `robot` key): the trials run
+//! one after another (there is one robot), each in its own session, each writing a recording
+//! into `<out>/recordings/` as it goes. A trial whose robot fails is a failed trial like any
+//! other: the rerun of the sweep runs it again.
+//!
+//! In the address, `{layout}` stands for the path of the trial's layout, so that
+//! `robot = "exec:lockbox serve-sim {layout} --stdio"` serves every lockbox of a sweep — the
+//! check that a sweep through the protocol gives the results of the simulator. Without it a
+//! sweep on a robot names exactly one layout: the robot's box.
+
+use std::ops::Range;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+use crate::belief::Prior;
+use crate::bridge::client::description_mismatch;
+use crate::bridge::{Address, RemoteRobot, DEFAULT_TIMEOUT};
+use crate::recording::{Recorder, TrialInfo};
+use crate::robot::Robot;
+use crate::strategy::Strategy;
+use crate::truth::Truth;
+
+use super::sweep::{Sweep, SweepLockbox, TrialPlan};
+use super::trial::{run_trial, TrialRecord, TrialSetup};
+
+/// What stands for a trial's layout path in a sweep's robot address.
+pub const LAYOUT_PLACEHOLDER: &str = "{layout}";
+
+/// The robot of a sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepRobot {
+    /// The address as written, `{layout}` included.
+    pub address: String,
+    /// The per-call timeout.
+    pub timeout: Duration,
+}
+
+impl SweepRobot {
+    /// Checks the `robot` key (and `robot_timeout`, with its span) against the sweep's
+    /// lockboxes; an error comes with the span to blame, if not the address's.
+    pub(crate) fn check(
+        address: &str,
+        timeout: Option<(f64, Range<usize>)>,
+        lockboxes: &[SweepLockbox],
+    ) -> Result<SweepRobot, (Option<Range<usize>>, String)> {
+        Address::parse(&address.replace(LAYOUT_PLACEHOLDER, "layout.toml"))
+            .map_err(|e| (None, format!("key `robot`: {e}")))?;
+        if !address.contains(LAYOUT_PLACEHOLDER) && lockboxes.len() != 1 {
+            return Err((
+                None,
+                format!(
+                    "key `robot`: one robot is one box, but `lockboxes` names {}; name the robot's layout only (or put {LAYOUT_PLACEHOLDER} in an exec address to start a robot per layout)",
+                    lockboxes.len()
+                ),
+            ));
+        }
+        let timeout = match timeout {
+            None => DEFAULT_TIMEOUT,
+            Some((seconds, _)) if seconds.is_finite() && seconds > 0.0 && seconds <= 86_400.0 => {
+                Duration::from_secs_f64(seconds)
+            }
+            Some((seconds, span)) => {
+                return Err((
+                    Some(span),
+                    format!("key `robot_timeout`: {seconds} is not a number of seconds between 0 and 86400"),
+                ))
+            }
+        };
+        Ok(SweepRobot {
+            address: address.to_string(),
+            timeout,
+        })
+    }
+
+    /// The address of the robot for a trial on `lockbox`.
+    pub fn address_for(&self, lockbox: &SweepLockbox) -> Result<Address, String> {
+        Address::parse(&self.address.replace(LAYOUT_PLACEHOLDER, &lockbox.path))
+    }
+}
+
+/// Runs one planned trial of `sweep` on its robot, recorded into `out_dir/recordings/`.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn run_on_robot(
+    sweep: &Sweep,
+    robot: &SweepRobot,
+    plan: &TrialPlan,
+    setup: &TrialSetup,
+    truth: &Truth,
+    prior: &mut dyn Prior,
+    strategy: &mut dyn Strategy,
+    out_dir: &Path,
+    stop: &AtomicBool,
+) -> Result<TrialRecord, String> {
+    let lockbox = &sweep.lockboxes[plan.lockbox];
+    let address = robot.address_for(lockbox)?;
+    let mut remote = RemoteRobot::connect(&address, robot.timeout).map_err(|e| e.to_string())?;
+    if let Some(why) = description_mismatch(&remote.describe(), &lockbox.layout.joint_infos()) {
+        return Err(format!(
+            "the robot at {address} does not match {}: {why}",
+            lockbox.path
+        ));
+    }
+    let prior_entry = &sweep.priors[plan.prior];
+    let info = TrialInfo {
+        lockbox: lockbox.layout.name().to_string(),
+        family: lockbox.layout.family().to_string(),
+        layout: Some(lockbox.path.clone()),
+        prior: prior_entry.spec.clone(),
+        prior_params: match serde_json::to_value(&prior_entry.params) {
+            Ok(serde_json::Value::Object(map)) => map,
+            _ => serde_json::Map::new(),
+        },
+        prior_label: prior_entry.label.clone(),
+        strategy: sweep.strategies[plan.strategy].label.clone(),
+        role: sweep.roles[plan.strategy],
+        goals: setup.goals.to_vec(),
+        steps: setup.steps,
+        alpha: sweep.alpha,
+        sim_seed: setup.seeds.sim,
+        seed: setup.seeds.strategy,
+        trial: plan.trial,
+    };
+    let folder = out_dir.join("recordings");
+    std::fs::create_dir_all(&folder)
+        .map_err(|e| format!("cannot create {}: {e}", folder.display()))?;
+    let path = folder.join(recording_name(&info, plan.ordinal));
+    let name = remote.name().to_string();
+    let shown = address.to_string();
+    let mut recorder = Recorder::create(&path, &mut remote, &shown, &name, &info)
+        .map_err(|e| e.to_string())?
+        .with_stop(stop);
+    match run_trial(setup, &mut recorder, Some(truth), prior, strategy) {
+        Ok(record) => {
+            recorder.finish(None).map_err(|e| e.to_string())?;
+            Ok(record)
+        }
+        Err(error) => {
+            let message = error.to_string();
+            let _ = recorder.finish(Some(&message));
+            Err(format!("{message} (recording: {})", path.display()))
+        }
+    }
+}
+
+/// `000042-serial-4-uniform-maxce-3.jsonl`: the ordinal first, so a listing is in sweep order.
+fn recording_name(info: &TrialInfo, ordinal: usize) -> String {
+    let safe = |s: &str| -> String {
+        s.chars()
+            .map(|c| if c.is_ascii_alphanumeric() || "-_.=".contains(c) { c } else { '_' })
+            .collect()
+    };
+    format!(
+        "{ordinal:06}-{}-{}-{}-{}.jsonl",
+        safe(&info.lockbox),
+        safe(&info.prior_label),
+        safe(&info.strategy),
+        info.trial
+    )
+}
