@@ -476,3 +476,32 @@ fn a_sweep_on_one_robot_names_one_layout() {
     let stderr = text(&run(&["sweep", &bad]).stderr);
     assert!(stderr.contains("bad.toml:8: key `robot`: robot address \"robot.local\""), "{stderr}");
 }
+
+#[test]
+fn a_driver_script_connects_to_a_robot_and_steps_it() {
+    let dir = scratch_folder("bridge", "driver");
+    let script = common::write_file(
+        &dir,
+        "step.rhai",
+        r#"
+let robot = connect_robot(ARGS[0], 10.0);
+print(robot.names);
+let first = robot.actuate(1);
+let second = robot.actuate(0);
+print(`${first.locked} ${second.locked} ${robot.config}`);
+robot.reset(3);
+print(robot.positions);
+"#,
+    );
+    let server = Server::serve_sim("lockboxes/serial-4.toml");
+    let output = run(&["script", &script, &server.address]);
+    succeeded(&output);
+    let lines: Vec<String> = text(&output.stdout).lines().map(str::to_string).collect();
+    assert_eq!(lines[0], r#"["j0", "j1", "j2", "j3"]"#);
+    // serial-4: j1 is locked while j0 is closed; j0 is free.
+    assert!(lines[1].starts_with("true false"), "{lines:?}");
+    assert_eq!(lines[2], "[0.0, 0.0, 0.0, 0.0]");
+    let refused = run(&["script", &script, "tcp://127.0.0.1:1"]);
+    assert!(!refused.status.success());
+    assert!(text(&refused.stderr).contains("tcp://127.0.0.1:1: cannot connect"), "{}", text(&refused.stderr));
+}

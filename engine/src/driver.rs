@@ -6,6 +6,7 @@
 //! `lockbox script FILE [ARGS]` runs a script's top-level code with everything strategy scripts
 //! see plus: `load_layout(path)`, `sim_robot(layout, seed)`, `robot.actuate(j)` (an
 //! `Observation`), `new_belief(layout, prior, alpha)`, `belief.observe(obs)`,
+//! `connect_robot(address, timeout)` (a robot over the protocol, docs/robot-protocol.md),
 //! `new_strategy(spec, layout, seed)` with `s.select(belief, history)`, `metrics(belief, layout,
 //! config, ever_open)` and `run_trial(layout, strategy, prior, steps, seed)`. `ARGS` holds the
 //! command-line arguments (scripts/README.md documents every object and property). Files can
@@ -21,6 +22,7 @@ use rhai::{Array, Dynamic, Engine, Map, Scope, FLOAT, INT};
 use thiserror::Error;
 
 use crate::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext};
+use crate::bridge::{Address, RemoteRobot};
 use crate::config::Config;
 use crate::experiment::{run_simulated, TrialSeeds, TrialSetup};
 use crate::history::{EverOpen, Step};
@@ -100,11 +102,43 @@ pub fn driver_engine(
 #[derive(Clone)]
 pub struct ScriptLayout(Arc<Layout>);
 
-/// A simulated robot; copies of it in a script are the same robot.
+/// A robot (simulated, or reached over the protocol); copies of it in a script are the same
+/// robot.
 #[derive(Clone)]
 pub struct ScriptRobot {
-    robot: Arc<Mutex<SimRobot>>,
+    robot: Arc<Mutex<DriverRobot>>,
     n: usize,
+}
+
+/// A robot and where it last left the joints (from its start, reset or last action).
+struct DriverRobot {
+    robot: Box<dyn Robot + Send>,
+    config: Config,
+    positions: Vec<f64>,
+}
+
+impl DriverRobot {
+    fn simulated(sim: SimRobot) -> DriverRobot {
+        DriverRobot {
+            config: sim.config(),
+            positions: sim.positions().to_vec(),
+            robot: Box::new(sim),
+        }
+    }
+
+    fn actuate(&mut self, j: usize) -> Result<Observation, crate::robot::RobotError> {
+        let obs = self.robot.actuate(j)?;
+        self.config = obs.config_after;
+        self.positions = obs.positions_after.clone();
+        Ok(obs)
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<(), crate::robot::RobotError> {
+        let start = self.robot.reset(seed)?;
+        self.config = start.config;
+        self.positions = start.positions;
+        Ok(())
+    }
 }
 
 /// What one `actuate` observed.
@@ -291,23 +325,59 @@ fn register(engine: &mut Engine, limits: ScriptLimits) {
                 })
             },
         )
+        .register_fn("reset", |r: &mut ScriptRobot, seed: INT| -> ApiResult<()> {
+            lock(&r.robot)
+                .reset(Some(seed as u64))
+                .map_err(|e| api_error(e.to_string()))
+        })
+        .register_get("names", |r: &mut ScriptRobot| -> Array {
+            let names = lock(&r.robot).robot.describe();
+            names.into_iter().map(|j| Dynamic::from(j.name)).collect()
+        })
         .register_get("config", |r: &mut ScriptRobot| {
-            ScriptConfig::new(lock(&r.robot).config(), r.n)
+            ScriptConfig::new(lock(&r.robot).config, r.n)
         })
         .register_get("positions", |r: &mut ScriptRobot| -> Array {
             lock(&r.robot)
-                .positions()
+                .positions
                 .iter()
                 .map(|&q| Dynamic::from(q))
                 .collect()
         });
     engine.register_fn("sim_robot", |layout: ScriptLayout, seed: INT| ScriptRobot {
-        robot: Arc::new(Mutex::new(SimRobot::new(
+        robot: Arc::new(Mutex::new(DriverRobot::simulated(SimRobot::new(
             &layout.0,
             rng_from_seed(seed as u64),
-        ))),
+        )))),
         n: layout.0.n_joints(),
     });
+    // A real robot over the protocol (the one network access a driver has: a driver is a
+    // program its user runs, not a strategy): connected, reset, ready to step.
+    engine.register_fn(
+        "connect_robot",
+        |address: &str, timeout: FLOAT| -> ApiResult<ScriptRobot> {
+            if !(timeout.is_finite() && timeout > 0.0) {
+                return Err(api_error(format!(
+                    "connect_robot: timeout {timeout} is not a number of seconds > 0"
+                )));
+            }
+            let address = Address::parse(address).map_err(api_error)?;
+            let timeout = std::time::Duration::from_secs_f64(timeout);
+            let remote =
+                RemoteRobot::connect(&address, timeout).map_err(|e| api_error(e.to_string()))?;
+            let n = remote.describe().len();
+            let mut robot = DriverRobot {
+                robot: Box::new(remote),
+                config: Config::from_open(vec![false; n]),
+                positions: Vec::new(),
+            };
+            robot.reset(None).map_err(|e| api_error(e.to_string()))?;
+            Ok(ScriptRobot {
+                robot: Arc::new(Mutex::new(robot)),
+                n,
+            })
+        },
+    );
 
     engine
         .register_type_with_name::<ScriptObservation>("Observation")
