@@ -58,7 +58,18 @@ impl std::fmt::Display for Address {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Address::Tcp(at) => write!(f, "tcp://{at}"),
-            Address::Exec(words) => write!(f, "exec:{}", words.join(" ")),
+            Address::Exec(words) => {
+                // Quoted where needed, so that the text parses back to the same words.
+                let shown: Vec<String> = words
+                    .iter()
+                    .map(|w| match (w.contains(char::is_whitespace) || w.is_empty(), w.contains('\'')) {
+                        (false, _) => w.clone(),
+                        (true, false) => format!("'{w}'"),
+                        (true, true) => format!("\"{w}\""),
+                    })
+                    .collect();
+                write!(f, "exec:{}", shown.join(" "))
+            }
         }
     }
 }
@@ -295,6 +306,8 @@ mod tests {
                 "--fake".into()
             ]))
         );
+        let quoted = Address::parse(r#"exec:sh -c "tee log | python3 'a b.py'""#).unwrap();
+        assert_eq!(Address::parse(&quoted.to_string()), Ok(quoted));
         assert!(Address::parse("tcp://host").unwrap_err().contains("tcp://HOST:PORT"));
         assert!(Address::parse("exec:  ").unwrap_err().contains("name a program"));
         assert!(Address::parse("exec:a 'b").unwrap_err().contains("not closed"));
