@@ -59,7 +59,11 @@ fn python_found() -> bool {
 /// The Python adapter listening on a free port, and its address.
 fn python_tcp() -> (Child, Address) {
     let mut child = Command::new("python3")
-        .args(["adapters/python/lockbox_robot.py", "--listen", "127.0.0.1:0"])
+        .args([
+            "adapters/python/lockbox_robot.py",
+            "--listen",
+            "127.0.0.1:0",
+        ])
         .current_dir(repo())
         .stdout(Stdio::piped())
         .spawn()
@@ -68,7 +72,10 @@ fn python_tcp() -> (Child, Address) {
     BufReader::new(child.stdout.take().unwrap())
         .read_line(&mut first)
         .unwrap();
-    let at = first.split_whitespace().find(|w| w.starts_with("tcp://")).unwrap();
+    let at = first
+        .split_whitespace()
+        .find(|w| w.starts_with("tcp://"))
+        .unwrap();
     (child, Address::parse(at).unwrap())
 }
 
@@ -84,18 +91,27 @@ fn actuate_round_trip(c: &mut Criterion) {
     let served = layout.clone();
     let flag = Arc::clone(&stop);
     std::thread::spawn(move || {
-        let mut robot_for = || -> Box<dyn Robot> { Box::new(SimRobot::new(&served, rng_from_seed(1))) };
+        let mut robot_for =
+            || -> Box<dyn Robot> { Box::new(SimRobot::new(&served, rng_from_seed(1))) };
         let _ = serve_listener(&listener, "bench", &mut robot_for, &flag, &mut |_, _| {});
     });
     let mut remote = RemoteRobot::connect(&address, TIMEOUT).unwrap();
-    actuate_round_robin(c, "actuate robot.toml: TCP loopback to serve-sim", &mut remote);
+    actuate_round_robin(
+        c,
+        "actuate robot.toml: TCP loopback to serve-sim",
+        &mut remote,
+    );
     drop(remote);
     stop.store(true, std::sync::atomic::Ordering::SeqCst);
 
     if python_found() {
         let (mut server, address) = python_tcp();
         let mut remote = RemoteRobot::connect(&address, TIMEOUT).unwrap();
-        actuate_round_robin(c, "actuate python fake: TCP loopback to the Python adapter", &mut remote);
+        actuate_round_robin(
+            c,
+            "actuate python fake: TCP loopback to the Python adapter",
+            &mut remote,
+        );
         drop(remote);
         let _ = server.kill();
         let _ = server.wait();
@@ -103,7 +119,11 @@ fn actuate_round_trip(c: &mut Criterion) {
         let script = repo().join("adapters/python/lockbox_robot.py");
         let exec = Address::Exec(vec!["python3".into(), script.display().to_string()]);
         let mut remote = RemoteRobot::connect(&exec, TIMEOUT).unwrap();
-        actuate_round_robin(c, "actuate python fake: exec of the Python adapter", &mut remote);
+        actuate_round_robin(
+            c,
+            "actuate python fake: exec of the Python adapter",
+            &mut remote,
+        );
     }
 }
 

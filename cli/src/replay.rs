@@ -57,15 +57,21 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let truth = layout.as_ref().map(Layout::truth);
     let beta = BetaPrior::symmetric(trial.alpha).with_context(|| format!("{shown}: alpha"))?;
-    let params: Params = serde_json::from_value(serde_json::Value::Object(trial.prior_params.clone()))
-        .with_context(|| format!("{shown}: prior_params"))?;
+    let params: Params =
+        serde_json::from_value(serde_json::Value::Object(trial.prior_params.clone()))
+            .with_context(|| format!("{shown}: prior_params"))?;
     print_to_stderr();
     let mut prior = resolve::prior_with(&trial.prior, &params, &args.script.limits())
         .with_context(|| format!("{shown}: the prior of the recorded trial"))?;
     let record = replay(&recording, beta, prior.as_mut(), truth.as_ref())
         .with_context(|| format!("replaying {shown}"))?;
 
-    let names: Vec<String> = recording.header.joints.iter().map(|j| j.name.clone()).collect();
+    let names: Vec<String> = recording
+        .header
+        .joints
+        .iter()
+        .map(|j| j.name.clone())
+        .collect();
     println!(
         "{} — replay of {} ({} actions of {}), prior {}, seed {}, α = β = {}, robot {}",
         trial.lockbox,
@@ -81,7 +87,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(why) = &recording.stopped {
         eprintln!("note: the recorded trial stopped early: {why}");
     } else if !recording.ended {
-        eprintln!("note: the recording has no end line (the run was cut off); replayed what it holds");
+        eprintln!(
+            "note: the recording has no end line (the run was cut off); replayed what it holds"
+        );
     }
     if let Some(path) = &args.csv {
         let file = std::fs::File::create(path)

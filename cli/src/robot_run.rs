@@ -6,13 +6,13 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use anyhow::{bail, Context};
+use lockbox::belief::Prior;
 use lockbox::bridge::client::description_mismatch;
 use lockbox::bridge::{Address, RemoteRobot, DEFAULT_TIMEOUT};
 use lockbox::experiment::{run_trial, TrialError, TrialRecord, TrialSetup};
 use lockbox::layout::Layout;
 use lockbox::recording::{Recorder, TrialInfo};
 use lockbox::robot::{Robot, RobotError};
-use lockbox::belief::Prior;
 use lockbox::strategy::Strategy;
 use lockbox::truth::Truth;
 
@@ -38,7 +38,9 @@ pub struct RemoteOptions {
 fn timeout(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(s) if s.is_finite() && s > 0.0 && s <= 86_400.0 => Ok(s),
-        _ => Err(format!("{text:?} is not a number of seconds between 0 and 86400")),
+        _ => Err(format!(
+            "{text:?} is not a number of seconds between 0 and 86400"
+        )),
     }
 }
 
@@ -69,10 +71,17 @@ pub fn connect(
 }
 
 /// The goals: the layout's, or those named by --goals on the robot's joints.
-pub fn goals(options: &RemoteOptions, layout: Option<&Layout>, joints: &[String]) -> anyhow::Result<Vec<usize>> {
+pub fn goals(
+    options: &RemoteOptions,
+    layout: Option<&Layout>,
+    joints: &[String],
+) -> anyhow::Result<Vec<usize>> {
     if let Some(layout) = layout {
         if !options.goals.is_empty() {
-            bail!("--goals: the goals come from --lockbox {}; give one or the other", layout.name());
+            bail!(
+                "--goals: the goals come from --lockbox {}; give one or the other",
+                layout.name()
+            );
         }
         return Ok(layout.goals().to_vec());
     }
@@ -92,7 +101,10 @@ pub fn goals(options: &RemoteOptions, layout: Option<&Layout>, joints: &[String]
                 .filter(|&j| j < joints.len())
                 .or_else(|| joints.iter().position(|n| n == goal))
                 .with_context(|| {
-                    format!("--goals {goal}: the robot has no such joint; its joints are: {}", joints.join(", "))
+                    format!(
+                        "--goals {goal}: the robot has no such joint; its joints are: {}",
+                        joints.join(", ")
+                    )
                 })
         })
         .collect()
@@ -102,12 +114,20 @@ pub fn goals(options: &RemoteOptions, layout: Option<&Layout>, joints: &[String]
 pub fn default_recording(lockbox: &str, strategy: &str, seed: u64) -> PathBuf {
     let safe = |s: &str| -> String {
         s.chars()
-            .map(|c| if c.is_ascii_alphanumeric() || "-_.=".contains(c) { c } else { '_' })
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || "-_.=".contains(c) {
+                    c
+                } else {
+                    '_'
+                }
+            })
             .collect()
     };
-    Path::new("out")
-        .join("recordings")
-        .join(format!("{}-{}-seed{seed}.jsonl", safe(lockbox), safe(strategy)))
+    Path::new("out").join("recordings").join(format!(
+        "{}-{}-seed{seed}.jsonl",
+        safe(lockbox),
+        safe(strategy)
+    ))
 }
 
 /// How a recorded trial ended.

@@ -10,8 +10,8 @@ use lockbox::experiment::results::{write_decisions, write_steps, TrialKey};
 use lockbox::experiment::{run_simulated, TrialRecord, TrialSeeds, TrialSetup};
 use lockbox::layout::Layout;
 use lockbox::recording::TrialInfo;
-use lockbox::robot::Robot;
 use lockbox::resolve;
+use lockbox::robot::Robot;
 use lockbox::script::params::{label, parse_assignment};
 use lockbox::script::{ParamValue, Params};
 
@@ -97,7 +97,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 
     let (record, names, lockbox_name, family, robot_words) = match &args.remote.robot {
         None => {
-            let layout = layout.as_ref().expect("clap requires --lockbox without --robot");
+            let layout = layout
+                .as_ref()
+                .expect("clap requires --lockbox without --robot");
             let setup = TrialSetup {
                 goals: layout.goals(),
                 steps: args.steps,
@@ -114,7 +116,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             )
             .with_context(|| on("trial"))?;
             let family = layout.family().to_string();
-            (record, layout.names(), layout.name().to_string(), family, detection.to_string())
+            (
+                record,
+                layout.names(),
+                layout.name().to_string(),
+                family,
+                detection.to_string(),
+            )
         }
         Some(address) => {
             let checked = layout.as_ref().zip(args.lockbox.as_deref());
@@ -175,7 +183,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             robot
                 .close()
                 .map_err(|e| anyhow::anyhow!("after the trial: {e}"))?;
-            (record, joints, lockbox_name, family, format!("robot {address}"))
+            (
+                record,
+                joints,
+                lockbox_name,
+                family,
+                format!("robot {address}"),
+            )
         }
     };
 
@@ -185,7 +199,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.seed,
         args.alpha
     );
-    print_table(&record, &names, args.trace.is_some() && trace_file.is_none());
+    print_table(
+        &record,
+        &names,
+        args.trace.is_some() && trace_file.is_none(),
+    );
 
     let key = TrialKey {
         lockbox: lockbox_name,

@@ -49,11 +49,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     let at = args.listen.as_deref().expect("clap requires --listen");
-    let listener = TcpListener::bind(at).with_context(|| format!("--listen {at}: cannot listen"))?;
+    let listener =
+        TcpListener::bind(at).with_context(|| format!("--listen {at}: cannot listen"))?;
     let local = listener.local_addr().context("the listening address")?;
     let stop = crate::interrupt::stop_flag();
     // The first line says where: tests and scripts that asked for port 0 read it.
-    println!("listening on tcp://{local} ({}, {detection}); Ctrl-C to stop", layout.name());
+    println!(
+        "listening on tcp://{local} ({}, {detection}); Ctrl-C to stop",
+        layout.name()
+    );
     let mut log = |peer: &str, ended: std::io::Result<SessionEnd>| match ended {
         Ok(SessionEnd::Bye) => eprintln!("{peer}: session ended (bye)"),
         Ok(SessionEnd::Closed) => eprintln!("{peer}: connection closed without bye"),

@@ -75,7 +75,9 @@ pub fn execute(
         shard,
         trace,
     };
-    if threads > RunOptions::max_threads() {
+    if sweep.robot.is_some() && threads > 1 {
+        eprintln!("note: --threads {threads} ignored: a sweep on a robot runs its trials one after another");
+    } else if threads > RunOptions::max_threads() {
         eprintln!(
             "note: --threads {threads} capped at {} (four per core): trials are CPU-bound, more \
              threads only slow them down",
@@ -84,7 +86,12 @@ pub fn execute(
     }
     let started = Instant::now();
     let reporter = Reporter::new();
-    let summary = run_sweep_until(sweep, &options, &|p| reporter.report(p), interrupt_of(sweep))?;
+    let summary = run_sweep_until(
+        sweep,
+        &options,
+        &|p| reporter.report(p),
+        interrupt_of(sweep),
+    )?;
     reporter.finish();
     let seconds = started.elapsed().as_secs_f64();
     eprintln!(

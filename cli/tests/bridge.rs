@@ -17,8 +17,17 @@ use common::{repo, scratch_folder};
 fn run_trial(layout: &str, strategy: &str, seed: &str, csv: &Path, extra: &[&str]) -> Vec<u8> {
     let csv_text = csv.display().to_string();
     let mut args = vec![
-        "run", "--lockbox", layout, "--strategy", strategy, "--seed", seed, "--steps", "25",
-        "--csv", &csv_text,
+        "run",
+        "--lockbox",
+        layout,
+        "--strategy",
+        strategy,
+        "--seed",
+        seed,
+        "--steps",
+        "25",
+        "--csv",
+        &csv_text,
     ];
     args.extend_from_slice(extra);
     let output = run(&args);
@@ -38,7 +47,11 @@ fn serve_sim_gives_byte_identical_results_over_tcp_and_exec_and_in_replay() {
     for (layout, strategy, seed) in [
         ("lockboxes/robot.toml", "maxce", "3"),
         ("lockboxes/robot.toml", "random", "11"),
-        ("lockboxes/zigzag-5-opened-one.toml", "strategies/infogain.rhai", "5"),
+        (
+            "lockboxes/zigzag-5-opened-one.toml",
+            "strategies/infogain.rhai",
+            "5",
+        ),
     ] {
         let server = Server::serve_sim(layout);
         let local = run_trial(layout, strategy, seed, &dir.join("local.csv"), &[]);
@@ -60,13 +73,27 @@ fn serve_sim_gives_byte_identical_results_over_tcp_and_exec_and_in_replay() {
             strategy,
             seed,
             &dir.join("exec.csv"),
-            &["--robot", &exec_address, "--record", &path_text(&dir.join("exec.jsonl"))],
+            &[
+                "--robot",
+                &exec_address,
+                "--record",
+                &path_text(&dir.join("exec.jsonl")),
+            ],
         );
         assert_eq!(local, exec, "{layout} {strategy} over exec");
 
         let replayed = dir.join("replay.csv");
-        succeeded(&run(&["replay", &path_text(&record), "--csv", &path_text(&replayed)]));
-        assert_eq!(local, std::fs::read(&replayed).unwrap(), "{layout} replayed");
+        succeeded(&run(&[
+            "replay",
+            &path_text(&record),
+            "--csv",
+            &path_text(&replayed),
+        ]));
+        assert_eq!(
+            local,
+            std::fs::read(&replayed).unwrap(),
+            "{layout} replayed"
+        );
         let lines = recording_lines(&record);
         assert_eq!(events(&lines, "actuate").len(), 25);
         assert_eq!(lines.last().unwrap()["event"], "end");
@@ -108,14 +135,23 @@ fn python_adapter_over_exec_and_tcp_behaves_like_the_simulator_of_its_layout() {
     );
     assert_eq!(local, exec, "over exec");
     let mut command = python3();
-    command.args(["adapters/python/lockbox_robot.py", "--listen", "127.0.0.1:0"]);
+    command.args([
+        "adapters/python/lockbox_robot.py",
+        "--listen",
+        "127.0.0.1:0",
+    ]);
     let server = Server::start(command);
     let tcp = run_trial(
         layout,
         "maxce",
         "2",
         &dir.join("tcp.csv"),
-        &["--robot", &server.address, "--record", &path_text(&dir.join("tcp.jsonl"))],
+        &[
+            "--robot",
+            &server.address,
+            "--record",
+            &path_text(&dir.join("tcp.jsonl")),
+        ],
     );
     assert_eq!(local, tcp, "over tcp");
     // The adapter reports how long each action took.
@@ -131,13 +167,26 @@ fn without_a_layout_the_robots_description_is_used_and_truth_metrics_are_empty()
     let dir = scratch_folder("bridge", "no-layout");
     let csv = dir.join("steps.csv");
     let output = run(&[
-        "run", "--robot", "exec:python3 adapters/python/lockbox_robot.py", "--goals", "lid",
-        "--strategy", "expert", "--steps", "6", "--csv", &path_text(&csv), "--record",
+        "run",
+        "--robot",
+        "exec:python3 adapters/python/lockbox_robot.py",
+        "--goals",
+        "lid",
+        "--strategy",
+        "expert",
+        "--steps",
+        "6",
+        "--csv",
+        &path_text(&csv),
+        "--record",
         &path_text(&dir.join("r.jsonl")),
     ]);
     succeeded(&output);
     let stdout = text(&output.stdout);
-    assert!(stdout.starts_with("python fake lockbox — strategy expert"), "{stdout}");
+    assert!(
+        stdout.starts_with("python fake lockbox — strategy expert"),
+        "{stdout}"
+    );
     let mut rows = csv::Reader::from_path(&csv).unwrap();
     let header = rows.headers().unwrap().clone();
     let kl = header.iter().position(|h| h == "kl_truth").unwrap();
@@ -149,7 +198,11 @@ fn without_a_layout_the_robots_description_is_used_and_truth_metrics_are_empty()
     }
     // Without --goals there is nothing to solve: said, not guessed.
     let output = run(&[
-        "run", "--robot", "exec:python3 adapters/python/lockbox_robot.py", "--strategy", "expert",
+        "run",
+        "--robot",
+        "exec:python3 adapters/python/lockbox_robot.py",
+        "--strategy",
+        "expert",
     ]);
     assert!(!output.status.success());
     assert!(text(&output.stderr).contains("--goals: name the goal joints"));
@@ -160,8 +213,13 @@ fn without_a_layout_the_robots_description_is_used_and_truth_metrics_are_empty()
 fn a_layout_that_does_not_match_the_robot_is_refused() {
     python3();
     let output = run(&[
-        "run", "--robot", "exec:python3 adapters/python/lockbox_robot.py", "--lockbox",
-        "lockboxes/serial-4.toml", "--strategy", "maxce",
+        "run",
+        "--robot",
+        "exec:python3 adapters/python/lockbox_robot.py",
+        "--lockbox",
+        "lockboxes/serial-4.toml",
+        "--strategy",
+        "maxce",
     ]);
     assert_eq!(output.status.code(), Some(2));
     let stderr = text(&output.stderr);
@@ -187,7 +245,15 @@ fn faulty_trial_to(
     let dir = scratch_folder("bridge-faults", name);
     let record = dir.join("r.jsonl");
     let mut args = vec![
-        "run", "--robot", address, "--goals", goal, "--strategy", "expert", "--steps", "6",
+        "run",
+        "--robot",
+        address,
+        "--goals",
+        goal,
+        "--strategy",
+        "expert",
+        "--steps",
+        "6",
         "--record",
     ];
     let record_text = path_text(&record);
@@ -245,16 +311,23 @@ fn fault_the_adapter_process_dies_mid_trial() {
             || stderr.contains("the connection is lost"),
         "{stderr}"
     );
-    assert!(stderr.contains("exit status: 0") || stderr.contains("connection is lost"), "{stderr}");
+    assert!(
+        stderr.contains("exit status: 0") || stderr.contains("connection is lost"),
+        "{stderr}"
+    );
     kept_two_actions(&stderr, &lines);
 }
 
 #[test]
 fn fault_a_garbage_line() {
-    let address = scripted_robot(4, Misstep::Line("Traceback (most recent call last):".into()));
+    let address = scripted_robot(
+        4,
+        Misstep::Line("Traceback (most recent call last):".into()),
+    );
     let (stderr, lines) = faulty_trial("garbage", &address, &[]);
     assert!(
-        stderr.contains("a line that is not JSON") && stderr.contains("received `Traceback (most recent call last):`"),
+        stderr.contains("a line that is not JSON")
+            && stderr.contains("received `Traceback (most recent call last):`"),
         "{stderr}"
     );
     kept_two_actions(&stderr, &lines);
@@ -276,7 +349,10 @@ fn fault_an_unknown_field() {
     let address = scripted_robot(4, Misstep::Field("torque", "1.5"));
     let (stderr, lines) = faulty_trial("unknown-field", &address, &[]);
     assert!(stderr.contains("unknown field `torque`"), "{stderr}");
-    assert!(stderr.contains(r#""torque":1.5"#), "quotes what was received: {stderr}");
+    assert!(
+        stderr.contains(r#""torque":1.5"#),
+        "quotes what was received: {stderr}"
+    );
     kept_two_actions(&stderr, &lines);
 }
 
@@ -317,9 +393,17 @@ fn ctrl_c_mid_action_waits_for_the_reply_records_it_and_exits_cleanly() {
     let record = dir.join("r.jsonl");
     let mut child = lockbox()
         .args([
-            "run", "--robot", "exec:python3 adapters/python/lockbox_robot.py --delay 0.4",
-            "--lockbox", "adapters/python/fake.toml", "--strategy", "random", "--steps", "100",
-            "--record", &path_text(&record),
+            "run",
+            "--robot",
+            "exec:python3 adapters/python/lockbox_robot.py --delay 0.4",
+            "--lockbox",
+            "adapters/python/fake.toml",
+            "--strategy",
+            "random",
+            "--steps",
+            "100",
+            "--record",
+            &path_text(&record),
         ])
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -343,11 +427,17 @@ fn ctrl_c_mid_action_waits_for_the_reply_records_it_and_exits_cleanly() {
     let output = child.wait_with_output().unwrap();
     let stderr = text(&output.stderr);
     assert_eq!(output.status.code(), Some(130), "{stderr}");
-    assert!(stderr.contains("finishing the action under way"), "{stderr}");
+    assert!(
+        stderr.contains("finishing the action under way"),
+        "{stderr}"
+    );
     assert!(stderr.contains("stopped after"), "{stderr}");
     let lines = recording_lines(&record);
     let actions = events(&lines, "actuate").len();
-    assert!((3..100).contains(&actions), "the action under way was recorded: {actions}");
+    assert!(
+        (3..100).contains(&actions),
+        "the action under way was recorded: {actions}"
+    );
     assert_eq!(events(&lines, "stopped").len(), 1);
     assert_eq!(lines.last().unwrap()["event"], "end");
     // What was recorded replays.
@@ -380,7 +470,10 @@ fn replay_of_a_cut_off_recording_replays_what_it_holds() {
     // Its rows are the first eleven (t = 0 … 10) of the full run.
     let full_text = String::from_utf8(full).unwrap();
     let expected: Vec<&str> = full_text.lines().take(12).collect();
-    assert_eq!(std::fs::read_to_string(&csv).unwrap(), expected.join("\n") + "\n");
+    assert_eq!(
+        std::fs::read_to_string(&csv).unwrap(),
+        expected.join("\n") + "\n"
+    );
     assert!(repo().join("lockboxes/serial-4.toml").exists());
 }
 
@@ -410,13 +503,18 @@ fn a_sweep_through_serve_sim_gives_the_results_of_the_simulator() {
     let dir = scratch_folder("bridge", "sweep");
     let lockboxes = ["lockboxes/robot.toml", "lockboxes/serial-4.toml"];
     let local = sweep_file(&dir, "local", &lockboxes, None);
-    let served = format!("exec:{} serve-sim {{layout}} --stdio", env!("CARGO_BIN_EXE_lockbox"));
+    let served = format!(
+        "exec:{} serve-sim {{layout}} --stdio",
+        env!("CARGO_BIN_EXE_lockbox")
+    );
     let remote = sweep_file(&dir, "remote", &lockboxes, Some(&served));
     let (out_local, out_remote) = (dir.join("out-local"), dir.join("out-remote"));
     succeeded(&run(&["sweep", &local, "--out", &path_text(&out_local)]));
     succeeded(&run(&["sweep", &remote, "--out", &path_text(&out_remote)]));
     assert_eq!(results(&out_local), results(&out_remote));
-    let recordings = std::fs::read_dir(out_remote.join("recordings")).unwrap().count();
+    let recordings = std::fs::read_dir(out_remote.join("recordings"))
+        .unwrap()
+        .count();
     assert_eq!(recordings, 2 * 2 * 3 * 2, "one recording per trial");
 }
 
@@ -441,20 +539,34 @@ fn a_sweep_whose_robot_dies_resumes_with_the_unfinished_trials() {
     assert_eq!(first.status.code(), Some(1), "{}", text(&first.stderr));
     let stderr = text(&first.stderr);
     assert!(stderr.contains("1 failed"), "{stderr}");
-    assert!(stderr.contains("the robot closed the connection while waiting for request 6"), "{stderr}");
+    assert!(
+        stderr.contains("the robot closed the connection while waiting for request 6"),
+        "{stderr}"
+    );
     let (_, trials) = results(&out_remote);
-    assert!(trials.contains("closed the connection"), "the failure is in trials.csv");
+    assert!(
+        trials.contains("closed the connection"),
+        "the failure is in trials.csv"
+    );
     // The failed trial's recording keeps its four actions.
     let failed = std::fs::read_dir(out_remote.join("recordings"))
         .unwrap()
         .map(|e| e.unwrap().path())
-        .find(|p| std::fs::read_to_string(p).unwrap().contains("\"event\":\"fault\""))
+        .find(|p| {
+            std::fs::read_to_string(p)
+                .unwrap()
+                .contains("\"event\":\"fault\"")
+        })
         .expect("a recording with the fault");
     assert_eq!(events(&recording_lines(&failed), "actuate").len(), 4);
 
     let rerun = run(&["sweep", &remote, "--out", &path_text(&out_remote)]);
     succeeded(&rerun);
-    assert!(text(&rerun.stderr).contains("1 trials run"), "{}", text(&rerun.stderr));
+    assert!(
+        text(&rerun.stderr).contains("1 trials run"),
+        "{}",
+        text(&rerun.stderr)
+    );
     assert!(text(&rerun.stderr).contains("11 already done"));
     assert_eq!(results(&out_local), results(&out_remote));
 }
@@ -471,10 +583,16 @@ fn a_sweep_on_one_robot_names_one_layout() {
     let output = run(&["sweep", &two]);
     assert_eq!(output.status.code(), Some(2));
     let stderr = text(&output.stderr);
-    assert!(stderr.contains("two.toml:8: key `robot`: one robot is one box, but `lockboxes` names 2"), "{stderr}");
+    assert!(
+        stderr.contains("two.toml:8: key `robot`: one robot is one box, but `lockboxes` names 2"),
+        "{stderr}"
+    );
     let bad = sweep_file(&dir, "bad", &["lockboxes/robot.toml"], Some("robot.local"));
     let stderr = text(&run(&["sweep", &bad]).stderr);
-    assert!(stderr.contains("bad.toml:8: key `robot`: robot address \"robot.local\""), "{stderr}");
+    assert!(
+        stderr.contains("bad.toml:8: key `robot`: robot address \"robot.local\""),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -503,5 +621,9 @@ print(robot.positions);
     assert_eq!(lines[2], "[0.0, 0.0, 0.0, 0.0]");
     let refused = run(&["script", &script, "tcp://127.0.0.1:1"]);
     assert!(!refused.status.success());
-    assert!(text(&refused.stderr).contains("tcp://127.0.0.1:1: cannot connect"), "{}", text(&refused.stderr));
+    assert!(
+        text(&refused.stderr).contains("tcp://127.0.0.1:1: cannot connect"),
+        "{}",
+        text(&refused.stderr)
+    );
 }

@@ -380,11 +380,12 @@ impl Recording {
             message,
         };
         let mut lines = BufReader::new(file).lines();
-        let first = lines
-            .next()
-            .transpose()
-            .map_err(io)?
-            .ok_or_else(|| invalid(1, "the file is empty; a recording starts with its header".into()))?;
+        let first = lines.next().transpose().map_err(io)?.ok_or_else(|| {
+            invalid(
+                1,
+                "the file is empty; a recording starts with its header".into(),
+            )
+        })?;
         let raw: RawHeader = serde_json::from_str(&first)
             .map_err(|e| invalid(1, format!("not a recording header: {e}")))?;
         if raw.recording != RECORDING_VERSION {
@@ -444,7 +445,9 @@ impl Recording {
         };
         match event {
             Event::Reset {
-                config, positions: p, ..
+                config,
+                positions: p,
+                ..
             } => {
                 if self.start.is_some() {
                     return Err("a second reset; a recording holds one trial".into());
@@ -567,8 +570,8 @@ impl Robot for ReplayRobot {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rng::rng_from_seed;
     use crate::layout::Layout;
+    use crate::rng::rng_from_seed;
     use crate::sim::SimRobot;
 
     fn serial_4() -> Layout {
@@ -603,7 +606,8 @@ mod tests {
         let mut sim = SimRobot::new(&layout, rng_from_seed(4));
         let mut live = Vec::new();
         {
-            let mut recorder = Recorder::create(&path, &mut sim, "in-process", "sim", &info()).unwrap();
+            let mut recorder =
+                Recorder::create(&path, &mut sim, "in-process", "sim", &info()).unwrap();
             let start = recorder.reset(Some(4)).unwrap();
             for joint in [1, 0, 1] {
                 live.push(recorder.actuate(joint).unwrap());
@@ -622,7 +626,10 @@ mod tests {
         replay.reset(None).unwrap();
         assert_eq!(replay.actuate(1).unwrap(), live[0]);
         let wrong = replay.actuate(1).unwrap_err().to_string();
-        assert!(wrong.contains("asked for joint 1, the recording has joint 0"), "{wrong}");
+        assert!(
+            wrong.contains("asked for joint 1, the recording has joint 0"),
+            "{wrong}"
+        );
     }
 
     #[test]
@@ -639,10 +646,7 @@ mod tests {
             recorder.reset(None).unwrap();
             recorder.actuate(0).unwrap();
             stop.store(true, Ordering::SeqCst);
-            assert_eq!(
-                recorder.actuate(1),
-                Err(RobotError::Stopped { actions: 1 })
-            );
+            assert_eq!(recorder.actuate(1), Err(RobotError::Stopped { actions: 1 }));
             // Dropped without `finish`: the end line still comes.
         }
         let recording = Recording::load(&path).unwrap();

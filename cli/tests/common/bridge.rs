@@ -127,9 +127,11 @@ pub fn scripted_robot(at: u64, misstep: Misstep) -> String {
             let request: serde_json::Value = serde_json::from_str(&line).unwrap();
             let id = request["id"].as_u64().unwrap();
             let mut reply = match request["type"].as_str().unwrap() {
-                "hello" => serde_json::json!({"id": id, "type": "hello", "protocol": 1, "robot": "scripted", "joints": [
+                "hello" => {
+                    serde_json::json!({"id": id, "type": "hello", "protocol": 1, "robot": "scripted", "joints": [
                     {"name": "door", "kind": "revolute", "limits": [0.0, 90.0], "location": [0.0, 0.0], "open": "hi"},
-                    {"name": "drawer", "kind": "prismatic", "limits": [0.0, 30.0], "location": [1.0, 0.0], "open": "hi"}]}),
+                    {"name": "drawer", "kind": "prismatic", "limits": [0.0, 30.0], "location": [1.0, 0.0], "open": "hi"}]})
+                }
                 "reset" => {
                     positions = [0.0, 0.0];
                     serde_json::json!({"id": id, "type": "reset", "positions": positions})

@@ -87,7 +87,9 @@ impl RemoteRobot {
         self.next_id += 1;
         let kind = request.kind();
         let doing = match &request {
-            Request::Actuate { joint } => format!("waiting for request {id} (actuate joint {joint})"),
+            Request::Actuate { joint } => {
+                format!("waiting for request {id} (actuate joint {joint})")
+            }
             _ => format!("waiting for request {id} ({kind})"),
         };
         self.link
@@ -247,7 +249,11 @@ pub fn description_mismatch(robot: &[JointInfo], layout: &[JointInfo]) -> Option
             return differs("kind", r.kind.name().into(), l.kind.name().into());
         }
         if r.limits != l.limits {
-            return differs("limits", format!("{:?}", r.limits), format!("{:?}", l.limits));
+            return differs(
+                "limits",
+                format!("{:?}", r.limits),
+                format!("{:?}", l.limits),
+            );
         }
         if r.open != l.open {
             return differs("open", r.open.name().into(), l.open.name().into());

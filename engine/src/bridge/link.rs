@@ -62,10 +62,15 @@ impl std::fmt::Display for Address {
                 // Quoted where needed, so that the text parses back to the same words.
                 let shown: Vec<String> = words
                     .iter()
-                    .map(|w| match (w.contains(char::is_whitespace) || w.is_empty(), w.contains('\'')) {
-                        (false, _) => w.clone(),
-                        (true, false) => format!("'{w}'"),
-                        (true, true) => format!("\"{w}\""),
+                    .map(|w| {
+                        match (
+                            w.contains(char::is_whitespace) || w.is_empty(),
+                            w.contains('\''),
+                        ) {
+                            (false, _) => w.clone(),
+                            (true, false) => format!("'{w}'"),
+                            (true, true) => format!("\"{w}\""),
+                        }
                     })
                     .collect();
                 write!(f, "exec:{}", shown.join(" "))
@@ -134,9 +139,9 @@ impl Link {
                     // ends the session cleanly, and not straight to the robot mid-action.
                     #[cfg(unix)]
                     std::os::unix::process::CommandExt::process_group(&mut command, 0);
-                    let mut child = command.spawn().map_err(|e| {
-                        format!("{address}: cannot start {:?}: {e}", words[0])
-                    })?;
+                    let mut child = command
+                        .spawn()
+                        .map_err(|e| format!("{address}: cannot start {:?}: {e}", words[0]))?;
                     let stdin = child.stdin.take().expect("piped stdin");
                     let stdout = child.stdout.take().expect("piped stdout");
                     (Box::new(stdin), Box::new(stdout), Some(child))
@@ -226,12 +231,13 @@ impl Drop for Link {
     fn drop(&mut self) {
         drop(self.writer.take());
         if let Some(mut child) = self.child.take() {
+            // Polled finely: a sweep through exec ends a session per trial.
             let until = Instant::now() + Duration::from_secs(2);
             while Instant::now() < until {
                 if let Ok(Some(_)) = child.try_wait() {
                     return;
                 }
-                thread::sleep(Duration::from_millis(10));
+                thread::sleep(Duration::from_millis(1));
             }
             let _ = child.kill();
             let _ = child.wait();
@@ -308,9 +314,15 @@ mod tests {
         );
         let quoted = Address::parse(r#"exec:sh -c "tee log | python3 'a b.py'""#).unwrap();
         assert_eq!(Address::parse(&quoted.to_string()), Ok(quoted));
-        assert!(Address::parse("tcp://host").unwrap_err().contains("tcp://HOST:PORT"));
-        assert!(Address::parse("exec:  ").unwrap_err().contains("name a program"));
-        assert!(Address::parse("exec:a 'b").unwrap_err().contains("not closed"));
+        assert!(Address::parse("tcp://host")
+            .unwrap_err()
+            .contains("tcp://HOST:PORT"));
+        assert!(Address::parse("exec:  ")
+            .unwrap_err()
+            .contains("name a program"));
+        assert!(Address::parse("exec:a 'b")
+            .unwrap_err()
+            .contains("not closed"));
         assert!(Address::parse("robot.local:5").is_err());
     }
 

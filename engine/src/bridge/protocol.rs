@@ -178,14 +178,18 @@ impl Reply {
         let quoted = || quote(line);
         let fields = object(line)?;
         let mut fields = Fields::new(fields, "the reply");
-        let got = fields.id().map_err(|e| format!("{e}: received {}", quoted()))?;
+        let got = fields
+            .id()
+            .map_err(|e| format!("{e}: received {}", quoted()))?;
         if got != id {
             return Err(format!(
                 "a reply to request {got}, while waiting for the reply to request {id} ({expected}): received {}",
                 quoted()
             ));
         }
-        let kind = fields.text("type").map_err(|e| format!("{e}: received {}", quoted()))?;
+        let kind = fields
+            .text("type")
+            .map_err(|e| format!("{e}: received {}", quoted()))?;
         let read = |fields: &mut Fields| -> Result<Reply, String> {
             let reply = match kind.as_str() {
                 "error" => Reply::Error {
@@ -280,7 +284,11 @@ pub fn joint_from_json(value: &Value, at: &str) -> Result<JointInfo, String> {
     let open = match fields.text("open")?.as_str() {
         "lo" => Limit::Lo,
         "hi" => Limit::Hi,
-        other => return Err(format!("{at}: `open` {other:?} is neither \"lo\" nor \"hi\"")),
+        other => {
+            return Err(format!(
+                "{at}: `open` {other:?} is neither \"lo\" nor \"hi\""
+            ))
+        }
     };
     fields.finish()?;
     Ok(JointInfo {
@@ -301,7 +309,10 @@ fn object(line: &str) -> Result<Map<String, Value>, String> {
             kind_of(&other),
             quote(line)
         )),
-        Err(e) => Err(format!("a line that is not JSON ({e}): received {}", quote(line))),
+        Err(e) => Err(format!(
+            "a line that is not JSON ({e}): received {}",
+            quote(line)
+        )),
     }
 }
 
@@ -479,7 +490,9 @@ mod tests {
     fn requests_round_trip() {
         for request in [
             Request::Hello { protocol: 1 },
-            Request::Reset { seed: Some(u64::MAX) },
+            Request::Reset {
+                seed: Some(u64::MAX),
+            },
             Request::Reset { seed: None },
             Request::Actuate { joint: 3 },
             Request::Bye,
@@ -526,13 +539,21 @@ mod tests {
     fn refuses_what_it_does_not_know() {
         let unknown = r#"{"id":1,"type":"bye","extra":true}"#;
         let err = Reply::parse(unknown, 1, "bye").unwrap_err();
-        assert!(err.contains("unknown field `extra`") && err.contains(unknown), "{err}");
+        assert!(
+            err.contains("unknown field `extra`") && err.contains(unknown),
+            "{err}"
+        );
         let wrong_id = Reply::parse(r#"{"id":2,"type":"bye"}"#, 1, "bye").unwrap_err();
         assert!(wrong_id.contains("reply to request 2") && wrong_id.contains("request 1"));
         let garbage = Reply::parse("hello?", 1, "bye").unwrap_err();
-        assert!(garbage.contains("not JSON") && garbage.contains("`hello?`"), "{garbage}");
+        assert!(
+            garbage.contains("not JSON") && garbage.contains("`hello?`"),
+            "{garbage}"
+        );
         let wrong_type = Reply::parse(r#"{"id":1,"type":"reset","positions":[]}"#, 1, "bye");
-        assert!(wrong_type.unwrap_err().contains("a `reset` reply to a `bye` request"));
+        assert!(wrong_type
+            .unwrap_err()
+            .contains("a `reset` reply to a `bye` request"));
         let phase = r#"{"id":1,"type":"actuate","joint":0,"locked":null,"positions":[1],"failed_phase":"wiggle","seconds":0}"#;
         assert!(Reply::parse(phase, 1, "actuate")
             .unwrap_err()
@@ -551,7 +572,8 @@ mod tests {
                 "hello",
             )
         };
-        let ok = r#"{"name":"a","kind":"prismatic","limits":[0,40],"location":[0,0,1],"open":"lo"}"#;
+        let ok =
+            r#"{"name":"a","kind":"prismatic","limits":[0,40],"location":[0,0,1],"open":"lo"}"#;
         assert!(reply(&format!("[{ok}]")).is_ok());
         assert!(reply("[]").unwrap_err().contains("0 joints described"));
         assert!(reply(&format!("[{ok},{ok}]"))

@@ -8,7 +8,7 @@ use std::io::{self, BufReader, Write};
 use std::net::TcpListener;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use serde_json::json;
 
@@ -108,8 +108,12 @@ fn write_line(writer: &mut impl Write, line: &str) -> io::Result<()> {
     writer.flush()
 }
 
-/// How often an idle listener looks at its stop flag.
-const POLL: Duration = Duration::from_millis(50);
+/// How often an idle listener looks for a connection and at its stop flag: often just after a
+/// session (a sweep connects again at once for its next trial), rarely once idle.
+const POLL_BUSY: Duration = Duration::from_millis(1);
+const POLL_IDLE: Duration = Duration::from_millis(50);
+/// How long after a session the listener counts as busy.
+const BUSY_FOR: Duration = Duration::from_secs(2);
 
 /// Serves sessions on `listener`, one after another, each with a robot from `robot_for`, until
 /// `stop` is set (checked between connections and while idle). `on_session` hears of each
@@ -122,11 +126,13 @@ pub fn serve_listener(
     on_session: &mut dyn FnMut(&str, io::Result<SessionEnd>),
 ) -> io::Result<()> {
     listener.set_nonblocking(true)?;
+    let mut last_session = Instant::now();
     while !stop.load(Ordering::Relaxed) {
         let (stream, peer) = match listener.accept() {
             Ok(accepted) => accepted,
             Err(e) if e.kind() == io::ErrorKind::WouldBlock => {
-                thread::sleep(POLL);
+                let busy = last_session.elapsed() < BUSY_FOR;
+                thread::sleep(if busy { POLL_BUSY } else { POLL_IDLE });
                 continue;
             }
             Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
@@ -139,6 +145,7 @@ pub fn serve_listener(
             .try_clone()
             .and_then(|reader| serve_session(robot.as_mut(), name, reader, stream));
         on_session(&peer.to_string(), ended);
+        last_session = Instant::now();
     }
     Ok(())
 }
@@ -234,7 +241,10 @@ mod tests {
             "\n",
         ));
         assert_eq!(replies[0]["id"], json!(null));
-        assert!(replies[0]["message"].as_str().unwrap().contains("`garbage`"));
+        assert!(replies[0]["message"]
+            .as_str()
+            .unwrap()
+            .contains("`garbage`"));
         assert!(replies[1]["message"]
             .as_str()
             .unwrap()

@@ -60,12 +60,12 @@ impl SweepRobot {
             Some((seconds, _)) if seconds.is_finite() && seconds > 0.0 && seconds <= 86_400.0 => {
                 Duration::from_secs_f64(seconds)
             }
-            Some((seconds, span)) => {
-                return Err((
-                    Some(span),
-                    format!("key `robot_timeout`: {seconds} is not a number of seconds between 0 and 86400"),
-                ))
-            }
+            Some((seconds, span)) => return Err((
+                Some(span),
+                format!(
+                    "key `robot_timeout`: {seconds} is not a number of seconds between 0 and 86400"
+                ),
+            )),
         };
         Ok(SweepRobot {
             address: address.to_string(),
@@ -147,7 +147,13 @@ pub(super) fn run_on_robot(
 fn recording_name(info: &TrialInfo, ordinal: usize) -> String {
     let safe = |s: &str| -> String {
         s.chars()
-            .map(|c| if c.is_ascii_alphanumeric() || "-_.=".contains(c) { c } else { '_' })
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || "-_.=".contains(c) {
+                    c
+                } else {
+                    '_'
+                }
+            })
             .collect()
     };
     format!(

@@ -17,13 +17,13 @@ use rayon::prelude::*;
 use thiserror::Error;
 
 use super::manifest::{Manifest, Shard};
+use super::remote;
 use super::results::{write_decisions, write_steps, write_trial, TrialKey};
 use super::store::{
     self, is_failure, read_grouped, write_grouped, Grouped, ResultsFile, StoreError,
 };
 use super::sweep::{Sweep, TrialPlan, MAX_RESULTS_BYTES};
 use super::trial::{run_trial, TrialRecord, TrialSetup};
-use super::remote;
 use crate::resolve;
 use crate::rng::rng_from_seed;
 use crate::sim::SimRobot;

@@ -341,17 +341,17 @@ impl Sweep {
         let robot = match &raw.robot {
             None => {
                 if let Some(t) = &raw.robot_timeout {
-                    let message = "key `robot_timeout`: there is no `robot`; give one, or drop the timeout";
+                    let message =
+                        "key `robot_timeout`: there is no `robot`; give one, or drop the timeout";
                     return Err(invalid(t.span(), message.into()));
                 }
                 None
             }
             Some(address) => {
                 let timeout = raw.robot_timeout.as_ref().map(|t| (*t.get_ref(), t.span()));
-                let robot = SweepRobot::check(address.get_ref(), timeout, &lockboxes)
-                    .map_err(|(span, message)| {
-                        invalid(span.unwrap_or_else(|| address.span()), message)
-                    })?;
+                let robot = SweepRobot::check(address.get_ref(), timeout, &lockboxes).map_err(
+                    |(span, message)| invalid(span.unwrap_or_else(|| address.span()), message),
+                )?;
                 Some(robot)
             }
         };
