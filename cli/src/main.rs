@@ -34,7 +34,8 @@ enum Command {
     /// Actuate joints of a simulated lockbox by hand.
     Sim(sim::Args),
     /// Run one trial of a strategy on a lockbox and print every step.
-    Run(run::Args),
+    // Boxed: its options (simulator, robot, scripts, outputs) make it the largest by far.
+    Run(Box<run::Args>),
     /// Run a sweep (TOML) of lockboxes × priors × strategies × trials, in parallel, resumably.
     Sweep(sweep::Args),
     /// Merge the results folders of a sharded sweep into one.
@@ -56,7 +57,7 @@ fn main() -> ExitCode {
     let result: anyhow::Result<ExitCode> = match cli.command {
         Command::Validate(args) => validate::run(args),
         Command::Sim(args) => sim::run(args),
-        Command::Run(args) => run::run(args),
+        Command::Run(args) => run::run(*args),
         Command::Sweep(args) => sweep::run(args),
         Command::Merge(args) => merge::run(args),
         Command::Report(args) => report::run(args),

@@ -260,7 +260,7 @@ pub fn print_table(record: &TrialRecord, names: &[String], scores: bool) {
             shown(m.classified, 3)
         );
         if scores {
-            print_scores(&record, row.step);
+            print_scores(record, row.step);
         }
     }
     let last = record.rows.last().expect("row for t = 0").metrics;

@@ -60,12 +60,14 @@ impl SweepRobot {
             Some((seconds, _)) if seconds.is_finite() && seconds > 0.0 && seconds <= 86_400.0 => {
                 Duration::from_secs_f64(seconds)
             }
-            Some((seconds, span)) => return Err((
-                Some(span),
-                format!(
+            Some((seconds, span)) => {
+                return Err((
+                    Some(span),
+                    format!(
                     "key `robot_timeout`: {seconds} is not a number of seconds between 0 and 86400"
                 ),
-            )),
+                ))
+            }
         };
         Ok(SweepRobot {
             address: address.to_string(),
