@@ -570,13 +570,56 @@ impl Robot for ReplayRobot {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::layout::Layout;
-    use crate::rng::rng_from_seed;
-    use crate::sim::SimRobot;
+    use crate::location::Location;
+    use crate::robot::{JointKind, Limit};
 
-    fn serial_4() -> Layout {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../lockboxes/serial-4.toml");
-        Layout::load(Path::new(path)).unwrap()
+    /// A chain of doors (0–90°, open at 90): door `i` is locked while door `i − 1` is closed.
+    /// Written here rather than taken from the simulator, which sits at this module's layer.
+    struct Chain(Vec<f64>);
+
+    impl Chain {
+        fn config(&self) -> Config {
+            Config::from_open(self.0.iter().map(|&q| q > 45.0))
+        }
+    }
+
+    impl Robot for Chain {
+        fn describe(&self) -> Vec<JointInfo> {
+            (0..self.0.len())
+                .map(|i| JointInfo {
+                    name: format!("j{i}"),
+                    kind: JointKind::Revolute,
+                    location: Location::planar(i as f64, 0.0),
+                    limits: (0.0, 90.0),
+                    open: Limit::Hi,
+                })
+                .collect()
+        }
+        fn reset(&mut self, _: Option<u64>) -> Result<Start, RobotError> {
+            self.0.iter_mut().for_each(|q| *q = 0.0);
+            Ok(Start {
+                config: self.config(),
+                positions: self.0.clone(),
+            })
+        }
+        fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+            let (config_before, positions_before) = (self.config(), self.0.clone());
+            let locked = joint > 0 && self.0[joint - 1] <= 45.0;
+            if !locked {
+                self.0[joint] = 90.0 - self.0[joint];
+            }
+            Ok(Observation {
+                joint,
+                config_before,
+                config_after: self.config(),
+                positions_before,
+                positions_after: self.0.clone(),
+                perceived_locked: Some(locked),
+                moved: !locked,
+                distance: if locked { 0.0 } else { 90.0 },
+                failed_phase: None,
+            })
+        }
     }
 
     fn info() -> TrialInfo {
@@ -600,10 +643,10 @@ mod tests {
 
     #[test]
     fn records_and_plays_back_every_action() {
-        let layout = serial_4();
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("trial.jsonl");
-        let mut sim = SimRobot::new(&layout, rng_from_seed(4));
+        let mut sim = Chain(vec![0.0; 4]);
+        let joints = sim.describe();
         let mut live = Vec::new();
         {
             let mut recorder =
@@ -613,12 +656,17 @@ mod tests {
                 live.push(recorder.actuate(joint).unwrap());
             }
             assert_eq!(recorder.actions(), 3);
-            assert_eq!(start.config, layout.initial_config());
+            assert_eq!(start.config, Config::from_open([false; 4]));
+            assert_eq!(live[0].perceived_locked, Some(true));
+            assert_eq!(
+                live[1].config_after,
+                Config::from_open([true, false, false, false])
+            );
             recorder.finish(None).unwrap();
         }
         let recording = Recording::load(&path).unwrap();
         assert_eq!(recording.header.trial, info());
-        assert_eq!(recording.header.joints, layout.joint_infos());
+        assert_eq!(recording.header.joints, joints);
         assert_eq!(recording.actions, live);
         assert!(recording.ended && recording.stopped.is_none());
 
@@ -634,11 +682,10 @@ mod tests {
 
     #[test]
     fn a_stop_is_recorded_and_refuses_the_next_action() {
-        let layout = serial_4();
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("stopped.jsonl");
         let stop = AtomicBool::new(false);
-        let mut sim = SimRobot::new(&layout, rng_from_seed(1));
+        let mut sim = Chain(vec![0.0; 2]);
         {
             let mut recorder = Recorder::create(&path, &mut sim, "in-process", "sim", &info())
                 .unwrap()
@@ -665,8 +712,7 @@ mod tests {
         std::fs::write(&path, "{\"recording\": 1}\n").unwrap();
         let err = Recording::load(&path).unwrap_err().to_string();
         assert!(err.contains("bad.jsonl:1: not a recording header"), "{err}");
-        let layout = serial_4();
-        let mut sim = SimRobot::new(&layout, rng_from_seed(1));
+        let mut sim = Chain(vec![0.0; 2]);
         Recorder::create(&path, &mut sim, "x", "sim", &info())
             .unwrap()
             .finish(None)
