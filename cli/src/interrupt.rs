@@ -15,9 +15,11 @@ pub fn stop_flag() -> &'static AtomicBool {
                 eprintln!("\ninterrupted again: exiting without waiting");
                 std::process::exit(130);
             }
+            // A run finishes the action under way and closes its recording; a server, its
+            // session.
             eprintln!(
-                "\ninterrupted: finishing the action under way and closing the recording \
-                 (Ctrl-C again to quit at once)"
+                "\ninterrupted: finishing what is under way, then stopping (Ctrl-C again to quit \
+                 at once)"
             );
         });
         if let Err(e) = installed {

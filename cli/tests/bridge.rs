@@ -427,10 +427,7 @@ fn ctrl_c_mid_action_waits_for_the_reply_records_it_and_exits_cleanly() {
     let output = child.wait_with_output().unwrap();
     let stderr = text(&output.stderr);
     assert_eq!(output.status.code(), Some(130), "{stderr}");
-    assert!(
-        stderr.contains("finishing the action under way"),
-        "{stderr}"
-    );
+    assert!(stderr.contains("finishing what is under way"), "{stderr}");
     assert!(stderr.contains("stopped after"), "{stderr}");
     let lines = recording_lines(&record);
     let actions = events(&lines, "actuate").len();

@@ -198,7 +198,7 @@ impl Link {
             }
             Ok(Err(e)) => format!("the connection failed while {what}: {e}"),
             Err(RecvTimeoutError::Timeout) => format!(
-                "no reply within {} s while {what} (the per-call timeout; raise it with --robot-timeout or `robot_timeout`)",
+                "no reply within {} s while {what} (the per-call timeout: raise it with --robot-timeout, or robot_timeout in a sweep file)",
                 timeout.as_secs_f64()
             ),
         };
