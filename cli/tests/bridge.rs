@@ -2,7 +2,7 @@
 //! recordings and `lockbox replay`, and every fault of the issue with its message and the
 //! recording it leaves.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Stdio;
 use std::time::Duration;
 
@@ -391,11 +391,35 @@ fn ctrl_c_mid_action_waits_for_the_reply_records_it_and_exits_cleanly() {
     python3();
     let dir = scratch_folder("bridge", "ctrl-c");
     let record = dir.join("r.jsonl");
+    // The adapter, with a third action that says when it has begun and then takes a while.
+    let mark = dir.join("third-action-begun");
+    let adapter = common::write_file(
+        &dir,
+        "slow_third.py",
+        &format!(
+            r#"import sys, time
+sys.path.insert(0, {root:?})
+import lockbox_robot as robot
+quick, count = robot.actuate, [0]
+def actuate(joint):
+    count[0] += 1
+    if count[0] == 3:
+        open({mark:?}, "w").close()
+        time.sleep(1.0)
+    return quick(joint)
+robot.actuate = actuate
+robot.serve(sys.stdin, lambda text: print(text, flush=True))
+"#,
+            root = path_text(&repo().join("adapters/python")),
+            mark = path_text(&mark),
+        ),
+    );
+    let address = format!("exec:python3 {adapter}");
     let mut child = lockbox()
         .args([
             "run",
             "--robot",
-            "exec:python3 adapters/python/lockbox_robot.py --delay 0.4",
+            &address,
             "--lockbox",
             "adapters/python/fake.toml",
             "--strategy",
@@ -409,15 +433,10 @@ fn ctrl_c_mid_action_waits_for_the_reply_records_it_and_exits_cleanly() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    // Wait until two actions are recorded: the robot is then in the middle of the third.
-    let recorded = |path: &PathBuf| {
-        std::fs::read_to_string(path)
-            .map(|t| t.matches("\"event\":\"actuate\"").count())
-            .unwrap_or(0)
-    };
-    while recorded(&record) < 2 {
+    // Interrupt once the robot is in the middle of the third action.
+    while !mark.exists() {
         assert!(child.try_wait().unwrap().is_none(), "the run ended early");
-        std::thread::sleep(Duration::from_millis(20));
+        std::thread::sleep(Duration::from_millis(10));
     }
     let kill = std::process::Command::new("kill")
         .args(["-INT", &child.id().to_string()])
@@ -431,11 +450,13 @@ fn ctrl_c_mid_action_waits_for_the_reply_records_it_and_exits_cleanly() {
     assert!(stderr.contains("stopped after"), "{stderr}");
     let lines = recording_lines(&record);
     let actions = events(&lines, "actuate").len();
-    assert!(
-        (3..100).contains(&actions),
-        "the action under way was recorded: {actions}"
+    // The action under way was answered and recorded; none began after the interrupt.
+    assert_eq!(actions, 3, "{stderr}");
+    let stopped = events(&lines, "stopped");
+    assert_eq!(
+        (stopped.len(), &stopped[0]["step"]),
+        (1, &serde_json::json!(3))
     );
-    assert_eq!(events(&lines, "stopped").len(), 1);
     assert_eq!(lines.last().unwrap()["event"], "end");
     // What was recorded replays.
     let replay = run(&["replay", &path_text(&record)]);
