@@ -131,7 +131,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             let goals = robot_run::goals(&args.remote, layout.as_ref(), &joints)?;
             let (lockbox_name, family) = match &layout {
                 Some(layout) => (layout.name().to_string(), layout.family().to_string()),
-                None => (robot.name().to_string(), "robot".to_string()),
+                None => (robot.name().to_string(), robot.name().to_string()),
             };
             let info = TrialInfo {
                 lockbox: lockbox_name.clone(),

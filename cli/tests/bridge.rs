@@ -280,10 +280,10 @@ fn kept_two_actions(stderr: &str, lines: &[serde_json::Value]) {
 
 #[test]
 fn fault_a_slow_robot_times_out() {
-    let address = scripted_robot(4, Misstep::Sleep(Duration::from_secs(5)));
-    let (stderr, lines) = faulty_trial("slow", &address, &["--robot-timeout", "0.3"]);
+    let address = scripted_robot(4, Misstep::Sleep(Duration::from_secs(8)));
+    let (stderr, lines) = faulty_trial("slow", &address, &["--robot-timeout", "1.5"]);
     assert!(
-        stderr.contains("no reply within 0.3 s while waiting for request 4 (actuate joint"),
+        stderr.contains("no reply within 1.5 s while waiting for request 4 (actuate joint"),
         "{stderr}"
     );
     kept_two_actions(&stderr, &lines);
