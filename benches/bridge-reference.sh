@@ -9,7 +9,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 L=${LOCKBOX:-target/release/lockbox}
 work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+server=
+trap 'if [ -n "$server" ]; then kill "$server" 2>/dev/null || true; fi; rm -rf "$work" scripts/.reference-exec.toml' EXIT
 now() { date +%s.%N; }
 took() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.1f", b - a }'; }
 
@@ -43,6 +44,7 @@ for layout in lockboxes/serial-*.toml lockboxes/zigzag-*.toml lockboxes/ngram-*.
   echo "robot = \"$address\"" >> "$work/$name.toml"
   "$L" sweep "$work/$name.toml" --out "$work/tcp-$name" 2>/dev/null
   kill "$server"
+  server=
 done
 t1=$(now)
 echo "through serve-sim over TCP: $(took "$t0" "$t1") s"

@@ -42,11 +42,17 @@ fn path_text(path: &Path) -> String {
 #[test]
 fn serve_sim_gives_byte_identical_results_over_tcp_and_exec_and_in_replay() {
     let dir = scratch_folder("bridge", "identical");
-    // robot.toml has stochastic latches, perception noise and phase failures: the robot seed
-    // crosses the protocol with `reset`, so the served simulator draws what the local one does.
+    // The robot lockbox made noisy (misreadings, phase failures): the robot's generator then
+    // matters, and its seed crosses the protocol with `reset`.
+    let noisy = common::write_file(
+        &dir,
+        "noisy-robot.toml",
+        &(std::fs::read_to_string(repo().join("lockboxes/robot.toml")).unwrap()
+            + "\n[noise]\nfalse_locked = 0.1\nfalse_free = 0.1\n\n[noise.failure]\ngrasp = 0.05\nretract = 0.05\n"),
+    );
     for (layout, strategy, seed) in [
-        ("lockboxes/robot.toml", "maxce", "3"),
-        ("lockboxes/robot.toml", "random", "11"),
+        (noisy.as_str(), "maxce", "3"),
+        (noisy.as_str(), "random", "11"),
         (
             "lockboxes/zigzag-5-opened-one.toml",
             "strategies/infogain.rhai",
@@ -96,6 +102,13 @@ fn serve_sim_gives_byte_identical_results_over_tcp_and_exec_and_in_replay() {
         );
         let lines = recording_lines(&record);
         assert_eq!(events(&lines, "actuate").len(), 25);
+        if layout == noisy {
+            let failed = events(&lines, "actuate")
+                .iter()
+                .filter(|a| !a["failed_phase"].is_null())
+                .count();
+            assert!(failed > 0, "phase failures crossed the protocol too");
+        }
         assert_eq!(lines.last().unwrap()["event"], "end");
     }
 }
@@ -519,7 +532,13 @@ fn results(out: &Path) -> (String, String) {
 #[test]
 fn a_sweep_through_serve_sim_gives_the_results_of_the_simulator() {
     let dir = scratch_folder("bridge", "sweep");
-    let lockboxes = ["lockboxes/robot.toml", "lockboxes/serial-4.toml"];
+    let noisy = common::write_file(
+        &dir,
+        "noisy-robot.toml",
+        &(std::fs::read_to_string(repo().join("lockboxes/robot.toml")).unwrap()
+            + "\n[noise]\nfalse_free = 0.1\n\n[noise.failure]\napproach = 0.05\n"),
+    );
+    let lockboxes = [noisy.as_str(), "lockboxes/serial-4.toml"];
     let local = sweep_file(&dir, "local", &lockboxes, None);
     let served = format!(
         "exec:{} serve-sim {{layout}} --stdio",
