@@ -1,12 +1,16 @@
 //! The `lockbox` command-line program: the only place that prints or exits.
 
+mod interrupt;
 mod merge;
 mod reference;
+mod replay;
 mod report;
 mod robot_options;
+mod robot_run;
 mod run;
 mod script;
 mod script_options;
+mod serve_sim;
 mod sim;
 mod sweep;
 mod validate;
@@ -30,7 +34,8 @@ enum Command {
     /// Actuate joints of a simulated lockbox by hand.
     Sim(sim::Args),
     /// Run one trial of a strategy on a lockbox and print every step.
-    Run(run::Args),
+    // Boxed: its options (simulator, robot, scripts, outputs) make it the largest by far.
+    Run(Box<run::Args>),
     /// Run a sweep (TOML) of lockboxes × priors × strategies × trials, in parallel, resumably.
     Sweep(sweep::Args),
     /// Merge the results folders of a sharded sweep into one.
@@ -41,6 +46,10 @@ enum Command {
     Reference(reference::Args),
     /// Run a driver script (Rhai) that drives its own loop with the robot API.
     Script(script::Args),
+    /// Serve a layout's simulated robot over the robot protocol (docs/robot-protocol.md).
+    ServeSim(serve_sim::Args),
+    /// Recompute a recorded trial's belief and metrics from its recording.
+    Replay(replay::Args),
 }
 
 fn main() -> ExitCode {
@@ -48,12 +57,14 @@ fn main() -> ExitCode {
     let result: anyhow::Result<ExitCode> = match cli.command {
         Command::Validate(args) => validate::run(args),
         Command::Sim(args) => sim::run(args),
-        Command::Run(args) => run::run(args),
+        Command::Run(args) => run::run(*args),
         Command::Sweep(args) => sweep::run(args),
         Command::Merge(args) => merge::run(args),
         Command::Report(args) => report::run(args),
         Command::Reference(args) => reference::run(args),
         Command::Script(args) => script::run(args),
+        Command::ServeSim(args) => serve_sim::run(args),
+        Command::Replay(args) => replay::run(args),
     };
     match result {
         Ok(code) => code,
