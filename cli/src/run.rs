@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
-use lockbox::belief::BetaPrior;
+use lockbox::belief::{BeliefModel, BetaPrior};
 use lockbox::experiment::results::{write_decisions, write_steps, TrialKey};
-use lockbox::experiment::{run_simulated, TrialRecord, TrialSeeds, TrialSetup};
+use lockbox::experiment::{run_simulated_with_model, TrialRecord, TrialSeeds, TrialSetup};
 use lockbox::layout::Layout;
 use lockbox::resolve;
 use lockbox::script::params::{label, parse_assignment};
@@ -45,9 +45,18 @@ pub struct Args {
     /// Seed of the simulated robot (default: the same as --seed).
     #[arg(long)]
     sim_seed: Option<u64>,
-    /// α = β of the Beta prior of every cell.
+    /// α = β of the Beta prior of every cell (a model that sets its own α, as `study` does,
+    /// overrides it).
     #[arg(long, default_value_t = 0.1)]
     alpha: f64,
+    /// The belief model: `exact` (docs/model.md) or `study` (the published study's
+    /// computation; docs/reproducing-the-study.md).
+    #[arg(long, default_value = "exact")]
+    model: String,
+    /// A switch of the belief model set over its preset, `key=value` (repeatable), e.g.
+    /// `--set likelihood=pseudo`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
     #[command(flatten)]
     script: ScriptOptions,
     /// Also write the steps as tidy CSV (the columns of steps.csv).
@@ -63,6 +72,13 @@ pub struct Args {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let beta = BetaPrior::symmetric(args.alpha).context("--alpha")?;
+    let model = BeliefModel::parse(&args.model, &args.set).context("--model/--set")?;
+    let model_label = (model != BeliefModel::EXACT || !args.set.is_empty()).then(|| {
+        std::iter::once(args.model.trim().to_string())
+            .chain(args.set.iter().map(|s| s.trim().to_string()))
+            .collect::<Vec<_>>()
+            .join("+")
+    });
     let detection = args.robot.detection()?;
     let layout = Layout::load(&args.lockbox)?;
     // Open the output files before the trial runs, so a bad path is said before anything else.
@@ -87,10 +103,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         seeds,
         trace: args.trace.is_some(),
     };
-    let record = run_simulated(
+    let record = run_simulated_with_model(
         &layout,
         detection,
         &setup,
+        &model,
         prior.as_mut(),
         policy.strategy.as_mut(),
     )
@@ -99,12 +116,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let names = layout.names();
     let strategy_label = label(&args.strategy, &params);
     let prior_label = label(&args.prior, &prior_params);
+    let model_words = model_label
+        .as_ref()
+        .map(|m| format!(", model {m}"))
+        .unwrap_or_default();
     println!(
-        "{} — {} {strategy_label}, prior {prior_label}, seed {}, α = β = {}, {detection}",
+        "{} — {} {strategy_label}, prior {prior_label}, seed {}, α = β = {}, {detection}{model_words}",
         layout.name(),
         policy.role.name(),
         args.seed,
-        args.alpha
+        model.alpha_in(args.alpha)
     );
     println!(
         "{:>4}  {:<12} {:<9} {:>9} {:>8} {:>10} {:>8} {:>10}",
@@ -152,6 +173,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         lockbox: layout.name().to_string(),
         family: layout.family().to_string(),
         prior: label(&resolve::display_name(&args.prior), &prior_params),
+        model: model_label.clone(),
         strategy: label(&resolve::display_name(&args.strategy), &params),
         role: policy.role,
         trial: 0,

@@ -1,6 +1,10 @@
 //! The per-step metrics of docs/model.md §4: those of the belief alone, and those that compare
 //! it with the ground truth (left empty when the truth is unknown, as with a real robot).
 
+mod variants;
+
+pub use variants::{free_at, measure_under};
+
 use crate::belief::{math::log_sum_exp, Belief};
 use crate::config::Config;
 use crate::history::EverOpen;

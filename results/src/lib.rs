@@ -48,7 +48,23 @@ pub trait Row: Serialize + DeserializeOwned {
     const FILE: &'static str;
     /// The file's columns, in order: the struct's field names, which csv writes as the header.
     const COLUMNS: &'static [&'static str];
+
+    /// The columns a file of these rows has: [`Row::COLUMNS`], without the `model` column
+    /// unless the sweep has a model axis (see [`MODEL_COLUMN`]).
+    fn columns(with_model: bool) -> Vec<&'static str> {
+        Self::COLUMNS
+            .iter()
+            .copied()
+            .filter(|c| with_model || *c != MODEL_COLUMN)
+            .collect()
+    }
 }
+
+/// The column naming a row's belief model. A file has it only when its sweep lists `models`
+/// (an axis of the results, like the priors); a row without a model leaves it out entirely
+/// (`None` is not written, not even as an empty field), so the files of a sweep without a model
+/// axis are what they were before the column existed, byte for byte.
+pub const MODEL_COLUMN: &str = "model";
 
 /// Defines a row struct and its [`Row`] impl, the columns taken from the field names.
 macro_rules! row {
@@ -104,6 +120,10 @@ row! {
         pub family: String,
         /// The prior's name (a script prior: its file stem).
         pub prior: String,
+        /// The belief model's label, when the sweep has a model axis; otherwise the column is
+        /// absent (see [`MODEL_COLUMN`]).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub model: Option<String>,
         /// The policy's name (a script strategy: its file stem).
         pub strategy: String,
         /// The trial's index within (lockbox, prior, strategy), from 0.
@@ -151,6 +171,10 @@ row! {
         pub family: String,
         /// The prior's name.
         pub prior: String,
+        /// The belief model's label, when the sweep has a model axis; otherwise the column is
+        /// absent (see [`MODEL_COLUMN`]).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub model: Option<String>,
         /// The policy's name.
         pub strategy: String,
         /// Whether the policy is a strategy or a bound.
@@ -199,6 +223,10 @@ row! {
         pub lockbox: String,
         /// The prior's name.
         pub prior: String,
+        /// The belief model's label, when the sweep has a model axis; otherwise the column is
+        /// absent (see [`MODEL_COLUMN`]).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub model: Option<String>,
         /// The policy's name.
         pub strategy: String,
         /// The trial's index within (lockbox, prior, strategy).
@@ -240,6 +268,7 @@ mod tests {
             lockbox: "serial-4".into(),
             family: "serial".into(),
             prior: "uniform".into(),
+            model: None,
             strategy: "maxce".into(),
             trial: 3,
             seed: u64::MAX,
@@ -260,15 +289,16 @@ mod tests {
             csv_of(&[row]).lines().next().unwrap().to_owned()
         }
         let s = step((None, None, 1.0, None));
-        assert_eq!(header(s), StepRow::COLUMNS.join(","));
+        assert_eq!(header(s), StepRow::columns(false).join(","));
         assert_eq!(
-            StepRow::COLUMNS.join(","),
+            StepRow::columns(false).join(","),
             "lockbox,family,prior,strategy,trial,seed,step,joint,observed,kl_truth,correct,not_opened,entropy,classified"
         );
         let t = TrialRow {
             lockbox: "a".into(),
             family: "b".into(),
             prior: "c".into(),
+            model: None,
             strategy: "d".into(),
             role: Role::Bound,
             trial: 0,
@@ -285,9 +315,9 @@ mod tests {
             final_classified: None,
             error: Some("boom, \"quoted\"".into()),
         };
-        assert_eq!(header(t.clone()), TrialRow::COLUMNS.join(","));
+        assert_eq!(header(t.clone()), TrialRow::columns(false).join(","));
         assert_eq!(
-            TrialRow::COLUMNS.join(","),
+            TrialRow::columns(false).join(","),
             "lockbox,family,prior,strategy,role,trial,seed,sim_seed,joints,steps,solved,steps_to_open,final_kl_truth,final_correct,final_not_opened,final_entropy,final_classified,error"
         );
         let text = csv_of(std::slice::from_ref(&t));
@@ -299,6 +329,7 @@ mod tests {
         let d = DecisionRow {
             lockbox: "a".into(),
             prior: "c".into(),
+            model: None,
             strategy: "d".into(),
             trial: 1,
             step: 2,
@@ -306,11 +337,24 @@ mod tests {
             score: -0.5,
             chosen: true,
         };
-        assert_eq!(header(d.clone()), DecisionRow::COLUMNS.join(","));
+        assert_eq!(header(d.clone()), DecisionRow::columns(false).join(","));
         assert_eq!(
-            DecisionRow::COLUMNS.join(","),
+            DecisionRow::columns(false).join(","),
             "lockbox,prior,strategy,trial,step,joint,score,chosen"
         );
+        // With a model axis the column follows the prior, and reads back.
+        assert_eq!(
+            DecisionRow::columns(true)[..3],
+            ["lockbox", "prior", "model"]
+        );
+        let with_model = DecisionRow {
+            model: Some("study".into()),
+            ..d.clone()
+        };
+        let text = csv_of(std::slice::from_ref(&with_model));
+        assert!(text.starts_with("lockbox,prior,model,strategy"), "{text}");
+        assert!(text.ends_with("a,c,study,d,1,2,3,-0.5,true\n"), "{text}");
+        assert_eq!(read_back::<DecisionRow>(&text), [with_model]);
         let text = csv_of(std::slice::from_ref(&d));
         assert!(text.ends_with("a,c,d,1,2,3,-0.5,true\n"), "{text}");
         assert_eq!(read_back::<DecisionRow>(&text), [d]);

@@ -11,6 +11,8 @@
 //! posterior bit for bit unchanged, which makes the "uninformative first action" scores exactly 0
 //! (docs/model.md §2).
 
+mod refit;
+
 use std::sync::Arc;
 
 use super::hypothesis::HypothesisSpace;

@@ -8,9 +8,11 @@
 //! the native look-ahead adds up without building any outcome.
 //! The belief does no I/O and knows nothing of scripts or the simulator.
 
+mod definitional;
 mod hypothesis;
 mod joint;
 pub mod math;
+pub mod model;
 pub mod prior;
 pub(crate) mod step;
 
@@ -21,6 +23,7 @@ use step::StepSums;
 
 pub use hypothesis::{Hypothesis, HypothesisSpace, Model, MAX_PARENTS};
 pub use joint::{BetaPrior, BetaPriorError, JointBelief, Origin};
+pub use model::{BeliefModel, ModelError};
 pub use prior::{Prior, PriorContext, PriorError};
 
 /// The belief `b_t(D)` over every joint's dependency.
@@ -31,6 +34,8 @@ pub struct Belief {
     /// Normalised prior per joint, shared by every belief of a trial.
     priors: Arc<Vec<Vec<f64>>>,
     joints: Vec<Arc<JointBelief>>,
+    /// The belief model every reader computes under (docs/model.md's own by default).
+    model: BeliefModel,
 }
 
 /// One outcome of a hypothetical step (SPEC §2): what would be observed, how likely it is, and
@@ -59,12 +64,34 @@ impl Belief {
         prior: &mut dyn Prior,
         ctx: &PriorContext,
     ) -> Result<Belief, PriorError> {
+        Belief::new_with_model(space, beta, prior, ctx, BeliefModel::EXACT)
+    }
+
+    /// [`Belief::new`] under a belief model: its α (when it sets one) replaces `beta`, and its
+    /// `prior_self` may take the self hypothesis out of the prior (see `model.rs`).
+    pub fn new_with_model(
+        space: Arc<HypothesisSpace>,
+        beta: BetaPrior,
+        prior: &mut dyn Prior,
+        ctx: &PriorContext,
+        model: BeliefModel,
+    ) -> Result<Belief, PriorError> {
         let mut priors = Vec::with_capacity(space.n_joints());
         for j in 0..space.n_joints() {
             let raw = prior.weights(ctx, j)?;
-            priors.push(prior::validated_weights(prior.name(), j, space.len(), raw)?);
+            let weights = prior::validated_weights(prior.name(), j, space.len(), raw)?;
+            priors.push(model::prior_under(
+                &model,
+                prior.name(),
+                &space,
+                j,
+                weights,
+            )?);
         }
-        Ok(Belief::from_normalised_priors(space, beta, priors))
+        let beta = model::beta_under(&model, beta);
+        let mut belief = Belief::from_normalised_priors(space, beta, priors);
+        belief.model = model;
+        Ok(belief)
     }
 
     /// The belief before any observation, from priors already validated and normalised.
@@ -82,7 +109,13 @@ impl Belief {
             beta,
             priors: Arc::new(priors),
             joints,
+            model: BeliefModel::EXACT,
         }
+    }
+
+    /// The belief model it computes under.
+    pub fn model(&self) -> &BeliefModel {
+        &self.model
     }
 
     /// Number of joints `N`.
@@ -117,12 +150,22 @@ impl Belief {
 
     /// Adds the observation of joint `j` at configuration `c` (before the action).
     pub fn observe(&mut self, j: usize, c: Config, locked: bool) {
-        Arc::make_mut(&mut self.joints[j]).observe(&self.space, &self.beta, c, locked);
+        let joint = Arc::make_mut(&mut self.joints[j]);
+        if self.model.exact_likelihood() {
+            joint.observe(&self.space, &self.beta, c, locked);
+        } else {
+            let prior = &self.priors[j];
+            joint.observe_under(&self.model, &self.space, &self.beta, prior, c, locked);
+        }
     }
 
-    /// `P(ℓ^j = 1 | c, h_t)`.
+    /// `P(ℓ^j = 1 | c, h_t)`, under the model's predictive.
     pub fn predictive_locked(&self, j: usize, c: Config) -> f64 {
-        self.joints[j].predictive_locked(&self.space, c)
+        if self.model.exact_predictive() {
+            self.joints[j].predictive_locked(&self.space, c)
+        } else {
+            self.joints[j].predictive_under(&self.model, &self.space, &self.beta, c)
+        }
     }
 
     /// `H[b(D^j)]`.
@@ -177,6 +220,9 @@ impl Belief {
     /// is fewer hypothetical steps from a real belief than an outcome remembers, 8; past that
     /// an outcome's divergence is taken from its posterior, equal to rounding.)
     pub fn expected_kl(&self, b: &Belief, j: usize, c: Config) -> f64 {
+        if !b.model.exact_steps() {
+            return definitional::expected_kl(self, b, j, c);
+        }
         let before = self.joint_kl(j, b);
         self.step_sums(&b.joints[j], &self.joints[j], c)
             .score()
@@ -215,6 +261,9 @@ impl Belief {
     /// Probabilities and the changed joint's entropy come from the closed forms of `step.rs`, and
     /// the changed joint remembers this one as its origin (see [`Belief::joint_kl`]).
     pub fn outcomes(&self, j: usize, c: Config) -> [Outcome; 2] {
+        if !self.model.exact_steps() {
+            return self.outcomes_definitional(j, c);
+        }
         let now = &self.joints[j];
         let cell = |h| self.space.cell_index(h, c);
         let sums = now.step_sums(now, cell);

@@ -82,6 +82,13 @@ pub struct Manifest {
     pub lockboxes: Vec<ManifestLockbox>,
     /// Prior names as results show them, in canonical order.
     pub priors: Vec<String>,
+    /// Belief-model labels as results show them (their `model` column), in canonical order;
+    /// empty, and left out, when the sweep has no model axis.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub models: Vec<String>,
+    /// Every switch of each model of [`Manifest::models`], as `key=value`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub model_switches: Vec<Vec<String>>,
     /// Strategy names as results show them, in canonical order.
     pub strategies: Vec<String>,
     /// Prior specs as resolved (names or script paths).
@@ -140,6 +147,22 @@ impl Manifest {
                 })
                 .collect(),
             priors: sweep.priors.iter().map(|p| p.label.clone()).collect(),
+            models: sweep.model_labels(),
+            model_switches: if sweep.model_axis {
+                sweep
+                    .models
+                    .iter()
+                    .map(|m| {
+                        m.model
+                            .switches()
+                            .into_iter()
+                            .map(|(k, v)| format!("{k}={v}"))
+                            .collect()
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            },
             strategies: sweep.strategies.iter().map(|s| s.label.clone()).collect(),
             prior_specs: sweep.priors.iter().map(|p| p.spec.clone()).collect(),
             strategy_specs: sweep.strategies.iter().map(|s| s.spec.clone()).collect(),
@@ -152,24 +175,43 @@ impl Manifest {
 
     /// The canonical position of a trial given by its labels, or `None` if it is not part of
     /// this sweep. Matches [`Sweep::plan`]'s order.
+    ///
+    /// `model` is the row's `model` column: `None` exactly when the sweep has no model axis.
     pub fn ordinal(
         &self,
         lockbox: &str,
         prior: &str,
+        model: Option<&str>,
         strategy: &str,
         trial: usize,
     ) -> Option<usize> {
         let l = self.lockboxes.iter().position(|x| x.name == lockbox)?;
         let p = self.priors.iter().position(|x| x == prior)?;
+        let m = match model {
+            None if self.models.is_empty() => 0,
+            Some(model) => self.models.iter().position(|x| x == model)?,
+            None => return None,
+        };
         let s = self.strategies.iter().position(|x| x == strategy)?;
         (trial < self.trials).then(|| {
-            ((l * self.priors.len() + p) * self.strategies.len() + s) * self.trials + trial
+            (((l * self.priors.len() + p) * self.n_models() + m) * self.strategies.len() + s)
+                * self.trials
+                + trial
         })
+    }
+
+    /// Number of belief models: 1 without a model axis.
+    pub fn n_models(&self) -> usize {
+        self.models.len().max(1)
     }
 
     /// Number of trials in the whole sweep.
     pub fn total_trials(&self) -> usize {
-        self.lockboxes.len() * self.priors.len() * self.strategies.len() * self.trials
+        self.lockboxes.len()
+            * self.priors.len()
+            * self.n_models()
+            * self.strategies.len()
+            * self.trials
     }
 
     /// The manifest as pretty JSON with a final newline.

@@ -114,7 +114,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeSummary, MergeError>
         if file == ResultsFile::Decisions && merged[i].is_empty() {
             continue;
         }
-        write_grouped(out, file, &merged[i])?;
+        write_grouped(out, file, &merged[i], !manifest.models.is_empty())?;
     }
     let trials = merged[0].len();
     Ok(MergeSummary {

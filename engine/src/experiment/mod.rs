@@ -7,11 +7,13 @@ pub mod results;
 pub mod runner;
 pub mod store;
 pub mod sweep;
+mod sweep_models;
 pub mod trial;
 
 pub use manifest::{Manifest, Shard};
 pub use runner::{run_sweep, Progress, RunError, RunOptions, SweepSummary};
 pub use sweep::{Sweep, SweepError, TrialPlan};
 pub use trial::{
-    run_simulated, run_trial, StepRow, TrialError, TrialRecord, TrialSeeds, TrialSetup,
+    run_simulated, run_simulated_with_model, run_trial, run_trial_with_model, StepRow, TrialError,
+    TrialRecord, TrialSeeds, TrialSetup,
 };

@@ -33,6 +33,8 @@ pub struct TrialKey {
     pub family: String,
     /// Prior name.
     pub prior: String,
+    /// Belief-model label, when the sweep has a model axis (the `model` column).
+    pub model: Option<String>,
     /// Strategy name.
     pub strategy: String,
     /// Whether it is a strategy or a bound.
@@ -53,6 +55,7 @@ pub fn step_rows<'a>(
             lockbox: key.lockbox.clone(),
             family: key.family.clone(),
             prior: key.prior.clone(),
+            model: key.model.clone(),
             strategy: key.strategy.clone(),
             trial: key.trial,
             seed: seeds.strategy,
@@ -80,6 +83,7 @@ pub fn trial_row(
         lockbox: key.lockbox.clone(),
         family: key.family.clone(),
         prior: key.prior.clone(),
+        model: key.model.clone(),
         strategy: key.strategy.clone(),
         role: key.role,
         trial: key.trial,
@@ -133,6 +137,7 @@ pub fn decision_rows<'a>(
                 .map(move |(j, &score)| DecisionRow {
                     lockbox: key.lockbox.clone(),
                     prior: key.prior.clone(),
+                    model: key.model.clone(),
                     strategy: key.strategy.clone(),
                     trial: key.trial,
                     step: t,

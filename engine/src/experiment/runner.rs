@@ -22,7 +22,7 @@ use super::store::{
     self, is_failure, read_grouped, write_grouped, Grouped, ResultsFile, StoreError,
 };
 use super::sweep::{Sweep, TrialPlan, MAX_RESULTS_BYTES};
-use super::trial::{run_trial, TrialRecord, TrialSetup};
+use super::trial::{run_trial_with_model, TrialRecord, TrialSetup};
 use crate::resolve;
 use crate::rng::rng_from_seed;
 use crate::sim::SimRobot;
@@ -130,8 +130,12 @@ pub enum RunError {
 
 /// A human label for a trial, used in error messages.
 pub fn trial_label(sweep: &Sweep, plan: &TrialPlan) -> String {
+    let model = match sweep.model_label(plan) {
+        Some(m) => format!(" / {m}"),
+        None => String::new(),
+    };
     format!(
-        "trial {} / {} / {} / #{}",
+        "trial {} / {}{model} / {} / #{}",
         sweep.lockboxes[plan.lockbox].layout.name(),
         sweep.priors[plan.prior].label,
         sweep.strategies[plan.strategy].label,
@@ -145,6 +149,7 @@ fn key_of(sweep: &Sweep, plan: &TrialPlan) -> TrialKey {
         lockbox: layout.name().to_string(),
         family: layout.family().to_string(),
         prior: sweep.priors[plan.prior].label.clone(),
+        model: sweep.model_label(plan).map(str::to_string),
         strategy: sweep.strategies[plan.strategy].label.clone(),
         role: sweep.roles[plan.strategy],
         trial: plan.trial,
@@ -178,8 +183,9 @@ fn run_planned(
         };
         let mut robot = SimRobot::new(&lockbox.layout, rng_from_seed(seeds.sim))
             .with_detection(sweep.detection);
-        run_trial(
+        run_trial_with_model(
             &setup,
+            &sweep.models[plan.model].model,
             &mut robot,
             Some(truth),
             prior.as_mut(),
@@ -285,12 +291,12 @@ impl Collected {
         }
     }
 
-    /// Rewrites the files in canonical order.
-    fn write(&self, dir: &Path, trace: bool) -> Result<(), StoreError> {
-        write_grouped(dir, ResultsFile::Trials, &self.trials)?;
-        write_grouped(dir, ResultsFile::Steps, &self.steps)?;
+    /// Rewrites the files in canonical order (with the `model` column if `with_model`).
+    fn write(&self, dir: &Path, trace: bool, with_model: bool) -> Result<(), StoreError> {
+        write_grouped(dir, ResultsFile::Trials, &self.trials, with_model)?;
+        write_grouped(dir, ResultsFile::Steps, &self.steps, with_model)?;
         if trace || dir.join(ResultsFile::Decisions.name()).exists() {
-            write_grouped(dir, ResultsFile::Decisions, &self.decisions)?;
+            write_grouped(dir, ResultsFile::Decisions, &self.decisions, with_model)?;
         }
         Ok(())
     }
@@ -353,7 +359,7 @@ fn prepare(
         steps,
         decisions,
     };
-    collected.write(dir, options.trace)?;
+    collected.write(dir, options.trace, sweep.model_axis)?;
     Ok(collected)
 }
 
@@ -536,7 +542,7 @@ pub fn run_sweep(
     });
     written?;
     drop((steps_file, trials_file, decisions_file));
-    collected.write(dir, options.trace)?;
+    collected.write(dir, options.trace, sweep.model_axis)?;
     failures.sort();
     Ok(SweepSummary {
         total,

@@ -15,6 +15,7 @@ use thiserror::Error;
 
 use super::manifest::Manifest;
 use super::results::{DECISIONS_HEADER, STEPS_HEADER, TRIALS_HEADER};
+use lockbox_results::MODEL_COLUMN;
 
 /// Why a results folder could not be read or written.
 #[derive(Debug, Error)]
@@ -67,29 +68,35 @@ impl ResultsFile {
         }
     }
 
-    /// The column names, in order.
-    fn columns(self) -> &'static [&'static str] {
-        match self {
+    /// The column names, in order; the `model` column only with a model axis.
+    fn columns(self, with_model: bool) -> Vec<&'static str> {
+        let all = match self {
             ResultsFile::Steps => STEPS_HEADER,
             ResultsFile::Trials => TRIALS_HEADER,
             ResultsFile::Decisions => DECISIONS_HEADER,
-        }
+        };
+        all.iter()
+            .copied()
+            .filter(|c| with_model || *c != MODEL_COLUMN)
+            .collect()
     }
 
-    /// The header line (with its newline).
+    /// The header line (with its newline) of a folder without a model axis.
     pub fn header(self) -> String {
-        format!("{}\n", self.columns().join(","))
+        self.header_for(false)
     }
 
-    /// Positions of (lockbox, prior, strategy, trial) in a record, found by name in the header.
-    fn key_columns(self) -> [usize; 4] {
-        let columns = self.columns();
-        ["lockbox", "prior", "strategy", "trial"].map(|key| {
-            columns
-                .iter()
-                .position(|c| *c == key)
-                .expect("every results file names its trial by these columns")
-        })
+    /// The header line (with its newline); with the `model` column if `with_model`.
+    pub fn header_for(self, with_model: bool) -> String {
+        format!("{}\n", self.columns(with_model).join(","))
+    }
+
+    /// Positions of (lockbox, prior, model, strategy, trial) in a record, found by name in the
+    /// header (`model` only with a model axis).
+    fn key_columns(self, with_model: bool) -> [Option<usize>; 5] {
+        let columns = self.columns(with_model);
+        ["lockbox", "prior", MODEL_COLUMN, "strategy", "trial"]
+            .map(|key| columns.iter().position(|c| *c == key))
     }
 }
 
@@ -142,10 +149,11 @@ pub fn read_grouped(
         }
         if first {
             first = false;
-            if line != file.header() {
+            let header = file.header_for(!manifest.models.is_empty());
+            if line != header {
                 return Err(malformed(
                     1,
-                    format!("unexpected header; expected {}", file.header().trim_end()),
+                    format!("unexpected header; expected {}", header.trim_end()),
                 ));
             }
             continue;
@@ -162,13 +170,22 @@ fn ordinal_of(
     file: ResultsFile,
     manifest: &Manifest,
 ) -> Result<usize, String> {
-    let [l, p, s, t] = file.key_columns().map(|c| record.get(c).unwrap_or(""));
+    let [l, p, m, s, t] = file
+        .key_columns(!manifest.models.is_empty())
+        .map(|c| c.map(|c| record.get(c).unwrap_or("")));
+    let (l, p, s, t) = (
+        l.unwrap_or(""),
+        p.unwrap_or(""),
+        s.unwrap_or(""),
+        t.unwrap_or(""),
+    );
     let trial: usize = t
         .parse()
         .map_err(|_| format!("trial {t:?} is not a whole number"))?;
-    manifest.ordinal(l, p, s, trial).ok_or_else(|| {
+    manifest.ordinal(l, p, m, s, trial).ok_or_else(|| {
+        let model = m.map(|m| format!(" / {m}")).unwrap_or_default();
         format!(
-            "trial {l} / {p} / {s} / {trial} is not part of sweep {:?} (see manifest.json)",
+            "trial {l} / {p}{model} / {s} / {trial} is not part of sweep {:?} (see manifest.json)",
             manifest.name
         )
     })
@@ -181,11 +198,16 @@ pub fn is_failure(trial_line: &str) -> bool {
 
 /// Writes `dir/<file>` from grouped lines in canonical (ordinal) order, atomically: a temporary
 /// file beside it, renamed into place.
-pub fn write_grouped(dir: &Path, file: ResultsFile, grouped: &Grouped) -> Result<(), StoreError> {
+pub fn write_grouped(
+    dir: &Path,
+    file: ResultsFile,
+    grouped: &Grouped,
+    with_model: bool,
+) -> Result<(), StoreError> {
     let path = dir.join(file.name());
     let tmp = dir.join(format!(".{}.tmp", file.name()));
     replace_via(&tmp, &path, |out| {
-        out.write_all(file.header().as_bytes())?;
+        out.write_all(file.header_for(with_model).as_bytes())?;
         for lines in grouped.values() {
             for line in lines {
                 out.write_all(line.as_bytes())?;

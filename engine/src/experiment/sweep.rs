@@ -18,6 +18,7 @@
 //! max_seconds = 10              # wall-clock seconds per script call (default 10)
 //! detection = "force"           # how the simulated robot perceives a lock: force or tracking
 //! threshold = 0.5               # its threshold (default 0.5 for force, 0.1 for tracking)
+//! models = ["exact", "study", "exact+likelihood=pseudo"]   # belief models: an axis (optional)
 //! ```
 
 use std::collections::BTreeMap;
@@ -39,6 +40,7 @@ use crate::sim::DetectionMode;
 use crate::strategy::Role;
 use crate::toml_position::{Locator, Positioned};
 
+pub use super::sweep_models::SweepModel;
 use super::trial::TrialSeeds;
 
 /// Why a sweep file was refused.
@@ -119,6 +121,7 @@ struct RawSweep {
     max_seconds: Option<Spanned<f64>>,
     detection: Option<Spanned<String>>,
     threshold: Option<Spanned<f64>>,
+    models: Option<Spanned<Vec<Spanned<toml::Value>>>>,
 }
 
 fn default_steps() -> Spanned<i64> {
@@ -176,6 +179,10 @@ pub struct Sweep {
     pub strategies: Vec<SweepEntry>,
     /// Whether each of [`Sweep::strategies`] is a strategy or a bound.
     pub roles: Vec<Role>,
+    /// The belief models (`models`; `exact` alone when the file has no such key).
+    pub models: Vec<SweepModel>,
+    /// Whether the file lists `models`: then results carry a `model` column.
+    pub model_axis: bool,
     /// Trials per lockbox × prior × strategy.
     pub trials: usize,
     /// Actions per trial.
@@ -203,6 +210,8 @@ pub struct TrialPlan {
     pub lockbox: usize,
     /// Index into [`Sweep::priors`].
     pub prior: usize,
+    /// Index into [`Sweep::models`].
+    pub model: usize,
     /// Index into [`Sweep::strategies`].
     pub strategy: usize,
     /// Trial index within the combination.
@@ -368,6 +377,14 @@ impl Sweep {
                 .map_err(|e| invalid(span.clone(), format!("key `strategies`: {e}")))?;
             roles.push(role);
         }
+        let (models, model_axis) = match &raw.models {
+            None => (vec![SweepModel::exact()], false),
+            Some(list) => (
+                super::sweep_models::parse_models(list.get_ref(), list.span())
+                    .map_err(|(span, message)| invalid(span, message))?,
+                true,
+            ),
+        };
         let priors: Vec<SweepEntry> = priors.into_iter().map(|(p, _)| p).collect();
         let strategies: Vec<SweepEntry> = strategies.into_iter().map(|(s, _)| s).collect();
         let mut hashed: Vec<PathBuf> = Vec::new();
@@ -385,13 +402,13 @@ impl Sweep {
                 }
             }
         }
-        let combinations = lockboxes.len() * priors.len() * strategies.len();
+        let combinations = lockboxes.len() * priors.len() * models.len() * strategies.len();
         if combinations.checked_mul(trials).is_none() {
             return Err(invalid(
                 raw.trials.span(),
                 format!(
                     "key `trials`: {trials} trials for each of {combinations} lockbox × prior × \
-                     strategy combinations is more trials than can be counted; use fewer"
+                     model × strategy combinations is more trials than can be counted; use fewer"
                 ),
             ));
         }
@@ -407,6 +424,8 @@ impl Sweep {
             priors,
             strategies,
             roles,
+            models,
+            model_axis,
             trials,
             steps,
             seed: raw.seed,
@@ -420,7 +439,26 @@ impl Sweep {
 
     /// Number of trials of the whole sweep.
     pub fn total_trials(&self) -> usize {
-        self.lockboxes.len() * self.priors.len() * self.strategies.len() * self.trials
+        self.lockboxes.len()
+            * self.priors.len()
+            * self.models.len()
+            * self.strategies.len()
+            * self.trials
+    }
+
+    /// The `model` column of a trial's rows: its model's label, or `None` without a model axis.
+    pub fn model_label(&self, plan: &TrialPlan) -> Option<&str> {
+        self.model_axis
+            .then(|| self.models[plan.model].label.as_str())
+    }
+
+    /// The models' labels for the manifest: empty without a model axis.
+    pub fn model_labels(&self) -> Vec<String> {
+        if self.model_axis {
+            self.models.iter().map(|m| m.label.clone()).collect()
+        } else {
+            Vec::new()
+        }
     }
 
     /// About how many bytes of `steps.csv` `trials` of this sweep's trials write.
@@ -430,14 +468,16 @@ impl Sweep {
             .saturating_mul(BYTES_PER_STEP_ROW)
     }
 
-    /// Every trial in canonical order: lockbox, then prior, then strategy, then trial index.
-    /// Lazily: a sweep's size is checked before its trials are listed.
+    /// Every trial in canonical order: lockbox, then prior, then model, then strategy, then
+    /// trial index. Lazily: a sweep's size is checked before its trials are listed.
     pub fn plan(&self) -> impl Iterator<Item = TrialPlan> + '_ {
-        let (priors, strategies, trials) = (self.priors.len(), self.strategies.len(), self.trials);
+        let (priors, models) = (self.priors.len(), self.models.len());
+        let (strategies, trials) = (self.strategies.len(), self.trials);
         (0..self.total_trials()).map(move |ordinal| TrialPlan {
             ordinal,
-            lockbox: ordinal / (priors * strategies * trials),
-            prior: ordinal / (strategies * trials) % priors,
+            lockbox: ordinal / (priors * models * strategies * trials),
+            prior: ordinal / (models * strategies * trials) % priors,
+            model: ordinal / (strategies * trials) % models,
             strategy: ordinal / trials % strategies,
             trial: ordinal % trials,
         })
@@ -445,7 +485,8 @@ impl Sweep {
 
     /// The seeds of a trial. The robot's seed depends only on the lockbox and the trial index, so
     /// every strategy and prior meets the same simulator randomness in trial `k` (common random
-    /// numbers); the strategy's seed depends on all four coordinates.
+    /// numbers); the strategy's seed depends on the lockbox, prior, strategy and trial index,
+    /// not on the belief model, so that models are compared on common random numbers too.
     pub fn seeds(&self, plan: &TrialPlan) -> TrialSeeds {
         let lockbox = self.lockboxes[plan.lockbox].layout.name();
         let trial = plan.trial.to_string();

@@ -8,7 +8,11 @@ use std::sync::Arc;
 
 use thiserror::Error;
 
-use crate::belief::{Belief, BetaPrior, HypothesisSpace, Prior, PriorContext, PriorError};
+use crate::belief::model::HistoryConfig;
+use crate::belief::{
+    Belief, BeliefModel, BetaPrior, HypothesisSpace, Prior, PriorContext, PriorError,
+};
+use crate::config::Config;
 use crate::history::{EverOpen, Step};
 use crate::layout::Layout;
 use crate::metrics::{self, Metrics};
@@ -114,6 +118,19 @@ pub fn run_trial(
     prior: &mut dyn Prior,
     strategy: &mut dyn Strategy,
 ) -> Result<TrialRecord, TrialError> {
+    run_trial_with_model(setup, &BeliefModel::EXACT, robot, truth, prior, strategy)
+}
+
+/// [`run_trial`] under a belief model (`belief/model.rs`): the belief, the strategies' scores
+/// and the metrics computed as it says. Under [`BeliefModel::EXACT`] this is [`run_trial`].
+pub fn run_trial_with_model(
+    setup: &TrialSetup,
+    model: &BeliefModel,
+    robot: &mut dyn Robot,
+    truth: Option<&Truth>,
+    prior: &mut dyn Prior,
+    strategy: &mut dyn Strategy,
+) -> Result<TrialRecord, TrialError> {
     let description = BoxDescription {
         joints: robot.describe(),
         goals: setup.goals.to_vec(),
@@ -128,10 +145,12 @@ pub fn run_trial(
     let mut rng: TrialRng = rng_from_seed(setup.seeds.strategy);
     let prior_ctx = PriorContext::new(description.clone());
     let space = Arc::new(HypothesisSpace::one_to_one(n));
-    let mut belief = Belief::new(space, setup.beta, prior, &prior_ctx)?;
+    let mut belief = Belief::new_with_model(space, setup.beta, prior, &prior_ctx, *model)?;
+    let measure = MeasureUnder::new(model, truth);
 
     let mut config = start.config;
     let mut ever_open = EverOpen::starting_at(config);
+    let mut ever_free = measure.free_at(config);
     let mut history: Vec<Step> = Vec::with_capacity(setup.steps);
     let mut rows = Vec::with_capacity(setup.steps + 1);
     let mut decisions = Vec::new();
@@ -141,7 +160,7 @@ pub fn run_trial(
         step: 0,
         joint: None,
         observed: None,
-        metrics: metrics::measure(&belief, truth, config, ever_open),
+        metrics: measure.metrics(&belief, config, ever_open, ever_free),
     });
 
     for t in 0..setup.steps {
@@ -174,7 +193,11 @@ pub fn run_trial(
             .actuate(joint)
             .map_err(|error| TrialError::Robot { step: t, error })?;
         if let Some(locked) = obs.perceived_locked {
-            belief.observe(joint, obs.config_before, locked);
+            let stored = match model.history_config {
+                HistoryConfig::Before => obs.config_before,
+                HistoryConfig::After => obs.config_after,
+            };
+            belief.observe(joint, stored, locked);
         }
         history.push(Step {
             joint,
@@ -185,6 +208,9 @@ pub fn run_trial(
         });
         config = obs.config_after;
         ever_open.record(config);
+        ever_free = ever_free
+            .zip(measure.free_at(config))
+            .map(|(a, b)| a.union(b));
         if steps_to_open.is_none() && ever_open.includes_all(setup.goals) {
             steps_to_open = Some(t + 1);
         }
@@ -192,7 +218,7 @@ pub fn run_trial(
             step: t + 1,
             joint: Some(joint),
             observed: obs.perceived_locked,
-            metrics: metrics::measure(&belief, truth, config, ever_open),
+            metrics: measure.metrics(&belief, config, ever_open, ever_free),
         });
     }
     Ok(TrialRecord {
@@ -201,6 +227,43 @@ pub fn run_trial(
         steps_to_open,
         decisions,
     })
+}
+
+/// How a trial measures: docs/model.md §4 under the exact metrics, the model's otherwise.
+struct MeasureUnder<'a> {
+    exact: bool,
+    truth: Option<&'a Truth>,
+}
+
+impl<'a> MeasureUnder<'a> {
+    fn new(model: &BeliefModel, truth: Option<&'a Truth>) -> MeasureUnder<'a> {
+        MeasureUnder {
+            exact: model.exact_metrics(),
+            truth,
+        }
+    }
+
+    /// The joints free at `c`, when a metric needs them (never under the exact metrics).
+    fn free_at(&self, c: Config) -> Option<Config> {
+        match self.truth {
+            Some(truth) if !self.exact => Some(metrics::free_at(truth, c)),
+            _ => None,
+        }
+    }
+
+    fn metrics(
+        &self,
+        belief: &Belief,
+        c: Config,
+        ever_open: EverOpen,
+        ever_free: Option<Config>,
+    ) -> Metrics {
+        if self.exact {
+            metrics::measure(belief, self.truth, c, ever_open)
+        } else {
+            metrics::measure_under(belief, self.truth, c, ever_open, ever_free)
+        }
+    }
 }
 
 /// Runs one trial on the simulated robot of `layout` (perceiving locks by `detection`), measured
@@ -212,10 +275,30 @@ pub fn run_simulated(
     prior: &mut dyn Prior,
     strategy: &mut dyn Strategy,
 ) -> Result<TrialRecord, TrialError> {
+    run_simulated_with_model(
+        layout,
+        detection,
+        setup,
+        &BeliefModel::EXACT,
+        prior,
+        strategy,
+    )
+}
+
+/// [`run_simulated`] under a belief model (see [`run_trial_with_model`]).
+pub fn run_simulated_with_model(
+    layout: &Layout,
+    detection: DetectionMode,
+    setup: &TrialSetup,
+    model: &BeliefModel,
+    prior: &mut dyn Prior,
+    strategy: &mut dyn Strategy,
+) -> Result<TrialRecord, TrialError> {
     let setup = TrialSetup {
         goals: layout.goals(),
         ..*setup
     };
     let mut robot = SimRobot::new(layout, rng_from_seed(setup.seeds.sim)).with_detection(detection);
-    run_trial(&setup, &mut robot, Some(&layout.truth()), prior, strategy)
+    let truth = layout.truth();
+    run_trial_with_model(&setup, model, &mut robot, Some(&truth), prior, strategy)
 }

@@ -141,6 +141,7 @@ pub fn sandboxed_engine(limits: &ScriptLimits) -> Engine {
     super::belief::register(&mut engine);
     super::belief::register_entropy_and_counts(&mut engine);
     super::context::register(&mut engine);
+    super::model::register(&mut engine);
     super::sample::register(&mut engine);
     super::prior::register(&mut engine);
     engine

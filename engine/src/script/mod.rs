@@ -54,6 +54,7 @@ mod functions;
 pub(crate) mod guard;
 pub(crate) mod load;
 pub(crate) mod locate;
+mod model;
 pub mod output;
 pub mod params;
 pub mod prior;

@@ -2,9 +2,11 @@
 //!
 //! Untried joints in random order until one moves; then the joints not yet moved, nearest to the
 //! last moved joint first, each once, until one moves; repeat. When every joint has moved, or
-//! every unmoved joint has failed since the last success, the least recently actuated joint.
+//! every unmoved joint has failed since the last success, the least recently actuated joint
+//! (under the belief model's `expert = study`, any joint uniformly, as the study's code does).
 
 use super::{choose_uniform, DecisionContext, Strategy, StrategyError};
+use crate::belief::model::Expert as ExpertVariant;
 use crate::rng::TrialRng;
 use crate::tie::tied;
 
@@ -47,6 +49,11 @@ impl Strategy for Expert {
         };
         if !candidates.is_empty() {
             return Ok(choose_uniform(&candidates, rng));
+        }
+        if ctx.belief.model().expert == ExpertVariant::Study {
+            // The study's variant: with nothing left to try, any joint.
+            let all: Vec<usize> = (0..n).collect();
+            return Ok(choose_uniform(&all, rng));
         }
         Ok(choose_uniform(&least_recently_actuated(ctx), rng))
     }

@@ -22,7 +22,9 @@
 //! (`outcomes`, whole-belief `kl`, `expected_kl`), which reach the same closed forms through
 //! [`Belief`], so native and scripted choices agree exactly.
 
-use super::{choose_max, choose_uniform, untried, DecisionContext, Strategy, StrategyError};
+use super::definitional::Definitional;
+use super::{choose_max_under, choose_uniform, untried, DecisionContext, Strategy, StrategyError};
+use crate::belief::model::{BeliefModel, MinEnt, TwoStepForm, TwoStepWeights, Untried};
 use crate::belief::step::{StepScore, Trees};
 use crate::belief::{Belief, JointBelief};
 use crate::config::Config;
@@ -69,7 +71,13 @@ pub struct Lookahead {
     moved: Vec<f64>,
     /// Joint `j`'s belief after the first step, for the second step on `j` itself.
     first: Option<JointBelief>,
+    /// Scratch of the definitional scores, for belief models the closed forms do not cover.
+    definitional: Definitional,
 }
+
+/// Scores below this become +∞ for `maxce` under `untried = infinite` (an absolute threshold,
+/// as the study applies it).
+pub const INFINITE_BELOW: f64 = 1e-10;
 
 impl Lookahead {
     /// A strategy applying `rule`.
@@ -82,11 +90,31 @@ impl Lookahead {
             now: Vec::new(),
             moved: Vec::new(),
             first: None,
+            definitional: Definitional::default(),
         }
     }
 
-    /// The score of every joint under this strategy's rule, into `scores`.
+    /// The score of every joint under this strategy's rule and the belief's model, into
+    /// `scores`: the closed forms below for docs/model.md's model, the definitions
+    /// (`definitional.rs`) otherwise; then `maxce`'s +∞ rule if the model has it.
     pub fn score_all(&mut self, belief: &Belief, c: Config, scores: &mut Vec<f64>) {
+        let model = belief.model();
+        if closed_forms_hold(model) {
+            self.score_closed(belief, c, scores);
+        } else {
+            self.definitional.score_all(self.rule, belief, c, scores);
+        }
+        if model.untried == Untried::Infinite && self.rule == LookaheadRule::MaxCrossEntropy {
+            for s in scores.iter_mut() {
+                if *s < INFINITE_BELOW {
+                    *s = f64::INFINITY;
+                }
+            }
+        }
+    }
+
+    /// [`Lookahead::score_all`] by the closed forms of docs/model.md's model.
+    fn score_closed(&mut self, belief: &Belief, c: Config, scores: &mut Vec<f64>) {
         let space = belief.space();
         self.cells.clear();
         self.cells
@@ -188,13 +216,25 @@ impl Strategy for Lookahead {
         rng: &mut TrialRng,
         scores: &mut Vec<f64>,
     ) -> Result<usize, StrategyError> {
-        let untried = untried(ctx.belief);
-        if !untried.is_empty() {
-            return Ok(choose_uniform(&untried, rng));
+        let model = ctx.belief.model();
+        if model.untried == Untried::First {
+            let untried = untried(ctx.belief);
+            if !untried.is_empty() {
+                return Ok(choose_uniform(&untried, rng));
+            }
         }
         self.score_all(ctx.belief, ctx.config, scores);
-        Ok(choose_max(scores, rng))
+        Ok(choose_max_under(scores, model.ties, rng))
     }
+}
+
+/// Whether the closed forms give this model's scores: docs/model.md's step and score forms.
+/// (α, the prior and the stored configuration change the belief, not how it is scored.)
+fn closed_forms_hold(model: &BeliefModel) -> bool {
+    model.exact_steps()
+        && model.minent == MinEnt::Expected
+        && model.two_step_form == TwoStepForm::Joint
+        && model.two_step_weights == TwoStepWeights::Paper
 }
 
 /// `minent`'s score of joint `j`: the expected information gain `H[b(D^j)] − E_ℓ H[b'(D^j)]`,

@@ -8,12 +8,14 @@
 //! ([`choose_max`], [`untried`], the belief's hypothetical steps), so on the same seed they make
 //! the same choices.
 
+mod definitional;
 mod expert;
 mod lookahead;
 
 use rand::Rng;
 use thiserror::Error;
 
+use crate::belief::model::Ties;
 use crate::belief::Belief;
 use crate::config::Config;
 use crate::history::Step;
@@ -143,6 +145,18 @@ pub fn choose_uniform(candidates: &[usize], rng: &mut TrialRng) -> usize {
 pub fn choose_max(scores: &[f64], rng: &mut TrialRng) -> usize {
     let best = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     choose_uniform(&tied_with(scores, best), rng)
+}
+
+/// [`choose_max`] under a belief model's tie rule: within the tolerance, or bit-equal.
+pub fn choose_max_under(scores: &[f64], ties: Ties, rng: &mut TrialRng) -> usize {
+    match ties {
+        Ties::Tolerance => choose_max(scores, rng),
+        Ties::Exact => {
+            let best = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let tied: Vec<usize> = (0..scores.len()).filter(|&i| scores[i] == best).collect();
+            choose_uniform(&tied, rng)
+        }
+    }
 }
 
 /// The index of the smallest score; ties broken uniformly by `rng`.

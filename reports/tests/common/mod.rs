@@ -102,6 +102,7 @@ impl Fixture {
                 lockbox: lockbox.into(),
                 family: family.into(),
                 prior: prior.into(),
+                model: None,
                 strategy: strategy.into(),
                 role: if self.bounds.contains(&strategy) {
                     Role::Bound
@@ -182,6 +183,7 @@ impl Fixture {
                         lockbox: lockbox.into(),
                         family: family.into(),
                         prior: prior.into(),
+                        model: None,
                         strategy: strategy.into(),
                         trial: trial as usize,
                         seed,
