@@ -24,7 +24,8 @@ fn every_shipped_layout_validates() {
         .iter()
         .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
         .collect();
-    let mut expected = vec!["robot".to_string()];
+    // The reference set, and the study's variant of the robot box (docs/reproducing-the-study.md).
+    let mut expected = vec!["robot".to_string(), "robot-study".to_string()];
     for family in ["serial", "zigzag", "ngram"] {
         for n in 4..=6 {
             expected.push(format!("{family}-{n}"));

@@ -205,5 +205,5 @@ fn a_star_agrees_with_breadth_first_search_along_walks_on_every_shipped_layout()
             }
         }
     }
-    assert_eq!(compared, 19 * 5 * 12);
+    assert_eq!(compared, 20 * 5 * 12); // the 19 reference layouts and robot-study
 }

@@ -404,3 +404,95 @@ fn expert_with_misleading_distances_tries_nearest_unmoved_first() {
         );
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The definitional scores, which the belief models other than docs/model.md's take
+    /// (`definitional.rs`), agree with the definitions under docs/model.md's own model.
+    #[test]
+    fn definitional_scores_agree_with_the_definitions(case in cases()) {
+        let b = case.belief();
+        let mut scorer = super::definitional::Definitional::default();
+        let mut scores = Vec::new();
+        for rule in [
+            LookaheadRule::MinEntropy,
+            LookaheadRule::MaxCrossEntropy,
+            LookaheadRule::PseudoTwoStep,
+            LookaheadRule::FullTwoStep,
+        ] {
+            scorer.score_all(rule, &b, case.config, &mut scores);
+            let expected = definition::scores(rule, &b, case.config);
+            prop_assert_eq!(scores.len(), expected.len());
+            for (a, e) in scores.iter().zip(&expected) {
+                prop_assert!((a - e).abs() <= 1e-12 * e.abs().max(1.0), "{:?}: {} vs {}", rule, a, e);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_study_expert_falls_back_to_any_joint() {
+    // Every joint failed and nothing ever moved: SPEC's expert takes the least recently
+    // actuated joint (joint 0 here), the study's any joint.
+    let model = crate::belief::BeliefModel::parse("exact", &["expert=study".into()]).unwrap();
+    let space = Arc::new(HypothesisSpace::one_to_one(3));
+    let ctx3 = line_context(3);
+    let belief =
+        Belief::new_with_model(space, BetaPrior::default(), &mut Adversarial, &ctx3, model)
+            .unwrap();
+    let exact = uniform(3);
+    let history: Vec<Step> = (0..3)
+        .map(|j| Step {
+            joint: j,
+            config_before: Config::CLOSED,
+            config_after: Config::CLOSED,
+            observed: Some(true),
+            moved: false,
+        })
+        .collect();
+    let description = description(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]);
+    let mut chosen = [false; 3];
+    let mut rng = rng_from_seed(3);
+    for (b, study) in [(&exact, false), (&belief, true)] {
+        for _ in 0..60 {
+            let ctx = DecisionContext {
+                belief: b,
+                config: Config::CLOSED,
+                step: 3,
+                history: &history,
+                description: &description,
+            };
+            let j = Expert.select(&ctx, &mut rng, &mut Vec::new()).unwrap();
+            if study {
+                chosen[j] = true;
+            } else {
+                assert_eq!(j, 0);
+            }
+        }
+    }
+    assert_eq!(chosen, [true; 3]);
+}
+
+#[test]
+fn maxce_under_untried_infinite_scores_uninformative_joints_infinite() {
+    // The study's rule: an expected divergence below 1e-10 is +∞, so every untried joint ties
+    // at +∞ and the untried-first rule is not needed (nor applied).
+    let model = crate::belief::BeliefModel::parse("exact", &["untried=infinite".into()]).unwrap();
+    let space = Arc::new(HypothesisSpace::one_to_one(3));
+    let mut b = Belief::new_with_model(
+        space,
+        BetaPrior::default(),
+        &mut crate::belief::prior::Uniform,
+        &line_context(3),
+        model,
+    )
+    .unwrap();
+    b.observe(1, Config::CLOSED, true);
+    b.observe(1, Config::CLOSED.flipped(0), false);
+    let mut scores = Vec::new();
+    Lookahead::new(LookaheadRule::MaxCrossEntropy).score_all(&b, Config::CLOSED, &mut scores);
+    assert_eq!(scores[0], f64::INFINITY);
+    assert_eq!(scores[2], f64::INFINITY);
+    assert!(scores[1].is_finite() && scores[1] > 1e-10, "{scores:?}");
+}

@@ -152,3 +152,98 @@ impl JointBelief {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use crate::belief::math::ln_beta;
+    use crate::belief::prior::{Adversarial, Uniform};
+    use crate::belief::{Belief, BeliefModel, BetaPrior, HypothesisSpace};
+    use crate::config::Config;
+    use crate::test_support::line_context;
+
+    fn belief(model: BeliefModel, n: usize, uniform: bool) -> Belief {
+        let space = Arc::new(HypothesisSpace::one_to_one(n));
+        let ctx = line_context(n);
+        if uniform {
+            Belief::new_with_model(space, BetaPrior::default(), &mut Uniform, &ctx, model)
+        } else {
+            Belief::new_with_model(space, BetaPrior::default(), &mut Adversarial, &ctx, model)
+        }
+        .unwrap()
+    }
+
+    #[test]
+    fn pseudo_and_double_likelihoods_by_hand() {
+        // Two joints, α = 0.7, self excluded (study): joint 1 read locked at 00, then free at
+        // 10 (joint 0 open). Hypotheses of joint 1: I and "joint 0" (self has prior 0).
+        // I, doubled: B(2.7, 2.7)/B(1.7, 1.7) = 1.7² Γ(3.4)/Γ(5.4) = 2.89/(4.4 · 3.4).
+        // Joint 0, pseudo: each cell one reading, (α+1)/(2α+1) = 1.7/2.4 each.
+        let mut b = belief(BeliefModel::STUDY, 2, true);
+        assert_eq!(b.prior(1), &[0.5, 0.5, 0.0]);
+        b.observe(1, Config::CLOSED, true);
+        b.observe(1, Config::CLOSED.flipped(0), false);
+        let l_i = 2.89 / (4.4 * 3.4);
+        let l_0 = (1.7f64 / 2.4).powi(2);
+        let post = b.posterior(1);
+        assert!((post[0] - l_i / (l_i + l_0)).abs() < 1e-14, "{post:?}");
+        assert!((post[1] - l_0 / (l_i + l_0)).abs() < 1e-14, "{post:?}");
+        assert_eq!(post[2], 0.0);
+        let (space, beta, model) = (b.space(), b.beta(), b.model());
+        let joint = b.joint(1);
+        let double = joint.log_likelihood_under(model, space, beta, 0);
+        assert!((double - (ln_beta(2.7, 2.7) - ln_beta(1.7, 1.7))).abs() < 1e-14);
+        // The self hypothesis (cells c_1 = 0 twice): 1.7 · 1.7 / 3.4².
+        let own = joint.log_likelihood_under(model, space, beta, 2);
+        assert!((own - (2.89f64 / 11.56).ln()).abs() < 1e-14);
+        // The pooled predictive without I at 10: cell "c_0 = 1" holds the free reading.
+        let p = b.predictive_locked(1, Config::CLOSED.flipped(0));
+        assert!((p - 0.7 / (1.4 + post[1])).abs() < 1e-14, "{p}");
+        // Joints never observed predict 1/2, and the mixture without I gives I 1/2.
+        assert_eq!(b.predictive_locked(0, Config::CLOSED), 0.5);
+    }
+
+    #[test]
+    fn under_the_study_a_first_reading_teaches_nothing() {
+        // Every hypothesis scores one reading (α+1)/(2α+1): the posterior stays the prior.
+        for uniform in [true, false] {
+            let mut b = belief(BeliefModel::STUDY, 4, uniform);
+            let prior = b.prior(3).to_vec();
+            b.observe(3, Config::CLOSED, true);
+            for (p, q) in b.posterior(3).iter().zip(&prior) {
+                assert!((p - q).abs() < 1e-15);
+            }
+        }
+        // The pseudo-likelihood alone does not: I keeps the exact α/(α+β) = 1/2 < 1.7/2.4.
+        let pseudo = BeliefModel::parse("exact", &["likelihood=pseudo".into()]).unwrap();
+        let mut b = belief(pseudo, 4, true);
+        b.observe(3, Config::CLOSED, true);
+        assert!(b.posterior(3)[0] < 0.2);
+    }
+
+    #[test]
+    fn the_exact_switches_of_the_refit_give_the_exact_posterior() {
+        // A model whose likelihood is exact but whose predictive is not keeps the incremental
+        // update; the refit with exact likelihoods agrees with it.
+        let model = BeliefModel::parse("exact", &["predictive_form=pooled".into()]).unwrap();
+        let mut a = belief(model, 3, true);
+        let mut b = belief(BeliefModel::EXACT, 3, true);
+        let readings = [
+            (1, 0b000, true),
+            (1, 0b001, false),
+            (2, 0b011, false),
+            (1, 0b011, true),
+        ];
+        for (j, bits, locked) in readings {
+            let c = Config::from_open((0..3).map(|k| bits >> k & 1 == 1));
+            a.observe(j, c, locked);
+            b.observe(j, c, locked);
+        }
+        assert_eq!(a.posterior(1), b.posterior(1));
+        let recomputed = b.recomputed_log_posterior(1);
+        for (x, y) in a.joint(1).log_posterior().iter().zip(recomputed) {
+            assert!((x - y).abs() < 1e-12);
+        }
+    }
+}
