@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use lockbox_reports::{default_out_dir, write_report, Breakdown, ReportOptions};
+use lockbox_reports::{default_out_dir, write_report, Breakdown, MetricRows, ReportOptions};
 
 /// Write a comparison report (SVG figures, index.html) from a sweep's results folder.
 #[derive(clap::Args)]
@@ -16,6 +16,22 @@ pub struct Args {
     /// Add a section per lockbox family or per lockbox (may be given twice).
     #[arg(long, value_enum, value_name = "GROUP")]
     by: Vec<By>,
+    /// The rows the metric figures plot: `t0_to_T` (the metrics after t = 0 … T actions) or
+    /// `study_rows` (the published study's convention: rows 0 … T−1, the belief after r + 1
+    /// actions; docs/reproducing-the-study.md).
+    #[arg(long, value_enum, value_name = "ROWS", default_value = "t0_to_T")]
+    metric_rows: Rows,
+}
+
+/// A `--metric-rows` value.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Rows {
+    /// Rows t = 0 … T.
+    #[value(name = "t0_to_T")]
+    T0ToT,
+    /// The study's rows 0 … T−1.
+    #[value(name = "study_rows")]
+    StudyRows,
 }
 
 /// A `--by` value.
@@ -29,12 +45,26 @@ pub enum By {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let out = args.out.unwrap_or_else(|| default_out_dir(&args.dir));
-    write(&args.dir, &out, &args.by)?;
+    let rows = match args.metric_rows {
+        Rows::T0ToT => MetricRows::T0ToT,
+        Rows::StudyRows => MetricRows::StudyRows,
+    };
+    write_with(&args.dir, &out, &args.by, rows)?;
     Ok(ExitCode::SUCCESS)
 }
 
 /// Writes the report of `dir` into `out` and prints where it went.
 pub fn write(dir: &Path, out: &Path, by: &[By]) -> anyhow::Result<()> {
+    write_with(dir, out, by, MetricRows::T0ToT)
+}
+
+/// [`write`] with the metric figures' row convention.
+pub fn write_with(
+    dir: &Path,
+    out: &Path,
+    by: &[By],
+    metric_rows: MetricRows,
+) -> anyhow::Result<()> {
     let mut breakdowns = Vec::new();
     for &by in by {
         let b = match by {
@@ -45,7 +75,11 @@ pub fn write(dir: &Path, out: &Path, by: &[By]) -> anyhow::Result<()> {
             breakdowns.push(b);
         }
     }
-    let summary = write_report(dir, out, &ReportOptions { breakdowns })?;
+    let options = ReportOptions {
+        breakdowns,
+        metric_rows,
+    };
+    let summary = write_report(dir, out, &options)?;
     for warning in &summary.warnings {
         eprintln!("warning: {warning}");
     }

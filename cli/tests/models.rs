@@ -88,6 +88,21 @@ fn a_model_axis_compares_models_on_common_random_numbers() {
         }
         assert_ne!(study, plain_lines, "{file}");
     }
+    // The report facets the models: a section and figures per model, a table with a model
+    // column; also under the study's row convention.
+    for rows in ["t0_to_T", "study_rows"] {
+        let results = dir.join("out-both");
+        let (ok, _, err) = lockbox(&["report", results.to_str().unwrap(), "--metric-rows", rows]);
+        assert!(ok, "{err}");
+        let page = fs::read_to_string(results.join("report/index.html")).unwrap();
+        assert!(page.contains("<th class=\"name\">model</th>"), "{rows}");
+        assert!(page.contains("Model study, all lockboxes"));
+        for model in ["exact", "study"] {
+            assert!(results
+                .join(format!("report/model/{model}/grid.svg"))
+                .is_file());
+        }
+    }
     let manifest = fs::read_to_string(dir.join("out-both/manifest.json")).unwrap();
     assert!(manifest.contains("\"models\"") && manifest.contains("likelihood=pseudo"));
     assert!(!fs::read_to_string(dir.join("out-plain/manifest.json"))

@@ -15,7 +15,7 @@ use lockbox_results::{DecisionRow, Row, StepRow, TrialRow};
 fn rows<T: Row>(dir: &Path) -> Vec<T> {
     let mut reader = csv::Reader::from_path(dir.join(T::FILE)).unwrap();
     let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
-    assert_eq!(header, T::COLUMNS, "{}", T::FILE);
+    assert_eq!(header, T::columns(false), "{}", T::FILE);
     reader.deserialize().collect::<Result<_, _>>().unwrap()
 }
 

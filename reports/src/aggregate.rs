@@ -211,6 +211,8 @@ pub fn curve_set(results: &Results, scope: &Scope) -> CurveSet {
 pub struct SummaryRow {
     /// The prior.
     pub prior: String,
+    /// The belief model, in a table comparing the models of a model axis.
+    pub model: Option<String>,
     /// The strategy.
     pub strategy: String,
     /// Trials that ran.
@@ -287,6 +289,7 @@ pub fn summary(results: &Results, scope: &Scope) -> Vec<SummaryRow> {
                 final_correct: last(Metric::Correct),
                 final_classified: last(Metric::Classified),
                 prior: prior.clone(),
+                model: None,
                 strategy,
             });
         }

@@ -164,19 +164,20 @@ pub(crate) fn report_files(
     results: &Results,
     options: &ReportOptions,
 ) -> Result<Vec<ReportFile>, ReportError> {
+    if results.models.len() > 1 {
+        return model_facets(results, options);
+    }
     let mut builder = Builder {
         results,
         palette: Palette::new(&results.strategies, &results.bounds),
         prior_slugs: Slugs::default(),
         files: Vec::new(),
     };
-    let main = builder.section(
-        &Scope::All,
-        "all",
-        "summary".into(),
-        "All lockboxes".into(),
-        true,
-    )?;
+    let title = match results.models.first() {
+        Some(model) => format!("All lockboxes, model {model}"),
+        None => "All lockboxes".into(),
+    };
+    let main = builder.section(&Scope::All, "all", "summary".into(), title, true)?;
     let mut breakdowns = Vec::new();
     for &by in &options.breakdowns {
         let (heading, kind) = match by {
@@ -199,6 +200,67 @@ pub(crate) fn report_files(
     }
     let index = page(results, &builder.palette, &main, &breakdowns);
     let mut files = builder.files;
+    files.push(ReportFile {
+        path: "index.html".into(),
+        contents: index,
+    });
+    Ok(files)
+}
+
+/// The report of a sweep with a model axis: one facet (section) per belief model, each with
+/// its own figures and table under `model/<model>/`, and a first table that compares every
+/// model, with a model column. The facets take the place of the family and lockbox
+/// breakdowns, which are not drawn for such a sweep (`_options`).
+fn model_facets(
+    results: &Results,
+    _options: &ReportOptions,
+) -> Result<Vec<ReportFile>, ReportError> {
+    let palette = Palette::new(&results.strategies, &results.bounds);
+    let mut files = Vec::new();
+    let mut slugs = Slugs::default();
+    let mut sections = Vec::new();
+    let mut all_rows = Vec::new();
+    for model in &results.models {
+        let facet = results.only_model(model);
+        let mut builder = Builder {
+            results: &facet,
+            palette: palette.clone(),
+            prior_slugs: Slugs::default(),
+            files: Vec::new(),
+        };
+        let slug = slugs.slug(model);
+        let section = builder.section(
+            &Scope::All,
+            &format!("model/{slug}"),
+            format!("model-{slug}"),
+            format!("Model {model}, all lockboxes"),
+            false,
+        )?;
+        all_rows.extend(section.summary.iter().cloned().map(|mut r| {
+            r.model = Some(model.clone());
+            r
+        }));
+        files.extend(builder.files);
+        sections.push(section);
+    }
+    // Rows grouped by prior, then in model order, then strategy order.
+    let priors = &results.priors;
+    all_rows.sort_by_key(|r| priors.iter().position(|p| *p == r.prior));
+    let first = &sections[0];
+    let main = Section {
+        id: "summary".into(),
+        title: format!(
+            "All lockboxes: {} belief models compared (figures: model {})",
+            results.models.len(),
+            results.models[0]
+        ),
+        summary: all_rows,
+        figures: first.figures.clone(),
+        more: Vec::new(),
+        folder: first.folder.clone(),
+    };
+    let breakdowns = vec![("By model".to_owned(), sections)];
+    let index = page(results, &palette, &main, &breakdowns);
     files.push(ReportFile {
         path: "index.html".into(),
         contents: index,

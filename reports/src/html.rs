@@ -186,8 +186,15 @@ fn metric_marks(
 
 /// The summary table, rows grouped by prior, best of each column marked within its prior.
 fn summary_table(rows: &[SummaryRow], palette: &Palette) -> String {
-    let mut html = String::from(
-        "<table class=\"summary\">\n<thead><tr><th class=\"name\">strategy</th><th>trials</th>\
+    // A table comparing belief models has a model column after the strategy's.
+    let with_model = rows.iter().any(|r| r.model.is_some());
+    let (model_head, columns) = if with_model {
+        ("<th class=\"name\">model</th>", 8)
+    } else {
+        ("", 7)
+    };
+    let mut html = format!(
+        "<table class=\"summary\">\n<thead><tr><th class=\"name\">strategy</th>{model_head}<th>trials</th>\
          <th>success rate</th><th>median steps to open</th><th>final KL<br>(nats)</th>\
          <th>final correct<br>(joints)</th><th>final classified<br>(joints)</th></tr></thead>\n<tbody>\n",
     );
@@ -210,7 +217,7 @@ fn summary_table(rows: &[SummaryRow], palette: &Palette) -> String {
         let classified = metric_marks(&group, Better::Higher, |r| mean_rank(&r.final_classified));
         let _ = writeln!(
             html,
-            "<tr class=\"prior\"><th colspan=\"7\">prior {}</th></tr>",
+            "<tr class=\"prior\"><th colspan=\"{columns}\">prior {}</th></tr>",
             escape(prior)
         );
         for (i, r) in group.iter().enumerate() {
@@ -255,10 +262,14 @@ fn summary_table(rows: &[SummaryRow], palette: &Palette) -> String {
             };
             let _ = writeln!(
                 html,
-                "<tr><td class=\"name\"><span class=\"swatch\" style=\"background:{}\"></span>{}</td>\
+                "<tr><td class=\"name\"><span class=\"swatch\" style=\"background:{}\"></span>{}</td>{}\
                  <td>{trials}</td><td{}>{success_text}{bound_label}</td><td{}>{median_text}{bound_label}</td>{}{}{}</tr>",
                 style.css(),
                 escape(&r.strategy),
+                match &r.model {
+                    Some(m) => format!("<td class=\"name\">{}</td>", escape(m)),
+                    None => String::new(),
+                },
                 steps_class(success[i]),
                 steps_class(median[i]),
                 mean_cell(&r.final_kl, kl[i], r.no_truth),

@@ -12,7 +12,7 @@
 //! use lockbox_reports::{write_report, default_out_dir, ReportOptions, Breakdown};
 //!
 //! let results = Path::new("out/reference");
-//! let options = ReportOptions { breakdowns: vec![Breakdown::Family] };
+//! let options = ReportOptions { breakdowns: vec![Breakdown::Family], ..ReportOptions::default() };
 //! let summary = write_report(results, &default_out_dir(results), &options)?;
 //! println!("{} ({} figures)", summary.index_html.display(), summary.figures);
 //! # Ok::<(), lockbox_reports::ReportError>(())
@@ -28,6 +28,7 @@ pub mod metric;
 mod output;
 pub mod palette;
 pub mod plot;
+mod rows;
 pub mod stats;
 
 use std::path::{Path, PathBuf};
@@ -48,6 +49,19 @@ pub enum Breakdown {
 pub struct ReportOptions {
     /// Extra sections, in this order (none by default).
     pub breakdowns: Vec<Breakdown>,
+    /// Which rows the metric figures and final values use.
+    pub metric_rows: MetricRows,
+}
+
+/// The row convention of the metric figures (docs/reproducing-the-study.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MetricRows {
+    /// Rows `t = 0 … T`: the metrics after `t` actions, as the results hold them.
+    #[default]
+    T0ToT,
+    /// The study's rows `r = 0 … T−1`: the belief's metrics after `r + 1` actions, `not_opened`
+    /// before action `r + 1` (as the study plots them, with no row for the prior).
+    StudyRows,
 }
 
 /// What a written report holds.
@@ -79,7 +93,10 @@ pub fn write_report(
     out_dir: &Path,
     options: &ReportOptions,
 ) -> Result<ReportSummary, ReportError> {
-    let results = load::read_results(results_dir)?;
+    let mut results = load::read_results(results_dir)?;
+    if options.metric_rows == MetricRows::StudyRows {
+        rows::to_study_rows(&mut results.trials);
+    }
     let files = assemble::report_files(&results, options)?;
     let staging = output::Staging::new(out_dir, results_dir)?;
     for file in &files {

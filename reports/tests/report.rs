@@ -65,6 +65,7 @@ fn synthetic_sweep_gives_well_formed_figures_and_a_self_contained_page() {
     fixture.write(&results);
     let options = ReportOptions {
         breakdowns: vec![Breakdown::Family, Breakdown::Lockbox],
+        ..ReportOptions::default()
     };
     let out = results.join("report");
     // A first, plain report is then replaced in place by the full one.
@@ -194,6 +195,7 @@ fn any_names_and_a_single_prior_need_no_code_changes() {
     let out = root.join("elsewhere/report");
     let options = ReportOptions {
         breakdowns: vec![Breakdown::Lockbox],
+        ..ReportOptions::default()
     };
     let summary = write_report(&results, &out, &options).unwrap();
     assert!(out.join("lockbox/robot_arm/grid.svg").is_file());
@@ -226,6 +228,7 @@ fn trials_without_a_truth_are_left_out_of_the_truth_metrics() {
     fixture.write(&results);
     let options = ReportOptions {
         breakdowns: vec![Breakdown::Lockbox],
+        ..ReportOptions::default()
     };
     let out = results.join("report");
     let summary = write_report(&results, &out, &options).unwrap();

@@ -29,7 +29,8 @@ impl<T: Row> Table<T> {
             .trim(csv::Trim::All)
             .from_reader(file);
         let header = reader.headers().map_err(|e| csv_error(path, e))?.clone();
-        if let Some(column) = T::COLUMNS
+        // The `model` column is there only when the sweep had a model axis.
+        if let Some(column) = T::columns(false)
             .iter()
             .find(|c| !header.iter().any(|name| name == **c))
         {

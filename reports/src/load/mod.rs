@@ -41,6 +41,9 @@ pub struct Results {
     pub strategies: Vec<String>,
     /// The strategies whose trials are bounds (trials.csv's `role`), in the same order.
     pub bounds: Vec<String>,
+    /// The belief models of the trials (their `model` column), in order of appearance; empty
+    /// when the sweep had no model axis.
+    pub models: Vec<String>,
     /// Oddities worth showing that did not stop the report.
     pub warnings: Vec<String>,
 }
@@ -54,6 +57,8 @@ pub struct Trial {
     pub family: String,
     /// The prior's name.
     pub prior: String,
+    /// The belief model's label; empty when the sweep had no model axis.
+    pub model: String,
     /// The strategy's name.
     pub strategy: String,
     /// Whether the strategy is a strategy or a bound.
@@ -106,10 +111,31 @@ impl Trial {
 
     /// The trial's coordinates in words, for messages.
     pub fn describe(&self) -> String {
+        let model = if self.model.is_empty() {
+            String::new()
+        } else {
+            format!(", model {}", self.model)
+        };
         format!(
-            "lockbox {}, prior {}, strategy {}, trial {}",
+            "lockbox {}, prior {}{model}, strategy {}, trial {}",
             self.lockbox, self.prior, self.strategy, self.index
         )
+    }
+}
+
+impl Results {
+    /// These results with only the trials of belief model `model` (one facet of a model axis).
+    pub fn only_model(&self, model: &str) -> Results {
+        Results {
+            trials: self
+                .trials
+                .iter()
+                .filter(|t| t.model == model)
+                .cloned()
+                .collect(),
+            models: vec![model.to_owned()],
+            ..self.clone()
+        }
     }
 }
 
@@ -180,6 +206,12 @@ pub fn read_results(dir: &Path) -> Result<Results, ReportError> {
         })
         .cloned()
         .collect();
+    let mut models: Vec<String> = Vec::new();
+    for t in &trials {
+        if !t.model.is_empty() && !models.contains(&t.model) {
+            models.push(t.model.clone());
+        }
+    }
     Ok(Results {
         dir: dir.to_owned(),
         manifest,
@@ -188,6 +220,7 @@ pub fn read_results(dir: &Path) -> Result<Results, ReportError> {
         priors,
         strategies,
         bounds,
+        models,
         warnings,
     })
 }
@@ -195,18 +228,19 @@ pub fn read_results(dir: &Path) -> Result<Results, ReportError> {
 /// Reads trials.csv; steps are filled in later from steps.csv.
 fn read_trials(path: &Path) -> Result<Vec<Trial>, ReportError> {
     let mut trials = Vec::new();
-    let mut seen: HashMap<(String, String, String, u32), u64> = HashMap::new();
+    let mut seen: HashMap<(String, String, String, String, u32), u64> = HashMap::new();
     // The first line of each strategy, with its role: a strategy has one role.
     let mut roles: HashMap<String, (Role, u64)> = HashMap::new();
     Table::<TrialRow>::open(path)?.for_each_row(|row, t| {
         let lockbox = row.name("lockbox", t.lockbox)?;
         let prior = row.name("prior", t.prior)?;
         let strategy = row.name("strategy", t.strategy)?;
+        let model = t.model.unwrap_or_default();
         let index = row.small("trial", t.trial)?;
-        let key = (lockbox.clone(), prior.clone(), strategy.clone(), index);
+        let key = (lockbox.clone(), prior.clone(), model.clone(), strategy.clone(), index);
         if let Some(first) = seen.insert(key, row.line()) {
             return Err(row.error(format!(
-                "the same trial (lockbox {lockbox}, prior {prior}, strategy {strategy}, trial {index}) is already at line {first}"
+                "the same trial (lockbox {lockbox}, prior {prior}, model {model:?}, strategy {strategy}, trial {index}) is already at line {first}"
             )));
         }
         let (role, first) = *roles
@@ -267,6 +301,7 @@ fn read_trials(path: &Path) -> Result<Vec<Trial>, ReportError> {
             lockbox,
             family: row.name("family", t.family)?,
             prior,
+            model,
             strategy,
             role: t.role,
             index,
@@ -292,7 +327,7 @@ fn read_steps(
     trials: &mut [Trial],
     warnings: &mut Vec<String>,
 ) -> Result<(), ReportError> {
-    let index: HashMap<(String, String, String, u32), usize> = trials
+    let index: HashMap<(String, String, String, String, u32), usize> = trials
         .iter()
         .enumerate()
         .map(|(i, t)| {
@@ -300,6 +335,7 @@ fn read_steps(
                 (
                     t.lockbox.clone(),
                     t.prior.clone(),
+                    t.model.clone(),
                     t.strategy.clone(),
                     t.index,
                 ),
@@ -338,6 +374,7 @@ fn read_steps(
         let key = (
             row.name("lockbox", s.lockbox)?,
             row.name("prior", s.prior)?,
+            s.model.unwrap_or_default(),
             row.name("strategy", s.strategy)?,
             row.small("trial", s.trial)?,
         );

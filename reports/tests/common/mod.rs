@@ -71,7 +71,7 @@ fn writer<T: Row>() -> csv::Writer<Vec<u8>> {
     let mut out = csv::WriterBuilder::new()
         .has_headers(false)
         .from_writer(Vec::new());
-    out.write_record(T::COLUMNS).unwrap();
+    out.write_record(T::columns(false)).unwrap();
     out
 }
 
