@@ -49,14 +49,8 @@ pub struct Args {
     /// overrides it).
     #[arg(long, default_value_t = 0.1)]
     alpha: f64,
-    /// The belief model: `exact` (docs/model.md) or `study` (the published study's
-    /// computation; docs/reproducing-the-study.md).
-    #[arg(long, default_value = "exact")]
-    model: String,
-    /// A switch of the belief model set over its preset, `key=value` (repeatable), e.g.
-    /// `--set likelihood=pseudo`.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    model: Box<ModelOptions>,
     #[command(flatten)]
     script: ScriptOptions,
     /// Also write the steps as tidy CSV (the columns of steps.csv).
@@ -70,12 +64,26 @@ pub struct Args {
     robot: RobotOptions,
 }
 
+/// The belief model of a run (boxed in [`Args`]: it keeps the command enum small).
+#[derive(clap::Args)]
+pub struct ModelOptions {
+    /// The belief model: `exact` (docs/model.md) or `study` (the published study's
+    /// computation; docs/reproducing-the-study.md).
+    #[arg(long, default_value = "exact")]
+    model: String,
+    /// A switch of the belief model set over its preset, `key=value` (repeatable), e.g.
+    /// `--set likelihood=pseudo`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let beta = BetaPrior::symmetric(args.alpha).context("--alpha")?;
-    let model = BeliefModel::parse(&args.model, &args.set).context("--model/--set")?;
-    let model_label = (model != BeliefModel::EXACT || !args.set.is_empty()).then(|| {
-        std::iter::once(args.model.trim().to_string())
-            .chain(args.set.iter().map(|s| s.trim().to_string()))
+    let chosen = &args.model;
+    let model = BeliefModel::parse(&chosen.model, &chosen.set).context("--model/--set")?;
+    let model_label = (model != BeliefModel::EXACT || !chosen.set.is_empty()).then(|| {
+        std::iter::once(chosen.model.trim().to_string())
+            .chain(chosen.set.iter().map(|s| s.trim().to_string()))
             .collect::<Vec<_>>()
             .join("+")
     });
