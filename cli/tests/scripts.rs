@@ -154,8 +154,13 @@ fn script_strategies_choose_exactly_as_the_native_ones() {
     // with every strategy) with the prior alternating every 7 trials. The scripted side also
     // uses the prior scripts, so the whole chain is compared: every joint chosen, every metric,
     // and every score the strategy computed (the decision traces).
-    let layouts = layouts();
-    assert_eq!(layouts.len(), 19, "the shipped layouts");
+    // The reference set's 19 layouts: robot-study, the study's variant of the robot box, is
+    // left out so that the spread below stays the one described.
+    let layouts: Vec<_> = layouts()
+        .into_iter()
+        .filter(|l| l.name() != "robot-study")
+        .collect();
+    assert_eq!(layouts.len(), 19, "the reference layouts");
     let strategies = [
         "random",
         "expert",
