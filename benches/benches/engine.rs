@@ -1,6 +1,7 @@
 //! Engine benchmarks: one belief update at N = 12, one decision of `maxce` and `maxce2_full` on
 //! the robot lockbox and on serial chains of 6, 16 and 64 joints (to see how a decision grows
-//! with N), a whole 30-step trial, and the quick sweep.
+//! with N), a whole 30-step trial, the quick sweep, and decisions and a trial under the study's
+//! belief model (which scores from the definitions).
 //!
 //! Run with `cargo bench -p lockbox-benches --bench engine`.
 
@@ -10,9 +11,11 @@ use std::sync::Arc;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use lockbox::belief::prior::Uniform;
-use lockbox::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext};
+use lockbox::belief::{Belief, BeliefModel, BetaPrior, HypothesisSpace, PriorContext};
 use lockbox::config::Config;
-use lockbox::experiment::{run_sweep, run_trial, RunOptions, Sweep, TrialSeeds, TrialSetup};
+use lockbox::experiment::{
+    run_sweep, run_trial, run_trial_with_model, RunOptions, Sweep, TrialSeeds, TrialSetup,
+};
 use lockbox::layout::Layout;
 use lockbox::location::Location;
 use lockbox::rng::rng_from_seed;
@@ -234,12 +237,84 @@ fn quick_sweep(c: &mut Criterion) {
     group.finish();
 }
 
+/// Under the study's belief model (docs/reproducing-the-study.md), which scores from the
+/// definitions rather than the closed forms: a decision and a whole trial, robot.toml.
+fn study_model(c: &mut Criterion) {
+    let layout = Layout::load(&repo().join("lockboxes/robot.toml")).unwrap();
+    let truth = layout.truth();
+    let description = layout.box_description();
+    let mut b = Belief::new_with_model(
+        Arc::new(HypothesisSpace::one_to_one(layout.n_joints())),
+        BetaPrior::default(),
+        &mut Uniform,
+        &PriorContext::new(description.clone()),
+        BeliefModel::STUDY,
+    )
+    .unwrap();
+    let mut rng = rng_from_seed(2);
+    for _ in 0..12 {
+        let n = layout.n_joints();
+        b.observe(
+            rng.gen_range(0..n),
+            Config(rng.gen_range(0..1u64 << n)),
+            rng.gen_bool(0.5),
+        );
+    }
+    for name in ["minent", "maxce", "maxce2"] {
+        let mut s = strategy::native(name).unwrap();
+        let mut scores = Vec::new();
+        c.bench_function(
+            &format!("decision {name}, study model, robot.toml (N = 5)"),
+            |bench| {
+                bench.iter(|| {
+                    let ctx = DecisionContext {
+                        belief: &b,
+                        config: Config(0b00011),
+                        step: 12,
+                        history: &[],
+                        description: &description,
+                    };
+                    black_box(s.select(&ctx, &mut rng, &mut scores).unwrap())
+                })
+            },
+        );
+    }
+    c.bench_function("30-step trial maxce2, study model, robot.toml", |bench| {
+        bench.iter(|| {
+            let setup = TrialSetup {
+                goals: layout.goals(),
+                steps: 30,
+                beta: BetaPrior::default(),
+                seeds: TrialSeeds {
+                    sim: 1,
+                    strategy: 2,
+                },
+                trace: false,
+            };
+            let mut s: Box<dyn Strategy + Send> = strategy::native("maxce2").unwrap();
+            let mut robot = SimRobot::new(&layout, rng_from_seed(1));
+            black_box(
+                run_trial_with_model(
+                    &setup,
+                    &BeliefModel::STUDY,
+                    &mut robot,
+                    Some(&truth),
+                    &mut Uniform,
+                    s.as_mut(),
+                )
+                .unwrap(),
+            )
+        })
+    });
+}
+
 criterion_group!(
     benches,
     belief_update,
     decisions,
     serial_decisions,
     whole_trial,
-    quick_sweep
+    quick_sweep,
+    study_model
 );
 criterion_main!(benches);

@@ -310,7 +310,8 @@ fn shipped_names() -> Vec<String> {
         .filter(|name| name.ends_with(".toml"))
         .collect();
     names.sort();
-    assert_eq!(names.len(), 19);
+    // The reference set's 19 and robot-study, the study's variant of the robot box.
+    assert_eq!(names.len(), 20);
     names
 }
 

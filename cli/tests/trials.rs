@@ -21,7 +21,8 @@ use common::repo;
 
 fn shipped_layouts() -> Vec<Layout> {
     let layouts = common::shipped_layouts();
-    assert_eq!(layouts.len(), 19);
+    // The reference set's 19 and robot-study, the study's variant of the robot box.
+    assert_eq!(layouts.len(), 20);
     layouts
 }
 
