@@ -18,9 +18,10 @@ pub struct Args {
     by: Vec<By>,
     /// The rows the metric figures plot: `t0_to_T` (the metrics after t = 0 … T actions) or
     /// `study_rows` (the published study's convention: rows 0 … T−1, the belief after r + 1
-    /// actions; docs/reproducing-the-study.md).
-    #[arg(long, value_enum, value_name = "ROWS", default_value = "t0_to_T")]
-    metric_rows: Rows,
+    /// actions; docs/reproducing-the-study.md). Default: `study_rows` when every belief model
+    /// of the sweep has `metric_rows=study_rows` (as the `study` preset does), else `t0_to_T`.
+    #[arg(long, value_enum, value_name = "ROWS")]
+    metric_rows: Option<Rows>,
 }
 
 /// A `--metric-rows` value.
@@ -45,17 +46,17 @@ pub enum By {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let out = args.out.unwrap_or_else(|| default_out_dir(&args.dir));
-    let rows = match args.metric_rows {
+    let rows = args.metric_rows.map(|rows| match rows {
         Rows::T0ToT => MetricRows::T0ToT,
         Rows::StudyRows => MetricRows::StudyRows,
-    };
+    });
     write_with(&args.dir, &out, &args.by, rows)?;
     Ok(ExitCode::SUCCESS)
 }
 
 /// Writes the report of `dir` into `out` and prints where it went.
 pub fn write(dir: &Path, out: &Path, by: &[By]) -> anyhow::Result<()> {
-    write_with(dir, out, by, MetricRows::T0ToT)
+    write_with(dir, out, by, None)
 }
 
 /// [`write`] with the metric figures' row convention.
@@ -63,7 +64,7 @@ pub fn write_with(
     dir: &Path,
     out: &Path,
     by: &[By],
-    metric_rows: MetricRows,
+    metric_rows: Option<MetricRows>,
 ) -> anyhow::Result<()> {
     let mut breakdowns = Vec::new();
     for &by in by {

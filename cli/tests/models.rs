@@ -103,6 +103,22 @@ fn a_model_axis_compares_models_on_common_random_numbers() {
                 .is_file());
         }
     }
+    // A sweep whose every model asks for the study's rows gets them by default.
+    let study = load(&dir, "study-only", "models = [\"study\"]\n");
+    let results = dir.join("out-study");
+    run(&study, &results, None);
+    let page = |rows: Option<&str>| {
+        let mut args = vec!["report", results.to_str().unwrap()];
+        if let Some(rows) = rows {
+            args.extend(["--metric-rows", rows]);
+        }
+        let (ok, _, err) = lockbox(&args);
+        assert!(ok, "{err}");
+        fs::read_to_string(results.join("report/all/grid.svg")).unwrap()
+    };
+    let default = page(None);
+    assert_eq!(default, page(Some("study_rows")));
+    assert_ne!(default, page(Some("t0_to_T")));
     let manifest = fs::read_to_string(dir.join("out-both/manifest.json")).unwrap();
     assert!(manifest.contains("\"models\"") && manifest.contains("likelihood=pseudo"));
     assert!(!fs::read_to_string(dir.join("out-plain/manifest.json"))

@@ -49,8 +49,10 @@ pub enum Breakdown {
 pub struct ReportOptions {
     /// Extra sections, in this order (none by default).
     pub breakdowns: Vec<Breakdown>,
-    /// Which rows the metric figures and final values use.
-    pub metric_rows: MetricRows,
+    /// Which rows the metric figures and final values use; `None`: as the sweep's belief models
+    /// ask (`metric_rows = study_rows` in every one of them, as the `study` preset has it), and
+    /// otherwise rows `t = 0 … T`.
+    pub metric_rows: Option<MetricRows>,
 }
 
 /// The row convention of the metric figures (docs/reproducing-the-study.md).
@@ -94,7 +96,10 @@ pub fn write_report(
     options: &ReportOptions,
 ) -> Result<ReportSummary, ReportError> {
     let mut results = load::read_results(results_dir)?;
-    if options.metric_rows == MetricRows::StudyRows {
+    let metric_rows = options
+        .metric_rows
+        .unwrap_or_else(|| rows::asked_by_models(&results.manifest));
+    if metric_rows == MetricRows::StudyRows {
         rows::to_study_rows(&mut results.trials);
     }
     let files = assemble::report_files(&results, options)?;

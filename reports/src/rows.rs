@@ -5,8 +5,28 @@
 //! in row `r` are those after `r + 1` actions, and its `not_opened` in row `r` is the one before
 //! action `r + 1`. There is no row for the prior. Steps to open are not rows and do not change.
 
-use crate::load::{Outcome, Trial};
+use crate::load::{Manifest, Outcome, Trial};
 use crate::metric::Metric;
+use crate::MetricRows;
+
+/// The rows a sweep's belief models ask for: the study's when the manifest lists models and
+/// every one of them has `metric_rows=study_rows` among its switches (`model_switches`).
+pub(crate) fn asked_by_models(manifest: &Manifest) -> MetricRows {
+    let Some(serde_json::Value::Array(models)) = manifest.all.get("model_switches") else {
+        return MetricRows::T0ToT;
+    };
+    let study = |switches: &serde_json::Value| {
+        switches.as_array().is_some_and(|list| {
+            list.iter()
+                .any(|s| s.as_str() == Some("metric_rows=study_rows"))
+        })
+    };
+    if !models.is_empty() && models.iter().all(study) {
+        MetricRows::StudyRows
+    } else {
+        MetricRows::T0ToT
+    }
+}
 
 /// Re-indexes every finished trial's metrics to the study's rows.
 pub(crate) fn to_study_rows(trials: &mut [Trial]) {
