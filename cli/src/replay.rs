@@ -98,6 +98,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             lockbox: trial.lockbox.clone(),
             family: trial.family.clone(),
             prior: trial.prior_label.clone(),
+            model: None,
             strategy: trial.strategy.clone(),
             role: trial.role,
             trial: trial.trial,

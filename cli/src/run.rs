@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
-use lockbox::belief::BetaPrior;
+use lockbox::belief::{BeliefModel, BetaPrior};
 use lockbox::experiment::results::{write_decisions, write_steps, TrialKey};
-use lockbox::experiment::{run_simulated, TrialRecord, TrialSeeds, TrialSetup};
+use lockbox::experiment::{run_simulated_with_model, TrialRecord, TrialSeeds, TrialSetup};
 use lockbox::layout::Layout;
 use lockbox::recording::TrialInfo;
 use lockbox::resolve;
@@ -49,13 +49,16 @@ pub struct Args {
     /// Seed of the simulated robot (default: the same as --seed).
     #[arg(long)]
     sim_seed: Option<u64>,
-    /// α = β of the Beta prior of every cell.
+    /// α = β of the Beta prior of every cell (a model that sets its own α, as `study` does,
+    /// overrides it).
     #[arg(long, default_value_t = 0.1)]
     alpha: f64,
     /// Largest parent set of the belief: 1 (one locker or none, the default), 2 or 3 (any
     /// Boolean function of up to that many joints)
     #[arg(long, default_value_t = 1)]
     parents: usize,
+    #[command(flatten)]
+    model: Box<ModelOptions>,
     #[command(flatten)]
     script: ScriptOptions,
     /// Also write the steps as tidy CSV (the columns of steps.csv).
@@ -71,8 +74,29 @@ pub struct Args {
     remote: RemoteOptions,
 }
 
+/// The belief model of a run (boxed in [`Args`]: it keeps the command enum small).
+#[derive(clap::Args)]
+pub struct ModelOptions {
+    /// The belief model: `exact` (docs/model.md) or `study` (the published study's
+    /// computation; docs/reproducing-the-study.md).
+    #[arg(long, default_value = "exact")]
+    model: String,
+    /// A switch of the belief model set over its preset, `key=value` (repeatable), e.g.
+    /// `--set likelihood=pseudo`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let beta = BetaPrior::symmetric(args.alpha).context("--alpha")?;
+    let chosen = &args.model;
+    let model = BeliefModel::parse(&chosen.model, &chosen.set).context("--model/--set")?;
+    let model_label = (model != BeliefModel::EXACT || !chosen.set.is_empty()).then(|| {
+        std::iter::once(chosen.model.trim().to_string())
+            .chain(chosen.set.iter().map(|s| s.trim().to_string()))
+            .collect::<Vec<_>>()
+            .join("+")
+    });
     let detection = args.robot.detection()?;
     let layout = args.lockbox.as_deref().map(Layout::load).transpose()?;
     // Open the output files before the trial runs, so a bad path is said before anything else.
@@ -96,12 +120,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         prior_label = format!("{prior_label} (parents={})", args.parents);
     }
     let key_strategy = label(&resolve::display_name(&args.strategy), &params);
-    let key_prior = label(&resolve::display_name(&args.prior), &prior_params);
+    let mut key_prior = label(&resolve::display_name(&args.prior), &prior_params);
+    if args.parents != 1 {
+        key_prior = format!("{key_prior} (parents={})", args.parents);
+    }
     let on = |what: &str| match &args.lockbox {
         Some(path) => format!("{what} of {} on {}", args.strategy, path.display()),
         None => format!("{what} of {}", args.strategy),
     };
 
+    let model_words = model_label
+        .as_ref()
+        .map(|m| format!(", model {m}"))
+        .unwrap_or_default();
     let (record, names, lockbox_name, family, robot_words) = match &args.remote.robot {
         None => {
             let layout = layout
@@ -115,10 +146,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 trace: args.trace.is_some(),
                 parents: args.parents,
             };
-            let record = run_simulated(
+            let record = run_simulated_with_model(
                 layout,
                 detection,
                 &setup,
+                &model,
                 prior.as_mut(),
                 policy.strategy.as_mut(),
             )
@@ -204,10 +236,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
 
     println!(
-        "{lockbox_name} — {} {strategy_label}, prior {prior_label}, seed {}, α = β = {}, {robot_words}",
+        "{lockbox_name} — {} {strategy_label}, prior {prior_label}, seed {}, α = β = {}, {robot_words}{model_words}",
         policy.role.name(),
         args.seed,
-        args.alpha
+        model.alpha_in(args.alpha)
     );
     print_table(
         &record,
@@ -219,6 +251,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         lockbox: lockbox_name,
         family,
         prior: key_prior,
+        model: model_label.clone(),
         strategy: key_strategy,
         role: policy.role,
         trial: 0,

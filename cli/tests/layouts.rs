@@ -24,8 +24,9 @@ fn every_shipped_layout_validates() {
         .iter()
         .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
         .collect();
-    // The reference set, and the boxes whose joints have two lockers (multi-parent beliefs).
-    let mut expected: Vec<String> = ["robot", "pairs-5", "either-5", "crossed-5"]
+    // The reference set, the study's variant of the robot box (docs/reproducing-the-study.md),
+    // and the boxes whose joints have two lockers (multi-parent beliefs).
+    let mut expected: Vec<String> = ["robot", "robot-study", "pairs-5", "either-5", "crossed-5"]
         .map(String::from)
         .to_vec();
     for family in ["serial", "zigzag", "ngram"] {

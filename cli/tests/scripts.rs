@@ -155,8 +155,13 @@ fn script_strategies_choose_exactly_as_the_native_ones() {
     // with every strategy) with the prior alternating every 7 trials. The scripted side also
     // uses the prior scripts, so the whole chain is compared: every joint chosen, every metric,
     // and every score the strategy computed (the decision traces).
-    let layouts = layouts();
-    assert_eq!(layouts.len(), 22, "the shipped layouts");
+    // The shipped layouts but robot-study, the study's variant of the robot box, which the
+    // spread below leaves out so that it stays the one described.
+    let layouts: Vec<_> = layouts()
+        .into_iter()
+        .filter(|l| l.name() != "robot-study")
+        .collect();
+    assert_eq!(layouts.len(), 22, "the shipped layouts but robot-study");
     let strategies = [
         "random",
         "expert",

@@ -21,7 +21,8 @@ use common::repo;
 
 fn shipped_layouts() -> Vec<Layout> {
     let layouts = common::shipped_layouts();
-    assert_eq!(layouts.len(), 22);
+    // The reference set's 19, robot-study and the three two-locker boxes.
+    assert_eq!(layouts.len(), 23);
     layouts
 }
 

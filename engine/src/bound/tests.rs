@@ -227,7 +227,7 @@ fn a_star_agrees_with_breadth_first_search_along_walks_on_every_shipped_layout()
     }
     assert_eq!(
         compared,
-        22 * 5 * 12,
-        "every shipped layout (the 19 of the reference set, three more)"
+        23 * 5 * 12,
+        "every shipped layout (the 19 of the reference set, robot-study, three two-locker boxes)"
     );
 }

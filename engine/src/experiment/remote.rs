@@ -22,7 +22,7 @@ use crate::strategy::Strategy;
 use crate::truth::Truth;
 
 use super::sweep::{Sweep, SweepLockbox, TrialPlan};
-use super::trial::{run_trial, TrialRecord, TrialSetup};
+use super::trial::{run_trial_with_model, TrialRecord, TrialSetup};
 
 /// What stands for a trial's layout path in a sweep's robot address.
 pub const LAYOUT_PLACEHOLDER: &str = "{layout}";
@@ -133,7 +133,8 @@ pub(super) fn run_on_robot(
     let mut recorder = Recorder::create(&path, &mut remote, &shown, &name, &info)
         .map_err(|e| e.to_string())?
         .with_stop(stop);
-    match run_trial(setup, &mut recorder, Some(truth), prior, strategy) {
+    let model = &sweep.models[plan.model].model;
+    match run_trial_with_model(setup, model, &mut recorder, Some(truth), prior, strategy) {
         Ok(record) => {
             recorder.finish(None).map_err(|e| e.to_string())?;
             Ok(record)

@@ -57,6 +57,7 @@ pub(crate) mod guard;
 mod kernel;
 pub(crate) mod load;
 pub(crate) mod locate;
+mod model;
 pub mod output;
 pub mod params;
 pub mod prior;

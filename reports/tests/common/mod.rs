@@ -71,7 +71,7 @@ fn writer<T: Row>() -> csv::Writer<Vec<u8>> {
     let mut out = csv::WriterBuilder::new()
         .has_headers(false)
         .from_writer(Vec::new());
-    out.write_record(T::COLUMNS).unwrap();
+    out.write_record(T::columns(false)).unwrap();
     out
 }
 
@@ -102,6 +102,7 @@ impl Fixture {
                 lockbox: lockbox.into(),
                 family: family.into(),
                 prior: prior.into(),
+                model: None,
                 strategy: strategy.into(),
                 role: if self.bounds.contains(&strategy) {
                     Role::Bound
@@ -182,6 +183,7 @@ impl Fixture {
                         lockbox: lockbox.into(),
                         family: family.into(),
                         prior: prior.into(),
+                        model: None,
                         strategy: strategy.into(),
                         trial: trial as usize,
                         seed,
