@@ -554,8 +554,9 @@ impl Sweep {
         }
     }
 
-    /// How seeds are derived, in words for the manifest (prior and strategy are their labels).
-    pub const SEED_DERIVATION: &'static str = "sim_seed = derive_seed(seed, [lockbox, \"sim\", trial]); seed = derive_seed(seed, [lockbox, prior, strategy, trial]) with prior's label without its (parents=K) suffix; derive_seed is FNV-1a over the labels then SplitMix64 (engine/src/rng.rs); generators are ChaCha8";
+    /// How seeds are derived, in words for the manifest (prior and strategy are their labels; a
+    /// prior's label is taken without its `(parents=K)` suffix, docs/model.md §6).
+    pub const SEED_DERIVATION: &'static str = "sim_seed = derive_seed(seed, [lockbox, \"sim\", trial]); seed = derive_seed(seed, [lockbox, prior, strategy, trial]); derive_seed is FNV-1a over the labels then SplitMix64 (engine/src/rng.rs); generators are ChaCha8";
 }
 
 /// The values of the `parents` key: each 1 ≤ K ≤ 3, listed once; `[1]` when absent.
