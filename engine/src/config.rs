@@ -66,16 +66,24 @@ impl Config {
 
     /// Builds a configuration from per-joint open flags.
     pub fn from_open(open: impl IntoIterator<Item = bool>) -> Config {
-        let mut words: Vec<u64> = Vec::new();
+        // Joints 0…63 in one word, without allocating; a slice only for larger boxes.
+        let mut first = 0u64;
+        let mut more: Vec<u64> = Vec::new();
         for (j, is_open) in open.into_iter().enumerate() {
-            if j % 64 == 0 {
-                words.push(0);
-            }
-            if is_open {
-                words[j / 64] |= 1 << (j % 64);
+            if j < 64 {
+                first |= (is_open as u64) << j;
+            } else {
+                if j % 64 == 0 {
+                    more.push(0);
+                }
+                more[j / 64 - 1] |= (is_open as u64) << (j % 64);
             }
         }
-        Config::from_words(words)
+        if more.iter().all(|&w| w == 0) {
+            return Config(Bits::Word(first));
+        }
+        more.insert(0, first);
+        Config::from_words(more)
     }
 
     /// The configuration whose word `w` holds joints 64w…64w+63.

@@ -45,6 +45,8 @@ pub struct Truth {
     rules: Vec<DiscreteRule>,
     /// `lockers[j]`: the distinct joints appearing in `j`'s rules, ascending.
     lockers: Vec<Vec<usize>>,
+    /// `rules_on[j]`: the indices of `j`'s rules, in file order (what `lock_probability` reads).
+    rules_on: Vec<Vec<usize>>,
     goals: Vec<usize>,
     initial: Config,
 }
@@ -59,6 +61,10 @@ impl Truth {
         initial: Config,
     ) -> Truth {
         let mut lockers = vec![Vec::new(); n_joints];
+        let mut rules_on = vec![Vec::new(); n_joints];
+        for (index, rule) in rules.iter().enumerate() {
+            rules_on[rule.target].push(index);
+        }
         for rule in &rules {
             let list: &mut Vec<usize> = &mut lockers[rule.target];
             if !list.contains(&rule.locker) {
@@ -72,6 +78,7 @@ impl Truth {
             n_joints,
             rules,
             lockers,
+            rules_on,
             goals,
             initial,
         }
@@ -107,17 +114,17 @@ impl Truth {
     /// holds when every one of them engages; rules engage independently.
     pub fn lock_probability(&self, j: usize, c: &Config) -> f64 {
         let mut free = 1.0;
-        for (index, rule) in self.rules.iter().enumerate() {
-            if rule.target != j {
-                continue;
-            }
+        let on_j = &self.rules_on[j];
+        for (at, &index) in on_j.iter().enumerate() {
+            let rule = &self.rules[index];
             match rule.group {
                 None if rule.active_at(c) => free *= 1.0 - rule.probability,
                 None => {}
-                // A group is counted once, at its first rule.
-                Some(g) if self.rules[..index].iter().all(|r| r.group != Some(g)) => {
+                // A group is counted once, at its first rule (a group's rules share a target).
+                Some(g) if on_j[..at].iter().all(|&r| self.rules[r].group != Some(g)) => {
                     let mut holds = 1.0;
-                    for member in self.rules.iter().filter(|r| r.group == Some(g)) {
+                    let members = on_j.iter().map(|&r| &self.rules[r]);
+                    for member in members.filter(|r| r.group == Some(g)) {
                         holds *= if member.active_at(c) {
                             member.probability
                         } else {

@@ -61,11 +61,18 @@ impl Hypothesis {
     /// The cell `z_h(c)` an observation at configuration `c` falls in.
     #[inline]
     pub fn cell(&self, c: &Config) -> usize {
-        let mut z = 0;
-        for (i, &k) in self.parents().iter().enumerate() {
-            z |= c.bit(k as usize) << i;
+        match self.len {
+            // The 1-to-1 model's hypotheses, spelled out: the belief's hottest lookup.
+            0 => 0,
+            1 => c.bit(self.parents[0] as usize),
+            _ => {
+                let mut z = 0;
+                for (i, &k) in self.parents().iter().enumerate() {
+                    z |= c.bit(k as usize) << i;
+                }
+                z
+            }
         }
-        z
     }
 
     /// A short label: `I` or the parents joined by `+`, e.g. `2` or `1+3`.

@@ -272,7 +272,7 @@ impl JointBelief {
 
     /// The sums of a step from this belief, with divergences measured from `reference` (often
     /// this belief itself); `cell(h)` is hypothesis `h`'s cell at the step's configuration.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn step_sums(
         &self,
         reference: &JointBelief,

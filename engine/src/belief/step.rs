@@ -287,6 +287,7 @@ impl Trees {
     }
 
     /// Fills tree `t` from `leaf(0) … leaf(leaves − 1)`; its root is then [`fold`] of them.
+    #[inline]
     pub fn build(&mut self, t: usize, mut leaf: impl FnMut(usize) -> StepSums) {
         let (width, leaves) = (self.width, self.leaves);
         let tree = self.tree_mut(t);

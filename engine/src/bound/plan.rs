@@ -62,7 +62,10 @@ pub fn first_actions_within(
     ever_open: &EverOpen,
     max_states: usize,
 ) -> Result<Option<Plan>, PlanError> {
-    let goals = Config::from_open((0..truth.n_joints()).map(|j| truth.goals().contains(&j)));
+    let goals = truth
+        .goals()
+        .iter()
+        .fold(Config::CLOSED, |set, &g| set.with(g, true));
     let start: State = (c.clone(), ever_open.as_config().intersection(&goals));
     if start.1 == goals {
         return Ok(Some(Plan {

@@ -262,6 +262,7 @@ fn closed_forms_hold(model: &BeliefModel) -> bool {
 /// with `cell(h)` the cell hypothesis `h` reads at the current configuration. It is exactly the
 /// negated expected entropy change (negation is exact), so its argmax is the argmin of the
 /// change, ties included. Scripts' `b.expected_entropy_reduction(j)` is this function too.
+#[inline]
 pub fn information_gain(belief: &Belief, j: usize, cell: impl Fn(usize) -> usize + Copy) -> f64 {
     let now = belief.joint(j);
     let sums = now.step_sums(now, cell);
