@@ -119,4 +119,18 @@ pub enum ReportError {
         /// plotters' message.
         message: String,
     },
+
+    /// Results folders that cannot share one report, or a selection that names nothing.
+    #[error("{problem}")]
+    Combine {
+        /// Which folders, what differs and what to do.
+        problem: String,
+    },
+
+    /// A `--strategies` or `--label` choice that does not fit the results.
+    #[error("{problem}")]
+    Selection {
+        /// What was asked, what exists.
+        problem: String,
+    },
 }

@@ -21,6 +21,7 @@
 
 pub mod aggregate;
 mod assemble;
+pub mod combine;
 mod error;
 pub mod html;
 pub mod load;
@@ -29,6 +30,7 @@ mod output;
 pub mod palette;
 pub mod plot;
 mod rows;
+pub mod select;
 pub mod stats;
 
 use std::path::{Path, PathBuf};
@@ -53,6 +55,11 @@ pub struct ReportOptions {
     /// ask (`metric_rows = study_rows` in every one of them, as the `study` preset has it), and
     /// otherwise rows `t = 0 … T`.
     pub metric_rows: Option<MetricRows>,
+    /// The strategies to show, in this order (which also fixes their colours); empty: all, in
+    /// the manifests' order.
+    pub strategies: Vec<String>,
+    /// Renames `(old, new)` of strategies and priors, applied after `strategies` selects.
+    pub labels: Vec<(String, String)>,
 }
 
 /// The row convention of the metric figures (docs/reproducing-the-study.md).
@@ -95,15 +102,45 @@ pub fn write_report(
     out_dir: &Path,
     options: &ReportOptions,
 ) -> Result<ReportSummary, ReportError> {
-    let mut results = load::read_results(results_dir)?;
-    let metric_rows = options
-        .metric_rows
-        .unwrap_or_else(|| rows::asked_by_models(&results.manifest));
-    if metric_rows == MetricRows::StudyRows {
-        rows::to_study_rows(&mut results.trials);
+    write_combined_report(&[results_dir], out_dir, options)
+}
+
+/// Reads several results folders and writes one report of them all to `out_dir`: their
+/// strategies side by side, refused when the folders ran different problems (lockboxes, priors,
+/// steps, alpha, beta; see [`combine`]). One folder gives the same report as [`write_report`].
+pub fn write_combined_report(
+    results_dirs: &[&Path],
+    out_dir: &Path,
+    options: &ReportOptions,
+) -> Result<ReportSummary, ReportError> {
+    let mut parts = Vec::new();
+    let mut rows_of = Vec::new();
+    for dir in results_dirs {
+        let mut results = load::read_results(dir)?;
+        let metric_rows = options
+            .metric_rows
+            .unwrap_or_else(|| rows::asked_by_models(&results.manifest));
+        if metric_rows == MetricRows::StudyRows {
+            rows::to_study_rows(&mut results.trials);
+        }
+        rows_of.push(metric_rows);
+        parts.push(results);
     }
+    if let Some(i) = rows_of.iter().position(|r| *r != rows_of[0]) {
+        return Err(ReportError::Combine {
+            problem: format!(
+                "{} and {} ask for different metric rows (their belief models' metric_rows); \
+                 give --metric-rows t0_to_T or --metric-rows study_rows to draw both one way",
+                results_dirs[0].display(),
+                results_dirs[i].display()
+            ),
+        });
+    }
+    let mut results = combine::combine(parts)?;
+    select::only_strategies(&mut results, &options.strategies)?;
+    select::relabel(&mut results, &options.labels)?;
     let files = assemble::report_files(&results, options)?;
-    let staging = output::Staging::new(out_dir, results_dir)?;
+    let staging = output::Staging::new(out_dir, results_dirs)?;
     for file in &files {
         staging.write(&file.path, &file.contents)?;
     }

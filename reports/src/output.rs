@@ -27,7 +27,7 @@ impl Staging {
     ///
     /// Refused: a target that holds the results themselves, and an existing non-empty folder
     /// that is not a previous report (replacing it would delete someone's files).
-    pub(crate) fn new(target: &Path, results_dir: &Path) -> Result<Staging, ReportError> {
+    pub(crate) fn new(target: &Path, results_dirs: &[&Path]) -> Result<Staging, ReportError> {
         let refuse = |problem: String| ReportError::Output {
             path: target.to_owned(),
             problem,
@@ -42,12 +42,14 @@ impl Staging {
             _ => PathBuf::from("."),
         };
         std::fs::create_dir_all(&parent).map_err(write_err(&parent))?;
-        if let (Ok(t), Ok(r)) = (target.canonicalize(), results_dir.canonicalize()) {
-            if r.starts_with(&t) {
-                return Err(refuse(format!(
-                    "it contains the results folder {}; choose another --out",
-                    results_dir.display()
-                )));
+        for results_dir in results_dirs {
+            if let (Ok(t), Ok(r)) = (target.canonicalize(), results_dir.canonicalize()) {
+                if r.starts_with(&t) {
+                    return Err(refuse(format!(
+                        "it contains the results folder {}; choose another --out",
+                        results_dir.display()
+                    )));
+                }
             }
         }
         if target.exists() {
@@ -154,7 +156,7 @@ mod tests {
         std::fs::create_dir(&results).unwrap();
         let target = dir.join("report");
         {
-            let s = Staging::new(&target, &results).unwrap();
+            let s = Staging::new(&target, &[results.as_path()]).unwrap();
             s.write("a/b.txt", "x").unwrap();
         }
         assert_eq!(
@@ -162,10 +164,10 @@ mod tests {
             1,
             "only results/ remains"
         );
-        let s = Staging::new(&target, &results).unwrap();
+        let s = Staging::new(&target, &[results.as_path()]).unwrap();
         s.write("one.txt", "1").unwrap();
         s.commit().unwrap();
-        let s = Staging::new(&target, &results).unwrap();
+        let s = Staging::new(&target, &[results.as_path()]).unwrap();
         s.write("two.txt", "2").unwrap();
         s.commit().unwrap();
         assert!(!target.join("one.txt").exists() && target.join("two.txt").exists());
@@ -181,11 +183,13 @@ mod tests {
     fn refuses_a_foreign_folder_and_the_results_themselves() {
         let dir = scratch("refuse");
         std::fs::write(dir.join("notes.txt"), "mine").unwrap();
-        let err = Staging::new(&dir, &dir.join("sub")).err().unwrap();
+        let err = Staging::new(&dir, &[dir.join("sub").as_path()])
+            .err()
+            .unwrap();
         assert!(err.to_string().contains("is not a lockbox report"), "{err}");
         let results = dir.join("results");
         std::fs::create_dir(&results).unwrap();
-        let err = Staging::new(&dir, &results).err().unwrap();
+        let err = Staging::new(&dir, &[results.as_path()]).err().unwrap();
         assert!(
             err.to_string().contains("contains the results folder"),
             "{err}"
