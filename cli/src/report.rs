@@ -1,18 +1,43 @@
-//! `lockbox report`: a results folder → SVG figures and one self-contained HTML page.
+//! `lockbox report`: one or more results folders → SVG figures and one self-contained HTML page.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use lockbox_reports::{default_out_dir, write_report, Breakdown, MetricRows, ReportOptions};
+use lockbox_reports::plot::PaperStyle;
+use lockbox_reports::select::parse_label;
+use lockbox_reports::{
+    default_out_dir, write_combined_report, Breakdown, MetricRows, ReportOptions,
+};
 
-/// Write a comparison report (SVG figures, index.html) from a sweep's results folder.
+/// Write a comparison report (SVG figures, index.html) from one or more sweeps' results folders.
+///
+/// Several folders are drawn side by side in one report when they ran the same problem (the
+/// same lockboxes, priors, steps, alpha and beta); otherwise the report is refused, naming what
+/// differs. A strategy name found in several folders is shown once per folder, as `name [sweep]`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The results folder (holds steps.csv, trials.csv, manifest.json), e.g. out/reference.
-    dir: PathBuf,
-    /// Where to write the report [default: DIR/report]; a previous report there is replaced.
+    /// The results folders (each holds steps.csv, trials.csv, manifest.json), e.g. out/reference.
+    #[arg(required = true, num_args = 1..)]
+    dirs: Vec<PathBuf>,
+    /// Where to write the report [default: DIR/report for one folder; required for several]; a
+    /// previous report there is replaced.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Show only these strategies, in this order (comma-separated; also fixes their colours),
+    /// e.g. --strategies maxce,random,oracle. Names as the report shows them.
+    #[arg(long, value_delimiter = ',', value_name = "A,B,…")]
+    strategies: Vec<String>,
+    /// Rename a strategy or a prior in every figure and table (may be given many times),
+    /// e.g. --label "prior_rbf=RBF prior".
+    #[arg(long, value_name = "OLD=NEW")]
+    label: Vec<String>,
+    /// Also draw every metric and prior (all lockboxes) at print size under report/paper/:
+    /// `one-column` (3.5 in wide) or `two-column` (7 in), fonts 8–9 pt in print.
+    #[arg(long, value_enum, value_name = "PRESET")]
+    preset: Option<Preset>,
+    /// Multiplies the paper figures' font sizes (at least 1: fonts stay ≥ 8 pt); needs --preset.
+    #[arg(long, value_name = "K", requires = "preset")]
+    font_scale: Option<f64>,
     /// Add a section per lockbox family or per lockbox (may be given twice).
     #[arg(long, value_enum, value_name = "GROUP")]
     by: Vec<By>,
@@ -35,6 +60,15 @@ pub enum Rows {
     StudyRows,
 }
 
+/// A `--preset` value.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Preset {
+    /// One column of a two-column paper, 3.5 in wide.
+    OneColumn,
+    /// The full text width of a two-column paper, 7 in wide.
+    TwoColumn,
+}
+
 /// A `--by` value.
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum By {
@@ -45,27 +79,68 @@ pub enum By {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let out = args.out.unwrap_or_else(|| default_out_dir(&args.dir));
-    let rows = args.metric_rows.map(|rows| match rows {
+    let out = match (&args.out, args.dirs.as_slice()) {
+        (Some(out), _) => out.clone(),
+        (None, [dir]) => default_out_dir(dir),
+        (None, _) => anyhow::bail!(
+            "{} results folders given: say where their combined report goes with --out DIR",
+            args.dirs.len()
+        ),
+    };
+    let metric_rows = args.metric_rows.map(|rows| match rows {
         Rows::T0ToT => MetricRows::T0ToT,
         Rows::StudyRows => MetricRows::StudyRows,
     });
-    write_with(&args.dir, &out, &args.by, rows)?;
+    let labels = args
+        .label
+        .iter()
+        .map(|l| parse_label(l))
+        .collect::<Result<Vec<_>, _>>()?;
+    let paper = match args.preset {
+        None => None,
+        Some(preset) => {
+            let mut style = match preset {
+                Preset::OneColumn => PaperStyle::ONE_COLUMN,
+                Preset::TwoColumn => PaperStyle::TWO_COLUMN,
+            };
+            if let Some(k) = args.font_scale {
+                if !(1.0..=4.0).contains(&k) {
+                    anyhow::bail!(
+                        "--font-scale {k}: expected 1 to 4 (below 1 the paper fonts would print under 8 pt)"
+                    );
+                }
+                style.font_scale = k;
+            }
+            Some(style)
+        }
+    };
+    let options = ReportOptions {
+        breakdowns: breakdowns(&args.by),
+        metric_rows,
+        strategies: args
+            .strategies
+            .iter()
+            .map(|s| s.trim().to_owned())
+            .collect(),
+        labels,
+        paper,
+    };
+    let dirs: Vec<&Path> = args.dirs.iter().map(PathBuf::as_path).collect();
+    write_options(&dirs, &out, &options)?;
     Ok(ExitCode::SUCCESS)
 }
 
 /// Writes the report of `dir` into `out` and prints where it went.
 pub fn write(dir: &Path, out: &Path, by: &[By]) -> anyhow::Result<()> {
-    write_with(dir, out, by, None)
+    let options = ReportOptions {
+        breakdowns: breakdowns(by),
+        ..ReportOptions::default()
+    };
+    write_options(&[dir], out, &options)
 }
 
-/// [`write`] with the metric figures' row convention.
-pub fn write_with(
-    dir: &Path,
-    out: &Path,
-    by: &[By],
-    metric_rows: Option<MetricRows>,
-) -> anyhow::Result<()> {
+/// The `--by` sections, each once, in the order given.
+fn breakdowns(by: &[By]) -> Vec<Breakdown> {
     let mut breakdowns = Vec::new();
     for &by in by {
         let b = match by {
@@ -76,11 +151,12 @@ pub fn write_with(
             breakdowns.push(b);
         }
     }
-    let options = ReportOptions {
-        breakdowns,
-        metric_rows,
-    };
-    let summary = write_report(dir, out, &options)?;
+    breakdowns
+}
+
+/// Writes the report of `dirs` into `out` and prints where it went.
+fn write_options(dirs: &[&Path], out: &Path, options: &ReportOptions) -> anyhow::Result<()> {
+    let summary = write_combined_report(dirs, out, options)?;
     for warning in &summary.warnings {
         eprintln!("warning: {warning}");
     }

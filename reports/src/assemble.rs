@@ -8,7 +8,7 @@ use crate::html::{page, Figure, Section};
 use crate::load::Results;
 use crate::metric::Metric;
 use crate::palette::Palette;
-use crate::plot::{metric_figure, metric_grid, steps_figure};
+use crate::plot::{metric_figure, metric_grid, paper_metric_figure, steps_figure, PaperStyle};
 use crate::{Breakdown, ReportOptions};
 
 /// A file of the report: its path inside the report folder and its contents.
@@ -88,6 +88,7 @@ impl Builder<'_> {
         id: String,
         title: String,
         inline_singles: bool,
+        paper_style: Option<&PaperStyle>,
     ) -> Result<Section, ReportError> {
         let set = curve_set(self.results, scope);
         let rows = summary(self.results, scope);
@@ -125,12 +126,31 @@ impl Builder<'_> {
                 }
             }
         }
+        let mut paper = Vec::new();
+        if let Some(style) = paper_style {
+            for prior in &set.priors {
+                let prior_slug = self.prior_slugs.slug(prior);
+                for metric in Metric::ALL {
+                    let path = format!("paper/{}-{prior_slug}.svg", metric.column());
+                    let svg =
+                        paper_metric_figure(&path, &set, metric, prior, &self.palette, style)?;
+                    let caption = format!(
+                        "{} under prior {prior}, {}, {} in wide",
+                        metric.column(),
+                        scope.label(),
+                        style.width_in
+                    );
+                    paper.push(self.add(path, caption, svg));
+                }
+            }
+        }
         Ok(Section {
             id,
             title,
             summary: rows,
             figures: vec![grid, steps],
             more,
+            paper,
             folder: folder.to_owned(),
         })
     }
@@ -177,7 +197,14 @@ pub(crate) fn report_files(
         Some(model) => format!("All lockboxes, model {model}"),
         None => "All lockboxes".into(),
     };
-    let main = builder.section(&Scope::All, "all", "summary".into(), title, true)?;
+    let main = builder.section(
+        &Scope::All,
+        "all",
+        "summary".into(),
+        title,
+        true,
+        options.paper.as_ref(),
+    )?;
     let mut breakdowns = Vec::new();
     for &by in &options.breakdowns {
         let (heading, kind) = match by {
@@ -194,6 +221,7 @@ pub(crate) fn report_files(
                 format!("{kind}-{slug}"),
                 scope.label(),
                 false,
+                None,
             )?);
         }
         breakdowns.push((heading.to_owned(), sections));
@@ -235,6 +263,7 @@ fn model_facets(
             format!("model-{slug}"),
             format!("Model {model}, all lockboxes"),
             false,
+            None,
         )?;
         all_rows.extend(section.summary.iter().cloned().map(|mut r| {
             r.model = Some(model.clone());
@@ -257,6 +286,7 @@ fn model_facets(
         summary: all_rows,
         figures: first.figures.clone(),
         more: Vec::new(),
+        paper: Vec::new(),
         folder: first.folder.clone(),
     };
     let breakdowns = vec![("By model".to_owned(), sections)];

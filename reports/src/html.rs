@@ -33,6 +33,8 @@ pub struct Section {
     pub figures: Vec<Figure>,
     /// Figures behind a "details" toggle (the single metric figures).
     pub more: Vec<Figure>,
+    /// Figures at print size (`--preset`), behind their own toggle; empty without a preset.
+    pub paper: Vec<Figure>,
     /// The section's folder in the report, where all its figures are saved.
     pub folder: String,
 }
@@ -325,6 +327,15 @@ fn section_html(s: &Section, palette: &Palette, heading: bool) -> String {
             "<p class=\"dim\">Each metric and prior as its own figure: {}/&lt;metric&gt;-&lt;prior&gt;.svg in the report folder.</p>",
             escape(&s.folder)
         );
+    }
+    if !s.paper.is_empty() {
+        html.push_str(
+            "<details class=\"paper\">\n<summary>Paper figures (at print size; fonts in points)</summary>\n",
+        );
+        for f in &s.paper {
+            html.push_str(&figure_html(f));
+        }
+        html.push_str("</details>\n");
     }
     html
 }

@@ -47,7 +47,7 @@ pub enum Breakdown {
 }
 
 /// What to put in a report beyond the pooled figures and table.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct ReportOptions {
     /// Extra sections, in this order (none by default).
     pub breakdowns: Vec<Breakdown>,
@@ -60,6 +60,9 @@ pub struct ReportOptions {
     pub strategies: Vec<String>,
     /// Renames `(old, new)` of strategies and priors, applied after `strategies` selects.
     pub labels: Vec<(String, String)>,
+    /// Also draw each metric and prior of the pooled scope at print size, under `paper/`
+    /// (`--preset`); not drawn for a folder with a model axis.
+    pub paper: Option<plot::PaperStyle>,
 }
 
 /// The row convention of the metric figures (docs/reproducing-the-study.md).
@@ -113,6 +116,18 @@ pub fn write_combined_report(
     out_dir: &Path,
     options: &ReportOptions,
 ) -> Result<ReportSummary, ReportError> {
+    if let Some(style) = &options.paper {
+        if !(style.font_scale >= 1.0 && style.font_scale.is_finite() && style.width_in > 0.0) {
+            return Err(ReportError::Selection {
+                problem: format!(
+                    "paper figures: font scale {} (expected at least 1: fonts stay ≥ {} pt) at width {} in",
+                    style.font_scale,
+                    plot::MIN_PT,
+                    style.width_in
+                ),
+            });
+        }
+    }
     let mut parts = Vec::new();
     let mut rows_of = Vec::new();
     for dir in results_dirs {

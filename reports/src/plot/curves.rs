@@ -38,7 +38,7 @@ pub fn value_range<'a>(curves: impl IntoIterator<Item = &'a Curve>) -> (f64, f64
 }
 
 /// Consecutive runs of steps whose point passes `keep`.
-fn runs(curve: &Curve, keep: impl Fn(usize) -> bool) -> Vec<Vec<usize>> {
+pub(super) fn runs(curve: &Curve, keep: impl Fn(usize) -> bool) -> Vec<Vec<usize>> {
     let mut runs: Vec<Vec<usize>> = Vec::new();
     let mut current = Vec::new();
     for t in 0..curve.points.len() {
@@ -55,7 +55,7 @@ fn runs(curve: &Curve, keep: impl Fn(usize) -> bool) -> Vec<Vec<usize>> {
 }
 
 /// A tick value without trailing zeros: `2`, `2.5`, `0.25`.
-fn tick_label(v: &f64) -> String {
+pub(super) fn tick_label(v: &f64) -> String {
     let text = format!("{v:.2}");
     let text = text.trim_end_matches('0').trim_end_matches('.');
     if text == "-0" {
@@ -65,25 +65,59 @@ fn tick_label(v: &f64) -> String {
     }
 }
 
+/// Sizes of one chart's text and furniture, in the SVG's units: the screen figures' are CSS
+/// pixels ([`PanelSizes::SCREEN`]); a paper figure's are points at print size.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct PanelSizes {
+    pub(super) caption: f64,
+    pub(super) axis: f64,
+    pub(super) ticks: f64,
+    pub(super) margin: u32,
+    pub(super) margin_right: u32,
+    pub(super) x_area: u32,
+    pub(super) y_area: u32,
+    pub(super) stroke: u32,
+    pub(super) x_labels: usize,
+    pub(super) y_labels: usize,
+}
+
+impl PanelSizes {
+    /// The screen figures: 12–14 px text on charts some 400–800 px wide.
+    pub(super) const SCREEN: PanelSizes = PanelSizes {
+        caption: 14.0,
+        axis: 14.0,
+        ticks: 12.0,
+        margin: 8,
+        margin_right: 18,
+        x_area: 46,
+        y_area: 66,
+        stroke: 2,
+        x_labels: 10,
+        y_labels: 6,
+    };
+}
+
 /// What one chart of curves shows.
-struct Panel<'a> {
-    caption: Option<String>,
-    curves: &'a [Curve],
-    metric: Metric,
-    max_steps: u32,
-    y: (f64, f64),
+pub(super) struct Panel<'a> {
+    pub(super) caption: Option<String>,
+    pub(super) curves: &'a [Curve],
+    pub(super) metric: Metric,
+    pub(super) max_steps: u32,
+    pub(super) y: (f64, f64),
+    pub(super) sizes: PanelSizes,
 }
 
 /// Draws the bands, then the lines on top, with labelled axes, into `area`.
-fn draw_panel(area: &Area<'_>, panel: &Panel<'_>, palette: &Palette) -> DrawResult {
+pub(super) fn draw_panel(area: &Area<'_>, panel: &Panel<'_>, palette: &Palette) -> DrawResult {
+    let z = panel.sizes;
     let mut builder = ChartBuilder::on(area);
     builder
-        .margin(8)
-        .margin_right(18)
-        .x_label_area_size(46)
-        .y_label_area_size(66);
+        .margin(z.margin)
+        .margin_right(z.margin_right)
+        .x_label_area_size(z.x_area)
+        .y_label_area_size(z.y_area);
     if let Some(caption) = &panel.caption {
-        builder.caption(caption, font(14.0));
+        builder.caption(caption, font(z.caption));
     }
     let x_max = panel.max_steps.max(1) as i32;
     let mut chart = builder.build_cartesian_2d(0..x_max, panel.y.0..panel.y.1)?;
@@ -91,10 +125,10 @@ fn draw_panel(area: &Area<'_>, panel: &Panel<'_>, palette: &Palette) -> DrawResu
         .configure_mesh()
         .x_desc("step (actions)")
         .y_desc(panel.metric.axis_label())
-        .axis_desc_style(font(14.0))
-        .label_style(font(12.0))
-        .x_labels(10)
-        .y_labels(6)
+        .axis_desc_style(font(z.axis))
+        .label_style(font(z.ticks))
+        .x_labels(z.x_labels)
+        .y_labels(z.y_labels)
         .y_label_formatter(&tick_label)
         .bold_line_style(RGBColor(0xdd, 0xdd, 0xdd))
         .light_line_style(RGBColor(0xf2, 0xf2, 0xf2))
@@ -127,9 +161,10 @@ fn draw_panel(area: &Area<'_>, panel: &Panel<'_>, palette: &Palette) -> DrawResu
                 .iter()
                 .map(|&t| (t as i32, curve.points[t].mean))
                 .collect();
-            let line = style.colour.stroke_width(2);
+            let line = style.colour.stroke_width(z.stroke);
             if style.dashed {
-                chart.draw_series(DashedLineSeries::new(points, 7, 5, line))?;
+                let dash = 3 * z.stroke + 1;
+                chart.draw_series(DashedLineSeries::new(points, dash, dash - 2, line))?;
             } else {
                 chart.draw_series(LineSeries::new(points, line))?;
             }
@@ -202,6 +237,7 @@ pub fn metric_figure(
                 metric,
                 max_steps: set.max_steps,
                 y: value_range(set.all_of(metric)),
+                sizes: PanelSizes::SCREEN,
             };
             draw_panel(&plot, &panel, palette)?;
             draw_legend(&legend, &strategies, palette, &LEGEND_NOTES)?;
@@ -263,6 +299,7 @@ pub fn metric_grid(figure: &str, set: &CurveSet, palette: &Palette) -> Result<St
                         metric,
                         max_steps: set.max_steps,
                         y,
+                        sizes: PanelSizes::SCREEN,
                     };
                     draw_panel(&areas[r * columns as usize + c], &panel, palette)?;
                 }

@@ -3,9 +3,11 @@
 //! Each function returns a complete SVG document as a string; nothing here touches files.
 
 mod curves;
+mod paper;
 mod steps;
 
 pub use curves::{metric_figure, metric_grid, value_range};
+pub use paper::{paper_metric_figure, PaperStyle, MIN_PT};
 pub use steps::steps_figure;
 
 use plotters::coord::Shift;

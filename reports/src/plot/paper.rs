@@ -1,0 +1,151 @@
+//! Figures for a paper: one metric under one prior, drawn at its print size.
+//!
+//! A screen figure is some 1,000 px wide with 12–14 px text; scaled down to a 3.5 in column its
+//! text would print at about 3 pt. A paper figure is instead drawn on a canvas measured in
+//! points (1 unit = 1 pt, 72 per inch) as wide as the column, its root `<svg>` sized in inches,
+//! so that every font size in the file *is* its size in print: 8 pt and up (times the font
+//! scale). It has no title (a paper has a caption) and its legend sits below the chart, in as
+//! many columns as fit, so the chart keeps the column's whole width.
+
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, VPos};
+
+use super::curves::{draw_panel, value_range, Panel, PanelSizes};
+use super::{anchored, drawing_failed, text_width, DrawResult};
+use crate::aggregate::CurveSet;
+use crate::error::ReportError;
+use crate::metric::Metric;
+use crate::palette::Palette;
+
+/// The smallest font of a paper figure, in points at print size (before the font scale).
+pub const MIN_PT: f64 = 8.0;
+
+/// A paper figure's size and text scale.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PaperStyle {
+    /// The figure's width in inches.
+    pub width_in: f64,
+    /// The chart's height over its width (the legend comes on top of that).
+    pub aspect: f64,
+    /// Multiplies every font size (≥ 1, so that no text prints below [`MIN_PT`]).
+    pub font_scale: f64,
+}
+
+impl PaperStyle {
+    /// One column of a two-column paper: 3.5 in wide.
+    pub const ONE_COLUMN: PaperStyle = PaperStyle {
+        width_in: 3.5,
+        aspect: 0.62,
+        font_scale: 1.0,
+    };
+    /// The full text width of a two-column paper: 7 in wide.
+    pub const TWO_COLUMN: PaperStyle = PaperStyle {
+        width_in: 7.0,
+        aspect: 0.36,
+        font_scale: 1.0,
+    };
+
+    /// The chart's text and furniture in points.
+    fn sizes(&self) -> PanelSizes {
+        let k = self.font_scale;
+        let pt = |v: f64| (v * k).round() as u32;
+        PanelSizes {
+            caption: 9.0 * k,
+            axis: 9.0 * k,
+            ticks: MIN_PT * k,
+            margin: 4,
+            margin_right: 8,
+            x_area: pt(24.0),
+            y_area: pt(34.0),
+            stroke: 1,
+            x_labels: if self.width_in < 5.0 { 6 } else { 10 },
+            y_labels: 5,
+        }
+    }
+}
+
+/// One metric under one prior at print size, its legend below; an SVG document whose root is
+/// sized in inches.
+pub fn paper_metric_figure(
+    figure: &str,
+    set: &CurveSet,
+    metric: Metric,
+    prior: &str,
+    palette: &Palette,
+    style: &PaperStyle,
+) -> Result<String, ReportError> {
+    let curves = set.get(metric, prior);
+    let strategies: Vec<String> = curves.iter().map(|c| c.strategy.clone()).collect();
+    let width = (style.width_in * 72.0).round() as u32;
+    let chart_h = (f64::from(width) * style.aspect).round() as u32;
+    let legend_pt = MIN_PT * style.font_scale;
+    let row_h = (legend_pt * 1.5).ceil() as u32;
+    let swatch = (legend_pt * 1.8).ceil() as i32;
+    let entry_w = strategies
+        .iter()
+        .map(|s| text_width(s, legend_pt) as i32 + swatch + (legend_pt as i32))
+        .max()
+        .unwrap_or(1)
+        .max(1);
+    let per_row = ((width as i32 - 8) / entry_w).max(1) as usize;
+    let rows = strategies.len().div_ceil(per_row) as u32;
+    let legend_h = rows * row_h + 6;
+    let height = chart_h + legend_h;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        let draw = || -> DrawResult {
+            root.fill(&WHITE)?;
+            let (chart, legend) = root.split_vertically(chart_h);
+            let panel = Panel {
+                caption: Some(format!("{} — prior {prior}", metric.column())),
+                curves,
+                metric,
+                max_steps: set.max_steps,
+                y: value_range(set.all_of(metric)),
+                sizes: style.sizes(),
+            };
+            draw_panel(&chart, &panel, palette)?;
+            for (i, strategy) in strategies.iter().enumerate() {
+                let x = 6 + (i % per_row) as i32 * entry_w;
+                let y = 3 + (i / per_row) as i32 * row_h as i32 + row_h as i32 / 2;
+                let s = palette.style(strategy);
+                let line = s.colour.stroke_width(2);
+                if s.dashed {
+                    let third = swatch / 3;
+                    legend.draw(&PathElement::new(vec![(x, y), (x + third - 1, y)], line))?;
+                    legend.draw(&PathElement::new(
+                        vec![(x + 2 * third + 1, y), (x + swatch, y)],
+                        line,
+                    ))?;
+                } else {
+                    legend.draw(&PathElement::new(vec![(x, y), (x + swatch, y)], line))?;
+                }
+                legend.draw(&Text::new(
+                    strategy.clone(),
+                    (x + swatch + 3, y),
+                    anchored(legend_pt, HPos::Left, VPos::Center),
+                ))?;
+            }
+            root.present()
+        };
+        draw().map_err(|e| drawing_failed(figure, e))?;
+    }
+    Ok(in_inches(&svg, style.width_in, height))
+}
+
+/// Sizes the root `<svg>` in inches (plotters writes pixels), keeping the point-sized viewBox.
+fn in_inches(svg: &str, width_in: f64, height_pt: u32) -> String {
+    let height_in = f64::from(height_pt) / 72.0;
+    let Some(start) = svg.find("<svg ") else {
+        return svg.to_owned();
+    };
+    let Some(view) = svg[start..].find("viewBox=") else {
+        return svg.to_owned();
+    };
+    format!(
+        "{}<svg width=\"{width_in}in\" height=\"{height_in:.3}in\" {}",
+        &svg[..start],
+        &svg[start + view..]
+    )
+}

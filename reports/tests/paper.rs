@@ -1,0 +1,166 @@
+//! Paper figures: drawn at print size, every font at least 8 pt when printed.
+//!
+//! Set `LOCKBOX_REPORT_KEEP=<dir>` to keep the report (to render its paper figures).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use lockbox_reports::plot::PaperStyle;
+use lockbox_reports::{write_report, ReportOptions};
+
+fn place(name: &str) -> PathBuf {
+    match std::env::var_os("LOCKBOX_REPORT_KEEP") {
+        Some(keep) => {
+            let dir = PathBuf::from(keep).join(name);
+            let _ = std::fs::remove_dir_all(&dir);
+            dir
+        }
+        None => common::scratch(name),
+    }
+}
+
+/// What a paper figure prints: its width in inches, and every text with its size in points
+/// at that width and its x position in viewBox units.
+struct Printed {
+    width_in: f64,
+    view_width: f64,
+    texts: Vec<(String, f64, f64)>,
+}
+
+fn printed(path: &Path) -> Printed {
+    let text = std::fs::read_to_string(path).unwrap();
+    let doc = roxmltree::Document::parse(&text)
+        .unwrap_or_else(|e| panic!("{}: not well-formed XML: {e}", path.display()));
+    let root = doc.root_element();
+    let width = root.attribute("width").unwrap();
+    let width_in: f64 = width
+        .strip_suffix("in")
+        .unwrap_or_else(|| panic!("{}: width {width} not in inches", path.display()))
+        .parse()
+        .unwrap();
+    let view: Vec<f64> = root
+        .attribute("viewBox")
+        .unwrap()
+        .split(' ')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    // Points per viewBox unit at print size.
+    let pt_per_unit = width_in * 72.0 / view[2];
+    let texts = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| {
+            let size: f64 = n.attribute("font-size").unwrap().parse().unwrap();
+            let x: f64 = n.attribute("x").unwrap().parse().unwrap();
+            (
+                n.text().unwrap_or("").trim().to_owned(),
+                size * pt_per_unit,
+                x,
+            )
+        })
+        .collect();
+    Printed {
+        width_in,
+        view_width: view[2],
+        texts,
+    }
+}
+
+fn paper_figures(out: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(out.join("paper"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn one_column_figures_print_every_text_at_8_pt_or_more_within_3_5_in() {
+    let root = place("paper-one-column");
+    let results = root.join("results");
+    common::Fixture::default().write(&results);
+    let out = root.join("report");
+    let options = ReportOptions {
+        paper: Some(PaperStyle::ONE_COLUMN),
+        ..ReportOptions::default()
+    };
+    let summary = write_report(&results, &out, &options).unwrap();
+    let files = paper_figures(&out);
+    assert_eq!(files.len(), 5 * 2, "a paper figure per metric and prior");
+    for file in &files {
+        let p = printed(file);
+        assert_eq!(p.width_in, 3.5, "{}", file.display());
+        assert!(!p.texts.is_empty());
+        for (text, pt, x) in &p.texts {
+            assert!(
+                *pt >= 7.999,
+                "{}: {text:?} prints at {pt:.2} pt",
+                file.display()
+            );
+            assert!(
+                (0.0..p.view_width).contains(x),
+                "{}: {text:?} starts outside the figure (x = {x})",
+                file.display()
+            );
+        }
+        // The legend names every strategy.
+        for s in ["random", "maxce", "oracle"] {
+            assert!(
+                p.texts.iter().any(|(t, _, _)| t == s),
+                "{}: no {s}",
+                file.display()
+            );
+        }
+    }
+    let html = std::fs::read_to_string(&summary.index_html).unwrap();
+    assert!(html.contains("Paper figures"));
+    assert!(html.contains("paper/kl_truth-uniform.svg"));
+    if std::env::var_os("LOCKBOX_REPORT_KEEP").is_none() {
+        let _ = std::fs::remove_dir_all(&root);
+    }
+}
+
+#[test]
+fn two_column_and_font_scale_change_width_and_text_sizes() {
+    let root = place("paper-two-column");
+    let results = root.join("results");
+    common::Fixture::default().write(&results);
+    let out = root.join("report");
+    let style = PaperStyle {
+        font_scale: 1.25,
+        ..PaperStyle::TWO_COLUMN
+    };
+    let options = ReportOptions {
+        paper: Some(style),
+        ..ReportOptions::default()
+    };
+    write_report(&results, &out, &options).unwrap();
+    let p = printed(&out.join("paper/entropy-adversarial.svg"));
+    assert_eq!(p.width_in, 7.0);
+    let smallest = p.texts.iter().map(|t| t.1).fold(f64::INFINITY, f64::min);
+    assert!(
+        (smallest - 10.0).abs() < 1e-6,
+        "8 pt × 1.25, found {smallest}"
+    );
+
+    // Without a preset there is no paper folder; a scale below 1 is refused.
+    let plain = root.join("plain");
+    write_report(&results, &plain, &ReportOptions::default()).unwrap();
+    assert!(!plain.join("paper").exists());
+    let small = ReportOptions {
+        paper: Some(PaperStyle {
+            font_scale: 0.5,
+            ..PaperStyle::ONE_COLUMN
+        }),
+        ..ReportOptions::default()
+    };
+    let e = write_report(&results, &root.join("small"), &small)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("font scale 0.5"), "{e}");
+    if std::env::var_os("LOCKBOX_REPORT_KEEP").is_none() {
+        let _ = std::fs::remove_dir_all(&root);
+    }
+}
