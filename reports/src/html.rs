@@ -459,6 +459,9 @@ pub fn page(
         finished
     );
     html.push_str("<nav><a href=\"#summary\">summary</a>");
+    if results.models.len() <= 1 {
+        html.push_str("<a href=\"#by-lockbox\">lockbox × strategy</a>");
+    }
     for (i, (heading, _)) in breakdowns.iter().enumerate() {
         let _ = write!(html, "<a href=\"#breakdown-{i}\">{}</a>", escape(heading));
     }
@@ -471,6 +474,10 @@ pub fn page(
         html.push_str("</ul></div>\n");
     }
     html.push_str(&section_html(main, palette, true));
+    // With a model axis the models would be pooled in each cell: left out there.
+    if results.models.len() <= 1 {
+        html.push_str(&crate::matrix::matrix_html(results, palette));
+    }
     for (i, (heading, sections)) in breakdowns.iter().enumerate() {
         let _ = writeln!(html, "<h2 id=\"breakdown-{i}\">{}</h2>", escape(heading));
         for s in sections {

@@ -25,6 +25,7 @@ pub mod combine;
 mod error;
 pub mod html;
 pub mod load;
+pub mod matrix;
 pub mod metric;
 mod output;
 pub mod palette;

@@ -205,3 +205,66 @@ fn a_label_needs_both_sides() {
         assert!(e.contains("expected OLD=NEW"), "{bad}: {e}");
     }
 }
+
+/// The cells of the lockbox × strategy table of `prior`, as text, row by row.
+fn matrix_rows(html: &str, prior: &str) -> Vec<Vec<String>> {
+    let start = html
+        .find("id=\"by-lockbox\"")
+        .expect("a lockbox × strategy table");
+    let part = &html[start..];
+    let table = part
+        .split(&format!("<h3>prior {prior}</h3>"))
+        .nth(1)
+        .unwrap()
+        .split("</table>")
+        .next()
+        .unwrap();
+    table
+        .split("<tr")
+        .skip(2)
+        .map(|row| {
+            row.split("<t")
+                .skip(1)
+                .filter_map(|c| c.split_once('>').map(|(_, rest)| rest))
+                .map(|c| c.split("</t").next().unwrap().to_owned())
+                .filter(|c| !c.is_empty())
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn the_lockbox_by_strategy_table_keeps_boxes_apart_and_counts_joints_as_fractions() {
+    let root = common::scratch("combine-matrix");
+    let a = sweep(&root, "first", vec!["random", "maxce", "oracle"], 30);
+    let b = sweep(&root, "second", vec!["expert"], 30);
+    let out = root.join("report");
+    let summary = write_combined_report(&[&a, &b], &out, &ReportOptions::default()).unwrap();
+    let html = std::fs::read_to_string(&summary.index_html).unwrap();
+    let rows = matrix_rows(&html, "uniform");
+    assert_eq!(rows.len(), 3, "two lockboxes and the mean: {rows:?}");
+    assert_eq!(rows[0][0], "serial-4");
+    assert_eq!(rows[1][0], "zigzag-5");
+    assert_eq!(rows[2][0], "mean over lockboxes");
+    // A column per strategy of both sweeps, each cell success · median · correct fraction.
+    assert_eq!(rows[0].len(), 1 + 4);
+    for row in &rows[..2] {
+        for cell in &row[1..] {
+            let parts: Vec<&str> = cell.split(" · ").collect();
+            assert_eq!(parts.len(), 3, "{cell}");
+            assert!(parts[0].ends_with('%') && parts[2].ends_with('%'), "{cell}");
+            let fraction: f64 = parts[2].trim_end_matches('%').parse().unwrap();
+            assert!((0.0..=100.0).contains(&fraction), "{cell}");
+        }
+    }
+    // The mean row averages the two boxes' success rates.
+    let rate = |cell: &str| -> f64 { cell.split('%').next().unwrap().parse().unwrap() };
+    for col in 1..rows[0].len() {
+        let mean = (rate(&rows[0][col]) + rate(&rows[1][col])) / 2.0;
+        assert!(
+            (rate(&rows[2][col]) - mean).abs() <= 1.0,
+            "column {col}: {rows:?}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}
