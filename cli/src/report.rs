@@ -38,6 +38,10 @@ pub struct Args {
     /// Multiplies the paper figures' font sizes (at least 1: fonts stay ≥ 8 pt); needs --preset.
     #[arg(long, value_name = "K", requires = "preset")]
     font_scale: Option<f64>,
+    /// Also save every figure as PNG beside its SVG (rendered with resvg; `sans-serif` is the
+    /// first of DejaVu Sans, Liberation Sans, Noto Sans, Arial, Helvetica found on the system).
+    #[arg(long)]
+    png: bool,
     /// Add a section per lockbox family or per lockbox (may be given twice).
     #[arg(long, value_enum, value_name = "GROUP")]
     by: Vec<By>,
@@ -124,6 +128,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .collect(),
         labels,
         paper,
+        png: args.png,
     };
     let dirs: Vec<&Path> = args.dirs.iter().map(PathBuf::as_path).collect();
     write_options(&dirs, &out, &options)?;
@@ -159,6 +164,9 @@ fn write_options(dirs: &[&Path], out: &Path, options: &ReportOptions) -> anyhow:
     let summary = write_combined_report(dirs, out, options)?;
     for warning in &summary.warnings {
         eprintln!("warning: {warning}");
+    }
+    if let Some(font) = &summary.png_font {
+        eprintln!("png: every figure also as PNG, text in {font} (found on this system)");
     }
     eprintln!(
         "report: {} ({} figures, {} trials{})",

@@ -133,4 +133,13 @@ pub enum ReportError {
         /// What was asked, what exists.
         problem: String,
     },
+
+    /// A PNG copy of a figure could not be made.
+    #[error("figure {figure}: PNG export: {problem}")]
+    Png {
+        /// The figure's file name in the report.
+        figure: String,
+        /// What went wrong and what to do.
+        problem: String,
+    },
 }

@@ -30,6 +30,7 @@ pub mod metric;
 mod output;
 pub mod palette;
 pub mod plot;
+pub mod png;
 mod rows;
 pub mod select;
 pub mod stats;
@@ -64,6 +65,8 @@ pub struct ReportOptions {
     /// Also draw each metric and prior of the pooled scope at print size, under `paper/`
     /// (`--preset`); not drawn for a folder with a model axis.
     pub paper: Option<plot::PaperStyle>,
+    /// Also save every figure as PNG beside its SVG (`--png`; see [`png`] for the font).
+    pub png: bool,
 }
 
 /// The row convention of the metric figures (docs/reproducing-the-study.md).
@@ -92,6 +95,8 @@ pub struct ReportSummary {
     pub failed_trials: usize,
     /// Oddities in the results that did not stop the report (also shown on the page).
     pub warnings: Vec<String>,
+    /// With PNG export, the font that stood for `sans-serif`.
+    pub png_font: Option<String>,
 }
 
 /// The default report folder of a results folder: `<results>/report`.
@@ -157,6 +162,15 @@ pub fn write_combined_report(
     select::relabel(&mut results, &options.labels)?;
     let files = assemble::report_files(&results, options)?;
     let staging = output::Staging::new(out_dir, results_dirs)?;
+    let mut png_font = None;
+    if options.png {
+        let renderer = png::PngRenderer::new()?;
+        for file in files.iter().filter(|f| f.path.ends_with(".svg")) {
+            let png = renderer.render(&file.contents, &file.path)?;
+            staging.write(&format!("{}.png", &file.path[..file.path.len() - 4]), png)?;
+        }
+        png_font = Some(renderer.font().to_owned());
+    }
     for file in &files {
         staging.write(&file.path, &file.contents)?;
     }
@@ -173,5 +187,6 @@ pub fn write_combined_report(
         trials: results.trials.len() - failed_trials,
         failed_trials,
         warnings: results.warnings,
+        png_font,
     })
 }

@@ -82,7 +82,11 @@ impl Staging {
     }
 
     /// Writes one file at `relative` inside the report, creating its folders.
-    pub(crate) fn write(&self, relative: &str, contents: &str) -> Result<(), ReportError> {
+    pub(crate) fn write(
+        &self,
+        relative: &str,
+        contents: impl AsRef<[u8]>,
+    ) -> Result<(), ReportError> {
         let path = self.tmp.join(relative);
         if let Some(dir) = path.parent() {
             std::fs::create_dir_all(dir).map_err(write_err(dir))?;

@@ -164,3 +164,59 @@ fn two_column_and_font_scale_change_width_and_text_sizes() {
         let _ = std::fs::remove_dir_all(&root);
     }
 }
+
+#[test]
+fn png_export_renders_every_figure_with_a_system_font() {
+    let root = place("paper-png");
+    let results = root.join("results");
+    common::Fixture {
+        priors: vec!["uniform"],
+        ..common::Fixture::default()
+    }
+    .write(&results);
+    let out = root.join("report");
+    let options = ReportOptions {
+        paper: Some(PaperStyle::ONE_COLUMN),
+        png: true,
+        ..ReportOptions::default()
+    };
+    let summary = match write_report(&results, &out, &options) {
+        Ok(s) => s,
+        // A machine without any sans-serif font gets a clear refusal instead.
+        Err(e) => {
+            let e = e.to_string();
+            assert!(
+                e.contains("no sans-serif font") && e.contains("apt-get"),
+                "{e}"
+            );
+            return;
+        }
+    };
+    let font = summary.png_font.expect("the font used");
+    assert!(!font.is_empty());
+    let mut svgs = Vec::new();
+    for folder in ["all", "paper"] {
+        for entry in std::fs::read_dir(out.join(folder)).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "svg") {
+                svgs.push(path);
+            }
+        }
+    }
+    assert_eq!(svgs.len(), summary.figures);
+    for svg in &svgs {
+        let png = std::fs::read(svg.with_extension("png"))
+            .unwrap_or_else(|e| panic!("{}: no PNG beside it: {e}", svg.display()));
+        assert_eq!(&png[1..4], b"PNG", "{}", svg.display());
+        // IHDR: width and height, big-endian, at bytes 16..24.
+        let width = u32::from_be_bytes(png[16..20].try_into().unwrap());
+        if svg.parent().unwrap().ends_with("paper") {
+            assert_eq!(width, 1050, "3.5 in at 300 dpi: {}", svg.display());
+        } else {
+            assert!(width > 1000, "{}", svg.display());
+        }
+    }
+    if std::env::var_os("LOCKBOX_REPORT_KEEP").is_none() {
+        let _ = std::fs::remove_dir_all(&root);
+    }
+}

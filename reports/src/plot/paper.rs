@@ -54,8 +54,9 @@ impl PaperStyle {
             axis: 9.0 * k,
             ticks: MIN_PT * k,
             margin: 4,
-            margin_right: 8,
-            x_area: pt(24.0),
+            margin_right: 10,
+            // Tick labels (8 pt) and the axis title (9 pt) below them, apart.
+            x_area: pt(32.0),
             y_area: pt(34.0),
             stroke: 1,
             x_labels: if self.width_in < 5.0 { 6 } else { 10 },
@@ -83,7 +84,7 @@ pub fn paper_metric_figure(
     let swatch = (legend_pt * 1.8).ceil() as i32;
     let entry_w = strategies
         .iter()
-        .map(|s| text_width(s, legend_pt) as i32 + swatch + (legend_pt as i32))
+        .map(|s| text_width(s, legend_pt) as i32 + swatch + 2 * (legend_pt as i32))
         .max()
         .unwrap_or(1)
         .max(1);
