@@ -42,6 +42,10 @@ pub struct Args {
     /// first of DejaVu Sans, Liberation Sans, Noto Sans, Arial, Helvetica found on the system).
     #[arg(long)]
     png: bool,
+    /// Also draw each metric and prior (all lockboxes) as small multiples: a panel per
+    /// strategy, the others in grey behind it (all/multiples/).
+    #[arg(long)]
+    small_multiples: bool,
     /// Add a section per lockbox family or per lockbox (may be given twice).
     #[arg(long, value_enum, value_name = "GROUP")]
     by: Vec<By>,
@@ -129,6 +133,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         labels,
         paper,
         png: args.png,
+        small_multiples: args.small_multiples,
     };
     let dirs: Vec<&Path> = args.dirs.iter().map(PathBuf::as_path).collect();
     write_options(&dirs, &out, &options)?;

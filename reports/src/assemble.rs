@@ -8,7 +8,9 @@ use crate::html::{page, Figure, Section};
 use crate::load::Results;
 use crate::metric::Metric;
 use crate::palette::Palette;
-use crate::plot::{metric_figure, metric_grid, paper_metric_figure, steps_figure, PaperStyle};
+use crate::plot::{
+    metric_figure, metric_grid, paper_metric_figure, small_multiples, steps_figure, PaperStyle,
+};
 use crate::{Breakdown, ReportOptions};
 
 /// A file of the report: its path inside the report folder and its contents.
@@ -61,6 +63,8 @@ struct Builder<'a> {
     /// Prior names as they appear in file names, the same in every folder.
     prior_slugs: Slugs,
     files: Vec<ReportFile>,
+    /// Whether the pooled section also draws small multiples (`--small-multiples`).
+    small_multiples: bool,
 }
 
 impl Builder<'_> {
@@ -123,6 +127,16 @@ impl Builder<'_> {
                 let figure = self.add(path, caption, svg);
                 if inline_singles {
                     more.push(figure);
+                }
+                if inline_singles && self.small_multiples {
+                    let path = format!("{folder}/multiples/{}-{prior_slug}.svg", metric.column());
+                    let svg = small_multiples(&path, &set, metric, prior, &self.palette)?;
+                    let caption = format!(
+                        "{} under prior {prior}, {}: a panel per strategy",
+                        metric.column(),
+                        scope.label()
+                    );
+                    more.push(self.add(path, caption, svg));
                 }
             }
         }
@@ -192,6 +206,7 @@ pub(crate) fn report_files(
         palette: Palette::new(&results.strategies, &results.bounds),
         prior_slugs: Slugs::default(),
         files: Vec::new(),
+        small_multiples: options.small_multiples,
     };
     let title = match results.models.first() {
         Some(model) => format!("All lockboxes, model {model}"),
@@ -255,6 +270,7 @@ fn model_facets(
             palette: palette.clone(),
             prior_slugs: Slugs::default(),
             files: Vec::new(),
+            small_multiples: false,
         };
         let slug = slugs.slug(model);
         let section = builder.section(

@@ -67,6 +67,9 @@ pub struct ReportOptions {
     pub paper: Option<plot::PaperStyle>,
     /// Also save every figure as PNG beside its SVG (`--png`; see [`png`] for the font).
     pub png: bool,
+    /// Also draw each metric and prior of the pooled scope as small multiples, a panel per
+    /// strategy over the others in grey, under `all/multiples/` (`--small-multiples`).
+    pub small_multiples: bool,
 }
 
 /// The row convention of the metric figures (docs/reproducing-the-study.md).

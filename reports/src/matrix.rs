@@ -41,8 +41,11 @@ pub fn cell(row: &SummaryRow, joints: Option<u64>) -> Cell {
     }
 }
 
+/// One lockbox's row: its name and a cell per strategy (`None`: no finished trial).
+pub type MatrixRow = (String, Vec<Option<Cell>>);
+
 /// For each prior, the lockboxes (rows) × strategies (columns) of `results`.
-pub fn cells(results: &Results) -> Vec<(String, Vec<(String, Vec<Option<Cell>>)>)> {
+pub fn cells(results: &Results) -> Vec<(String, Vec<MatrixRow>)> {
     let per_box: Vec<(String, Option<u64>, Vec<SummaryRow>)> = results
         .lockboxes
         .iter()

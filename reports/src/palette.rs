@@ -22,6 +22,9 @@ const COLOURS: [RGBColor; 10] = [
 
 const BOUND_COLOUR: RGBColor = RGBColor(0x70, 0x70, 0x70);
 
+/// The other strategies behind a small multiple's panel.
+const REFERENCE_COLOUR: RGBColor = RGBColor(0xc4, 0xc4, 0xc4);
+
 /// How one strategy is drawn.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StrategyStyle {
@@ -68,6 +71,28 @@ impl Palette {
                     };
                     next += 1;
                     style
+                };
+                (name.clone(), style)
+            })
+            .collect();
+        Palette { styles }
+    }
+
+    /// This palette with every strategy but `strategy` drawn as a plain light-grey reference:
+    /// the palette of one panel of a small multiple.
+    pub fn highlight(&self, strategy: &str) -> Palette {
+        let styles = self
+            .styles
+            .iter()
+            .map(|(name, style)| {
+                let style = if name == strategy {
+                    *style
+                } else {
+                    StrategyStyle {
+                        colour: REFERENCE_COLOUR,
+                        dashed: false,
+                        bound: style.bound,
+                    }
                 };
                 (name.clone(), style)
             })

@@ -220,3 +220,51 @@ fn png_export_renders_every_figure_with_a_system_font() {
         let _ = std::fs::remove_dir_all(&root);
     }
 }
+
+#[test]
+fn small_multiples_give_a_panel_per_strategy_with_the_others_in_grey() {
+    let root = place("small-multiples");
+    let results = root.join("results");
+    common::Fixture::default().write(&results);
+    let out = root.join("report");
+    let options = ReportOptions {
+        small_multiples: true,
+        ..ReportOptions::default()
+    };
+    let summary = write_report(&results, &out, &options).unwrap();
+    let path = out.join("all/multiples/correct-uniform.svg");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let texts: Vec<String> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| n.text().unwrap_or("").trim().to_owned())
+        .collect();
+    // A panel caption per strategy.
+    for s in ["random", "maxce", "oracle"] {
+        assert_eq!(
+            texts.iter().filter(|t| *t == s).count(),
+            1,
+            "{s}: {texts:?}"
+        );
+    }
+    // Each panel draws its strategy in colour and the other two in the reference grey.
+    let grey = text.matches("#C4C4C4").count() + text.matches("#c4c4c4").count();
+    assert!(
+        grey >= 3 * 2,
+        "the other strategies' lines are grey ({grey} found)"
+    );
+    assert!(
+        text.contains("#0072B2") || text.contains("#0072b2"),
+        "random keeps its blue"
+    );
+    let html = std::fs::read_to_string(&summary.index_html).unwrap();
+    assert!(html.contains("all/multiples/correct-uniform.svg"));
+    // Off by default.
+    let plain = root.join("plain");
+    write_report(&results, &plain, &ReportOptions::default()).unwrap();
+    assert!(!plain.join("all/multiples").exists());
+    if std::env::var_os("LOCKBOX_REPORT_KEEP").is_none() {
+        let _ = std::fs::remove_dir_all(&root);
+    }
+}

@@ -311,3 +311,64 @@ pub fn metric_grid(figure: &str, set: &CurveSet, palette: &Palette) -> Result<St
     }
     Ok(svg)
 }
+
+/// Small multiples of one metric under one prior: a panel per strategy, its line and band in
+/// its colour over every other strategy's line in light grey, so that eight strategies can be
+/// told apart where eight overlapping lines cannot. Panels share the y range.
+pub fn small_multiples(
+    figure: &str,
+    set: &CurveSet,
+    metric: Metric,
+    prior: &str,
+    palette: &Palette,
+) -> Result<String, ReportError> {
+    let curves = set.get(metric, prior);
+    let (cell_w, cell_h) = (380, 250);
+    let columns = curves.len().clamp(1, 3) as u32;
+    let rows = curves.len().div_ceil(columns as usize).max(1) as u32;
+    let size = (cell_w * columns, HEADER + cell_h * rows);
+    let y = value_range(set.all_of(metric));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        let draw = || -> DrawResult {
+            root.fill(&WHITE)?;
+            let title = format!("{}: {} — prior {prior}", metric.column(), metric.title());
+            let subtitle = format!(
+                "{} · one panel per strategy, the others in grey · {}",
+                set.scope.label(),
+                trials_label(curves.iter().map(|c| c.trials))
+            );
+            draw_title(&root, &title, Some(&subtitle))?;
+            let (_, body) = root.split_vertically(HEADER);
+            let areas = body.split_evenly((rows as usize, columns as usize));
+            for (i, curve) in curves.iter().enumerate() {
+                // The others without bands, drawn first; this strategy last, on top.
+                let mut ordered: Vec<Curve> = curves
+                    .iter()
+                    .filter(|c| c.strategy != curve.strategy)
+                    .map(|c| {
+                        let mut c = c.clone();
+                        for p in &mut c.points {
+                            p.half_width = None;
+                        }
+                        c
+                    })
+                    .collect();
+                ordered.push(curve.clone());
+                let panel = Panel {
+                    caption: Some(curve.strategy.clone()),
+                    curves: &ordered,
+                    metric,
+                    max_steps: set.max_steps,
+                    y,
+                    sizes: PanelSizes::SCREEN,
+                };
+                draw_panel(&areas[i], &panel, &palette.highlight(&curve.strategy))?;
+            }
+            root.present()
+        };
+        draw().map_err(|e| drawing_failed(figure, e))?;
+    }
+    Ok(svg)
+}

@@ -6,7 +6,7 @@ mod curves;
 mod paper;
 mod steps;
 
-pub use curves::{metric_figure, metric_grid, value_range};
+pub use curves::{metric_figure, metric_grid, small_multiples, value_range};
 pub use paper::{paper_metric_figure, PaperStyle, MIN_PT};
 pub use steps::steps_figure;
 
