@@ -8,7 +8,9 @@ use crate::html::{page, Figure, Section};
 use crate::load::Results;
 use crate::metric::Metric;
 use crate::palette::Palette;
-use crate::plot::{metric_figure, metric_grid, steps_figure};
+use crate::plot::{
+    metric_figure, metric_grid, paper_metric_figure, small_multiples, steps_figure, PaperStyle,
+};
 use crate::{Breakdown, ReportOptions};
 
 /// A file of the report: its path inside the report folder and its contents.
@@ -61,6 +63,8 @@ struct Builder<'a> {
     /// Prior names as they appear in file names, the same in every folder.
     prior_slugs: Slugs,
     files: Vec<ReportFile>,
+    /// Whether the pooled section also draws small multiples (`--small-multiples`).
+    small_multiples: bool,
 }
 
 impl Builder<'_> {
@@ -88,6 +92,7 @@ impl Builder<'_> {
         id: String,
         title: String,
         inline_singles: bool,
+        paper_style: Option<&PaperStyle>,
     ) -> Result<Section, ReportError> {
         let set = curve_set(self.results, scope);
         let rows = summary(self.results, scope);
@@ -123,6 +128,34 @@ impl Builder<'_> {
                 if inline_singles {
                     more.push(figure);
                 }
+                if inline_singles && self.small_multiples {
+                    let path = format!("{folder}/multiples/{}-{prior_slug}.svg", metric.column());
+                    let svg = small_multiples(&path, &set, metric, prior, &self.palette)?;
+                    let caption = format!(
+                        "{} under prior {prior}, {}: a panel per strategy",
+                        metric.column(),
+                        scope.label()
+                    );
+                    more.push(self.add(path, caption, svg));
+                }
+            }
+        }
+        let mut paper = Vec::new();
+        if let Some(style) = paper_style {
+            for prior in &set.priors {
+                let prior_slug = self.prior_slugs.slug(prior);
+                for metric in Metric::ALL {
+                    let path = format!("paper/{}-{prior_slug}.svg", metric.column());
+                    let svg =
+                        paper_metric_figure(&path, &set, metric, prior, &self.palette, style)?;
+                    let caption = format!(
+                        "{} under prior {prior}, {}, {} in wide",
+                        metric.column(),
+                        scope.label(),
+                        style.width_in
+                    );
+                    paper.push(self.add(path, caption, svg));
+                }
             }
         }
         Ok(Section {
@@ -131,6 +164,7 @@ impl Builder<'_> {
             summary: rows,
             figures: vec![grid, steps],
             more,
+            paper,
             folder: folder.to_owned(),
         })
     }
@@ -172,12 +206,20 @@ pub(crate) fn report_files(
         palette: Palette::new(&results.strategies, &results.bounds),
         prior_slugs: Slugs::default(),
         files: Vec::new(),
+        small_multiples: options.small_multiples,
     };
     let title = match results.models.first() {
         Some(model) => format!("All lockboxes, model {model}"),
         None => "All lockboxes".into(),
     };
-    let main = builder.section(&Scope::All, "all", "summary".into(), title, true)?;
+    let main = builder.section(
+        &Scope::All,
+        "all",
+        "summary".into(),
+        title,
+        true,
+        options.paper.as_ref(),
+    )?;
     let mut breakdowns = Vec::new();
     for &by in &options.breakdowns {
         let (heading, kind) = match by {
@@ -194,6 +236,7 @@ pub(crate) fn report_files(
                 format!("{kind}-{slug}"),
                 scope.label(),
                 false,
+                None,
             )?);
         }
         breakdowns.push((heading.to_owned(), sections));
@@ -227,6 +270,7 @@ fn model_facets(
             palette: palette.clone(),
             prior_slugs: Slugs::default(),
             files: Vec::new(),
+            small_multiples: false,
         };
         let slug = slugs.slug(model);
         let section = builder.section(
@@ -235,6 +279,7 @@ fn model_facets(
             format!("model-{slug}"),
             format!("Model {model}, all lockboxes"),
             false,
+            None,
         )?;
         all_rows.extend(section.summary.iter().cloned().map(|mut r| {
             r.model = Some(model.clone());
@@ -257,6 +302,7 @@ fn model_facets(
         summary: all_rows,
         figures: first.figures.clone(),
         more: Vec::new(),
+        paper: Vec::new(),
         folder: first.folder.clone(),
     };
     let breakdowns = vec![("By model".to_owned(), sections)];

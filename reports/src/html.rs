@@ -33,6 +33,8 @@ pub struct Section {
     pub figures: Vec<Figure>,
     /// Figures behind a "details" toggle (the single metric figures).
     pub more: Vec<Figure>,
+    /// Figures at print size (`--preset`), behind their own toggle; empty without a preset.
+    pub paper: Vec<Figure>,
     /// The section's folder in the report, where all its figures are saved.
     pub folder: String,
 }
@@ -326,6 +328,15 @@ fn section_html(s: &Section, palette: &Palette, heading: bool) -> String {
             escape(&s.folder)
         );
     }
+    if !s.paper.is_empty() {
+        html.push_str(
+            "<details class=\"paper\">\n<summary>Paper figures (at print size; fonts in points)</summary>\n",
+        );
+        for f in &s.paper {
+            html.push_str(&figure_html(f));
+        }
+        html.push_str("</details>\n");
+    }
     html
 }
 
@@ -448,6 +459,9 @@ pub fn page(
         finished
     );
     html.push_str("<nav><a href=\"#summary\">summary</a>");
+    if results.models.len() <= 1 {
+        html.push_str("<a href=\"#by-lockbox\">lockbox × strategy</a>");
+    }
     for (i, (heading, _)) in breakdowns.iter().enumerate() {
         let _ = write!(html, "<a href=\"#breakdown-{i}\">{}</a>", escape(heading));
     }
@@ -460,6 +474,10 @@ pub fn page(
         html.push_str("</ul></div>\n");
     }
     html.push_str(&section_html(main, palette, true));
+    // With a model axis the models would be pooled in each cell: left out there.
+    if results.models.len() <= 1 {
+        html.push_str(&crate::matrix::matrix_html(results, palette));
+    }
     for (i, (heading, sections)) in breakdowns.iter().enumerate() {
         let _ = writeln!(html, "<h2 id=\"breakdown-{i}\">{}</h2>", escape(heading));
         for s in sections {

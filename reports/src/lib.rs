@@ -21,14 +21,18 @@
 
 pub mod aggregate;
 mod assemble;
+pub mod combine;
 mod error;
 pub mod html;
 pub mod load;
+pub mod matrix;
 pub mod metric;
 mod output;
 pub mod palette;
 pub mod plot;
+pub mod png;
 mod rows;
+pub mod select;
 pub mod stats;
 
 use std::path::{Path, PathBuf};
@@ -45,7 +49,7 @@ pub enum Breakdown {
 }
 
 /// What to put in a report beyond the pooled figures and table.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct ReportOptions {
     /// Extra sections, in this order (none by default).
     pub breakdowns: Vec<Breakdown>,
@@ -53,6 +57,19 @@ pub struct ReportOptions {
     /// ask (`metric_rows = study_rows` in every one of them, as the `study` preset has it), and
     /// otherwise rows `t = 0 … T`.
     pub metric_rows: Option<MetricRows>,
+    /// The strategies to show, in this order (which also fixes their colours); empty: all, in
+    /// the manifests' order.
+    pub strategies: Vec<String>,
+    /// Renames `(old, new)` of strategies and priors, applied after `strategies` selects.
+    pub labels: Vec<(String, String)>,
+    /// Also draw each metric and prior of the pooled scope at print size, under `paper/`
+    /// (`--preset`); not drawn for a folder with a model axis.
+    pub paper: Option<plot::PaperStyle>,
+    /// Also save every figure as PNG beside its SVG (`--png`; see [`png`] for the font).
+    pub png: bool,
+    /// Also draw each metric and prior of the pooled scope as small multiples, a panel per
+    /// strategy over the others in grey, under `all/multiples/` (`--small-multiples`).
+    pub small_multiples: bool,
 }
 
 /// The row convention of the metric figures (docs/reproducing-the-study.md).
@@ -81,6 +98,8 @@ pub struct ReportSummary {
     pub failed_trials: usize,
     /// Oddities in the results that did not stop the report (also shown on the page).
     pub warnings: Vec<String>,
+    /// With PNG export, the font that stood for `sans-serif`.
+    pub png_font: Option<String>,
 }
 
 /// The default report folder of a results folder: `<results>/report`.
@@ -95,15 +114,66 @@ pub fn write_report(
     out_dir: &Path,
     options: &ReportOptions,
 ) -> Result<ReportSummary, ReportError> {
-    let mut results = load::read_results(results_dir)?;
-    let metric_rows = options
-        .metric_rows
-        .unwrap_or_else(|| rows::asked_by_models(&results.manifest));
-    if metric_rows == MetricRows::StudyRows {
-        rows::to_study_rows(&mut results.trials);
+    write_combined_report(&[results_dir], out_dir, options)
+}
+
+/// Reads several results folders and writes one report of them all to `out_dir`: their
+/// strategies side by side, refused when the folders ran different problems (lockboxes, priors,
+/// steps, alpha, beta; see [`combine`]). One folder gives the same report as [`write_report`].
+pub fn write_combined_report(
+    results_dirs: &[&Path],
+    out_dir: &Path,
+    options: &ReportOptions,
+) -> Result<ReportSummary, ReportError> {
+    if let Some(style) = &options.paper {
+        if !(style.font_scale >= 1.0 && style.font_scale.is_finite() && style.width_in > 0.0) {
+            return Err(ReportError::Selection {
+                problem: format!(
+                    "paper figures: font scale {} (expected at least 1: fonts stay ≥ {} pt) at width {} in",
+                    style.font_scale,
+                    plot::MIN_PT,
+                    style.width_in
+                ),
+            });
+        }
     }
+    let mut parts = Vec::new();
+    let mut rows_of = Vec::new();
+    for dir in results_dirs {
+        let mut results = load::read_results(dir)?;
+        let metric_rows = options
+            .metric_rows
+            .unwrap_or_else(|| rows::asked_by_models(&results.manifest));
+        if metric_rows == MetricRows::StudyRows {
+            rows::to_study_rows(&mut results.trials);
+        }
+        rows_of.push(metric_rows);
+        parts.push(results);
+    }
+    if let Some(i) = rows_of.iter().position(|r| *r != rows_of[0]) {
+        return Err(ReportError::Combine {
+            problem: format!(
+                "{} and {} ask for different metric rows (their belief models' metric_rows); \
+                 give --metric-rows t0_to_T or --metric-rows study_rows to draw both one way",
+                results_dirs[0].display(),
+                results_dirs[i].display()
+            ),
+        });
+    }
+    let mut results = combine::combine(parts)?;
+    select::only_strategies(&mut results, &options.strategies)?;
+    select::relabel(&mut results, &options.labels)?;
     let files = assemble::report_files(&results, options)?;
-    let staging = output::Staging::new(out_dir, results_dir)?;
+    let staging = output::Staging::new(out_dir, results_dirs)?;
+    let mut png_font = None;
+    if options.png {
+        let renderer = png::PngRenderer::new()?;
+        for file in files.iter().filter(|f| f.path.ends_with(".svg")) {
+            let png = renderer.render(&file.contents, &file.path)?;
+            staging.write(&format!("{}.png", &file.path[..file.path.len() - 4]), png)?;
+        }
+        png_font = Some(renderer.font().to_owned());
+    }
     for file in &files {
         staging.write(&file.path, &file.contents)?;
     }
@@ -120,5 +190,6 @@ pub fn write_report(
         trials: results.trials.len() - failed_trials,
         failed_trials,
         warnings: results.warnings,
+        png_font,
     })
 }
