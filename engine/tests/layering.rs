@@ -11,13 +11,13 @@ const LAYERS: &[&[&str]] = &[
     &["config", "rng", "location", "tie", "toml_position"],
     &["history", "robot", "truth"],
     &["layout", "belief", "bridge"],
-    &["sim", "metrics", "recording"],
+    &["sim", "metrics", "recording", "recorded"],
     &["strategy"],
     &["bound"],
     &["script"],
     &["resolve"],
     &["experiment"],
-    &["driver", "replay"],
+    &["driver", "replay", "fit"],
 ];
 
 /// Test-only fixtures, compiled only under `cfg(test)`; they may use anything.

@@ -24,6 +24,15 @@ impl Strategy for Expert {
         rng: &mut TrialRng,
         _scores: &mut Vec<f64>,
     ) -> Result<usize, StrategyError> {
+        Ok(choose_uniform(&Expert::choices(ctx), rng))
+    }
+}
+
+impl Expert {
+    /// The joints the heuristic chooses among at `ctx`, uniformly (never empty): what
+    /// [`Strategy::select`] draws from, exposed so that a fit can give each the same
+    /// probability (`fit`).
+    pub fn choices(ctx: &DecisionContext) -> Vec<usize> {
         let n = ctx.n_joints();
         let mut moved = vec![false; n];
         let mut tried = vec![false; n];
@@ -48,14 +57,13 @@ impl Strategy for Expert {
             }
         };
         if !candidates.is_empty() {
-            return Ok(choose_uniform(&candidates, rng));
+            return candidates;
         }
         if ctx.belief.model().expert == ExpertVariant::Study {
             // The study's variant: with nothing left to try, any joint.
-            let all: Vec<usize> = (0..n).collect();
-            return Ok(choose_uniform(&all, rng));
+            return (0..n).collect();
         }
-        Ok(choose_uniform(&least_recently_actuated(ctx), rng))
+        least_recently_actuated(ctx)
     }
 }
 

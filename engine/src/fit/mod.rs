@@ -1,0 +1,295 @@
+//! Which strategy and prior explain recorded behaviour (docs/fitting.md).
+//!
+//! Each candidate model (a strategy × a prior, [`candidate`]) gives every recorded choice a
+//! probability: a softmax of the strategy's scores at inverse temperature `β`, mixed with a
+//! lapse `ε` towards uniform ([`likelihood`]). `β` and `ε` are fitted by maximum likelihood on
+//! log and logit scales with standard errors from the observed information ([`optimize`]);
+//! candidates are compared by AIC, BIC, their weights and the likelihood ratio against random
+//! choice. [`simulate`] draws synthetic subjects from a candidate with known parameters, for
+//! recovery checks and the example data set.
+
+pub mod candidate;
+pub mod candidates_file;
+pub mod likelihood;
+pub mod optimize;
+pub mod simulate;
+
+use std::fmt;
+
+use crate::layout::Layout;
+use crate::recorded::RecordedData;
+
+pub use candidate::{Candidate, Kind};
+use likelihood::{log_likelihood, log_likelihood_random, Choice};
+use optimize::{maximise, LN_BETA_RANGE, LOGIT_EPS_RANGE};
+
+/// Why a fit could not be made; the message names the candidate, file or key.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitError(pub String);
+
+impl FitError {
+    /// An error saying `message`.
+    pub fn new(message: impl Into<String>) -> FitError {
+        FitError(message.into())
+    }
+}
+
+impl fmt::Display for FitError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for FitError {}
+
+/// The fitted parameters of one candidate on some choices.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamFit {
+    /// The maximised log-likelihood.
+    pub log_likelihood: f64,
+    /// The number of fitted parameters `k`.
+    pub k: usize,
+    /// The number of choices `n`.
+    pub n: usize,
+    /// `β` (`None` for candidates without scores).
+    pub beta: Option<f64>,
+    /// Its standard error by the delta method, `β · se(ln β)`.
+    pub se_beta: Option<f64>,
+    /// `ln β` and its standard error.
+    pub ln_beta: Option<(f64, Option<f64>)>,
+    /// `ε` (`None` for random).
+    pub epsilon: Option<f64>,
+    /// Its standard error by the delta method, `ε (1 − ε) · se(logit ε)`.
+    pub se_epsilon: Option<f64>,
+    /// Why the fit is degenerate, if it is.
+    pub degenerate: Option<String>,
+    /// The log-likelihood of uniform random choice on the same data.
+    pub log_likelihood_random: f64,
+}
+
+impl ParamFit {
+    /// `2k − 2 ln L`.
+    pub fn aic(&self) -> f64 {
+        2.0 * self.k as f64 - 2.0 * self.log_likelihood
+    }
+
+    /// `k ln n − 2 ln L`.
+    pub fn bic(&self) -> f64 {
+        self.k as f64 * (self.n as f64).ln() - 2.0 * self.log_likelihood
+    }
+
+    /// The likelihood-ratio statistic against random choice, `2 (ln L − ln L_random)`.
+    pub fn lr_random(&self) -> f64 {
+        2.0 * (self.log_likelihood - self.log_likelihood_random)
+    }
+}
+
+/// The starts of the search: `ln β ∈ {−2, 0, 2}` × `logit ε ∈ {−3, 0}`.
+const STARTS_LN_BETA: [f64; 3] = [-2.0, 0.0, 2.0];
+const STARTS_LOGIT_EPS: [f64; 2] = [-3.0, 0.0];
+
+/// Fits `kind`'s parameters to `choices` by maximum likelihood.
+pub fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
+    let random = log_likelihood_random(choices);
+    let base = ParamFit {
+        log_likelihood: random,
+        k: kind.n_params(),
+        n: choices.len(),
+        beta: None,
+        se_beta: None,
+        ln_beta: None,
+        epsilon: None,
+        se_epsilon: None,
+        degenerate: None,
+        log_likelihood_random: random,
+    };
+    let eps_of = |v: f64| 1.0 / (1.0 + (-v).exp());
+    match kind {
+        Kind::Random => ParamFit {
+            log_likelihood: log_likelihood(choices, 0.0, 0.0),
+            ..base
+        },
+        Kind::Expert => {
+            let f = |x: &[f64]| log_likelihood(choices, 1.0, x[0]);
+            let starts: Vec<Vec<f64>> = STARTS_LOGIT_EPS.iter().map(|&v| vec![v]).collect();
+            let o = maximise(&f, &[LOGIT_EPS_RANGE], &starts);
+            let eps = eps_of(o.x[0]);
+            ParamFit {
+                log_likelihood: o.value,
+                epsilon: Some(eps),
+                se_epsilon: o.se.as_ref().map(|se| eps * (1.0 - eps) * se[0]),
+                degenerate: o.degenerate,
+                ..base
+            }
+        }
+        Kind::Scored(_) => {
+            let f = |x: &[f64]| log_likelihood(choices, x[0].exp(), x[1]);
+            let mut starts = Vec::new();
+            for &u in &STARTS_LN_BETA {
+                for &v in &STARTS_LOGIT_EPS {
+                    starts.push(vec![u, v]);
+                }
+            }
+            let o = maximise(&f, &[LN_BETA_RANGE, LOGIT_EPS_RANGE], &starts);
+            let beta = o.x[0].exp();
+            let eps = eps_of(o.x[1]);
+            ParamFit {
+                log_likelihood: o.value,
+                beta: Some(beta),
+                se_beta: o.se.as_ref().map(|se| beta * se[0]),
+                ln_beta: Some((o.x[0], o.se.as_ref().map(|se| se[0]))),
+                epsilon: Some(eps),
+                se_epsilon: o.se.as_ref().map(|se| eps * (1.0 - eps) * se[1]),
+                degenerate: o.degenerate,
+                ..base
+            }
+        }
+    }
+}
+
+/// One row of a fit's results: a candidate on the pooled data or on one subject.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitRow {
+    /// `pooled` or `subject`.
+    pub scope: &'static str,
+    /// The subject (empty when pooled).
+    pub subject: String,
+    /// The candidate.
+    pub candidate: Candidate,
+    /// Its fit.
+    pub fit: ParamFit,
+    /// Akaike weight within the scope.
+    pub akaike_weight: f64,
+    /// Schwarz (BIC) weight within the scope.
+    pub schwarz_weight: f64,
+    /// Rank by AIC within the scope (1 = best).
+    pub rank: usize,
+}
+
+/// `exp(−Δ/2)` normalised over `values` (AIC or BIC values).
+pub fn weights(values: &[f64]) -> Vec<f64> {
+    let best = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let raw: Vec<f64> = values.iter().map(|v| (-(v - best) / 2.0).exp()).collect();
+    let total: f64 = raw.iter().sum();
+    raw.iter().map(|r| r / total).collect()
+}
+
+/// Each candidate's choices per trial of `data` (computed once: the expensive part).
+pub fn all_choices(
+    candidates: &[Candidate],
+    layout: &Layout,
+    data: &RecordedData,
+) -> Result<Vec<Vec<Vec<Choice>>>, FitError> {
+    use rayon::prelude::*;
+    candidates
+        .par_iter()
+        .map(|c| {
+            let mut prior = c.load_prior()?;
+            data.trials
+                .iter()
+                .map(|t| candidate::choices(c, layout, prior.as_mut(), t))
+                .collect()
+        })
+        .collect()
+}
+
+/// Fits every candidate to `data`, pooled and (when `per_subject`) per subject, ranked and
+/// weighted within each scope.
+pub fn fit_data(
+    candidates: &[Candidate],
+    layout: &Layout,
+    data: &RecordedData,
+    per_subject: bool,
+) -> Result<Vec<FitRow>, FitError> {
+    let choices = all_choices(candidates, layout, data)?;
+    let mut scopes: Vec<(&'static str, String)> = vec![("pooled", String::new())];
+    if per_subject {
+        scopes.extend(data.subjects().into_iter().map(|s| ("subject", s)));
+    }
+    let mut rows = Vec::new();
+    for (scope, subject) in scopes {
+        let mut block: Vec<FitRow> = candidates
+            .iter()
+            .zip(&choices)
+            .map(|(c, per_trial)| {
+                let picked: Vec<Choice> = per_trial
+                    .iter()
+                    .zip(&data.trials)
+                    .filter(|(_, t)| scope == "pooled" || t.subject == subject)
+                    .flat_map(|(ch, _)| ch.iter().cloned())
+                    .collect();
+                FitRow {
+                    scope,
+                    subject: subject.clone(),
+                    candidate: c.clone(),
+                    fit: fit_choices(c.kind, &picked),
+                    akaike_weight: 0.0,
+                    schwarz_weight: 0.0,
+                    rank: 0,
+                }
+            })
+            .collect();
+        rank(&mut block);
+        rows.extend(block);
+    }
+    Ok(rows)
+}
+
+/// Weights and AIC ranks within one scope.
+fn rank(block: &mut [FitRow]) {
+    let aic: Vec<f64> = block.iter().map(|r| r.fit.aic()).collect();
+    let bic: Vec<f64> = block.iter().map(|r| r.fit.bic()).collect();
+    let (wa, wb) = (weights(&aic), weights(&bic));
+    let mut order: Vec<usize> = (0..block.len()).collect();
+    order.sort_by(|&a, &b| aic[a].total_cmp(&aic[b]));
+    for (r, &i) in order.iter().enumerate() {
+        block[i].rank = r + 1;
+    }
+    for (i, row) in block.iter_mut().enumerate() {
+        row.akaike_weight = wa[i];
+        row.schwarz_weight = wb[i];
+    }
+}
+
+/// The tidy CSV of `rows` (docs/fitting.md, "Output").
+pub fn to_csv(rows: &[FitRow]) -> String {
+    let opt = |x: Option<f64>| x.map(|v| format!("{v}")).unwrap_or_default();
+    let mut out = String::from(
+        "scope,subject,candidate,strategy,prior,parents,k,n,log_likelihood,aic,bic,\
+         lr_random,log_likelihood_random,beta,se_beta,ln_beta,se_ln_beta,epsilon,se_epsilon,\
+         akaike_weight,schwarz_weight,rank,degenerate\n",
+    );
+    for r in rows {
+        let f = &r.fit;
+        out.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            r.scope,
+            r.subject,
+            r.candidate.name,
+            r.candidate.strategy,
+            if r.candidate.kind == Kind::Random { "" } else { &r.candidate.prior },
+            r.candidate.parents,
+            f.k,
+            f.n,
+            f.log_likelihood,
+            f.aic(),
+            f.bic(),
+            f.lr_random(),
+            f.log_likelihood_random,
+            opt(f.beta),
+            opt(f.se_beta),
+            opt(f.ln_beta.map(|(u, _)| u)),
+            opt(f.ln_beta.and_then(|(_, s)| s)),
+            opt(f.epsilon),
+            opt(f.se_epsilon),
+            r.akaike_weight,
+            r.schwarz_weight,
+            r.rank,
+            f.degenerate.clone().unwrap_or_default().replace(',', ";"),
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,200 @@
+//! Maximum likelihood on the unbounded scales `u = ln β`, `v = logit ε`: Nelder–Mead from
+//! several deterministic starts inside a box, then the observed information (the Hessian of
+//! the negative log-likelihood by central differences) inverted by a small dense solve.
+//!
+//! The box keeps the fit finite where the likelihood is flat towards a limit (β → 0 when scores
+//! carry no information, ε → 0 when the subject never lapses); a fit that ends on the box's
+//! edge, or whose information is not positive definite, is reported as degenerate rather than
+//! given standard errors it does not have.
+
+use nalgebra::DMatrix;
+
+/// The box of `ln β`: β from e^−8 ≈ 3·10⁻⁴ to e^6 ≈ 403.
+pub const LN_BETA_RANGE: (f64, f64) = (-8.0, 6.0);
+/// The box of `logit ε`: ε from about 6·10⁻⁶ to 1 − 6·10⁻⁶.
+pub const LOGIT_EPS_RANGE: (f64, f64) = (-12.0, 12.0);
+
+/// A maximum of a function on a box.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Optimum {
+    /// The argument.
+    pub x: Vec<f64>,
+    /// The maximised value.
+    pub value: f64,
+    /// Standard errors of each coordinate from the inverse observed information (`None` when
+    /// degenerate).
+    pub se: Option<Vec<f64>>,
+    /// Why the fit is degenerate, if it is: on the box's edge, or the information is not
+    /// positive definite.
+    pub degenerate: Option<String>,
+}
+
+/// Maximises `f` over the box `bounds` from each of `starts`; the best end point wins.
+pub fn maximise(
+    f: &dyn Fn(&[f64]) -> f64,
+    bounds: &[(f64, f64)],
+    starts: &[Vec<f64>],
+) -> Optimum {
+    let clamp = |x: &[f64]| -> Vec<f64> {
+        x.iter()
+            .zip(bounds)
+            .map(|(&v, &(lo, hi))| v.clamp(lo, hi))
+            .collect()
+    };
+    let g = |x: &[f64]| -> f64 {
+        let y = f(&clamp(x));
+        if y.is_nan() {
+            f64::NEG_INFINITY
+        } else {
+            y
+        }
+    };
+    let mut best: Option<(Vec<f64>, f64)> = None;
+    for start in starts {
+        let (x, v) = nelder_mead(&g, &clamp(start));
+        let x = clamp(&x);
+        if best.as_ref().is_none_or(|(_, b)| v > *b) {
+            best = Some((x, v));
+        }
+    }
+    let (x, value) = best.expect("at least one start");
+    let dim = x.len();
+    let edge = (0..dim).find(|&i| {
+        let (lo, hi) = bounds[i];
+        x[i] - lo < 1e-2 || hi - x[i] < 1e-2
+    });
+    let mut degenerate = edge.map(|i| format!("coordinate {i} at the edge of its range"));
+    let mut se = None;
+    if dim > 0 && degenerate.is_none() {
+        let info = -hessian(&g, &x);
+        match info.clone().cholesky() {
+            Some(chol) => {
+                let cov = chol.inverse();
+                se = Some((0..dim).map(|i| cov[(i, i)].sqrt()).collect());
+            }
+            None => degenerate = Some("the observed information is not positive definite".into()),
+        }
+    }
+    Optimum {
+        x,
+        value,
+        se,
+        degenerate,
+    }
+}
+
+/// The Hessian of `f` at `x` by central differences (step 10⁻³ on these unit-scale
+/// coordinates).
+pub fn hessian(f: &dyn Fn(&[f64]) -> f64, x: &[f64]) -> DMatrix<f64> {
+    let h = 1e-3;
+    let dim = x.len();
+    let at = |di: usize, si: f64, dj: usize, sj: f64| {
+        let mut y = x.to_vec();
+        y[di] += si * h;
+        y[dj] += sj * h;
+        f(&y)
+    };
+    let mut m = DMatrix::zeros(dim, dim);
+    let f0 = f(x);
+    for i in 0..dim {
+        let mut e = x.to_vec();
+        e[i] += h;
+        let fp = f(&e);
+        e[i] -= 2.0 * h;
+        let fm = f(&e);
+        m[(i, i)] = (fp - 2.0 * f0 + fm) / (h * h);
+        for j in 0..i {
+            let v = (at(i, 1.0, j, 1.0) - at(i, 1.0, j, -1.0) - at(i, -1.0, j, 1.0)
+                + at(i, -1.0, j, -1.0))
+                / (4.0 * h * h);
+            m[(i, j)] = v;
+            m[(j, i)] = v;
+        }
+    }
+    m
+}
+
+/// Nelder–Mead maximisation from `start` (standard coefficients, initial steps of 1, at most
+/// 400 iterations or until the simplex's values agree to 10⁻¹⁰).
+fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, start: &[f64]) -> (Vec<f64>, f64) {
+    let dim = start.len();
+    if dim == 0 {
+        return (Vec::new(), f(start));
+    }
+    let mut simplex: Vec<(Vec<f64>, f64)> = (0..=dim)
+        .map(|k| {
+            let mut x = start.to_vec();
+            if k > 0 {
+                x[k - 1] += 1.0;
+            }
+            let v = f(&x);
+            (x, v)
+        })
+        .collect();
+    for _ in 0..400 {
+        simplex.sort_by(|a, b| b.1.total_cmp(&a.1));
+        if (simplex[0].1 - simplex[dim].1).abs() < 1e-10 && simplex[0].1.is_finite() {
+            break;
+        }
+        let centroid: Vec<f64> = (0..dim)
+            .map(|i| simplex[..dim].iter().map(|p| p.0[i]).sum::<f64>() / dim as f64)
+            .collect();
+        let towards = |t: f64| -> Vec<f64> {
+            (0..dim)
+                .map(|i| centroid[i] + t * (simplex[dim].0[i] - centroid[i]))
+                .collect()
+        };
+        let reflected = towards(-1.0);
+        let fr = f(&reflected);
+        if fr > simplex[0].1 {
+            let expanded = towards(-2.0);
+            let fe = f(&expanded);
+            simplex[dim] = if fe > fr { (expanded, fe) } else { (reflected, fr) };
+        } else if fr > simplex[dim - 1].1 {
+            simplex[dim] = (reflected, fr);
+        } else {
+            let contracted = towards(0.5);
+            let fc = f(&contracted);
+            if fc > simplex[dim].1 {
+                simplex[dim] = (contracted, fc);
+            } else {
+                let best = simplex[0].0.clone();
+                for p in simplex.iter_mut().skip(1) {
+                    let x: Vec<f64> = (0..dim).map(|i| best[i] + 0.5 * (p.0[i] - best[i])).collect();
+                    let v = f(&x);
+                    *p = (x, v);
+                }
+            }
+        }
+    }
+    simplex.sort_by(|a, b| b.1.total_cmp(&a.1));
+    simplex.swap_remove(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_a_quadratic_maximum_and_its_standard_errors() {
+        // −½ xᵀ A x with A = [[4, 1], [1, 2]] around (1, −2): the inverse of A is the covariance.
+        let f = |x: &[f64]| {
+            let (a, b) = (x[0] - 1.0, x[1] + 2.0);
+            -0.5 * (4.0 * a * a + 2.0 * a * b + 2.0 * b * b)
+        };
+        let o = maximise(&f, &[(-10.0, 10.0), (-10.0, 10.0)], &[vec![0.0, 0.0], vec![3.0, 3.0]]);
+        assert!((o.x[0] - 1.0).abs() < 1e-4 && (o.x[1] + 2.0).abs() < 1e-4);
+        let se = o.se.unwrap();
+        // A⁻¹ = [[2, −1], [−1, 4]] / 7.
+        assert!((se[0] - (2.0f64 / 7.0).sqrt()).abs() < 1e-4);
+        assert!((se[1] - (4.0f64 / 7.0).sqrt()).abs() < 1e-4);
+    }
+
+    #[test]
+    fn a_maximum_on_the_edge_is_degenerate() {
+        let f = |x: &[f64]| x[0];
+        let o = maximise(&f, &[(-1.0, 1.0)], &[vec![0.0]]);
+        assert!((o.x[0] - 1.0).abs() < 1e-9);
+        assert!(o.degenerate.is_some() && o.se.is_none());
+    }
+}
