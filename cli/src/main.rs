@@ -1,5 +1,6 @@
 //! The `lockbox` command-line program: the only place that prints or exits.
 
+mod fit;
 mod interrupt;
 mod merge;
 mod reference;
@@ -50,6 +51,8 @@ enum Command {
     ServeSim(serve_sim::Args),
     /// Recompute a recorded trial's belief and metrics from its recording.
     Replay(replay::Args),
+    /// Fit candidate models (strategy × prior, β, ε) to recorded behaviour (docs/fitting.md).
+    Fit(fit::Args),
 }
 
 fn main() -> ExitCode {
@@ -65,6 +68,7 @@ fn main() -> ExitCode {
         Command::Script(args) => script::run(args),
         Command::ServeSim(args) => serve_sim::run(args),
         Command::Replay(args) => replay::run(args),
+        Command::Fit(args) => fit::run(args),
     };
     match result {
         Ok(code) => code,

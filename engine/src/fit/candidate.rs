@@ -57,7 +57,8 @@ impl Kind {
 /// One candidate model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Candidate {
-    /// `strategy/prior` (`random` alone: its choices do not depend on the prior).
+    /// `strategy/prior`, `/p<K>` appended for parent sets of up to `K > 1` (`random` and
+    /// `expert` alone: their choices do not depend on the prior or the belief).
     pub name: String,
     /// The strategy's name.
     pub strategy: String,
@@ -79,11 +80,13 @@ impl Candidate {
                  maxce2 or maxce2_full (script strategies are not supported yet)"
             ))
         })?;
-        let name = if kind == Kind::Random {
-            "random".to_string()
-        } else {
-            format!("{strategy}/{prior}")
+        let mut name = match kind {
+            Kind::Random | Kind::Expert => strategy.to_string(),
+            Kind::Scored(_) => format!("{strategy}/{prior}"),
         };
+        if parents > 1 && matches!(kind, Kind::Scored(_)) {
+            name.push_str(&format!("/p{parents}"));
+        }
         Ok(Candidate {
             name,
             strategy: strategy.to_string(),

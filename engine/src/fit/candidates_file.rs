@@ -33,7 +33,7 @@ fn one() -> usize {
 }
 
 /// Parses the candidates `text` (named `source` in messages): every strategy × prior of every
-/// table, `random` once whatever the priors (its choices do not depend on them), duplicates
+/// table, `random` and `expert` once whatever the priors (their choices do not depend on them), duplicates
 /// refused.
 pub fn parse(text: &str, source: &str) -> Result<Vec<Candidate>, FitError> {
     let file: File = toml::from_str(text).map_err(|e| FitError::new(format!("{source}: {e}")))?;
@@ -52,14 +52,14 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<Candidate>, FitError> {
                     .map_err(|e| FitError::new(format!("{source}: candidates[{i}]: {e}")))?;
                 let same = out
                     .iter()
-                    .any(|o| o.name == c.name && o.parents == c.parents);
-                if same && c.kind == Kind::Random {
+                    .any(|o| o.name == c.name);
+                if same && matches!(c.kind, Kind::Random | Kind::Expert) {
                     continue;
                 }
                 if same {
                     return Err(FitError::new(format!(
-                        "{source}: candidates[{i}]: {} (parents = {}) is listed twice",
-                        c.name, c.parents
+                        "{source}: candidates[{i}]: {} is listed twice",
+                        c.name
                     )));
                 }
                 out.push(c);

@@ -48,7 +48,7 @@ fn the_generating_candidate_beats_random_and_the_simulated_choices_replay() {
     let rows = fit_data(&cands, &layout, &back, true).unwrap();
     let pooled: Vec<&FitRow> = rows.iter().filter(|r| r.scope == "pooled").collect();
     let best = pooled.iter().find(|r| r.rank == 1).unwrap();
-    assert_eq!(best.candidate.name, "expert/uniform");
+    assert_eq!(best.candidate.name, "expert");
     let eps = best.fit.epsilon.unwrap();
     assert!(eps > 0.0 && eps < 0.2, "ε = {eps}");
     assert!(best.fit.lr_random() > 0.0);
@@ -82,7 +82,7 @@ fn candidates_files_cross_strategies_and_priors_and_refuse_mistakes() {
     let names: Vec<&str> = c.iter().map(|c| c.name.as_str()).collect();
     assert_eq!(
         names,
-        ["random", "expert/uniform", "expert/adversarial", "maxce/uniform", "maxce/adversarial"]
+        ["random", "expert", "maxce/uniform", "maxce/adversarial"]
     );
     let e = candidates_file::parse("[[candidates]]\nstrategies = [\"greedy\"]\n", "c.toml");
     assert!(e.unwrap_err().0.contains("c.toml: candidates[0]: strategy \"greedy\""));
