@@ -85,7 +85,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         data.n_choices(),
         started.elapsed().as_secs_f64()
     );
-    eprintln!("rank  candidate                 logL      AIC   w_AIC  beta (se)         epsilon (se)");
+    eprintln!(
+        "rank  candidate                 logL      AIC   w_AIC  beta (se)         epsilon (se)"
+    );
     for r in pooled {
         let f = &r.fit;
         let pm = |x: Option<f64>, se: Option<f64>| match (x, se) {
@@ -102,7 +104,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             r.akaike_weight,
             pm(f.beta, f.se_beta),
             pm(f.epsilon, f.se_epsilon),
-            if f.degenerate.is_some() { "  degenerate" } else { "" }
+            if f.degenerate.is_some() {
+                "  degenerate"
+            } else {
+                ""
+            }
         );
     }
     Ok(ExitCode::SUCCESS)

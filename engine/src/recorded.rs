@@ -289,7 +289,10 @@ impl<'a> Parser<'a> {
             }
             return Err(self.error(
                 line,
-                format!("joint index {j} is out of range: the layout has joints 0 … {}", n - 1),
+                format!(
+                    "joint index {j} is out of range: the layout has joints 0 … {}",
+                    n - 1
+                ),
             ));
         }
         Err(self.error(
@@ -422,49 +425,55 @@ impl<'a> Parser<'a> {
             } else {
                 config.clone()
             };
-            let position = match cols.position.map(field).filter(|s| !s.is_empty()) {
-                None => None,
-                Some(s) => {
-                    let q: f64 = s.parse().ok().filter(|q: &f64| q.is_finite()).ok_or_else(|| {
-                        self.error(line, format!("position {s:?} is not a number"))
-                    })?;
-                    let info = &self.layout.joints()[joint].info;
-                    let (lo, hi) = info.limits;
-                    if q < lo || q > hi {
-                        return Err(self.error(
-                            line,
-                            format!(
-                                "position {q} lies outside joint {}'s range [{lo}, {hi}]",
-                                info.name
-                            ),
-                        ));
-                    }
-                    if info.is_open_at(q) != after.is_open(joint) {
-                        return Err(self.error(
-                            line,
-                            format!(
+            let position =
+                match cols.position.map(field).filter(|s| !s.is_empty()) {
+                    None => None,
+                    Some(s) => {
+                        let q: f64 =
+                            s.parse()
+                                .ok()
+                                .filter(|q: &f64| q.is_finite())
+                                .ok_or_else(|| {
+                                    self.error(line, format!("position {s:?} is not a number"))
+                                })?;
+                        let info = &self.layout.joints()[joint].info;
+                        let (lo, hi) = info.limits;
+                        if q < lo || q > hi {
+                            return Err(self.error(
+                                line,
+                                format!(
+                                    "position {q} lies outside joint {}'s range [{lo}, {hi}]",
+                                    info.name
+                                ),
+                            ));
+                        }
+                        if info.is_open_at(q) != after.is_open(joint) {
+                            return Err(self.error(
+                                line,
+                                format!(
                                 "position {q} of joint {} contradicts the outcome: it {} and so \
                                  should be {} after the action",
                                 info.name,
                                 if moved { "moved" } else { "did not move" },
                                 if after.is_open(joint) { "open" } else { "closed" }
                             ),
-                        ));
+                            ));
+                        }
+                        Some(q)
                     }
-                    Some(q)
-                }
-            };
+                };
             let time = match cols.time.map(field).filter(|s| !s.is_empty()) {
                 None => None,
                 Some(s) => {
-                    let t: f64 = s.parse().ok().filter(|t: &f64| t.is_finite()).ok_or_else(|| {
-                        self.error(line, format!("time {s:?} is not a number"))
-                    })?;
+                    let t: f64 = s
+                        .parse()
+                        .ok()
+                        .filter(|t: &f64| t.is_finite())
+                        .ok_or_else(|| self.error(line, format!("time {s:?} is not a number")))?;
                     if last_time.is_some_and(|l| t < l) {
-                        return Err(self.error(
-                            line,
-                            format!("time {t} is earlier than the step before's"),
-                        ));
+                        return Err(
+                            self.error(line, format!("time {t} is earlier than the step before's"))
+                        );
                     }
                     last_time = Some(t);
                     Some(t)
@@ -540,11 +549,14 @@ mod tests {
             source: "x".into(),
             trials: vec![t],
         };
-        let back = RecordedData::parse(&data.to_csv(&layout, Some("synthetic")), "x", &layout)
-            .unwrap();
+        let back =
+            RecordedData::parse(&data.to_csv(&layout, Some("synthetic")), "x", &layout).unwrap();
         assert_eq!(back.trials[0].steps.len(), 3);
         for (a, b) in back.trials[0].steps.iter().zip(&data.trials[0].steps) {
-            assert_eq!((a.joint, a.moved, &a.config_before), (b.joint, b.moved, &b.config_before));
+            assert_eq!(
+                (a.joint, a.moved, &a.config_before),
+                (b.joint, b.moved, &b.config_before)
+            );
         }
     }
 
@@ -552,22 +564,32 @@ mod tests {
     fn contradictions_are_errors_with_file_and_line() {
         let h = "subject,trial,step,joint,outcome,position,config\n";
         assert!(err(&format!("{h}a,1,0,lid,moved,,\n")).starts_with("d.csv:2: no joint \"lid\""));
-        assert!(err(&format!("{h}a,1,0,door1,moved,,\na,1,2,door1,moved,,\n"))
-            .starts_with("d.csv:3: step 2 out of order"));
+        assert!(
+            err(&format!("{h}a,1,0,door1,moved,,\na,1,2,door1,moved,,\n"))
+                .starts_with("d.csv:3: step 2 out of order")
+        );
         assert!(err(&format!("{h}a,1,1,door1,moved,,\n")).starts_with("d.csv:2: step 1"));
         // Moved, yet the position says it stayed closed.
         assert!(err(&format!("{h}a,1,0,door1,moved,0,\n"))
             .starts_with("d.csv:2: position 0 of joint door1 contradicts"));
         // The recorded configuration disagrees with what the rows before imply.
-        assert!(err(&format!("{h}a,1,0,door1,moved,,00000\na,1,1,door1,locked,,00000\n"))
-            .starts_with("d.csv:3: config 00000 contradicts"));
+        assert!(err(&format!(
+            "{h}a,1,0,door1,moved,,00000\na,1,1,door1,locked,,00000\n"
+        ))
+        .starts_with("d.csv:3: config 00000 contradicts"));
         assert!(err(&format!("{h}a,1,0,door1,opened,,\n")).starts_with("d.csv:2: outcome"));
         assert!(err(&format!("{h}a,1,0,9,moved,,\n")).starts_with("d.csv:2: joint index 9"));
-        assert!(err(&format!("{h}a,1,0,door1,moved,,\nb,1,0,door1,moved,,\na,1,1,door1,moved,,\n"))
-            .starts_with("d.csv:4: subject \"a\" trial \"1\" appeared earlier"));
-        assert!(err("subject,trial,step,joint\n").starts_with("d.csv:1: the header has no \"outcome\""));
+        assert!(err(&format!(
+            "{h}a,1,0,door1,moved,,\nb,1,0,door1,moved,,\na,1,1,door1,moved,,\n"
+        ))
+        .starts_with("d.csv:4: subject \"a\" trial \"1\" appeared earlier"));
+        assert!(
+            err("subject,trial,step,joint\n").starts_with("d.csv:1: the header has no \"outcome\"")
+        );
         assert!(err("subject,trial,step,joint,outcome,colour\n").contains("unknown column"));
-        assert!(err("subject,trial,step,joint,outcome,time\na,1,0,door1,moved,2\na,1,1,door1,moved,1\n")
-            .starts_with("d.csv:3: time 1 is earlier"));
+        assert!(err(
+            "subject,trial,step,joint,outcome,time\na,1,0,door1,moved,2\na,1,1,door1,moved,1\n"
+        )
+        .starts_with("d.csv:3: time 1 is earlier"));
     }
 }

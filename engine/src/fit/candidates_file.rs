@@ -50,9 +50,7 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<Candidate>, FitError> {
                     .map_err(|e| FitError::new(format!("{source}: candidates[{i}]: {e}")))?;
                 c.load_prior()
                     .map_err(|e| FitError::new(format!("{source}: candidates[{i}]: {e}")))?;
-                let same = out
-                    .iter()
-                    .any(|o| o.name == c.name);
+                let same = out.iter().any(|o| o.name == c.name);
                 if same && matches!(c.kind, Kind::Random | Kind::Expert) {
                     continue;
                 }
@@ -75,7 +73,7 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<Candidate>, FitError> {
 /// Reads the candidates file at `path`.
 pub fn load(path: &Path) -> Result<Vec<Candidate>, FitError> {
     let source = path.display().to_string();
-    let text = std::fs::read_to_string(&path)
+    let text = std::fs::read_to_string(path)
         .map_err(|e| FitError::new(format!("{source}: cannot read: {e}")))?;
     parse(&text, &source)
 }

@@ -127,7 +127,7 @@ mod tests {
         assert!((0.9 * pi + 0.1 / 3.0 - 0.813_465).abs() < 1e-6);
         let p = 0.9 * pi + 0.1 / 3.0;
         let logit = (0.1f64 / 0.9).ln();
-        assert!((log_likelihood(&[c.clone()], 2.0, logit) - p.ln()).abs() < 1e-12);
+        assert!((log_likelihood(std::slice::from_ref(&c), 2.0, logit) - p.ln()).abs() < 1e-12);
         // Two choices multiply.
         let c0 = scored(&[0.0, 1.0, 2.0], 0);
         let p0 = 0.9 * (1.0 / (1.0 + 2f64.exp() + e4)) + 0.1 / 3.0;

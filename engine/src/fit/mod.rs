@@ -267,7 +267,11 @@ pub fn to_csv(rows: &[FitRow]) -> String {
             r.subject,
             r.candidate.name,
             r.candidate.strategy,
-            if r.candidate.kind == Kind::Random { "" } else { &r.candidate.prior },
+            if r.candidate.kind == Kind::Random {
+                ""
+            } else {
+                &r.candidate.prior
+            },
             r.candidate.parents,
             f.k,
             f.n,

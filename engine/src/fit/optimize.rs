@@ -30,11 +30,7 @@ pub struct Optimum {
 }
 
 /// Maximises `f` over the box `bounds` from each of `starts`; the best end point wins.
-pub fn maximise(
-    f: &dyn Fn(&[f64]) -> f64,
-    bounds: &[(f64, f64)],
-    starts: &[Vec<f64>],
-) -> Optimum {
+pub fn maximise(f: &dyn Fn(&[f64]) -> f64, bounds: &[(f64, f64)], starts: &[Vec<f64>]) -> Optimum {
     let clamp = |x: &[f64]| -> Vec<f64> {
         x.iter()
             .zip(bounds)
@@ -149,7 +145,11 @@ fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, start: &[f64]) -> (Vec<f64>, f64) {
         if fr > simplex[0].1 {
             let expanded = towards(-2.0);
             let fe = f(&expanded);
-            simplex[dim] = if fe > fr { (expanded, fe) } else { (reflected, fr) };
+            simplex[dim] = if fe > fr {
+                (expanded, fe)
+            } else {
+                (reflected, fr)
+            };
         } else if fr > simplex[dim - 1].1 {
             simplex[dim] = (reflected, fr);
         } else {
@@ -160,7 +160,9 @@ fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, start: &[f64]) -> (Vec<f64>, f64) {
             } else {
                 let best = simplex[0].0.clone();
                 for p in simplex.iter_mut().skip(1) {
-                    let x: Vec<f64> = (0..dim).map(|i| best[i] + 0.5 * (p.0[i] - best[i])).collect();
+                    let x: Vec<f64> = (0..dim)
+                        .map(|i| best[i] + 0.5 * (p.0[i] - best[i]))
+                        .collect();
                     let v = f(&x);
                     *p = (x, v);
                 }
@@ -182,7 +184,11 @@ mod tests {
             let (a, b) = (x[0] - 1.0, x[1] + 2.0);
             -0.5 * (4.0 * a * a + 2.0 * a * b + 2.0 * b * b)
         };
-        let o = maximise(&f, &[(-10.0, 10.0), (-10.0, 10.0)], &[vec![0.0, 0.0], vec![3.0, 3.0]]);
+        let o = maximise(
+            &f,
+            &[(-10.0, 10.0), (-10.0, 10.0)],
+            &[vec![0.0, 0.0], vec![3.0, 3.0]],
+        );
         assert!((o.x[0] - 1.0).abs() < 1e-4 && (o.x[1] + 2.0).abs() < 1e-4);
         let se = o.se.unwrap();
         // A⁻¹ = [[2, −1], [−1, 4]] / 7.

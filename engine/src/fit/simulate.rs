@@ -4,6 +4,7 @@
 
 use rand::Rng;
 
+use crate::belief::BetaPrior;
 use crate::config::Config;
 use crate::experiment::{run_trial, TrialSeeds, TrialSetup};
 use crate::layout::Layout;
@@ -11,7 +12,6 @@ use crate::recorded::{RecordedData, RecordedTrial};
 use crate::rng::{rng_from_seed, TrialRng};
 use crate::sim::SimRobot;
 use crate::strategy::{DecisionContext, Strategy, StrategyError};
-use crate::belief::BetaPrior;
 
 use super::candidate::{Candidate, Decider};
 use super::likelihood::{ln_prob, softplus, Choice};
@@ -122,7 +122,8 @@ pub fn simulate(
                 .first()
                 .cloned()
                 .unwrap_or_else(|| layout.initial_config());
-            let trial = RecordedTrial::from_choices(&format!("s{s}"), &format!("{t}"), start, &choices);
+            let trial =
+                RecordedTrial::from_choices(&format!("s{s}"), &format!("{t}"), start, &choices);
             for (k, step) in trial.steps.iter().enumerate() {
                 if step.config_before != strategy.configs[k] {
                     return Err(FitError::new(format!(
@@ -137,7 +138,10 @@ pub fn simulate(
         }
     }
     Ok(RecordedData {
-        source: format!("synthetic: {} at β = {beta}, ε = {epsilon}, seed {seed}", candidate.name),
+        source: format!(
+            "synthetic: {} at β = {beta}, ε = {epsilon}, seed {seed}",
+            candidate.name
+        ),
         trials: out,
     })
 }

@@ -29,7 +29,10 @@ fn a_known_beta_is_recovered_within_two_standard_errors_in_most_seeds() {
             }
         }
     }
-    assert!(within >= 8, "β recovered within 2 SE in only {within} of {seeds} seeds");
+    assert!(
+        within >= 8,
+        "β recovered within 2 SE in only {within} of {seeds} seeds"
+    );
 }
 
 #[test]
@@ -55,7 +58,10 @@ fn the_generating_candidate_beats_random_and_the_simulated_choices_replay() {
     let total: f64 = pooled.iter().map(|r| r.akaike_weight).sum();
     assert!((total - 1.0).abs() < 1e-12);
     // Random's log-likelihood is −n ln 5 exactly.
-    let random = pooled.iter().find(|r| r.candidate.name == "random").unwrap();
+    let random = pooled
+        .iter()
+        .find(|r| r.candidate.name == "random")
+        .unwrap();
     assert!((random.fit.log_likelihood + 150.0 * 5f64.ln()).abs() < 1e-9);
     // One pooled block and one per subject.
     assert_eq!(rows.len(), 3 * (1 + 5));
@@ -85,7 +91,10 @@ fn candidates_files_cross_strategies_and_priors_and_refuse_mistakes() {
         ["random", "expert", "maxce/uniform", "maxce/adversarial"]
     );
     let e = candidates_file::parse("[[candidates]]\nstrategies = [\"greedy\"]\n", "c.toml");
-    assert!(e.unwrap_err().0.contains("c.toml: candidates[0]: strategy \"greedy\""));
+    assert!(e
+        .unwrap_err()
+        .0
+        .contains("c.toml: candidates[0]: strategy \"greedy\""));
     let e = candidates_file::parse("[[candidates]]\nstrategy = [\"maxce\"]\n", "c.toml");
     assert!(e.unwrap_err().0.starts_with("c.toml:"));
 }
