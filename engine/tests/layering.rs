@@ -12,12 +12,12 @@ const LAYERS: &[&[&str]] = &[
     &["history", "robot", "truth"],
     &["layout", "belief", "bridge"],
     &["sim", "metrics", "recording"],
-    &["strategy"],
+    &["strategy", "recorded"],
     &["bound"],
     &["script"],
     &["resolve"],
     &["experiment"],
-    &["driver", "replay"],
+    &["driver", "replay", "fit"],
 ];
 
 /// Test-only fixtures, compiled only under `cfg(test)`; they may use anything.
