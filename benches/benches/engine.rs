@@ -237,23 +237,28 @@ fn serial_decisions(c: &mut Criterion) {
     }
 }
 
+/// The setup of the 30-step trials timed on a layout: seeds 1 (robot) and 2 (strategy).
+fn thirty_steps(layout: &Layout) -> TrialSetup<'_> {
+    TrialSetup {
+        goals: layout.goals(),
+        steps: 30,
+        beta: BetaPrior::default(),
+        seeds: TrialSeeds {
+            sim: 1,
+            strategy: 2,
+        },
+        trace: false,
+        parents: 1,
+    }
+}
+
 fn whole_trial(c: &mut Criterion) {
     let layout = Layout::load(&repo().join("lockboxes/robot.toml")).unwrap();
     let truth = layout.truth();
     for name in ["maxce", "maxce2_full"] {
         c.bench_function(&format!("30-step trial {name}, robot.toml"), |bench| {
             bench.iter(|| {
-                let setup = TrialSetup {
-                    goals: layout.goals(),
-                    steps: 30,
-                    beta: BetaPrior::default(),
-                    seeds: TrialSeeds {
-                        sim: 1,
-                        strategy: 2,
-                    },
-                    trace: false,
-                    parents: 1,
-                };
+                let setup = thirty_steps(&layout);
                 let mut s: Box<dyn Strategy + Send> = strategy::native(name).unwrap();
                 let mut robot = SimRobot::new(&layout, rng_from_seed(1));
                 black_box(
@@ -333,17 +338,7 @@ fn study_model(c: &mut Criterion) {
     }
     c.bench_function("30-step trial maxce2, study model, robot.toml", |bench| {
         bench.iter(|| {
-            let setup = TrialSetup {
-                goals: layout.goals(),
-                steps: 30,
-                beta: BetaPrior::default(),
-                seeds: TrialSeeds {
-                    sim: 1,
-                    strategy: 2,
-                },
-                trace: false,
-                parents: 1,
-            };
+            let setup = thirty_steps(&layout);
             let mut s: Box<dyn Strategy + Send> = strategy::native("maxce2").unwrap();
             let mut robot = SimRobot::new(&layout, rng_from_seed(1));
             black_box(

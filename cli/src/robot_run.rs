@@ -112,17 +112,7 @@ pub fn goals(
 
 /// The default recording path of a trial.
 pub fn default_recording(lockbox: &str, strategy: &str, seed: u64) -> PathBuf {
-    let safe = |s: &str| -> String {
-        s.chars()
-            .map(|c| {
-                if c.is_ascii_alphanumeric() || "-_.=".contains(c) {
-                    c
-                } else {
-                    '_'
-                }
-            })
-            .collect()
-    };
+    let safe = lockbox::recording::file_safe;
     Path::new("out").join("recordings").join(format!(
         "{}-{}-seed{seed}.jsonl",
         safe(lockbox),

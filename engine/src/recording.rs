@@ -89,6 +89,20 @@ fn one_parent() -> usize {
     1
 }
 
+/// `s` with every character but letters, digits and `-_.=` replaced by `_`: a name part of a
+/// recording's file that any file system takes.
+pub fn file_safe(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.=".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
 /// The first line of a recording.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Header {

@@ -149,17 +149,7 @@ pub(super) fn run_on_robot(
 
 /// `000042-serial-4-uniform-maxce-3.jsonl`: the ordinal first, so a listing is in sweep order.
 fn recording_name(info: &TrialInfo, ordinal: usize) -> String {
-    let safe = |s: &str| -> String {
-        s.chars()
-            .map(|c| {
-                if c.is_ascii_alphanumeric() || "-_.=".contains(c) {
-                    c
-                } else {
-                    '_'
-                }
-            })
-            .collect()
-    };
+    let safe = crate::recording::file_safe;
     format!(
         "{ordinal:06}-{}-{}-{}-{}.jsonl",
         safe(&info.lockbox),
