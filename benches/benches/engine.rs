@@ -18,7 +18,7 @@ use lockbox::experiment::{
 };
 use lockbox::layout::Layout;
 use lockbox::location::Location;
-use lockbox::rng::rng_from_seed;
+use lockbox::rng::{rng_from_seed, TrialRng};
 use lockbox::robot::{BoxDescription, JointInfo, JointKind, Limit, Robot};
 use lockbox::sim::SimRobot;
 use lockbox::strategy::{self, DecisionContext, Strategy};
@@ -117,21 +117,17 @@ fn parent_pairs(c: &mut Criterion) {
             goals: vec![n - 1],
         };
         for name in ["maxce", "maxce2_full"] {
-            let mut s = strategy::native(name).unwrap();
-            let mut rng = rng_from_seed(3);
-            let mut scores = Vec::new();
-            c.bench_function(&format!("decision {name}, K = 2, N = {n}"), |bench| {
-                bench.iter(|| {
-                    let ctx = DecisionContext {
-                        belief: &b,
-                        config: config.clone(),
-                        step: 5 * n,
-                        history: &[],
-                        description: &description,
-                    };
-                    black_box(s.select(&ctx, &mut rng, &mut scores).unwrap())
-                })
-            });
+            let label = format!("decision {name}, K = 2, N = {n}");
+            time_decision(
+                c,
+                &label,
+                name,
+                &b,
+                &config,
+                5 * n,
+                &description,
+                rng_from_seed(3),
+            );
         }
     }
 }
@@ -142,21 +138,18 @@ fn decisions(c: &mut Criterion) {
     let b = belief_after(layout.n_joints(), 12, 2);
     let description = layout.box_description();
     for name in ["maxce", "maxce2", "maxce2_full"] {
-        let mut s = strategy::native(name).unwrap();
-        let mut rng = rng_from_seed(3);
-        let mut scores = Vec::new();
-        c.bench_function(&format!("decision {name}, robot.toml (N = 5)"), |bench| {
-            bench.iter(|| {
-                let ctx = DecisionContext {
-                    belief: &b,
-                    config: Config::from_word(0b00011),
-                    step: 12,
-                    history: &[],
-                    description: &description,
-                };
-                black_box(s.select(&ctx, &mut rng, &mut scores).unwrap())
-            })
-        });
+        let label = format!("decision {name}, robot.toml (N = 5)");
+        let config = Config::from_word(0b00011);
+        time_decision(
+            c,
+            &label,
+            name,
+            &b,
+            &config,
+            12,
+            &description,
+            rng_from_seed(3),
+        );
     }
 }
 
@@ -215,26 +208,48 @@ fn serial_decisions(c: &mut Criterion) {
         let (b, config) = serial_state(&layout);
         let description = layout.box_description();
         for name in ["maxce", "maxce2_full"] {
-            let mut s = strategy::native(name).unwrap();
-            let mut rng = rng_from_seed(3);
-            let mut scores = Vec::new();
-            c.bench_function(
-                &format!("decision {name}, serial chain (N = {n})"),
-                |bench| {
-                    bench.iter(|| {
-                        let ctx = DecisionContext {
-                            belief: &b,
-                            config: config.clone(),
-                            step: 2 * n,
-                            history: &[],
-                            description: &description,
-                        };
-                        black_box(s.select(&ctx, &mut rng, &mut scores).unwrap())
-                    })
-                },
+            let label = format!("decision {name}, serial chain (N = {n})");
+            time_decision(
+                c,
+                &label,
+                name,
+                &b,
+                &config,
+                2 * n,
+                &description,
+                rng_from_seed(3),
             );
         }
     }
+}
+
+/// Times one decision of the native strategy `name` on `belief` at `config` (every joint tried,
+/// so the strategy scores rather than picks an untried joint), with its own generator `rng`.
+#[allow(clippy::too_many_arguments)]
+fn time_decision(
+    c: &mut Criterion,
+    label: &str,
+    name: &str,
+    belief: &Belief,
+    config: &Config,
+    step: usize,
+    description: &BoxDescription,
+    mut rng: TrialRng,
+) {
+    let mut s = strategy::native(name).unwrap();
+    let mut scores = Vec::new();
+    c.bench_function(label, |bench| {
+        bench.iter(|| {
+            let ctx = DecisionContext {
+                belief,
+                config: config.clone(),
+                step,
+                history: &[],
+                description,
+            };
+            black_box(s.select(&ctx, &mut rng, &mut scores).unwrap())
+        })
+    });
 }
 
 /// The setup of the 30-step trials timed on a layout: seeds 1 (robot) and 2 (strategy).
@@ -318,23 +333,9 @@ fn study_model(c: &mut Criterion) {
         );
     }
     for name in ["minent", "maxce", "maxce2"] {
-        let mut s = strategy::native(name).unwrap();
-        let mut scores = Vec::new();
-        c.bench_function(
-            &format!("decision {name}, study model, robot.toml (N = 5)"),
-            |bench| {
-                bench.iter(|| {
-                    let ctx = DecisionContext {
-                        belief: &b,
-                        config: Config::from_word(0b00011),
-                        step: 12,
-                        history: &[],
-                        description: &description,
-                    };
-                    black_box(s.select(&ctx, &mut rng, &mut scores).unwrap())
-                })
-            },
-        );
+        let label = format!("decision {name}, study model, robot.toml (N = 5)");
+        let config = Config::from_word(0b00011);
+        time_decision(c, &label, name, &b, &config, 12, &description, rng.clone());
     }
     c.bench_function("30-step trial maxce2, study model, robot.toml", |bench| {
         bench.iter(|| {
