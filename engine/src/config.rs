@@ -8,7 +8,6 @@
 
 use std::cmp::Ordering;
 use std::fmt;
-use std::hash::{Hash, Hasher};
 use std::sync::Arc;
 
 /// Bytes of belief state one trial needs per squared joint count: every joint has `N + 1`
@@ -36,94 +35,83 @@ pub const fn max_joints_for(bytes: usize) -> usize {
 
 /// A configuration `c ∈ {0,1}^N`: bit `j` set means joint `j` is nearest its open limit.
 ///
-/// Joints beyond the stored words are closed, so two configurations that differ only in how
-/// many all-zero words they carry are equal (and hash and order alike).
-#[derive(Clone, Default)]
-pub struct Config(Bits);
-
-#[derive(Clone)]
-enum Bits {
-    /// Joints 0…63.
-    Word(u64),
-    /// Joints 0…64·len−1, word `w` holding joints 64w…64w+63; never shorter than two words.
-    Words(Arc<[u64]>),
-}
-
-impl Default for Bits {
-    fn default() -> Bits {
-        Bits::Word(0)
-    }
+/// Joints 0…63 live in `first`, read with one shift and no other branch than `j < 64`; joints
+/// from 64 on live in `rest`, which is `None` while they are all closed (every shipped box) and
+/// otherwise never ends in an all-zero word. That normal form makes equality, hashing and order
+/// plain field comparisons.
+#[derive(Clone, Default, PartialEq, Eq, Hash)]
+pub struct Config {
+    /// Joints 0…63, joint `j` in bit `j`.
+    first: u64,
+    /// Joints 64…, word `w` holding joints 64(w+1)…64(w+1)+63; its last word is not zero.
+    rest: Option<Arc<[u64]>>,
 }
 
 impl Config {
     /// The configuration with every joint closed.
-    pub const CLOSED: Config = Config(Bits::Word(0));
+    pub const CLOSED: Config = Config::from_word(0);
 
     /// The configuration of joints 0…63 whose open joints are the set bits of `bits`.
     pub const fn from_word(bits: u64) -> Config {
-        Config(Bits::Word(bits))
+        Config {
+            first: bits,
+            rest: None,
+        }
     }
 
     /// Builds a configuration from per-joint open flags.
     pub fn from_open(open: impl IntoIterator<Item = bool>) -> Config {
         // Joints 0…63 in one word, without allocating; a slice only for larger boxes.
         let mut first = 0u64;
-        let mut more: Vec<u64> = Vec::new();
+        let mut rest: Vec<u64> = Vec::new();
         for (j, is_open) in open.into_iter().enumerate() {
             if j < 64 {
                 first |= (is_open as u64) << j;
             } else {
                 if j % 64 == 0 {
-                    more.push(0);
+                    rest.push(0);
                 }
-                more[j / 64 - 1] |= (is_open as u64) << (j % 64);
+                rest[j / 64 - 1] |= (is_open as u64) << (j % 64);
             }
         }
-        if more.iter().all(|&w| w == 0) {
-            return Config(Bits::Word(first));
-        }
-        more.insert(0, first);
-        Config::from_words(more)
+        Config::from_parts(first, rest)
     }
 
-    /// The configuration whose word `w` holds joints 64w…64w+63.
-    fn from_words(mut words: Vec<u64>) -> Config {
-        while words.len() > 1 && words.last() == Some(&0) {
-            words.pop();
+    /// The configuration of `first` and the words after it, in normal form.
+    fn from_parts(first: u64, mut rest: Vec<u64>) -> Config {
+        while rest.last() == Some(&0) {
+            rest.pop();
         }
-        match words.as_slice() {
-            [] => Config::CLOSED,
-            [word] => Config(Bits::Word(*word)),
-            _ => Config(Bits::Words(words.into())),
+        Config {
+            first,
+            rest: (!rest.is_empty()).then(|| rest.into()),
         }
     }
 
-    /// The stored words, joint 0 in bit 0 of the first.
+    /// The words after the first (empty while joints 64… are closed).
     #[inline]
-    fn words(&self) -> &[u64] {
-        match &self.0 {
-            Bits::Word(word) => std::slice::from_ref(word),
-            Bits::Words(words) => words,
+    fn rest(&self) -> &[u64] {
+        self.rest.as_deref().unwrap_or(&[])
+    }
+
+    /// Word `w` (joints 64w…64w+63); zero past the stored ones.
+    #[inline]
+    fn word(&self, w: usize) -> u64 {
+        if w == 0 {
+            self.first
+        } else {
+            self.rest().get(w - 1).copied().unwrap_or(0)
         }
     }
 
-    /// The stored words without trailing all-zero ones: what equality, hashing and order read.
-    fn significant_words(&self) -> &[u64] {
-        let words = self.words();
-        let len = words
-            .iter()
-            .rposition(|&w| w != 0)
-            .map_or(0, |last| last + 1);
-        &words[..len]
+    /// How many words are stored, the first included.
+    fn len_words(&self) -> usize {
+        1 + self.rest().len()
     }
 
     /// The configuration of joints 0…63 as one word, or `None` when a joint beyond 63 is open.
     pub fn as_word(&self) -> Option<u64> {
-        match self.significant_words() {
-            [] => Some(0),
-            [word] => Some(*word),
-            _ => None,
-        }
+        self.rest.is_none().then_some(self.first)
     }
 
     /// Whether joint `j` is open (`c_j = 1`).
@@ -135,99 +123,92 @@ impl Config {
     /// `c_j` as 0 or 1.
     #[inline]
     pub fn bit(&self, j: usize) -> usize {
-        match &self.0 {
-            Bits::Word(word) => {
-                if j < 64 {
-                    (word >> j & 1) as usize
-                } else {
-                    0
-                }
-            }
-            Bits::Words(words) => words
-                .get(j / 64)
-                .map_or(0, |w| (w >> (j % 64) & 1) as usize),
+        if j < 64 {
+            (self.first >> j & 1) as usize
+        } else {
+            (self.word(j / 64) >> (j % 64) & 1) as usize
         }
     }
 
     /// This configuration with joint `j` moved to its other limit.
     #[inline]
     pub fn flipped(&self, j: usize) -> Config {
-        match &self.0 {
-            Bits::Word(word) if j < 64 => Config(Bits::Word(word ^ (1 << j))),
-            _ => self.with(j, !self.is_open(j)),
+        if j < 64 {
+            Config {
+                first: self.first ^ (1 << j),
+                rest: self.rest.clone(),
+            }
+        } else {
+            self.with(j, !self.is_open(j))
         }
     }
 
     /// This configuration with joint `j` set open or closed.
     #[inline]
     pub fn with(&self, j: usize, open: bool) -> Config {
-        match &self.0 {
-            Bits::Word(word) if j < 64 => Config(Bits::Word(if open {
-                word | (1 << j)
+        if j < 64 {
+            let first = if open {
+                self.first | (1 << j)
             } else {
-                word & !(1 << j)
-            })),
-            _ => {
-                let mut words = self.words().to_vec();
-                if words.len() <= j / 64 {
-                    words.resize(j / 64 + 1, 0);
-                }
-                if open {
-                    words[j / 64] |= 1 << (j % 64);
-                } else {
-                    words[j / 64] &= !(1 << (j % 64));
-                }
-                Config::from_words(words)
-            }
+                self.first & !(1 << j)
+            };
+            return Config {
+                first,
+                rest: self.rest.clone(),
+            };
         }
+        let mut rest = self.rest().to_vec();
+        let w = j / 64 - 1;
+        if rest.len() <= w {
+            rest.resize(w + 1, 0);
+        }
+        if open {
+            rest[w] |= 1 << (j % 64);
+        } else {
+            rest[w] &= !(1 << (j % 64));
+        }
+        Config::from_parts(self.first, rest)
     }
 
     /// The joints open in `self` or in `other`.
     #[inline]
     pub fn union(&self, other: &Config) -> Config {
-        match (&self.0, &other.0) {
-            (Bits::Word(a), Bits::Word(b)) => Config(Bits::Word(a | b)),
-            _ => self.zip_words(other, |a, b| a | b),
-        }
+        self.zip_words(other, |a, b| a | b)
     }
 
     /// The joints open in both `self` and `other`.
     #[inline]
     pub fn intersection(&self, other: &Config) -> Config {
-        match (&self.0, &other.0) {
-            (Bits::Word(a), Bits::Word(b)) => Config(Bits::Word(a & b)),
-            _ => self.zip_words(other, |a, b| a & b),
-        }
+        self.zip_words(other, |a, b| a & b)
     }
 
     /// Word-wise `op` of two configurations of any sizes (missing words are zero).
+    #[inline]
     fn zip_words(&self, other: &Config, op: impl Fn(u64, u64) -> u64) -> Config {
-        let (a, b) = (self.words(), other.words());
-        let word = |w: usize| {
-            op(
-                a.get(w).copied().unwrap_or(0),
-                b.get(w).copied().unwrap_or(0),
-            )
-        };
-        Config::from_words((0..a.len().max(b.len())).map(word).collect())
+        let first = op(self.first, other.first);
+        if self.rest.is_none() && other.rest.is_none() {
+            return Config::from_word(first);
+        }
+        let len = self.len_words().max(other.len_words());
+        let rest = (1..len).map(|w| op(self.word(w), other.word(w))).collect();
+        Config::from_parts(first, rest)
     }
 
     /// Whether every joint open in `self` is open in `other`.
     pub fn is_subset_of(&self, other: &Config) -> bool {
-        let b = other.words();
-        self.words()
-            .iter()
-            .enumerate()
-            .all(|(w, &a)| a & !b.get(w).copied().unwrap_or(0) == 0)
+        (0..self.len_words()).all(|w| self.word(w) & !other.word(w) == 0)
     }
 
     /// The open joints, ascending.
     pub fn open_joints(&self) -> impl Iterator<Item = usize> + '_ {
-        self.words().iter().enumerate().flat_map(|(w, &word)| {
-            (0..64)
-                .filter(move |b| word >> b & 1 == 1)
-                .map(move |b| 64 * w + b)
-        })
+        std::iter::once(self.first)
+            .chain(self.rest().iter().copied())
+            .enumerate()
+            .flat_map(|(w, word)| {
+                (0..64)
+                    .filter(move |b| word >> b & 1 == 1)
+                    .map(move |b| 64 * w + b)
+            })
     }
 
     /// The bits of the first `n` joints as a string of `0`/`1`, joint 0 first.
@@ -238,31 +219,15 @@ impl Config {
     }
 }
 
-impl PartialEq for Config {
-    #[inline]
-    fn eq(&self, other: &Config) -> bool {
-        match (&self.0, &other.0) {
-            (Bits::Word(a), Bits::Word(b)) => a == b,
-            _ => self.significant_words() == other.significant_words(),
-        }
-    }
-}
-
-impl Eq for Config {}
-
-impl Hash for Config {
-    fn hash<H: Hasher>(&self, state: &mut H) {
-        self.significant_words().hash(state);
-    }
-}
-
 impl Ord for Config {
     /// Ordered as unsigned binary numbers, joint 0 the least significant bit.
     fn cmp(&self, other: &Config) -> Ordering {
-        let (a, b) = (self.significant_words(), other.significant_words());
+        // In normal form a longer configuration has a higher open joint, so is larger.
+        let (a, b) = (self.rest(), other.rest());
         a.len()
             .cmp(&b.len())
             .then_with(|| a.iter().rev().cmp(b.iter().rev()))
+            .then_with(|| self.first.cmp(&other.first))
     }
 }
 
@@ -289,6 +254,7 @@ impl fmt::Debug for Config {
 mod tests {
     use super::*;
     use std::collections::hash_map::DefaultHasher;
+    use std::hash::{Hash, Hasher};
 
     fn hash_of(c: &Config) -> u64 {
         let mut h = DefaultHasher::new();

@@ -241,9 +241,16 @@ impl HypothesisSpace {
     }
 
     /// Index into a joint's flat count array of hypothesis `h`'s cell at configuration `c`.
-    #[inline]
+    #[inline(always)]
     pub fn cell_index(&self, h: usize, c: &Config) -> usize {
-        self.cell_offset[h] + self.hypotheses[h].cell(c)
+        match self.model {
+            // The belief's hottest lookup, in closed form: `I` has cell 0, "joint `k` decides"
+            // (index `h = 1 + k`) the cells `2h − 1` (joint `k` closed) and `2h` (open); no
+            // table is read.
+            Model::OneToOne if h == 0 => 0,
+            Model::OneToOne => 2 * h - 1 + c.bit(h - 1),
+            Model::ParentSets { .. } => self.cell_offset[h] + self.hypotheses[h].cell(c),
+        }
     }
 
     /// The hypotheses whose cell depends on joint `k`'s bit: flipping `c_k` moves exactly these

@@ -227,14 +227,10 @@ pub(crate) fn fold<S: Sums>(n: usize, mut leaf: impl FnMut(usize) -> S) -> S {
     let mut start = 0;
     while start < n {
         let mut x = [S::EMPTY; BLOCK];
-        if start + BLOCK <= n {
-            for (i, slot) in x.iter_mut().enumerate() {
-                *slot = leaf(start + i);
-            }
-        } else {
-            for (i, slot) in x[..n - start].iter_mut().enumerate() {
-                *slot = leaf(start + i);
-            }
+        // One call site of `leaf`, so that the compiler inlines it (two copies it would not).
+        let filled = (n - start).min(BLOCK);
+        for (i, slot) in x[..filled].iter_mut().enumerate() {
+            *slot = leaf(start + i);
         }
         let mut x = join8(x);
         // Block b completes one subtree per trailing zero of b + 1.

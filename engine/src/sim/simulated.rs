@@ -25,6 +25,8 @@ pub struct SimRobot {
     noise: Noise,
     detection: DetectionMode,
     positions: Vec<f64>,
+    /// The configuration of `positions`, kept in step with them (read twice per action).
+    config: Config,
     rng: TrialRng,
 }
 
@@ -37,8 +39,10 @@ impl SimRobot {
         for rule in layout.rules() {
             rules_on[rule.target].push(rule.clone());
         }
+        let positions: Vec<f64> = joints.iter().map(|j| j.initial).collect();
         SimRobot {
-            positions: joints.iter().map(|j| j.initial).collect(),
+            config: config_of(&joints, &positions),
+            positions,
             joints,
             rules_on,
             noise: *layout.noise(),
@@ -60,12 +64,7 @@ impl SimRobot {
 
     /// The current configuration (each joint at its nearest limit).
     pub fn config(&self) -> Config {
-        Config::from_open(
-            self.joints
-                .iter()
-                .zip(&self.positions)
-                .map(|(j, &q)| j.info.is_open_at(q)),
-        )
+        self.config.clone()
     }
 
     /// Every joint's current position.
@@ -112,6 +111,16 @@ impl SimRobot {
     }
 }
 
+/// The configuration of joints at `positions`.
+fn config_of(joints: &[Joint], positions: &[f64]) -> Config {
+    Config::from_open(
+        joints
+            .iter()
+            .zip(positions)
+            .map(|(j, &q)| j.info.is_open_at(q)),
+    )
+}
+
 impl Robot for SimRobot {
     fn describe(&self) -> Vec<JointInfo> {
         self.joints.iter().map(|j| j.info.clone()).collect()
@@ -124,6 +133,7 @@ impl Robot for SimRobot {
         for (q, joint) in self.positions.iter_mut().zip(&self.joints) {
             *q = joint.initial;
         }
+        self.config = config_of(&self.joints, &self.positions);
         Ok(Start {
             config: self.config(),
             positions: self.positions.clone(),
@@ -177,6 +187,8 @@ impl Robot for SimRobot {
         let span = spec.span();
         let stop = stop_position(from, goal, &engaged);
         self.positions[joint] = stop;
+        self.config = self.config.with(joint, spec.is_open_at(stop));
+        debug_assert_eq!(self.config, config_of(&self.joints, &self.positions));
 
         let shortfall = (goal - stop).abs() / span;
         let misread_rate = if shortfall > 0.0 {
