@@ -227,10 +227,12 @@ pub(crate) fn fold<S: Sums>(n: usize, mut leaf: impl FnMut(usize) -> S) -> S {
     let mut start = 0;
     while start < n {
         let mut x = [S::EMPTY; BLOCK];
-        // One call site of `leaf`, so that the compiler inlines it (two copies it would not).
-        let filled = (n - start).min(BLOCK);
-        for (i, slot) in x[..filled].iter_mut().enumerate() {
-            *slot = leaf(start + i);
+        // One call site of `leaf` in a loop of fixed length: the compiler unrolls it and
+        // inlines `leaf` (two call sites, one per block kind, it would not inline).
+        for (i, slot) in x.iter_mut().enumerate() {
+            if start + i < n {
+                *slot = leaf(start + i);
+            }
         }
         let mut x = join8(x);
         // Block b completes one subtree per trailing zero of b + 1.
