@@ -2,9 +2,11 @@
 //!
 //! docs/model.md §1: `c_j ∈ {0 = closed, 1 = open}`. A configuration is a bit set. Boxes of up to
 //! 64 joints — every shipped one — keep it in one machine word, so the belief's hot paths (cell
-//! lookup, hypothetical steps) read and flip it without touching memory. Larger boxes use a
-//! shared slice of words: cloning one is a reference-count increment, and only `flipped`/`with`
-//! allocate.
+//! lookup, hypothetical steps) read and flip it without touching memory. Joints from 64 on go in
+//! a shared slice of further words beside that first word: cloning one is a reference-count
+//! increment, and only `flipped`/`with` of a joint past 63 allocate. (The first word is a plain
+//! field rather than one arm of an enum: reading bit `j < 64` then needs no test of which arm,
+//! which kept the ≤ 64 case as fast as the single-word type it replaced.)
 
 use std::cmp::Ordering;
 use std::fmt;
