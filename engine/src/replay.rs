@@ -3,10 +3,18 @@
 //! same code as the live run — and come out identical to it.
 //!
 //! A recording cut short (a fault, a crash, a Ctrl-C) replays up to its last recorded action.
+//!
+//! Recorded behaviour (docs/recorded-format.md) replays the same way, its robot a
+//! [`RecordedRobot`]: [`replay_recorded`].
 
-use crate::belief::{BetaPrior, Prior};
-use crate::experiment::{run_trial, TrialError, TrialRecord, TrialSeeds, TrialSetup};
+use crate::belief::{BeliefModel, BetaPrior, Prior};
+use crate::config::Config;
+use crate::experiment::{
+    run_trial, run_trial_with_model, TrialError, TrialRecord, TrialSeeds, TrialSetup,
+};
+use crate::recorded::{RecordedStep, RecordedTrial};
 use crate::recording::{Recording, ReplayRobot};
+use crate::robot::{JointInfo, Observation, Robot, RobotError, Start};
 use crate::rng::TrialRng;
 use crate::strategy::{DecisionContext, Strategy, StrategyError};
 use crate::truth::Truth;
@@ -20,10 +28,15 @@ pub struct Replayed {
 impl Replayed {
     /// The choices of `recording`.
     pub fn new(recording: &Recording) -> Replayed {
-        Replayed {
-            name: recording.header.trial.strategy.clone(),
-            joints: recording.actions.iter().map(|o| o.joint).collect(),
-        }
+        Replayed::choices(
+            recording.header.trial.strategy.clone(),
+            recording.actions.iter().map(|o| o.joint).collect(),
+        )
+    }
+
+    /// The strategy `name` that chooses `joints`, in order.
+    pub fn choices(name: String, joints: Vec<usize>) -> Replayed {
+        Replayed { name, joints }
     }
 }
 
@@ -40,7 +53,7 @@ impl Strategy for Replayed {
     ) -> Result<usize, StrategyError> {
         self.joints.get(ctx.step).copied().ok_or_else(|| {
             StrategyError::Script(format!(
-                "the recording has {} actions, none for step {}",
+                "the recorded trial has {} actions, none for step {}",
                 self.joints.len(),
                 ctx.step
             ))
@@ -71,4 +84,225 @@ pub fn replay(
     let mut robot = ReplayRobot::new(recording);
     let mut strategy = Replayed::new(recording);
     run_trial(&setup, &mut robot, truth, prior, &mut strategy)
+}
+
+/// A robot that plays back a recorded trial (docs/recorded-format.md): each action's outcome
+/// is the recorded one, its configurations the ones the reader derived. It lets a recorded
+/// trial run through [`run_trial_with_model`] — the code of every live and simulated trial — so
+/// that its belief and metrics are computed as a sweep's are, not by a copy of the loop.
+pub struct RecordedRobot {
+    joints: Vec<JointInfo>,
+    start: Config,
+    steps: Vec<RecordedStep>,
+    done: usize,
+}
+
+impl RecordedRobot {
+    /// The robot of `trial`, recorded on a box whose joints are `joints` (layout order).
+    pub fn new(trial: &RecordedTrial, joints: Vec<JointInfo>) -> RecordedRobot {
+        RecordedRobot {
+            joints,
+            start: trial.start.clone(),
+            steps: trial.steps.clone(),
+            done: 0,
+        }
+    }
+
+    /// Every joint at the limit `config` puts it at: recorded data keep only the moved joint's
+    /// position, and no metric or belief reads positions.
+    fn positions(&self, config: &Config) -> Vec<f64> {
+        self.joints
+            .iter()
+            .enumerate()
+            .map(|(j, info)| {
+                if config.is_open(j) {
+                    info.open_limit()
+                } else {
+                    info.closed_limit()
+                }
+            })
+            .collect()
+    }
+}
+
+impl Robot for RecordedRobot {
+    fn describe(&self) -> Vec<JointInfo> {
+        self.joints.clone()
+    }
+
+    fn reset(&mut self, _seed: Option<u64>) -> Result<Start, RobotError> {
+        self.done = 0;
+        Ok(Start {
+            positions: self.positions(&self.start),
+            config: self.start.clone(),
+        })
+    }
+
+    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+        let step = self.steps.get(self.done).ok_or_else(|| {
+            RobotError::Fault(format!("the recorded trial ends after {} actions", self.done))
+        })?;
+        if step.joint != joint {
+            return Err(RobotError::Fault(format!(
+                "action {}: the replay asked for joint {joint}, the recorded trial has joint {}",
+                self.done, step.joint
+            )));
+        }
+        let before = step.config_before.clone();
+        let after = if step.moved {
+            before.flipped(joint)
+        } else {
+            before.clone()
+        };
+        let positions_before = self.positions(&before);
+        let mut positions_after = self.positions(&after);
+        if let Some(q) = step.position {
+            positions_after[joint] = q;
+        }
+        let distance = (positions_after[joint] - positions_before[joint]).abs();
+        self.done += 1;
+        Ok(Observation {
+            joint,
+            config_before: before,
+            config_after: after,
+            positions_before,
+            positions_after,
+            perceived_locked: Some(!step.moved),
+            moved: step.moved,
+            distance,
+            failed_phase: None,
+        })
+    }
+}
+
+/// How a recorded trial is replayed: the belief it is replayed through.
+pub struct RecordedReplay<'a> {
+    /// The goal joints (the box counts as solved when each has been open).
+    pub goals: &'a [usize],
+    /// The box's joints, layout order.
+    pub joints: &'a [JointInfo],
+    /// The cells' Beta prior.
+    pub beta: BetaPrior,
+    /// The belief model (`exact`, `study`, …).
+    pub model: &'a BeliefModel,
+    /// The largest parent set of the belief.
+    pub parents: usize,
+}
+
+/// A recorded trial recomputed: its actions through the belief of `how` under `prior`, every
+/// outcome observed as `Belief::observe(j, config_before, locked = !moved)`, as the fit's
+/// candidates observe it (`fit::candidate::choices`), and measured against `truth`.
+pub fn replay_recorded(
+    trial: &RecordedTrial,
+    how: &RecordedReplay,
+    prior: &mut dyn Prior,
+    truth: Option<&Truth>,
+) -> Result<TrialRecord, TrialError> {
+    let setup = TrialSetup {
+        goals: how.goals,
+        steps: trial.steps.len(),
+        beta: how.beta,
+        seeds: TrialSeeds {
+            sim: 0,
+            strategy: 0,
+        },
+        trace: false,
+        parents: how.parents,
+    };
+    let mut robot = RecordedRobot::new(trial, how.joints.to_vec());
+    let mut strategy = Replayed::choices(
+        format!("subject:{}", trial.subject),
+        trial.steps.iter().map(|s| s.joint).collect(),
+    );
+    run_trial_with_model(&setup, how.model, &mut robot, truth, prior, &mut strategy)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+    use crate::experiment::run_simulated;
+    use crate::layout::Layout;
+    use crate::resolve;
+    use crate::sim::DetectionMode;
+    use crate::strategy;
+
+    fn robot() -> Layout {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../lockboxes/robot.toml");
+        Layout::load(Path::new(path)).unwrap()
+    }
+
+    /// A simulated trial of a native strategy, written down as recorded data (joint, moved)
+    /// and replayed, gives the simulated trial's every row back: same joints, outcomes and
+    /// metrics, step by step.
+    #[test]
+    fn a_simulated_trial_recorded_and_replayed_gives_its_own_rows() {
+        let layout = robot();
+        let truth = layout.truth();
+        for (name, prior_name, parents) in [
+            ("maxce", "uniform", 1),
+            ("minent", "adversarial", 1),
+            ("maxce", "uniform", 2),
+        ] {
+            let setup = TrialSetup {
+                goals: layout.goals(),
+                steps: 20,
+                beta: BetaPrior::default(),
+                seeds: TrialSeeds {
+                    sim: 5,
+                    strategy: 5,
+                },
+                trace: false,
+                parents,
+            };
+            let mut prior = resolve::prior(prior_name).unwrap();
+            let mut policy = strategy::native(name).unwrap();
+            let live = run_simulated(
+                &layout,
+                DetectionMode::default(),
+                &setup,
+                prior.as_mut(),
+                policy.as_mut(),
+            )
+            .unwrap();
+            let choices: Vec<(usize, bool)> = live.rows[1..]
+                .iter()
+                .map(|r| (r.joint.unwrap(), r.observed == Some(false)))
+                .collect();
+            let recorded =
+                RecordedTrial::from_choices("s", "1", layout.initial_config(), &choices);
+            let joints = layout.joint_infos();
+            let how = RecordedReplay {
+                goals: layout.goals(),
+                joints: &joints,
+                beta: BetaPrior::default(),
+                model: &BeliefModel::EXACT,
+                parents,
+            };
+            let mut prior = resolve::prior(prior_name).unwrap();
+            let replayed = replay_recorded(&recorded, &how, prior.as_mut(), Some(&truth)).unwrap();
+            assert_eq!(replayed.rows, live.rows, "{name}/{prior_name}/p{parents}");
+            assert_eq!(replayed.steps_to_open, live.steps_to_open);
+        }
+    }
+
+    /// The recorded robot refuses a joint the recorded trial did not actuate, naming both.
+    #[test]
+    fn the_recorded_robot_refuses_another_joint() {
+        let layout = robot();
+        let recorded =
+            RecordedTrial::from_choices("s", "1", layout.initial_config(), &[(0, true)]);
+        let mut robot = RecordedRobot::new(&recorded, layout.joint_infos());
+        robot.reset(None).unwrap();
+        let err = robot.actuate(2).unwrap_err().to_string();
+        assert!(err.contains("joint 2") && err.contains("joint 0"), "{err}");
+        let err = {
+            let mut robot = RecordedRobot::new(&recorded, layout.joint_infos());
+            robot.reset(None).unwrap();
+            robot.actuate(0).unwrap();
+            robot.actuate(0).unwrap_err().to_string()
+        };
+        assert!(err.contains("ends after 1 actions"), "{err}");
+    }
 }
