@@ -14,8 +14,8 @@ use crate::experiment::{
 };
 use crate::recorded::{RecordedStep, RecordedTrial};
 use crate::recording::{Recording, ReplayRobot};
-use crate::robot::{JointInfo, Observation, Robot, RobotError, Start};
 use crate::rng::TrialRng;
+use crate::robot::{JointInfo, Observation, Robot, RobotError, Start};
 use crate::strategy::{DecisionContext, Strategy, StrategyError};
 use crate::truth::Truth;
 
@@ -140,7 +140,10 @@ impl Robot for RecordedRobot {
 
     fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
         let step = self.steps.get(self.done).ok_or_else(|| {
-            RobotError::Fault(format!("the recorded trial ends after {} actions", self.done))
+            RobotError::Fault(format!(
+                "the recorded trial ends after {} actions",
+                self.done
+            ))
         })?;
         if step.joint != joint {
             return Err(RobotError::Fault(format!(
@@ -270,8 +273,7 @@ mod tests {
                 .iter()
                 .map(|r| (r.joint.unwrap(), r.observed == Some(false)))
                 .collect();
-            let recorded =
-                RecordedTrial::from_choices("s", "1", layout.initial_config(), &choices);
+            let recorded = RecordedTrial::from_choices("s", "1", layout.initial_config(), &choices);
             let joints = layout.joint_infos();
             let how = RecordedReplay {
                 goals: layout.goals(),
@@ -291,8 +293,7 @@ mod tests {
     #[test]
     fn the_recorded_robot_refuses_another_joint() {
         let layout = robot();
-        let recorded =
-            RecordedTrial::from_choices("s", "1", layout.initial_config(), &[(0, true)]);
+        let recorded = RecordedTrial::from_choices("s", "1", layout.initial_config(), &[(0, true)]);
         let mut robot = RecordedRobot::new(&recorded, layout.joint_infos());
         robot.reset(None).unwrap();
         let err = robot.actuate(2).unwrap_err().to_string();
