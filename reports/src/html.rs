@@ -57,7 +57,7 @@ pub fn escape(text: &str) -> String {
 
 /// An SVG document made fit to sit inside HTML: no XML namespace URL (the HTML parser puts
 /// `<svg>` in the SVG namespace itself, and the page must not name any http: address).
-fn inline_svg(svg: &str, label: &str) -> String {
+pub(crate) fn inline_svg(svg: &str, label: &str) -> String {
     let svg = svg.trim_start_matches(|c: char| c.is_whitespace());
     let svg = svg.trim_start_matches("<?xml version=\"1.0\" encoding=\"UTF-8\"?>");
     svg.replacen(
@@ -67,7 +67,7 @@ fn inline_svg(svg: &str, label: &str) -> String {
     )
 }
 
-const CSS: &str = r#"
+pub(crate) const CSS: &str = r#"
 body { font-family: "DejaVu Sans", "Liberation Sans", Arial, sans-serif; font-size: 15px;
        line-height: 1.45; color: #222; margin: 0 auto; padding: 16px 28px 60px; max-width: 1500px; }
 h1 { font-size: 26px; margin: 8px 0 4px; }

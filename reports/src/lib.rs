@@ -23,6 +23,7 @@ pub mod aggregate;
 mod assemble;
 pub mod combine;
 mod error;
+pub mod fit_report;
 pub mod html;
 pub mod load;
 pub mod matrix;

@@ -3,7 +3,9 @@
 //! Each function returns a complete SVG document as a string; nothing here touches files.
 
 mod curves;
+pub mod fit;
 mod paper;
+pub mod recovery;
 mod steps;
 
 pub use curves::{metric_figure, metric_grid, small_multiples, value_range};
