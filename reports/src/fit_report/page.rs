@@ -27,7 +27,7 @@ fn head(title: &str) -> String {
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
          <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
          <title>{}</title>\n<style>{CSS}\ntd.degenerate {{ color: #b03030; }}\n\
-         tr.top td {{ background: #d9f0d3; }}\n</style>\n</head>\n<body>\n",
+         tr.top td {{ background: #d9f0d3; }}\ntable.ranking td, table.subjects td {{ white-space: nowrap; }}\n</style>\n</head>\n<body>\n",
         escape(title)
     )
 }

@@ -115,6 +115,7 @@ fn draw_parameter_panel(
         .axis_desc_style(font(14.0))
         .label_style(font(12.0))
         .x_labels(8)
+        .max_light_lines(2)
         .x_label_formatter(&formatter)
         .bold_line_style(RGBColor(0xdd, 0xdd, 0xdd))
         .light_line_style(RGBColor(0xf2, 0xf2, 0xf2))
@@ -355,7 +356,7 @@ pub fn choices_figure(
                     });
                     chart.draw_series(std::iter::once(Polygon::new(
                         upper.chain(lower).collect::<Vec<_>>(),
-                        colour.mix(0.14).filled(),
+                        colour.mix(0.10).filled(),
                     )))?;
                 }
             }
