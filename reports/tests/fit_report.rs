@@ -48,7 +48,16 @@ fn svgs(dir: &Path) -> Vec<(PathBuf, Vec<String>)> {
             let texts = doc
                 .descendants()
                 .filter(|n| n.has_tag_name("text"))
-                .map(|n| n.text().unwrap_or("").trim().to_owned())
+                .map(|n| {
+                    let size: f64 = n.attribute("font-size").unwrap().parse().unwrap();
+                    assert!(
+                        size >= 11.9,
+                        "{}: text {:?} at {size}px",
+                        path.display(),
+                        n.text()
+                    );
+                    n.text().unwrap_or("").trim().to_owned()
+                })
                 .collect();
             out.push((path, texts));
         }

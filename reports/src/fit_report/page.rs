@@ -26,7 +26,7 @@ fn head(title: &str) -> String {
     format!(
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
          <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
-         <title>{}</title>\n<style>{CSS}\ntd.degenerate {{ color: #b03030; }}\n\
+         <title>{}</title>\n<style>{CSS}\n.degenerate, td.other {{ color: #b03030; }}\n\
          tr.top td {{ background: #d9f0d3; }}\ntable.ranking td, table.subjects td {{ white-space: nowrap; }}\n</style>\n</head>\n<body>\n",
         escape(title)
     )
@@ -211,7 +211,7 @@ fn subjects_table(rows: &[SubjectRow], pooled_best: &str, palette: &Palette) -> 
             if r.best == pooled_best {
                 ""
             } else {
-                " degenerate"
+                " other"
             },
             name(&r.best),
             weight(r.best_akaike_weight),
