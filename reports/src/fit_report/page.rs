@@ -208,11 +208,7 @@ fn subjects_table(rows: &[SubjectRow], pooled_best: &str, palette: &Palette) -> 
              <td class=\"name\">{}</td><td>{}</td></tr>",
             escape(&r.subject),
             r.n.map_or("–".into(), |n| n.to_string()),
-            if r.best == pooled_best {
-                ""
-            } else {
-                " other"
-            },
+            if r.best == pooled_best { "" } else { " other" },
             name(&r.best),
             weight(r.best_akaike_weight),
             r.second.as_deref().map_or("–".into(), name),
@@ -613,3 +609,77 @@ pub(crate) fn recovery_page(data: &RecoveryData, title: &str) -> Result<PageFile
 
 /// Which of a recovery row's parameters a figure shows: (true, fitted, se).
 type Pick = fn(&RecoveryRow) -> (Option<f64>, Option<f64>, Option<f64>);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn choice(subject: &str, trial: &str, step: usize, p: f64) -> ChoiceRow {
+        ChoiceRow {
+            subject: subject.into(),
+            trial: trial.into(),
+            step,
+            candidate: "maxce/uniform".into(),
+            probability: p,
+        }
+    }
+
+    /// Each subject's trials are averaged first, then the subjects: subject a's 0.2 and 0.4
+    /// count as one 0.3 beside b's 0.7 — a mean of 0.5, not the 0.433 of the three trials.
+    #[test]
+    fn the_choice_curve_is_a_mean_over_subjects() {
+        let rows = vec![
+            choice("a", "1", 1, 0.2),
+            choice("a", "2", 1, 0.4),
+            choice("b", "1", 1, 0.7),
+            choice("a", "1", 2, 0.9),
+        ];
+        let curve = choice_curve(&rows, "maxce/uniform");
+        assert_eq!(curve.points.len(), 2);
+        assert!((curve.points[0].mean - 0.5).abs() < 1e-12);
+        assert_eq!(curve.points[0].n, 2);
+        // Only subject a reached step 2: a mean without a band.
+        assert_eq!(curve.points[1].n, 1);
+        assert!((curve.points[1].mean - 0.9).abs() < 1e-12);
+        assert!(curve.points[1].half_width.is_none());
+        assert!(choice_curve(&rows, "expert")
+            .points
+            .iter()
+            .all(|p| p.n == 0));
+    }
+
+    /// β's interval from ln β stays positive: exp(ln 4 ± 1.96 · 0.375) = 4 · e^{∓0.735}; from
+    /// se alone it is β ± 1.96 se; ε's is clipped to [0, 1].
+    #[test]
+    fn intervals_are_1_96_standard_errors_and_beta_s_from_its_logarithm() {
+        let mut fit = FitRow {
+            scope: "pooled".into(),
+            subject: String::new(),
+            candidate: "maxce/uniform".into(),
+            k: Some(2),
+            n: Some(20),
+            log_likelihood: -18.0,
+            aic: 40.0,
+            bic: None,
+            lr_random: None,
+            beta: Some(4.0),
+            se_beta: Some(1.5),
+            ln_beta: Some(4f64.ln()),
+            se_ln_beta: Some(0.375),
+            epsilon: Some(0.05),
+            se_epsilon: Some(0.05),
+            akaike_weight: None,
+            schwarz_weight: None,
+            degenerate: None,
+        };
+        let (lo, hi) = beta_estimate(&fit).unwrap().interval.unwrap();
+        assert!((lo - 4.0 * (-0.735f64).exp()).abs() < 1e-12);
+        assert!((hi - 4.0 * 0.735f64.exp()).abs() < 1e-12);
+        fit.ln_beta = None;
+        let (lo, hi) = beta_estimate(&fit).unwrap().interval.unwrap();
+        assert!((lo - (4.0 - 2.94)).abs() < 1e-12 && (hi - (4.0 + 2.94)).abs() < 1e-12);
+        let (lo, hi) = epsilon_estimate(&fit).unwrap().interval.unwrap();
+        assert_eq!(lo, 0.0);
+        assert!((hi - 0.148).abs() < 1e-12);
+    }
+}
