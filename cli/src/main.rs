@@ -49,7 +49,7 @@ enum Command {
     Script(script::Args),
     /// Serve a layout's simulated robot over the robot protocol (docs/robot-protocol.md).
     ServeSim(serve_sim::Args),
-    /// Recompute a recorded trial's belief and metrics from its recording.
+    /// Recompute recorded trials: a robot recording, or recorded data into results (--out).
     Replay(replay::Args),
     /// Fit candidate models (strategy × prior, β, ε) to recorded behaviour (docs/fitting.md).
     Fit(fit::Args),

@@ -42,6 +42,28 @@ fn column(header: &[String], name: &str) -> usize {
         .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
 }
 
+/// The metric columns of two steps files agree row by row.
+fn same_metrics(a: &Path, b: &Path) {
+    let (ha, ra) = table(a);
+    let (hb, rb) = table(b);
+    assert_eq!(ra.len(), rb.len(), "{} vs {}", a.display(), b.display());
+    for metric in [
+        "step",
+        "joint",
+        "observed",
+        "kl_truth",
+        "correct",
+        "not_opened",
+        "entropy",
+        "classified",
+    ] {
+        let (i, j) = (column(&ha, metric), column(&hb, metric));
+        for (t, (x, y)) in ra.iter().zip(&rb).enumerate() {
+            assert_eq!(x[i], y[j], "{metric} at row {t}");
+        }
+    }
+}
+
 #[test]
 fn the_synthetic_data_replay_into_a_folder_the_report_reads() {
     let dir = scratch_folder("replay_recorded", "synthetic");
@@ -136,23 +158,47 @@ fn a_simulated_trial_written_as_recorded_data_replays_to_its_own_metrics() {
         "--out",
         out.to_str().unwrap(),
     ]));
-    let (rheader, replay_rows) = table(&out.join("steps.csv"));
-    assert_eq!(replay_rows.len(), run_rows.len());
-    for metric in [
-        "step",
-        "joint",
-        "observed",
-        "kl_truth",
-        "correct",
-        "not_opened",
-        "entropy",
-        "classified",
-    ] {
-        let (a, b) = (column(&header, metric), column(&rheader, metric));
-        for (t, (run, replayed)) in run_rows.iter().zip(&replay_rows).enumerate() {
-            assert_eq!(run[a], replayed[b], "{metric} at row {t}");
-        }
-    }
+    same_metrics(&run_csv, &out.join("steps.csv"));
+}
+
+#[test]
+fn a_robot_recording_replays_into_a_folder_too() {
+    let dir = scratch_folder("replay_recorded", "recording");
+    let run_csv = dir.join("run.csv");
+    let recording = dir.join("arm7.jsonl");
+    let robot = format!(
+        "exec:{} serve-sim lockboxes/robot.toml --stdio",
+        env!("CARGO_BIN_EXE_lockbox")
+    );
+    succeeded(&lockbox(&[
+        "run",
+        "--lockbox",
+        "lockboxes/robot.toml",
+        "--strategy",
+        "minent",
+        "--seed",
+        "2",
+        "--steps",
+        "15",
+        "--robot",
+        &robot,
+        "--record",
+        recording.to_str().unwrap(),
+        "--csv",
+        run_csv.to_str().unwrap(),
+    ]));
+    let out = dir.join("replayed");
+    succeeded(&lockbox(&[
+        "replay",
+        recording.to_str().unwrap(),
+        "--lockbox",
+        "lockboxes/robot.toml",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    let (header, rows) = table(&out.join("steps.csv"));
+    assert_eq!(rows[0][column(&header, "strategy")], "subject:arm7");
+    same_metrics(&run_csv, &out.join("steps.csv"));
 }
 
 #[test]
