@@ -1,14 +1,18 @@
 //! `lockbox fit DATA… --lockbox L --candidates FILE`: which candidate models (strategy × prior)
-//! explain recorded behaviour, by maximum likelihood (docs/fitting.md); and `--simulate`, which
-//! writes synthetic recorded data from a known model (the example data set is made this way).
+//! explain recorded behaviour, by maximum likelihood (docs/fitting.md); `--simulate`, which
+//! writes synthetic recorded data from a known model (the example data set is made this way);
+//! and `--recover FILE`, the model- and parameter-recovery study on synthetic subjects.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{bail, Context};
+use lockbox::fit::output::{create_dir, write_file, write_fit_dir};
+use lockbox::fit::recover::{self, Recovery};
 use lockbox::fit::simulate::simulate;
-use lockbox::fit::{candidates_file, fit_data, to_csv, Candidate};
+use lockbox::fit::{candidates_file, fit_all, to_csv, Candidate};
+use serde_json::json;
 use lockbox::layout::Layout;
 use lockbox::recorded::{RecordedData, RecordedTrial};
 use lockbox::recording::Recording;
@@ -19,15 +23,20 @@ pub struct Args {
     /// Recorded data: CSV files in the format of docs/recorded-format.md, or robot recordings
     /// (`.jsonl`, one trial each, the file's stem as subject).
     data: Vec<PathBuf>,
-    /// The layout the data were recorded on.
+    /// The layout the data were recorded on (not needed with --recover).
     #[arg(long)]
-    lockbox: PathBuf,
+    lockbox: Option<PathBuf>,
     /// The candidates TOML (docs/fitting.md).
     #[arg(long)]
     candidates: Option<PathBuf>,
-    /// Where to write the tidy CSV of fits (default: print it).
+    /// The folder to write fits.csv, choices.csv, subjects.csv and manifest.json to; a path
+    /// ending in `.csv` writes only the fits CSV there (default: print the fits CSV).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Run the recovery study of this TOML file (scripts/recovery.toml) instead, writing
+    /// recovery.csv, confusion.csv and manifest.json to the --out folder.
+    #[arg(long, conflicts_with_all = ["simulate", "candidates", "per_subject"])]
+    recover: Option<PathBuf>,
     /// Fit each subject on its own too, besides the pooled fit.
     #[arg(long)]
     per_subject: bool,
@@ -56,7 +65,13 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let layout = Layout::load(&args.lockbox)?;
+    if let Some(file) = &args.recover {
+        return recover_to(&args, file);
+    }
+    let Some(layout_path) = &args.lockbox else {
+        bail!("give the layout the data were recorded on with --lockbox FILE");
+    };
+    let layout = Layout::load(layout_path)?;
     if let Some(spec) = &args.simulate {
         return simulate_to(&args, &layout, spec);
     }
@@ -69,12 +84,44 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let candidates = candidates_file::load(candidates_path)?;
     let data = load_data(&args.data, &layout)?;
     let started = Instant::now();
-    let rows = fit_data(&candidates, &layout, &data, args.per_subject)?;
-    let csv = to_csv(&rows);
+    let fitted = fit_all(&candidates, &layout, &data, args.per_subject)?;
+    let seconds = started.elapsed().as_secs_f64();
+    let rows = &fitted.rows;
     match &args.out {
-        Some(path) => std::fs::write(path, &csv)
-            .with_context(|| format!("cannot write {}", path.display()))?,
-        None => print!("{csv}"),
+        Some(path) if path.extension().is_some_and(|e| e == "csv") => {
+            let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
+            let dir = dir.unwrap_or(Path::new("."));
+            let name = path.file_name().expect("a path with an extension has a name");
+            write_file(dir, &name.to_string_lossy(), &to_csv(rows))?;
+        }
+        Some(dir) => {
+            let manifest = json!({
+                "command": "lockbox fit",
+                "engine_version": lockbox_version(),
+                "data": args.data.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+                "lockbox": { "path": layout_path.display().to_string(), "name": layout.name(),
+                             "joints": layout.n_joints() },
+                "candidates_file": candidates_path.display().to_string(),
+                "candidates": candidates.iter().map(|c| c.name.clone()).collect::<Vec<_>>(),
+                "per_subject": args.per_subject,
+                "subjects": data.subjects().len(),
+                "trials": data.trials.len(),
+                "choices": data.n_choices(),
+                "wall_time_seconds": seconds,
+                "threads": lockbox::fit::threads(),
+            });
+            let manifest = serde_json::to_string_pretty(&manifest)? + "\n";
+            write_fit_dir(
+                dir,
+                &candidates,
+                &fitted,
+                &data,
+                &layout,
+                args.per_subject,
+                &manifest,
+            )?;
+        }
+        None => print!("{}", to_csv(rows)),
     }
     let mut pooled: Vec<_> = rows.iter().filter(|r| r.scope == "pooled").collect();
     pooled.sort_by_key(|r| r.rank);
@@ -83,7 +130,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         candidates.len(),
         data.subjects().len(),
         data.n_choices(),
-        started.elapsed().as_secs_f64()
+        seconds
     );
     eprintln!(
         "rank  candidate                 logL      AIC   w_AIC  beta (se)         epsilon (se)"
@@ -111,6 +158,81 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
         );
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The engine's version, as manifests record it.
+fn lockbox_version() -> &'static str {
+    env!("CARGO_PKG_VERSION")
+}
+
+/// `--recover FILE --out DIR`: the recovery study, its files and a per-layout summary.
+fn recover_to(args: &Args, file: &Path) -> anyhow::Result<ExitCode> {
+    let Some(dir) = &args.out else {
+        bail!("give the folder for recovery.csv, confusion.csv and manifest.json with --out DIR");
+    };
+    if !args.data.is_empty() {
+        bail!("--recover simulates its own subjects: remove the data files");
+    }
+    let study = Recovery::load(file)?;
+    let total = study.n_subjects();
+    eprintln!(
+        "recovery: {} layouts × {} generators, {total} subjects × {} actions, {} candidates each",
+        study.layouts.len(),
+        study.generators.len(),
+        study.steps * study.trials,
+        study.candidates.len()
+    );
+    let started = Instant::now();
+    let every = (total / 20).max(1);
+    let progress = |done: usize, total: usize| {
+        if done % every == 0 || done == total {
+            eprintln!(
+                "  {done}/{total} subjects fitted ({:.0} s)",
+                started.elapsed().as_secs_f64()
+            );
+        }
+    };
+    let outcomes = recover::run(&study, &progress)?;
+    let seconds = started.elapsed().as_secs_f64();
+    let cells = recover::confusion(&study, &outcomes);
+    let summary = recover::correct_per_layout(&study, &outcomes);
+    let manifest = json!({
+        "command": "lockbox fit --recover",
+        "engine_version": lockbox_version(),
+        "recovery_file": study.source,
+        "layouts": study.layouts.iter().map(|(path, l)| json!({
+            "path": path, "name": l.name(), "joints": l.n_joints() })).collect::<Vec<_>>(),
+        "generators": study.generators.iter().map(|c| c.name.clone()).collect::<Vec<_>>(),
+        "candidates": study.candidates.iter().map(|c| c.name.clone()).collect::<Vec<_>>(),
+        "beta": study.betas,
+        "epsilon": study.epsilons,
+        "subjects_per_point": study.subjects,
+        "trials": study.trials,
+        "steps": study.steps,
+        "seed": study.seed,
+        "seed_derivation": "splitmix64 over (seed, layout, generator, point, subject index)",
+        "subjects": total,
+        "correct": summary.iter().map(|(l, right, all)| json!({
+            "layout": l, "assigned_to_generator": right, "subjects": all })).collect::<Vec<_>>(),
+        "wall_time_seconds": seconds,
+        "threads": lockbox::fit::threads(),
+    });
+    create_dir(dir)?;
+    write_file(dir, "recovery.csv", &recover::recovery_csv(&outcomes))?;
+    write_file(dir, "confusion.csv", &recover::confusion_csv(&cells))?;
+    write_file(
+        dir,
+        "manifest.json",
+        &(serde_json::to_string_pretty(&manifest)? + "\n"),
+    )?;
+    for (layout, right, all) in &summary {
+        eprintln!(
+            "{layout}: {right}/{all} subjects ({:.0} %) assigned to their generating model",
+            100.0 * *right as f64 / (*all).max(1) as f64
+        );
+    }
+    eprintln!("{} subjects in {seconds:.1} s; wrote {}", total, dir.display());
     Ok(ExitCode::SUCCESS)
 }
 

@@ -5,15 +5,19 @@
 //! ([`super::simulate`]), so the model that generates synthetic data is, by construction, the
 //! model that is fitted.
 
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use crate::belief::model::Untried;
+use crate::belief::model::{BeliefModel, HistoryConfig, Untried};
 use crate::belief::{Belief, BetaPrior, HypothesisSpace, Prior, PriorContext};
 use crate::history::Step;
 use crate::layout::Layout;
 use crate::recorded::RecordedTrial;
 use crate::resolve;
+use crate::rng::rng_from_seed;
 use crate::robot::BoxDescription;
+use crate::script::params::label;
+use crate::script::{is_script_path, Decides, Params, ScriptLimits, ScriptStrategy};
 use crate::strategy::{untried, DecisionContext, Expert, Lookahead, LookaheadRule};
 
 use super::likelihood::{Choice, Policy};
@@ -28,10 +32,17 @@ pub enum Kind {
     Expert,
     /// A belief strategy's scores under a softmax: `β` and `ε`.
     Scored(LookaheadRule),
+    /// A score script's `fn score(ctx, j)` under a softmax, through the script host (the scores
+    /// the strategy maximises in a sweep): `β` and `ε`. `untried_first` is the script's
+    /// `fn untried_first()`, default true.
+    Script {
+        /// Whether the host tries untried joints first, uniformly, before scoring.
+        untried_first: bool,
+    },
 }
 
 impl Kind {
-    /// A native strategy by name (script strategies are not fitted yet).
+    /// A native strategy by name.
     pub fn named(name: &str) -> Option<Kind> {
         Some(match name {
             "random" => Kind::Random,
@@ -49,7 +60,40 @@ impl Kind {
         match self {
             Kind::Random => 0,
             Kind::Expert => 1,
-            Kind::Scored(_) => 2,
+            Kind::Scored(_) | Kind::Script { .. } => 2,
+        }
+    }
+
+    /// Whether the policy reads the belief (and so depends on the prior and belief settings).
+    pub fn reads_belief(self) -> bool {
+        matches!(self, Kind::Scored(_) | Kind::Script { .. })
+    }
+}
+
+/// The belief settings of a candidate besides its prior: what a candidates table may vary.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// The largest parent set of the belief (1 = the 1-to-1 model).
+    pub parents: usize,
+    /// The Beta prior of the cells (`None`: the default α = β = 0.1).
+    pub beta_prior: Option<BetaPrior>,
+    /// The belief model preset, `exact` or `study`.
+    pub model: String,
+    /// A script strategy's parameters (empty for native strategies).
+    pub params: Params,
+    /// The folder relative script paths are read from (the candidates file's; `None`: the
+    /// current directory).
+    pub base: Option<PathBuf>,
+}
+
+impl Default for Settings {
+    fn default() -> Settings {
+        Settings {
+            parents: 1,
+            beta_prior: None,
+            model: "exact".into(),
+            params: Params::new(),
+            base: None,
         }
     }
 }
@@ -57,48 +101,147 @@ impl Kind {
 /// One candidate model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Candidate {
-    /// `strategy/prior`, `/p<K>` appended for parent sets of up to `K > 1` (`random` and
-    /// `expert` alone: their choices do not depend on the prior or the belief).
+    /// A readable unique name: `strategy/prior`, then `/p<K>` for parent sets of up to `K > 1`,
+    /// `/Beta(α,β)` for a Beta prior other than the default and `/study` for the study's belief
+    /// model; a script strategy is its file name with its parameters (`expectimax.rhai(depth=2)`).
+    /// `random` and `expert` alone: their choices do not depend on the prior or the belief.
     pub name: String,
-    /// The strategy's name.
+    /// The strategy as written: a native name or a script path.
     pub strategy: String,
-    /// The prior's name or script path.
+    /// The prior as written: a built-in name or a script path.
     pub prior: String,
     /// The policy.
     pub kind: Kind,
     /// The largest parent set of the belief (1 = the 1-to-1 model).
     pub parents: usize,
+    /// The Beta prior of the cells.
+    pub beta_prior: BetaPrior,
+    /// The belief model's preset name and the model.
+    pub model_name: String,
+    /// The belief model.
+    pub model: BeliefModel,
+    /// A script strategy's parameters.
+    pub params: Params,
+    /// A script strategy's path, resolved against the candidates file's folder.
+    pub script: Option<PathBuf>,
+    /// The prior's spec, script paths resolved against the candidates file's folder.
+    pub prior_spec: String,
+}
+
+/// `path` relative to `base` unless it is absolute or there is no base.
+fn resolved(base: Option<&Path>, path: &str) -> PathBuf {
+    match base {
+        Some(base) if Path::new(path).is_relative() => base.join(path),
+        _ => PathBuf::from(path),
+    }
 }
 
 impl Candidate {
-    /// The candidate `strategy × prior` with parent sets of up to `parents`; an unknown
-    /// strategy is refused with the known names.
+    /// The candidate `strategy × prior` with parent sets of up to `parents` and the default
+    /// belief settings.
     pub fn new(strategy: &str, prior: &str, parents: usize) -> Result<Candidate, FitError> {
-        let kind = Kind::named(strategy).ok_or_else(|| {
-            FitError::new(format!(
-                "strategy {strategy:?} cannot be fitted: use random, expert, minent, maxce, \
-                 maxce2 or maxce2_full (script strategies are not supported yet)"
-            ))
-        })?;
-        let mut name = match kind {
-            Kind::Random | Kind::Expert => strategy.to_string(),
-            Kind::Scored(_) => format!("{strategy}/{prior}"),
+        Candidate::with_settings(
+            strategy,
+            prior,
+            &Settings {
+                parents,
+                ..Settings::default()
+            },
+        )
+    }
+
+    /// The candidate `strategy × prior` under `settings`. An unknown strategy is refused with
+    /// the known names; a script strategy must be a score script (a `fn select` policy has no
+    /// scores to put in a softmax) and is loaded here, so that its errors (file, line, an
+    /// undeclared parameter) come before any fit.
+    pub fn with_settings(
+        strategy: &str,
+        prior: &str,
+        settings: &Settings,
+    ) -> Result<Candidate, FitError> {
+        let base = settings.base.as_deref();
+        let (kind, script, shown) = if is_script_path(strategy) {
+            let path = resolved(base, strategy);
+            let loaded = ScriptStrategy::load_with(&path, &settings.params, &ScriptLimits::default())
+                .map_err(|e| FitError::new(e.to_string()))?;
+            let kind = match loaded.decides() {
+                Decides::Score { untried_first } => Kind::Script { untried_first },
+                Decides::Select => {
+                    return Err(FitError::new(format!(
+                        "strategy {strategy:?} defines fn select(ctx), a whole policy without \
+                         scores: only score scripts (fn score(ctx, j)) can be fitted, by a \
+                         softmax of their scores"
+                    )))
+                }
+            };
+            let file = path
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_else(|| strategy.to_string());
+            (kind, Some(path), label(&file, &settings.params))
+        } else {
+            let kind = Kind::named(strategy).ok_or_else(|| {
+                FitError::new(format!(
+                    "strategy {strategy:?} cannot be fitted: use random, expert, minent, maxce, \
+                     maxce2, maxce2_full or the path of a score script (*.rhai)"
+                ))
+            })?;
+            if !settings.params.is_empty() {
+                return Err(FitError::new(format!(
+                    "strategy {strategy:?} is built in and takes no params; params are for \
+                     script strategies"
+                )));
+            }
+            (kind, None, strategy.to_string())
         };
-        if parents > 1 && matches!(kind, Kind::Scored(_)) {
-            name.push_str(&format!("/p{parents}"));
+        let model = BeliefModel::preset(&settings.model).map_err(|e| FitError::new(e.to_string()))?;
+        if settings.parents > 1 && model != BeliefModel::EXACT {
+            return Err(FitError::new(format!(
+                "model {:?} is the study's computation, defined for one locker or none per \
+                 joint; use parents = 1 with it",
+                settings.model
+            )));
         }
+        let beta_prior = settings.beta_prior.unwrap_or_default();
+        let mut name = if kind.reads_belief() {
+            format!("{shown}/{prior}")
+        } else {
+            shown
+        };
+        if kind.reads_belief() {
+            if settings.parents > 1 {
+                name.push_str(&format!("/p{}", settings.parents));
+            }
+            if beta_prior != BetaPrior::default() {
+                name.push_str(&format!("/Beta({},{})", beta_prior.alpha, beta_prior.beta));
+            }
+            if settings.model != "exact" {
+                name.push_str(&format!("/{}", settings.model.trim()));
+            }
+        }
+        let prior_spec = if is_script_path(prior) {
+            resolved(base, prior).display().to_string()
+        } else {
+            prior.to_string()
+        };
         Ok(Candidate {
             name,
             strategy: strategy.to_string(),
             prior: prior.to_string(),
             kind,
-            parents,
+            parents: settings.parents,
+            beta_prior,
+            model_name: settings.model.trim().to_string(),
+            model,
+            params: settings.params.clone(),
+            script,
+            prior_spec,
         })
     }
 
     /// The candidate's prior, resolved.
     pub fn load_prior(&self) -> Result<Box<dyn Prior + Send>, FitError> {
-        resolve::prior(&self.prior)
+        resolve::prior(&self.prior_spec)
             .map_err(|e| FitError::new(format!("candidate {}: {e}", self.name)))
     }
 }
@@ -107,44 +250,66 @@ impl Candidate {
 pub struct Decider {
     kind: Kind,
     lookahead: Option<Lookahead>,
+    script: Option<ScriptStrategy>,
     scores: Vec<f64>,
+    name: String,
 }
 
 impl Decider {
-    /// A decider for `kind`.
-    pub fn new(kind: Kind) -> Decider {
-        Decider {
-            kind,
-            lookahead: match kind {
+    /// A decider for `candidate`, for one trial (a script's `ctx.state` lasts a trial).
+    pub fn new(candidate: &Candidate) -> Result<Decider, FitError> {
+        let script = match &candidate.script {
+            Some(path) => Some(
+                ScriptStrategy::load_with(path, &candidate.params, &ScriptLimits::default())
+                    .map_err(|e| FitError::new(format!("candidate {}: {e}", candidate.name)))?,
+            ),
+            None => None,
+        };
+        Ok(Decider {
+            kind: candidate.kind,
+            lookahead: match candidate.kind {
                 Kind::Scored(rule) => Some(Lookahead::new(rule)),
                 _ => None,
             },
+            script,
             scores: Vec::new(),
-        }
+            name: candidate.name.clone(),
+        })
     }
 
     /// The candidate's policy at `ctx` (before `β`, `ε`): docs/fitting.md, "untried joints and
     /// ties". A belief strategy under the untried-first rule chooses uniformly among the untried
     /// joints while there are any, as the native strategy does; afterwards it is a softmax of
-    /// its scores, in which tied scores get equal probability.
-    pub fn decide(&mut self, ctx: &DecisionContext) -> Policy {
+    /// its scores, in which tied scores get equal probability. A script's error (a score that
+    /// is not a finite number, a limit) names the candidate and the step.
+    pub fn decide(&mut self, ctx: &DecisionContext) -> Result<Policy, FitError> {
         let n = ctx.n_joints();
-        match self.kind {
-            Kind::Random => Policy::Set((0..n).collect()),
-            Kind::Expert => Policy::Set(Expert::choices(ctx)),
-            Kind::Scored(_) => {
-                if ctx.belief.model().untried == Untried::First {
-                    let untried = untried(ctx.belief);
-                    if !untried.is_empty() {
-                        return Policy::Set(untried);
-                    }
-                }
-                let lookahead = self.lookahead.as_mut().expect("scored kinds have one");
-                self.scores.clear();
-                lookahead.score_all(ctx.belief, &ctx.config, &mut self.scores);
-                Policy::Scores(self.scores.clone())
+        let untried_first = match self.kind {
+            Kind::Random => return Ok(Policy::Set((0..n).collect())),
+            Kind::Expert => return Ok(Policy::Set(Expert::choices(ctx))),
+            Kind::Scored(_) => ctx.belief.model().untried == Untried::First,
+            Kind::Script { untried_first } => untried_first,
+        };
+        if untried_first {
+            let untried = untried(ctx.belief);
+            if !untried.is_empty() {
+                return Ok(Policy::Set(untried));
             }
         }
+        self.scores.clear();
+        if let Some(lookahead) = self.lookahead.as_mut() {
+            lookahead.score_all(ctx.belief, &ctx.config, &mut self.scores);
+        } else if let Some(script) = self.script.as_mut() {
+            // Score scripts rarely draw; one that does draws from a generator fixed per step,
+            // so that a likelihood is a function of the data.
+            let mut rng = rng_from_seed(ctx.step as u64);
+            script
+                .score_all(ctx, &mut rng, &mut self.scores)
+                .map_err(|e| {
+                    FitError::new(format!("candidate {} at step {}: {e}", self.name, ctx.step))
+                })?;
+        }
+        Ok(Policy::Scores(self.scores.clone()))
     }
 }
 
@@ -157,7 +322,7 @@ pub fn initial_belief(
     let n = description.n_joints();
     let ctx = PriorContext::new(description.clone()).with_parents(candidate.parents);
     let space = Arc::new(HypothesisSpace::with_parents(n, candidate.parents));
-    Belief::new(space, BetaPrior::default(), prior, &ctx)
+    Belief::new_with_model(space, candidate.beta_prior, prior, &ctx, candidate.model)
         .map_err(|e| FitError::new(format!("candidate {}: {e}", candidate.name)))
 }
 
@@ -172,7 +337,7 @@ pub fn choices(
     let description = layout.box_description();
     let n = description.n_joints();
     let mut belief = initial_belief(candidate, &description, prior)?;
-    let mut decider = Decider::new(candidate.kind);
+    let mut decider = Decider::new(candidate)?;
     let mut history: Vec<Step> = Vec::with_capacity(trial.steps.len());
     let mut out = Vec::with_capacity(trial.steps.len());
     for (t, step) in trial.steps.iter().enumerate() {
@@ -183,18 +348,22 @@ pub fn choices(
             history: &history,
             description: &description,
         };
-        let policy = decider.decide(&ctx);
+        let policy = decider.decide(&ctx)?;
         out.push(Choice {
             n,
             chosen: step.joint,
             policy,
         });
-        belief.observe(step.joint, &step.config_before, !step.moved);
         let after = if step.moved {
             step.config_before.flipped(step.joint)
         } else {
             step.config_before.clone()
         };
+        let stored = match candidate.model.history_config {
+            HistoryConfig::Before => &step.config_before,
+            HistoryConfig::After => &after,
+        };
+        belief.observe(step.joint, stored, !step.moved);
         history.push(Step {
             joint: step.joint,
             config_before: step.config_before.clone(),

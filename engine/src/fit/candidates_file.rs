@@ -1,12 +1,38 @@
 //! The candidates TOML of `lockbox fit --candidates FILE` (docs/fitting.md): `[[candidates]]`
-//! tables, each a strategy list × a prior list (crossed) with a parent-set size. Unknown keys
-//! and unknown strategies are errors naming the file and table.
+//! tables, each a grid — its strategies × priors × parent-set sizes × script parameters × Beta
+//! priors × belief models, crossed — whose every point is a candidate with its own name. Unknown
+//! keys and unknown strategies are errors naming the file and table; script paths are relative
+//! to the file.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use serde::Deserialize;
 
-use super::{Candidate, FitError, Kind};
+use super::candidate::Settings;
+use super::{Candidate, FitError};
+use crate::belief::BetaPrior;
+use crate::script::{ParamValue, Params};
+
+/// A value or a list of values (a grid axis).
+#[derive(Clone, Deserialize)]
+#[serde(untagged)]
+pub enum OneOrMany<T> {
+    /// One value.
+    One(T),
+    /// A grid axis.
+    Many(Vec<T>),
+}
+
+impl<T: Clone> OneOrMany<T> {
+    /// The values, in order.
+    pub fn values(&self) -> Vec<T> {
+        match self {
+            OneOrMany::One(v) => vec![v.clone()],
+            OneOrMany::Many(v) => v.clone(),
+        }
+    }
+}
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -14,60 +40,156 @@ struct File {
     candidates: Vec<Entry>,
 }
 
-#[derive(Deserialize)]
+/// One `[[candidates]]` table (also the `[[generators]]` of a recovery file).
+#[derive(Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Entry {
+pub struct Entry {
     strategies: Vec<String>,
     #[serde(default = "uniform")]
     priors: Vec<String>,
     #[serde(default = "one")]
-    parents: usize,
+    parents: OneOrMany<usize>,
+    #[serde(default)]
+    params: BTreeMap<String, OneOrMany<ParamValue>>,
+    #[serde(default)]
+    alpha: Option<OneOrMany<f64>>,
+    #[serde(default)]
+    beta: Option<OneOrMany<f64>>,
+    #[serde(default = "exact")]
+    model: OneOrMany<String>,
 }
 
 fn uniform() -> Vec<String> {
     vec!["uniform".into()]
 }
 
-fn one() -> usize {
-    1
+fn one() -> OneOrMany<usize> {
+    OneOrMany::One(1)
 }
 
-/// Parses the candidates `text` (named `source` in messages): every strategy × prior of every
-/// table, `random` and `expert` once whatever the priors (their choices do not depend on them), duplicates
-/// refused.
-pub fn parse(text: &str, source: &str) -> Result<Vec<Candidate>, FitError> {
-    let file: File = toml::from_str(text).map_err(|e| FitError::new(format!("{source}: {e}")))?;
-    let mut out: Vec<Candidate> = Vec::new();
-    for (i, entry) in file.candidates.iter().enumerate() {
-        if entry.strategies.is_empty() || entry.priors.is_empty() {
-            return Err(FitError::new(format!(
-                "{source}: candidates[{i}]: strategies and priors must not be empty"
-            )));
+fn exact() -> OneOrMany<String> {
+    OneOrMany::One("exact".into())
+}
+
+/// Every crossing of the parameter axes, in name order (one empty map without parameters).
+fn param_grid(axes: &BTreeMap<String, OneOrMany<ParamValue>>) -> Vec<Params> {
+    let mut grid = vec![Params::new()];
+    for (name, values) in axes {
+        let mut next = Vec::new();
+        for point in &grid {
+            for v in values.values() {
+                let mut p = point.clone();
+                p.insert(name.clone(), v);
+                next.push(p);
+            }
         }
+        grid = next;
+    }
+    grid
+}
+
+/// The Beta priors of a table: `alpha` × `beta` crossed, `beta` defaulting to `alpha` (a
+/// symmetric prior) and both to the default α = β = 0.1.
+fn beta_priors(entry: &Entry) -> Result<Vec<Option<BetaPrior>>, String> {
+    let alphas = entry.alpha.as_ref().map(OneOrMany::values);
+    let betas = entry.beta.as_ref().map(OneOrMany::values);
+    let pairs: Vec<(f64, f64)> = match (alphas, betas) {
+        (None, None) => return Ok(vec![None]),
+        (Some(a), None) => a.iter().map(|&a| (a, a)).collect(),
+        (None, Some(b)) => b.iter().map(|&b| (0.1, b)).collect(),
+        (Some(a), Some(b)) => a
+            .iter()
+            .flat_map(|&a| b.iter().map(move |&b| (a, b)))
+            .collect(),
+    };
+    pairs
+        .into_iter()
+        .map(|(alpha, beta)| {
+            if alpha.is_finite() && alpha > 0.0 && beta.is_finite() && beta > 0.0 {
+                Ok(Some(BetaPrior { alpha, beta }))
+            } else {
+                Err(format!(
+                    "alpha and beta (the Beta prior of the cells) must be positive numbers, not \
+                     {alpha} and {beta}"
+                ))
+            }
+        })
+        .collect()
+}
+
+/// The candidates of `entries` (each table's grid, in order; `source` names the file and
+/// `what` the tables in messages, e.g. `candidates`), `random` and `expert` once whatever the
+/// priors and belief settings (their choices do not depend on them), duplicates refused.
+pub fn expand(
+    entries: &[Entry],
+    source: &str,
+    what: &str,
+    base: Option<&Path>,
+) -> Result<Vec<Candidate>, FitError> {
+    let mut out: Vec<Candidate> = Vec::new();
+    for (i, entry) in entries.iter().enumerate() {
+        let at = |e: &dyn std::fmt::Display| FitError::new(format!("{source}: {what}[{i}]: {e}"));
+        let parents = entry.parents.values();
+        let models = entry.model.values();
+        if entry.strategies.is_empty()
+            || entry.priors.is_empty()
+            || parents.is_empty()
+            || models.is_empty()
+        {
+            return Err(at(&"strategies, priors, parents and model must not be empty"));
+        }
+        if let Some((name, _)) = entry.params.iter().find(|(_, v)| v.values().is_empty()) {
+            return Err(at(&format!("params.{name} must not be empty")));
+        }
+        let params = param_grid(&entry.params);
+        let betas = beta_priors(entry).map_err(|e| at(&e))?;
         for s in &entry.strategies {
             for p in &entry.priors {
-                let c = Candidate::new(s, p, entry.parents)
-                    .map_err(|e| FitError::new(format!("{source}: candidates[{i}]: {e}")))?;
-                c.load_prior()
-                    .map_err(|e| FitError::new(format!("{source}: candidates[{i}]: {e}")))?;
-                let same = out.iter().any(|o| o.name == c.name);
-                if same && matches!(c.kind, Kind::Random | Kind::Expert) {
-                    continue;
+                for &k in &parents {
+                    for point in &params {
+                        for &beta_prior in &betas {
+                            for model in &models {
+                                let settings = Settings {
+                                    parents: k,
+                                    beta_prior,
+                                    model: model.clone(),
+                                    params: point.clone(),
+                                    base: base.map(Path::to_path_buf),
+                                };
+                                let c = Candidate::with_settings(s, p, &settings)
+                                    .map_err(|e| at(&e))?;
+                                c.load_prior().map_err(|e| at(&e))?;
+                                let same = out.iter().any(|o| o.name == c.name);
+                                if same && !c.kind.reads_belief() {
+                                    continue;
+                                }
+                                if same {
+                                    return Err(at(&format!("{} is listed twice", c.name)));
+                                }
+                                out.push(c);
+                            }
+                        }
+                    }
                 }
-                if same {
-                    return Err(FitError::new(format!(
-                        "{source}: candidates[{i}]: {} is listed twice",
-                        c.name
-                    )));
-                }
-                out.push(c);
             }
         }
     }
     if out.is_empty() {
-        return Err(FitError::new(format!("{source}: no candidates")));
+        return Err(FitError::new(format!("{source}: no {what}")));
     }
     Ok(out)
+}
+
+/// Parses the candidates `text` (named `source` in messages; script paths relative to `base`).
+pub fn parse_in(text: &str, source: &str, base: Option<&Path>) -> Result<Vec<Candidate>, FitError> {
+    let file: File = toml::from_str(text).map_err(|e| FitError::new(format!("{source}: {e}")))?;
+    expand(&file.candidates, source, "candidates", base)
+}
+
+/// Parses the candidates `text` (named `source` in messages; script paths relative to the
+/// current directory).
+pub fn parse(text: &str, source: &str) -> Result<Vec<Candidate>, FitError> {
+    parse_in(text, source, None)
 }
 
 /// Reads the candidates file at `path`.
@@ -75,5 +197,5 @@ pub fn load(path: &Path) -> Result<Vec<Candidate>, FitError> {
     let source = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| FitError::new(format!("{source}: cannot read: {e}")))?;
-    parse(&text, &source)
+    parse_in(&text, &source, path.parent())
 }

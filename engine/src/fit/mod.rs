@@ -12,6 +12,8 @@ pub mod candidate;
 pub mod candidates_file;
 pub mod likelihood;
 pub mod optimize;
+pub mod output;
+pub mod recover;
 pub mod simulate;
 
 use std::fmt;
@@ -84,6 +86,12 @@ impl ParamFit {
     }
 }
 
+/// The number of threads fits and recoveries run on (rayon's pool; `RAYON_NUM_THREADS` sets
+/// it), as manifests record it.
+pub fn threads() -> usize {
+    rayon::current_num_threads()
+}
+
 /// The starts of the search: `ln β ∈ {−2, 0, 2}` × `logit ε ∈ {−3, 0}`.
 const STARTS_LN_BETA: [f64; 3] = [-2.0, 0.0, 2.0];
 const STARTS_LOGIT_EPS: [f64; 2] = [-3.0, 0.0];
@@ -122,7 +130,7 @@ pub fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
                 ..base
             }
         }
-        Kind::Scored(_) => {
+        Kind::Scored(_) | Kind::Script { .. } => {
             let f = |x: &[f64]| log_likelihood(choices, x[0].exp(), x[1]);
             let mut starts = Vec::new();
             for &u in &STARTS_LN_BETA {
@@ -201,38 +209,75 @@ pub fn fit_data(
     data: &RecordedData,
     per_subject: bool,
 ) -> Result<Vec<FitRow>, FitError> {
+    Ok(fit_all(candidates, layout, data, per_subject)?.rows)
+}
+
+/// A fit's rows with what every candidate said about every recorded choice (per candidate,
+/// per trial of the data, per step), for the per-choice probabilities of `choices.csv`.
+pub struct Fitted {
+    /// The rows, pooled first, then each subject's block in order of first appearance.
+    pub rows: Vec<FitRow>,
+    /// `choices[c][t][s]`: candidate `c` on trial `t`'s step `s`.
+    pub choices: Vec<Vec<Vec<Choice>>>,
+}
+
+/// [`fit_data`] keeping every candidate's choices. Scopes are fitted in parallel; every fit is
+/// deterministic, so the rows do not depend on the number of threads.
+pub fn fit_all(
+    candidates: &[Candidate],
+    layout: &Layout,
+    data: &RecordedData,
+    per_subject: bool,
+) -> Result<Fitted, FitError> {
+    use rayon::prelude::*;
     let choices = all_choices(candidates, layout, data)?;
     let mut scopes: Vec<(&'static str, String)> = vec![("pooled", String::new())];
     if per_subject {
         scopes.extend(data.subjects().into_iter().map(|s| ("subject", s)));
     }
-    let mut rows = Vec::new();
-    for (scope, subject) in scopes {
-        let mut block: Vec<FitRow> = candidates
-            .iter()
-            .zip(&choices)
-            .map(|(c, per_trial)| {
-                let picked: Vec<Choice> = per_trial
-                    .iter()
-                    .zip(&data.trials)
-                    .filter(|(_, t)| scope == "pooled" || t.subject == subject)
-                    .flat_map(|(ch, _)| ch.iter().cloned())
-                    .collect();
-                FitRow {
-                    scope,
-                    subject: subject.clone(),
-                    candidate: c.clone(),
-                    fit: fit_choices(c.kind, &picked),
-                    akaike_weight: 0.0,
-                    schwarz_weight: 0.0,
-                    rank: 0,
-                }
-            })
-            .collect();
-        rank(&mut block);
-        rows.extend(block);
-    }
-    Ok(rows)
+    let blocks: Vec<Vec<FitRow>> = scopes
+        .into_par_iter()
+        .map(|(scope, subject)| {
+            let mut block: Vec<FitRow> = candidates
+                .iter()
+                .zip(&choices)
+                .map(|(c, per_trial)| {
+                    let picked: Vec<Choice> = per_trial
+                        .iter()
+                        .zip(&data.trials)
+                        .filter(|(_, t)| scope == "pooled" || t.subject == subject)
+                        .flat_map(|(ch, _)| ch.iter().cloned())
+                        .collect();
+                    FitRow {
+                        scope,
+                        subject: subject.clone(),
+                        candidate: c.clone(),
+                        fit: fit_choices(c.kind, &picked),
+                        akaike_weight: 0.0,
+                        schwarz_weight: 0.0,
+                        rank: 0,
+                    }
+                })
+                .collect();
+            rank(&mut block);
+            block
+        })
+        .collect();
+    Ok(Fitted {
+        rows: blocks.into_iter().flatten().collect(),
+        choices,
+    })
+}
+
+/// `(β, logit ε)` at which `fit` evaluates its candidate's choices: the fitted values, and for
+/// parameters the candidate does not have, values its likelihood does not depend on.
+pub fn fitted_point(fit: &ParamFit) -> (f64, f64) {
+    let beta = fit.beta.unwrap_or(1.0);
+    let logit = fit
+        .epsilon
+        .map(|e| (e / (1.0 - e)).ln())
+        .unwrap_or(0.0);
+    (beta, logit)
 }
 
 /// Weights and AIC ranks within one scope.
@@ -251,48 +296,99 @@ fn rank(block: &mut [FitRow]) {
     }
 }
 
-/// The tidy CSV of `rows` (docs/fitting.md, "Output").
+/// The columns of `fits.csv` (docs/fitting.md, "Output"): the tidy columns, then `best`
+/// (1 on each scope's rank-1 row), `params` (a script strategy's parameters, `name=value`
+/// joined by `;`), the cells' Beta prior `prior_alpha`, `prior_beta` and the belief `model`.
+pub const FITS_COLUMNS: &[&str] = &[
+    "scope",
+    "subject",
+    "candidate",
+    "strategy",
+    "prior",
+    "parents",
+    "k",
+    "n",
+    "log_likelihood",
+    "aic",
+    "bic",
+    "lr_random",
+    "log_likelihood_random",
+    "beta",
+    "se_beta",
+    "ln_beta",
+    "se_ln_beta",
+    "epsilon",
+    "se_epsilon",
+    "akaike_weight",
+    "schwarz_weight",
+    "rank",
+    "degenerate",
+    "best",
+    "params",
+    "prior_alpha",
+    "prior_beta",
+    "model",
+];
+
+/// A CSV writer into memory with the given header.
+pub(crate) fn csv_with(header: &[&str]) -> csv::Writer<Vec<u8>> {
+    let mut out = csv::Writer::from_writer(Vec::new());
+    out.write_record(header).expect("writing to memory");
+    out
+}
+
+/// The text a [`csv_with`] writer holds.
+pub(crate) fn csv_text(out: csv::Writer<Vec<u8>>) -> String {
+    let bytes = out.into_inner().expect("writing to memory");
+    String::from_utf8(bytes).expect("every field is text")
+}
+
+/// An optional number as a CSV field: empty when absent.
+pub(crate) fn opt(x: Option<f64>) -> String {
+    x.map(|v| format!("{v}")).unwrap_or_default()
+}
+
+/// The tidy CSV of `rows` (`fits.csv`, [`FITS_COLUMNS`]); fields with commas are quoted.
 pub fn to_csv(rows: &[FitRow]) -> String {
-    let opt = |x: Option<f64>| x.map(|v| format!("{v}")).unwrap_or_default();
-    let mut out = String::from(
-        "scope,subject,candidate,strategy,prior,parents,k,n,log_likelihood,aic,bic,\
-         lr_random,log_likelihood_random,beta,se_beta,ln_beta,se_ln_beta,epsilon,se_epsilon,\
-         akaike_weight,schwarz_weight,rank,degenerate\n",
-    );
+    let mut out = csv_with(FITS_COLUMNS);
     for r in rows {
         let f = &r.fit;
-        out.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-            r.scope,
-            r.subject,
-            r.candidate.name,
-            r.candidate.strategy,
-            if r.candidate.kind == Kind::Random {
-                ""
-            } else {
-                &r.candidate.prior
-            },
-            r.candidate.parents,
-            f.k,
-            f.n,
-            f.log_likelihood,
-            f.aic(),
-            f.bic(),
-            f.lr_random(),
-            f.log_likelihood_random,
+        let c = &r.candidate;
+        let belief = c.kind.reads_belief();
+        let params: Vec<String> = c.params.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        let fields = [
+            r.scope.to_string(),
+            r.subject.clone(),
+            c.name.clone(),
+            c.strategy.clone(),
+            if belief { c.prior.clone() } else { String::new() },
+            c.parents.to_string(),
+            f.k.to_string(),
+            f.n.to_string(),
+            f.log_likelihood.to_string(),
+            f.aic().to_string(),
+            f.bic().to_string(),
+            f.lr_random().to_string(),
+            f.log_likelihood_random.to_string(),
             opt(f.beta),
             opt(f.se_beta),
             opt(f.ln_beta.map(|(u, _)| u)),
             opt(f.ln_beta.and_then(|(_, s)| s)),
             opt(f.epsilon),
             opt(f.se_epsilon),
-            r.akaike_weight,
-            r.schwarz_weight,
-            r.rank,
+            r.akaike_weight.to_string(),
+            r.schwarz_weight.to_string(),
+            r.rank.to_string(),
             f.degenerate.clone().unwrap_or_default().replace(',', ";"),
-        ));
+            u8::from(r.rank == 1).to_string(),
+            params.join(";"),
+            if belief { c.beta_prior.alpha.to_string() } else { String::new() },
+            if belief { c.beta_prior.beta.to_string() } else { String::new() },
+            if belief { c.model_name.clone() } else { String::new() },
+        ];
+        out.write_record(&fields).expect("writing to memory");
     }
-    out
+    csv_text(out)
 }
 
 #[cfg(test)]

@@ -4,9 +4,8 @@
 
 use rand::Rng;
 
-use crate::belief::BetaPrior;
 use crate::config::Config;
-use crate::experiment::{run_trial, TrialSeeds, TrialSetup};
+use crate::experiment::{run_trial_with_model, TrialSeeds, TrialSetup};
 use crate::layout::Layout;
 use crate::recorded::{RecordedData, RecordedTrial};
 use crate::rng::{rng_from_seed, TrialRng};
@@ -37,7 +36,10 @@ impl Strategy for Sampled {
         _scores: &mut Vec<f64>,
     ) -> Result<usize, StrategyError> {
         let n = ctx.n_joints();
-        let policy = self.decider.decide(ctx);
+        let policy = self
+            .decider
+            .decide(ctx)
+            .map_err(|e| StrategyError::Script(e.to_string()))?;
         let (ln_eps, ln_one_minus) = (-softplus(-self.logit_eps), -softplus(self.logit_eps));
         let p: Vec<f64> = (0..n)
             .map(|j| {
@@ -89,7 +91,7 @@ pub fn simulate(
             let setup = TrialSetup {
                 goals: layout.goals(),
                 steps,
-                beta: BetaPrior::default(),
+                beta: candidate.beta_prior,
                 seeds: TrialSeeds {
                     sim: trial_seed,
                     strategy: trial_seed ^ 0x5eed,
@@ -99,12 +101,19 @@ pub fn simulate(
             };
             let mut robot = SimRobot::new(layout, rng_from_seed(trial_seed));
             let mut strategy = Sampled {
-                decider: Decider::new(candidate.kind),
+                decider: Decider::new(candidate)?,
                 beta,
                 logit_eps: (epsilon / (1.0 - epsilon)).ln(),
                 configs: Vec::new(),
             };
-            let record = run_trial(&setup, &mut robot, None, prior.as_mut(), &mut strategy)
+            let record = run_trial_with_model(
+                &setup,
+                &candidate.model,
+                &mut robot,
+                None,
+                prior.as_mut(),
+                &mut strategy,
+            )
                 .map_err(|e| FitError::new(format!("simulating {}: {e}", candidate.name)))?;
             let mut choices = Vec::with_capacity(steps);
             for row in &record.rows[1..] {

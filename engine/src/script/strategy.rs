@@ -281,8 +281,38 @@ impl ScriptStrategy {
             }
         }
         let start = scores.len();
+        self.append_scores(ctx, rng, scores)?;
+        Ok(choose_max(&scores[start..], rng))
+    }
+
+    /// Every joint's `fn score(ctx, j)` at `ctx`, appended to `scores`, without choosing and
+    /// without the untried-first rule: the scores a fit puts in a softmax (`fit`), exactly those
+    /// a decision maximises. Refused for a `fn select` script, which has no scores.
+    pub fn score_all(
+        &mut self,
+        ctx: &DecisionContext,
+        rng: &mut TrialRng,
+        scores: &mut Vec<f64>,
+    ) -> Result<(), StrategyError> {
+        if self.decides == Decides::Select {
+            return Err(StrategyError::Script(format!(
+                "{} defines fn select(ctx), not fn score(ctx, j): it has no scores",
+                self.script.shown
+            )));
+        }
+        let _moment = MomentGuard::set(Moment::Step(ctx.step));
+        self.append_scores(ctx, rng, scores)
+    }
+
+    /// Every joint's score, by the kernel if there is one, else the interpreter.
+    fn append_scores(
+        &mut self,
+        ctx: &DecisionContext,
+        rng: &mut TrialRng,
+        scores: &mut Vec<f64>,
+    ) -> Result<(), StrategyError> {
         if self.kernel_scores(ctx, scores)? {
-            return Ok(choose_max(&scores[start..], rng));
+            return Ok(());
         }
         let script_ctx = self.context(ctx);
         let values = self.with_rng(rng, |s| s.call(&script_ctx, SCORE_ALL))?;
@@ -301,7 +331,7 @@ impl ScriptStrategy {
             )));
         }
         scores.extend_from_slice(&values);
-        Ok(choose_max(&values, rng))
+        Ok(())
     }
 
     /// Every joint's score by the kernel, appended to `scores`, if the script has one, the

@@ -1,0 +1,367 @@
+//! Model recovery (`lockbox fit --recover FILE`, docs/fitting.md): synthetic subjects simulated
+//! from each generating candidate at known `β`, `ε` ([`super::simulate`], the fit's own model),
+//! each fitted alone against every candidate; which candidate wins (AIC rank 1) gives the
+//! confusion matrix, and the generator's own fit the parameter recovery.
+//!
+//! Every subject is simulated from its own seed, mixed from the file's seed and the subject's
+//! layout, generator, parameter point and index, and fitted on its own, so subjects run in
+//! parallel and the output is the same whatever the number of threads.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use serde::Deserialize;
+
+use super::candidates_file::{expand, Entry, OneOrMany};
+use super::simulate::simulate;
+use super::{csv_text, csv_with, fit_all, opt, Candidate, FitError, ParamFit};
+use crate::layout::Layout;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    layouts: Vec<String>,
+    generators: Vec<Entry>,
+    #[serde(default)]
+    candidates: Option<Vec<Entry>>,
+    beta: OneOrMany<f64>,
+    epsilon: OneOrMany<f64>,
+    subjects: usize,
+    steps: usize,
+    #[serde(default = "one")]
+    trials: usize,
+    seed: u64,
+}
+
+fn one() -> usize {
+    1
+}
+
+/// A recovery study, read from its TOML file.
+pub struct Recovery {
+    /// The file, as named in messages and the manifest.
+    pub source: String,
+    /// The layouts, with their paths as written.
+    pub layouts: Vec<(String, Layout)>,
+    /// The generating candidates.
+    pub generators: Vec<Candidate>,
+    /// The candidates fitted to every subject (by default the generators).
+    pub candidates: Vec<Candidate>,
+    /// The true `β` values (a grid axis, crossed with `epsilons`).
+    pub betas: Vec<f64>,
+    /// The true `ε` values.
+    pub epsilons: Vec<f64>,
+    /// Subjects per layout × generator × parameter point.
+    pub subjects: usize,
+    /// Actions per trial.
+    pub steps: usize,
+    /// Trials per subject.
+    pub trials: usize,
+    /// The seed every subject's seed is mixed from.
+    pub seed: u64,
+}
+
+impl Recovery {
+    /// Reads the recovery file at `path`; layouts and script paths are relative to it. Errors
+    /// name the file (and the table).
+    pub fn load(path: &Path) -> Result<Recovery, FitError> {
+        let source = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| FitError::new(format!("{source}: cannot read: {e}")))?;
+        Recovery::parse(&text, &source, path.parent())
+    }
+
+    /// Parses a recovery file's `text` (named `source`; relative paths from `base`).
+    pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<Recovery, FitError> {
+        let file: File =
+            toml::from_str(text).map_err(|e| FitError::new(format!("{source}: {e}")))?;
+        let at = |e: String| FitError::new(format!("{source}: {e}"));
+        if file.layouts.is_empty() {
+            return Err(at("layouts must name at least one layout".into()));
+        }
+        if file.subjects == 0 || file.steps == 0 || file.trials == 0 {
+            return Err(at("subjects, steps and trials must be at least 1".into()));
+        }
+        let betas = file.beta.values();
+        let epsilons = file.epsilon.values();
+        if let Some(b) = betas.iter().find(|b| !(b.is_finite() && **b >= 0.0)) {
+            return Err(at(format!("beta = {b}: every true β must be a number ≥ 0")));
+        }
+        if let Some(e) = epsilons.iter().find(|e| !(**e > 0.0 && **e < 1.0)) {
+            return Err(at(format!("epsilon = {e}: every true ε must be in (0, 1)")));
+        }
+        if betas.is_empty() || epsilons.is_empty() {
+            return Err(at("beta and epsilon must not be empty".into()));
+        }
+        let mut layouts = Vec::new();
+        for written in &file.layouts {
+            let path: PathBuf = match base {
+                Some(b) if Path::new(written).is_relative() => b.join(written),
+                _ => PathBuf::from(written),
+            };
+            let layout = Layout::load(&path).map_err(|e| at(format!("layouts: {e}")))?;
+            layouts.push((written.clone(), layout));
+        }
+        let generators = expand(&file.generators, source, "generators", base)?;
+        let candidates = match &file.candidates {
+            Some(entries) => expand(entries, source, "candidates", base)?,
+            None => generators.clone(),
+        };
+        Ok(Recovery {
+            source: source.to_string(),
+            layouts,
+            generators,
+            candidates,
+            betas,
+            epsilons,
+            subjects: file.subjects,
+            steps: file.steps,
+            trials: file.trials,
+            seed: file.seed,
+        })
+    }
+
+    /// A generator's true parameter points `(β, ε)`: only the parameters it has (random none,
+    /// expert ε, the scored candidates β × ε).
+    pub fn points(&self, generator: &Candidate) -> Vec<(Option<f64>, Option<f64>)> {
+        match generator.kind.n_params() {
+            0 => vec![(None, None)],
+            1 => self.epsilons.iter().map(|&e| (None, Some(e))).collect(),
+            _ => self
+                .betas
+                .iter()
+                .flat_map(|&b| self.epsilons.iter().map(move |&e| (Some(b), Some(e))))
+                .collect(),
+        }
+    }
+
+    /// How many subjects the study simulates and fits.
+    pub fn n_subjects(&self) -> usize {
+        self.layouts.len()
+            * self
+                .generators
+                .iter()
+                .map(|g| self.points(g).len() * self.subjects)
+                .sum::<usize>()
+    }
+}
+
+/// One synthetic subject's outcome.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SubjectOutcome {
+    /// The layout's name.
+    pub layout: String,
+    /// The generating candidate's name.
+    pub generator: String,
+    /// The subject's index within its layout × generator × point.
+    pub subject: usize,
+    /// The true `β` (`None` when the generator has none).
+    pub true_beta: Option<f64>,
+    /// The true `ε`.
+    pub true_epsilon: Option<f64>,
+    /// The candidate of AIC rank 1.
+    pub winner: String,
+    /// Its Akaike weight.
+    pub winner_akaike_weight: f64,
+    /// The generator's own fit on the subject (`None` if it is not among the candidates).
+    pub generator_fit: Option<ParamFit>,
+}
+
+/// A splitmix64 step: a well-mixed 64-bit value from `x`.
+fn mix(mut x: u64) -> u64 {
+    x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    x ^ (x >> 31)
+}
+
+/// The seed of one subject, from the study's seed and the subject's coordinates.
+pub fn subject_seed(seed: u64, coordinates: [usize; 4]) -> u64 {
+    coordinates
+        .iter()
+        .fold(mix(seed), |h, &c| mix(h ^ c as u64))
+}
+
+/// Runs the study: every subject simulated and fitted, in parallel, in a fixed order (layout,
+/// generator, point, subject). `progress(done, total)` is called as subjects finish, from any
+/// thread.
+pub fn run(
+    study: &Recovery,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<SubjectOutcome>, FitError> {
+    use rayon::prelude::*;
+    let mut tasks = Vec::new();
+    for (li, _) in study.layouts.iter().enumerate() {
+        for (gi, g) in study.generators.iter().enumerate() {
+            for (pi, point) in study.points(g).into_iter().enumerate() {
+                for s in 0..study.subjects {
+                    tasks.push((li, gi, pi, point, s));
+                }
+            }
+        }
+    }
+    let total = tasks.len();
+    let done = AtomicUsize::new(0);
+    tasks
+        .into_par_iter()
+        .map(|(li, gi, pi, (beta, epsilon), s)| {
+            let layout = &study.layouts[li].1;
+            let generator = &study.generators[gi];
+            let seed = subject_seed(study.seed, [li, gi, pi, s]);
+            let data = simulate(
+                generator,
+                layout,
+                beta.unwrap_or(0.0),
+                epsilon.unwrap_or(0.5),
+                1,
+                study.trials,
+                study.steps,
+                seed,
+            )?;
+            let fitted = fit_all(&study.candidates, layout, &data, false)?;
+            let best = fitted
+                .rows
+                .iter()
+                .find(|r| r.rank == 1)
+                .expect("a block has a rank 1");
+            let own = fitted
+                .rows
+                .iter()
+                .find(|r| r.candidate.name == generator.name)
+                .map(|r| r.fit.clone());
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress(n, total);
+            Ok(SubjectOutcome {
+                layout: layout.name().to_string(),
+                generator: generator.name.clone(),
+                subject: s,
+                true_beta: beta,
+                true_epsilon: epsilon,
+                winner: best.candidate.name.clone(),
+                winner_akaike_weight: best.akaike_weight,
+                generator_fit: own,
+            })
+        })
+        .collect()
+}
+
+/// The columns of `recovery.csv`.
+pub const RECOVERY_COLUMNS: &[&str] = &[
+    "layout",
+    "generator",
+    "subject",
+    "true_beta",
+    "true_epsilon",
+    "winner",
+    "winner_akaike_weight",
+    "fitted_beta",
+    "se_beta",
+    "fitted_epsilon",
+    "se_epsilon",
+    "degenerate",
+];
+
+/// The columns of `confusion.csv`.
+pub const CONFUSION_COLUMNS: &[&str] = &["layout", "generator", "assigned", "count", "fraction"];
+
+/// `recovery.csv`: one row per subject; `fitted_*` are the generator's own fit, empty where it
+/// has no such parameter.
+pub fn recovery_csv(outcomes: &[SubjectOutcome]) -> String {
+    let mut out = csv_with(RECOVERY_COLUMNS);
+    for o in outcomes {
+        let f = o.generator_fit.as_ref();
+        out.write_record([
+            o.layout.clone(),
+            o.generator.clone(),
+            o.subject.to_string(),
+            opt(o.true_beta),
+            opt(o.true_epsilon),
+            o.winner.clone(),
+            o.winner_akaike_weight.to_string(),
+            opt(f.and_then(|f| f.beta)),
+            opt(f.and_then(|f| f.se_beta)),
+            opt(f.and_then(|f| f.epsilon)),
+            opt(f.and_then(|f| f.se_epsilon)),
+            f.and_then(|f| f.degenerate.clone())
+                .unwrap_or_default()
+                .replace(',', ";"),
+        ])
+        .expect("writing to memory");
+    }
+    csv_text(out)
+}
+
+/// One cell of the confusion matrix.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cell {
+    /// The layout's name.
+    pub layout: String,
+    /// The generating candidate.
+    pub generator: String,
+    /// The candidate assigned (AIC rank 1).
+    pub assigned: String,
+    /// Subjects of `generator` on `layout` assigned to it.
+    pub count: usize,
+    /// `count` over the subjects of `generator` on `layout` (all its parameter points).
+    pub fraction: f64,
+}
+
+/// The confusion matrix: every layout × generator × candidate, zeros included.
+pub fn confusion(study: &Recovery, outcomes: &[SubjectOutcome]) -> Vec<Cell> {
+    let mut cells = Vec::new();
+    for (_, layout) in &study.layouts {
+        for g in &study.generators {
+            let mine: Vec<&SubjectOutcome> = outcomes
+                .iter()
+                .filter(|o| o.layout == layout.name() && o.generator == g.name)
+                .collect();
+            for c in &study.candidates {
+                let count = mine.iter().filter(|o| o.winner == c.name).count();
+                cells.push(Cell {
+                    layout: layout.name().to_string(),
+                    generator: g.name.clone(),
+                    assigned: c.name.clone(),
+                    count,
+                    fraction: if mine.is_empty() {
+                        0.0
+                    } else {
+                        count as f64 / mine.len() as f64
+                    },
+                });
+            }
+        }
+    }
+    cells
+}
+
+/// `confusion.csv`.
+pub fn confusion_csv(cells: &[Cell]) -> String {
+    let mut out = csv_with(CONFUSION_COLUMNS);
+    for c in cells {
+        out.write_record([
+            c.layout.clone(),
+            c.generator.clone(),
+            c.assigned.clone(),
+            c.count.to_string(),
+            c.fraction.to_string(),
+        ])
+        .expect("writing to memory");
+    }
+    csv_text(out)
+}
+
+/// Per layout: subjects assigned to their own generator, and all subjects.
+pub fn correct_per_layout(study: &Recovery, outcomes: &[SubjectOutcome]) -> Vec<(String, usize, usize)> {
+    study
+        .layouts
+        .iter()
+        .map(|(_, layout)| {
+            let mine: Vec<&SubjectOutcome> = outcomes
+                .iter()
+                .filter(|o| o.layout == layout.name())
+                .collect();
+            let right = mine.iter().filter(|o| o.winner == o.generator).count();
+            (layout.name().to_string(), right, mine.len())
+        })
+        .collect()
+}
