@@ -12,10 +12,10 @@ use lockbox::fit::output::{create_dir, write_file, write_fit_dir};
 use lockbox::fit::recover::{self, Recovery};
 use lockbox::fit::simulate::simulate;
 use lockbox::fit::{candidates_file, fit_all, to_csv, Candidate};
-use serde_json::json;
 use lockbox::layout::Layout;
 use lockbox::recorded::{RecordedData, RecordedTrial};
 use lockbox::recording::Recording;
+use serde_json::json;
 
 /// Fit candidate models (strategy × prior, β, ε) to recorded behaviour.
 #[derive(clap::Args)]
@@ -91,7 +91,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Some(path) if path.extension().is_some_and(|e| e == "csv") => {
             let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
             let dir = dir.unwrap_or(Path::new("."));
-            let name = path.file_name().expect("a path with an extension has a name");
+            let name = path
+                .file_name()
+                .expect("a path with an extension has a name");
             write_file(dir, &name.to_string_lossy(), &to_csv(rows))?;
         }
         Some(dir) => {
@@ -232,7 +234,11 @@ fn recover_to(args: &Args, file: &Path) -> anyhow::Result<ExitCode> {
             100.0 * *right as f64 / (*all).max(1) as f64
         );
     }
-    eprintln!("{} subjects in {seconds:.1} s; wrote {}", total, dir.display());
+    eprintln!(
+        "{} subjects in {seconds:.1} s; wrote {}",
+        total,
+        dir.display()
+    );
     Ok(ExitCode::SUCCESS)
 }
 

@@ -592,4 +592,74 @@ mod tests {
         )
         .starts_with("d.csv:3: time 1 is earlier"));
     }
+
+    #[test]
+    fn a_robot_recording_becomes_a_recorded_trial_step_by_step() {
+        use crate::recording::{Recorder, Recording, TrialInfo};
+        use crate::rng::rng_from_seed;
+        use crate::robot::Robot;
+        use crate::sim::SimRobot;
+
+        let layout = robot();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.jsonl");
+        let info = TrialInfo {
+            lockbox: "robot".into(),
+            family: "robot".into(),
+            layout: None,
+            prior: "uniform".into(),
+            prior_params: serde_json::Map::new(),
+            prior_label: "uniform".into(),
+            strategy: "random".into(),
+            role: lockbox_results::Role::Strategy,
+            goals: layout.goals().to_vec(),
+            steps: 6,
+            alpha: 0.1,
+            parents: 1,
+            sim_seed: 4,
+            seed: 5,
+            trial: 0,
+        };
+        let mut sim = SimRobot::new(&layout, rng_from_seed(4));
+        let mut live = Vec::new();
+        {
+            let mut recorder =
+                Recorder::create(&path, &mut sim, "in-process", "sim", &info).unwrap();
+            recorder.reset(Some(4)).unwrap();
+            // door1 opens (moved), slide2 then moves, door1 again, the lid (locked at first).
+            for joint in [0, 1, 0, 4, 2, 3] {
+                live.push(recorder.actuate(joint).unwrap());
+            }
+            recorder.finish(None).unwrap();
+        }
+        let recording = Recording::load(&path).unwrap();
+        let trial = RecordedTrial::from_recording(&recording, "robot-run", "1");
+        assert_eq!(
+            (trial.subject.as_str(), trial.trial.as_str()),
+            ("robot-run", "1")
+        );
+        assert_eq!(trial.steps.len(), 6, "every action had a perception");
+        assert_eq!(trial.start, live[0].config_before);
+        for (step, obs) in trial.steps.iter().zip(&live) {
+            assert_eq!(step.joint, obs.joint);
+            assert_eq!(step.moved, obs.perceived_locked == Some(false));
+            assert_eq!(step.config_before, obs.config_before);
+        }
+        // The robot box's door1 is free at the start: the first action moves it.
+        assert!(trial.steps[0].moved);
+        assert_eq!(trial.steps[1].config_before.to_bits(5), "10000");
+        // The converted trial passes the CSV reader's consistency checks unchanged.
+        let data = RecordedData {
+            source: "recording".into(),
+            trials: vec![trial.clone()],
+        };
+        let back = RecordedData::parse(&data.to_csv(&layout, None), "r.csv", &layout).unwrap();
+        let joints: Vec<(usize, bool)> = back.trials[0]
+            .steps
+            .iter()
+            .map(|s| (s.joint, s.moved))
+            .collect();
+        let expected: Vec<(usize, bool)> = trial.steps.iter().map(|s| (s.joint, s.moved)).collect();
+        assert_eq!(joints, expected);
+    }
 }

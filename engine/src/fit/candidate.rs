@@ -162,8 +162,9 @@ impl Candidate {
         let base = settings.base.as_deref();
         let (kind, script, shown) = if is_script_path(strategy) {
             let path = resolved(base, strategy);
-            let loaded = ScriptStrategy::load_with(&path, &settings.params, &ScriptLimits::default())
-                .map_err(|e| FitError::new(e.to_string()))?;
+            let loaded =
+                ScriptStrategy::load_with(&path, &settings.params, &ScriptLimits::default())
+                    .map_err(|e| FitError::new(e.to_string()))?;
             let kind = match loaded.decides() {
                 Decides::Score { untried_first } => Kind::Script { untried_first },
                 Decides::Select => {
@@ -194,7 +195,8 @@ impl Candidate {
             }
             (kind, None, strategy.to_string())
         };
-        let model = BeliefModel::preset(&settings.model).map_err(|e| FitError::new(e.to_string()))?;
+        let model =
+            BeliefModel::preset(&settings.model).map_err(|e| FitError::new(e.to_string()))?;
         if settings.parents > 1 && model != BeliefModel::EXACT {
             return Err(FitError::new(format!(
                 "model {:?} is the study's computation, defined for one locker or none per \

@@ -136,7 +136,9 @@ pub fn expand(
             || parents.is_empty()
             || models.is_empty()
         {
-            return Err(at(&"strategies, priors, parents and model must not be empty"));
+            return Err(at(
+                &"strategies, priors, parents and model must not be empty",
+            ));
         }
         if let Some((name, _)) = entry.params.iter().find(|(_, v)| v.values().is_empty()) {
             return Err(at(&format!("params.{name} must not be empty")));

@@ -273,10 +273,7 @@ pub fn fit_all(
 /// parameters the candidate does not have, values its likelihood does not depend on.
 pub fn fitted_point(fit: &ParamFit) -> (f64, f64) {
     let beta = fit.beta.unwrap_or(1.0);
-    let logit = fit
-        .epsilon
-        .map(|e| (e / (1.0 - e)).ln())
-        .unwrap_or(0.0);
+    let logit = fit.epsilon.map(|e| (e / (1.0 - e)).ln()).unwrap_or(0.0);
     (beta, logit)
 }
 
@@ -343,9 +340,15 @@ pub(crate) fn csv_text(out: csv::Writer<Vec<u8>>) -> String {
     String::from_utf8(bytes).expect("every field is text")
 }
 
+/// A number as a CSV field: shortest round-trip digits, with an exponent for very small or
+/// large values (an Akaike weight of 10⁻¹⁷⁰ is `1.15e-170`, not 170 zeros).
+pub(crate) fn num(x: f64) -> String {
+    format!("{x:?}")
+}
+
 /// An optional number as a CSV field: empty when absent.
 pub(crate) fn opt(x: Option<f64>) -> String {
-    x.map(|v| format!("{v}")).unwrap_or_default()
+    x.map(num).unwrap_or_default()
 }
 
 /// The tidy CSV of `rows` (`fits.csv`, [`FITS_COLUMNS`]); fields with commas are quoted.
@@ -361,30 +364,46 @@ pub fn to_csv(rows: &[FitRow]) -> String {
             r.subject.clone(),
             c.name.clone(),
             c.strategy.clone(),
-            if belief { c.prior.clone() } else { String::new() },
+            if belief {
+                c.prior.clone()
+            } else {
+                String::new()
+            },
             c.parents.to_string(),
             f.k.to_string(),
             f.n.to_string(),
-            f.log_likelihood.to_string(),
-            f.aic().to_string(),
-            f.bic().to_string(),
-            f.lr_random().to_string(),
-            f.log_likelihood_random.to_string(),
+            num(f.log_likelihood),
+            num(f.aic()),
+            num(f.bic()),
+            num(f.lr_random()),
+            num(f.log_likelihood_random),
             opt(f.beta),
             opt(f.se_beta),
             opt(f.ln_beta.map(|(u, _)| u)),
             opt(f.ln_beta.and_then(|(_, s)| s)),
             opt(f.epsilon),
             opt(f.se_epsilon),
-            r.akaike_weight.to_string(),
-            r.schwarz_weight.to_string(),
+            num(r.akaike_weight),
+            num(r.schwarz_weight),
             r.rank.to_string(),
             f.degenerate.clone().unwrap_or_default().replace(',', ";"),
             u8::from(r.rank == 1).to_string(),
             params.join(";"),
-            if belief { c.beta_prior.alpha.to_string() } else { String::new() },
-            if belief { c.beta_prior.beta.to_string() } else { String::new() },
-            if belief { c.model_name.clone() } else { String::new() },
+            if belief {
+                num(c.beta_prior.alpha)
+            } else {
+                String::new()
+            },
+            if belief {
+                num(c.beta_prior.beta)
+            } else {
+                String::new()
+            },
+            if belief {
+                c.model_name.clone()
+            } else {
+                String::new()
+            },
         ];
         out.write_record(&fields).expect("writing to memory");
     }

@@ -7,13 +7,20 @@
 use std::path::Path;
 
 use super::likelihood::{ln_prob, softplus};
-use super::{csv_text, csv_with, fitted_point, to_csv, Candidate, FitError, FitRow, Fitted};
+use super::{csv_text, csv_with, fitted_point, num, to_csv, Candidate, FitError, FitRow, Fitted};
 use crate::experiment::store::write_atomic;
 use crate::layout::Layout;
 use crate::recorded::RecordedData;
 
 /// The columns of `choices.csv`.
-pub const CHOICES_COLUMNS: &[&str] = &["subject", "trial", "step", "joint", "candidate", "probability"];
+pub const CHOICES_COLUMNS: &[&str] = &[
+    "subject",
+    "trial",
+    "step",
+    "joint",
+    "candidate",
+    "probability",
+];
 
 /// The columns of `subjects.csv`.
 pub const SUBJECTS_COLUMNS: &[&str] = &[
@@ -56,7 +63,7 @@ pub fn choices_csv(
                     &(s + 1).to_string(),
                     &joint,
                     &candidate.name,
-                    &p.to_string(),
+                    &num(p),
                 ])
                 .expect("writing to memory");
             }
@@ -83,14 +90,14 @@ pub fn subjects_csv(rows: &[FitRow]) -> String {
         let at = |rank: usize| block.iter().find(|r| r.rank == rank);
         let best = at(1).expect("every block has a rank 1");
         let (second, second_w) = match at(2) {
-            Some(r) => (r.candidate.name.clone(), r.akaike_weight.to_string()),
+            Some(r) => (r.candidate.name.clone(), num(r.akaike_weight)),
             None => (String::new(), String::new()),
         };
         out.write_record([
             subject,
             &best.fit.n.to_string(),
             &best.candidate.name,
-            &best.akaike_weight.to_string(),
+            &num(best.akaike_weight),
             &second,
             &second_w,
         ])
@@ -125,7 +132,11 @@ pub fn write_fit_dir(
 ) -> Result<(), FitError> {
     create_dir(dir)?;
     write_file(dir, "fits.csv", &to_csv(&fitted.rows))?;
-    write_file(dir, "choices.csv", &choices_csv(candidates, fitted, data, layout))?;
+    write_file(
+        dir,
+        "choices.csv",
+        &choices_csv(candidates, fitted, data, layout),
+    )?;
     if per_subject {
         write_file(dir, "subjects.csv", &subjects_csv(&fitted.rows))?;
     }

@@ -14,7 +14,7 @@ use serde::Deserialize;
 
 use super::candidates_file::{expand, Entry, OneOrMany};
 use super::simulate::simulate;
-use super::{csv_text, csv_with, fit_all, opt, Candidate, FitError, ParamFit};
+use super::{csv_text, csv_with, fit_all, num, opt, Candidate, FitError, ParamFit};
 use crate::layout::Layout;
 
 #[derive(Deserialize)]
@@ -277,7 +277,7 @@ pub fn recovery_csv(outcomes: &[SubjectOutcome]) -> String {
             opt(o.true_beta),
             opt(o.true_epsilon),
             o.winner.clone(),
-            o.winner_akaike_weight.to_string(),
+            num(o.winner_akaike_weight),
             opt(f.and_then(|f| f.beta)),
             opt(f.and_then(|f| f.se_beta)),
             opt(f.and_then(|f| f.epsilon)),
@@ -343,7 +343,7 @@ pub fn confusion_csv(cells: &[Cell]) -> String {
             c.generator.clone(),
             c.assigned.clone(),
             c.count.to_string(),
-            c.fraction.to_string(),
+            num(c.fraction),
         ])
         .expect("writing to memory");
     }
@@ -351,7 +351,10 @@ pub fn confusion_csv(cells: &[Cell]) -> String {
 }
 
 /// Per layout: subjects assigned to their own generator, and all subjects.
-pub fn correct_per_layout(study: &Recovery, outcomes: &[SubjectOutcome]) -> Vec<(String, usize, usize)> {
+pub fn correct_per_layout(
+    study: &Recovery,
+    outcomes: &[SubjectOutcome],
+) -> Vec<(String, usize, usize)> {
     study
         .layouts
         .iter()

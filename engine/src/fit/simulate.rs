@@ -114,7 +114,7 @@ pub fn simulate(
                 prior.as_mut(),
                 &mut strategy,
             )
-                .map_err(|e| FitError::new(format!("simulating {}: {e}", candidate.name)))?;
+            .map_err(|e| FitError::new(format!("simulating {}: {e}", candidate.name)))?;
             let mut choices = Vec::with_capacity(steps);
             for row in &record.rows[1..] {
                 let locked = row.observed.ok_or_else(|| {

@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use super::likelihood::log_likelihood;
 use super::*;
 use crate::fit::simulate::simulate;
 
@@ -97,4 +98,271 @@ fn candidates_files_cross_strategies_and_priors_and_refuse_mistakes() {
         .contains("c.toml: candidates[0]: strategy \"greedy\""));
     let e = candidates_file::parse("[[candidates]]\nstrategy = [\"maxce\"]\n", "c.toml");
     assert!(e.unwrap_err().0.starts_with("c.toml:"));
+}
+
+fn strategies_dir() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../strategies")
+}
+
+#[test]
+fn a_known_beta_is_within_one_standard_error_in_most_seeds() {
+    // On the scale it is fitted on, ln β̂ ± se(ln β) is an approximate 68 % interval: it should
+    // hold in about 14 of 20 seeds; "most" is more than half.
+    let layout = robot();
+    let maxce = Candidate::new("maxce", "uniform", 1).unwrap();
+    let beta: f64 = 4.0;
+    let within = (100..120)
+        .filter(|&seed| {
+            let data = simulate(&maxce, &layout, beta, 0.1, 10, 1, 30, seed).unwrap();
+            let rows = fit_data(std::slice::from_ref(&maxce), &layout, &data, false).unwrap();
+            let (u, se) = rows[0].fit.ln_beta.unwrap();
+            se.is_some_and(|se| (u - beta.ln()).abs() <= se)
+        })
+        .count();
+    eprintln!("ln β within 1 SE in {within} of 20 seeds");
+    assert!(within > 10, "ln β within 1 SE in only {within} of 20 seeds");
+}
+
+#[test]
+fn the_maxce_script_gives_the_native_maxce_likelihood() {
+    let layout = robot();
+    let native = Candidate::new("maxce", "adversarial", 1).unwrap();
+    let path = strategies_dir().join("maxce.rhai");
+    let script = Candidate::new(path.to_str().unwrap(), "adversarial", 1).unwrap();
+    assert_eq!(
+        script.kind,
+        Kind::Script {
+            untried_first: true
+        }
+    );
+    assert_eq!(script.name, "maxce.rhai/adversarial");
+    let data = simulate(&native, &layout, 4.0, 0.1, 4, 1, 30, 5).unwrap();
+    let both = [native, script];
+    let choices = all_choices(&both, &layout, &data).unwrap();
+    let ll = |c: usize, beta: f64, logit: f64| {
+        let flat: Vec<Choice> = choices[c].iter().flatten().cloned().collect();
+        log_likelihood(&flat, beta, logit)
+    };
+    for (beta, logit) in [(0.5, -2.0), (4.0, -2.2), (30.0, 1.0)] {
+        assert!((ll(0, beta, logit) - ll(1, beta, logit)).abs() < 1e-12);
+    }
+    let rows = fit_data(&both, &layout, &data, false).unwrap();
+    assert!((rows[0].fit.log_likelihood - rows[1].fit.log_likelihood).abs() < 1e-12);
+    assert_eq!(rows[0].fit.beta, rows[1].fit.beta);
+}
+
+#[test]
+fn constant_scores_fit_like_random_and_say_beta_is_not_identified() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("flat.rhai");
+    std::fs::write(
+        &path,
+        "fn untried_first() { false }\nfn score(ctx, j) { 1.5 }\n",
+    )
+    .unwrap();
+    let layout = robot();
+    let flat = Candidate::new(path.to_str().unwrap(), "uniform", 1).unwrap();
+    let random = Candidate::new("random", "uniform", 1).unwrap();
+    let maxce = Candidate::new("maxce", "uniform", 1).unwrap();
+    let data = simulate(&maxce, &layout, 4.0, 0.1, 3, 1, 30, 9).unwrap();
+    let rows = fit_data(&[random, flat], &layout, &data, false).unwrap();
+    let (r, f) = (&rows[0].fit, &rows[1].fit);
+    assert!((f.log_likelihood - r.log_likelihood).abs() < 1e-9);
+    assert!((r.log_likelihood + 90.0 * 5f64.ln()).abs() < 1e-9);
+    // The likelihood is flat in β and ε: no standard errors, and the fit says why.
+    assert!(f.degenerate.is_some() && f.se_beta.is_none());
+}
+
+#[test]
+fn select_scripts_and_bad_grids_are_refused_naming_file_and_table() {
+    let random = strategies_dir().join("random.rhai");
+    let text = format!(
+        "[[candidates]]\nstrategies = [{:?}]\n",
+        random.to_str().unwrap()
+    );
+    let e = candidates_file::parse(&text, "c.toml").unwrap_err().0;
+    assert!(
+        e.starts_with("c.toml: candidates[0]:") && e.contains("fn select"),
+        "{e}"
+    );
+    let e = candidates_file::parse(
+        "[[candidates]]\nstrategies = [\"maxce\"]\nparams = { k = [1, 2] }\n",
+        "c.toml",
+    )
+    .unwrap_err()
+    .0;
+    assert!(
+        e.starts_with("c.toml: candidates[0]:") && e.contains("takes no params"),
+        "{e}"
+    );
+    let e = candidates_file::parse(
+        "[[candidates]]\nstrategies = [\"maxce\"]\nalpha = [0.5, -1]\n",
+        "c.toml",
+    )
+    .unwrap_err()
+    .0;
+    assert!(
+        e.starts_with("c.toml: candidates[0]: alpha and beta"),
+        "{e}"
+    );
+    let e = candidates_file::parse(
+        "[[candidates]]\nstrategies = [\"maxce\"]\nmodel = \"studdy\"\n",
+        "c.toml",
+    )
+    .unwrap_err()
+    .0;
+    assert!(
+        e.starts_with("c.toml: candidates[0]: unknown belief model"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_grid_crosses_script_parameters_and_belief_settings_with_readable_names() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("scaled.rhai"),
+        "fn params() { #{ k: 1 } }\nfn score(ctx, j) { ctx.params.k * ctx.belief.expected_kl(j) }\n",
+    )
+    .unwrap();
+    let text = "[[candidates]]\nstrategies = [\"scaled.rhai\"]\nparams = { k = [1, 2] }\n\
+                [[candidates]]\nstrategies = [\"random\", \"maxce\"]\nalpha = [0.1, 0.5]\n\
+                model = [\"exact\", \"study\"]\n";
+    let c = candidates_file::parse_in(text, "c.toml", Some(dir.path())).unwrap();
+    let names: Vec<&str> = c.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "scaled.rhai(k=1)/uniform",
+            "scaled.rhai(k=2)/uniform",
+            "random",
+            "maxce/uniform",
+            "maxce/uniform/study",
+            "maxce/uniform/Beta(0.5,0.5)",
+            "maxce/uniform/Beta(0.5,0.5)/study",
+        ]
+    );
+    // Scaling every score by k is the same model with β/k: the same maximum likelihood.
+    let layout = robot();
+    let maxce = Candidate::new("maxce", "uniform", 1).unwrap();
+    let data = simulate(&maxce, &layout, 4.0, 0.1, 4, 1, 30, 21).unwrap();
+    let rows = fit_data(&c[..2], &layout, &data, false).unwrap();
+    let (a, b) = (&rows[0].fit, &rows[1].fit);
+    assert!((a.log_likelihood - b.log_likelihood).abs() < 1e-6);
+    assert!((a.beta.unwrap() / b.beta.unwrap() - 2.0).abs() < 1e-2);
+    // A study-model candidate replays and fits (its untried joints score +∞).
+    let rows = fit_data(&c[3..5], &layout, &data, false).unwrap();
+    assert!(rows.iter().all(|r| r.fit.log_likelihood.is_finite()));
+}
+
+#[test]
+fn the_output_files_agree_with_the_fits() {
+    let layout = robot();
+    let cands = vec![
+        Candidate::new("random", "uniform", 1).unwrap(),
+        Candidate::new("expert", "uniform", 1).unwrap(),
+        Candidate::new("maxce", "uniform", 1).unwrap(),
+    ];
+    let data = simulate(&cands[2], &layout, 4.0, 0.1, 3, 2, 10, 4).unwrap();
+    let fitted = fit_all(&cands, &layout, &data, true).unwrap();
+    let choices = output::choices_csv(&cands, &fitted, &data, &layout);
+    let mut reader = csv::Reader::from_reader(choices.as_bytes());
+    assert_eq!(reader.headers().unwrap(), output::CHOICES_COLUMNS);
+    let records: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    assert_eq!(records.len(), data.n_choices() * cands.len());
+    // Steps count from 1 within each trial; joints are named as in the layout.
+    assert_eq!(&records[0][2], "1");
+    assert_eq!(&records[3 * 9][2], "10");
+    assert_eq!(&records[3 * 10][2], "1");
+    assert!(layout.joint_index(&records[0][3]).is_some());
+    // The log of each candidate's probabilities sums to its pooled log-likelihood.
+    for (c, cand) in cands.iter().enumerate() {
+        let sum: f64 = records
+            .iter()
+            .filter(|r| &r[4] == cand.name.as_str())
+            .map(|r| r[5].parse::<f64>().unwrap().ln())
+            .sum();
+        assert!(
+            (sum - fitted.rows[c].fit.log_likelihood).abs() < 1e-6,
+            "{}",
+            cand.name
+        );
+    }
+    let subjects = output::subjects_csv(&fitted.rows);
+    let lines: Vec<&str> = subjects.lines().collect();
+    assert_eq!(lines.len(), 1 + 3);
+    assert!(lines[1].starts_with("s0,20,"));
+    let fits = to_csv(&fitted.rows);
+    let mut reader = csv::Reader::from_reader(fits.as_bytes());
+    assert_eq!(reader.headers().unwrap(), FITS_COLUMNS);
+    let best: usize = reader
+        .records()
+        .map(|r| r.unwrap()[23].parse::<usize>().unwrap())
+        .sum();
+    assert_eq!(
+        best, 4,
+        "one best row in the pooled block and in each subject's"
+    );
+}
+
+fn tiny_recovery(subjects: usize) -> recover::Recovery {
+    let text = format!(
+        "layouts = [\"robot.toml\"]\nbeta = 4.0\nepsilon = 0.05\nsubjects = {subjects}\n\
+         steps = 30\nseed = 2\n[[generators]]\nstrategies = [\"random\", \"expert\"]\n"
+    );
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../lockboxes");
+    recover::Recovery::parse(&text, "r.toml", Some(&base)).unwrap()
+}
+
+#[test]
+fn a_tiny_recovery_assigns_most_subjects_to_their_generator() {
+    let study = tiny_recovery(6);
+    let outcomes = recover::run(&study, &|_, _| {}).unwrap();
+    assert_eq!(outcomes.len(), 12);
+    let cells = recover::confusion(&study, &outcomes);
+    // Every generator × candidate pair, zeros included, fractions summing to 1 per generator.
+    assert_eq!(cells.len(), 4);
+    for g in ["random", "expert"] {
+        let total: f64 = cells
+            .iter()
+            .filter(|c| c.generator == g)
+            .map(|c| c.fraction)
+            .sum();
+        assert!((total - 1.0).abs() < 1e-12);
+    }
+    let right = recover::correct_per_layout(&study, &outcomes);
+    assert_eq!(right[0].0, "robot");
+    assert!(right[0].1 >= 10, "only {} of 12 assigned right", right[0].1);
+    // The expert's own fit recovers a small ε; random has no parameters to report.
+    let csv = recover::recovery_csv(&outcomes);
+    let expert_row = csv
+        .lines()
+        .find(|l| l.starts_with("robot,expert,0,"))
+        .unwrap();
+    assert!(expert_row.contains(",,0.05,"), "{expert_row}");
+    let random_row = csv
+        .lines()
+        .find(|l| l.starts_with("robot,random,0,"))
+        .unwrap();
+    assert!(random_row.ends_with(",,,,,"), "{random_row}");
+}
+
+#[test]
+fn a_recovery_is_the_same_on_one_thread_and_on_two() {
+    let study = tiny_recovery(3);
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let outcomes = recover::run(&study, &|_, _| {}).unwrap();
+            let cells = recover::confusion(&study, &outcomes);
+            (
+                recover::recovery_csv(&outcomes),
+                recover::confusion_csv(&cells),
+            )
+        })
+    };
+    assert_eq!(on(1), on(2));
 }
