@@ -188,7 +188,7 @@ fn recover_to(args: &Args, file: &Path) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
     let every = (total / 20).max(1);
     let progress = |done: usize, total: usize| {
-        if done % every == 0 || done == total {
+        if done.is_multiple_of(every) || done == total {
             eprintln!(
                 "  {done}/{total} subjects fitted ({:.0} s)",
                 started.elapsed().as_secs_f64()
