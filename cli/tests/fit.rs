@@ -94,3 +94,82 @@ fn simulated_data_read_back_and_bad_rows_name_their_line() {
     let err = String::from_utf8_lossy(&ran.stderr);
     assert!(err.contains("bad.csv:3: no joint \"lid\""), "{err}");
 }
+
+#[test]
+fn out_folder_holds_fits_choices_subjects_and_a_manifest() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fit");
+    let ran = lockbox(&[
+        "fit",
+        "data/synthetic/robot-expert.csv",
+        "--lockbox",
+        "lockboxes/robot.toml",
+        "--candidates",
+        "data/synthetic/candidates.toml",
+        "--per-subject",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        ran.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ran.stderr)
+    );
+    let read = |name: &str| std::fs::read_to_string(out.join(name)).unwrap();
+    let fits = read("fits.csv");
+    assert!(fits.starts_with("scope,subject,candidate,strategy,prior,parents,k,n,"));
+    assert_eq!(fits.lines().count(), 1 + 8 * 11);
+    let choices = read("choices.csv");
+    assert!(choices.starts_with("subject,trial,step,joint,candidate,probability\n"));
+    // 10 subjects × 30 choices × 8 candidates.
+    assert_eq!(choices.lines().count(), 1 + 300 * 8);
+    let subjects = read("subjects.csv");
+    assert_eq!(subjects.lines().count(), 1 + 10);
+    assert!(subjects
+        .lines()
+        .skip(1)
+        .all(|l| l.split(',').nth(2) == Some("expert")));
+    let manifest: serde_json::Value = serde_json::from_str(&read("manifest.json")).unwrap();
+    assert_eq!(manifest["choices"], 300);
+    assert_eq!(manifest["candidates"].as_array().unwrap().len(), 8);
+    // No temporary left behind.
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 4, "{names:?}");
+}
+
+#[test]
+fn recover_writes_the_recovery_and_the_full_confusion_matrix() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("r.toml");
+    let robot = repo().join("lockboxes/robot.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "layouts = [{:?}]\nbeta = 4.0\nepsilon = [0.05, 0.1]\nsubjects = 2\nsteps = 20\n\
+             seed = 1\n[[generators]]\nstrategies = [\"random\", \"expert\", \"maxce\"]\n",
+            robot.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("rec");
+    let ran = lockbox(&[
+        "fit",
+        "--recover",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&ran.stderr);
+    assert!(ran.status.success(), "{stderr}");
+    assert!(stderr.contains("robot: "), "{stderr}");
+    let recovery = std::fs::read_to_string(out.join("recovery.csv")).unwrap();
+    // random once, expert per ε, maxce per β × ε: (1 + 2 + 2) points × 2 subjects.
+    assert_eq!(recovery.lines().count(), 1 + 10);
+    let confusion = std::fs::read_to_string(out.join("confusion.csv")).unwrap();
+    assert!(confusion.starts_with("layout,generator,assigned,count,fraction\n"));
+    assert_eq!(confusion.lines().count(), 1 + 3 * 3);
+    assert!(out.join("manifest.json").exists());
+}
