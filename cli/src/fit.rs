@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use anyhow::{bail, Context};
+use anyhow::bail;
 use lockbox::fit::output::{create_dir, write_file, write_fit_dir};
 use lockbox::fit::recover::{self, Recovery};
 use lockbox::fit::simulate::simulate;
@@ -89,12 +89,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let rows = &fitted.rows;
     match &args.out {
         Some(path) if path.extension().is_some_and(|e| e == "csv") => {
-            let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
-            let dir = dir.unwrap_or(Path::new("."));
-            let name = path
-                .file_name()
-                .expect("a path with an extension has a name");
-            write_file(dir, &name.to_string_lossy(), &to_csv(rows))?;
+            write_path(path, &to_csv(rows))?;
         }
         Some(dir) => {
             let manifest = json!({
@@ -161,6 +156,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Writes `text` to the file `path` atomically.
+fn write_path(path: &Path, text: &str) -> anyhow::Result<()> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
+    let Some(name) = path.file_name() else {
+        bail!("--out {}: give a file name", path.display());
+    };
+    write_file(dir.unwrap_or(Path::new(".")), &name.to_string_lossy(), text)?;
+    Ok(())
 }
 
 /// The engine's version, as manifests record it.
@@ -296,8 +301,7 @@ fn simulate_to(args: &Args, layout: &Layout, spec: &str) -> anyhow::Result<ExitC
     );
     let csv = data.to_csv(layout, Some(&comment));
     match &args.out {
-        Some(path) => std::fs::write(path, &csv)
-            .with_context(|| format!("cannot write {}", path.display()))?,
+        Some(path) => write_path(path, &csv)?,
         None => print!("{csv}"),
     }
     Ok(ExitCode::SUCCESS)

@@ -104,7 +104,8 @@ pub struct Candidate {
     /// A readable unique name: `strategy/prior`, then `/p<K>` for parent sets of up to `K > 1`,
     /// `/Beta(α,β)` for a Beta prior other than the default and `/study` for the study's belief
     /// model; a script strategy is its file name with its parameters (`expectimax.rhai(depth=2)`).
-    /// `random` and `expert` alone: their choices do not depend on the prior or the belief.
+    /// `random` and `expert` alone: their choices do not depend on the prior or the belief
+    /// (`expert/study` under the study's model, whose expert differs when nothing is left).
     pub name: String,
     /// The strategy as written: a native name or a script path.
     pub strategy: String,
@@ -217,9 +218,10 @@ impl Candidate {
             if beta_prior != BetaPrior::default() {
                 name.push_str(&format!("/Beta({},{})", beta_prior.alpha, beta_prior.beta));
             }
-            if settings.model != "exact" {
-                name.push_str(&format!("/{}", settings.model.trim()));
-            }
+        }
+        // The expert reads one switch of the model (what it does with nothing left to try).
+        if kind != Kind::Random && settings.model.trim() != "exact" {
+            name.push_str(&format!("/{}", settings.model.trim()));
         }
         let prior_spec = if is_script_path(prior) {
             resolved(base, prior).display().to_string()

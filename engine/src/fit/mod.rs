@@ -235,28 +235,39 @@ pub fn fit_all(
     if per_subject {
         scopes.extend(data.subjects().into_iter().map(|s| ("subject", s)));
     }
-    let blocks: Vec<Vec<FitRow>> = scopes
+    // Every scope × candidate is its own task: the pooled fits are as costly as all the
+    // subjects' together, so parallel scopes alone would leave the pooled block on one thread.
+    let tasks: Vec<(usize, usize)> = (0..scopes.len())
+        .flat_map(|s| (0..candidates.len()).map(move |c| (s, c)))
+        .collect();
+    let fits: Vec<ParamFit> = tasks
         .into_par_iter()
+        .map(|(s, c)| {
+            let (scope, subject) = &scopes[s];
+            let picked: Vec<Choice> = choices[c]
+                .iter()
+                .zip(&data.trials)
+                .filter(|(_, t)| *scope == "pooled" || t.subject == *subject)
+                .flat_map(|(ch, _)| ch.iter().cloned())
+                .collect();
+            fit_choices(candidates[c].kind, &picked)
+        })
+        .collect();
+    let mut fits = fits.into_iter();
+    let blocks: Vec<Vec<FitRow>> = scopes
+        .iter()
         .map(|(scope, subject)| {
             let mut block: Vec<FitRow> = candidates
                 .iter()
-                .zip(&choices)
-                .map(|(c, per_trial)| {
-                    let picked: Vec<Choice> = per_trial
-                        .iter()
-                        .zip(&data.trials)
-                        .filter(|(_, t)| scope == "pooled" || t.subject == subject)
-                        .flat_map(|(ch, _)| ch.iter().cloned())
-                        .collect();
-                    FitRow {
-                        scope,
-                        subject: subject.clone(),
-                        candidate: c.clone(),
-                        fit: fit_choices(c.kind, &picked),
-                        akaike_weight: 0.0,
-                        schwarz_weight: 0.0,
-                        rank: 0,
-                    }
+                .zip(fits.by_ref())
+                .map(|(c, fit)| FitRow {
+                    scope,
+                    subject: subject.clone(),
+                    candidate: c.clone(),
+                    fit,
+                    akaike_weight: 0.0,
+                    schwarz_weight: 0.0,
+                    rank: 0,
                 })
                 .collect();
             rank(&mut block);
@@ -399,10 +410,10 @@ pub fn to_csv(rows: &[FitRow]) -> String {
             } else {
                 String::new()
             },
-            if belief {
-                c.model_name.clone()
-            } else {
+            if c.kind == Kind::Random {
                 String::new()
+            } else {
+                c.model_name.clone()
             },
         ];
         out.write_record(&fields).expect("writing to memory");

@@ -226,8 +226,8 @@ fn a_grid_crosses_script_parameters_and_belief_settings_with_readable_names() {
     )
     .unwrap();
     let text = "[[candidates]]\nstrategies = [\"scaled.rhai\"]\nparams = { k = [1, 2] }\n\
-                [[candidates]]\nstrategies = [\"random\", \"maxce\"]\nalpha = [0.1, 0.5]\n\
-                model = [\"exact\", \"study\"]\n";
+                [[candidates]]\nstrategies = [\"random\", \"expert\", \"maxce\"]\n\
+                alpha = [0.1, 0.5]\nmodel = [\"exact\", \"study\"]\n";
     let c = candidates_file::parse_in(text, "c.toml", Some(dir.path())).unwrap();
     let names: Vec<&str> = c.iter().map(|c| c.name.as_str()).collect();
     assert_eq!(
@@ -236,6 +236,8 @@ fn a_grid_crosses_script_parameters_and_belief_settings_with_readable_names() {
             "scaled.rhai(k=1)/uniform",
             "scaled.rhai(k=2)/uniform",
             "random",
+            "expert",
+            "expert/study",
             "maxce/uniform",
             "maxce/uniform/study",
             "maxce/uniform/Beta(0.5,0.5)",
@@ -250,8 +252,8 @@ fn a_grid_crosses_script_parameters_and_belief_settings_with_readable_names() {
     let (a, b) = (&rows[0].fit, &rows[1].fit);
     assert!((a.log_likelihood - b.log_likelihood).abs() < 1e-6);
     assert!((a.beta.unwrap() / b.beta.unwrap() - 2.0).abs() < 1e-2);
-    // A study-model candidate replays and fits (its untried joints score +∞).
-    let rows = fit_data(&c[3..5], &layout, &data, false).unwrap();
+    // Study-model candidates replay and fit (the untried joints of maxce/study score +∞).
+    let rows = fit_data(&c[3..], &layout, &data, false).unwrap();
     assert!(rows.iter().all(|r| r.fit.log_likelihood.is_finite()));
 }
 
