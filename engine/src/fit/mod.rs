@@ -138,7 +138,15 @@ pub fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
                     starts.push(vec![u, v]);
                 }
             }
-            let o = maximise(&f, &[LN_BETA_RANGE, LOGIT_EPS_RANGE], &starts);
+            let bounds = [LN_BETA_RANGE, LOGIT_EPS_RANGE];
+            let mut o = maximise(&f, &bounds, &starts);
+            // Where the likelihood does not depend on β (scores that carry no information, such
+            // as constant ones), every β is as good: report the least committal, β → 0, on the
+            // edge of its range (and so degenerate) rather than wherever the search stopped.
+            let flat = [LN_BETA_RANGE.0, o.x[1]];
+            if f(&flat) >= o.value - 1e-9 * o.value.abs().max(1.0) {
+                o = maximise(&f, &bounds, &[flat.to_vec()]);
+            }
             let beta = o.x[0].exp();
             let eps = eps_of(o.x[1]);
             ParamFit {

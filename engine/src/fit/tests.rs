@@ -152,7 +152,7 @@ fn the_maxce_script_gives_the_native_maxce_likelihood() {
 }
 
 #[test]
-fn constant_scores_fit_like_random_and_say_beta_is_not_identified() {
+fn constant_scores_fit_beta_near_zero_and_like_random() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("flat.rhai");
     std::fs::write(
@@ -169,7 +169,9 @@ fn constant_scores_fit_like_random_and_say_beta_is_not_identified() {
     let (r, f) = (&rows[0].fit, &rows[1].fit);
     assert!((f.log_likelihood - r.log_likelihood).abs() < 1e-9);
     assert!((r.log_likelihood + 90.0 * 5f64.ln()).abs() < 1e-9);
-    // The likelihood is flat in β and ε: no standard errors, and the fit says why.
+    // The likelihood is flat in β: β → 0 (the edge of its range), no standard errors, and
+    // the fit says why.
+    assert!(f.beta.unwrap() < 1e-3, "β = {:?}", f.beta);
     assert!(f.degenerate.is_some() && f.se_beta.is_none());
 }
 
