@@ -117,7 +117,7 @@ pub struct Candidate {
     pub parents: usize,
     /// The Beta prior of the cells.
     pub beta_prior: BetaPrior,
-    /// The belief model's preset name and the model.
+    /// The belief model's preset name, `exact` or `study`.
     pub model_name: String,
     /// The belief model.
     pub model: BeliefModel,
