@@ -15,6 +15,7 @@ use lockbox::fit::{candidates_file, fit_all, to_csv, Candidate};
 use lockbox::layout::Layout;
 use lockbox::recorded::{RecordedData, RecordedTrial};
 use lockbox::recording::Recording;
+use lockbox_reports::fit_report::{self, FitReportOptions};
 use serde_json::json;
 
 /// Fit candidate models (strategy × prior, β, ε) to recorded behaviour.
@@ -117,6 +118,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 args.per_subject,
                 &manifest,
             )?;
+            let page = fit_report::write(dir, &FitReportOptions::default())?;
+            eprintln!("wrote {}", page.display());
         }
         None => print!("{}", to_csv(rows)),
     }
@@ -233,6 +236,7 @@ fn recover_to(args: &Args, file: &Path) -> anyhow::Result<ExitCode> {
         "manifest.json",
         &(serde_json::to_string_pretty(&manifest)? + "\n"),
     )?;
+    let page = fit_report::write_recovery(dir, &FitReportOptions::default())?;
     for (layout, right, all) in &summary {
         eprintln!(
             "{layout}: {right}/{all} subjects ({:.0} %) assigned to their generating model",
@@ -240,9 +244,10 @@ fn recover_to(args: &Args, file: &Path) -> anyhow::Result<ExitCode> {
         );
     }
     eprintln!(
-        "{} subjects in {seconds:.1} s; wrote {}",
+        "{} subjects in {seconds:.1} s; wrote {} and {}",
         total,
-        dir.display()
+        dir.display(),
+        page.display()
     );
     Ok(ExitCode::SUCCESS)
 }
