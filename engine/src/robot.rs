@@ -26,6 +26,14 @@ pub trait Robot {
     fn last_action_seconds(&self) -> Option<f64> {
         None
     }
+
+    /// Whether a lock truly held the joint of the last `actuate`, whatever the robot perceived:
+    /// known to a simulator (which draws its latches), `None` for a robot whose mechanism is
+    /// hidden (a real one) and for an action that failed before the joint was pushed.
+    /// `steps.csv` writes it as `truly_locked`, beside the perceived `observed`.
+    fn last_truly_locked(&self) -> Option<bool> {
+        None
+    }
 }
 
 /// Where a reset leaves the box, as the robot perceives it.

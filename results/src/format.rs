@@ -104,3 +104,29 @@ pub(crate) mod bit_option {
         }
     }
 }
+
+/// `Option<bool>` as `1` (yes), `0` (no) or an empty field: a flag that is not a locking state.
+pub(crate) mod flag_option {
+    use super::*;
+
+    pub(crate) fn serialize<S: Serializer>(
+        value: &Option<bool>,
+        serializer: S,
+    ) -> Result<S::Ok, S::Error> {
+        value.map(u8::from).serialize(serializer)
+    }
+
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(
+        deserializer: D,
+    ) -> Result<Option<bool>, D::Error> {
+        match Option::<u8>::deserialize(deserializer)? {
+            None => Ok(None),
+            Some(0) => Ok(Some(false)),
+            Some(1) => Ok(Some(true)),
+            Some(other) => Err(de::Error::invalid_value(
+                de::Unexpected::Unsigned(u64::from(other)),
+                &"1 (yes), 0 (no) or empty",
+            )),
+        }
+    }
+}

@@ -49,6 +49,11 @@ pub trait Row: Serialize + DeserializeOwned {
     /// The file's columns, in order: the struct's field names, which csv writes as the header.
     const COLUMNS: &'static [&'static str];
 
+    /// The columns added after the file format first appeared: a file written before them
+    /// lacks them, and reading it gives their fields' defaults (empty). A writer always writes
+    /// them.
+    const ADDED: &'static [&'static str] = &[];
+
     /// The columns a file of these rows has: [`Row::COLUMNS`], without the `model` column
     /// unless the sweep has a model axis (see [`MODEL_COLUMN`]).
     fn columns(with_model: bool) -> Vec<&'static str> {
@@ -56,6 +61,15 @@ pub trait Row: Serialize + DeserializeOwned {
             .iter()
             .copied()
             .filter(|c| with_model || *c != MODEL_COLUMN)
+            .collect()
+    }
+
+    /// The columns every file of these rows has, whenever it was written: [`Row::columns`]
+    /// without `model` and without the [`Row::ADDED`] ones. A reader checks a header for these.
+    fn required_columns() -> Vec<&'static str> {
+        Self::columns(false)
+            .into_iter()
+            .filter(|c| !Self::ADDED.contains(c))
             .collect()
     }
 }
@@ -67,10 +81,11 @@ pub trait Row: Serialize + DeserializeOwned {
 pub const MODEL_COLUMN: &str = "model";
 
 /// Defines a row struct and its [`Row`] impl, the columns taken from the field names.
+/// `added [a, b]` lists the columns of [`Row::ADDED`].
 macro_rules! row {
     (
         $(#[$meta:meta])*
-        pub struct $name:ident in $file:ident {
+        pub struct $name:ident in $file:ident $(, added [$($added:ident),*])? {
             $( $(#[$field_meta:meta])* pub $field:ident : $ty:ty, )*
         }
     ) => {
@@ -82,6 +97,7 @@ macro_rules! row {
         impl Row for $name {
             const FILE: &'static str = $file;
             const COLUMNS: &'static [&'static str] = &[$(stringify!($field)),*];
+            const ADDED: &'static [&'static str] = &[$($(stringify!($added)),*)?];
         }
     };
 }
@@ -112,8 +128,11 @@ row! {
     ///
     /// The truth metrics (`kl_truth`, `correct`, `classified`) are `None` when the trial ran
     /// against a robot whose truth is unknown.
+    ///
+    /// The last five columns (what the action did, and the MAP structure) were added later;
+    /// folders written before them read back with them `None`.
     #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-    pub struct StepRow in STEPS_FILE {
+    pub struct StepRow in STEPS_FILE, added [config_before, moved, position, truly_locked, map] {
         /// The layout's name.
         pub lockbox: String,
         /// The layout's family (`serial`, `zigzag`, `ngram`, `robot`, …).
@@ -155,6 +174,27 @@ row! {
         /// counted fractionally); `None` without a truth.
         #[serde(with = "format::float_option")]
         pub classified: Option<f64>,
+        /// The configuration before action `t − 1`, one character per joint, joint 0 first:
+        /// `1` = open, `0` = closed; `None` at `t = 0`.
+        #[serde(default)]
+        pub config_before: Option<String>,
+        /// Whether that action moved the joint at all (written `1`/`0`); `None` at `t = 0`.
+        #[serde(default, with = "format::flag_option")]
+        pub moved: Option<bool>,
+        /// The acted joint's position after the action (degrees or millimetres); `None` at
+        /// `t = 0`.
+        #[serde(default, with = "format::float_option")]
+        pub position: Option<f64>,
+        /// Whether a lock truly stopped the joint short of its other limit (`1`/`0`), as a
+        /// simulated robot knows; `None` at `t = 0`, for a robot whose mechanism is unknown,
+        /// and when the action failed before the joint was pushed.
+        #[serde(default, with = "format::flag_option")]
+        pub truly_locked: Option<bool>,
+        /// The MAP structure after `t` actions: each joint's most probable hypothesis, joint 0
+        /// first, separated by `;` — `-` for no locker, `k` for joint `k`, `a+b` for a parent
+        /// set (e.g. `-;0;1;1+2`); ties to the hypothesis listed first (docs/results-format.md).
+        #[serde(default)]
+        pub map: Option<String>,
     }
 }
 

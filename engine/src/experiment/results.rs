@@ -12,6 +12,7 @@ pub use lockbox_results as schema;
 use schema::{DecisionRow, Row, TrialRow};
 
 use super::trial::{TrialRecord, TrialSeeds};
+use crate::belief::hypothesis::Hypothesis;
 use crate::strategy::Role;
 
 /// Column names of `steps.csv`: the fields of [`schema::StepRow`].
@@ -51,6 +52,7 @@ pub fn step_rows<'a>(
 ) -> impl Iterator<Item = schema::StepRow> + 'a {
     record.rows.iter().map(move |row| {
         let m = row.metrics;
+        let action = row.action.as_ref();
         schema::StepRow {
             lockbox: key.lockbox.clone(),
             family: key.family.clone(),
@@ -67,8 +69,26 @@ pub fn step_rows<'a>(
             not_opened: m.not_opened,
             entropy: m.entropy,
             classified: m.classified,
+            config_before: action.map(|a| a.config_before.to_bits(row.map.len())),
+            moved: action.map(|a| a.moved),
+            position: action.and_then(|a| a.position),
+            truly_locked: action.and_then(|a| a.truly_locked),
+            map: Some(map_label(&row.map)),
         }
     })
+}
+
+/// The `map` column: each joint's hypothesis, joint 0 first, joined by `;` — `-` for no
+/// locker, the locker's index, or a parent set's indices joined by `+` (`-;0;1;1+2`).
+pub fn map_label(map: &[Hypothesis]) -> String {
+    let labels: Vec<String> = map
+        .iter()
+        .map(|h| match h.parents() {
+            [] => "-".to_string(),
+            _ => h.label(),
+        })
+        .collect();
+    labels.join(";")
 }
 
 /// The `trials.csv` row of one trial; `Err` with the message for a trial that failed.

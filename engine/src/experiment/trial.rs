@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use thiserror::Error;
 
-use crate::belief::hypothesis::{count_parent_sets, MAX_MODEL_PARENTS};
+use crate::belief::hypothesis::{count_parent_sets, Hypothesis, MAX_MODEL_PARENTS};
 use crate::belief::model::HistoryConfig;
 use crate::belief::{
     Belief, BeliefModel, BetaPrior, HypothesisSpace, Prior, PriorContext, PriorError,
@@ -21,6 +21,7 @@ use crate::rng::{rng_from_seed, TrialRng};
 use crate::robot::{BoxDescription, Robot, RobotError};
 use crate::sim::{DetectionMode, SimRobot};
 use crate::strategy::{DecisionContext, Strategy, StrategyError};
+use crate::tie::tied;
 use crate::truth::Truth;
 
 /// The seeds of one trial: the robot's and the strategy's generators are separate, so that
@@ -53,7 +54,7 @@ pub struct TrialSetup<'a> {
 }
 
 /// The metrics after `step` actions, with the action that led there.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct StepRow {
     /// `t = 0 … T`.
     pub step: usize,
@@ -63,6 +64,45 @@ pub struct StepRow {
     pub observed: Option<bool>,
     /// The metrics at `t`.
     pub metrics: Metrics,
+    /// What action `t − 1` did, beyond what it perceived; `None` at `t = 0`.
+    pub action: Option<ActionFacts>,
+    /// Each joint's most probable hypothesis after `t` actions ([`map_structure`]).
+    pub map: Vec<Hypothesis>,
+}
+
+/// What one action did, as a re-analysis needs it: where it started, whether the joint moved,
+/// where it got to, and (when the robot knows) whether a lock truly held it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ActionFacts {
+    /// The configuration before the action.
+    pub config_before: Config,
+    /// Whether the joint's position changed.
+    pub moved: bool,
+    /// The joint's position after the action, in its own units (degrees or millimetres);
+    /// `None` if the robot reported no position for it.
+    pub position: Option<f64>,
+    /// Whether a lock stopped the joint short of its other limit ([`Robot::last_truly_locked`]);
+    /// `None` when the robot does not know.
+    pub truly_locked: Option<bool>,
+}
+
+/// Each joint's most probable hypothesis: the MAP structure of the belief. Ties (by the tie
+/// rule, [`crate::tie::tied`]) go to the hypothesis listed first in the space — `I`, then
+/// single lockers by index, then pairs and triples in lexicographic order — so that the
+/// simplest explanation is reported and the same belief always gives the same structure.
+pub fn map_structure(belief: &Belief) -> Vec<Hypothesis> {
+    let hypotheses = belief.space().hypotheses();
+    (0..belief.n_joints())
+        .map(|j| {
+            let posterior = belief.posterior(j);
+            let best = posterior.iter().copied().fold(0.0, f64::max);
+            let h = posterior
+                .iter()
+                .position(|&p| tied(p, best))
+                .unwrap_or(0);
+            hypotheses[h]
+        })
+        .collect()
 }
 
 /// A finished trial.
@@ -143,6 +183,21 @@ pub fn run_trial_with_model(
     prior: &mut dyn Prior,
     strategy: &mut dyn Strategy,
 ) -> Result<TrialRecord, TrialError> {
+    run_trial_watched(setup, model, robot, truth, prior, strategy, &mut |_, _| {})
+}
+
+/// [`run_trial_with_model`], showing `watch` the belief after every step `t = 0 … T` (`t`,
+/// belief): what `--trace-belief` writes out. The belief is lent, not kept, so a trial that is
+/// not watched pays nothing.
+pub fn run_trial_watched(
+    setup: &TrialSetup,
+    model: &BeliefModel,
+    robot: &mut dyn Robot,
+    truth: Option<&Truth>,
+    prior: &mut dyn Prior,
+    strategy: &mut dyn Strategy,
+    watch: &mut dyn FnMut(usize, &Belief),
+) -> Result<TrialRecord, TrialError> {
     let description = BoxDescription {
         joints: robot.describe(),
         goals: setup.goals.to_vec(),
@@ -184,7 +239,10 @@ pub fn run_trial_with_model(
         joint: None,
         observed: None,
         metrics: measure.metrics(&belief, &config, &ever_open, ever_free.as_ref()),
+        action: None,
+        map: map_structure(&belief),
     });
+    watch(0, &belief);
 
     for t in 0..setup.steps {
         scores.clear();
@@ -222,6 +280,12 @@ pub fn run_trial_with_model(
             };
             belief.observe(joint, stored, locked);
         }
+        let action = ActionFacts {
+            config_before: obs.config_before.clone(),
+            moved: obs.moved,
+            position: obs.positions_after.get(joint).copied(),
+            truly_locked: robot.last_truly_locked(),
+        };
         history.push(Step {
             joint,
             config_before: obs.config_before.clone(),
@@ -242,7 +306,10 @@ pub fn run_trial_with_model(
             joint: Some(joint),
             observed: obs.perceived_locked,
             metrics: measure.metrics(&belief, &config, &ever_open, ever_free.as_ref()),
+            action: Some(action),
+            map: map_structure(&belief),
         });
+        watch(t + 1, &belief);
     }
     Ok(TrialRecord {
         rows,

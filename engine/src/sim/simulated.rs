@@ -26,6 +26,10 @@ pub struct SimRobot {
     detection: DetectionMode,
     positions: Vec<f64>,
     rng: TrialRng,
+    /// Whether a lock stopped the joint of the last action short of its other limit (`None`
+    /// before any, or when the action failed before the joint was pushed):
+    /// [`Robot::last_truly_locked`].
+    last_held: Option<bool>,
 }
 
 impl SimRobot {
@@ -44,6 +48,7 @@ impl SimRobot {
             noise: *layout.noise(),
             detection: DetectionMode::default(),
             rng,
+            last_held: None,
         }
     }
 
@@ -124,6 +129,7 @@ impl Robot for SimRobot {
         for (q, joint) in self.positions.iter_mut().zip(&self.joints) {
             *q = joint.initial;
         }
+        self.last_held = None;
         Ok(Start {
             config: self.config(),
             positions: self.positions.clone(),
@@ -136,6 +142,7 @@ impl Robot for SimRobot {
             return Err(RobotError::NoSuchJoint { joint, n_joints });
         }
         let before = (self.config(), self.positions.clone());
+        self.last_held = None;
 
         for phase in [Phase::Approach, Phase::Grasp, Phase::Actuate] {
             let rate = self.failure_rate(phase);
@@ -179,6 +186,8 @@ impl Robot for SimRobot {
         self.positions[joint] = stop;
 
         let shortfall = (goal - stop).abs() / span;
+        // Truly locked: a lock stopped the joint short of its other limit, however it reads.
+        self.last_held = Some(shortfall > 0.0);
         let misread_rate = if shortfall > 0.0 {
             self.noise.false_free
         } else {
@@ -196,6 +205,10 @@ impl Robot for SimRobot {
             }
         }
         Ok(self.observation(joint, before, Some(locked), None))
+    }
+
+    fn last_truly_locked(&self) -> Option<bool> {
+        self.last_held
     }
 }
 

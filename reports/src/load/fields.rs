@@ -29,8 +29,9 @@ impl<T: Row> Table<T> {
             .trim(csv::Trim::All)
             .from_reader(file);
         let header = reader.headers().map_err(|e| csv_error(path, e))?.clone();
-        // The `model` column is there only when the sweep had a model axis.
-        if let Some(column) = T::columns(false)
+        // The `model` column is there only when the sweep had a model axis, and the columns
+        // added later only in folders written since.
+        if let Some(column) = T::required_columns()
             .iter()
             .find(|c| !header.iter().any(|name| name == **c))
         {
