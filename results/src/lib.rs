@@ -320,6 +320,11 @@ mod tests {
             not_opened: 4,
             entropy: metrics.2,
             classified: metrics.3,
+            config_before: None,
+            moved: None,
+            position: None,
+            truly_locked: None,
+            map: None,
         }
     }
 
@@ -332,8 +337,14 @@ mod tests {
         assert_eq!(header(s), StepRow::columns(false).join(","));
         assert_eq!(
             StepRow::columns(false).join(","),
+            "lockbox,family,prior,strategy,trial,seed,step,joint,observed,kl_truth,correct,not_opened,entropy,classified,config_before,moved,position,truly_locked,map"
+        );
+        // A reader checks a header for the columns every folder has, not the added ones.
+        assert_eq!(
+            StepRow::required_columns().join(","),
             "lockbox,family,prior,strategy,trial,seed,step,joint,observed,kl_truth,correct,not_opened,entropy,classified"
         );
+        assert_eq!(TrialRow::required_columns(), TrialRow::columns(false));
         let t = TrialRow {
             lockbox: "a".into(),
             family: "b".into(),
@@ -421,9 +432,9 @@ mod tests {
         assert_eq!(
             lines,
             [
-                format!("{prefix},0,,,2,0.00000000000000001,4,0.30000000000000004,inf"),
-                format!("{prefix},1,2,1,,,4,-0,"),
-                format!("{prefix},2,0,0,6.437751649736401,{big},4,{tiny},0"),
+                format!("{prefix},0,,,2,0.00000000000000001,4,0.30000000000000004,inf,,,,,"),
+                format!("{prefix},1,2,1,,,4,-0,,,,,,"),
+                format!("{prefix},2,0,0,6.437751649736401,{big},4,{tiny},0,,,,,"),
             ]
         );
         let back: Vec<StepRow> = read_back(&text);
@@ -451,6 +462,58 @@ mod tests {
             err.to_string().contains("1 (locked), 0 (free) or empty"),
             "{err}"
         );
+    }
+
+    #[test]
+    fn the_action_columns_are_written_and_read_back() {
+        let mut row = step((None, None, 1.0, None));
+        row.step = 1;
+        row.joint = Some(1);
+        row.observed = Some(true);
+        row.config_before = Some("0100".into());
+        row.moved = Some(true);
+        row.position = Some(12.5);
+        row.truly_locked = Some(false);
+        row.map = Some("-;0;-;1+2".into());
+        let text = csv_of(std::slice::from_ref(&row));
+        assert!(
+            text.ends_with(",1,1,1,,,4,1,,0100,1,12.5,0,-;0;-;1+2\n"),
+            "{text}"
+        );
+        assert_eq!(read_back::<StepRow>(&text), [row]);
+    }
+
+    #[test]
+    fn a_file_without_the_added_columns_reads_back_with_them_empty() {
+        let old = "lockbox,family,prior,strategy,trial,seed,step,joint,observed,kl_truth,correct,not_opened,entropy,classified\n\
+                   serial-4,serial,uniform,maxce,3,7,1,2,1,,,4,1.5,\n";
+        let back: Vec<StepRow> = read_back(old);
+        assert_eq!(back.len(), 1);
+        assert_eq!(back[0].joint, Some(2));
+        assert_eq!(back[0].entropy, 1.5);
+        assert_eq!(
+            (
+                &back[0].config_before,
+                back[0].moved,
+                back[0].position,
+                back[0].truly_locked,
+                &back[0].map
+            ),
+            (&None, None, None, None, &None)
+        );
+    }
+
+    #[test]
+    fn moved_accepts_only_one_zero_or_empty() {
+        let mut row = step((None, None, 1.0, None));
+        row.moved = Some(false);
+        let text = csv_of(&[row]).replace(",0,,,\n", ",2,,,\n");
+        let err = csv::Reader::from_reader(text.as_bytes())
+            .deserialize::<StepRow>()
+            .next()
+            .unwrap()
+            .unwrap_err();
+        assert!(err.to_string().contains("1 (yes), 0 (no) or empty"), "{err}");
     }
 
     #[test]

@@ -195,6 +195,11 @@ impl Fixture {
                         not_opened,
                         entropy,
                         classified: truth(classified),
+                        config_before: None,
+                        moved: None,
+                        position: None,
+                        truly_locked: None,
+                        map: None,
                     })
                     .unwrap();
                 if t == self.steps {
