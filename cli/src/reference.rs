@@ -32,7 +32,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     crate::script_options::print_to_stderr();
     let sweep = Sweep::load(path)?;
-    let summary = crate::sweep::execute(&sweep, &args.out, args.threads, None, false)?;
+    let summary = crate::sweep::execute(&sweep, &args.out, args.threads, None, (false, false))?;
     let report_dir = lockbox_reports::default_out_dir(&args.out);
     crate::report::write(&args.out, &report_dir, &args.by)
         .with_context(|| format!("report of {}", args.out.display()))?;

@@ -6,10 +6,11 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use anyhow::{bail, Context};
-use lockbox::belief::Prior;
+use lockbox::belief::{Belief, BeliefModel, Prior};
 use lockbox::bridge::client::description_mismatch;
 use lockbox::bridge::{Address, RemoteRobot, DEFAULT_TIMEOUT};
-use lockbox::experiment::{run_trial, TrialError, TrialRecord, TrialSetup};
+use lockbox::experiment::trial::run_trial_watched;
+use lockbox::experiment::{TrialError, TrialRecord, TrialSetup};
 use lockbox::layout::Layout;
 use lockbox::recording::{Recorder, TrialInfo};
 use lockbox::robot::{Robot, RobotError};
@@ -129,7 +130,8 @@ pub enum Ended {
 }
 
 /// Runs the trial on `robot` through a recorder writing to `path`, stopping cleanly on
-/// Ctrl-C. Any failure leaves the recording of everything done, and says where it is.
+/// Ctrl-C, showing `watch` the belief after every step (`--trace-belief`). Any failure leaves
+/// the recording of everything done, and says where it is.
 #[allow(clippy::too_many_arguments)]
 pub fn run_recorded(
     robot: &mut RemoteRobot,
@@ -139,6 +141,7 @@ pub fn run_recorded(
     truth: Option<&Truth>,
     prior: &mut dyn Prior,
     strategy: &mut dyn Strategy,
+    watch: &mut dyn FnMut(usize, &Belief),
 ) -> anyhow::Result<Ended> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
@@ -150,7 +153,8 @@ pub fn run_recorded(
     let mut recorder = Recorder::create(path, robot, &address, &name, info)
         .context("--record")?
         .with_stop(stop);
-    let outcome = run_trial(setup, &mut recorder, truth, prior, strategy);
+    let model = &BeliefModel::EXACT;
+    let outcome = run_trial_watched(setup, model, &mut recorder, truth, prior, strategy, watch);
     let shown = path.display();
     match outcome {
         Ok(record) => {

@@ -6,8 +6,14 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use lockbox::belief::{BeliefModel, BetaPrior};
-use lockbox::experiment::results::{write_decisions, write_steps, TrialKey};
-use lockbox::experiment::{run_simulated_with_model, TrialRecord, TrialSeeds, TrialSetup};
+use lockbox::belief::Belief;
+use lockbox::experiment::results::{
+    write_beliefs, write_decisions, write_steps, BeliefTrace, TrialKey,
+};
+use lockbox::experiment::trial::run_trial_watched;
+use lockbox::experiment::{TrialRecord, TrialSeeds, TrialSetup};
+use lockbox::rng::rng_from_seed;
+use lockbox::sim::SimRobot;
 use lockbox::layout::Layout;
 use lockbox::recording::TrialInfo;
 use lockbox::resolve;
@@ -68,6 +74,10 @@ pub struct Args {
     /// with a FILE, write them there instead, as the rows of decisions.csv.
     #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = "-")]
     trace: Option<PathBuf>,
+    /// Write every joint's posterior over its hypotheses at every step to FILE, as the rows of
+    /// beliefs.csv.
+    #[arg(long, value_name = "FILE")]
+    trace_belief: Option<PathBuf>,
     #[command(flatten)]
     robot: RobotOptions,
     #[command(flatten)]
@@ -103,6 +113,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let csv_file = create(args.csv.as_deref(), "--csv")?;
     let trace_path = args.trace.as_deref().filter(|p| *p != Path::new("-"));
     let trace_file = create(trace_path, "--trace")?;
+    let beliefs_file = create(args.trace_belief.as_deref(), "--trace-belief")?;
+    let mut beliefs = BeliefTrace::default();
+    let mut ignore = |_: usize, _: &Belief| {};
+    let watch: &mut dyn FnMut(usize, &Belief) = if args.trace_belief.is_some() {
+        &mut |t, b| beliefs.watch(t, b)
+    } else {
+        &mut ignore
+    };
     let truth = layout.as_ref().map(Layout::truth);
     let limits = args.script.limits();
     let params = given(&args.params, "--param")?;
@@ -146,13 +164,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 trace: args.trace.is_some(),
                 parents: args.parents,
             };
-            let record = run_simulated_with_model(
-                layout,
-                detection,
+            let mut robot =
+                SimRobot::new(layout, rng_from_seed(seeds.sim)).with_detection(detection);
+            let record = run_trial_watched(
                 &setup,
                 &model,
+                &mut robot,
+                truth.as_ref(),
                 prior.as_mut(),
                 policy.strategy.as_mut(),
+                watch,
             )
             .with_context(|| on("trial"))?;
             let family = layout.family().to_string();
@@ -209,6 +230,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 truth.as_ref(),
                 prior.as_mut(),
                 policy.strategy.as_mut(),
+                watch,
             )
             .with_context(|| on("trial"))?;
             let record = match ended {
@@ -266,6 +288,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let (Some(path), Some(file)) = (trace_path, trace_file) {
         let mut out = csv::Writer::from_writer(file);
         write_decisions(&mut out, &key, &record)?;
+        out.flush()
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    if let (Some(path), Some(file)) = (&args.trace_belief, beliefs_file) {
+        let mut out = csv::Writer::from_writer(file);
+        write_beliefs(&mut out, &key, &beliefs)?;
         out.flush()
             .with_context(|| format!("cannot write {}", path.display()))?;
     }

@@ -28,6 +28,9 @@ pub struct Args {
     /// Also write decisions.csv: every candidate joint's score at every step.
     #[arg(long)]
     pub trace: bool,
+    /// Also write beliefs.csv: every joint's posterior over its hypotheses at every step.
+    #[arg(long)]
+    pub trace_belief: bool,
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
@@ -37,7 +40,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .out
         .clone()
         .unwrap_or_else(|| default_out(&sweep, args.shard));
-    let summary = execute(&sweep, &out, args.threads, args.shard, args.trace)?;
+    let summary = execute(
+        &sweep,
+        &out,
+        args.threads,
+        args.shard,
+        (args.trace, args.trace_belief),
+    )?;
     if interrupt_of(&sweep).load(Ordering::SeqCst) {
         eprintln!(
             "stopped on request: {} trials not run; rerun the same command to run them",
@@ -61,19 +70,21 @@ pub fn default_out(sweep: &Sweep, shard: Option<Shard>) -> PathBuf {
     }
 }
 
-/// Runs a sweep with a progress display and prints its summary.
+/// Runs a sweep with a progress display and prints its summary; `(trace, trace_belief)` say
+/// whether to write `decisions.csv` and `beliefs.csv`.
 pub fn execute(
     sweep: &Sweep,
     out: &Path,
     threads: usize,
     shard: Option<Shard>,
-    trace: bool,
+    (trace, trace_belief): (bool, bool),
 ) -> anyhow::Result<SweepSummary> {
     let options = RunOptions {
         out_dir: out.to_path_buf(),
         threads,
         shard,
         trace,
+        trace_belief,
     };
     if sweep.robot.is_some() && threads > 1 {
         eprintln!("note: --threads {threads} ignored: a sweep on a robot runs its trials one after another");

@@ -186,7 +186,7 @@ proptest! {
             }
             Ok(sweep) => {
                 let out = tmp.path().join("out");
-                let options = RunOptions { out_dir: out.clone(), threads: 2, shard: None, trace: true };
+                let options = RunOptions { out_dir: out.clone(), threads: 2, shard: None, trace: true, trace_belief: false };
                 let small = sweep.total_trials() <= 400 && sweep.steps <= 200;
                 if small {
                     let _ = run_sweep(&sweep, &options, &|_| {});

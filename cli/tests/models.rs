@@ -32,6 +32,7 @@ fn run(sweep: &Sweep, out: &Path, shard: Option<Shard>) {
         threads: 2,
         shard,
         trace: true,
+        trace_belief: false,
     };
     let summary = run_sweep(sweep, &options, &|_| {}).unwrap();
     assert!(summary.failures.is_empty(), "{:?}", summary.failures);
@@ -142,6 +143,7 @@ fn a_model_axis_resumes_shards_and_merges_to_the_same_bytes() {
         threads: 1,
         shard: None,
         trace: true,
+        trace_belief: false,
     };
     let again = run_sweep(&sweep, &options, &|_| {}).unwrap();
     assert_eq!((again.ran, again.skipped), (0, sweep.total_trials()));

@@ -29,6 +29,7 @@ fn a_traced_sweep_reads_back_through_the_shared_rows() {
         threads: 2,
         shard: None,
         trace: true,
+        trace_belief: false,
     };
     let summary = run_sweep(&sweep, &options, &|_| {}).unwrap();
     assert!(summary.failures.is_empty(), "{:?}", summary.failures);

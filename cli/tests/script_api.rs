@@ -402,6 +402,7 @@ fn a_list_of_parameter_values_in_a_sweep_is_a_grid_of_labelled_policies() {
             threads: 1,
             shard: None,
             trace: false,
+        trace_belief: false,
         },
         &|_| {},
     )

@@ -52,6 +52,7 @@ fn run(
         threads,
         shard,
         trace: true,
+        trace_belief: false,
     };
     run_sweep(sweep, &options, &|_| {}).unwrap()
 }

@@ -2,7 +2,8 @@
 //!
 //! This crate is the contract between the engine, which writes a sweep's results files, and
 //! the report, which reads them. Each row is one struct here: [`StepRow`] for `steps.csv`,
-//! [`TrialRow`] for `trials.csv`, [`DecisionRow`] for `decisions.csv`. A file's header is its
+//! [`TrialRow`] for `trials.csv`, [`DecisionRow`] for `decisions.csv`, [`BeliefRow`] for
+//! `beliefs.csv`. A file's header is its
 //! struct's field names in order (csv's serde support writes the header from them, and
 //! [`Row::COLUMNS`] lists them), so neither side spells a column out and the two cannot
 //! drift apart. What the files hold, for the people who read them with pandas, polars or R, is
@@ -41,6 +42,9 @@ pub const TRIALS_FILE: &str = "trials.csv";
 
 /// The name of the file of [`DecisionRow`]s.
 pub const DECISIONS_FILE: &str = "decisions.csv";
+
+/// The name of the file of [`BeliefRow`]s.
+pub const BELIEFS_FILE: &str = "beliefs.csv";
 
 /// A row of one of the results files.
 pub trait Row: Serialize + DeserializeOwned {
@@ -280,6 +284,36 @@ row! {
         pub score: f64,
         /// Whether it was the joint acted on.
         pub chosen: bool,
+    }
+}
+
+row! {
+    /// One row of `beliefs.csv` (written with `--trace-belief`): one joint's posterior
+    /// probability of one hypothesis after `step` actions, `t = 0 … T` (`t = 0` is the prior).
+    #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+    pub struct BeliefRow in BELIEFS_FILE {
+        /// The layout's name.
+        pub lockbox: String,
+        /// The prior's name.
+        pub prior: String,
+        /// The belief model's label, when the sweep has a model axis; otherwise the column is
+        /// absent (see [`MODEL_COLUMN`]).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub model: Option<String>,
+        /// The policy's name.
+        pub strategy: String,
+        /// The trial's index within (lockbox, prior, strategy).
+        pub trial: usize,
+        /// `t`: the posterior after `t` actions (the row of [`StepRow`] `step`).
+        pub step: usize,
+        /// The joint whose dependency the hypothesis is about.
+        pub joint: usize,
+        /// The hypothesis: `none` (no joint locks it), `j2` (joint 2 decides), `j1+j3` (the
+        /// parent set {1, 3} decides), by joint index.
+        pub hypothesis: String,
+        /// Its posterior probability; a joint's probabilities at one step sum to 1.
+        #[serde(with = "format::float")]
+        pub probability: f64,
     }
 }
 

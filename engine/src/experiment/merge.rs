@@ -61,12 +61,13 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeSummary, MergeError>
         return Err(MergeError::OutIsInput(out_shown));
     }
     let mut manifest: Option<(Manifest, String)> = None;
-    let mut merged: [Grouped; 3] = Default::default();
+    let mut merged: [Grouped; 4] = Default::default();
     let mut origin: std::collections::BTreeMap<usize, String> = Default::default();
     let files = [
         ResultsFile::Trials,
         ResultsFile::Steps,
         ResultsFile::Decisions,
+        ResultsFile::Beliefs,
     ];
     for dir in inputs {
         let shown = dir.display().to_string();
@@ -111,7 +112,8 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeSummary, MergeError>
     })?;
     store::write_atomic(&out.join("manifest.json"), &manifest.to_json())?;
     for (i, file) in files.into_iter().enumerate() {
-        if file == ResultsFile::Decisions && merged[i].is_empty() {
+        let trace = matches!(file, ResultsFile::Decisions | ResultsFile::Beliefs);
+        if trace && merged[i].is_empty() {
             continue;
         }
         write_grouped(out, file, &merged[i], !manifest.models.is_empty())?;

@@ -13,7 +13,7 @@ use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
-use crate::belief::Prior;
+use crate::belief::{Belief, Prior};
 use crate::bridge::client::description_mismatch;
 use crate::bridge::{Address, RemoteRobot, DEFAULT_TIMEOUT};
 use crate::recording::{Recorder, TrialInfo};
@@ -22,7 +22,7 @@ use crate::strategy::Strategy;
 use crate::truth::Truth;
 
 use super::sweep::{Sweep, SweepLockbox, TrialPlan};
-use super::trial::{run_trial_with_model, TrialRecord, TrialSetup};
+use super::trial::{run_trial_watched, TrialRecord, TrialSetup};
 
 /// What stands for a trial's layout path in a sweep's robot address.
 pub const LAYOUT_PLACEHOLDER: &str = "{layout}";
@@ -81,7 +81,8 @@ impl SweepRobot {
     }
 }
 
-/// Runs one planned trial of `sweep` on its robot, recorded into `out_dir/recordings/`.
+/// Runs one planned trial of `sweep` on its robot, recorded into `out_dir/recordings/`, showing
+/// `watch` the belief after every step (`--trace-belief`).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn run_on_robot(
     sweep: &Sweep,
@@ -93,6 +94,7 @@ pub(super) fn run_on_robot(
     strategy: &mut dyn Strategy,
     out_dir: &Path,
     stop: &AtomicBool,
+    watch: &mut dyn FnMut(usize, &Belief),
 ) -> Result<TrialRecord, String> {
     let lockbox = &sweep.lockboxes[plan.lockbox];
     let address = robot.address_for(lockbox)?;
@@ -134,7 +136,15 @@ pub(super) fn run_on_robot(
         .map_err(|e| e.to_string())?
         .with_stop(stop);
     let model = &sweep.models[plan.model].model;
-    match run_trial_with_model(setup, model, &mut recorder, Some(truth), prior, strategy) {
+    match run_trial_watched(
+        setup,
+        model,
+        &mut recorder,
+        Some(truth),
+        prior,
+        strategy,
+        watch,
+    ) {
         Ok(record) => {
             recorder.finish(None).map_err(|e| e.to_string())?;
             Ok(record)

@@ -9,10 +9,11 @@
 use std::io::Write;
 
 pub use lockbox_results as schema;
-use schema::{DecisionRow, Row, TrialRow};
+use schema::{BeliefRow, DecisionRow, Row, TrialRow};
 
 use super::trial::{TrialRecord, TrialSeeds};
 use crate::belief::hypothesis::Hypothesis;
+use crate::belief::Belief;
 use crate::strategy::Role;
 
 /// Column names of `steps.csv`: the fields of [`schema::StepRow`].
@@ -24,6 +25,10 @@ pub const TRIALS_HEADER: &[&str] = TrialRow::COLUMNS;
 /// Column names of `decisions.csv` (one row per trial × step × candidate joint): the fields
 /// of [`schema::DecisionRow`].
 pub const DECISIONS_HEADER: &[&str] = DecisionRow::COLUMNS;
+
+/// Column names of `beliefs.csv` (one row per trial × step × joint × hypothesis): the fields
+/// of [`schema::BeliefRow`].
+pub const BELIEFS_HEADER: &[&str] = BeliefRow::COLUMNS;
 
 /// Where a trial sits in a sweep: the labels every row of it carries.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
@@ -201,4 +206,86 @@ pub fn write_decisions<W: Write>(
     record: &TrialRecord,
 ) -> csv::Result<()> {
     decision_rows(key, record).try_for_each(|row| out.serialize(row))
+}
+
+/// Every joint's posterior at every step of one trial, kept for `beliefs.csv`
+/// (`--trace-belief`): fill it by handing [`BeliefTrace::watch`] to
+/// [`super::trial::run_trial_watched`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BeliefTrace {
+    /// The hypotheses' labels ([`hypothesis_label`]), in the space's order.
+    labels: Vec<String>,
+    /// Per step `t = 0 … T`, per joint, the posterior over the hypotheses.
+    steps: Vec<Vec<Vec<f64>>>,
+}
+
+impl BeliefTrace {
+    /// Keeps the belief after step `t` (steps come in order, from 0).
+    pub fn watch(&mut self, t: usize, belief: &Belief) {
+        if self.labels.is_empty() {
+            self.labels = belief
+                .space()
+                .hypotheses()
+                .iter()
+                .map(hypothesis_label)
+                .collect();
+        }
+        debug_assert_eq!(t, self.steps.len());
+        self.steps.push(
+            (0..belief.n_joints())
+                .map(|j| belief.posterior(j).to_vec())
+                .collect(),
+        );
+    }
+
+    /// Whether no step was kept.
+    pub fn is_empty(&self) -> bool {
+        self.steps.is_empty()
+    }
+}
+
+/// A hypothesis as `beliefs.csv` writes it: `none`, `j2` (joint 2 decides), `j1+j3`.
+pub fn hypothesis_label(h: &Hypothesis) -> String {
+    match h.parents() {
+        [] => "none".to_string(),
+        parents => parents
+            .iter()
+            .map(|k| format!("j{k}"))
+            .collect::<Vec<_>>()
+            .join("+"),
+    }
+}
+
+/// The `beliefs.csv` rows of one trial: step, then joint, then hypothesis in the space's order.
+pub fn belief_rows<'a>(
+    key: &'a TrialKey,
+    trace: &'a BeliefTrace,
+) -> impl Iterator<Item = BeliefRow> + 'a {
+    trace.steps.iter().enumerate().flat_map(move |(t, joints)| {
+        joints.iter().enumerate().flat_map(move |(j, posterior)| {
+            posterior
+                .iter()
+                .zip(&trace.labels)
+                .map(move |(&probability, label)| BeliefRow {
+                    lockbox: key.lockbox.clone(),
+                    prior: key.prior.clone(),
+                    model: key.model.clone(),
+                    strategy: key.strategy.clone(),
+                    trial: key.trial,
+                    step: t,
+                    joint: j,
+                    hypothesis: label.clone(),
+                    probability,
+                })
+        })
+    })
+}
+
+/// Writes the `beliefs.csv` rows of one trial.
+pub fn write_beliefs<W: Write>(
+    out: &mut csv::Writer<W>,
+    key: &TrialKey,
+    trace: &BeliefTrace,
+) -> csv::Result<()> {
+    belief_rows(key, trace).try_for_each(|row| out.serialize(row))
 }

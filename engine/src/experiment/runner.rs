@@ -1,7 +1,8 @@
 //! Running a sweep: trials in parallel on rayon, rows written as trials finish, resumable.
 //!
 //! Workers run trials; the calling thread alone writes files, so each trial's rows go out whole
-//! (its `steps.csv` lines, then its `trials.csv` line, which commits it). When every trial is
+//! (its `steps.csv` lines, its `decisions.csv` and `beliefs.csv` lines when traced, then its
+//! `trials.csv` line, which commits it). When every trial is
 //! done the files are rewritten in canonical order, so the bytes do not depend on the thread
 //! count or on where an earlier run was interrupted.
 
@@ -18,12 +19,14 @@ use thiserror::Error;
 
 use super::manifest::{Manifest, Shard};
 use super::remote;
-use super::results::{write_decisions, write_steps, write_trial, TrialKey};
+use super::results::{
+    write_beliefs, write_decisions, write_steps, write_trial, BeliefTrace, TrialKey,
+};
 use super::store::{
     self, is_failure, read_grouped, write_grouped, Grouped, ResultsFile, StoreError,
 };
 use super::sweep::{Sweep, TrialPlan, MAX_RESULTS_BYTES};
-use super::trial::{run_trial_with_model, TrialRecord, TrialSetup};
+use super::trial::{run_trial_watched, TrialRecord, TrialSetup};
 use crate::resolve;
 use crate::rng::rng_from_seed;
 use crate::sim::SimRobot;
@@ -40,6 +43,8 @@ pub struct RunOptions {
     pub shard: Option<Shard>,
     /// Also write `decisions.csv` (every candidate's score at every step).
     pub trace: bool,
+    /// Also write `beliefs.csv` (every joint's posterior at every step).
+    pub trace_belief: bool,
 }
 
 impl RunOptions {
@@ -47,6 +52,13 @@ impl RunOptions {
     /// threads only add switching (100,000 of them stall the machine).
     pub fn max_threads() -> usize {
         4 * std::thread::available_parallelism().map_or(1, |n| n.get())
+    }
+
+    fn traces(&self) -> Traces {
+        Traces {
+            decisions: self.trace,
+            beliefs: self.trace_belief,
+        }
     }
 
     /// The worker threads this run starts: `threads`, or one per core for 0, capped at
@@ -157,15 +169,31 @@ fn key_of(sweep: &Sweep, plan: &TrialPlan) -> TrialKey {
     }
 }
 
-/// Runs one planned trial; any failure (including a panic) becomes its error text.
+/// What to keep of a trial besides its rows: decisions' scores, beliefs.
+#[derive(Clone, Copy, Debug)]
+struct Traces {
+    decisions: bool,
+    beliefs: bool,
+}
+
+/// Runs one planned trial; any failure (including a panic) becomes its error text. With
+/// `traces.beliefs`, `beliefs` receives the belief at every step.
 fn run_planned(
     sweep: &Sweep,
     truths: &[Truth],
     plan: &TrialPlan,
-    trace: bool,
+    traces: Traces,
     (out_dir, stop): (&Path, &AtomicBool),
+    beliefs: &mut BeliefTrace,
 ) -> Result<TrialRecord, String> {
     let attempt = || -> Result<TrialRecord, String> {
+        *beliefs = BeliefTrace::default();
+        let mut ignore = |_: usize, _: &crate::belief::Belief| {};
+        let watch: &mut dyn FnMut(usize, &crate::belief::Belief) = if traces.beliefs {
+            &mut |t, b| beliefs.watch(t, b)
+        } else {
+            &mut ignore
+        };
         let lockbox = &sweep.lockboxes[plan.lockbox];
         let prior = &sweep.priors[plan.prior];
         let mut prior = resolve::prior_with(&prior.spec, &prior.params, &sweep.limits)
@@ -181,24 +209,25 @@ fn run_planned(
             steps: sweep.steps,
             beta: sweep.beta,
             seeds,
-            trace,
+            trace: traces.decisions,
             parents: sweep.prior_parents[plan.prior],
         };
         if let Some(robot) = &sweep.robot {
             let (prior, strategy) = (prior.as_mut(), policy.strategy.as_mut());
             return remote::run_on_robot(
-                sweep, robot, plan, &setup, truth, prior, strategy, out_dir, stop,
+                sweep, robot, plan, &setup, truth, prior, strategy, out_dir, stop, watch,
             );
         }
         let mut robot = SimRobot::new(&lockbox.layout, rng_from_seed(seeds.sim))
             .with_detection(sweep.detection);
-        run_trial_with_model(
+        run_trial_watched(
             &setup,
             &sweep.models[plan.model].model,
             &mut robot,
             Some(truth),
             prior.as_mut(),
             policy.strategy.as_mut(),
+            watch,
         )
         .map_err(|e| e.to_string())
     };
@@ -215,10 +244,11 @@ fn run_planned(
     }
 }
 
-/// One trial's rows in the three files, formatted (by the worker that ran it).
+/// One trial's rows in the results files, formatted (by the worker that ran it).
 struct TrialRows {
     steps: String,
     decisions: String,
+    beliefs: String,
     trial: String,
 }
 
@@ -226,6 +256,7 @@ fn format_rows(
     sweep: &Sweep,
     plan: &TrialPlan,
     outcome: &Result<TrialRecord, String>,
+    beliefs_trace: &BeliefTrace,
 ) -> csv::Result<TrialRows> {
     let key = key_of(sweep, plan);
     let seeds = sweep.seeds(plan);
@@ -236,11 +267,13 @@ fn format_rows(
             .has_headers(false)
             .from_writer(Vec::new())
     };
-    let (mut steps, mut decisions, mut trial) = (writer(), writer(), writer());
+    let (mut steps, mut decisions, mut beliefs, mut trial) =
+        (writer(), writer(), writer(), writer());
     match outcome {
         Ok(record) => {
             write_steps(&mut steps, &key, seeds, record)?;
             write_decisions(&mut decisions, &key, record)?;
+            write_beliefs(&mut beliefs, &key, beliefs_trace)?;
             write_trial(&mut trial, &key, seeds, joints, sweep.steps, Ok(record))?;
         }
         Err(message) => {
@@ -258,6 +291,7 @@ fn format_rows(
     Ok(TrialRows {
         steps: bytes(steps)?,
         decisions: bytes(decisions)?,
+        beliefs: bytes(beliefs)?,
         trial: bytes(trial)?,
     })
 }
@@ -288,6 +322,7 @@ struct Collected {
     trials: Grouped,
     steps: Grouped,
     decisions: Grouped,
+    beliefs: Grouped,
 }
 
 impl Collected {
@@ -298,14 +333,21 @@ impl Collected {
         if !rows.decisions.is_empty() {
             self.decisions.insert(ordinal, vec![rows.decisions]);
         }
+        if !rows.beliefs.is_empty() {
+            self.beliefs.insert(ordinal, vec![rows.beliefs]);
+        }
     }
 
-    /// Rewrites the files in canonical order (with the `model` column if `with_model`).
-    fn write(&self, dir: &Path, trace: bool, with_model: bool) -> Result<(), StoreError> {
+    /// Rewrites the files in canonical order (with the `model` column if `with_model`); a
+    /// trace file when traced now or by an earlier run.
+    fn write(&self, dir: &Path, traces: Traces, with_model: bool) -> Result<(), StoreError> {
         write_grouped(dir, ResultsFile::Trials, &self.trials, with_model)?;
         write_grouped(dir, ResultsFile::Steps, &self.steps, with_model)?;
-        if trace || dir.join(ResultsFile::Decisions.name()).exists() {
+        if traces.decisions || dir.join(ResultsFile::Decisions.name()).exists() {
             write_grouped(dir, ResultsFile::Decisions, &self.decisions, with_model)?;
+        }
+        if traces.beliefs || dir.join(ResultsFile::Beliefs.name()).exists() {
+            write_grouped(dir, ResultsFile::Beliefs, &self.beliefs, with_model)?;
         }
         Ok(())
     }
@@ -351,6 +393,7 @@ fn prepare(
     let mut trials = read_grouped(dir, ResultsFile::Trials, manifest)?;
     let mut steps = read_grouped(dir, ResultsFile::Steps, manifest)?;
     let mut decisions = read_grouped(dir, ResultsFile::Decisions, manifest)?;
+    let mut beliefs = read_grouped(dir, ResultsFile::Beliefs, manifest)?;
     let done: BTreeSet<usize> = trials
         .iter()
         .filter(|(ordinal, lines)| {
@@ -363,12 +406,14 @@ fn prepare(
     trials.retain(|o, _| done.contains(o));
     steps.retain(|o, _| done.contains(o));
     decisions.retain(|o, _| done.contains(o));
+    beliefs.retain(|o, _| done.contains(o));
     let collected = Collected {
         trials,
         steps,
         decisions,
+        beliefs,
     };
-    collected.write(dir, options.trace, sweep.model_axis)?;
+    collected.write(dir, options.traces(), sweep.model_axis)?;
     Ok(collected)
 }
 
@@ -499,6 +544,11 @@ pub fn run_sweep_until(
     } else {
         None
     };
+    let mut beliefs_file = if options.trace_belief {
+        Some(open_append(dir, ResultsFile::Beliefs)?)
+    } else {
+        None
+    };
 
     let mut failures = Vec::new();
     let mut state = Progress {
@@ -514,18 +564,20 @@ pub fn run_sweep_until(
     // at the first failed write instead of computing every remaining trial for nothing.
     let stop = AtomicBool::new(false);
     let written: Result<(), RunError> = std::thread::scope(|scope| {
-        let (truths, jobs, trace, stop) = (&truths, &jobs, options.trace, &stop);
+        let (truths, jobs, traces, stop) = (&truths, &jobs, options.traces(), &stop);
         scope.spawn(move || {
             pool.install(|| {
                 jobs.par_iter().for_each_with(sender, |sender, plan| {
                     if stop.load(Ordering::Relaxed) || interrupt.load(Ordering::SeqCst) {
                         return;
                     }
-                    let outcome = run_planned(sweep, truths, plan, trace, (dir, interrupt));
+                    let mut beliefs = BeliefTrace::default();
+                    let outcome =
+                        run_planned(sweep, truths, plan, traces, (dir, interrupt), &mut beliefs);
                     if outcome.is_err() && interrupt.load(Ordering::SeqCst) {
                         return; // cut short, not failed: the rerun runs it
                     }
-                    let rows = format_rows(sweep, plan, &outcome);
+                    let rows = format_rows(sweep, plan, &outcome, &beliefs);
                     // The receiver only goes away when writing failed; nothing left to do then.
                     let _ = sender.send((plan.clone(), outcome.err(), rows));
                 });
@@ -544,6 +596,9 @@ pub fn run_sweep_until(
             )?;
             if let Some(file) = decisions_file.as_mut() {
                 append(file, dir, ResultsFile::Decisions, rows.decisions.as_bytes())?;
+            }
+            if let Some(file) = beliefs_file.as_mut() {
+                append(file, dir, ResultsFile::Beliefs, rows.beliefs.as_bytes())?;
             }
             append(
                 &mut trials_file,
@@ -569,8 +624,8 @@ pub fn run_sweep_until(
         Ok(())
     });
     written?;
-    drop((steps_file, trials_file, decisions_file));
-    collected.write(dir, options.trace, sweep.model_axis)?;
+    drop((steps_file, trials_file, decisions_file, beliefs_file));
+    collected.write(dir, options.traces(), sweep.model_axis)?;
     failures.sort();
     Ok(SweepSummary {
         total,

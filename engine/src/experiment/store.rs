@@ -2,7 +2,8 @@
 //! interrupted) run left, and rewriting the files in the sweep's canonical order.
 //!
 //! Every record the engine writes is one physical line (error messages are folded to one line),
-//! and a trial's `steps.csv` (and `decisions.csv`) lines are written before its `trials.csv` line,
+//! and a trial's `steps.csv` (and `decisions.csv`, `beliefs.csv`) lines are written before its
+//! `trials.csv` line,
 //! which commits it. So after a crash, a trial counts as done only if its `trials.csv` line is
 //! complete (ends in a newline), carries no error, and all its `steps.csv` lines are there.
 
@@ -14,7 +15,7 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use super::manifest::Manifest;
-use super::results::{DECISIONS_HEADER, STEPS_HEADER, TRIALS_HEADER};
+use super::results::{BELIEFS_HEADER, DECISIONS_HEADER, STEPS_HEADER, TRIALS_HEADER};
 use lockbox_results::MODEL_COLUMN;
 
 /// Why a results folder could not be read or written.
@@ -47,7 +48,7 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
     }
 }
 
-/// The three results files.
+/// The results files.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ResultsFile {
     /// `steps.csv`.
@@ -56,6 +57,8 @@ pub enum ResultsFile {
     Trials,
     /// `decisions.csv`.
     Decisions,
+    /// `beliefs.csv`.
+    Beliefs,
 }
 
 impl ResultsFile {
@@ -65,6 +68,7 @@ impl ResultsFile {
             ResultsFile::Steps => "steps.csv",
             ResultsFile::Trials => "trials.csv",
             ResultsFile::Decisions => "decisions.csv",
+            ResultsFile::Beliefs => "beliefs.csv",
         }
     }
 
@@ -74,6 +78,7 @@ impl ResultsFile {
             ResultsFile::Steps => STEPS_HEADER,
             ResultsFile::Trials => TRIALS_HEADER,
             ResultsFile::Decisions => DECISIONS_HEADER,
+            ResultsFile::Beliefs => BELIEFS_HEADER,
         };
         all.iter()
             .copied()
