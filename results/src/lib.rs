@@ -261,8 +261,10 @@ row! {
 row! {
     /// One row of `decisions.csv` (written with `lockbox sweep --trace`): a candidate joint's
     /// score at one action of a trial, for policies that score joints.
+    ///
+    /// `components`, added later, is empty in folders written before it.
     #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-    pub struct DecisionRow in DECISIONS_FILE {
+    pub struct DecisionRow in DECISIONS_FILE, added [components] {
         /// The layout's name.
         pub lockbox: String,
         /// The prior's name.
@@ -284,6 +286,11 @@ row! {
         pub score: f64,
         /// Whether it was the joint acted on.
         pub chosen: bool,
+        /// The score's named parts, when a script's `fn score` returned a map beside its
+        /// `score`: `name=value` pairs in name order, joined by `;` (`kl=0.31;travel=-0.2`);
+        /// `None` (empty) otherwise, and for every native strategy.
+        #[serde(default)]
+        pub components: Option<String>,
     }
 }
 
@@ -421,11 +428,12 @@ mod tests {
             joint: 3,
             score: -0.5,
             chosen: true,
+            components: None,
         };
         assert_eq!(header(d.clone()), DecisionRow::columns(false).join(","));
         assert_eq!(
             DecisionRow::columns(false).join(","),
-            "lockbox,prior,strategy,trial,step,joint,score,chosen"
+            "lockbox,prior,strategy,trial,step,joint,score,chosen,components"
         );
         // With a model axis the column follows the prior, and reads back.
         assert_eq!(
@@ -438,11 +446,21 @@ mod tests {
         };
         let text = csv_of(std::slice::from_ref(&with_model));
         assert!(text.starts_with("lockbox,prior,model,strategy"), "{text}");
-        assert!(text.ends_with("a,c,study,d,1,2,3,-0.5,true\n"), "{text}");
+        assert!(text.ends_with("a,c,study,d,1,2,3,-0.5,true,\n"), "{text}");
         assert_eq!(read_back::<DecisionRow>(&text), [with_model]);
         let text = csv_of(std::slice::from_ref(&d));
-        assert!(text.ends_with("a,c,d,1,2,3,-0.5,true\n"), "{text}");
-        assert_eq!(read_back::<DecisionRow>(&text), [d]);
+        assert!(text.ends_with("a,c,d,1,2,3,-0.5,true,\n"), "{text}");
+        assert_eq!(read_back::<DecisionRow>(&text), [d.clone()]);
+        let parts = DecisionRow {
+            components: Some("kl=0.31;travel=-0.2".into()),
+            ..d.clone()
+        };
+        let text = csv_of(std::slice::from_ref(&parts));
+        assert!(text.ends_with(",true,kl=0.31;travel=-0.2\n"), "{text}");
+        assert_eq!(read_back::<DecisionRow>(&text), [parts]);
+        // A file written before the column reads back without components.
+        let old = "lockbox,prior,strategy,trial,step,joint,score,chosen\na,c,d,1,2,3,-0.5,true\n";
+        assert_eq!(read_back::<DecisionRow>(old), [d]);
     }
 
     #[test]

@@ -83,6 +83,13 @@ pub fn step_rows<'a>(
     })
 }
 
+/// The `components` column of `decisions.csv`: `name=value` pairs joined by `;`, the values
+/// written as every float is (shortest round trip).
+pub fn components_label(parts: &[(String, f64)]) -> String {
+    let pairs: Vec<String> = parts.iter().map(|(n, v)| format!("{n}={v}")).collect();
+    pairs.join(";")
+}
+
 /// The `map` column: each joint's hypothesis, joint 0 first, joined by `;` — `-` for no
 /// locker, the locker's index, or a parent set's indices joined by `+` (`-;0;1;1+2`).
 pub fn map_label(map: &[Hypothesis]) -> String {
@@ -156,6 +163,7 @@ pub fn decision_rows<'a>(
         .enumerate()
         .flat_map(move |(t, scores)| {
             let chosen = record.rows[t + 1].joint;
+            let parts = record.components.get(t);
             scores
                 .iter()
                 .enumerate()
@@ -169,6 +177,10 @@ pub fn decision_rows<'a>(
                     joint: j,
                     score,
                     chosen: chosen == Some(j),
+                    components: parts
+                        .and_then(|p| p.get(j))
+                        .filter(|p| !p.is_empty())
+                        .map(|p| components_label(p)),
                 })
         })
 }

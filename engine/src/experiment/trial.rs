@@ -20,7 +20,7 @@ use crate::metrics::{self, Metrics};
 use crate::rng::{rng_from_seed, TrialRng};
 use crate::robot::{BoxDescription, Robot, RobotError};
 use crate::sim::{DetectionMode, SimRobot};
-use crate::strategy::{DecisionContext, Strategy, StrategyError};
+use crate::strategy::{Components, DecisionContext, Strategy, StrategyError};
 use crate::tie::tied;
 use crate::truth::Truth;
 
@@ -116,6 +116,9 @@ pub struct TrialRecord {
     pub steps_to_open: Option<usize>,
     /// Per action, the strategy's score of every joint (empty unless traced or unscored).
     pub decisions: Vec<Vec<f64>>,
+    /// Per action (when traced), the named components of every joint's score
+    /// ([`Strategy::take_components`]); empty for a strategy whose scores have none.
+    pub components: Vec<Vec<Components>>,
 }
 
 /// Why a trial could not finish.
@@ -232,6 +235,7 @@ pub fn run_trial_watched(
     let mut history: Vec<Step> = Vec::with_capacity(setup.steps);
     let mut rows = Vec::with_capacity(setup.steps + 1);
     let mut decisions = Vec::new();
+    let mut components = Vec::new();
     let mut scores = Vec::with_capacity(n);
     let mut steps_to_open = ever_open.includes_all(setup.goals).then_some(0);
     rows.push(StepRow {
@@ -269,6 +273,7 @@ pub fn run_trial_watched(
         }
         if setup.trace {
             decisions.push(scores.clone());
+            components.push(strategy.take_components());
         }
         let obs = robot
             .actuate(joint)
@@ -316,6 +321,7 @@ pub fn run_trial_watched(
         solved: steps_to_open.is_some(),
         steps_to_open,
         decisions,
+        components,
     })
 }
 

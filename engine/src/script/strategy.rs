@@ -28,7 +28,8 @@ use crate::history::Step;
 use crate::rng::TrialRng;
 use crate::robot::BoxDescription;
 use crate::strategy::{
-    choose_max, choose_uniform, untried, DecisionContext, Role, Strategy, StrategyError,
+    choose_max, choose_uniform, untried, Components, DecisionContext, Role, Strategy,
+    StrategyError,
 };
 use crate::truth::Truth;
 
@@ -65,6 +66,9 @@ pub struct ScriptStrategy {
     kernel: Option<Kernel>,
     /// The kernel's buffer of cells, kept across decisions.
     cells: Vec<usize>,
+    /// The components of the last decision's scores (a `fn score` that returns a map), per
+    /// joint; empty when it returned numbers.
+    components: Vec<Components>,
 }
 
 impl ScriptStrategy {
@@ -114,6 +118,7 @@ impl ScriptStrategy {
             history: Arc::new(Vec::new()),
             kernel,
             cells: Vec::new(),
+            components: Vec::new(),
         })
     }
 
@@ -290,8 +295,11 @@ impl ScriptStrategy {
         let values: Vec<f64> = values
             .iter()
             .enumerate()
-            .map(|(j, value)| self.score_value(j, value))
+            .map(|(j, value)| self.score_entry(j, value))
             .collect::<Result<_, _>>()?;
+        if self.components.iter().all(Vec::is_empty) {
+            self.components.clear();
+        }
         if values.len() != ctx.n_joints() {
             return Err(StrategyError::Script(format!(
                 "{}: scored {} joints of {}",
@@ -330,7 +338,52 @@ impl ScriptStrategy {
         Ok(true)
     }
 
-    /// Joint `j`'s score as `fn score` returned it, which must be a finite number.
+    /// Joint `j`'s score as `fn score` returned it: a finite number, or a map whose `score`
+    /// entry is one and whose other entries, numbers too, are the score's components (kept
+    /// for the trace in `self.components`, in name order).
+    fn score_entry(&mut self, j: usize, value: &Dynamic) -> Result<f64, StrategyError> {
+        if j == 0 {
+            self.components.clear();
+        }
+        let Some(map) = value.read_lock::<Map>() else {
+            self.components.push(Vec::new());
+            return self.score_value(j, value);
+        };
+        let label = self.script.label_of("score");
+        let Some(score) = map.get("score") else {
+            let keys: Vec<&str> = map.keys().map(|k| k.as_str()).collect();
+            return Err(StrategyError::Script(format!(
+                "{label} returned a map without a `score` entry for joint {j} (keys: {}); a map \
+                 must hold the number to maximise as `score`, e.g. #{{ score: kl, kl: kl }}",
+                keys.join(", ")
+            )));
+        };
+        let score = self.score_value(j, score)?;
+        let mut parts = Vec::with_capacity(map.len() - 1);
+        for (name, part) in map.iter().filter(|(name, _)| name.as_str() != "score") {
+            if name.is_empty() || name.contains([';', '=', ',', '"', '\n']) {
+                return Err(StrategyError::Script(format!(
+                    "{label} returned a component named {name:?} for joint {j}; a component's \
+                     name may not be empty nor hold `;`, `=`, `,`, quotes or line breaks (it is \
+                     written as name=value in decisions.csv)"
+                )));
+            }
+            match number(part) {
+                Some(x) if x.is_finite() => parts.push((name.to_string(), x)),
+                _ => {
+                    return Err(StrategyError::Script(format!(
+                        "{label} returned {} as component `{name}` for joint {j}; a component \
+                         must be a finite number",
+                        describe(part)
+                    )))
+                }
+            }
+        }
+        self.components.push(parts);
+        Ok(score)
+    }
+
+    /// Joint `j`'s score as a number, which must be finite.
     fn score_value(&self, j: usize, value: &Dynamic) -> Result<f64, StrategyError> {
         match number(value) {
             Some(x) if x.is_finite() => Ok(x),
@@ -420,9 +473,14 @@ impl Strategy for ScriptStrategy {
         scores: &mut Vec<f64>,
     ) -> Result<usize, StrategyError> {
         let _moment = MomentGuard::set(Moment::Step(ctx.step));
+        self.components.clear();
         match self.decides {
             Decides::Select => self.select_joint(ctx, rng, scores),
             Decides::Score { untried_first } => self.best_scored(ctx, rng, scores, untried_first),
         }
+    }
+
+    fn take_components(&mut self) -> Vec<Components> {
+        std::mem::take(&mut self.components)
     }
 }

@@ -91,7 +91,18 @@ pub trait Strategy {
         rng: &mut TrialRng,
         scores: &mut Vec<f64>,
     ) -> Result<usize, StrategyError>;
+
+    /// The named parts of the last decision's scores, one list per joint (name, value, in name
+    /// order), taken out: what a script's `fn score` returned beside its `score` when it
+    /// returned a map (docs/results-format.md, `decisions.csv`). Empty for a strategy whose
+    /// scores have no parts, as every native one; the trial asks only when it traces.
+    fn take_components(&mut self) -> Vec<Components> {
+        Vec::new()
+    }
 }
+
+/// One joint's score components: (name, value) pairs in name order.
+pub type Components = Vec<(String, f64)>;
 
 /// Names of the native strategies.
 pub const NATIVE_STRATEGIES: &[&str] = &[
