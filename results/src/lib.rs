@@ -30,6 +30,7 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 mod format;
+pub mod paths;
 
 /// The name of a sweep's manifest (described in `docs/results-format.md`, not defined here).
 pub const MANIFEST_FILE: &str = "manifest.json";

@@ -363,7 +363,7 @@ fn prepare(
 ) -> Result<Collected, RunError> {
     let dir = &options.out_dir;
     match store::read_manifest(dir)? {
-        Some(existing) if existing != *manifest => {
+        Some(existing) if !same_run(&existing, manifest) => {
             let what = if existing.sweep_hash != manifest.sweep_hash {
                 format!(
                     "sweep hash {} there, {} now: the sweep file, a layout or a script changed",
@@ -415,6 +415,20 @@ fn prepare(
     };
     collected.write(dir, options.traces(), sweep.model_axis)?;
     Ok(collected)
+}
+
+/// Whether a folder's manifest is this run's. A folder written before layout paths were shown
+/// folded (`scripts/../lockboxes/a.toml`, now `lockboxes/a.toml`) still is: the paths only
+/// display what the sweep hash covers.
+fn same_run(existing: &Manifest, manifest: &Manifest) -> bool {
+    if existing == manifest {
+        return true;
+    }
+    let mut folded = existing.clone();
+    for lockbox in &mut folded.lockboxes {
+        lockbox.path = lockbox_results::paths::normalise(&lockbox.path);
+    }
+    folded == *manifest
 }
 
 /// A shard as people say it: "shard 0/3", or "the whole sweep".

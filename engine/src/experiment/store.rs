@@ -16,7 +16,7 @@ use thiserror::Error;
 
 use super::manifest::Manifest;
 use super::results::{BELIEFS_HEADER, DECISIONS_HEADER, STEPS_HEADER, TRIALS_HEADER};
-use lockbox_results::MODEL_COLUMN;
+use lockbox_results::{BeliefRow, DecisionRow, Row, StepRow, TrialRow, MODEL_COLUMN};
 
 /// Why a results folder could not be read or written.
 #[derive(Debug, Error)]
@@ -84,6 +84,16 @@ impl ResultsFile {
             .copied()
             .filter(|c| with_model || *c != MODEL_COLUMN)
             .collect()
+    }
+
+    /// The columns added after the file first appeared (`lockbox_results::Row::ADDED`).
+    fn added_columns(self) -> &'static [&'static str] {
+        match self {
+            ResultsFile::Steps => StepRow::ADDED,
+            ResultsFile::Trials => TrialRow::ADDED,
+            ResultsFile::Decisions => DecisionRow::ADDED,
+            ResultsFile::Beliefs => BeliefRow::ADDED,
+        }
     }
 
     /// The header line (with its newline) of a folder without a model axis.
@@ -156,10 +166,24 @@ pub fn read_grouped(
             first = false;
             let header = file.header_for(!manifest.models.is_empty());
             if line != header {
-                return Err(malformed(
-                    1,
-                    format!("unexpected header; expected {}", header.trim_end()),
-                ));
+                let added = file.added_columns();
+                let older = file
+                    .columns(!manifest.models.is_empty())
+                    .into_iter()
+                    .filter(|c| !added.contains(c))
+                    .collect::<Vec<_>>()
+                    .join(",");
+                let message = if !added.is_empty() && line.trim_end() == older {
+                    format!(
+                        "written by an earlier version of lockbox, without the columns {}; its \
+                         trials cannot be resumed into the new format: run into another --out, \
+                         or delete the folder to start over (a report still reads it)",
+                        added.join(", ")
+                    )
+                } else {
+                    format!("unexpected header; expected {}", header.trim_end())
+                };
+                return Err(malformed(1, message));
             }
             continue;
         }

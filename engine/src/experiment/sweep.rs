@@ -337,7 +337,7 @@ impl Sweep {
                 return Err(invalid(entry.span(), format!("key `lockboxes`: {:?} matches no file (paths are relative to the sweep file, here {})", entry.get_ref(), pattern_text)));
             }
             for found in matched {
-                let shown = found.to_string_lossy().to_string();
+                let shown = shown_path(&found);
                 if lockboxes.iter().any(|l| l.path == shown) {
                     continue;
                 }
@@ -703,4 +703,18 @@ fn grid(axes: &BTreeMap<String, Vec<ParamValue>>) -> Vec<Params> {
                 })
                 .collect()
         })
+}
+
+/// A layout path as results show it: the sweep file's folder joined to the path the file
+/// wrote, with `.` and `..` folded lexically (`scripts/../lockboxes/robot.toml` →
+/// `lockboxes/robot.toml`), as long as the folded path names the same file (a symbolic link
+/// on the way can make them differ; then the path stays as joined).
+fn shown_path(found: &Path) -> String {
+    let folded = lockbox_results::paths::normalise_path(found);
+    let same = match (folded.canonicalize(), found.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    let path = if same { folded.as_path() } else { found };
+    path.to_string_lossy().to_string()
 }

@@ -118,6 +118,11 @@ fn lockbox(item: &Value) -> Result<LockboxInfo, String> {
         name: text("name")?,
         family: text("family")?,
         joints: map.get("joints").and_then(Value::as_u64),
-        path: map.get("path").and_then(Value::as_str).map(str::to_owned),
+        // Shown as the user wrote it: `scripts/../lockboxes/a.toml` (folders written before
+        // the engine folded paths) as `lockboxes/a.toml`.
+        path: map
+            .get("path")
+            .and_then(Value::as_str)
+            .map(lockbox_results::paths::normalise),
     })
 }
