@@ -46,6 +46,10 @@ pub struct Args {
     /// strategy, the others in grey behind it (all/multiples/).
     #[arg(long)]
     small_multiples: bool,
+    /// Show the joint counts (correct, not_opened, classified) as fractions of each box's
+    /// joints, so that boxes of different sizes average on one 0 … 1 scale.
+    #[arg(long)]
+    per_joint: bool,
     /// Add a section per lockbox family or per lockbox (may be given twice).
     #[arg(long, value_enum, value_name = "GROUP")]
     by: Vec<By>,
@@ -134,6 +138,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         paper,
         png: args.png,
         small_multiples: args.small_multiples,
+        per_joint: args.per_joint,
     };
     let dirs: Vec<&Path> = args.dirs.iter().map(PathBuf::as_path).collect();
     write_options(&dirs, &out, &options)?;

@@ -157,6 +157,8 @@ pub struct CurveSet {
     pub strategies: Vec<String>,
     /// The largest T in the scope.
     pub max_steps: u32,
+    /// Whether the joint counts are fractions of each box's N ([`Results::per_joint`]).
+    pub per_joint: bool,
     curves: Vec<(Metric, String, Vec<Curve>)>,
 }
 
@@ -202,6 +204,7 @@ pub fn curve_set(results: &Results, scope: &Scope) -> CurveSet {
         priors,
         strategies,
         max_steps: max_steps(results, scope),
+        per_joint: results.per_joint,
         curves,
     }
 }

@@ -186,8 +186,9 @@ fn metric_marks(
     best(&rows.iter().map(|r| value(r)).collect::<Vec<_>>(), better)
 }
 
-/// The summary table, rows grouped by prior, best of each column marked within its prior.
-fn summary_table(rows: &[SummaryRow], palette: &Palette) -> String {
+/// The summary table, rows grouped by prior, best of each column marked within its prior;
+/// `joints` is the unit of the joint counts (`joints`, or `fraction of joints`).
+fn summary_table(rows: &[SummaryRow], palette: &Palette, joints: &str) -> String {
     // A table comparing belief models has a model column after the strategy's.
     let with_model = rows.iter().any(|r| r.model.is_some());
     let (model_head, columns) = if with_model {
@@ -198,7 +199,7 @@ fn summary_table(rows: &[SummaryRow], palette: &Palette) -> String {
     let mut html = format!(
         "<table class=\"summary\">\n<thead><tr><th class=\"name\">strategy</th>{model_head}<th>trials</th>\
          <th>success rate</th><th>median steps to open</th><th>final KL<br>(nats)</th>\
-         <th>final correct<br>(joints)</th><th>final classified<br>(joints)</th></tr></thead>\n<tbody>\n",
+         <th>final correct<br>({joints})</th><th>final classified<br>({joints})</th></tr></thead>\n<tbody>\n",
     );
     let mut priors: Vec<&str> = Vec::new();
     for r in rows {
@@ -305,13 +306,13 @@ fn figure_html(f: &Figure) -> String {
 
 /// A section's table and figures, under a heading if `heading` (not inside a `<details>`,
 /// whose summary already is the title).
-fn section_html(s: &Section, palette: &Palette, heading: bool) -> String {
+fn section_html(s: &Section, palette: &Palette, heading: bool, joints: &str) -> String {
     let mut html = if heading {
         format!("<h2 id=\"{}\">{}</h2>\n", escape(&s.id), escape(&s.title))
     } else {
         String::new()
     };
-    html.push_str(&summary_table(&s.summary, palette));
+    html.push_str(&summary_table(&s.summary, palette, joints));
     for f in &s.figures {
         html.push_str(&figure_html(f));
     }
@@ -425,6 +426,11 @@ pub fn page(
         .iter()
         .filter(|t| t.finished().is_some())
         .count();
+    let joints = if results.per_joint {
+        "fraction of joints"
+    } else {
+        "joints"
+    };
     let mut html = String::new();
     let _ = write!(
         html,
@@ -458,6 +464,12 @@ pub fn page(
         ),
         finished
     );
+    if results.per_joint {
+        html.push_str(
+            "<p class=\"facts\">correct, not_opened and classified are shown as fractions of \
+             each box's joints (0 … 1; --per-joint), divided trial by trial before any mean.</p>\n",
+        );
+    }
     html.push_str("<nav><a href=\"#summary\">summary</a>");
     if results.models.len() <= 1 {
         html.push_str("<a href=\"#by-lockbox\">lockbox × strategy</a>");
@@ -473,7 +485,7 @@ pub fn page(
         }
         html.push_str("</ul></div>\n");
     }
-    html.push_str(&section_html(main, palette, true));
+    html.push_str(&section_html(main, palette, true, joints));
     // With a model axis the models would be pooled in each cell: left out there.
     if results.models.len() <= 1 {
         html.push_str(&crate::matrix::matrix_html(results, palette));
@@ -487,7 +499,7 @@ pub fn page(
                 escape(&s.id),
                 escape(&s.title)
             );
-            html.push_str(&section_html(s, palette, false));
+            html.push_str(&section_html(s, palette, false, joints));
             html.push_str("</details>\n");
         }
     }

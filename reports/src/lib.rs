@@ -29,6 +29,7 @@ pub mod matrix;
 pub mod metric;
 mod output;
 pub mod palette;
+pub mod per_joint;
 pub mod plot;
 pub mod png;
 mod rows;
@@ -70,6 +71,9 @@ pub struct ReportOptions {
     /// Also draw each metric and prior of the pooled scope as small multiples, a panel per
     /// strategy over the others in grey, under `all/multiples/` (`--small-multiples`).
     pub small_multiples: bool,
+    /// Show the joint counts (`correct`, `not_opened`, `classified`) as fractions of each
+    /// box's N joints, so that boxes of different sizes average on one scale (`--per-joint`).
+    pub per_joint: bool,
 }
 
 /// The row convention of the metric figures (docs/reproducing-the-study.md).
@@ -161,6 +165,9 @@ pub fn write_combined_report(
         });
     }
     let mut results = combine::combine(parts)?;
+    if options.per_joint {
+        per_joint::to_fractions(&mut results);
+    }
     select::only_strategies(&mut results, &options.strategies)?;
     select::relabel(&mut results, &options.labels)?;
     let files = assemble::report_files(&results, options)?;

@@ -65,6 +65,21 @@ impl Metric {
         format!("{} ({})", self.column(), self.unit())
     }
 
+    /// Whether the metric counts joints (`correct`, `not_opened`, `classified`: 0 … N), and so
+    /// can be shown as a fraction of the box's N joints (`--per-joint`).
+    pub fn counts_joints(self) -> bool {
+        self.unit() == "joints"
+    }
+
+    /// The axis label, with joint counts as fractions of N when `per_joint`.
+    pub fn axis_label_for(self, per_joint: bool) -> String {
+        if per_joint && self.counts_joints() {
+            format!("{} (fraction of joints)", self.column())
+        } else {
+            self.axis_label()
+        }
+    }
+
     /// Whether the metric compares the belief with the truth, and so is empty for a trial
     /// whose truth is unknown (`kl_truth`, `correct`, `classified`).
     pub fn needs_truth(self) -> bool {

@@ -46,6 +46,9 @@ pub struct Results {
     pub models: Vec<String>,
     /// Oddities worth showing that did not stop the report.
     pub warnings: Vec<String>,
+    /// Whether the joint-count metrics have been divided by each trial's N
+    /// ([`crate::per_joint`]); false as read.
+    pub per_joint: bool,
 }
 
 /// One row of trials.csv, with its steps from steps.csv.
@@ -222,6 +225,7 @@ pub fn read_results(dir: &Path) -> Result<Results, ReportError> {
         bounds,
         models,
         warnings,
+        per_joint: false,
     })
 }
 

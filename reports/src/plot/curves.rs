@@ -105,6 +105,8 @@ pub(super) struct Panel<'a> {
     pub(super) max_steps: u32,
     pub(super) y: (f64, f64),
     pub(super) sizes: PanelSizes,
+    /// Joint counts as fractions of N (`--per-joint`): the axis says so.
+    pub(super) per_joint: bool,
 }
 
 /// Draws the bands, then the lines on top, with labelled axes, into `area`.
@@ -124,7 +126,7 @@ pub(super) fn draw_panel(area: &Area<'_>, panel: &Panel<'_>, palette: &Palette) 
     chart
         .configure_mesh()
         .x_desc("step (actions)")
-        .y_desc(panel.metric.axis_label())
+        .y_desc(panel.metric.axis_label_for(panel.per_joint))
         .axis_desc_style(font(z.axis))
         .label_style(font(z.ticks))
         .x_labels(z.x_labels)
@@ -238,6 +240,7 @@ pub fn metric_figure(
                 max_steps: set.max_steps,
                 y: value_range(set.all_of(metric)),
                 sizes: PanelSizes::SCREEN,
+                per_joint: set.per_joint,
             };
             draw_panel(&plot, &panel, palette)?;
             draw_legend(&legend, &strategies, palette, &LEGEND_NOTES)?;
@@ -300,6 +303,7 @@ pub fn metric_grid(figure: &str, set: &CurveSet, palette: &Palette) -> Result<St
                         max_steps: set.max_steps,
                         y,
                         sizes: PanelSizes::SCREEN,
+                per_joint: set.per_joint,
                     };
                     draw_panel(&areas[r * columns as usize + c], &panel, palette)?;
                 }
@@ -363,6 +367,7 @@ pub fn small_multiples(
                     max_steps: set.max_steps,
                     y,
                     sizes: PanelSizes::SCREEN,
+                per_joint: set.per_joint,
                 };
                 draw_panel(&areas[i], &panel, &palette.highlight(&curve.strategy))?;
             }

@@ -105,6 +105,7 @@ pub fn paper_metric_figure(
                 max_steps: set.max_steps,
                 y: value_range(set.all_of(metric)),
                 sizes: style.sizes(),
+                per_joint: set.per_joint,
             };
             draw_panel(&chart, &panel, palette)?;
             for (i, strategy) in strategies.iter().enumerate() {
