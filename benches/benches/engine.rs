@@ -298,7 +298,7 @@ fn quick_sweep(c: &mut Criterion) {
                         threads,
                         shard: None,
                         trace: false,
-        trace_belief: false,
+                        trace_belief: false,
                     };
                     black_box(run_sweep(&sweep, &options, &|_| {}).unwrap());
                     dir

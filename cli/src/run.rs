@@ -5,21 +5,21 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
-use lockbox::belief::{BeliefModel, BetaPrior};
 use lockbox::belief::Belief;
+use lockbox::belief::{BeliefModel, BetaPrior};
 use lockbox::experiment::results::{
     write_beliefs, write_decisions, write_steps, BeliefTrace, TrialKey,
 };
 use lockbox::experiment::trial::run_trial_watched;
 use lockbox::experiment::{TrialRecord, TrialSeeds, TrialSetup};
-use lockbox::rng::rng_from_seed;
-use lockbox::sim::SimRobot;
 use lockbox::layout::Layout;
 use lockbox::recording::TrialInfo;
 use lockbox::resolve;
+use lockbox::rng::rng_from_seed;
 use lockbox::robot::Robot;
 use lockbox::script::params::{label, parse_assignment};
 use lockbox::script::{ParamValue, Params};
+use lockbox::sim::SimRobot;
 
 use crate::robot_options::RobotOptions;
 use crate::robot_run::{self, Ended, RemoteOptions};

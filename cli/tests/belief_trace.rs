@@ -18,8 +18,12 @@ mod common;
 use common::repo;
 
 fn sweep_file(dir: &Path) -> std::path::PathBuf {
-    let layouts = ["serial-4.toml", "robot.toml"]
-        .map(|l| format!("{:?}", repo().join("lockboxes").join(l).display().to_string()));
+    let layouts = ["serial-4.toml", "robot.toml"].map(|l| {
+        format!(
+            "{:?}",
+            repo().join("lockboxes").join(l).display().to_string()
+        )
+    });
     let text = format!(
         "name = \"beliefs\"\ndescription = \"test\"\nlockboxes = [{}]\npriors = [\"uniform\", \"adversarial\"]\nparents = [1, 2]\nstrategies = [\"random\", \"maxce\", \"oracle\"]\ntrials = 2\nsteps = 8\nseed = 3\n",
         layouts.join(", ")
@@ -97,8 +101,8 @@ fn beliefs_sum_to_one_and_start_at_the_prior() {
             let space = Arc::new(HypothesisSpace::with_parents(n, parents));
             let ctx = PriorContext::new(layout.box_description()).with_parents(parents);
             let mut prior = resolve::prior(prior_name).unwrap();
-            let belief = Belief::new(space.clone(), BetaPrior::default(), prior.as_mut(), &ctx)
-                .unwrap();
+            let belief =
+                Belief::new(space.clone(), BetaPrior::default(), prior.as_mut(), &ctx).unwrap();
             let labels: Vec<String> = space.hypotheses().iter().map(hypothesis_label).collect();
             for r in rows
                 .iter()

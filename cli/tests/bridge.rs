@@ -35,6 +35,26 @@ fn run_trial(layout: &str, strategy: &str, seed: &str, csv: &Path, extra: &[&str
     std::fs::read(csv).unwrap()
 }
 
+/// A steps CSV as a robot whose mechanism is hidden writes it: the simulator knows whether a
+/// lock truly held each joint (`truly_locked`), a robot behind the protocol (and its replay)
+/// does not, and every other column must agree.
+fn hidden_truth(steps: &[u8]) -> String {
+    let mut reader = csv::Reader::from_reader(steps);
+    let header = reader.headers().unwrap().clone();
+    let column = header.iter().position(|c| c == "truly_locked").unwrap();
+    let mut out = csv::Writer::from_writer(Vec::new());
+    out.write_record(&header).unwrap();
+    for record in reader.records() {
+        let record = record.unwrap();
+        let fields = record
+            .iter()
+            .enumerate()
+            .map(|(i, f)| if i == column { "" } else { f });
+        out.write_record(fields).unwrap();
+    }
+    String::from_utf8(out.into_inner().unwrap()).unwrap()
+}
+
 fn path_text(path: &Path) -> String {
     path.display().to_string()
 }
@@ -69,7 +89,12 @@ fn serve_sim_gives_byte_identical_results_over_tcp_and_exec_and_in_replay() {
             &dir.join("tcp.csv"),
             &["--robot", &server.address, "--record", &path_text(&record)],
         );
-        assert_eq!(local, tcp, "{layout} {strategy} over tcp");
+        assert!(
+            local != hidden_truth(&local).into_bytes(),
+            "the simulator knows the truth"
+        );
+        let local = hidden_truth(&local);
+        assert_eq!(local, hidden_truth(&tcp), "{layout} {strategy} over tcp");
         let exec_address = format!(
             "exec:{} serve-sim {layout} --stdio",
             env!("CARGO_BIN_EXE_lockbox")
@@ -86,7 +111,8 @@ fn serve_sim_gives_byte_identical_results_over_tcp_and_exec_and_in_replay() {
                 &path_text(&dir.join("exec.jsonl")),
             ],
         );
-        assert_eq!(local, exec, "{layout} {strategy} over exec");
+        assert_eq!(local, hidden_truth(&exec), "{layout} {strategy} over exec");
+        assert_eq!(hidden_truth(&exec).into_bytes(), exec, "no truth over exec");
 
         let replayed = dir.join("replay.csv");
         succeeded(&run(&[
@@ -97,7 +123,7 @@ fn serve_sim_gives_byte_identical_results_over_tcp_and_exec_and_in_replay() {
         ]));
         assert_eq!(
             local,
-            std::fs::read(&replayed).unwrap(),
+            hidden_truth(&std::fs::read(&replayed).unwrap()),
             "{layout} replayed"
         );
         let lines = recording_lines(&record);
@@ -146,7 +172,8 @@ fn python_adapter_over_exec_and_tcp_behaves_like_the_simulator_of_its_layout() {
             &path_text(&dir.join("exec.jsonl")),
         ],
     );
-    assert_eq!(local, exec, "over exec");
+    let local = hidden_truth(&local);
+    assert_eq!(local, hidden_truth(&exec), "over exec");
     let mut command = python3();
     command.args([
         "adapters/python/lockbox_robot.py",
@@ -166,7 +193,7 @@ fn python_adapter_over_exec_and_tcp_behaves_like_the_simulator_of_its_layout() {
             &path_text(&dir.join("tcp.jsonl")),
         ],
     );
-    assert_eq!(local, tcp, "over tcp");
+    assert_eq!(local, hidden_truth(&tcp), "over tcp");
     // The adapter reports how long each action took.
     let lines = recording_lines(&dir.join("tcp.jsonl"));
     assert!(events(&lines, "actuate")
@@ -524,9 +551,13 @@ fn sweep_file(dir: &Path, name: &str, lockboxes: &[&str], robot: Option<&str>) -
     common::write_file(dir, &format!("{name}.toml"), &text)
 }
 
+/// `steps.csv` (without `truly_locked`, which only the simulator knows) and `trials.csv`.
 fn results(out: &Path) -> (String, String) {
     let read = |f: &str| std::fs::read_to_string(out.join(f)).unwrap();
-    (read("steps.csv"), read("trials.csv"))
+    (
+        hidden_truth(read("steps.csv").as_bytes()),
+        read("trials.csv"),
+    )
 }
 
 #[test]

@@ -67,7 +67,10 @@ fn a_map_score_writes_its_components_and_chooses_as_the_number_does() {
     let dir = tempfile::tempdir().unwrap();
     let mut scalar = script(dir.path(), "scalar", SCALAR);
     let mut parts = script(dir.path(), "parts", WITH_PARTS);
-    assert!(scalar.has_kernel(), "a scalar one-expression score keeps the fast path");
+    assert!(
+        scalar.has_kernel(),
+        "a scalar one-expression score keeps the fast path"
+    );
     assert!(!parts.has_kernel(), "a map score is the interpreter's");
 
     let a = traced(&mut scalar);
@@ -78,11 +81,19 @@ fn a_map_score_writes_its_components_and_chooses_as_the_number_does() {
 
     let key = key();
     let rows: Vec<_> = decision_rows(&key, &b).collect();
-    assert!(rows.len() > 20, "the trace has scored decisions: {}", rows.len());
+    assert!(
+        rows.len() > 20,
+        "the trace has scored decisions: {}",
+        rows.len()
+    );
     for row in &rows {
         // Components in name order: half, then kl; each as every float is written.
         let expected = format!("half={};kl={}", row.score / 2.0, row.score);
-        assert_eq!(row.components.as_deref(), Some(expected.as_str()), "{row:?}");
+        assert_eq!(
+            row.components.as_deref(),
+            Some(expected.as_str()),
+            "{row:?}"
+        );
     }
     // The scalar script and a native strategy write no components.
     assert!(decision_rows(&key, &a).all(|r| r.components.is_none()));
@@ -96,9 +107,21 @@ fn a_map_score_writes_its_components_and_chooses_as_the_number_does() {
 fn a_map_without_a_score_or_with_a_bad_part_is_refused_with_the_fix() {
     let dir = tempfile::tempdir().unwrap();
     let cases = [
-        ("noscore", "fn score(ctx, j) { #{ kl: 1.0 } }\n", "without a `score` entry"),
-        ("badpart", "fn score(ctx, j) { #{ score: 1.0, kl: \"x\" } }\n", "component `kl`"),
-        ("badname", "fn score(ctx, j) { #{ score: 1.0, \"a;b\": 2.0 } }\n", "may not be empty"),
+        (
+            "noscore",
+            "fn score(ctx, j) { #{ kl: 1.0 } }\n",
+            "without a `score` entry",
+        ),
+        (
+            "badpart",
+            "fn score(ctx, j) { #{ score: 1.0, kl: \"x\" } }\n",
+            "component `kl`",
+        ),
+        (
+            "badname",
+            "fn score(ctx, j) { #{ score: 1.0, \"a;b\": 2.0 } }\n",
+            "may not be empty",
+        ),
     ];
     for (name, text, says) in cases {
         let mut s = script(dir.path(), name, text);
@@ -114,9 +137,15 @@ fn a_map_without_a_score_or_with_a_bad_part_is_refused_with_the_fix() {
             trace: true,
             parents: 1,
         };
-        let err = run_simulated(&layout, DetectionMode::default(), &setup, &mut Uniform, &mut s)
-            .unwrap_err()
-            .to_string();
+        let err = run_simulated(
+            &layout,
+            DetectionMode::default(),
+            &setup,
+            &mut Uniform,
+            &mut s,
+        )
+        .unwrap_err()
+        .to_string();
         assert!(err.contains(says), "{name}: {err}");
         assert!(err.contains(&format!("{name}.rhai")), "{name}: {err}");
     }

@@ -402,7 +402,7 @@ fn a_list_of_parameter_values_in_a_sweep_is_a_grid_of_labelled_policies() {
             threads: 1,
             shard: None,
             trace: false,
-        trace_belief: false,
+            trace_belief: false,
         },
         &|_| {},
     )
@@ -871,7 +871,7 @@ fn lockbox_run_takes_parameters_shows_scores_and_writes_decisions() {
     assert!(ok, "{stderr}");
     let rows = fs::read_to_string(&decisions).unwrap();
     assert!(
-        rows.starts_with("lockbox,prior,strategy,trial,step,joint,score,chosen\n"),
+        rows.starts_with("lockbox,prior,strategy,trial,step,joint,score,chosen,components\n"),
         "{rows}"
     );
     assert_eq!(rows.lines().count(), 1 + 2 * 4);

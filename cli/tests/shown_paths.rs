@@ -69,7 +69,10 @@ fn paths_are_folded_in_the_manifest_and_the_report() {
     assert!(resumed.contains("1 already done"), "{resumed}");
     lockbox(root, &["report", "out/s"]);
     let html = fs::read_to_string(root.join("out/s/report/index.html")).unwrap();
-    assert!(html.contains(">lockboxes/serial-4.toml<"), "the lockbox table");
+    assert!(
+        html.contains(">lockboxes/serial-4.toml<"),
+        "the lockbox table"
+    );
     assert!(!html.contains("scripts/../lockboxes/serial-4.toml</td>"));
 }
 

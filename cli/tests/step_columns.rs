@@ -4,7 +4,7 @@
 
 use lockbox::belief::prior::Uniform;
 use lockbox::belief::BetaPrior;
-use lockbox::experiment::results::{step_rows, schema::StepRow, TrialKey};
+use lockbox::experiment::results::{schema::StepRow, step_rows, TrialKey};
 use lockbox::experiment::{run_simulated, TrialRecord, TrialSeeds, TrialSetup};
 use lockbox::layout::Layout;
 use lockbox::resolve;
@@ -129,11 +129,46 @@ fn a_tiny_box_gives_the_hand_computed_action_columns() {
         got,
         [
             (None, None, None, None, None, None),
-            (Some(1), s("000"), Some(false), Some(0.0), Some(true), Some(true)),
-            (Some(0), s("000"), Some(true), Some(90.0), Some(false), Some(false)),
-            (Some(1), s("100"), Some(true), Some(90.0), Some(false), Some(false)),
-            (Some(2), s("110"), Some(true), Some(90.0), Some(false), Some(false)),
-            (Some(0), s("111"), Some(true), Some(0.0), Some(false), Some(false)),
+            (
+                Some(1),
+                s("000"),
+                Some(false),
+                Some(0.0),
+                Some(true),
+                Some(true)
+            ),
+            (
+                Some(0),
+                s("000"),
+                Some(true),
+                Some(90.0),
+                Some(false),
+                Some(false)
+            ),
+            (
+                Some(1),
+                s("100"),
+                Some(true),
+                Some(90.0),
+                Some(false),
+                Some(false)
+            ),
+            (
+                Some(2),
+                s("110"),
+                Some(true),
+                Some(90.0),
+                Some(false),
+                Some(false)
+            ),
+            (
+                Some(0),
+                s("111"),
+                Some(true),
+                Some(0.0),
+                Some(false),
+                Some(false)
+            ),
         ]
     );
     // The MAP structure. Under the uniform prior every hypothesis ties and the tie goes to the
@@ -171,7 +206,10 @@ fn consecutive_rows_agree_on_every_shipped_layout() {
                 let at = format!("{name} seed {seed} t {t}");
                 let j = row.joint.unwrap();
                 let bits = row.config_before.clone().unwrap();
-                assert_eq!(bits, before, "{at}: config_before is the previous config after");
+                assert_eq!(
+                    bits, before,
+                    "{at}: config_before is the previous config after"
+                );
                 assert_eq!(row.map.as_ref().unwrap().split(';').count(), n, "{at}");
                 let after = match rows.get(t + 1) {
                     Some(next) => next.config_before.clone().unwrap(),
@@ -183,7 +221,10 @@ fn consecutive_rows_agree_on_every_shipped_layout() {
                 // Only the acted joint can change, and only if it moved.
                 assert!(changed.iter().all(|&k| k == j), "{at}: {bits} → {after}");
                 if row.moved == Some(false) {
-                    assert!(changed.is_empty(), "{at}: did not move, yet {bits} → {after}");
+                    assert!(
+                        changed.is_empty(),
+                        "{at}: did not move, yet {bits} → {after}"
+                    );
                 }
                 // Free (no lock stopped it) and pushed: it reached its other limit.
                 if row.truly_locked == Some(false) && row.observed.is_some() {

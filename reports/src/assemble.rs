@@ -9,7 +9,8 @@ use crate::load::Results;
 use crate::metric::Metric;
 use crate::palette::Palette;
 use crate::plot::{
-    metric_figure, metric_grid, paper_metric_figure, small_multiples, steps_figure, PaperStyle,
+    metric_figure, metric_grid, paper_metric_figure, paper_steps_figure, small_multiples,
+    steps_figure, PaperStyle,
 };
 use crate::{Breakdown, ReportOptions};
 
@@ -156,6 +157,15 @@ impl Builder<'_> {
                     );
                     paper.push(self.add(path, caption, svg));
                 }
+                let path = format!("paper/steps-to-open-{prior_slug}.svg");
+                let svg =
+                    paper_steps_figure(&path, prior, &rows, set.max_steps, &self.palette, style)?;
+                let caption = format!(
+                    "steps to open under prior {prior}, {}, {} in wide",
+                    scope.label(),
+                    style.width_in
+                );
+                paper.push(self.add(path, caption, svg));
             }
         }
         Ok(Section {

@@ -91,7 +91,7 @@ fn a_missing_column_a_short_row_and_a_bad_flag() {
         })
     });
     assert!(
-        err.contains("steps.csv:5: 13 fields, but the header has 14"),
+        err.contains("steps.csv:5: 18 fields, but the header has 19"),
         "{err}"
     );
     let err = error_after("bad-flag", |dir| {

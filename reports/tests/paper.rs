@@ -88,7 +88,16 @@ fn one_column_figures_print_every_text_at_8_pt_or_more_within_3_5_in() {
     };
     let summary = write_report(&results, &out, &options).unwrap();
     let files = paper_figures(&out);
-    assert_eq!(files.len(), 5 * 2, "a paper figure per metric and prior");
+    assert_eq!(
+        files.len(),
+        (5 + 1) * 2,
+        "a paper figure per metric and prior, and the steps to open per prior"
+    );
+    for prior in ["uniform", "adversarial"] {
+        assert!(out
+            .join(format!("paper/steps-to-open-{prior}.svg"))
+            .exists());
+    }
     for file in &files {
         let p = printed(file);
         assert_eq!(p.width_in, 3.5, "{}", file.display());
@@ -105,10 +114,12 @@ fn one_column_figures_print_every_text_at_8_pt_or_more_within_3_5_in() {
                 file.display()
             );
         }
-        // The legend names every strategy.
+        // The legend (or the strip's rows) names every strategy, a bound as one.
         for s in ["random", "maxce", "oracle"] {
             assert!(
-                p.texts.iter().any(|(t, _, _)| t == s),
+                p.texts
+                    .iter()
+                    .any(|(t, _, _)| t == s || *t == format!("{s} (bound)")),
                 "{}: no {s}",
                 file.display()
             );

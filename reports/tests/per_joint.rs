@@ -64,7 +64,10 @@ fn a_four_and_a_six_joint_box_average_as_fractions() {
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     assert!(html.contains("final correct<br>(fraction of joints)"));
     let svg = std::fs::read_to_string(out.join("all/not_opened-uniform.svg")).unwrap();
-    assert!(svg.contains("not_opened (fraction of joints)"), "the axis label");
+    assert!(
+        svg.contains("not_opened (fraction of joints)"),
+        "the axis label"
+    );
     // Without the option, counts.
     write_report(&dir, &out, &ReportOptions::default()).unwrap();
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();

@@ -566,7 +566,10 @@ mod tests {
             .next()
             .unwrap()
             .unwrap_err();
-        assert!(err.to_string().contains("1 (yes), 0 (no) or empty"), "{err}");
+        assert!(
+            err.to_string().contains("1 (yes), 0 (no) or empty"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -16,7 +16,9 @@ use std::path::{Component, Path, PathBuf};
 /// assert_eq!(normalise("../../x/../y.toml"), "../../y.toml");
 /// ```
 pub fn normalise(path: &str) -> String {
-    normalise_path(Path::new(path)).to_string_lossy().into_owned()
+    normalise_path(Path::new(path))
+        .to_string_lossy()
+        .into_owned()
 }
 
 /// [`normalise`] on a [`Path`].
@@ -54,7 +56,10 @@ mod tests {
             ("a/b/c/../../d.toml", "a/d.toml"),
             ("../lockboxes/a.toml", "../lockboxes/a.toml"),
             ("x/../../a.toml", "../a.toml"),
-            ("/work/scripts/../lockboxes/a.toml", "/work/lockboxes/a.toml"),
+            (
+                "/work/scripts/../lockboxes/a.toml",
+                "/work/lockboxes/a.toml",
+            ),
             ("/../a.toml", "/a.toml"),
             ("a/..", "."),
             ("a//b.toml", "a/b.toml"),

@@ -96,10 +96,7 @@ pub fn map_structure(belief: &Belief) -> Vec<Hypothesis> {
         .map(|j| {
             let posterior = belief.posterior(j);
             let best = posterior.iter().copied().fold(0.0, f64::max);
-            let h = posterior
-                .iter()
-                .position(|&p| tied(p, best))
-                .unwrap_or(0);
+            let h = posterior.iter().position(|&p| tied(p, best)).unwrap_or(0);
             hypotheses[h]
         })
         .collect()

@@ -28,8 +28,7 @@ use crate::history::Step;
 use crate::rng::TrialRng;
 use crate::robot::BoxDescription;
 use crate::strategy::{
-    choose_max, choose_uniform, untried, Components, DecisionContext, Role, Strategy,
-    StrategyError,
+    choose_max, choose_uniform, untried, Components, DecisionContext, Role, Strategy, StrategyError,
 };
 use crate::truth::Truth;
 

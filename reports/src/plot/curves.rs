@@ -303,7 +303,7 @@ pub fn metric_grid(figure: &str, set: &CurveSet, palette: &Palette) -> Result<St
                         max_steps: set.max_steps,
                         y,
                         sizes: PanelSizes::SCREEN,
-                per_joint: set.per_joint,
+                        per_joint: set.per_joint,
                     };
                     draw_panel(&areas[r * columns as usize + c], &panel, palette)?;
                 }
@@ -367,7 +367,7 @@ pub fn small_multiples(
                     max_steps: set.max_steps,
                     y,
                     sizes: PanelSizes::SCREEN,
-                per_joint: set.per_joint,
+                    per_joint: set.per_joint,
                 };
                 draw_panel(&areas[i], &panel, &palette.highlight(&curve.strategy))?;
             }

@@ -7,7 +7,7 @@ mod paper;
 mod steps;
 
 pub use curves::{metric_figure, metric_grid, small_multiples, value_range};
-pub use paper::{paper_metric_figure, PaperStyle, MIN_PT};
+pub use paper::{paper_metric_figure, paper_steps_figure, PaperStyle, MIN_PT};
 pub use steps::steps_figure;
 
 use plotters::coord::Shift;

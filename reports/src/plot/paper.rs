@@ -11,8 +11,9 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
 use super::curves::{draw_panel, value_range, Panel, PanelSizes};
+use super::steps::{draw_strip, StripSizes};
 use super::{anchored, drawing_failed, text_width, DrawResult};
-use crate::aggregate::CurveSet;
+use crate::aggregate::{CurveSet, SummaryRow};
 use crate::error::ReportError;
 use crate::metric::Metric;
 use crate::palette::Palette;
@@ -129,6 +130,67 @@ pub fn paper_metric_figure(
                     anchored(legend_pt, HPos::Left, VPos::Center),
                 ))?;
             }
+            root.present()
+        };
+        draw().map_err(|e| drawing_failed(figure, e))?;
+    }
+    Ok(in_inches(&svg, style.width_in, height))
+}
+
+/// Steps to open under one prior at print size: the strip of the screen figure (a dot per
+/// trial, the median as a bar, unsolved trials counted in the "not opened" column), a row per
+/// strategy, its labels in the strategies' colours; an SVG document sized in inches.
+pub fn paper_steps_figure(
+    figure: &str,
+    prior: &str,
+    rows: &[SummaryRow],
+    t_max: u32,
+    palette: &Palette,
+    style: &PaperStyle,
+) -> Result<String, ReportError> {
+    let rows: Vec<&SummaryRow> = rows.iter().filter(|r| r.prior == prior).collect();
+    let k = style.font_scale;
+    let label_pt = MIN_PT * k;
+    let sizes = StripSizes {
+        caption: 9.0 * k,
+        axis: 9.0 * k,
+        ticks: MIN_PT * k,
+        label: label_pt,
+        count: MIN_PT * k,
+        margin: 4,
+        margin_right: 8,
+        x_area: (30.0 * k).round() as u32,
+        x_labels: if style.width_in < 5.0 { 6 } else { 10 },
+        bar: 2,
+        dots: [2, 2, 1],
+        gap: (4.0 * k).round() as i32,
+    };
+    let label_w = rows
+        .iter()
+        .map(|r| {
+            let label = if palette.style(&r.strategy).bound {
+                format!("{} (bound)", r.strategy)
+            } else {
+                r.strategy.clone()
+            };
+            text_width(&label, label_pt)
+        })
+        .max()
+        .unwrap_or(40)
+        + 2 * sizes.gap as u32;
+    let width = (style.width_in * 72.0).round() as u32;
+    let row_h = (label_pt * 2.2).ceil() as u32;
+    // Caption, the rows, the axis with its title, the margins.
+    let height = (sizes.caption * 2.0).ceil() as u32
+        + row_h * rows.len().max(1) as u32
+        + sizes.x_area
+        + 2 * sizes.margin;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        let draw = || -> DrawResult {
+            root.fill(&WHITE)?;
+            draw_strip(&root, prior, &rows, t_max, label_w, palette, sizes)?;
             root.present()
         };
         draw().map_err(|e| drawing_failed(figure, e))?;

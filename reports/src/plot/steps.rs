@@ -13,6 +13,47 @@ use crate::stats::MedianSteps;
 /// Row height per strategy in pixels.
 const ROW_PX: u32 = 40;
 
+/// Sizes of one strip panel's text and furniture, in the SVG's units: the screen figure's are
+/// CSS pixels, a paper figure's points at print size.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct StripSizes {
+    pub(super) caption: f64,
+    pub(super) axis: f64,
+    pub(super) ticks: f64,
+    /// The strategy labels.
+    pub(super) label: f64,
+    /// The `k/n` counts.
+    pub(super) count: f64,
+    pub(super) margin: u32,
+    pub(super) margin_right: u32,
+    pub(super) x_area: u32,
+    pub(super) x_labels: usize,
+    /// The median bar's width.
+    pub(super) bar: u32,
+    /// The dots' radius with at most 30, 100 and more trials in a row.
+    pub(super) dots: [i32; 3],
+    /// Space between the axis and "not opened" below it, and between a label and its row.
+    pub(super) gap: i32,
+}
+
+impl StripSizes {
+    /// The screen figure: 12–14 px text.
+    pub(super) const SCREEN: StripSizes = StripSizes {
+        caption: 14.0,
+        axis: 14.0,
+        ticks: 12.0,
+        label: 14.0,
+        count: 13.0,
+        margin: 8,
+        margin_right: 14,
+        x_area: 46,
+        x_labels: 10,
+        bar: 3,
+        dots: [4, 3, 2],
+        gap: 8,
+    };
+}
+
 /// Point `i` of the R2 low-discrepancy sequence in [0, 1)²: deterministic jitter that spreads
 /// points evenly in both directions, so the same data always gives the same figure.
 fn jitter(i: usize) -> (f64, f64) {
@@ -52,21 +93,22 @@ impl Columns {
 }
 
 /// One prior's panel: a row per strategy.
-fn draw_panel(
+pub(super) fn draw_strip(
     area: &Area<'_>,
     prior: &str,
     rows: &[&SummaryRow],
     t_max: u32,
     label_w: u32,
     palette: &Palette,
+    z: StripSizes,
 ) -> DrawResult {
     let cols = Columns::new(t_max);
     let k = rows.len().max(1) as f64;
     let mut chart = ChartBuilder::on(area)
-        .caption(format!("prior {prior}"), font(14.0))
-        .margin(8)
-        .margin_right(14)
-        .x_label_area_size(46)
+        .caption(format!("prior {prior}"), font(z.caption))
+        .margin(z.margin)
+        .margin_right(z.margin_right)
+        .x_label_area_size(z.x_area)
         .y_label_area_size(label_w)
         .build_cartesian_2d(-0.5..cols.end, -0.6..k - 0.4)?;
     let t_max_f = cols.t_max;
@@ -82,9 +124,9 @@ fn draw_panel(
         .disable_y_mesh()
         .y_labels(0)
         .x_desc("steps to open (actions)")
-        .axis_desc_style(font(14.0))
-        .label_style(font(12.0))
-        .x_labels(10)
+        .axis_desc_style(font(z.axis))
+        .label_style(font(z.ticks))
+        .x_labels(z.x_labels)
         .x_label_formatter(&x_labels)
         .bold_line_style(RGBColor(0xdd, 0xdd, 0xdd))
         .light_line_style(RGBColor(0xf2, 0xf2, 0xf2))
@@ -100,8 +142,8 @@ fn draw_panel(
     let (ox, oy) = area.get_base_pixel();
     root.draw(&Text::new(
         "not opened",
-        (label_x - ox, label_y - oy + 8),
-        anchored(12.0, HPos::Center, VPos::Top),
+        (label_x - ox, label_y - oy + z.gap),
+        anchored(z.ticks, HPos::Center, VPos::Top),
     ))?;
 
     for (i, row) in rows.iter().enumerate() {
@@ -114,9 +156,9 @@ fn draw_panel(
         let dot = style.colour.mix(0.7).filled();
         // Smaller dots where many trials share a row, so that the strip stays readable.
         let radius = match row.steps_to_open.len() {
-            0..=30 => 4,
-            31..=100 => 3,
-            _ => 2,
+            0..=30 => z.dots[0],
+            31..=100 => z.dots[1],
+            _ => z.dots[2],
         };
         let mut unsolved = 0usize;
         let dots: Vec<(f64, f64)> = row
@@ -145,13 +187,13 @@ fn draw_panel(
         if let Some(m) = median {
             chart.draw_series(std::iter::once(PathElement::new(
                 vec![(m, y - 0.4), (m, y + 0.4)],
-                BLACK.stroke_width(3),
+                BLACK.stroke_width(z.bar),
             )))?;
         }
         chart.draw_series(std::iter::once(Text::new(
             format!("{unsolved}/{}", row.steps_to_open.len()),
             (cols.count, y),
-            anchored(13.0, HPos::Left, VPos::Center),
+            anchored(z.count, HPos::Left, VPos::Center),
         )))?;
         let (px, py) = chart.backend_coord(&(-0.5, y));
         let label = if style.bound {
@@ -161,8 +203,8 @@ fn draw_panel(
         };
         root.draw(&Text::new(
             label,
-            (px - ox - 8, py - oy),
-            anchored(14.0, HPos::Right, VPos::Center).color(&style.colour),
+            (px - ox - z.gap, py - oy),
+            anchored(z.label, HPos::Right, VPos::Center).color(&style.colour),
         ))?;
     }
     Ok(())
@@ -207,7 +249,15 @@ pub fn steps_figure(
             let (_, body) = root.split_vertically(header);
             let areas = body.split_evenly((panel_rows as usize, columns as usize));
             for ((prior, rows), area) in per_prior.iter().zip(&areas) {
-                draw_panel(area, prior, rows, t_max, label_w, palette)?;
+                draw_strip(
+                    area,
+                    prior,
+                    rows,
+                    t_max,
+                    label_w,
+                    palette,
+                    StripSizes::SCREEN,
+                )?;
             }
             root.present()
         };
