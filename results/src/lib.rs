@@ -451,7 +451,7 @@ mod tests {
         assert_eq!(read_back::<DecisionRow>(&text), [with_model]);
         let text = csv_of(std::slice::from_ref(&d));
         assert!(text.ends_with("a,c,d,1,2,3,-0.5,true,\n"), "{text}");
-        assert_eq!(read_back::<DecisionRow>(&text), [d.clone()]);
+        assert_eq!(read_back::<DecisionRow>(&text), std::slice::from_ref(&d));
         let parts = DecisionRow {
             components: Some("kl=0.31;travel=-0.2".into()),
             ..d.clone()
