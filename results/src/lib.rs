@@ -2,7 +2,8 @@
 //!
 //! This crate is the contract between the engine, which writes a sweep's results files, and
 //! the report, which reads them. Each row is one struct here: [`StepRow`] for `steps.csv`,
-//! [`TrialRow`] for `trials.csv`, [`DecisionRow`] for `decisions.csv`. A file's header is its
+//! [`TrialRow`] for `trials.csv`, [`DecisionRow`] for `decisions.csv`, [`BeliefRow`] for
+//! `beliefs.csv`. A file's header is its
 //! struct's field names in order (csv's serde support writes the header from them, and
 //! [`Row::COLUMNS`] lists them), so neither side spells a column out and the two cannot
 //! drift apart. What the files hold, for the people who read them with pandas, polars or R, is
@@ -29,6 +30,7 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 mod format;
+pub mod paths;
 
 /// The name of a sweep's manifest (described in `docs/results-format.md`, not defined here).
 pub const MANIFEST_FILE: &str = "manifest.json";
@@ -42,12 +44,20 @@ pub const TRIALS_FILE: &str = "trials.csv";
 /// The name of the file of [`DecisionRow`]s.
 pub const DECISIONS_FILE: &str = "decisions.csv";
 
+/// The name of the file of [`BeliefRow`]s.
+pub const BELIEFS_FILE: &str = "beliefs.csv";
+
 /// A row of one of the results files.
 pub trait Row: Serialize + DeserializeOwned {
     /// The file's name in a results folder.
     const FILE: &'static str;
     /// The file's columns, in order: the struct's field names, which csv writes as the header.
     const COLUMNS: &'static [&'static str];
+
+    /// The columns added after the file format first appeared: a file written before them
+    /// lacks them, and reading it gives their fields' defaults (empty). A writer always writes
+    /// them.
+    const ADDED: &'static [&'static str] = &[];
 
     /// The columns a file of these rows has: [`Row::COLUMNS`], without the `model` column
     /// unless the sweep has a model axis (see [`MODEL_COLUMN`]).
@@ -56,6 +66,15 @@ pub trait Row: Serialize + DeserializeOwned {
             .iter()
             .copied()
             .filter(|c| with_model || *c != MODEL_COLUMN)
+            .collect()
+    }
+
+    /// The columns every file of these rows has, whenever it was written: [`Row::columns`]
+    /// without `model` and without the [`Row::ADDED`] ones. A reader checks a header for these.
+    fn required_columns() -> Vec<&'static str> {
+        Self::columns(false)
+            .into_iter()
+            .filter(|c| !Self::ADDED.contains(c))
             .collect()
     }
 }
@@ -67,10 +86,11 @@ pub trait Row: Serialize + DeserializeOwned {
 pub const MODEL_COLUMN: &str = "model";
 
 /// Defines a row struct and its [`Row`] impl, the columns taken from the field names.
+/// `added [a, b]` lists the columns of [`Row::ADDED`].
 macro_rules! row {
     (
         $(#[$meta:meta])*
-        pub struct $name:ident in $file:ident {
+        pub struct $name:ident in $file:ident $(, added [$($added:ident),*])? {
             $( $(#[$field_meta:meta])* pub $field:ident : $ty:ty, )*
         }
     ) => {
@@ -82,6 +102,7 @@ macro_rules! row {
         impl Row for $name {
             const FILE: &'static str = $file;
             const COLUMNS: &'static [&'static str] = &[$(stringify!($field)),*];
+            const ADDED: &'static [&'static str] = &[$($(stringify!($added)),*)?];
         }
     };
 }
@@ -112,8 +133,11 @@ row! {
     ///
     /// The truth metrics (`kl_truth`, `correct`, `classified`) are `None` when the trial ran
     /// against a robot whose truth is unknown.
+    ///
+    /// The last five columns (what the action did, and the MAP structure) were added later;
+    /// folders written before them read back with them `None`.
     #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-    pub struct StepRow in STEPS_FILE {
+    pub struct StepRow in STEPS_FILE, added [config_before, moved, position, truly_locked, map] {
         /// The layout's name.
         pub lockbox: String,
         /// The layout's family (`serial`, `zigzag`, `ngram`, `robot`, …).
@@ -155,6 +179,27 @@ row! {
         /// counted fractionally); `None` without a truth.
         #[serde(with = "format::float_option")]
         pub classified: Option<f64>,
+        /// The configuration before action `t − 1`, one character per joint, joint 0 first:
+        /// `1` = open, `0` = closed; `None` at `t = 0`.
+        #[serde(default)]
+        pub config_before: Option<String>,
+        /// Whether that action moved the joint at all (written `1`/`0`); `None` at `t = 0`.
+        #[serde(default, with = "format::flag_option")]
+        pub moved: Option<bool>,
+        /// The acted joint's position after the action (degrees or millimetres); `None` at
+        /// `t = 0`.
+        #[serde(default, with = "format::float_option")]
+        pub position: Option<f64>,
+        /// Whether a lock truly stopped the joint short of its other limit (`1`/`0`), as a
+        /// simulated robot knows; `None` at `t = 0`, for a robot whose mechanism is unknown,
+        /// and when the action failed before the joint was pushed.
+        #[serde(default, with = "format::flag_option")]
+        pub truly_locked: Option<bool>,
+        /// The MAP structure after `t` actions: each joint's most probable hypothesis, joint 0
+        /// first, separated by `;` — `-` for no locker, `k` for joint `k`, `a+b` for a parent
+        /// set (e.g. `-;0;1;1+2`); ties to the hypothesis listed first (docs/results-format.md).
+        #[serde(default)]
+        pub map: Option<String>,
     }
 }
 
@@ -217,8 +262,10 @@ row! {
 row! {
     /// One row of `decisions.csv` (written with `lockbox sweep --trace`): a candidate joint's
     /// score at one action of a trial, for policies that score joints.
+    ///
+    /// `components`, added later, is empty in folders written before it.
     #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-    pub struct DecisionRow in DECISIONS_FILE {
+    pub struct DecisionRow in DECISIONS_FILE, added [components] {
         /// The layout's name.
         pub lockbox: String,
         /// The prior's name.
@@ -240,6 +287,41 @@ row! {
         pub score: f64,
         /// Whether it was the joint acted on.
         pub chosen: bool,
+        /// The score's named parts, when a script's `fn score` returned a map beside its
+        /// `score`: `name=value` pairs in name order, joined by `;` (`kl=0.31;travel=-0.2`);
+        /// `None` (empty) otherwise, and for every native strategy.
+        #[serde(default)]
+        pub components: Option<String>,
+    }
+}
+
+row! {
+    /// One row of `beliefs.csv` (written with `--trace-belief`): one joint's posterior
+    /// probability of one hypothesis after `step` actions, `t = 0 … T` (`t = 0` is the prior).
+    #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+    pub struct BeliefRow in BELIEFS_FILE {
+        /// The layout's name.
+        pub lockbox: String,
+        /// The prior's name.
+        pub prior: String,
+        /// The belief model's label, when the sweep has a model axis; otherwise the column is
+        /// absent (see [`MODEL_COLUMN`]).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub model: Option<String>,
+        /// The policy's name.
+        pub strategy: String,
+        /// The trial's index within (lockbox, prior, strategy).
+        pub trial: usize,
+        /// `t`: the posterior after `t` actions (the row of [`StepRow`] `step`).
+        pub step: usize,
+        /// The joint whose dependency the hypothesis is about.
+        pub joint: usize,
+        /// The hypothesis: `none` (no joint locks it), `j2` (joint 2 decides), `j1+j3` (the
+        /// parent set {1, 3} decides), by joint index.
+        pub hypothesis: String,
+        /// Its posterior probability; a joint's probabilities at one step sum to 1.
+        #[serde(with = "format::float")]
+        pub probability: f64,
     }
 }
 
@@ -280,6 +362,11 @@ mod tests {
             not_opened: 4,
             entropy: metrics.2,
             classified: metrics.3,
+            config_before: None,
+            moved: None,
+            position: None,
+            truly_locked: None,
+            map: None,
         }
     }
 
@@ -292,8 +379,14 @@ mod tests {
         assert_eq!(header(s), StepRow::columns(false).join(","));
         assert_eq!(
             StepRow::columns(false).join(","),
+            "lockbox,family,prior,strategy,trial,seed,step,joint,observed,kl_truth,correct,not_opened,entropy,classified,config_before,moved,position,truly_locked,map"
+        );
+        // A reader checks a header for the columns every folder has, not the added ones.
+        assert_eq!(
+            StepRow::required_columns().join(","),
             "lockbox,family,prior,strategy,trial,seed,step,joint,observed,kl_truth,correct,not_opened,entropy,classified"
         );
+        assert_eq!(TrialRow::required_columns(), TrialRow::columns(false));
         let t = TrialRow {
             lockbox: "a".into(),
             family: "b".into(),
@@ -336,11 +429,12 @@ mod tests {
             joint: 3,
             score: -0.5,
             chosen: true,
+            components: None,
         };
         assert_eq!(header(d.clone()), DecisionRow::columns(false).join(","));
         assert_eq!(
             DecisionRow::columns(false).join(","),
-            "lockbox,prior,strategy,trial,step,joint,score,chosen"
+            "lockbox,prior,strategy,trial,step,joint,score,chosen,components"
         );
         // With a model axis the column follows the prior, and reads back.
         assert_eq!(
@@ -353,11 +447,21 @@ mod tests {
         };
         let text = csv_of(std::slice::from_ref(&with_model));
         assert!(text.starts_with("lockbox,prior,model,strategy"), "{text}");
-        assert!(text.ends_with("a,c,study,d,1,2,3,-0.5,true\n"), "{text}");
+        assert!(text.ends_with("a,c,study,d,1,2,3,-0.5,true,\n"), "{text}");
         assert_eq!(read_back::<DecisionRow>(&text), [with_model]);
         let text = csv_of(std::slice::from_ref(&d));
-        assert!(text.ends_with("a,c,d,1,2,3,-0.5,true\n"), "{text}");
-        assert_eq!(read_back::<DecisionRow>(&text), [d]);
+        assert!(text.ends_with("a,c,d,1,2,3,-0.5,true,\n"), "{text}");
+        assert_eq!(read_back::<DecisionRow>(&text), std::slice::from_ref(&d));
+        let parts = DecisionRow {
+            components: Some("kl=0.31;travel=-0.2".into()),
+            ..d.clone()
+        };
+        let text = csv_of(std::slice::from_ref(&parts));
+        assert!(text.ends_with(",true,kl=0.31;travel=-0.2\n"), "{text}");
+        assert_eq!(read_back::<DecisionRow>(&text), [parts]);
+        // A file written before the column reads back without components.
+        let old = "lockbox,prior,strategy,trial,step,joint,score,chosen\na,c,d,1,2,3,-0.5,true\n";
+        assert_eq!(read_back::<DecisionRow>(old), [d]);
     }
 
     #[test]
@@ -381,9 +485,9 @@ mod tests {
         assert_eq!(
             lines,
             [
-                format!("{prefix},0,,,2,0.00000000000000001,4,0.30000000000000004,inf"),
-                format!("{prefix},1,2,1,,,4,-0,"),
-                format!("{prefix},2,0,0,6.437751649736401,{big},4,{tiny},0"),
+                format!("{prefix},0,,,2,0.00000000000000001,4,0.30000000000000004,inf,,,,,"),
+                format!("{prefix},1,2,1,,,4,-0,,,,,,"),
+                format!("{prefix},2,0,0,6.437751649736401,{big},4,{tiny},0,,,,,"),
             ]
         );
         let back: Vec<StepRow> = read_back(&text);
@@ -409,6 +513,61 @@ mod tests {
             .unwrap_err();
         assert!(
             err.to_string().contains("1 (locked), 0 (free) or empty"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn the_action_columns_are_written_and_read_back() {
+        let mut row = step((None, None, 1.0, None));
+        row.step = 1;
+        row.joint = Some(1);
+        row.observed = Some(true);
+        row.config_before = Some("0100".into());
+        row.moved = Some(true);
+        row.position = Some(12.5);
+        row.truly_locked = Some(false);
+        row.map = Some("-;0;-;1+2".into());
+        let text = csv_of(std::slice::from_ref(&row));
+        assert!(
+            text.ends_with(",1,1,1,,,4,1,,0100,1,12.5,0,-;0;-;1+2\n"),
+            "{text}"
+        );
+        assert_eq!(read_back::<StepRow>(&text), [row]);
+    }
+
+    #[test]
+    fn a_file_without_the_added_columns_reads_back_with_them_empty() {
+        let old = "lockbox,family,prior,strategy,trial,seed,step,joint,observed,kl_truth,correct,not_opened,entropy,classified\n\
+                   serial-4,serial,uniform,maxce,3,7,1,2,1,,,4,1.5,\n";
+        let back: Vec<StepRow> = read_back(old);
+        assert_eq!(back.len(), 1);
+        assert_eq!(back[0].joint, Some(2));
+        assert_eq!(back[0].entropy, 1.5);
+        assert_eq!(
+            (
+                &back[0].config_before,
+                back[0].moved,
+                back[0].position,
+                back[0].truly_locked,
+                &back[0].map
+            ),
+            (&None, None, None, None, &None)
+        );
+    }
+
+    #[test]
+    fn moved_accepts_only_one_zero_or_empty() {
+        let mut row = step((None, None, 1.0, None));
+        row.moved = Some(false);
+        let text = csv_of(&[row]).replace(",0,,,\n", ",2,,,\n");
+        let err = csv::Reader::from_reader(text.as_bytes())
+            .deserialize::<StepRow>()
+            .next()
+            .unwrap()
+            .unwrap_err();
+        assert!(
+            err.to_string().contains("1 (yes), 0 (no) or empty"),
             "{err}"
         );
     }

@@ -9,9 +9,11 @@
 use std::io::Write;
 
 pub use lockbox_results as schema;
-use schema::{DecisionRow, Row, TrialRow};
+use schema::{BeliefRow, DecisionRow, Row, TrialRow};
 
 use super::trial::{TrialRecord, TrialSeeds};
+use crate::belief::hypothesis::Hypothesis;
+use crate::belief::Belief;
 use crate::strategy::Role;
 
 /// Column names of `steps.csv`: the fields of [`schema::StepRow`].
@@ -23,6 +25,10 @@ pub const TRIALS_HEADER: &[&str] = TrialRow::COLUMNS;
 /// Column names of `decisions.csv` (one row per trial × step × candidate joint): the fields
 /// of [`schema::DecisionRow`].
 pub const DECISIONS_HEADER: &[&str] = DecisionRow::COLUMNS;
+
+/// Column names of `beliefs.csv` (one row per trial × step × joint × hypothesis): the fields
+/// of [`schema::BeliefRow`].
+pub const BELIEFS_HEADER: &[&str] = BeliefRow::COLUMNS;
 
 /// Where a trial sits in a sweep: the labels every row of it carries.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
@@ -51,6 +57,7 @@ pub fn step_rows<'a>(
 ) -> impl Iterator<Item = schema::StepRow> + 'a {
     record.rows.iter().map(move |row| {
         let m = row.metrics;
+        let action = row.action.as_ref();
         schema::StepRow {
             lockbox: key.lockbox.clone(),
             family: key.family.clone(),
@@ -67,8 +74,33 @@ pub fn step_rows<'a>(
             not_opened: m.not_opened,
             entropy: m.entropy,
             classified: m.classified,
+            config_before: action.map(|a| a.config_before.to_bits(row.map.len())),
+            moved: action.map(|a| a.moved),
+            position: action.and_then(|a| a.position),
+            truly_locked: action.and_then(|a| a.truly_locked),
+            map: Some(map_label(&row.map)),
         }
     })
+}
+
+/// The `components` column of `decisions.csv`: `name=value` pairs joined by `;`, the values
+/// written as every float is (shortest round trip).
+pub fn components_label(parts: &[(String, f64)]) -> String {
+    let pairs: Vec<String> = parts.iter().map(|(n, v)| format!("{n}={v}")).collect();
+    pairs.join(";")
+}
+
+/// The `map` column: each joint's hypothesis, joint 0 first, joined by `;` — `-` for no
+/// locker, the locker's index, or a parent set's indices joined by `+` (`-;0;1;1+2`).
+pub fn map_label(map: &[Hypothesis]) -> String {
+    let labels: Vec<String> = map
+        .iter()
+        .map(|h| match h.parents() {
+            [] => "-".to_string(),
+            _ => h.label(),
+        })
+        .collect();
+    labels.join(";")
 }
 
 /// The `trials.csv` row of one trial; `Err` with the message for a trial that failed.
@@ -131,6 +163,7 @@ pub fn decision_rows<'a>(
         .enumerate()
         .flat_map(move |(t, scores)| {
             let chosen = record.rows[t + 1].joint;
+            let parts = record.components.get(t);
             scores
                 .iter()
                 .enumerate()
@@ -144,6 +177,10 @@ pub fn decision_rows<'a>(
                     joint: j,
                     score,
                     chosen: chosen == Some(j),
+                    components: parts
+                        .and_then(|p| p.get(j))
+                        .filter(|p| !p.is_empty())
+                        .map(|p| components_label(p)),
                 })
         })
 }
@@ -181,4 +218,86 @@ pub fn write_decisions<W: Write>(
     record: &TrialRecord,
 ) -> csv::Result<()> {
     decision_rows(key, record).try_for_each(|row| out.serialize(row))
+}
+
+/// Every joint's posterior at every step of one trial, kept for `beliefs.csv`
+/// (`--trace-belief`): fill it by handing [`BeliefTrace::watch`] to
+/// [`super::trial::run_trial_watched`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BeliefTrace {
+    /// The hypotheses' labels ([`hypothesis_label`]), in the space's order.
+    labels: Vec<String>,
+    /// Per step `t = 0 … T`, per joint, the posterior over the hypotheses.
+    steps: Vec<Vec<Vec<f64>>>,
+}
+
+impl BeliefTrace {
+    /// Keeps the belief after step `t` (steps come in order, from 0).
+    pub fn watch(&mut self, t: usize, belief: &Belief) {
+        if self.labels.is_empty() {
+            self.labels = belief
+                .space()
+                .hypotheses()
+                .iter()
+                .map(hypothesis_label)
+                .collect();
+        }
+        debug_assert_eq!(t, self.steps.len());
+        self.steps.push(
+            (0..belief.n_joints())
+                .map(|j| belief.posterior(j).to_vec())
+                .collect(),
+        );
+    }
+
+    /// Whether no step was kept.
+    pub fn is_empty(&self) -> bool {
+        self.steps.is_empty()
+    }
+}
+
+/// A hypothesis as `beliefs.csv` writes it: `none`, `j2` (joint 2 decides), `j1+j3`.
+pub fn hypothesis_label(h: &Hypothesis) -> String {
+    match h.parents() {
+        [] => "none".to_string(),
+        parents => parents
+            .iter()
+            .map(|k| format!("j{k}"))
+            .collect::<Vec<_>>()
+            .join("+"),
+    }
+}
+
+/// The `beliefs.csv` rows of one trial: step, then joint, then hypothesis in the space's order.
+pub fn belief_rows<'a>(
+    key: &'a TrialKey,
+    trace: &'a BeliefTrace,
+) -> impl Iterator<Item = BeliefRow> + 'a {
+    trace.steps.iter().enumerate().flat_map(move |(t, joints)| {
+        joints.iter().enumerate().flat_map(move |(j, posterior)| {
+            posterior
+                .iter()
+                .zip(&trace.labels)
+                .map(move |(&probability, label)| BeliefRow {
+                    lockbox: key.lockbox.clone(),
+                    prior: key.prior.clone(),
+                    model: key.model.clone(),
+                    strategy: key.strategy.clone(),
+                    trial: key.trial,
+                    step: t,
+                    joint: j,
+                    hypothesis: label.clone(),
+                    probability,
+                })
+        })
+    })
+}
+
+/// Writes the `beliefs.csv` rows of one trial.
+pub fn write_beliefs<W: Write>(
+    out: &mut csv::Writer<W>,
+    key: &TrialKey,
+    trace: &BeliefTrace,
+) -> csv::Result<()> {
+    belief_rows(key, trace).try_for_each(|row| out.serialize(row))
 }

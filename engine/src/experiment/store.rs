@@ -2,7 +2,8 @@
 //! interrupted) run left, and rewriting the files in the sweep's canonical order.
 //!
 //! Every record the engine writes is one physical line (error messages are folded to one line),
-//! and a trial's `steps.csv` (and `decisions.csv`) lines are written before its `trials.csv` line,
+//! and a trial's `steps.csv` (and `decisions.csv`, `beliefs.csv`) lines are written before its
+//! `trials.csv` line,
 //! which commits it. So after a crash, a trial counts as done only if its `trials.csv` line is
 //! complete (ends in a newline), carries no error, and all its `steps.csv` lines are there.
 
@@ -14,8 +15,8 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use super::manifest::Manifest;
-use super::results::{DECISIONS_HEADER, STEPS_HEADER, TRIALS_HEADER};
-use lockbox_results::MODEL_COLUMN;
+use super::results::{BELIEFS_HEADER, DECISIONS_HEADER, STEPS_HEADER, TRIALS_HEADER};
+use lockbox_results::{BeliefRow, DecisionRow, Row, StepRow, TrialRow, MODEL_COLUMN};
 
 /// Why a results folder could not be read or written.
 #[derive(Debug, Error)]
@@ -47,7 +48,7 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
     }
 }
 
-/// The three results files.
+/// The results files.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ResultsFile {
     /// `steps.csv`.
@@ -56,6 +57,8 @@ pub enum ResultsFile {
     Trials,
     /// `decisions.csv`.
     Decisions,
+    /// `beliefs.csv`.
+    Beliefs,
 }
 
 impl ResultsFile {
@@ -65,6 +68,7 @@ impl ResultsFile {
             ResultsFile::Steps => "steps.csv",
             ResultsFile::Trials => "trials.csv",
             ResultsFile::Decisions => "decisions.csv",
+            ResultsFile::Beliefs => "beliefs.csv",
         }
     }
 
@@ -74,11 +78,22 @@ impl ResultsFile {
             ResultsFile::Steps => STEPS_HEADER,
             ResultsFile::Trials => TRIALS_HEADER,
             ResultsFile::Decisions => DECISIONS_HEADER,
+            ResultsFile::Beliefs => BELIEFS_HEADER,
         };
         all.iter()
             .copied()
             .filter(|c| with_model || *c != MODEL_COLUMN)
             .collect()
+    }
+
+    /// The columns added after the file first appeared (`lockbox_results::Row::ADDED`).
+    fn added_columns(self) -> &'static [&'static str] {
+        match self {
+            ResultsFile::Steps => StepRow::ADDED,
+            ResultsFile::Trials => TrialRow::ADDED,
+            ResultsFile::Decisions => DecisionRow::ADDED,
+            ResultsFile::Beliefs => BeliefRow::ADDED,
+        }
     }
 
     /// The header line (with its newline) of a folder without a model axis.
@@ -151,10 +166,24 @@ pub fn read_grouped(
             first = false;
             let header = file.header_for(!manifest.models.is_empty());
             if line != header {
-                return Err(malformed(
-                    1,
-                    format!("unexpected header; expected {}", header.trim_end()),
-                ));
+                let added = file.added_columns();
+                let older = file
+                    .columns(!manifest.models.is_empty())
+                    .into_iter()
+                    .filter(|c| !added.contains(c))
+                    .collect::<Vec<_>>()
+                    .join(",");
+                let message = if !added.is_empty() && line.trim_end() == older {
+                    format!(
+                        "written by an earlier version of lockbox, without the columns {}; its \
+                         trials cannot be resumed into the new format: run into another --out, \
+                         or delete the folder to start over (a report still reads it)",
+                        added.join(", ")
+                    )
+                } else {
+                    format!("unexpected header; expected {}", header.trim_end())
+                };
+                return Err(malformed(1, message));
             }
             continue;
         }

@@ -28,6 +28,10 @@ pub struct SimRobot {
     /// The configuration of `positions`, kept in step with them (read twice per action).
     config: Config,
     rng: TrialRng,
+    /// Whether a lock stopped the joint of the last action short of its other limit (`None`
+    /// before any, or when the action failed before the joint was pushed):
+    /// [`Robot::last_truly_locked`].
+    last_held: Option<bool>,
 }
 
 impl SimRobot {
@@ -48,6 +52,7 @@ impl SimRobot {
             noise: *layout.noise(),
             detection: DetectionMode::default(),
             rng,
+            last_held: None,
         }
     }
 
@@ -134,6 +139,7 @@ impl Robot for SimRobot {
             *q = joint.initial;
         }
         self.config = config_of(&self.joints, &self.positions);
+        self.last_held = None;
         Ok(Start {
             config: self.config(),
             positions: self.positions.clone(),
@@ -146,6 +152,7 @@ impl Robot for SimRobot {
             return Err(RobotError::NoSuchJoint { joint, n_joints });
         }
         let before = (self.config(), self.positions.clone());
+        self.last_held = None;
 
         for phase in [Phase::Approach, Phase::Grasp, Phase::Actuate] {
             let rate = self.failure_rate(phase);
@@ -191,6 +198,8 @@ impl Robot for SimRobot {
         debug_assert_eq!(self.config, config_of(&self.joints, &self.positions));
 
         let shortfall = (goal - stop).abs() / span;
+        // Truly locked: a lock stopped the joint short of its other limit, however it reads.
+        self.last_held = Some(shortfall > 0.0);
         let misread_rate = if shortfall > 0.0 {
             self.noise.false_free
         } else {
@@ -208,6 +217,10 @@ impl Robot for SimRobot {
             }
         }
         Ok(self.observation(joint, before, Some(locked), None))
+    }
+
+    fn last_truly_locked(&self) -> Option<bool> {
+        self.last_held
     }
 }
 
