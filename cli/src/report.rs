@@ -3,6 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use lockbox_reports::fit_report::{self, FitReportOptions};
 use lockbox_reports::plot::PaperStyle;
 use lockbox_reports::select::parse_label;
 use lockbox_reports::{
@@ -91,6 +92,10 @@ pub enum By {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if let Some(page) = fit_page(&args.dirs)? {
+        eprintln!("report: {}", page.display());
+        return Ok(ExitCode::SUCCESS);
+    }
     let out = match (&args.out, args.dirs.as_slice()) {
         (Some(out), _) => out.clone(),
         (None, [dir]) => default_out_dir(dir),
@@ -143,6 +148,31 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let dirs: Vec<&Path> = args.dirs.iter().map(PathBuf::as_path).collect();
     write_options(&dirs, &out, &options)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The folder of `lockbox fit --out` or `--recover` redrawn in place (its fit.html or
+/// recovery.html): `None` when `dirs` are sweep results. A fit folder among several is refused,
+/// since a fit page draws one fit.
+fn fit_page(dirs: &[PathBuf]) -> anyhow::Result<Option<PathBuf>> {
+    let is_fit = |d: &PathBuf| fit_report::is_fit_folder(d) || fit_report::is_recovery_folder(d);
+    match dirs {
+        [dir] if fit_report::is_recovery_folder(dir) => Ok(Some(fit_report::write_recovery(
+            dir,
+            &FitReportOptions::default(),
+        )?)),
+        [dir] if fit_report::is_fit_folder(dir) => {
+            Ok(Some(fit_report::write(dir, &FitReportOptions::default())?))
+        }
+        _ => match dirs.iter().find(|d| is_fit(d)) {
+            Some(dir) => anyhow::bail!(
+                "{} holds a fit (fits.csv or recovery.csv), not sweep results: report it on its own \
+                 (lockbox report {})",
+                dir.display(),
+                dir.display()
+            ),
+            None => Ok(None),
+        },
+    }
 }
 
 /// Writes the report of `dir` into `out` and prints where it went.

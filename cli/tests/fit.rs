@@ -132,12 +132,37 @@ fn out_folder_holds_fits_choices_subjects_and_a_manifest() {
     let manifest: serde_json::Value = serde_json::from_str(&read("manifest.json")).unwrap();
     assert_eq!(manifest["choices"], 300);
     assert_eq!(manifest["candidates"].as_array().unwrap().len(), 8);
-    // No temporary left behind.
-    let names: Vec<String> = std::fs::read_dir(&out)
+    // The four files and the fit page with its figures; no temporary left behind.
+    let mut names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(names.len(), 4, "{names:?}");
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "choices.csv",
+            "fit-figures",
+            "fit.html",
+            "fits.csv",
+            "manifest.json",
+            "subjects.csv"
+        ],
+    );
+    assert!(read("fit.html").contains("expert"));
+    // `lockbox report` on the folder draws the page again, in place.
+    std::fs::remove_file(out.join("fit.html")).unwrap();
+    let report = lockbox(&["report", out.to_str().unwrap()]);
+    assert!(
+        report.status.success(),
+        "{}",
+        String::from_utf8_lossy(&report.stderr)
+    );
+    assert!(out.join("fit.html").is_file());
+    // A fit folder is not a sweep to be combined with others.
+    let mixed = lockbox(&["report", out.to_str().unwrap(), "out/reference"]);
+    assert!(!mixed.status.success());
+    assert!(String::from_utf8_lossy(&mixed.stderr).contains("holds a fit"));
 }
 
 #[test]
@@ -172,4 +197,5 @@ fn recover_writes_the_recovery_and_the_full_confusion_matrix() {
     assert!(confusion.starts_with("layout,generator,assigned,count,fraction\n"));
     assert_eq!(confusion.lines().count(), 1 + 3 * 3);
     assert!(out.join("manifest.json").exists());
+    assert!(out.join("recovery.html").is_file());
 }
