@@ -13,8 +13,6 @@ use lockbox::fit::recover::{self, Recovery};
 use lockbox::fit::simulate::simulate;
 use lockbox::fit::{candidates_file, fit_all, to_csv, Candidate};
 use lockbox::layout::Layout;
-use lockbox::recorded::{RecordedData, RecordedTrial};
-use lockbox::recording::Recording;
 use lockbox_reports::fit_report::{self, FitReportOptions};
 use serde_json::json;
 
@@ -83,7 +81,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         bail!("give one or more data files (docs/recorded-format.md)");
     }
     let candidates = candidates_file::load(candidates_path)?;
-    let data = load_data(&args.data, &layout)?;
+    let data = crate::recorded_data::load(&args.data, &layout)?;
     let started = Instant::now();
     let fitted = fit_all(&candidates, &layout, &data, args.per_subject)?;
     let seconds = started.elapsed().as_secs_f64();
@@ -250,34 +248,6 @@ fn recover_to(args: &Args, file: &Path) -> anyhow::Result<ExitCode> {
         page.display()
     );
     Ok(ExitCode::SUCCESS)
-}
-
-/// Every data file read and checked against `layout`, their trials in order.
-fn load_data(paths: &[PathBuf], layout: &Layout) -> anyhow::Result<RecordedData> {
-    let mut trials = Vec::new();
-    for path in paths {
-        if path.extension().is_some_and(|e| e == "jsonl") {
-            let recording = Recording::load(path)?;
-            let subject = stem(path);
-            trials.push(RecordedTrial::from_recording(&recording, &subject, "1"));
-        } else {
-            trials.extend(RecordedData::load(path, layout)?.trials);
-        }
-    }
-    Ok(RecordedData {
-        source: paths
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect::<Vec<_>>()
-            .join(", "),
-        trials,
-    })
-}
-
-fn stem(path: &Path) -> String {
-    path.file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "recording".into())
 }
 
 fn simulate_to(args: &Args, layout: &Layout, spec: &str) -> anyhow::Result<ExitCode> {

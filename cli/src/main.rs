@@ -3,6 +3,7 @@
 mod fit;
 mod interrupt;
 mod merge;
+mod recorded_data;
 mod reference;
 mod replay;
 mod report;

@@ -17,7 +17,6 @@ use lockbox::experiment::results::{write_steps, write_trial, TrialKey};
 use lockbox::experiment::store::write_atomic;
 use lockbox::experiment::{Manifest, TrialRecord, TrialSeeds};
 use lockbox::layout::Layout;
-use lockbox::recorded::{RecordedData, RecordedTrial};
 use lockbox::recording::Recording;
 use lockbox::replay::{replay, replay_recorded, RecordedReplay};
 use lockbox::resolve;
@@ -219,7 +218,7 @@ fn replay_to_folder(args: &Args) -> anyhow::Result<ExitCode> {
         prior_label = format!("{prior_label} (parents={parents})");
     }
     check_folder(out)?;
-    let data = load_data(&args.data, &layout)?;
+    let data = crate::recorded_data::load(&args.data, &layout)?;
     if data.trials.is_empty() {
         bail!("{}: no recorded trials", data.source);
     }
@@ -378,34 +377,4 @@ fn check_folder(out: &Path) -> anyhow::Result<()> {
         );
     }
     Ok(())
-}
-
-/// Every data file read and checked against `layout`, their trials in order: CSV in the format
-/// of docs/recorded-format.md, or a robot recording (`.jsonl`), its stem the subject.
-fn load_data(paths: &[PathBuf], layout: &Layout) -> anyhow::Result<RecordedData> {
-    let mut trials = Vec::new();
-    for path in paths {
-        if path.extension().is_some_and(|e| e == "jsonl") {
-            let recording = Recording::load(path)?;
-            if let Some(why) = description_mismatch(&recording.header.joints, &layout.joint_infos())
-            {
-                bail!("{} does not match the layout: {why}", path.display());
-            }
-            let subject = path
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_else(|| "recording".into());
-            trials.push(RecordedTrial::from_recording(&recording, &subject, "1"));
-        } else {
-            trials.extend(RecordedData::load(path, layout)?.trials);
-        }
-    }
-    Ok(RecordedData {
-        source: paths
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect::<Vec<_>>()
-            .join(", "),
-        trials,
-    })
 }
