@@ -5,7 +5,9 @@
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
-use super::{anchored, draw_title, drawing_failed, font, text_width, Area, DrawResult};
+use super::{
+    anchored, draw_legend_notes, draw_title, drawing_failed, font, text_width, Area, DrawResult,
+};
 use crate::error::ReportError;
 use crate::palette::Palette;
 use crate::stats::MeanBand;
@@ -269,16 +271,7 @@ fn draw_choice_legend(
         ))?;
         y += 24;
     }
-    y += 6;
-    for note in notes {
-        area.draw(&Text::new(
-            note.to_string(),
-            (x0, y),
-            anchored(12.0, HPos::Left, VPos::Center).color(&RGBColor(0x44, 0x44, 0x44)),
-        ))?;
-        y += 18;
-    }
-    Ok(())
+    draw_legend_notes(area, x0, y + 6, notes)
 }
 
 /// The probability each candidate (at its pooled fit) gave to the recorded choice, per step:

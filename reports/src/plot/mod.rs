@@ -101,7 +101,16 @@ fn draw_legend(
         ))?;
         y += 24;
     }
-    y += 6;
+    draw_legend_notes(area, x0, y + 6, notes)
+}
+
+/// The grey notes under a legend, from `y` down.
+pub(crate) fn draw_legend_notes(
+    area: &Area<'_>,
+    x0: i32,
+    mut y: i32,
+    notes: &[&str],
+) -> DrawResult {
     for note in notes {
         area.draw(&Text::new(
             note.to_string(),
