@@ -284,7 +284,13 @@ mod tests {
             };
             let mut prior = resolve::prior(prior_name).unwrap();
             let replayed = replay_recorded(&recorded, &how, prior.as_mut(), Some(&truth)).unwrap();
-            assert_eq!(replayed.rows, live.rows, "{name}/{prior_name}/p{parents}");
+            // Only the simulator knows whether a lock truly held a joint; recorded behaviour
+            // does not say, so that column alone is blank in the replay.
+            let mut expected = live.rows.clone();
+            for action in expected.iter_mut().filter_map(|r| r.action.as_mut()) {
+                action.truly_locked = None;
+            }
+            assert_eq!(replayed.rows, expected, "{name}/{prior_name}/p{parents}");
             assert_eq!(replayed.steps_to_open, live.steps_to_open);
         }
     }
