@@ -66,14 +66,13 @@ fn plus_minus(x: Option<f64>, se: Option<f64>) -> String {
     }
 }
 
-/// β's 95% interval: from ln β when the fit gives it (an interval that stays positive), else
-/// β ± 1.96 se.
+/// β's 95% interval on the scale it was fitted on: `exp(ln β ± 1.96 se(ln β))`, from the
+/// fit's `ln_beta` and `se_ln_beta` when it gives them, else from `se_beta`.
 fn beta_estimate(fit: &FitRow) -> Option<Estimate> {
     let value = fit.beta?;
-    let interval = match (fit.ln_beta, fit.se_ln_beta, fit.se_beta) {
-        (Some(u), Some(s), _) => Some(((u - Z95 * s).exp(), (u + Z95 * s).exp())),
-        (_, _, Some(se)) => Some((value - Z95 * se, value + Z95 * se)),
-        _ => None,
+    let interval = match (fit.ln_beta, fit.se_ln_beta) {
+        (Some(u), Some(s)) => Some(((u - Z95 * s).exp(), (u + Z95 * s).exp())),
+        _ => fit.se_beta.map(|se| beta_interval(value, se)),
     };
     Some(Estimate { value, interval })
 }
@@ -82,10 +81,33 @@ fn epsilon_estimate(fit: &FitRow) -> Option<Estimate> {
     let value = fit.epsilon?;
     Some(Estimate {
         value,
-        interval: fit
-            .se_epsilon
-            .map(|se| ((value - Z95 * se).max(0.0), (value + Z95 * se).min(1.0))),
+        interval: fit.se_epsilon.map(|se| epsilon_interval(value, se)),
     })
+}
+
+/// β's 95% interval from `se(β)`, on the scale β was fitted on: the fit's `se(β)` is
+/// `β · se(ln β)`, so the interval is `β · exp(±1.96 se(ln β))` and stays positive.
+fn beta_interval(beta: f64, se: f64) -> (f64, f64) {
+    if beta > 0.0 {
+        let s = se / beta;
+        (beta * (-Z95 * s).exp(), beta * (Z95 * s).exp())
+    } else {
+        (beta - Z95 * se, beta + Z95 * se)
+    }
+}
+
+/// ε's 95% interval from `se(ε)`, on the scale ε was fitted on: `se(ε)` is
+/// `ε (1 − ε) · se(logit ε)`, so the interval is the logistic of `logit ε ± 1.96 se(logit ε)`
+/// and stays inside (0, 1).
+fn epsilon_interval(epsilon: f64, se: f64) -> (f64, f64) {
+    if epsilon > 0.0 && epsilon < 1.0 {
+        let s = se / (epsilon * (1.0 - epsilon));
+        let logit = (epsilon / (1.0 - epsilon)).ln();
+        let logistic = |v: f64| 1.0 / (1.0 + (-v).exp());
+        (logistic(logit - Z95 * s), logistic(logit + Z95 * s))
+    } else {
+        ((epsilon - Z95 * se).max(0.0), (epsilon + Z95 * se).min(1.0))
+    }
 }
 
 /// The ranking table of the pooled fits.
@@ -237,7 +259,7 @@ parameter, expert only ε. Each is fitted by maximum likelihood to every recorde
 for a candidate among these candidates; the Schwarz weight is the same from BIC. Both are
 computed on this page from the AIC and BIC shown. LR vs random = 2 (log L − log L<sub>random</sub>).</li>
 <li>β ± se and ε ± se are estimates with their standard errors (from the observed
-information); intervals drawn are ±1.96 se, β's from ln β when the fit gives it. A fit is
+information); intervals drawn are 95% intervals on the scales fitted (ln β ± 1.96 se, logit ε ± 1.96 se, mapped back, so they stay positive and inside (0, 1)). A fit is
 <span class="degenerate">degenerate</span> when its optimum is at the edge of the parameter
 range or the information is not positive definite: its standard errors, if any, mean little.</li>
 <li>The choice figure shows, per step, the probability the best candidates (at their pooled
@@ -434,7 +456,7 @@ and every candidate is fitted to each simulated subject. A row of the confusion 
 generator; each cell the fraction of its subjects whose best fit (by AIC) was the column's
 candidate. A perfect recovery is 1 on the outlined diagonal and 0 elsewhere.</li>
 <li>Parameter recovery: each dot is a simulated subject, the generator refitted to it: the value
-it was simulated with against the value fitted, with the 95% interval (±1.96 se). Dots on the
+it was simulated with against the value fitted, with its 95% interval (1.96 standard errors on the fitted scale: ln β, logit ε). Dots on the
 dashed identity line are recovered exactly. A hollow dot is a degenerate refit (at the edge of
 the range, or no information): its interval means little. β is drawn on a log scale when the
 values span more than a factor of 20.</li>
@@ -543,6 +565,11 @@ pub(crate) fn recovery_page(data: &RecoveryData, title: &str) -> Result<PageFile
                 (r.true_epsilon, r.fitted_epsilon, r.se_epsilon)
             }),
         ] {
+            let interval = if parameter == "β" {
+                beta_interval
+            } else {
+                epsilon_interval
+            };
             let pts: Vec<RecoveryPoint> = points
                 .iter()
                 .filter_map(|r| {
@@ -552,7 +579,7 @@ pub(crate) fn recovery_page(data: &RecoveryData, title: &str) -> Result<PageFile
                         generator: r.generator.clone(),
                         truth: truth?,
                         fitted,
-                        interval: se.map(|se| (fitted - Z95 * se, fitted + Z95 * se)),
+                        interval: se.map(|se| interval(fitted, se)),
                         degenerate: r.degenerate.is_some(),
                     })
                 })
@@ -648,10 +675,10 @@ mod tests {
             .all(|p| p.n == 0));
     }
 
-    /// β's interval from ln β stays positive: exp(ln 4 ± 1.96 · 0.375) = 4 · e^{∓0.735}; from
-    /// se alone it is β ± 1.96 se; ε's is clipped to [0, 1].
+    /// β's interval from ln β stays positive: exp(ln 4 ± 1.96 · 0.375) = 4 · e^{∓0.735}, and
+    /// from se(β) = β se(ln β) alone the same; ε's comes from logit ε and stays in (0, 1).
     #[test]
-    fn intervals_are_1_96_standard_errors_and_beta_s_from_its_logarithm() {
+    fn intervals_are_1_96_standard_errors_on_the_fitted_scales() {
         let mut fit = FitRow {
             scope: "pooled".into(),
             subject: String::new(),
@@ -675,11 +702,16 @@ mod tests {
         let (lo, hi) = beta_estimate(&fit).unwrap().interval.unwrap();
         assert!((lo - 4.0 * (-0.735f64).exp()).abs() < 1e-12);
         assert!((hi - 4.0 * 0.735f64.exp()).abs() < 1e-12);
+        // Without ln β, se(β) = β · se(ln β) gives the same interval: 1.5 = 4 · 0.375.
         fit.ln_beta = None;
         let (lo, hi) = beta_estimate(&fit).unwrap().interval.unwrap();
-        assert!((lo - (4.0 - 2.94)).abs() < 1e-12 && (hi - (4.0 + 2.94)).abs() < 1e-12);
+        assert!((lo - 4.0 * (-0.735f64).exp()).abs() < 1e-12);
+        assert!((hi - 4.0 * 0.735f64.exp()).abs() < 1e-12);
+        // ε on the logit scale: se(logit ε) = 0.05 / (0.05 · 0.95); logit 0.05 = ln(1/19);
+        // the logistic of ln(1/19) ∓ 1.96 · 1.0526… is 0.006643 and 0.29291, inside (0, 1)
+        // where ε ± 1.96 se would reach −0.048.
         let (lo, hi) = epsilon_estimate(&fit).unwrap().interval.unwrap();
-        assert_eq!(lo, 0.0);
-        assert!((hi - 0.148).abs() < 1e-12);
+        assert!((lo - 0.006642535280555865).abs() < 1e-12, "{lo}");
+        assert!((hi - 0.2929123770941263).abs() < 1e-12, "{hi}");
     }
 }

@@ -175,7 +175,7 @@ fn draw_parameter_panel(
 }
 
 /// Fitted β and ε per candidate (in the order given: best first), each with its 95% interval
-/// (±1.96 standard errors; β's from ln β when the fit gives it), on a log scale for β.
+/// (1.96 standard errors on the fitted scales, ln β and logit ε), on a log scale for β.
 pub fn parameters_figure(figure: &str, rows: &[ParameterRow]) -> Result<String, ReportError> {
     let label_w = rows
         .iter()
@@ -194,7 +194,7 @@ pub fn parameters_figure(figure: &str, rows: &[ParameterRow]) -> Result<String, 
             draw_title(
                 &root,
                 "Fitted parameters (pooled fits)",
-                Some("dot: maximum-likelihood estimate · whisker: 95% interval (±1.96 se) · red, hollow: degenerate fit"),
+                Some("dot: maximum-likelihood estimate · whisker: 95% interval · red, hollow: degenerate fit"),
             )?;
             let (_, body) = root.split_vertically(header);
             let (left, right) = body.split_horizontally(panel_w);

@@ -144,7 +144,8 @@ pub struct RecoveryPoint {
     pub truth: f64,
     /// The value fitted.
     pub fitted: f64,
-    /// The fitted value's 95% interval (±1.96 se), when there is a standard error.
+    /// The fitted value's 95% interval (on the scale it was fitted on), when there is a
+    /// standard error.
     pub interval: Option<(f64, f64)>,
     /// Whether the refit is degenerate.
     pub degenerate: bool,
@@ -220,7 +221,7 @@ pub fn recovery_figure(
             draw_title(
                 &root,
                 title,
-                Some("dot: one simulated subject · whisker: 95% interval (±1.96 se) · dashed: fitted = true"),
+                Some("dot: one simulated subject · whisker: 95% interval · dashed: fitted = true"),
             )?;
             let (_, body) = root.split_vertically(58);
             let (plot, legend) = body.split_horizontally(560);
