@@ -6,6 +6,7 @@
 //! Numbers are written with Rust's shortest round-trip formatting, so the same trial always
 //! gives the same bytes.
 
+use std::fmt::Write as _;
 use std::io::Write;
 
 pub use lockbox_results as schema;
@@ -93,14 +94,23 @@ pub fn components_label(parts: &[(String, f64)]) -> String {
 /// The `map` column: each joint's hypothesis, joint 0 first, joined by `;` — `-` for no
 /// locker, the locker's index, or a parent set's indices joined by `+` (`-;0;1;1+2`).
 pub fn map_label(map: &[Hypothesis]) -> String {
-    let labels: Vec<String> = map
-        .iter()
-        .map(|h| match h.parents() {
-            [] => "-".to_string(),
-            _ => h.label(),
-        })
-        .collect();
-    labels.join(";")
+    // Written into one string: this runs for every row of every sweep.
+    let mut label = String::with_capacity(3 * map.len());
+    for (j, h) in map.iter().enumerate() {
+        if j > 0 {
+            label.push(';');
+        }
+        if h.parents().is_empty() {
+            label.push('-');
+        }
+        for (i, k) in h.parents().iter().enumerate() {
+            if i > 0 {
+                label.push('+');
+            }
+            let _ = write!(label, "{k}");
+        }
+    }
+    label
 }
 
 /// The `trials.csv` row of one trial; `Err` with the message for a trial that failed.
@@ -300,4 +310,22 @@ pub fn write_beliefs<W: Write>(
     trace: &BeliefTrace,
 ) -> csv::Result<()> {
     belief_rows(key, trace).try_for_each(|row| out.serialize(row))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_map_column_reads_none_lockers_and_parent_sets() {
+        let map = [
+            Hypothesis::INDEPENDENT,
+            Hypothesis::single(0),
+            Hypothesis::single(12),
+            Hypothesis::set(&[1, 2]),
+            Hypothesis::set(&[0, 3, 140]),
+        ];
+        assert_eq!(map_label(&map), "-;0;12;1+2;0+3+140");
+        assert_eq!(map_label(&[]), "");
+    }
 }
