@@ -79,29 +79,41 @@ pub(crate) mod float_option {
     }
 }
 
+/// `Option<bool>` written as `1`, `0` or an empty field (the `bit_option` and `flag_option`
+/// columns).
+pub(crate) fn serialize_bit<S: Serializer>(
+    value: &Option<bool>,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    value.map(u8::from).serialize(serializer)
+}
+
+/// `1`, `0` or an empty field read back; any other number is refused as not `expected`.
+fn deserialize_bit<'de, D: Deserializer<'de>>(
+    deserializer: D,
+    expected: &'static str,
+) -> Result<Option<bool>, D::Error> {
+    match Option::<u8>::deserialize(deserializer)? {
+        None => Ok(None),
+        Some(0) => Ok(Some(false)),
+        Some(1) => Ok(Some(true)),
+        Some(other) => Err(de::Error::invalid_value(
+            de::Unexpected::Unsigned(u64::from(other)),
+            &expected,
+        )),
+    }
+}
+
 /// `Option<bool>` as `1` (true), `0` (false) or an empty field.
 pub(crate) mod bit_option {
     use super::*;
 
-    pub(crate) fn serialize<S: Serializer>(
-        value: &Option<bool>,
-        serializer: S,
-    ) -> Result<S::Ok, S::Error> {
-        value.map(u8::from).serialize(serializer)
-    }
+    pub(crate) use super::serialize_bit as serialize;
 
     pub(crate) fn deserialize<'de, D: Deserializer<'de>>(
         deserializer: D,
     ) -> Result<Option<bool>, D::Error> {
-        match Option::<u8>::deserialize(deserializer)? {
-            None => Ok(None),
-            Some(0) => Ok(Some(false)),
-            Some(1) => Ok(Some(true)),
-            Some(other) => Err(de::Error::invalid_value(
-                de::Unexpected::Unsigned(u64::from(other)),
-                &"1 (locked), 0 (free) or empty",
-            )),
-        }
+        deserialize_bit(deserializer, "1 (locked), 0 (free) or empty")
     }
 }
 
@@ -109,24 +121,11 @@ pub(crate) mod bit_option {
 pub(crate) mod flag_option {
     use super::*;
 
-    pub(crate) fn serialize<S: Serializer>(
-        value: &Option<bool>,
-        serializer: S,
-    ) -> Result<S::Ok, S::Error> {
-        value.map(u8::from).serialize(serializer)
-    }
+    pub(crate) use super::serialize_bit as serialize;
 
     pub(crate) fn deserialize<'de, D: Deserializer<'de>>(
         deserializer: D,
     ) -> Result<Option<bool>, D::Error> {
-        match Option::<u8>::deserialize(deserializer)? {
-            None => Ok(None),
-            Some(0) => Ok(Some(false)),
-            Some(1) => Ok(Some(true)),
-            Some(other) => Err(de::Error::invalid_value(
-                de::Unexpected::Unsigned(u64::from(other)),
-                &"1 (yes), 0 (no) or empty",
-            )),
-        }
+        deserialize_bit(deserializer, "1 (yes), 0 (no) or empty")
     }
 }
