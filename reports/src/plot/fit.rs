@@ -6,7 +6,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
 use super::{
-    anchored, draw_legend_notes, draw_title, drawing_failed, font, text_width, Area, DrawResult,
+    anchored, draw_legend_heading, draw_legend_notes, draw_title, drawing_failed, font, text_width,
+    Area, DrawResult,
 };
 use crate::error::ReportError;
 use crate::palette::Palette;
@@ -234,11 +235,7 @@ fn draw_choice_legend(
 ) -> DrawResult {
     let x0 = 10;
     let mut y = 14;
-    area.draw(&Text::new(
-        "candidate (by AIC)",
-        (x0, y),
-        anchored(14.0, HPos::Left, VPos::Center).color(&RGBColor(0x44, 0x44, 0x44)),
-    ))?;
+    draw_legend_heading(area, x0, y, "candidate (by AIC)")?;
     y += 24;
     for curve in curves {
         let colour = palette.style(&curve.candidate).colour;

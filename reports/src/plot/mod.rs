@@ -72,11 +72,7 @@ fn draw_legend(
 ) -> DrawResult {
     let x0 = 10;
     let mut y = 14;
-    area.draw(&Text::new(
-        "strategy",
-        (x0, y),
-        anchored(LEGEND_PX, HPos::Left, VPos::Center).color(&RGBColor(0x44, 0x44, 0x44)),
-    ))?;
+    draw_legend_heading(area, x0, y, "strategy")?;
     y += 24;
     for strategy in strategies {
         let style = palette.style(strategy);
@@ -102,6 +98,16 @@ fn draw_legend(
         y += 24;
     }
     draw_legend_notes(area, x0, y + 6, notes)
+}
+
+/// A legend's grey heading (what its entries are) at `y`.
+pub(crate) fn draw_legend_heading(area: &Area<'_>, x0: i32, y: i32, heading: &str) -> DrawResult {
+    area.draw(&Text::new(
+        heading.to_owned(),
+        (x0, y),
+        anchored(LEGEND_PX, HPos::Left, VPos::Center).color(&RGBColor(0x44, 0x44, 0x44)),
+    ))?;
+    Ok(())
 }
 
 /// The grey notes under a legend, from `y` down.

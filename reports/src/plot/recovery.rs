@@ -6,7 +6,10 @@ use plotters::style::text_anchor::{HPos, VPos};
 use plotters::style::FontTransform;
 
 use super::fit::{log_extent, power_label, significant};
-use super::{anchored, draw_title, drawing_failed, font, text_width, DrawResult};
+use super::{
+    anchored, draw_legend_heading, draw_legend_notes, draw_title, drawing_failed, font, text_width,
+    DrawResult,
+};
 use crate::error::ReportError;
 use crate::palette::Palette;
 
@@ -279,11 +282,7 @@ pub fn recovery_figure(
             }
             let x0 = 10;
             let mut y = 14;
-            legend.draw(&Text::new(
-                "generator",
-                (x0, y),
-                anchored(14.0, HPos::Left, VPos::Center).color(&RGBColor(0x44, 0x44, 0x44)),
-            ))?;
+            draw_legend_heading(&legend, x0, y, "generator")?;
             y += 24;
             for g in generators {
                 legend.draw(&Circle::new(
@@ -298,11 +297,7 @@ pub fn recovery_figure(
                 ))?;
                 y += 24;
             }
-            legend.draw(&Text::new(
-                "hollow: degenerate refit",
-                (x0, y + 6),
-                anchored(12.0, HPos::Left, VPos::Center).color(&RGBColor(0x44, 0x44, 0x44)),
-            ))?;
+            draw_legend_notes(&legend, x0, y + 6, &["hollow: degenerate refit"])?;
             root.present()
         };
         draw().map_err(|e| drawing_failed(figure, e))?;
