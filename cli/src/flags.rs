@@ -13,11 +13,11 @@ use lockbox::experiment::RunError;
 const SETTINGS: &[(&str, &str)] = &[
     (
         "`max_operations`",
-        "--max-operations (run, script, replay; max_operations in a sweep file)",
+        "--max-operations (run, script, replay, fit; max_operations in a sweep file)",
     ),
     (
         "`max_seconds`",
-        "--max-seconds (run, script, replay; max_seconds in a sweep file)",
+        "--max-seconds (run, script, replay, fit; max_seconds in a sweep file)",
     ),
     (
         "`robot_timeout`",

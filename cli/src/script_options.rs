@@ -1,5 +1,5 @@
-//! The script options shared by `lockbox run` and `lockbox script` (in sweep files the keys
-//! `max_operations` and `max_seconds`), and where scripts' `print` and `debug` go.
+//! The script options shared by `lockbox run`, `replay`, `fit` and `script` (in sweep files
+//! the keys `max_operations` and `max_seconds`), and where scripts' `print` and `debug` go.
 
 use std::io::Write;
 

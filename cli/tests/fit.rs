@@ -199,3 +199,43 @@ fn recover_writes_the_recovery_and_the_full_confusion_matrix() {
     assert!(out.join("manifest.json").exists());
     assert!(out.join("recovery.html").is_file());
 }
+
+/// `--max-operations` bounds the candidates' scripts as it bounds `run`'s: a score script of
+/// about 400 operations a call (a 100-pass loop) fits under the default limits and is stopped
+/// under 100, the message naming the script, the setting and the flag.
+#[test]
+fn the_fit_runs_its_scripts_within_max_operations() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("busy.rhai"),
+        "fn score(ctx, j) { let s = 0.0; for i in 0..100 { s += 0.0; } \
+         s + ctx.belief.expected_kl(j) }\n",
+    )
+    .unwrap();
+    let candidates = dir.path().join("candidates.toml");
+    std::fs::write(&candidates, "[[candidates]]\nstrategies = [\"busy.rhai\"]\n").unwrap();
+    let fit = |extra: &[&str]| {
+        let out = dir.path().join(format!("fits{}.csv", extra.len()));
+        let mut args = vec![
+            "fit",
+            "data/synthetic/robot-expert.csv",
+            "--lockbox",
+            "lockboxes/robot.toml",
+            "--candidates",
+            candidates.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        lockbox(&args)
+    };
+    let ran = fit(&[]);
+    assert!(ran.status.success(), "{}", String::from_utf8_lossy(&ran.stderr));
+    let stopped = fit(&["--max-operations", "100"]);
+    let err = String::from_utf8_lossy(&stopped.stderr);
+    assert!(!stopped.status.success(), "{err}");
+    assert!(
+        err.contains("busy.rhai") && err.contains("max_operations") && err.contains("--max-operations"),
+        "{err}"
+    );
+}

@@ -107,6 +107,8 @@ pub struct Settings {
     /// The folder relative script paths are read from (the candidates file's; `None`: the
     /// current directory).
     pub base: Option<PathBuf>,
+    /// The limits of every call of the candidate's strategy and prior scripts.
+    pub limits: ScriptLimits,
 }
 
 impl Default for Settings {
@@ -117,6 +119,7 @@ impl Default for Settings {
             model: "exact".into(),
             params: Params::new(),
             base: None,
+            limits: ScriptLimits::default(),
         }
     }
 }
@@ -150,6 +153,8 @@ pub struct Candidate {
     pub script: Option<PathBuf>,
     /// The prior's spec, script paths resolved against the candidates file's folder.
     pub prior_spec: String,
+    /// The limits of every call of its strategy and prior scripts.
+    pub limits: ScriptLimits,
 }
 
 /// `path` relative to `base` unless it is absolute or there is no base.
@@ -187,7 +192,7 @@ impl Candidate {
         let (kind, script, shown) = if is_script_path(strategy) {
             let path = resolved(base, strategy);
             let loaded =
-                ScriptStrategy::load_with(&path, &settings.params, &ScriptLimits::default())
+                ScriptStrategy::load_with(&path, &settings.params, &settings.limits)
                     .map_err(|e| FitError::new(e.to_string()))?;
             let kind = match loaded.decides() {
                 Decides::Score { untried } => Kind::Script { untried },
@@ -264,12 +269,13 @@ impl Candidate {
             params: settings.params.clone(),
             script,
             prior_spec,
+            limits: settings.limits,
         })
     }
 
     /// The candidate's prior, resolved.
     pub fn load_prior(&self) -> Result<Box<dyn Prior + Send>, FitError> {
-        resolve::prior(&self.prior_spec)
+        resolve::prior_with_limits(&self.prior_spec, &self.limits)
             .map_err(|e| FitError::new(format!("candidate {}: {e}", self.name)))
     }
 }
@@ -288,7 +294,7 @@ impl Decider {
     pub fn new(candidate: &Candidate) -> Result<Decider, FitError> {
         let script = match &candidate.script {
             Some(path) => Some(
-                ScriptStrategy::load_with(path, &candidate.params, &ScriptLimits::default())
+                ScriptStrategy::load_with(path, &candidate.params, &candidate.limits)
                     .map_err(|e| FitError::new(format!("candidate {}: {e}", candidate.name)))?,
             ),
             None => None,

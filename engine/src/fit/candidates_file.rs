@@ -13,7 +13,7 @@ use super::candidate::Settings;
 use super::{Candidate, FitError};
 use crate::belief::hypothesis::parents_size;
 use crate::belief::BetaPrior;
-use crate::script::{ParamValue, Params};
+use crate::script::{ParamValue, Params, ScriptLimits};
 
 /// A value or a list of values (a grid axis).
 #[derive(Clone, Deserialize)]
@@ -131,6 +131,7 @@ pub fn expand(
     source: &str,
     what: &str,
     base: Option<&Path>,
+    limits: &ScriptLimits,
 ) -> Result<Vec<Candidate>, FitError> {
     let mut out: Vec<Candidate> = Vec::new();
     for (i, entry) in entries.iter().enumerate() {
@@ -194,6 +195,7 @@ pub fn expand(
                                     model: model.clone(),
                                     params: point.clone(),
                                     base: base.map(Path::to_path_buf),
+                                    limits: *limits,
                                 };
                                 let c = Candidate::with_settings(s, p, &settings)
                                     .map_err(|e| at(&e))?;
@@ -219,22 +221,28 @@ pub fn expand(
     Ok(out)
 }
 
-/// Parses the candidates `text` (named `source` in messages; script paths relative to `base`).
-pub fn parse_in(text: &str, source: &str, base: Option<&Path>) -> Result<Vec<Candidate>, FitError> {
+/// Parses the candidates `text` (named `source` in messages; script paths relative to `base`;
+/// every script call of the candidates within `limits`).
+pub fn parse_in(
+    text: &str,
+    source: &str,
+    base: Option<&Path>,
+    limits: &ScriptLimits,
+) -> Result<Vec<Candidate>, FitError> {
     let file: File = toml::from_str(text).map_err(|e| FitError::new(format!("{source}: {e}")))?;
-    expand(&file.candidates, source, "candidates", base)
+    expand(&file.candidates, source, "candidates", base, limits)
 }
 
 /// Parses the candidates `text` (named `source` in messages; script paths relative to the
-/// current directory).
+/// current directory; the default script limits).
 pub fn parse(text: &str, source: &str) -> Result<Vec<Candidate>, FitError> {
-    parse_in(text, source, None)
+    parse_in(text, source, None, &ScriptLimits::default())
 }
 
-/// Reads the candidates file at `path`.
-pub fn load(path: &Path) -> Result<Vec<Candidate>, FitError> {
+/// Reads the candidates file at `path`; the candidates' scripts run within `limits`.
+pub fn load(path: &Path, limits: &ScriptLimits) -> Result<Vec<Candidate>, FitError> {
     let source = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| FitError::new(format!("{source}: cannot read: {e}")))?;
-    parse_in(&text, &source, path.parent())
+    parse_in(&text, &source, path.parent(), limits)
 }

@@ -16,6 +16,7 @@ use super::candidates_file::{expand, Entry, OneOrMany};
 use super::simulate::simulate;
 use super::{csv_text, csv_with, fit_all, num, opt, Candidate, FitError, ParamFit};
 use crate::layout::Layout;
+use crate::script::ScriptLimits;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -62,17 +63,23 @@ pub struct Recovery {
 }
 
 impl Recovery {
-    /// Reads the recovery file at `path`; layouts and script paths are relative to it. Errors
-    /// name the file (and the table).
-    pub fn load(path: &Path) -> Result<Recovery, FitError> {
+    /// Reads the recovery file at `path`; layouts and script paths are relative to it, and its
+    /// scripts run within `limits`. Errors name the file (and the table).
+    pub fn load(path: &Path, limits: &ScriptLimits) -> Result<Recovery, FitError> {
         let source = path.display().to_string();
         let text = std::fs::read_to_string(path)
             .map_err(|e| FitError::new(format!("{source}: cannot read: {e}")))?;
-        Recovery::parse(&text, &source, path.parent())
+        Recovery::parse(&text, &source, path.parent(), limits)
     }
 
-    /// Parses a recovery file's `text` (named `source`; relative paths from `base`).
-    pub fn parse(text: &str, source: &str, base: Option<&Path>) -> Result<Recovery, FitError> {
+    /// Parses a recovery file's `text` (named `source`; relative paths from `base`; its scripts
+    /// within `limits`).
+    pub fn parse(
+        text: &str,
+        source: &str,
+        base: Option<&Path>,
+        limits: &ScriptLimits,
+    ) -> Result<Recovery, FitError> {
         let file: File =
             toml::from_str(text).map_err(|e| FitError::new(format!("{source}: {e}")))?;
         let at = |e: String| FitError::new(format!("{source}: {e}"));
@@ -102,9 +109,9 @@ impl Recovery {
             let layout = Layout::load(&path).map_err(|e| at(format!("layouts: {e}")))?;
             layouts.push((written.clone(), layout));
         }
-        let generators = expand(&file.generators, source, "generators", base)?;
+        let generators = expand(&file.generators, source, "generators", base, limits)?;
         let candidates = match &file.candidates {
-            Some(entries) => expand(entries, source, "candidates", base)?,
+            Some(entries) => expand(entries, source, "candidates", base, limits)?,
             None => generators.clone(),
         };
         Ok(Recovery {

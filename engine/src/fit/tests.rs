@@ -7,6 +7,7 @@ use super::likelihood::log_likelihood;
 use super::*;
 use crate::fit::simulate::simulate;
 use crate::recorded::RecordedTrial;
+use crate::script::ScriptLimits;
 
 fn robot() -> Layout {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../lockboxes/robot.toml");
@@ -255,7 +256,7 @@ fn a_grid_crosses_script_parameters_and_belief_settings_with_readable_names() {
     let text = "[[candidates]]\nstrategies = [\"scaled.rhai\"]\nparams = { k = [1, 2] }\n\
                 [[candidates]]\nstrategies = [\"random\", \"expert\", \"maxce\"]\n\
                 alpha = [0.1, 0.5]\nmodel = [\"exact\", \"study\"]\n";
-    let c = candidates_file::parse_in(text, "c.toml", Some(dir.path())).unwrap();
+    let c = candidates_file::parse_in(text, "c.toml", Some(dir.path()), &ScriptLimits::default()).unwrap();
     let names: Vec<&str> = c.iter().map(|c| c.name.as_str()).collect();
     assert_eq!(
         names,
@@ -342,7 +343,7 @@ fn tiny_recovery(subjects: usize) -> recover::Recovery {
          steps = 30\nseed = 2\n[[generators]]\nstrategies = [\"random\", \"expert\"]\n"
     );
     let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../lockboxes");
-    recover::Recovery::parse(&text, "r.toml", Some(&base)).unwrap()
+    recover::Recovery::parse(&text, "r.toml", Some(&base), &ScriptLimits::default()).unwrap()
 }
 
 #[test]
@@ -415,7 +416,7 @@ fn played(
         Some(path) => path.display().to_string(),
         None => candidate.strategy.clone(),
     };
-    let limits = crate::script::ScriptLimits::default();
+    let limits = ScriptLimits::default();
     let mut strategy = crate::resolve::policy_with(&spec, &candidate.params, None, &limits)
         .unwrap()
         .strategy;
@@ -485,4 +486,34 @@ fn at_infinite_beta_the_fit_puts_its_mass_on_the_strategys_choice_at_every_step(
         }
     }
     assert_eq!(steps_checked, (6 * 2 + 4 * 6) * 2 * 20);
+}
+
+/// The candidates' scripts run within the fit's script limits: a score script of about 400
+/// operations a call (a 100-pass loop, four operations a pass) fits under the default limits and
+/// is stopped, with the setting named, under `max_operations = 100`.
+#[test]
+fn the_fit_runs_its_scripts_within_the_limits_it_is_given() {
+    let layout = robot();
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("busy.rhai"),
+        "fn score(ctx, j) { let s = 0.0; for i in 0..100 { s += 0.0; } \
+         s + ctx.belief.expected_kl(j) }\n",
+    )
+    .unwrap();
+    let text = "[[candidates]]\nstrategies = [\"busy.rhai\"]\n";
+    let maxce = Candidate::new("maxce", "uniform", 1).unwrap();
+    let data = simulate(&maxce, &layout, 4.0, 0.1, 2, 1, 10, 5).unwrap();
+    let fit = |limits: ScriptLimits| {
+        let cands = candidates_file::parse_in(text, "c.toml", Some(dir.path()), &limits).unwrap();
+        assert_eq!(cands[0].limits, limits);
+        fit_data(&cands, &layout, &data, false)
+    };
+    assert!(fit(ScriptLimits::default()).is_ok());
+    let tight = ScriptLimits {
+        max_operations: 100,
+        ..ScriptLimits::default()
+    };
+    let err = fit(tight).unwrap_err().to_string();
+    assert!(err.contains("max_operations"), "{err}");
 }
