@@ -9,7 +9,6 @@ pub mod runner;
 pub mod spec;
 pub mod store;
 pub mod sweep;
-mod sweep_models;
 pub mod trial;
 
 pub use manifest::{Manifest, Shard};
