@@ -28,6 +28,7 @@
 //! assert!(last.kl_truth.unwrap() < first.kl_truth.unwrap()); // it learned something
 //! ```
 #![warn(missing_docs)]
+#![warn(unreachable_pub)]
 
 pub mod belief;
 pub mod bound;

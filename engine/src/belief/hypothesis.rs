@@ -99,12 +99,12 @@ pub enum Model {
 }
 
 /// Most parents the multi-parent model supports (`parents = 1 … 3`).
-pub const MAX_MODEL_PARENTS: usize = 3;
+pub(crate) const MAX_MODEL_PARENTS: usize = 3;
 
 /// `parents` as a parent-set size the belief has, or why not: the one check of every input
 /// that names one (run, sweeps, candidates files, recordings, drivers), so all of them accept
 /// and refuse the same values with the same words.
-pub fn parents_size(parents: i64) -> Result<usize, String> {
+pub(crate) fn parents_size(parents: i64) -> Result<usize, String> {
     usize::try_from(parents)
         .ok()
         .filter(|k| (1..=MAX_MODEL_PARENTS).contains(k))
@@ -119,7 +119,7 @@ pub fn parents_size(parents: i64) -> Result<usize, String> {
 /// The parent sets of a box of `n_joints` joints with at most `max` parents, in index order:
 /// the empty set `I`, then every single joint `0 … N−1`, then every pair `{a, b}` (a < b) in
 /// lexicographic order, then every triple. With `max = 1` this is the 1-to-1 list.
-pub fn parent_sets(n_joints: usize, max: usize) -> Vec<Hypothesis> {
+pub(crate) fn parent_sets(n_joints: usize, max: usize) -> Vec<Hypothesis> {
     let mut sets = vec![Hypothesis::INDEPENDENT];
     let mut current = Vec::with_capacity(max);
     for size in 1..=max.min(n_joints) {
@@ -147,7 +147,7 @@ fn push_sets_of_size(
 }
 
 /// How many parent sets [`parent_sets`] lists: `Σ_{s ≤ max} C(N, s)`.
-pub fn count_parent_sets(n_joints: usize, max: usize) -> usize {
+pub(crate) fn count_parent_sets(n_joints: usize, max: usize) -> usize {
     let mut total = 0usize;
     let mut binomial = 1usize; // C(N, s)
     for s in 0..=max.min(n_joints) {

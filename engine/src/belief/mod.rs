@@ -9,9 +9,9 @@
 //! The belief does no I/O and knows nothing of scripts or the simulator.
 
 mod definitional;
-pub mod hypothesis;
+pub(crate) mod hypothesis;
 mod joint;
-pub mod math;
+pub(crate) mod math;
 pub mod model;
 pub mod prior;
 pub(crate) mod step;

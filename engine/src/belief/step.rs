@@ -38,7 +38,7 @@ pub(crate) struct Cell {
 impl Cell {
     /// The cell whose predictive of a locked reading is `q_locked`.
     #[inline]
-    pub fn new(q_locked: f64) -> Cell {
+    pub(crate) fn new(q_locked: f64) -> Cell {
         Cell {
             q_locked,
             ln_q: [(1.0 - q_locked).ln(), q_locked.ln()],
@@ -82,7 +82,7 @@ impl Sums for StepSums {
 impl StepSums {
     /// Hypothesis `h`'s share: posterior `p` in the belief stepped from, `a` in the reference.
     #[inline]
-    pub fn leaf(p: f64, a: f64, cell: &Cell) -> StepSums {
+    pub(crate) fn leaf(p: f64, a: f64, cell: &Cell) -> StepSums {
         let possible = p > 0.0;
         StepSums {
             p_locked: p * cell.q_locked,
@@ -102,7 +102,7 @@ impl StepSums {
 
     /// `[P(ℓ = 0), P(ℓ = 1)]`: the outcomes' probabilities, unlocked first.
     #[inline]
-    pub fn probabilities(&self) -> [f64; 2] {
+    pub(crate) fn probabilities(&self) -> [f64; 2] {
         [1.0 - self.p_locked, self.p_locked]
     }
 
@@ -110,13 +110,13 @@ impl StepSums {
     /// by the same factor, which the update leaves out exactly ([`super::JointBelief::observe`]):
     /// the posterior does not move, so its divergence is 0 and its entropy unchanged, exactly.
     #[inline]
-    pub fn uninformative(&self) -> bool {
+    pub(crate) fn uninformative(&self) -> bool {
         self.lo >= self.hi
     }
 
     /// `KL(a ‖ b') − KL(a ‖ b) = ln P(ℓ) − Σ_h a_h ln q_h(ℓ)` for the outcome `locked`.
     #[inline]
-    pub fn kl_step(&self, locked: bool) -> f64 {
+    pub(crate) fn kl_step(&self, locked: bool) -> f64 {
         if self.uninformative() {
             return 0.0;
         }
@@ -126,7 +126,7 @@ impl StepSums {
 
     /// The probabilities and divergence steps of both outcomes (two logarithms).
     #[inline]
-    pub fn score(&self) -> StepScore {
+    pub(crate) fn score(&self) -> StepScore {
         StepScore {
             p: self.probabilities(),
             kl: [self.kl_step(false), self.kl_step(true)],
@@ -145,7 +145,7 @@ impl StepScore {
     /// `E_ℓ kl_after(step_ℓ)`, added as every script adds `o.p * b.kl(o.belief)` over
     /// `b.outcomes(j)`: from 0, unlocked first.
     #[inline]
-    pub fn expected_with(&self, mut kl_after: impl FnMut(f64) -> f64) -> f64 {
+    pub(crate) fn expected_with(&self, mut kl_after: impl FnMut(f64) -> f64) -> f64 {
         let mut e = 0.0;
         for l in 0..2 {
             e += self.p[l] * kl_after(self.kl[l]);
@@ -155,7 +155,7 @@ impl StepScore {
 
     /// `E_ℓ KL(a ‖ b')` when `KL(a ‖ b) = before` and the step changes only this joint.
     #[inline]
-    pub fn expected_kl(&self, before: f64) -> f64 {
+    pub(crate) fn expected_kl(&self, before: f64) -> f64 {
         self.expected_with(|step| before + step)
     }
 }
@@ -180,7 +180,7 @@ impl Sums for EntropySums {
 impl EntropySums {
     /// Hypothesis `h`'s share, from its posterior and log posterior (`0 ln 0 = 0`).
     #[inline]
-    pub fn leaf(p: f64, ln_p: f64, cell: &Cell) -> EntropySums {
+    pub(crate) fn leaf(p: f64, ln_p: f64, cell: &Cell) -> EntropySums {
         if p > 0.0 {
             let q = [1.0 - cell.q_locked, cell.q_locked];
             EntropySums {
@@ -199,7 +199,7 @@ impl EntropySums {
     /// Rounding can take the closed form a few ulps below 0 for a nearly certain posterior; an
     /// entropy is not negative, so it is clamped there.
     #[inline]
-    pub fn entropy_after(&self, step: &StepSums, before: f64, locked: bool) -> f64 {
+    pub(crate) fn entropy_after(&self, step: &StepSums, before: f64, locked: bool) -> f64 {
         if step.uninformative() {
             return before;
         }
@@ -267,7 +267,7 @@ pub(crate) struct Trees {
 
 impl Trees {
     /// Room for `count` trees of `leaves` leaves each (reusing the buffer).
-    pub fn reset(&mut self, count: usize, leaves: usize) {
+    pub(crate) fn reset(&mut self, count: usize, leaves: usize) {
         self.width = leaves.next_power_of_two();
         self.leaves = leaves;
         self.nodes.clear();
@@ -286,7 +286,7 @@ impl Trees {
 
     /// Fills tree `t` from `leaf(0) … leaf(leaves − 1)`; its root is then [`fold`] of them.
     #[inline]
-    pub fn build(&mut self, t: usize, mut leaf: impl FnMut(usize) -> StepSums) {
+    pub(crate) fn build(&mut self, t: usize, mut leaf: impl FnMut(usize) -> StepSums) {
         let (width, leaves) = (self.width, self.leaves);
         let tree = self.tree_mut(t);
         for (h, node) in tree[width..width + leaves].iter_mut().enumerate() {
@@ -299,14 +299,14 @@ impl Trees {
 
     /// The root of tree `t`.
     #[inline]
-    pub fn root(&self, t: usize) -> StepSums {
+    pub(crate) fn root(&self, t: usize) -> StepSums {
         // (With a single leaf, the leaf is node 1.)
         self.tree(t)[1]
     }
 
     /// The root of tree `t` with leaf `h` replaced by `value`: one path, the tree untouched.
     #[inline]
-    pub fn root_with(&self, t: usize, h: usize, value: StepSums) -> StepSums {
+    pub(crate) fn root_with(&self, t: usize, h: usize, value: StepSums) -> StepSums {
         let tree = self.tree(t);
         let mut i = self.width + h;
         let mut node = value;
@@ -326,7 +326,7 @@ impl Trees {
     /// leaves ascending, and is used (with `scratch`) as the buffer of the paths' nodes. Each
     /// node on a changed path is merged once, from its children as they are after the changes,
     /// so the root has the bits of a tree built with those leaves ([`Trees::root_with`] for one).
-    pub fn root_with_leaves(
+    pub(crate) fn root_with_leaves(
         &self,
         t: usize,
         changes: &mut Vec<(usize, StepSums)>,

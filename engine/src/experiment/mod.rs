@@ -3,13 +3,13 @@
 
 pub mod manifest;
 pub mod merge;
-pub mod remote;
+pub(crate) mod remote;
 pub mod results;
-pub mod runner;
+pub(crate) mod runner;
 pub mod spec;
 pub mod store;
-pub mod sweep;
-pub mod trial;
+pub(crate) mod sweep;
+pub(crate) mod trial;
 
 pub use manifest::{Manifest, Shard};
 pub use runner::{run_sweep, run_sweep_until, Progress, RunError, RunOptions, SweepSummary};

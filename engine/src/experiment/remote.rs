@@ -24,7 +24,7 @@ use super::sweep::{SweepLockbox, TrialPlan};
 use super::trial::TrialRecord;
 
 /// What stands for a trial's layout path in a sweep's robot address.
-pub const LAYOUT_PLACEHOLDER: &str = "{layout}";
+pub(crate) const LAYOUT_PLACEHOLDER: &str = "{layout}";
 
 /// The robot of a sweep.
 #[derive(Clone, Debug, PartialEq)]

@@ -138,7 +138,7 @@ pub enum RunError {
 }
 
 /// A human label for a trial, used in error messages.
-pub fn trial_label(sweep: &Sweep, plan: &TrialPlan) -> String {
+pub(crate) fn trial_label(sweep: &Sweep, plan: &TrialPlan) -> String {
     let key = sweep.spec(plan).key();
     let model = match &key.model {
         Some(m) => format!(" / {m}"),

@@ -92,7 +92,7 @@ pub struct ActionFacts {
 /// rule, [`crate::tie::tied`]) go to the hypothesis listed first in the space — `I`, then
 /// single lockers by index, then pairs and triples in lexicographic order — so that the
 /// simplest explanation is reported and the same belief always gives the same structure.
-pub fn map_structure(belief: &Belief) -> Vec<Hypothesis> {
+pub(crate) fn map_structure(belief: &Belief) -> Vec<Hypothesis> {
     let hypotheses = belief.space().hypotheses();
     (0..belief.n_joints())
         .map(|j| {
@@ -334,7 +334,7 @@ fn check_parents(n: usize, parents: usize) -> Result<(), TrialError> {
 /// The bytes a belief over `n` joints with parent sets of up to `parents` joints takes, about:
 /// per joint and hypothesis a prior, weights and posterior (32 bytes) and `2^|S|` cells of
 /// counts with cached logarithms (32 bytes each).
-pub fn belief_bytes(n: usize, parents: usize) -> usize {
+pub(crate) fn belief_bytes(n: usize, parents: usize) -> usize {
     let hypotheses = count_parent_sets(n, parents);
     let cells_per_hypothesis = 1usize << parents.min(MAX_MODEL_PARENTS);
     n.saturating_mul(hypotheses)

@@ -11,7 +11,7 @@
 pub mod candidate;
 pub mod candidates_file;
 pub mod likelihood;
-pub mod optimize;
+pub(crate) mod optimize;
 pub mod output;
 pub mod recover;
 pub mod simulate;

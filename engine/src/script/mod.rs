@@ -51,13 +51,13 @@
 // limits, convert, output | guard | errors, api | host | params | score, prior.
 pub(crate) mod api;
 pub(crate) mod convert;
-pub mod errors;
+pub(crate) mod errors;
 pub(crate) mod guard;
 pub(crate) mod host;
 pub(crate) mod limits;
-pub mod output;
+pub(crate) mod output;
 pub mod params;
-pub mod prior;
+pub(crate) mod prior;
 pub(crate) mod score;
 
 // The paths the rest of the engine uses for the host's parts.

@@ -93,7 +93,7 @@ pub(crate) struct MomentGuard(Moment);
 
 impl MomentGuard {
     /// From now until drop, messages say `moment`.
-    pub fn set(moment: Moment) -> MomentGuard {
+    pub(crate) fn set(moment: Moment) -> MomentGuard {
         MomentGuard(MOMENT.with(|m| m.replace(moment)))
     }
 }

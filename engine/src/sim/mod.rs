@@ -6,8 +6,8 @@
 //!
 //! [`Robot`]: crate::robot::Robot
 
-pub mod detection;
-pub mod simulated;
+pub(crate) mod detection;
+pub(crate) mod simulated;
 
 pub use detection::DetectionMode;
 pub use simulated::SimRobot;

@@ -36,7 +36,7 @@ pub(crate) struct Definitional {
 
 impl Definitional {
     /// The score of every joint under `rule` and the belief's model, into `scores`.
-    pub fn score_all(
+    pub(super) fn score_all(
         &mut self,
         rule: LookaheadRule,
         belief: &Belief,

@@ -44,7 +44,7 @@ use crate::toml_position::{Locator, Positioned};
 use super::remote::SweepRobot;
 use super::spec::{with_parents, BeliefSpec, LockboxSpec, ModelSpec, Named, PolicySpec, TrialSpec};
 use super::trial::TrialSeeds;
-pub use models::SweepModel;
+pub(crate) use models::SweepModel;
 
 /// Why a sweep file was refused.
 #[derive(Debug, Error)]
@@ -92,11 +92,11 @@ impl From<Positioned> for SweepError {
 }
 
 /// Most actions one trial may be given: a trial's rows are held in memory until it ends.
-pub const MAX_STEPS: usize = 1_000_000;
+pub(crate) const MAX_STEPS: usize = 1_000_000;
 
 /// Most bytes of `steps.csv` one run (a whole sweep, or one shard) may produce: a run keeps the
 /// rows in memory to write them in canonical order at the end.
-pub const MAX_RESULTS_BYTES: u64 = 4 << 30;
+pub(crate) const MAX_RESULTS_BYTES: u64 = 4 << 30;
 
 /// Bytes one `steps.csv` row takes, about (131 on the reference sweep), for size estimates.
 const BYTES_PER_STEP_ROW: u64 = 160;

@@ -10,7 +10,7 @@ use crate::script::convert::joint_array;
 
 /// `ctx` of a prior script: the box's public description and the script's parameters.
 #[derive(Clone)]
-pub struct ScriptPriorContext {
+pub(crate) struct ScriptPriorContext {
     ctx: Arc<PriorContext>,
     params: Arc<Map>,
 }

@@ -29,7 +29,7 @@ pub struct Mechanism {
 
 /// Draws a mechanism from `belief` with `rng`, for a box with these `goals` that started at
 /// `start`.
-pub fn sample_mechanism(
+pub(crate) fn sample_mechanism(
     belief: &Belief,
     goals: &[usize],
     start: Config,

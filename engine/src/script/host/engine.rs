@@ -19,7 +19,7 @@ use rhai::{CallFnOptions, Dynamic, Engine, EvalAltResult, FuncArgs, Scope, AST};
 use super::load::{self, Unit};
 use crate::script::errors::ScriptLoadError;
 use crate::script::guard::{self, Deadline};
-pub use crate::script::limits::ScriptLimits;
+pub(crate) use crate::script::limits::ScriptLimits;
 use crate::script::output::{Moment, MomentGuard};
 
 /// Most modules one call may import (each `import` statement run counts once).
