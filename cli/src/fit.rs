@@ -123,7 +123,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-
 /// The pooled fits, best first, as a table on stderr.
 fn print_pooled(rows: &[FitRow]) {
     let mut pooled: Vec<_> = rows.iter().filter(|r| r.scope == "pooled").collect();

@@ -213,7 +213,11 @@ fn the_fit_runs_its_scripts_within_max_operations() {
     )
     .unwrap();
     let candidates = dir.path().join("candidates.toml");
-    std::fs::write(&candidates, "[[candidates]]\nstrategies = [\"busy.rhai\"]\n").unwrap();
+    std::fs::write(
+        &candidates,
+        "[[candidates]]\nstrategies = [\"busy.rhai\"]\n",
+    )
+    .unwrap();
     let fit = |extra: &[&str]| {
         let out = dir.path().join(format!("fits{}.csv", extra.len()));
         let mut args = vec![
@@ -230,12 +234,18 @@ fn the_fit_runs_its_scripts_within_max_operations() {
         lockbox(&args)
     };
     let ran = fit(&[]);
-    assert!(ran.status.success(), "{}", String::from_utf8_lossy(&ran.stderr));
+    assert!(
+        ran.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ran.stderr)
+    );
     let stopped = fit(&["--max-operations", "100"]);
     let err = String::from_utf8_lossy(&stopped.stderr);
     assert!(!stopped.status.success(), "{err}");
     assert!(
-        err.contains("busy.rhai") && err.contains("max_operations") && err.contains("--max-operations"),
+        err.contains("busy.rhai")
+            && err.contains("max_operations")
+            && err.contains("--max-operations"),
         "{err}"
     );
 }

@@ -105,7 +105,7 @@ pub fn run_driver_allowing(
 /// The engine of driver scripts: the sandbox, the driver API (`connect_robot` to `robots`
 /// only), `print`/`debug` to `print`, and the position tracer (a driver cannot be re-run to
 /// locate a limit: it has side effects).
-pub fn driver_engine(
+pub(crate) fn driver_engine(
     limits: &ScriptLimits,
     robots: &RobotGrants,
     print: impl Fn(&str) + Send + Sync + 'static,
@@ -122,12 +122,12 @@ pub fn driver_engine(
 
 /// A layout as driver scripts see it.
 #[derive(Clone)]
-pub struct ScriptLayout(Arc<Layout>);
+pub(crate) struct ScriptLayout(Arc<Layout>);
 
 /// A robot (simulated, or reached over the protocol); copies of it in a script are the same
 /// robot.
 #[derive(Clone)]
-pub struct ScriptRobot {
+pub(crate) struct ScriptRobot {
     robot: Arc<Mutex<DriverRobot>>,
     n: usize,
 }
@@ -165,7 +165,7 @@ impl DriverRobot {
 
 /// What one `actuate` observed.
 #[derive(Clone)]
-pub struct ScriptObservation {
+pub(crate) struct ScriptObservation {
     obs: Arc<Observation>,
     n: usize,
 }
@@ -185,7 +185,7 @@ impl ScriptObservation {
 
 /// A strategy (native or script) with its own generator, for drivers that decide step by step.
 #[derive(Clone)]
-pub struct ScriptStrategyHandle {
+pub(crate) struct ScriptStrategyHandle {
     inner: Arc<Mutex<(Box<dyn Strategy + Send>, TrialRng)>>,
     description: Arc<BoxDescription>,
     name: String,

@@ -22,14 +22,14 @@ use crate::strategy::{DecisionContext, Strategy, StrategyError};
 use crate::truth::Truth;
 
 /// A strategy that chooses what a recording chose, in order.
-pub struct Replayed {
+pub(crate) struct Replayed {
     name: String,
     joints: Vec<usize>,
 }
 
 impl Replayed {
     /// The choices of `recording`.
-    pub fn new(recording: &Recording) -> Replayed {
+    pub(crate) fn new(recording: &Recording) -> Replayed {
         Replayed::choices(
             recording.header.trial.strategy.clone(),
             recording.actions.iter().map(|o| o.joint).collect(),
@@ -37,7 +37,7 @@ impl Replayed {
     }
 
     /// The strategy `name` that chooses `joints`, in order.
-    pub fn choices(name: String, joints: Vec<usize>) -> Replayed {
+    pub(crate) fn choices(name: String, joints: Vec<usize>) -> Replayed {
         Replayed { name, joints }
     }
 }
@@ -270,7 +270,7 @@ pub struct ReplayedResults {
 }
 
 /// A subject as results name it: the strategy column of its rows.
-pub fn subject_label(subject: &str) -> String {
+pub(crate) fn subject_label(subject: &str) -> String {
     format!("subject:{subject}")
 }
 

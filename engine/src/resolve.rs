@@ -192,7 +192,11 @@ fn no_params(kind: &'static str, spec: &str, params: &Params) -> Result<(), Reso
 /// Whether `spec` names a strategy or a bound, checked without a box: a script is loaded (so a
 /// missing file or a syntax error shows here), nothing is run but a script's declarations
 /// (`fn bound()`, `fn untried_first()`, `fn params()`, against which `params` are checked).
-pub fn role_of(spec: &str, params: &Params, limits: &ScriptLimits) -> Result<Role, ResolveError> {
+pub(crate) fn role_of(
+    spec: &str,
+    params: &Params,
+    limits: &ScriptLimits,
+) -> Result<Role, ResolveError> {
     if is_script_path(spec) {
         return Ok(ScriptStrategy::load_with(Path::new(spec), params, limits)?.role());
     }
@@ -247,7 +251,7 @@ fn floats(params: &Params) -> Params {
 
 /// `params` of the prior `spec` canonical, as [`canonical_policy`] makes a policy's: a script's
 /// as it runs with them, the size-penalised prior's `gamma` a float.
-pub fn canonical_prior_params(
+pub(crate) fn canonical_prior_params(
     spec: &str,
     params: &Params,
     limits: &ScriptLimits,

@@ -12,7 +12,7 @@ use crate::truth::{DiscreteRule, Truth};
 
 /// A chain of `n` joints, all closed: joint `i` is locked while joint `i − 1` is closed; the goal
 /// is the last joint.
-pub fn chain(n: usize) -> Truth {
+pub(crate) fn chain(n: usize) -> Truth {
     let rules = (1..n)
         .map(|i| DiscreteRule {
             locker: i - 1,
@@ -27,13 +27,13 @@ pub fn chain(n: usize) -> Truth {
 }
 
 /// The prior context of `n` joints on a line, one unit apart.
-pub fn line_context(n: usize) -> PriorContext {
+pub(crate) fn line_context(n: usize) -> PriorContext {
     let line: Vec<[f64; 2]> = (0..n).map(|i| [i as f64, 0.0]).collect();
     PriorContext::new(description(&line))
 }
 
 /// A box of revolute joints at `locations` (0–90°, open at 90), the last joint the goal.
-pub fn description(locations: &[[f64; 2]]) -> BoxDescription {
+pub(crate) fn description(locations: &[[f64; 2]]) -> BoxDescription {
     let joints = locations
         .iter()
         .enumerate()
@@ -52,7 +52,7 @@ pub fn description(locations: &[[f64; 2]]) -> BoxDescription {
 }
 
 /// The uniform-prior belief over `n` joints before any observation.
-pub fn uniform_belief(n: usize, beta: BetaPrior) -> Belief {
+pub(crate) fn uniform_belief(n: usize, beta: BetaPrior) -> Belief {
     Belief::new(
         Arc::new(HypothesisSpace::one_to_one(n)),
         beta,
@@ -63,13 +63,13 @@ pub fn uniform_belief(n: usize, beta: BetaPrior) -> Belief {
 }
 
 /// One decision of [`play`]: the joint chosen, the scores written for it, whether it moved.
-pub type Played = (usize, Vec<f64>, bool);
+pub(crate) type Played = (usize, Vec<f64>, bool);
 
 /// `strategy` acting `steps` times on the box `truth` describes, from `belief` and the
 /// generator of `seed`, each outcome the truth's most likely one and each reading stored as
 /// the belief's model says (before or after the action): a trial without the simulator's noise,
 /// so that two policies compared meet the same outcomes for as long as they choose alike.
-pub fn play(
+pub(crate) fn play(
     strategy: &mut dyn crate::strategy::Strategy,
     truth: &Truth,
     description: &BoxDescription,

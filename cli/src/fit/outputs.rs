@@ -86,7 +86,6 @@ pub(super) fn write_path(path: &Path, text: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
-
 /// `--out DIR`: fits.csv, choices.csv, subjects.csv, manifest.json and the fit page.
 pub(super) fn write_dir(
     args: &Args,

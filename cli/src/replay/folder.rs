@@ -56,4 +56,3 @@ pub(super) fn replay_to_folder(args: &Args, out: &Path) -> anyhow::Result<ExitCo
     );
     Ok(ExitCode::SUCCESS)
 }
-

@@ -92,4 +92,3 @@ pub(super) fn replay_one(args: &Args, recording_path: &Path) -> anyhow::Result<E
     }
     Ok(ExitCode::SUCCESS)
 }
-

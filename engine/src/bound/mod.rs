@@ -17,7 +17,7 @@ use crate::strategy::Strategy;
 use crate::truth::Truth;
 
 /// Names of the native bounds.
-pub const NATIVE_BOUNDS: &[&str] = &["oracle"];
+pub(crate) const NATIVE_BOUNDS: &[&str] = &["oracle"];
 
 /// A native bound by name, planning under `truth`.
 pub fn native(name: &str, truth: &Truth) -> Option<Box<dyn Strategy + Send>> {

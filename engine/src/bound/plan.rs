@@ -56,7 +56,7 @@ pub fn first_actions(
 }
 
 /// [`first_actions`] with a budget of `max_states` states.
-pub fn first_actions_within(
+pub(crate) fn first_actions_within(
     truth: &Truth,
     c: &Config,
     ever_open: &EverOpen,

@@ -201,7 +201,7 @@ impl Manifest {
     }
 
     /// Number of belief models: 1 without a model axis.
-    pub fn n_models(&self) -> usize {
+    pub(crate) fn n_models(&self) -> usize {
         self.models.len().max(1)
     }
 

@@ -92,7 +92,7 @@ impl SweepRobot {
     }
 
     /// The address of the robot for a trial on `lockbox`.
-    pub fn address_for(&self, lockbox: &SweepLockbox) -> Result<Address, String> {
+    pub(crate) fn address_for(&self, lockbox: &SweepLockbox) -> Result<Address, String> {
         Address::parse(&self.address.replace(LAYOUT_PLACEHOLDER, &lockbox.path))
     }
 }

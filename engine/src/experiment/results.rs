@@ -18,18 +18,18 @@ use crate::belief::Belief;
 use crate::strategy::Role;
 
 /// Column names of `steps.csv`: the fields of [`schema::StepRow`].
-pub const STEPS_HEADER: &[&str] = schema::StepRow::COLUMNS;
+pub(crate) const STEPS_HEADER: &[&str] = schema::StepRow::COLUMNS;
 
 /// Column names of `trials.csv`: the fields of [`schema::TrialRow`].
-pub const TRIALS_HEADER: &[&str] = TrialRow::COLUMNS;
+pub(crate) const TRIALS_HEADER: &[&str] = TrialRow::COLUMNS;
 
 /// Column names of `decisions.csv` (one row per trial × step × candidate joint): the fields
 /// of [`schema::DecisionRow`].
-pub const DECISIONS_HEADER: &[&str] = DecisionRow::COLUMNS;
+pub(crate) const DECISIONS_HEADER: &[&str] = DecisionRow::COLUMNS;
 
 /// Column names of `beliefs.csv` (one row per trial × step × joint × hypothesis): the fields
 /// of [`schema::BeliefRow`].
-pub const BELIEFS_HEADER: &[&str] = BeliefRow::COLUMNS;
+pub(crate) const BELIEFS_HEADER: &[&str] = BeliefRow::COLUMNS;
 
 /// Where a trial sits in a sweep: the labels every row of it carries.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
@@ -86,7 +86,7 @@ pub fn step_rows<'a>(
 
 /// The `components` column of `decisions.csv`: `name=value` pairs joined by `;`, the values
 /// written as every float is (shortest round trip, `Inf`).
-pub fn components_label(parts: &[(String, f64)]) -> String {
+pub(crate) fn components_label(parts: &[(String, f64)]) -> String {
     let pairs: Vec<String> = parts
         .iter()
         .map(|(n, v)| format!("{n}={}", schema::codec::float_text(*v)))
@@ -96,7 +96,7 @@ pub fn components_label(parts: &[(String, f64)]) -> String {
 
 /// The `map` column: each joint's hypothesis, joint 0 first, joined by `;` — `-` for no
 /// locker, the locker's index, or a parent set's indices joined by `+` (`-;0;1;1+2`).
-pub fn map_label(map: &[Hypothesis]) -> String {
+pub(crate) fn map_label(map: &[Hypothesis]) -> String {
     // Written into one string: this runs for every row of every sweep.
     let mut label = String::with_capacity(3 * map.len());
     for (j, h) in map.iter().enumerate() {
@@ -117,7 +117,7 @@ pub fn map_label(map: &[Hypothesis]) -> String {
 }
 
 /// The `trials.csv` row of one trial; `Err` with the message for a trial that failed.
-pub fn trial_row(
+pub(crate) fn trial_row(
     key: &TrialKey,
     seeds: TrialSeeds,
     joints: usize,
@@ -282,7 +282,7 @@ pub fn hypothesis_label(h: &Hypothesis) -> String {
 }
 
 /// The `beliefs.csv` rows of one trial: step, then joint, then hypothesis in the space's order.
-pub fn belief_rows<'a>(
+pub(crate) fn belief_rows<'a>(
     key: &'a TrialKey,
     trace: &'a BeliefTrace,
 ) -> impl Iterator<Item = BeliefRow> + 'a {

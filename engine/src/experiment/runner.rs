@@ -59,7 +59,7 @@ impl RunOptions {
 
     /// The worker threads this run starts: `threads`, or one per core for 0, capped at
     /// [`RunOptions::max_threads`].
-    pub fn effective_threads(&self) -> usize {
+    pub(crate) fn effective_threads(&self) -> usize {
         match self.threads {
             0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
             t => t.min(Self::max_threads()),

@@ -142,7 +142,7 @@ impl Default for BeliefSpec {
 
 impl BeliefSpec {
     /// The cells' Beta prior as the run sets it (the model may set its own α over it).
-    pub fn beta_prior(&self) -> Result<BetaPrior, TrialError> {
+    pub(crate) fn beta_prior(&self) -> Result<BetaPrior, TrialError> {
         let invalid = |what: &str, value: f64| {
             TrialError::Spec(format!(
                 "{what} = {value}: the Beta prior's pseudo-counts must be positive finite numbers"
@@ -376,7 +376,7 @@ impl TrialSpec {
     }
 
     /// How [`TrialSpec::derive_seeds`] derives seeds, in words for a manifest.
-    pub const SEED_DERIVATION: &'static str = "sim_seed = derive_seed(seed, [lockbox, \"sim\", trial]); seed = derive_seed(seed, [lockbox, prior, strategy, trial]); derive_seed is FNV-1a over the labels then SplitMix64 (engine/src/rng.rs); generators are ChaCha8";
+    pub(crate) const SEED_DERIVATION: &'static str = "sim_seed = derive_seed(seed, [lockbox, \"sim\", trial]); seed = derive_seed(seed, [lockbox, prior, strategy, trial]); derive_seed is FNV-1a over the labels then SplitMix64 (engine/src/rng.rs); generators are ChaCha8";
 
     /// The simulated robot of `layout` for this trial: seeded with the robot's seed, perceiving
     /// locks as the spec says.

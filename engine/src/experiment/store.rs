@@ -50,7 +50,7 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
 
 /// The results files.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ResultsFile {
+pub(crate) enum ResultsFile {
     /// `steps.csv`.
     Steps,
     /// `trials.csv`.
@@ -63,7 +63,7 @@ pub enum ResultsFile {
 
 impl ResultsFile {
     /// The file name.
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             ResultsFile::Steps => "steps.csv",
             ResultsFile::Trials => "trials.csv",
@@ -96,13 +96,8 @@ impl ResultsFile {
         }
     }
 
-    /// The header line (with its newline) of a folder without a model axis.
-    pub fn header(self) -> String {
-        self.header_for(false)
-    }
-
     /// The header line (with its newline); with the `model` column if `with_model`.
-    pub fn header_for(self, with_model: bool) -> String {
+    pub(crate) fn header_for(self, with_model: bool) -> String {
         format!("{}\n", self.columns(with_model).join(","))
     }
 
@@ -148,10 +143,10 @@ impl ResultsFile {
 }
 
 /// The lines of one results file, grouped by trial ordinal, each group in file order.
-pub type Grouped = BTreeMap<usize, Vec<String>>;
+pub(crate) type Grouped = BTreeMap<usize, Vec<String>>;
 
 /// Reads `dir/<file>` (missing = empty) and groups its complete lines by trial.
-pub fn read_grouped(
+pub(crate) fn read_grouped(
     dir: &Path,
     file: ResultsFile,
     manifest: &Manifest,
@@ -259,7 +254,7 @@ fn ordinal_of(
 /// Whether a `trials.csv` line of a folder written with (`with_model`) or without the `model`
 /// column records a failure: its `error` column, found by name, is not empty. A line that does
 /// not read as a record counts as failed, so that its trial runs again.
-pub fn is_failure(trial_line: &str, with_model: bool) -> bool {
+pub(crate) fn is_failure(trial_line: &str, with_model: bool) -> bool {
     let columns = ResultsFile::Trials.columns(with_model);
     let Some(error) = columns.iter().position(|c| *c == "error") else {
         return false;
@@ -276,7 +271,7 @@ pub fn is_failure(trial_line: &str, with_model: bool) -> bool {
 
 /// Writes `dir/<file>` from grouped lines in canonical (ordinal) order, atomically: a temporary
 /// file beside it, renamed into place.
-pub fn write_grouped(
+pub(crate) fn write_grouped(
     dir: &Path,
     file: ResultsFile,
     grouped: &Grouped,
@@ -324,7 +319,7 @@ fn replace_via(
 }
 
 /// Reads `dir/manifest.json`, or `None` if there is none.
-pub fn read_manifest(dir: &Path) -> Result<Option<Manifest>, StoreError> {
+pub(crate) fn read_manifest(dir: &Path) -> Result<Option<Manifest>, StoreError> {
     let path = dir.join("manifest.json");
     match fs::read_to_string(&path) {
         Ok(text) => serde_json::from_str(&text)

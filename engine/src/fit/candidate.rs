@@ -78,7 +78,7 @@ impl Kind {
     }
 
     /// The number of fitted parameters.
-    pub fn n_params(self) -> usize {
+    pub(crate) fn n_params(self) -> usize {
         match self {
             Kind::Random => 0,
             Kind::Expert => 1,
@@ -87,7 +87,7 @@ impl Kind {
     }
 
     /// Whether the policy reads the belief (and so depends on the prior and belief settings).
-    pub fn reads_belief(self) -> bool {
+    pub(crate) fn reads_belief(self) -> bool {
         matches!(self, Kind::Scored(_) | Kind::Script { .. })
     }
 }
@@ -191,9 +191,8 @@ impl Candidate {
         let base = settings.base.as_deref();
         let (kind, script, shown) = if is_script_path(strategy) {
             let path = resolved(base, strategy);
-            let loaded =
-                ScriptStrategy::load_with(&path, &settings.params, &settings.limits)
-                    .map_err(|e| FitError::new(e.to_string()))?;
+            let loaded = ScriptStrategy::load_with(&path, &settings.params, &settings.limits)
+                .map_err(|e| FitError::new(e.to_string()))?;
             let kind = match loaded.decides() {
                 Decides::Score { untried } => Kind::Script { untried },
                 Decides::Select => {
@@ -350,7 +349,7 @@ impl Decider {
 }
 
 /// The fresh belief a candidate starts a trial with.
-pub fn initial_belief(
+pub(crate) fn initial_belief(
     candidate: &Candidate,
     description: &BoxDescription,
     prior: &mut dyn Prior,

@@ -18,7 +18,7 @@ use crate::script::{ParamValue, Params, ScriptLimits};
 /// A value or a list of values (a grid axis).
 #[derive(Clone, Deserialize)]
 #[serde(untagged)]
-pub enum OneOrMany<T> {
+pub(crate) enum OneOrMany<T> {
     /// One value.
     One(T),
     /// A grid axis.
@@ -27,7 +27,7 @@ pub enum OneOrMany<T> {
 
 impl<T: Clone> OneOrMany<T> {
     /// The values, in order.
-    pub fn values(&self) -> Vec<T> {
+    pub(crate) fn values(&self) -> Vec<T> {
         match self {
             OneOrMany::One(v) => vec![v.clone()],
             OneOrMany::Many(v) => v.clone(),
@@ -44,7 +44,7 @@ struct File {
 /// One `[[candidates]]` table (also the `[[generators]]` of a recovery file).
 #[derive(Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Entry {
+pub(crate) struct Entry {
     strategies: Vec<String>,
     #[serde(default = "uniform")]
     priors: Vec<String>,
@@ -121,12 +121,12 @@ fn beta_priors(entry: &Entry) -> Result<Vec<Option<BetaPrior>>, String> {
 /// The most candidates one fit takes: each costs a replay of every subject's trials (about a
 /// millisecond per subject and candidate at 30 actions), so 1,000 candidates × 100 subjects is a
 /// few minutes on two cores; past it a grid is refused with its size, before any work.
-pub const MAX_CANDIDATES: usize = 1_000;
+pub(crate) const MAX_CANDIDATES: usize = 1_000;
 
 /// The candidates of `entries` (each table's grid, in order; `source` names the file and
 /// `what` the tables in messages, e.g. `candidates`), `random` and `expert` once whatever the
 /// priors and belief settings (their choices do not depend on them), duplicates refused.
-pub fn expand(
+pub(crate) fn expand(
     entries: &[Entry],
     source: &str,
     what: &str,
@@ -223,7 +223,7 @@ pub fn expand(
 
 /// Parses the candidates `text` (named `source` in messages; script paths relative to `base`;
 /// every script call of the candidates within `limits`).
-pub fn parse_in(
+pub(crate) fn parse_in(
     text: &str,
     source: &str,
     base: Option<&Path>,

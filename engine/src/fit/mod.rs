@@ -76,12 +76,12 @@ impl ParamFit {
     }
 
     /// `k ln n − 2 ln L`.
-    pub fn bic(&self) -> f64 {
+    pub(crate) fn bic(&self) -> f64 {
         self.k as f64 * (self.n as f64).ln() - 2.0 * self.log_likelihood
     }
 
     /// The likelihood-ratio statistic against random choice, `2 (ln L − ln L_random)`.
-    pub fn lr_random(&self) -> f64 {
+    pub(crate) fn lr_random(&self) -> f64 {
         2.0 * (self.log_likelihood - self.log_likelihood_random)
     }
 }
@@ -97,7 +97,7 @@ const STARTS_LN_BETA: [f64; 3] = [-2.0, 0.0, 2.0];
 const STARTS_LOGIT_EPS: [f64; 2] = [-3.0, 0.0];
 
 /// Fits `kind`'s parameters to `choices` by maximum likelihood.
-pub fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
+pub(crate) fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
     let random = log_likelihood_random(choices);
     let base = ParamFit {
         log_likelihood: random,
@@ -191,7 +191,7 @@ pub fn weights(values: &[f64]) -> Vec<f64> {
 }
 
 /// Each candidate's choices per trial of `data` (computed once: the expensive part).
-pub fn all_choices(
+pub(crate) fn all_choices(
     candidates: &[Candidate],
     layout: &Layout,
     data: &RecordedData,
@@ -290,7 +290,7 @@ pub fn fit_all(
 
 /// `(β, logit ε)` at which `fit` evaluates its candidate's choices: the fitted values, and for
 /// parameters the candidate does not have, values its likelihood does not depend on.
-pub fn fitted_point(fit: &ParamFit) -> (f64, f64) {
+pub(crate) fn fitted_point(fit: &ParamFit) -> (f64, f64) {
     let beta = fit.beta.unwrap_or(1.0);
     let logit = fit.epsilon.map(|e| (e / (1.0 - e)).ln()).unwrap_or(0.0);
     (beta, logit)

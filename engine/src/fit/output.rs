@@ -13,7 +13,7 @@ use crate::layout::Layout;
 use crate::recorded::RecordedData;
 
 /// The columns of `choices.csv`.
-pub const CHOICES_COLUMNS: &[&str] = &[
+pub(crate) const CHOICES_COLUMNS: &[&str] = &[
     "subject",
     "trial",
     "step",
@@ -23,7 +23,7 @@ pub const CHOICES_COLUMNS: &[&str] = &[
 ];
 
 /// The columns of `subjects.csv`.
-pub const SUBJECTS_COLUMNS: &[&str] = &[
+pub(crate) const SUBJECTS_COLUMNS: &[&str] = &[
     "subject",
     "n",
     "best",
@@ -35,7 +35,7 @@ pub const SUBJECTS_COLUMNS: &[&str] = &[
 /// `choices.csv`: for every recorded choice (trial by trial, `step` counting actions from 1)
 /// and every candidate, the probability the candidate at its pooled fitted `β`, `ε` gave the
 /// choice.
-pub fn choices_csv(
+pub(crate) fn choices_csv(
     candidates: &[Candidate],
     fitted: &Fitted,
     data: &RecordedData,
@@ -74,7 +74,7 @@ pub fn choices_csv(
 
 /// `subjects.csv`: each subject's best and second-best candidate by AIC, with their Akaike
 /// weights (the second empty when there is one candidate).
-pub fn subjects_csv(rows: &[FitRow]) -> String {
+pub(crate) fn subjects_csv(rows: &[FitRow]) -> String {
     let mut out = csv_with(SUBJECTS_COLUMNS);
     let mut subjects: Vec<&str> = Vec::new();
     for r in rows.iter().filter(|r| r.scope == "subject") {

@@ -183,7 +183,7 @@ fn mix(mut x: u64) -> u64 {
 }
 
 /// The seed of one subject, from the study's seed and the subject's coordinates.
-pub fn subject_seed(seed: u64, coordinates: [usize; 4]) -> u64 {
+pub(crate) fn subject_seed(seed: u64, coordinates: [usize; 4]) -> u64 {
     coordinates
         .iter()
         .fold(mix(seed), |h, &c| mix(h ^ c as u64))
@@ -253,7 +253,7 @@ pub fn run(
 }
 
 /// The columns of `recovery.csv`.
-pub const RECOVERY_COLUMNS: &[&str] = &[
+pub(crate) const RECOVERY_COLUMNS: &[&str] = &[
     "layout",
     "generator",
     "subject",
@@ -269,7 +269,8 @@ pub const RECOVERY_COLUMNS: &[&str] = &[
 ];
 
 /// The columns of `confusion.csv`.
-pub const CONFUSION_COLUMNS: &[&str] = &["layout", "generator", "assigned", "count", "fraction"];
+pub(crate) const CONFUSION_COLUMNS: &[&str] =
+    &["layout", "generator", "assigned", "count", "fraction"];
 
 /// `recovery.csv`: one row per subject; `fitted_*` are the generator's own fit, empty where it
 /// has no such parameter.

@@ -256,7 +256,8 @@ fn a_grid_crosses_script_parameters_and_belief_settings_with_readable_names() {
     let text = "[[candidates]]\nstrategies = [\"scaled.rhai\"]\nparams = { k = [1, 2] }\n\
                 [[candidates]]\nstrategies = [\"random\", \"expert\", \"maxce\"]\n\
                 alpha = [0.1, 0.5]\nmodel = [\"exact\", \"study\"]\n";
-    let c = candidates_file::parse_in(text, "c.toml", Some(dir.path()), &ScriptLimits::default()).unwrap();
+    let c = candidates_file::parse_in(text, "c.toml", Some(dir.path()), &ScriptLimits::default())
+        .unwrap();
     let names: Vec<&str> = c.iter().map(|c| c.name.as_str()).collect();
     assert_eq!(
         names,

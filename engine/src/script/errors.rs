@@ -148,7 +148,7 @@ pub struct ScriptError {
 
 impl ScriptError {
     /// The positioned error for a Rhai run-time error of script `path`.
-    pub fn from_eval(path: &str, err: &EvalAltResult, limits: &ScriptLimits) -> ScriptError {
+    pub(crate) fn from_eval(path: &str, err: &EvalAltResult, limits: &ScriptLimits) -> ScriptError {
         ScriptError::from_eval_traced(path, err, limits, None, true)
     }
 

@@ -40,11 +40,11 @@ impl ScriptLimits {
     /// The default size limit of arrays and maps. Rhai measures a whole array after each
     /// `push`, so building one of `n` elements takes time growing as `n²`: 65,536 pushes take
     /// about a second in a release build; a million would take minutes.
-    pub const DEFAULT_MAX_ELEMENTS: usize = 1 << 16;
+    pub(crate) const DEFAULT_MAX_ELEMENTS: usize = 1 << 16;
 
     /// [`max_seconds`](Self::max_seconds) as a duration (a limit too large to represent is
     /// none).
-    pub fn time_limit(&self) -> Duration {
+    pub(crate) fn time_limit(&self) -> Duration {
         Duration::try_from_secs_f64(self.max_seconds).unwrap_or(Duration::MAX)
     }
 

@@ -76,6 +76,6 @@ pub use score::strategy::{Decides, ScriptStrategy};
 
 /// Whether a strategy or prior spec names a script rather than a built-in: it ends in `.rhai`
 /// or contains a path separator.
-pub fn is_script_path(spec: &str) -> bool {
+pub(crate) fn is_script_path(spec: &str) -> bool {
     spec.ends_with(".rhai") || spec.contains('/') || spec.contains(std::path::MAIN_SEPARATOR)
 }

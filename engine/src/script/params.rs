@@ -47,7 +47,7 @@ impl ParamValue {
     }
 
     /// The value as a script sees it.
-    pub fn to_dynamic(&self) -> Dynamic {
+    pub(crate) fn to_dynamic(&self) -> Dynamic {
         match self {
             ParamValue::Int(i) => Dynamic::from(*i as INT),
             ParamValue::Float(x) => Dynamic::from(*x as FLOAT),

@@ -28,7 +28,7 @@ use crate::tie::tied_with;
 pub use decision::{choose_uniform, untried, DecisionRule, UntriedScores, INFINITE_BELOW};
 pub use expert::Expert;
 pub use lookahead::{information_gain, Lookahead, LookaheadRule};
-pub use plan::{Plan, PlanParams};
+pub use plan::{Plan, PlanParams, MAX_HORIZON, MAX_SAMPLES};
 
 /// Everything a strategy may read when it decides.
 pub struct DecisionContext<'a> {

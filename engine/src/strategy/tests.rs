@@ -150,7 +150,7 @@ fn cases() -> impl proptest::strategy::Strategy<Value = Case> {
 mod definition {
     use super::*;
 
-    pub fn predictive(b: &Belief, j: usize, c: &Config) -> f64 {
+    pub(crate) fn predictive(b: &Belief, j: usize, c: &Config) -> f64 {
         let (space, beta) = (b.space(), b.beta());
         let mut p = 0.0;
         for (h, &post) in b.posterior(j).iter().enumerate() {
@@ -163,7 +163,7 @@ mod definition {
     }
 
     /// `(probability, belief after, configuration after)`, unlocked first.
-    pub fn outcomes(b: &Belief, j: usize, c: &Config) -> [(f64, Belief, Config); 2] {
+    pub(crate) fn outcomes(b: &Belief, j: usize, c: &Config) -> [(f64, Belief, Config); 2] {
         let p = predictive(b, j, c);
         [false, true].map(|locked| {
             let mut after = b.clone();
@@ -177,7 +177,7 @@ mod definition {
         })
     }
 
-    pub fn scores(rule: LookaheadRule, b: &Belief, c: &Config) -> Vec<f64> {
+    pub(crate) fn scores(rule: LookaheadRule, b: &Belief, c: &Config) -> Vec<f64> {
         let n = b.n_joints();
         (0..n)
             .map(|j| match rule {

@@ -163,4 +163,3 @@ fn grid(axes: &BTreeMap<String, Vec<ParamValue>>) -> Vec<Params> {
                 .collect()
         })
 }
-

@@ -73,7 +73,11 @@ pub(super) fn load(
         })
         .collect();
     let scripts = priors.iter().map(|p| &p.prior.spec);
-    hash_scripts(scripts.chain(strategies.iter().map(|s| &s.spec)), &limits, &mut hasher);
+    hash_scripts(
+        scripts.chain(strategies.iter().map(|s| &s.spec)),
+        &limits,
+        &mut hasher,
+    );
     let trials = *plan.trials.get_ref();
     let combinations = lockboxes.len() * priors.len() * plan.models.len() * strategies.len();
     if combinations.checked_mul(trials).is_none() {
@@ -176,7 +180,13 @@ fn resolved(
     let mut out: Vec<(Named, Role)> = Vec::new();
     for Planned { span, entry } in planned {
         if is_script(&entry.spec) && !Path::new(&entry.spec).is_file() {
-            return Err(invalid(span.clone(), format!("key `{key}`: script {:?} not found (paths are relative to the sweep file)", entry.spec)));
+            return Err(invalid(
+                span.clone(),
+                format!(
+                    "key `{key}`: script {:?} not found (paths are relative to the sweep file)",
+                    entry.spec
+                ),
+            ));
         }
         let (params, role) =
             canonical(entry).map_err(|e| invalid(span.clone(), format!("key `{key}`: {e}")))?;

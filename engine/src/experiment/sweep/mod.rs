@@ -213,7 +213,7 @@ impl Sweep {
     /// Validates a sweep given as text whose `robot`, if any, must be one of `robots`: the raw
     /// file ([`raw`]), then its validated plan ([`plan`]: every key checked, grids expanded),
     /// then the loaded sweep ([`load`]: layouts, robot, scripts and their parameters, hash).
-    pub fn parse_allowing(
+    pub(crate) fn parse_allowing(
         text: &str,
         path: &Path,
         robots: &RobotGrants,
@@ -242,7 +242,7 @@ impl Sweep {
     }
 
     /// The models' labels for the manifest: empty without a model axis.
-    pub fn model_labels(&self) -> Vec<String> {
+    pub(crate) fn model_labels(&self) -> Vec<String> {
         if self.model_axis {
             self.models.iter().map(|m| m.label.clone()).collect()
         } else {
@@ -251,7 +251,7 @@ impl Sweep {
     }
 
     /// About how many bytes of `steps.csv` `trials` of this sweep's trials write.
-    pub fn estimated_steps_bytes(&self, trials: usize) -> u64 {
+    pub(crate) fn estimated_steps_bytes(&self, trials: usize) -> u64 {
         (trials as u64)
             .saturating_mul(self.steps as u64 + 1)
             .saturating_mul(BYTES_PER_STEP_ROW)
@@ -308,6 +308,5 @@ impl Sweep {
 
     /// How seeds are derived, in words for the manifest (prior and strategy are their labels; a
     /// prior's label is taken without its `(parents=K)` suffix, docs/model.md §6).
-    pub const SEED_DERIVATION: &'static str = TrialSpec::SEED_DERIVATION;
+    pub(crate) const SEED_DERIVATION: &'static str = TrialSpec::SEED_DERIVATION;
 }
-

@@ -38,7 +38,7 @@ impl SweepModel {
     }
 
     /// A model written `preset+key=value+…`.
-    pub fn from_text(text: &str) -> Result<SweepModel, String> {
+    pub(crate) fn from_text(text: &str) -> Result<SweepModel, String> {
         let model = BeliefModel::from_written(text).map_err(|e| e.to_string())?;
         Ok(SweepModel {
             label: text.trim().to_string(),

@@ -70,7 +70,7 @@ impl ScriptBelief {
     }
 
     /// Moves to configuration `config` without observing (a robot whose observation failed).
-    pub fn set_config(&mut self, config: Config) {
+    pub(crate) fn set_config(&mut self, config: Config) {
         self.config = config;
     }
 

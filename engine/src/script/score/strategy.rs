@@ -84,7 +84,7 @@ impl ScriptStrategy {
 
     /// Loads the strategy script at `path` with parameters `given` (each one the script
     /// declares in `fn params()`).
-    pub fn load_with(
+    pub(crate) fn load_with(
         path: &Path,
         given: &Params,
         limits: &ScriptLimits,
