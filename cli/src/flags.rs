@@ -77,7 +77,7 @@ mod tests {
             anyhow::anyhow!("the script was stopped after 5 operations; raise `max_operations`");
         let shown = format!("{:#}", with_flags(err));
         assert!(shown.ends_with(
-            "\n  on the command line: --max-operations (run, script, replay; max_operations in a \
+            "\n  on the command line: --max-operations (run, script, replay, fit; max_operations in a \
              sweep file)"
         ));
         let plain = format!("{:#}", with_flags(anyhow::anyhow!("no such file")));
