@@ -194,6 +194,20 @@ pub enum Event {
         seconds: Option<f64>,
         /// Seconds the call took, measured by the engine (round trip included).
         wall_seconds: f64,
+        /// Whether a lock truly held the joint, when the robot knows (a simulator in process);
+        /// absent otherwise.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        truly_locked: Option<bool>,
+    },
+    /// An interrupted trial resumes here: the robot, asked where its joints are (without a
+    /// reset), put them where the recording had left them.
+    Resume {
+        /// Actions done before the resume.
+        step: usize,
+        /// Every joint's position, as the robot reported it.
+        positions: Vec<f64>,
+        /// Seconds the question took, measured by the engine.
+        wall_seconds: f64,
     },
     /// The robot failed (a fault, a timeout, a lost connection): the trial stops here.
     Fault {
@@ -224,10 +238,50 @@ pub struct Recorder<'r> {
     n: usize,
     actions: usize,
     stop: Option<&'r AtomicBool>,
+    /// Whether nothing more is to be written (the `end` line, or an appending recorder before
+    /// its `resume` marker).
     ended: bool,
+    /// For an appending recorder before its `resume` marker: where the recording left the
+    /// joints.
+    resuming: Option<Vec<f64>>,
 }
 
 impl<'r> Recorder<'r> {
+    /// Opens the recording of an interrupted trial at `path`, read as `recording`, to append
+    /// its continuation: the next action is numbered after the recorded ones, and the robot's
+    /// answer to [`Robot::state`] is written as the `resume` marker. A last line a crash cut off
+    /// is removed first (it was never read as part of the recording).
+    pub fn append(
+        path: &Path,
+        robot: &'r mut dyn Robot,
+        recording: &Recording,
+    ) -> Result<Recorder<'r>, RecordingError> {
+        let shown = path.display().to_string();
+        let io = |cause| RecordingError::Io {
+            path: shown.clone(),
+            cause,
+        };
+        let bytes = std::fs::read(path).map_err(io)?;
+        let whole = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(io)?;
+        file.set_len(whole as u64).map_err(io)?;
+        let mut file = file;
+        std::io::Seek::seek(&mut file, std::io::SeekFrom::End(0)).map_err(io)?;
+        Ok(Recorder {
+            n: recording.header.joints.len(),
+            robot,
+            out: LineWriter::new(file),
+            path: shown,
+            actions: recording.actions.len(),
+            stop: None,
+            ended: true,
+            resuming: Some(recording.last_positions().to_vec()),
+        })
+    }
+
     /// Creates the recording at `path` (replacing one there) and writes its header.
     pub fn create(
         path: &Path,
@@ -257,6 +311,7 @@ impl<'r> Recorder<'r> {
             actions: 0,
             stop: None,
             ended: false,
+            resuming: None,
         };
         let line = serde_json::to_string(&header).expect("a header is JSON");
         recorder.write(&line)?;
@@ -275,9 +330,12 @@ impl<'r> Recorder<'r> {
         self.actions
     }
 
-    /// Writes the `end` line: the trial finished, or stopped with `error`.
+    /// Writes the `end` line: the trial finished, or stopped with `error` (nothing, for an
+    /// appending recorder whose resume was refused: the recording stays as it was).
     pub fn finish(mut self, error: Option<&str>) -> Result<(), RecordingError> {
-        self.ended = true;
+        if std::mem::replace(&mut self.ended, true) {
+            return Ok(());
+        }
         let event = Event::End {
             actions: self.actions,
             error: error.map(str::to_string),
@@ -324,6 +382,37 @@ pub fn config_bits(config: &Config, n: usize) -> String {
         .collect()
 }
 
+/// Why a robot whose joints stand at `positions` cannot continue a trial whose recording left
+/// them at `left`, or `None` if it can: the positions must be the joints' (finite, within
+/// range), show the same configuration, and lie within [`crate::robot::POSITION_TOLERANCE`]
+/// of the span of where they were left (sensor noise, not motion).
+pub fn resume_fault(joints: &[JointInfo], left: &[f64], positions: &[f64]) -> Option<String> {
+    if let Some(why) = positions_fault(joints, positions) {
+        return Some(format!("the robot puts {why}"));
+    }
+    let n = joints.len();
+    let (now, then) = (config_at(joints, positions), config_at(joints, left));
+    if now != then {
+        return Some(format!(
+            "the robot's joints show configuration {}, the recording left the box at {}",
+            config_bits(&now, n),
+            config_bits(&then, n)
+        ));
+    }
+    joints.iter().enumerate().find_map(|(j, info)| {
+        let tolerance = crate::robot::POSITION_TOLERANCE * info.span();
+        ((positions[j] - left[j]).abs() > tolerance).then(|| {
+            format!(
+                "joint {j} ({}) is at {}, the recording left it at {} (more than {}% of its span away)",
+                info.name,
+                positions[j],
+                left[j],
+                crate::robot::POSITION_TOLERANCE * 100.0
+            )
+        })
+    })
+}
+
 fn config_from_bits(bits: &str, n: usize) -> Result<Config, String> {
     if bits.len() != n || bits.chars().any(|c| c != '0' && c != '1') {
         return Err(format!(
@@ -357,6 +446,13 @@ impl Robot for Recorder<'_> {
                 actions: self.actions,
             });
         }
+        if self.resuming.is_some() {
+            return Err(RobotError::Fault(
+                "the trial resumes only once the robot's joints stand where the recording left \
+                 them (ask its state first)"
+                    .into(),
+            ));
+        }
         let started = Instant::now();
         let obs = self.robot.actuate(joint).map_err(|e| self.fault(e))?;
         let wall_seconds = started.elapsed().as_secs_f64();
@@ -373,13 +469,40 @@ impl Robot for Recorder<'_> {
             positions_after: obs.positions_after.clone(),
             seconds: self.robot.last_action_seconds(),
             wall_seconds,
+            truly_locked: self.robot.last_truly_locked(),
         })?;
         self.actions += 1;
         Ok(obs)
     }
 
+    /// Asks the robot where its joints are. On a recorder opened by [`Recorder::append`], an
+    /// answer that matches where the recording left the joints ([`resume_fault`]) is written
+    /// as the `resume` marker; one that does not is returned unrecorded (the resume is refused
+    /// and the recording stays as it was).
+    fn state(&mut self) -> Result<Vec<f64>, RobotError> {
+        let started = Instant::now();
+        let positions = self.robot.state()?;
+        let Some(left) = &self.resuming else {
+            return Ok(positions);
+        };
+        if resume_fault(&self.robot.describe(), left, &positions).is_none() {
+            self.resuming = None;
+            self.ended = false;
+            self.record(&Event::Resume {
+                step: self.actions,
+                positions: positions.clone(),
+                wall_seconds: started.elapsed().as_secs_f64(),
+            })?;
+        }
+        Ok(positions)
+    }
+
     fn last_action_seconds(&self) -> Option<f64> {
         self.robot.last_action_seconds()
+    }
+
+    fn last_truly_locked(&self) -> Option<bool> {
+        self.robot.last_truly_locked()
     }
 }
 
@@ -406,6 +529,12 @@ pub struct Recording {
     pub start: Option<Start>,
     /// Every recorded action, in order.
     pub actions: Vec<Observation>,
+    /// Per action, whether a lock truly held the joint, when the robot knew (a simulator in
+    /// process; `None` otherwise): the `truly_locked` column of a replay.
+    pub truly_locked: Vec<Option<bool>>,
+    /// Where the trial was resumed: the actions done before each resume and where the robot
+    /// then said its joints were.
+    pub resumes: Vec<(usize, Vec<f64>)>,
     /// Why the trial stopped early, if it did (a fault, a stop, an error; `None` for a trial
     /// that ended normally or a recording cut off by a crash).
     pub stopped: Option<String>,
@@ -480,6 +609,8 @@ impl Recording {
             },
             start: None,
             actions: Vec::new(),
+            truly_locked: Vec::new(),
+            resumes: Vec::new(),
             stopped: None,
             ended: false,
             cut_off: None,
@@ -498,9 +629,6 @@ impl Recording {
             if line.trim().is_empty() {
                 continue;
             }
-            if recording.ended {
-                return Err(invalid(number, "a line after the `end` line".into()));
-            }
             let event: Event = match strict_json(&line).and_then(serde_json::from_value) {
                 Ok(event) => event,
                 Err(_) if cut_short => {
@@ -509,11 +637,37 @@ impl Recording {
                 }
                 Err(e) => return Err(invalid(number, format!("not a recording event: {e}"))),
             };
+            // Only a resume reopens a trial that ended (stopped by a fault, say).
+            if recording.ended && !matches!(event, Event::Resume { .. }) {
+                return Err(invalid(
+                    number,
+                    "a line after the `end` line (only a `resume` may follow it)".into(),
+                ));
+            }
             recording
                 .add(event, n)
                 .map_err(|message| invalid(number, message))?;
         }
         Ok(recording)
+    }
+
+    /// Where the recording leaves the joints: after its last resume, action or reset (empty
+    /// before the reset).
+    pub fn last_positions(&self) -> &[f64] {
+        match self.resumes.last() {
+            Some((step, positions)) if *step == self.actions.len() => positions,
+            _ => match (self.actions.last(), &self.start) {
+                (Some(last), _) => &last.positions_after,
+                (None, Some(start)) => &start.positions,
+                (None, None) => &[],
+            },
+        }
+    }
+
+    /// Whether the trial the recording holds ended with all its steps done, the recording
+    /// whole.
+    pub fn is_complete(&self) -> bool {
+        self.ended && self.stopped.is_none() && self.actions.len() >= self.header.trial.steps
     }
 
     /// A reset's facts, checked as the protocol client checks a robot's: positions within the
@@ -540,11 +694,8 @@ impl Recording {
     fn check_action(&self, o: &Observation) -> Result<(), String> {
         let joints = &self.header.joints;
         let n = joints.len();
-        let (config, positions) = match (self.actions.last(), &self.start) {
-            (Some(last), _) => (&last.config_after, &last.positions_after),
-            (None, Some(start)) => (&start.config, &start.positions),
-            (None, None) => unreachable!("an action before the reset is refused first"),
-        };
+        let positions = self.last_positions();
+        let config = &config_at(joints, positions);
         for (what, p) in [
             ("positions_before", &o.positions_before),
             ("positions_after", &o.positions_after),
@@ -634,6 +785,7 @@ impl Recording {
                 config_after,
                 positions_before,
                 positions_after,
+                truly_locked,
                 ..
             } => {
                 if self.start.is_none() {
@@ -671,6 +823,29 @@ impl Recording {
                 };
                 self.check_action(&observation)?;
                 self.actions.push(observation);
+                self.truly_locked.push(truly_locked);
+            }
+            Event::Resume {
+                step,
+                positions: p,
+                ..
+            } => {
+                if self.start.is_none() {
+                    return Err("a resume before the reset".into());
+                }
+                if step != self.actions.len() {
+                    return Err(format!(
+                        "a resume after step {step}, where {} actions are recorded",
+                        self.actions.len()
+                    ));
+                }
+                positions(&p, "resume")?;
+                if let Some(why) = resume_fault(&self.header.joints, self.last_positions(), &p) {
+                    return Err(format!("the resume is not where the trial stopped: {why}"));
+                }
+                self.resumes.push((step, p));
+                self.ended = false;
+                self.stopped = None;
             }
             Event::Fault { message, .. } => self.stopped = Some(message),
             Event::Stopped { step } => {
@@ -700,7 +875,8 @@ fn cut_off_note(number: usize) -> String {
 pub struct ReplayRobot {
     joints: Vec<JointInfo>,
     start: Option<Start>,
-    actions: std::vec::IntoIter<Observation>,
+    actions: Vec<Observation>,
+    truly_locked: Vec<Option<bool>>,
     done: usize,
 }
 
@@ -710,9 +886,15 @@ impl ReplayRobot {
         ReplayRobot {
             joints: recording.header.joints.clone(),
             start: recording.start.clone(),
-            actions: recording.actions.clone().into_iter(),
+            actions: recording.actions.clone(),
+            truly_locked: recording.truly_locked.clone(),
             done: 0,
         }
+    }
+
+    /// Recorded actions not yet played.
+    pub fn remaining(&self) -> usize {
+        self.actions.len() - self.done
     }
 }
 
@@ -728,7 +910,7 @@ impl Robot for ReplayRobot {
     }
 
     fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
-        let obs = self.actions.next().ok_or_else(|| {
+        let obs = self.actions.get(self.done).cloned().ok_or_else(|| {
             RobotError::Fault(format!("the recording ends after {} actions", self.done))
         })?;
         if obs.joint != joint {
@@ -739,6 +921,12 @@ impl Robot for ReplayRobot {
         }
         self.done += 1;
         Ok(obs)
+    }
+
+    fn last_truly_locked(&self) -> Option<bool> {
+        self.done
+            .checked_sub(1)
+            .and_then(|i| self.truly_locked.get(i).copied().flatten())
     }
 }
 

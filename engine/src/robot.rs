@@ -21,6 +21,18 @@ pub trait Robot {
     /// Approach joint `joint`, grasp it, try to move it to its other limit, release, retract.
     fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError>;
 
+    /// Where every joint is now, as the robot perceives it, without moving any: what resuming
+    /// an interrupted trial checks against its recording (the `state` request of the robot
+    /// protocol). Only a trial that resumes asks; a robot that cannot tell refuses, and the
+    /// default does.
+    fn state(&mut self) -> Result<Vec<f64>, RobotError> {
+        Err(RobotError::Unsupported(
+            "this robot cannot say where its joints are without moving them, so a trial on it \
+             cannot be resumed"
+                .into(),
+        ))
+    }
+
     /// How long the last `actuate` took, in seconds, as the robot measured it; `None` for a
     /// robot that does not say (the simulator). Recordings keep it beside the wall time.
     fn last_action_seconds(&self) -> Option<f64> {
@@ -295,6 +307,9 @@ pub enum RobotError {
     /// The robot failed in a way that is not an observation (e.g. a real robot's fault).
     #[error("the robot failed: {0}")]
     Fault(String),
+    /// The robot cannot do what was asked of it (an older robot asked to resume a trial).
+    #[error("{0}")]
+    Unsupported(String),
     /// The run was asked to stop (Ctrl-C) between two actions; nothing failed.
     #[error("stopped on request after {actions} actions")]
     Stopped {

@@ -7,7 +7,7 @@
 use std::time::Duration;
 
 use super::link::{Address, Link};
-use super::protocol::{Actuated, Reply, Request, PROTOCOL_VERSION};
+use super::protocol::{Actuated, Reply, Request, BASE_PROTOCOL, STATE_PROTOCOL};
 use crate::config::Config;
 use crate::robot::{
     config_at, motion_fault, positions_fault, JointInfo, Observation, Robot, RobotError, Start,
@@ -31,11 +31,41 @@ pub struct RemoteRobot {
     positions: Vec<f64>,
     last_seconds: Option<f64>,
     closed: bool,
+    /// The version the session speaks (what the hello asked for).
+    protocol: u64,
 }
 
 impl RemoteRobot {
-    /// Connects to the robot at `address` and shakes hands; `timeout` bounds every call.
+    /// Connects to the robot at `address` and shakes hands in protocol version 1, which every
+    /// robot speaks; `timeout` bounds every call.
     pub fn connect(address: &Address, timeout: Duration) -> Result<RemoteRobot, RobotError> {
+        RemoteRobot::connect_with(address, timeout, BASE_PROTOCOL)
+    }
+
+    /// Connects to resume a trial: the hello asks for protocol version 2, whose `state` says
+    /// where the joints are. A robot of version 1 refuses it, and the error says what such a
+    /// robot lacks.
+    pub fn connect_to_resume(
+        address: &Address,
+        timeout: Duration,
+    ) -> Result<RemoteRobot, RobotError> {
+        RemoteRobot::connect_with(address, timeout, STATE_PROTOCOL).map_err(|e| match e {
+            RobotError::Fault(why) if why.contains("refused request 0 (hello)") => {
+                RobotError::Unsupported(format!(
+                    "{why}\nresuming a trial needs a robot of protocol version {STATE_PROTOCOL}, \
+                     which answers `state` with its joints' positions (docs/robot-protocol.md, \
+                     \"Resuming a trial\"); this robot can run trials from their start only"
+                ))
+            }
+            other => other,
+        })
+    }
+
+    fn connect_with(
+        address: &Address,
+        timeout: Duration,
+        protocol: u64,
+    ) -> Result<RemoteRobot, RobotError> {
         let link = Link::open(address, timeout).map_err(RobotError::Fault)?;
         let mut remote = RemoteRobot {
             link,
@@ -46,11 +76,20 @@ impl RemoteRobot {
             positions: Vec::new(),
             last_seconds: None,
             closed: false,
+            protocol,
         };
-        match remote.call(Request::Hello {
-            protocol: PROTOCOL_VERSION,
-        })? {
-            Reply::Hello { robot, joints, .. } => {
+        match remote.call(Request::Hello { protocol })? {
+            Reply::Hello {
+                robot,
+                joints,
+                protocol: answered,
+            } => {
+                if answered != protocol {
+                    return Err(RobotError::Fault(format!(
+                        "{address}: asked for protocol version {protocol}, the robot answered \
+                         version {answered}; a robot answers with the version asked, or refuses it"
+                    )));
+                }
                 remote.robot = robot;
                 remote.joints = joints;
             }
@@ -151,6 +190,25 @@ impl Robot for RemoteRobot {
             config: self.config_at(&positions),
             positions,
         })
+    }
+
+    fn state(&mut self) -> Result<Vec<f64>, RobotError> {
+        if self.protocol < STATE_PROTOCOL {
+            return Err(RobotError::Unsupported(format!(
+                "{}: the session speaks protocol version {}, which has no `state`; connect with \
+                 RemoteRobot::connect_to_resume",
+                self.link.address(),
+                self.protocol
+            )));
+        }
+        let Reply::State { positions } = self.call(Request::State)? else {
+            unreachable!("parse returns the expected reply")
+        };
+        self.check_positions(&positions, "state")?;
+        // The next action starts where the robot says the joints are now.
+        self.positions = positions.clone();
+        self.last_seconds = None;
+        Ok(positions)
     }
 
     fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {

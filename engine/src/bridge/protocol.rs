@@ -14,9 +14,18 @@ use crate::config::MAX_JOINTS;
 use crate::location::Location;
 use crate::robot::{JointInfo, JointKind, Limit, Phase};
 
-/// The protocol version this engine speaks: `hello` carries it both ways and a different one is
-/// refused.
-pub const PROTOCOL_VERSION: u64 = 1;
+/// The newest protocol version this engine speaks. Version 2 adds `state` (where the joints
+/// are, without moving them: what resuming a trial asks) to version 1's hello, reset, actuate
+/// and bye. The engine's `hello` asks for the version a trial needs — 1 for a trial from its
+/// start, so that every robot of version 1 keeps working, 2 to resume one — and a robot
+/// answers with the version asked, or refuses it.
+pub const PROTOCOL_VERSION: u64 = 2;
+
+/// The version of a trial from its start: what every robot speaks.
+pub const BASE_PROTOCOL: u64 = 1;
+
+/// The version that adds `state`, which resuming a trial needs.
+pub const STATE_PROTOCOL: u64 = 2;
 
 /// Longest line either side accepts, in bytes: a description of [`MAX_JOINTS`] joints fits many
 /// times over, and a runaway peer cannot fill the memory.
@@ -43,6 +52,8 @@ pub enum Request {
         /// The joint, by index in the description.
         joint: usize,
     },
+    /// Where every joint is, without moving any (version 2).
+    State,
     /// The session is over.
     Bye,
 }
@@ -54,6 +65,7 @@ impl Request {
             Request::Hello { .. } => "hello",
             Request::Reset { .. } => "reset",
             Request::Actuate { .. } => "actuate",
+            Request::State => "state",
             Request::Bye => "bye",
         }
     }
@@ -64,6 +76,7 @@ impl Request {
             Request::Hello { protocol } => json!({"id": id, "type": "hello", "protocol": protocol}),
             Request::Reset { seed } => json!({"id": id, "type": "reset", "seed": seed}),
             Request::Actuate { joint } => json!({"id": id, "type": "actuate", "joint": joint}),
+            Request::State => json!({"id": id, "type": "state"}),
             Request::Bye => json!({"id": id, "type": "bye"}),
         };
         value.to_string()
@@ -88,10 +101,11 @@ impl Request {
                 "actuate" => Request::Actuate {
                     joint: fields.unsigned("joint")? as usize,
                 },
+                "state" => Request::State,
                 "bye" => Request::Bye,
                 other => {
                     return Err(format!(
-                        "unknown request type {other:?}; protocol {PROTOCOL_VERSION} has hello, reset, actuate, bye"
+                        "unknown request type {other:?}; protocol {PROTOCOL_VERSION} has hello, reset, actuate, state, bye"
                     ))
                 }
             };
@@ -136,6 +150,11 @@ pub enum Reply {
     },
     /// The outcome of an action.
     Actuate(Actuated),
+    /// Where every joint is (version 2).
+    State {
+        /// Every joint's position now.
+        positions: Vec<f64>,
+    },
     /// The goodbye.
     Bye,
     /// The robot could not do what was asked.
@@ -166,6 +185,9 @@ impl Reply {
                 "positions": a.positions, "failed_phase": a.failed_phase.map(Phase::name),
                 "seconds": a.seconds,
             }),
+            Reply::State { positions } => {
+                json!({"id": id, "type": "state", "positions": positions})
+            }
             Reply::Bye => json!({"id": id, "type": "bye"}),
             Reply::Error { message } => json!({"id": id, "type": "error", "message": message}),
         };
@@ -202,10 +224,10 @@ impl Reply {
                 "hello" => {
                     // The version first: another version's fields are not this one's to judge.
                     let protocol = fields.unsigned("protocol")?;
-                    if protocol != PROTOCOL_VERSION {
+                    if !(BASE_PROTOCOL..=PROTOCOL_VERSION).contains(&protocol) {
                         return Err(format!(
-                            "the robot speaks protocol version {protocol}, this engine version \
-                             {PROTOCOL_VERSION}; use an adapter and an engine that agree"
+                            "the robot speaks protocol version {protocol}, this engine versions \
+                             {BASE_PROTOCOL} to {PROTOCOL_VERSION}; use an adapter and an engine that agree"
                         ));
                     }
                     Reply::Hello {
@@ -215,6 +237,9 @@ impl Reply {
                     }
                 }
                 "reset" => Reply::Reset {
+                    positions: fields.numbers("positions")?,
+                },
+                "state" => Reply::State {
                     positions: fields.numbers("positions")?,
                 },
                 "actuate" => Reply::Actuate(Actuated {
@@ -595,6 +620,7 @@ mod tests {
             },
             Request::Reset { seed: None },
             Request::Actuate { joint: 3 },
+            Request::State,
             Request::Bye,
         ] {
             assert_eq!(Request::parse(&request.to_line(7)), Ok((7, request)));
@@ -619,6 +645,9 @@ mod tests {
                 failed_phase: Some(Phase::Grasp),
                 seconds: 0.25,
             }),
+            Reply::State {
+                positions: vec![90.0, 1.0 / 3.0],
+            },
             Reply::Bye,
             Reply::Error {
                 message: "arm e-stopped".into(),
@@ -629,6 +658,7 @@ mod tests {
                 Reply::Hello { .. } => "hello",
                 Reply::Reset { .. } => "reset",
                 Reply::Actuate(_) => "actuate",
+                Reply::State { .. } => "state",
                 Reply::Bye | Reply::Error { .. } => "bye",
             };
             assert_eq!(Reply::parse(&reply.to_line(4), 4, kind), Ok(reply));

@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 use serde_json::json;
 
 use super::link::{Lines, Next};
-use super::protocol::{Actuated, Reply, Request, PROTOCOL_VERSION};
+use super::protocol::{Actuated, Reply, Request, BASE_PROTOCOL, PROTOCOL_VERSION, STATE_PROTOCOL};
 use crate::robot::Robot;
 
 /// How a session ended.
@@ -84,6 +84,8 @@ fn session<R: Read>(
     watch: Option<Watch>,
 ) -> io::Result<SessionEnd> {
     let mut heard = Instant::now();
+    // The version the engine's hello asked for: what the session speaks.
+    let mut protocol = BASE_PROTOCOL;
     loop {
         let line = match lines.next_line()? {
             Next::Line(line) => line,
@@ -119,7 +121,7 @@ fn session<R: Read>(
             Err((id, message)) => (error_line(id, &message), false),
             Ok((id, request)) => {
                 let end = request == Request::Bye;
-                (answer(robot, name, id, request), end)
+                (answer(robot, name, id, request, &mut protocol), end)
             }
         };
         write_line(&mut writer, &reply)?;
@@ -129,18 +131,42 @@ fn session<R: Read>(
     }
 }
 
-/// The reply line to one request.
-fn answer(robot: &mut dyn Robot, name: &str, id: u64, request: Request) -> String {
+/// The reply line to one request; `protocol` is the session's version, which a `hello` sets.
+fn answer(
+    robot: &mut dyn Robot,
+    name: &str,
+    id: u64,
+    request: Request,
+    protocol: &mut u64,
+) -> String {
     let reply = match request {
-        Request::Hello { protocol } if protocol != PROTOCOL_VERSION => Reply::Error {
+        Request::Hello { protocol: asked }
+            if !(BASE_PROTOCOL..=PROTOCOL_VERSION).contains(&asked) =>
+        {
+            Reply::Error {
+                message: format!(
+                    "the engine speaks protocol version {asked}, this robot versions {BASE_PROTOCOL} to {PROTOCOL_VERSION}; use an engine and an adapter that agree"
+                ),
+            }
+        }
+        Request::Hello { protocol: asked } => {
+            *protocol = asked;
+            Reply::Hello {
+                protocol: asked,
+                robot: name.to_string(),
+                joints: robot.describe(),
+            }
+        }
+        Request::State if *protocol < STATE_PROTOCOL => Reply::Error {
             message: format!(
-                "the engine speaks protocol version {protocol}, this robot version {PROTOCOL_VERSION}; use an engine and an adapter that agree"
+                "`state` is protocol version {STATE_PROTOCOL}; this session's hello asked for version {protocol}"
             ),
         },
-        Request::Hello { protocol } => Reply::Hello {
-            protocol,
-            robot: name.to_string(),
-            joints: robot.describe(),
+        Request::State => match robot.state() {
+            Ok(positions) => Reply::State { positions },
+            Err(e) => Reply::Error {
+                message: e.to_string(),
+            },
         },
         Request::Reset { seed } => match robot.reset(seed) {
             Ok(start) => Reply::Reset {
@@ -308,6 +334,9 @@ mod tests {
                 positions: vec![0.0],
             })
         }
+        fn state(&mut self) -> Result<Vec<f64>, RobotError> {
+            Ok(vec![self.0])
+        }
         fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
             if joint > 0 {
                 return Err(RobotError::NoSuchJoint { joint, n_joints: 1 });
@@ -365,7 +394,7 @@ mod tests {
     fn says_what_it_could_not_read() {
         let replies = session(concat!(
             "garbage\n",
-            r#"{"id":7,"type":"hello","protocol":2}"#,
+            r#"{"id":7,"type":"hello","protocol":3}"#,
             "\n",
             r#"{"id":8,"type":"actuate","joint":5}"#,
             "\n",
@@ -380,7 +409,7 @@ mod tests {
         assert!(replies[1]["message"]
             .as_str()
             .unwrap()
-            .contains("protocol version 2"));
+            .contains("protocol version 3"));
         assert_eq!(replies[2]["id"], 8);
         assert!(replies[2]["message"]
             .as_str()
@@ -390,5 +419,35 @@ mod tests {
             .as_str()
             .unwrap()
             .contains("unknown field `speed`"));
+    }
+
+    /// `state` answers only in a session whose hello asked for version 2: a version-1 session
+    /// is told why, and the robot is not moved by the question.
+    #[test]
+    fn state_is_version_two() {
+        let replies = session(concat!(
+            r#"{"id":0,"type":"hello","protocol":1}"#,
+            "\n",
+            r#"{"id":1,"type":"state"}"#,
+            "\n",
+        ));
+        assert_eq!(replies[0]["protocol"], 1, "a robot answers with the version asked");
+        let refusal = replies[1]["message"].as_str().unwrap();
+        assert!(refusal.contains("`state` is protocol version 2"), "{refusal}");
+        let replies = session(concat!(
+            r#"{"id":0,"type":"hello","protocol":2}"#,
+            "\n",
+            r#"{"id":1,"type":"reset","seed":null}"#,
+            "\n",
+            r#"{"id":2,"type":"actuate","joint":0}"#,
+            "\n",
+            r#"{"id":3,"type":"state"}"#,
+            "\n",
+            r#"{"id":4,"type":"state"}"#,
+            "\n",
+        ));
+        assert_eq!(replies[0]["protocol"], 2);
+        assert_eq!(replies[3], json!({"id": 3, "type": "state", "positions": [90.0]}));
+        assert_eq!(replies[4]["positions"], json!([90.0]), "asking twice moves nothing");
     }
 }

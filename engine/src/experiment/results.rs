@@ -12,7 +12,7 @@ use std::io::Write;
 pub use lockbox_results as schema;
 use schema::{BeliefRow, DecisionRow, Row, TrialRow};
 
-use super::trial::{TrialRecord, TrialSeeds};
+use super::trial::{StepRow, TrialRecord, TrialSeeds};
 use crate::belief::hypothesis::Hypothesis;
 use crate::belief::Belief;
 use crate::strategy::Role;
@@ -56,32 +56,35 @@ pub fn step_rows<'a>(
     seeds: TrialSeeds,
     record: &'a TrialRecord,
 ) -> impl Iterator<Item = schema::StepRow> + 'a {
-    record.rows.iter().map(move |row| {
-        let m = row.metrics;
-        let action = row.action.as_ref();
-        schema::StepRow {
-            lockbox: key.lockbox.clone(),
-            family: key.family.clone(),
-            prior: key.prior.clone(),
-            model: key.model.clone(),
-            strategy: key.strategy.clone(),
-            trial: key.trial,
-            seed: seeds.strategy,
-            step: row.step,
-            joint: row.joint,
-            observed: row.observed,
-            kl_truth: m.kl_truth,
-            correct: m.correct,
-            not_opened: m.not_opened,
-            entropy: m.entropy,
-            classified: m.classified,
-            config_before: action.map(|a| a.config_before.to_bits(row.map.len())),
-            moved: action.map(|a| a.moved),
-            position: action.and_then(|a| a.position),
-            truly_locked: action.and_then(|a| a.truly_locked),
-            map: Some(map_label(&row.map)),
-        }
-    })
+    record.rows.iter().map(move |row| step_row(key, seeds, row))
+}
+
+/// The `steps.csv` row of one step: what a live CSV appends as the step completes.
+pub fn step_row(key: &TrialKey, seeds: TrialSeeds, row: &StepRow) -> schema::StepRow {
+    let m = row.metrics;
+    let action = row.action.as_ref();
+    schema::StepRow {
+        lockbox: key.lockbox.clone(),
+        family: key.family.clone(),
+        prior: key.prior.clone(),
+        model: key.model.clone(),
+        strategy: key.strategy.clone(),
+        trial: key.trial,
+        seed: seeds.strategy,
+        step: row.step,
+        joint: row.joint,
+        observed: row.observed,
+        kl_truth: m.kl_truth,
+        correct: m.correct,
+        not_opened: m.not_opened,
+        entropy: m.entropy,
+        classified: m.classified,
+        config_before: action.map(|a| a.config_before.to_bits(row.map.len())),
+        moved: action.map(|a| a.moved),
+        position: action.and_then(|a| a.position),
+        truly_locked: action.and_then(|a| a.truly_locked),
+        map: Some(map_label(&row.map)),
+    }
 }
 
 /// The `components` column of `decisions.csv`: `name=value` pairs joined by `;`, the values

@@ -25,7 +25,7 @@ use crate::strategy::{Role, Strategy};
 use crate::truth::Truth;
 
 use super::results::TrialKey;
-use super::trial::{drive, TrialError, TrialRecord, TrialSeeds, TrialSetup};
+use super::trial::{drive, Shown, TrialError, TrialRecord, TrialSeeds, TrialSetup};
 
 /// Actions of a trial when none is asked for.
 pub const DEFAULT_STEPS: usize = 30;
@@ -491,15 +491,21 @@ pub fn canonical_belief(
 /// Shown the belief after every step `t` (`t`, belief).
 pub type BeliefWatch<'a> = dyn FnMut(usize, &Belief) + 'a;
 
-/// What a trial shows besides its record: every decision's scores (`trace`) and the belief
-/// after every step (`belief`, what `--trace-belief` writes; lent, not kept, so a trial that is
-/// not watched pays nothing).
+/// Shown every step as it completes: its row, the belief and the decision's scores.
+pub type StepWatch<'a> = dyn FnMut(Shown) + 'a;
+
+/// What a trial shows besides its record: every decision's scores (`trace`), the belief after
+/// every step (`belief`, what `--trace-belief` writes) and every step as it completes (`step`:
+/// what a live display prints and a live CSV appends, so that a trial that stops half way has
+/// shown every step it took). Lent, not kept, so a trial that is not watched pays nothing.
 #[derive(Default)]
 pub struct Watch<'a> {
     /// Whether to keep every decision's scores.
     pub trace: bool,
     /// Shown the belief after every step `t = 0 … T`.
     pub belief: Option<&'a mut BeliefWatch<'a>>,
+    /// Shown every step `t = 0 … T` as it completes.
+    pub step: Option<&'a mut StepWatch<'a>>,
 }
 
 /// Runs the trial `spec` on `robot`: the prior and the policy resolved from the spec (a bound
@@ -547,9 +553,16 @@ pub fn run_custom(
         trace: watch.trace,
         parents: spec.belief.parents,
     };
-    let mut ignore = |_: usize, _: &Belief| {};
-    let belief_watch = watch.belief.unwrap_or(&mut ignore);
-    drive(&setup, &model, robot, truth, prior, strategy, belief_watch)
+    let (mut belief_watch, mut step_watch) = (watch.belief, watch.step);
+    let mut show = |shown: Shown| {
+        if let Some(w) = belief_watch.as_mut() {
+            w(shown.row.step, shown.belief);
+        }
+        if let Some(w) = step_watch.as_mut() {
+            w(shown);
+        }
+    };
+    drive(&setup, &model, robot, truth, prior, strategy, &mut show)
 }
 
 #[cfg(test)]

@@ -156,9 +156,12 @@ pub enum TrialError {
         /// The goal out of range.
         goal: usize,
     },
-    /// The robot could not reset.
+    /// The robot could not reset (or, resuming, say where its joints are).
     #[error("reset: {0}")]
     Reset(RobotError),
+    /// The trial cannot be resumed from its recording on this robot.
+    #[error("cannot resume: {0}")]
+    Resume(String),
     /// The robot refused an action.
     #[error("step {step}: {error}")]
     Robot {
@@ -169,9 +172,23 @@ pub enum TrialError {
     },
 }
 
+/// What a watcher of a trial is shown as each step completes, `t = 0 … T`: what a live display
+/// prints, a live CSV appends and `--trace-belief` keeps, lent rather than kept.
+pub struct Shown<'a> {
+    /// The step's row.
+    pub row: &'a StepRow,
+    /// The belief after it.
+    pub belief: &'a Belief,
+    /// The scores of the decision that led to it (empty at `t = 0`, for a strategy that does
+    /// not score, and unless the trial is traced).
+    pub scores: &'a [f64],
+    /// The named parts of those scores, per joint, when the strategy gives them (traced only).
+    pub components: &'a [Components],
+}
+
 /// Runs one trial against `robot`: reset with the trial's robot seed, then `setup.steps`
-/// decisions and actions under `model`, showing `watch` the belief after every step `t = 0 …
-/// T`. `truth`, when known, only measures the truth metrics. The one loop of every trial;
+/// decisions and actions under `model`, showing `watch` every step `t = 0 … T` as it
+/// completes. `truth`, when known, only measures the truth metrics. The one loop of every trial;
 /// [`super::spec::run`] and [`super::spec::run_custom`] call it.
 pub(crate) fn drive(
     setup: &TrialSetup,
@@ -180,7 +197,7 @@ pub(crate) fn drive(
     truth: Option<&Truth>,
     prior: &mut dyn Prior,
     strategy: &mut dyn Strategy,
-    watch: &mut dyn FnMut(usize, &Belief),
+    watch: &mut dyn FnMut(Shown),
 ) -> Result<TrialRecord, TrialError> {
     let description = BoxDescription {
         joints: robot.describe(),
@@ -227,7 +244,12 @@ pub(crate) fn drive(
         action: None,
         map: map_structure(&belief),
     });
-    watch(0, &belief);
+    watch(Shown {
+        row: &rows[0],
+        belief: &belief,
+        scores: &[],
+        components: &[],
+    });
 
     for t in 0..setup.steps {
         scores.clear();
@@ -295,7 +317,16 @@ pub(crate) fn drive(
             action: Some(action),
             map: map_structure(&belief),
         });
-        watch(t + 1, &belief);
+        let (decided, parts) = match (decisions.last(), components.last()) {
+            (Some(s), Some(c)) if setup.trace => (s.as_slice(), c.as_slice()),
+            _ => (&[][..], &[][..]),
+        };
+        watch(Shown {
+            row: &rows[t + 1],
+            belief: &belief,
+            scores: decided,
+            components: parts,
+        });
     }
     Ok(TrialRecord {
         rows,

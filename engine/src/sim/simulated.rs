@@ -219,6 +219,10 @@ impl Robot for SimRobot {
         Ok(self.observation(joint, before, Some(locked), None))
     }
 
+    fn state(&mut self) -> Result<Vec<f64>, RobotError> {
+        Ok(self.positions.clone())
+    }
+
     fn last_truly_locked(&self) -> Option<bool> {
         self.last_held
     }
