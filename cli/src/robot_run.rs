@@ -1,52 +1,122 @@
-//! A trial of `lockbox run` on a robot reached over the protocol (`--robot`): connect, check
-//! the description against the layout if one is given, run the trial through a recorder, and
-//! stop cleanly on Ctrl-C.
+//! `lockbox run --robot`: a trial on a robot reached over the protocol. Connect, check the
+//! description against the layout if one is given, run the trial through a recorder — or,
+//! with `--resume RECORDING`, continue the trial a recording holds — stop cleanly on Ctrl-C,
+//! and say how to continue a trial that stopped.
 
-use std::path::{Path, PathBuf};
-use std::time::Duration;
+use std::path::Path;
+use std::process::ExitCode;
 
 use anyhow::{bail, Context};
 use lockbox::bridge::client::description_mismatch;
-use lockbox::bridge::{Address, RemoteRobot, DEFAULT_TIMEOUT};
-use lockbox::experiment::{run, TrialError, TrialRecord, TrialSpec, Watch};
+use lockbox::bridge::{Address, RemoteRobot};
+use lockbox::experiment::resume::resume;
+use lockbox::experiment::spec::LockboxSpec;
+use lockbox::experiment::{run as run_trial, Shown, TrialError, TrialSpec, Watch};
 use lockbox::layout::Layout;
-use lockbox::recording::Recorder;
+use lockbox::recording::{Recorder, Recording};
 use lockbox::robot::{Robot, RobotError};
 use lockbox::truth::Truth;
 
-/// Where the robot is and how long to wait for it.
-#[derive(clap::Args, Clone, Debug)]
-pub struct RemoteOptions {
-    /// Run on a robot over the robot protocol instead of the simulator: `tcp://HOST:PORT` or
-    /// "exec:COMMAND ARGS" (docs/robot-protocol.md). --lockbox is then optional.
-    #[arg(long, value_name = "ADDRESS", value_parser = Address::parse)]
-    pub robot: Option<Address>,
-    /// Seconds to wait for each reply of the robot.
-    #[arg(long, value_name = "SECONDS", default_value_t = DEFAULT_TIMEOUT.as_secs_f64(), value_parser = timeout)]
-    pub robot_timeout: f64,
-    /// Where the recording of a trial on a robot goes (default:
-    /// out/recordings/<lockbox>-<strategy>-seed<S>.jsonl).
-    #[arg(long, value_name = "FILE")]
-    pub record: Option<PathBuf>,
-    /// The goal joints (names or indices, comma-separated) on a robot without --lockbox.
-    #[arg(long, value_delimiter = ',')]
-    pub goals: Vec<String>,
+use crate::live::{Files, Live};
+use crate::remote_options::{bare, continue_command, default_recording, goals, RemoteOptions};
+use crate::run::Args;
+
+/// Runs the trial `args` ask for on the robot at `address` (or resumes one, `--resume`).
+pub fn run(
+    args: &Args,
+    address: &Address,
+    layout: Option<&Layout>,
+    files: Files,
+) -> anyhow::Result<ExitCode> {
+    if let Some(recording) = &args.remote.resume {
+        return resume_recorded(args, address, layout, files, recording);
+    }
+    let checked = layout.zip(args.lockbox.as_deref());
+    let mut robot = connect(address, &args.remote, checked)?;
+    let joints: Vec<String> = robot.describe().into_iter().map(|j| j.name).collect();
+    let goals = goals(&args.remote, layout, &joints)?;
+    let lockbox = match layout {
+        Some(layout) => {
+            let path = args.lockbox.as_ref().map(|p| p.display().to_string());
+            LockboxSpec::of_layout(layout, path.as_deref())
+        }
+        None => LockboxSpec {
+            name: robot.name().to_string(),
+            family: robot.name().to_string(),
+            path: None,
+            goals,
+        },
+    };
+    let spec = args.trial.spec(lockbox)?;
+    let path = args.remote.record.clone().unwrap_or_else(|| {
+        // A fresh name each time: a second run never replaces the first's recording.
+        crate::guard::first_free(&default_recording(
+            &spec.lockbox.name,
+            &spec.policy.label(),
+            spec.seeds.strategy,
+        ))
+    });
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("--record: cannot create the folder {}", dir.display()))?;
+    }
+    let (shown, name) = (robot.address().to_string(), robot.name().to_string());
+    let live = Live::start(&spec, joints, files, &format!("robot {address}"), Some(0))?;
+    let recorder = Recorder::create(&path, &mut robot, &shown, &name, &spec.recording_info())
+        .context("--record")?;
+    let truth = layout.map(Layout::truth);
+    let trial = Trial::Fresh(&spec, truth.as_ref());
+    let code = drive(args, &path, &spec, recorder, live, trial)?;
+    robot
+        .close()
+        .map_err(|e| anyhow::anyhow!("after the trial: {e}"))?;
+    Ok(code)
 }
 
-fn timeout(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(s) if s.is_finite() && s > 0.0 && s <= 86_400.0 => Ok(s),
-        _ => Err(format!(
-            "{text:?} is not a number of seconds between 0 and 86400"
-        )),
+/// Continues the trial of the recording at `path` on the robot, appending to the recording.
+fn resume_recorded(
+    args: &Args,
+    address: &Address,
+    layout: Option<&Layout>,
+    files: Files,
+    path: &Path,
+) -> anyhow::Result<ExitCode> {
+    let recording = Recording::load(path).context("--resume")?;
+    if let Some(note) = &recording.cut_off {
+        errln!("warning: {}: {note}; the trial resumes after it", path.display());
     }
-}
-
-impl RemoteOptions {
-    /// The per-call timeout.
-    pub fn timeout(&self) -> Duration {
-        Duration::from_secs_f64(self.robot_timeout)
+    let spec = TrialSpec::of_recording(&recording.header.trial).context("--resume")?;
+    // The truth metrics come from --lockbox, else from the layout the trial was checked against.
+    let recorded = match (layout, &spec.lockbox.path) {
+        (None, Some(file)) => Some(Layout::load(Path::new(file)).with_context(|| {
+            format!("--resume: the recorded layout {file}; give it with --lockbox")
+        })?),
+        _ => None,
+    };
+    let layout = layout.or(recorded.as_ref());
+    if let Some(layout) = layout {
+        if let Some(why) = description_mismatch(&recording.header.joints, &layout.joint_infos()) {
+            bail!("--resume {}: the recorded robot does not match the layout: {why}", path.display());
+        }
     }
+    let mut robot = RemoteRobot::connect_to_resume(address, args.remote.timeout())
+        .map_err(|e| anyhow::anyhow!("--robot {address}: {}", bare(e)))?;
+    let done = recording.actions.len();
+    errln!(
+        "resuming {} after action {done} of {}",
+        path.display(),
+        spec.steps
+    );
+    let names = recording.header.joints.iter().map(|j| j.name.clone()).collect();
+    let live = Live::start(&spec, names, files, &format!("robot {address}"), Some(done))?;
+    let recorder = Recorder::append(path, &mut robot, &recording).context("--resume")?;
+    let truth = layout.map(Layout::truth);
+    let trial = Trial::Resumed(&recording, truth.as_ref());
+    let code = drive(args, path, &spec, recorder, live, trial)?;
+    robot
+        .close()
+        .map_err(|e| anyhow::anyhow!("after the trial: {e}"))?;
+    Ok(code)
 }
 
 /// Connects to the robot and checks its description against `layout`, if there is one.
@@ -68,114 +138,74 @@ pub fn connect(
     Ok(robot)
 }
 
-/// The goals: the layout's, or those named by --goals on the robot's joints.
-pub fn goals(
-    options: &RemoteOptions,
-    layout: Option<&Layout>,
-    joints: &[String],
-) -> anyhow::Result<Vec<usize>> {
-    if let Some(layout) = layout {
-        if !options.goals.is_empty() {
-            bail!(
-                "--goals: the goals come from --lockbox {}; give one or the other",
-                layout.name()
-            );
-        }
-        return Ok(layout.goals().to_vec());
-    }
-    if options.goals.is_empty() {
-        bail!(
-            "--goals: name the goal joints (names or indices) when there is no --lockbox; the robot's joints are: {}",
-            joints.join(", ")
-        );
-    }
-    options
-        .goals
-        .iter()
-        .map(|goal| {
-            let goal = goal.trim();
-            goal.parse::<usize>()
-                .ok()
-                .filter(|&j| j < joints.len())
-                .or_else(|| joints.iter().position(|n| n == goal))
-                .with_context(|| {
-                    format!(
-                        "--goals {goal}: the robot has no such joint; its joints are: {}",
-                        joints.join(", ")
-                    )
-                })
-        })
-        .collect()
+/// A trial from its start, or one resumed from its recording; the truth measures, if known.
+enum Trial<'a> {
+    Fresh(&'a TrialSpec, Option<&'a Truth>),
+    Resumed(&'a Recording, Option<&'a Truth>),
 }
 
-/// The default recording path of a trial.
-pub fn default_recording(lockbox: &str, strategy: &str, seed: u64) -> PathBuf {
-    let safe = lockbox::recording::file_safe;
-    Path::new("out").join("recordings").join(format!(
-        "{}-{}-seed{seed}.jsonl",
-        safe(lockbox),
-        safe(strategy)
-    ))
-}
-
-/// How a recorded trial ended.
-pub enum Ended {
-    /// All its steps.
-    Finished(TrialRecord),
-    /// Stopped by Ctrl-C after this many actions.
-    Stopped(usize),
-}
-
-/// Runs the trial `spec` on `robot` through a recorder writing to `path` (the spec in its
-/// header), stopping cleanly on Ctrl-C; `watch` sees what the trial shows (`--trace`,
-/// `--trace-belief`). Any failure leaves the recording of everything done, and says where it is.
-pub fn run_recorded(
-    robot: &mut RemoteRobot,
+/// Runs `trial` through `recorder` (stopping cleanly on Ctrl-C), shown by `live`, and ends the
+/// recording at `path`: a trial that stops says what stopped it, after which action, and the
+/// command that continues it.
+fn drive(
+    args: &Args,
     path: &Path,
     spec: &TrialSpec,
-    truth: Option<&Truth>,
-    watch: Watch,
-) -> anyhow::Result<Ended> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("--record: cannot create the folder {}", dir.display()))?;
-    }
-    let address = robot.address().to_string();
-    let name = robot.name().to_string();
-    let stop = crate::interrupt::stop_flag();
-    let mut recorder = Recorder::create(path, robot, &address, &name, &spec.recording_info())
-        .context("--record")?
-        .with_stop(stop);
-    let outcome = run(spec, &mut recorder, truth, watch);
+    recorder: Recorder,
+    mut live: Live,
+    trial: Trial,
+) -> anyhow::Result<ExitCode> {
+    let mut recorder = recorder.with_stop(crate::interrupt::stop_flag());
+    let outcome = {
+        let mut show = |shown: Shown| live.show(shown);
+        let watch = Watch {
+            trace: args.trace.is_some(),
+            step: Some(&mut show),
+            ..Watch::default()
+        };
+        match trial {
+            Trial::Fresh(spec, truth) => run_trial(spec, &mut recorder, truth, watch),
+            Trial::Resumed(recording, truth) => resume(recording, &mut recorder, truth, watch),
+        }
+    };
     let shown = path.display();
+    let actions = recorder.actions();
+    let steps = spec.steps;
+    let again = match live.steps_shown {
+        // Not even reset: nothing to resume; the same command starts the trial again.
+        0 => "the same command (the robot was never reset)".to_string(),
+        _ => format!("`{}`", continue_command(args, path)),
+    };
     match outcome {
         Ok(record) => {
             recorder.finish(None)?;
             errln!("recording: {shown}");
-            Ok(Ended::Finished(record))
+            live.finish(&record)?;
+            Ok(ExitCode::SUCCESS)
         }
         Err(TrialError::Robot {
             error: RobotError::Stopped { actions },
             ..
         }) => {
             recorder.finish(Some("stopped on request (Ctrl-C)"))?;
-            Ok(Ended::Stopped(actions))
+            if let Some(unwritten) = live.failure() {
+                errln!("error: {unwritten:#}");
+            }
+            errln!(
+                "stopped after {actions} of {steps} actions (Ctrl-C); the recording {shown} holds them; continue with {again}"
+            );
+            Ok(ExitCode::from(130))
         }
+        Err(error @ TrialError::Resume(_)) => Err(anyhow::Error::new(error).context("--resume")),
         Err(error) => {
             let message = error.to_string();
-            let actions = recorder.actions();
             recorder.finish(Some(&message))?;
+            if let Some(unwritten) = live.failure() {
+                errln!("error: {unwritten:#}");
+            }
             Err(anyhow::anyhow!(
-                "{message}\nthe recording {shown} holds the {actions} actions done; `lockbox replay {shown}` recomputes their metrics"
+                "{message}\nstopped after {actions} of {steps} actions: the recording {shown} holds the {actions} actions done (`lockbox replay {shown}` recomputes their metrics); continue with {again}"
             ))
         }
-    }
-}
-
-/// A robot error's message without the generic "the robot failed:" of a fault.
-fn bare(error: RobotError) -> String {
-    match error {
-        RobotError::Fault(message) => message,
-        other => other.to_string(),
     }
 }

@@ -1,23 +1,19 @@
-//! `lockbox run`: one trial, printed step by step. The options fill a trial specification
-//! (`trial_options`); the library runs it, in process or on a robot (`robot_run`).
+//! `lockbox run`: one trial, each step printed as it completes. The options fill a trial
+//! specification (`trial_options`); the library runs it, in process or on a robot
+//! (`robot_run`); `live` shows it as it goes.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
-use lockbox::belief::Belief;
-use lockbox::experiment::results::{
-    csv_text, write_beliefs, write_decisions, write_steps, BeliefTrace,
-};
-use lockbox::experiment::spec::{with_parents, LockboxSpec};
-use lockbox::experiment::{run as run_trial, Watch};
+use lockbox::experiment::spec::LockboxSpec;
+use lockbox::experiment::{run as run_trial, Shown, Watch};
 use lockbox::layout::Layout;
-use lockbox::robot::Robot;
-use lockbox::script::params::label;
 
-use crate::robot_run::{self, Ended, RemoteOptions};
+use crate::live::{Files, Live};
+use crate::remote_options::RemoteOptions;
+use crate::robot_run;
 use crate::script_options::print_to_stderr;
-use crate::table::{create, print_table, write_to};
 use crate::trial_options::TrialOptions;
 
 /// Run one trial of a strategy on a lockbox and print every step.
@@ -25,160 +21,109 @@ use crate::trial_options::TrialOptions;
 pub struct Args {
     /// The lockbox layout (TOML); optional with --robot (it then gives the truth metrics and
     /// must match the robot's description).
-    #[arg(long, required_unless_present = "robot")]
-    lockbox: Option<PathBuf>,
+    #[arg(long, required_unless_present_any = ["robot", "resume"])]
+    pub lockbox: Option<PathBuf>,
     #[command(flatten)]
-    trial: TrialOptions,
-    /// Also write the steps as tidy CSV (the columns of steps.csv).
+    pub trial: TrialOptions,
+    /// Also write the steps as tidy CSV (the columns of steps.csv), each row as it is known.
     #[arg(long)]
-    csv: Option<PathBuf>,
+    pub csv: Option<PathBuf>,
     /// Show every candidate joint's score at each step (for strategies that score joints);
     /// with a FILE, write them there instead, as the rows of decisions.csv.
     #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = "-")]
-    trace: Option<PathBuf>,
+    pub trace: Option<PathBuf>,
     /// Write every joint's posterior over its hypotheses at every step to FILE, as the rows of
     /// beliefs.csv.
     #[arg(long, value_name = "FILE")]
-    trace_belief: Option<PathBuf>,
+    pub trace_belief: Option<PathBuf>,
     #[command(flatten)]
-    remote: RemoteOptions,
+    pub remote: RemoteOptions,
+}
+
+impl Args {
+    /// The outputs other than the recording, by flag: `--csv`, `--trace FILE`, `--trace-belief`.
+    pub fn output_files(&self) -> Vec<(&'static str, &Path)> {
+        [
+            ("--csv", self.csv.as_deref()),
+            (
+                "--trace",
+                self.trace.as_deref().filter(|p| *p != Path::new("-")),
+            ),
+            ("--trace-belief", self.trace_belief.as_deref()),
+        ]
+        .into_iter()
+        .filter_map(|(flag, path)| path.map(|p| (flag, p)))
+        .collect()
+    }
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let layout = args.lockbox.as_deref().map(Layout::load).transpose()?;
-    let layout_path = args.lockbox.as_ref().map(|p| p.display().to_string());
-    // No output over an input or over another output, and no recording over a recording.
+    // No output over an input or over another output, and no recording over a recording (a
+    // resumed one is appended to, and so is an output too).
     let mut inputs = args.trial.input_files();
     inputs.extend(args.lockbox.clone());
     let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
-    let outputs: Vec<(&str, &Path)> = [
-        ("--csv", args.csv.as_deref()),
-        (
-            "--trace",
-            args.trace.as_deref().filter(|p| *p != Path::new("-")),
-        ),
-        ("--trace-belief", args.trace_belief.as_deref()),
-        ("--record", args.remote.record.as_deref()),
-    ]
-    .into_iter()
-    .filter_map(|(flag, path)| path.map(|p| (flag, p)))
-    .collect();
+    let mut outputs = args.output_files();
+    outputs.extend(args.remote.record.as_deref().map(|p| ("--record", p)));
+    outputs.extend(args.remote.resume.as_deref().map(|p| ("--resume", p)));
     crate::guard::check_outputs(&outputs, &inputs)?;
     if let Some(record) = &args.remote.record {
         crate::guard::check_new_recording("--record", record)?;
     }
     // Open the output files before the trial runs, so a bad path is said before anything else.
-    let csv_file = create(args.csv.as_deref(), "--csv")?;
-    let trace_path = args.trace.as_deref().filter(|p| *p != Path::new("-"));
-    let trace_file = create(trace_path, "--trace")?;
-    let beliefs_file = create(args.trace_belief.as_deref(), "--trace-belief")?;
-    let mut beliefs = BeliefTrace::default();
-    let mut watch_belief = |t: usize, b: &Belief| beliefs.watch(t, b);
-    let watch = Watch {
-        trace: args.trace.is_some(),
-        belief: args
-            .trace_belief
-            .is_some()
-            .then_some(&mut watch_belief as &mut dyn FnMut(usize, &Belief)),
-    };
-    let truth = layout.as_ref().map(Layout::truth);
+    let files = Files::create(
+        args.csv.as_deref(),
+        args.trace.as_deref(),
+        args.trace_belief.as_deref(),
+    )?;
     print_to_stderr();
-    let on = |what: &str| match &args.lockbox {
-        Some(path) => format!("{what} of {} on {}", args.trial.strategy, path.display()),
-        None => format!("{what} of {}", args.trial.strategy),
-    };
+    match (&args.remote.robot, &layout) {
+        (Some(address), _) => robot_run::run(&args, address, layout.as_ref(), files),
+        (None, Some(layout)) => in_process(&args, layout, files),
+        (None, None) => unreachable!("clap requires --lockbox without --robot"),
+    }
+}
 
-    let (spec, record, names, robot_words) = match &args.remote.robot {
-        None => {
-            let layout = layout
-                .as_ref()
-                .expect("clap requires --lockbox without --robot");
-            let spec = args
-                .trial
-                .spec(LockboxSpec::of_layout(layout, layout_path.as_deref()))?;
-            let mut robot = spec.sim_robot(layout)?;
-            let record =
-                run_trial(&spec, &mut robot, truth.as_ref(), watch).with_context(|| on("trial"))?;
-            let detection = spec.detection.mode()?.to_string();
-            (spec, record, layout.names(), detection)
-        }
-        Some(address) => {
-            let checked = layout.as_ref().zip(args.lockbox.as_deref());
-            let mut robot = robot_run::connect(address, &args.remote, checked)?;
-            let joints: Vec<String> = robot.describe().into_iter().map(|j| j.name).collect();
-            let goals = robot_run::goals(&args.remote, layout.as_ref(), &joints)?;
-            let lockbox = match &layout {
-                Some(layout) => LockboxSpec::of_layout(layout, layout_path.as_deref()),
-                None => LockboxSpec {
-                    name: robot.name().to_string(),
-                    family: robot.name().to_string(),
-                    path: None,
-                    goals,
-                },
-            };
-            let spec = args.trial.spec(lockbox)?;
-            let path = args.remote.record.clone().unwrap_or_else(|| {
-                // A fresh name each time: a second run never replaces the first's recording.
-                crate::guard::first_free(&robot_run::default_recording(
-                    &spec.lockbox.name,
-                    &spec.policy.label(),
-                    spec.seeds.strategy,
-                ))
-            });
-            let ended = robot_run::run_recorded(&mut robot, &path, &spec, truth.as_ref(), watch)
-                .with_context(|| on("trial"))?;
-            let record = match ended {
-                Ended::Finished(record) => record,
-                Ended::Stopped(actions) => {
-                    errln!(
-                        "stopped after {actions} actions; the recording {} holds them: `lockbox replay {}` recomputes their metrics",
-                        path.display(),
-                        path.display()
-                    );
-                    return Ok(ExitCode::from(130));
-                }
-            };
-            robot
-                .close()
-                .map_err(|e| anyhow::anyhow!("after the trial: {e}"))?;
-            (spec, record, joints, format!("robot {address}"))
-        }
+/// The trial on the simulator of `layout`.
+fn in_process(args: &Args, layout: &Layout, files: Files) -> anyhow::Result<ExitCode> {
+    let path = args.lockbox.as_ref().map(|p| p.display().to_string());
+    let spec = args
+        .trial
+        .spec(LockboxSpec::of_layout(layout, path.as_deref()))?;
+    let mut robot = spec.sim_robot(layout)?;
+    let detection = spec.detection.mode()?.to_string();
+    let mut live = Live::start(&spec, layout.names(), files, &detection, None)?;
+    let truth = layout.truth();
+    let outcome = {
+        let mut show = |shown: Shown| live.show(shown);
+        let watch = Watch {
+            trace: args.trace.is_some(),
+            step: Some(&mut show),
+            ..Watch::default()
+        };
+        run_trial(&spec, &mut robot, Some(&truth), watch)
     };
-
-    let key = spec.key();
-    let model = spec.belief.model.model()?;
-    let model_words = key
-        .model
-        .as_ref()
-        .map(|m| format!(", model {m}"))
-        .unwrap_or_default();
-    outln!(
-        "{} — {} {}, prior {}, seed {}, α = β = {}, {robot_words}{model_words}",
-        key.lockbox,
-        key.role.name(),
-        // As given (a script by its path), with the parameters as the trial runs with them.
-        label(&spec.policy.spec, &spec.policy.params),
-        with_parents(
-            label(&spec.belief.prior.spec, &spec.belief.prior.params),
-            spec.belief.parents
-        ),
-        spec.seeds.strategy,
-        model.alpha_in(spec.belief.alpha)
+    let on = format!(
+        "trial of {} on {}",
+        spec.policy.label(),
+        path.unwrap_or_default()
     );
-    print_table(
-        &record,
-        &names,
-        args.trace.is_some() && trace_file.is_none(),
-    );
-    let seeds = spec.seeds;
-    write_to(csv_file, args.csv.as_deref(), || {
-        csv_text(|out| write_steps(out, &key, seeds, &record))
-    })?;
-    write_to(trace_file, trace_path, || {
-        csv_text(|out| write_decisions(out, &key, &record))
-    })?;
-    write_to(beliefs_file, args.trace_belief.as_deref(), || {
-        csv_text(|out| write_beliefs(out, &key, &beliefs))
-    })?;
-    Ok(ExitCode::SUCCESS)
+    match outcome {
+        Ok(record) => {
+            live.finish(&record).context(on)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(error) => {
+            let shown = live.actions;
+            if let Some(unwritten) = live.failure() {
+                errln!("error: {unwritten:#}");
+            }
+            Err(anyhow::Error::new(error).context(format!(
+                "{on}: stopped after {shown} of {} actions (the steps done are printed and \
+                 written)",
+                spec.steps
+            )))
+        }
+    }
 }

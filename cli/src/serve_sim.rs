@@ -4,14 +4,18 @@
 use std::net::TcpListener;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::Ordering;
+use std::sync::atomic::Ordering::{self, SeqCst};
+use std::sync::atomic::AtomicUsize;
+use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::{bail, Context};
 use lockbox::bridge::server::{serve_listener, serve_session, Limits, SessionEnd};
 use lockbox::layout::Layout;
 use lockbox::rng::rng_from_seed;
-use lockbox::robot::Robot;
+use lockbox::experiment::resume::restore;
+use lockbox::recording::Recording;
+use lockbox::robot::{JointInfo, Observation, Robot, RobotError, Start};
 use lockbox::sim::SimRobot;
 
 use crate::robot_options::RobotOptions;
@@ -41,6 +45,50 @@ pub struct Args {
     max_sessions: u32,
     #[command(flatten)]
     robot: RobotOptions,
+    /// A testing aid: the process ends at once, as a crashed robot would — no reply, no
+    /// goodbye — when asked for its action K + 1 (counting every session's actions).
+    #[arg(long, value_name = "K")]
+    die_after: Option<usize>,
+    /// A testing aid: each session's box starts where this recording left it (reset with the
+    /// recorded seed, then the recorded actions replayed and checked), as a real box stays
+    /// where the arm left it — so that `lockbox run --resume` can continue the trial on a
+    /// simulator whose process ended.
+    #[arg(long, value_name = "RECORDING")]
+    restore: Option<PathBuf>,
+}
+
+/// The simulator of a session, ending the process at the action `--die-after` names.
+struct Dying {
+    sim: SimRobot,
+    left: Option<Arc<AtomicUsize>>,
+}
+
+impl Robot for Dying {
+    fn describe(&self) -> Vec<JointInfo> {
+        self.sim.describe()
+    }
+    fn reset(&mut self, seed: Option<u64>) -> Result<Start, RobotError> {
+        self.sim.reset(seed)
+    }
+    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+        if let Some(left) = &self.left {
+            // Every session's actions count against the one K.
+            if left.fetch_update(SeqCst, SeqCst, |k| k.checked_sub(1)).is_err() {
+                errln!("--die-after: ending the process before this action, as asked");
+                std::process::exit(3);
+            }
+        }
+        self.sim.actuate(joint)
+    }
+    fn state(&mut self) -> Result<Vec<f64>, RobotError> {
+        self.sim.state()
+    }
+    fn last_action_seconds(&self) -> Option<f64> {
+        self.sim.last_action_seconds()
+    }
+    fn last_truly_locked(&self) -> Option<bool> {
+        self.sim.last_truly_locked()
+    }
 }
 
 /// A number of seconds above zero and at most a day.
@@ -58,8 +106,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let layout = Layout::load(&args.layout)?;
     let detection = args.robot.detection()?;
     let name = format!("serve-sim {}", layout.name());
+    let mut start = SimRobot::new(&layout, rng_from_seed(args.seed)).with_detection(detection);
+    if let Some(path) = &args.restore {
+        let recording = Recording::load(path).context("--restore")?;
+        restore(&mut start, &recording)
+            .map_err(|why| anyhow::anyhow!("--restore {}: {why}", path.display()))?;
+    }
+    let left = args.die_after.map(|k| Arc::new(AtomicUsize::new(k)));
     let robot = || -> Box<dyn Robot + Send> {
-        Box::new(SimRobot::new(&layout, rng_from_seed(args.seed)).with_detection(detection))
+        Box::new(Dying {
+            sim: start.clone(),
+            left: left.clone(),
+        })
     };
     if args.stdio {
         let mut sim = robot();

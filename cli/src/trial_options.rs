@@ -89,8 +89,8 @@ impl BeliefOptions {
 pub struct TrialOptions {
     /// Strategy: a native name or a script path (`strategies/maxce.rhai`); or a bound such as
     /// `oracle`.
-    #[arg(long)]
-    pub strategy: String,
+    #[arg(long, required_unless_present = "resume")]
+    pub strategy: Option<String>,
     /// A parameter of the strategy script, `name=value` (repeatable); the value is read as an
     /// integer, a float, true/false, or else text.
     #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_assignment)]
@@ -116,13 +116,14 @@ impl TrialOptions {
     /// The files these options name as inputs (a strategy or prior script): what no output may
     /// be written over.
     pub fn input_files(&self) -> Vec<PathBuf> {
-        crate::guard::existing_files([Some(self.strategy.as_str()), self.belief.prior_file()])
+        crate::guard::existing_files([self.strategy.as_deref(), self.belief.prior_file()])
     }
 
     /// The trial on `lockbox` these options ask for, its parameters canonical and the
     /// policy's role checked.
     pub fn spec(&self, lockbox: LockboxSpec) -> anyhow::Result<TrialSpec> {
-        let mut spec = TrialSpec::new(lockbox, &self.strategy);
+        let strategy = self.strategy.as_deref().context("--strategy: name the strategy")?;
+        let mut spec = TrialSpec::new(lockbox, strategy);
         spec.policy.params = given(&self.params, "--param")?;
         spec.belief = self.belief.spec()?;
         spec.steps = self.steps;

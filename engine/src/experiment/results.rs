@@ -15,7 +15,7 @@ use schema::{BeliefRow, DecisionRow, Row, TrialRow};
 use super::trial::{StepRow, TrialRecord, TrialSeeds};
 use crate::belief::hypothesis::Hypothesis;
 use crate::belief::Belief;
-use crate::strategy::Role;
+use crate::strategy::{Components, Role};
 
 /// Column names of `steps.csv`: the fields of [`schema::StepRow`].
 pub const STEPS_HEADER: &[&str] = schema::StepRow::COLUMNS;
@@ -178,26 +178,37 @@ pub fn decision_rows<'a>(
         .iter()
         .enumerate()
         .flat_map(move |(t, scores)| {
-            let chosen = record.rows[t + 1].joint;
-            let parts = record.components.get(t);
-            scores
-                .iter()
-                .enumerate()
-                .map(move |(j, &score)| DecisionRow {
-                    lockbox: key.lockbox.clone(),
-                    prior: key.prior.clone(),
-                    model: key.model.clone(),
-                    strategy: key.strategy.clone(),
-                    trial: key.trial,
-                    step: t,
-                    joint: j,
-                    score,
-                    chosen: chosen == Some(j),
-                    components: parts
-                        .and_then(|p| p.get(j))
-                        .filter(|p| !p.is_empty())
-                        .map(|p| components_label(p)),
-                })
+            let parts = record.components.get(t).map_or(&[][..], Vec::as_slice);
+            decision_rows_at(key, t, scores, parts, record.rows[t + 1].joint)
+        })
+}
+
+/// The `decisions.csv` rows of the decision at step `t`: every candidate's score (and its
+/// named parts, `components`), the joint `chosen` marked. What a live trace appends.
+pub fn decision_rows_at<'a>(
+    key: &'a TrialKey,
+    t: usize,
+    scores: &'a [f64],
+    components: &'a [Components],
+    chosen: Option<usize>,
+) -> impl Iterator<Item = DecisionRow> + 'a {
+    scores
+        .iter()
+        .enumerate()
+        .map(move |(j, &score)| DecisionRow {
+            lockbox: key.lockbox.clone(),
+            prior: key.prior.clone(),
+            model: key.model.clone(),
+            strategy: key.strategy.clone(),
+            trial: key.trial,
+            step: t,
+            joint: j,
+            score,
+            chosen: chosen == Some(j),
+            components: components
+                .get(j)
+                .filter(|p| !p.is_empty())
+                .map(|p| components_label(p)),
         })
 }
 
@@ -289,23 +300,41 @@ pub fn belief_rows<'a>(
     key: &'a TrialKey,
     trace: &'a BeliefTrace,
 ) -> impl Iterator<Item = BeliefRow> + 'a {
-    trace.steps.iter().enumerate().flat_map(move |(t, joints)| {
-        joints.iter().enumerate().flat_map(move |(j, posterior)| {
-            posterior
-                .iter()
-                .zip(&trace.labels)
-                .map(move |(&probability, label)| BeliefRow {
-                    lockbox: key.lockbox.clone(),
-                    prior: key.prior.clone(),
-                    model: key.model.clone(),
-                    strategy: key.strategy.clone(),
-                    trial: key.trial,
-                    step: t,
-                    joint: j,
-                    hypothesis: label.clone(),
-                    probability,
-                })
-        })
+    trace
+        .steps
+        .iter()
+        .enumerate()
+        .flat_map(move |(t, joints)| posterior_rows(key, t, &trace.labels, joints))
+}
+
+/// The `beliefs.csv` rows of the belief after step `t`: what a live trace appends.
+pub fn belief_rows_at(key: &TrialKey, t: usize, belief: &Belief) -> Vec<BeliefRow> {
+    let mut one = BeliefTrace::default();
+    one.watch(0, belief);
+    posterior_rows(key, t, &one.labels, &one.steps[0]).collect()
+}
+
+fn posterior_rows<'a>(
+    key: &'a TrialKey,
+    t: usize,
+    labels: &'a [String],
+    joints: &'a [Vec<f64>],
+) -> impl Iterator<Item = BeliefRow> + 'a {
+    joints.iter().enumerate().flat_map(move |(j, posterior)| {
+        posterior
+            .iter()
+            .zip(labels)
+            .map(move |(&probability, label)| BeliefRow {
+                lockbox: key.lockbox.clone(),
+                prior: key.prior.clone(),
+                model: key.model.clone(),
+                strategy: key.strategy.clone(),
+                trial: key.trial,
+                step: t,
+                joint: j,
+                hypothesis: label.clone(),
+                probability,
+            })
     })
 }
 
