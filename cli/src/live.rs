@@ -79,6 +79,9 @@ impl RowFile {
 
 /// A trial being shown: the table printed and the files appended step by step.
 pub struct Live {
+    /// The trial's line, printed with the table's column names before the first step (so that
+    /// a trial refused before it starts prints no table).
+    header: Option<String>,
     key: TrialKey,
     seeds: TrialSeeds,
     names: Vec<String>,
@@ -101,8 +104,8 @@ struct Progress {
 }
 
 impl Live {
-    /// Shows the trial `spec`, whose joints are `names`, into `files`: its header line (with
-    /// `robot_words`: the robot or the simulator's detection) and the table's column names.
+    /// Shows the trial `spec`, whose joints are `names`, into `files`, under a line naming it
+    /// (with `robot_words`: the robot or the simulator's detection) and the table's columns.
     /// `progress_from`: for a trial on a robot, the actions already done before this run (a
     /// resumed trial's), after which the progress line is shown.
     pub fn start(
@@ -119,7 +122,7 @@ impl Live {
             .as_ref()
             .map(|m| format!(", model {m}"))
             .unwrap_or_default();
-        outln!(
+        let header = format!(
             "{} — {} {}, prior {}, seed {}, α = β = {}, {robot_words}{model_words}",
             key.lockbox,
             key.role.name(),
@@ -132,8 +135,8 @@ impl Live {
             spec.seeds.strategy,
             model.alpha_in(spec.belief.alpha)
         );
-        print_header();
         Ok(Live {
+            header: Some(header),
             key,
             seeds: spec.seeds,
             names,
@@ -152,9 +155,11 @@ impl Live {
     /// Shows one step as it completes: its line (and scores), its rows in the files, and on a
     /// robot the progress.
     pub fn show(&mut self, shown: Shown) {
+        if let Some(header) = self.header.take() {
+            outln!("{header}");
+            print_header();
+        }
         let row = shown.row;
-        let scores = if self.files.scores_inline { shown.scores } else { &[] };
-        print_row(row, &self.names, scores);
         self.actions = row.step;
         self.steps_shown += 1;
         let (key, seeds) = (&self.key, self.seeds);
@@ -180,6 +185,9 @@ impl Live {
                 };
             }
         }
+        // The files first: once a step is on the screen, it is in the files too.
+        let scores = if self.files.scores_inline { shown.scores } else { &[] };
+        print_row(row, &self.names, scores);
         if let Some(p) = &self.progress {
             if row.step > p.from {
                 p.show(row.step);

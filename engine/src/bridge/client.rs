@@ -49,14 +49,16 @@ impl RemoteRobot {
         address: &Address,
         timeout: Duration,
     ) -> Result<RemoteRobot, RobotError> {
+        let explain = |why: String| {
+            RobotError::Unsupported(format!(
+                "{why}\nresuming a trial needs a robot of protocol version {STATE_PROTOCOL}, which \
+                 answers `state` with its joints' positions (docs/robot-protocol.md, \"Resuming \
+                 a trial\"); this robot can run trials from their start only"
+            ))
+        };
         RemoteRobot::connect_with(address, timeout, STATE_PROTOCOL).map_err(|e| match e {
-            RobotError::Fault(why) if why.contains("refused request 0 (hello)") => {
-                RobotError::Unsupported(format!(
-                    "{why}\nresuming a trial needs a robot of protocol version {STATE_PROTOCOL}, \
-                     which answers `state` with its joints' positions (docs/robot-protocol.md, \
-                     \"Resuming a trial\"); this robot can run trials from their start only"
-                ))
-            }
+            RobotError::Unsupported(why) => explain(why),
+            RobotError::Fault(why) if why.contains("refused request 0 (hello)") => explain(why),
             other => other,
         })
     }
@@ -85,7 +87,7 @@ impl RemoteRobot {
                 protocol: answered,
             } => {
                 if answered != protocol {
-                    return Err(RobotError::Fault(format!(
+                    return Err(RobotError::Unsupported(format!(
                         "{address}: asked for protocol version {protocol}, the robot answered \
                          version {answered}; a robot answers with the version asked, or refuses it"
                     )));
