@@ -455,13 +455,20 @@ fn fault_a_joint_index_out_of_range() {
 
 #[test]
 fn fault_a_protocol_version_mismatch() {
-    let address = scripted_robot(0, Misstep::Field("protocol", "2"));
+    let address = scripted_robot(0, Misstep::Field("protocol", "3"));
     let (stderr, lines) = faulty_trial("version", &address, &[]);
     assert!(
-        stderr.contains("the robot speaks protocol version 2, this engine version 1"),
+        stderr.contains("the robot speaks protocol version 3, this engine versions 1 to 2"),
         "{stderr}"
     );
     assert!(lines.is_empty(), "no trial began, so no recording");
+    // A robot answers with the version the hello asked for (1, for a trial from its start).
+    let address = scripted_robot(0, Misstep::Field("protocol", "2"));
+    let (stderr, _) = faulty_trial("version-2", &address, &[]);
+    assert!(
+        stderr.contains("asked for protocol version 1, the robot answered version 2"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -525,7 +532,13 @@ robot.serve(sys.stdin, lambda text: print(text, flush=True))
     let stderr = text(&output.stderr);
     assert_eq!(output.status.code(), Some(130), "{stderr}");
     assert!(stderr.contains("finishing what is under way"), "{stderr}");
-    assert!(stderr.contains("stopped after"), "{stderr}");
+    // The last line says after which action it stopped, and how to go on from there.
+    let last = stderr.lines().last().unwrap();
+    assert!(
+        last.starts_with("stopped after 3 of 100 actions (Ctrl-C)")
+            && last.contains(&format!("--resume {} --lockbox adapters/python/fake.toml`", path_text(&record))),
+        "{stderr}"
+    );
     let lines = recording_lines(&record);
     let actions = events(&lines, "actuate").len();
     // The action under way was answered and recorded; none began after the interrupt.
