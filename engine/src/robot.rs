@@ -57,6 +57,17 @@ pub struct Start {
     pub positions: Vec<f64>,
 }
 
+impl Start {
+    /// The start of a robot whose joints stand at `positions`: the configuration is the one
+    /// they show ([`config_at`]), as everywhere in the engine.
+    pub fn at(joints: &[JointInfo], positions: Vec<f64>) -> Start {
+        Start {
+            config: config_at(joints, &positions),
+            positions,
+        }
+    }
+}
+
 /// The mechanical kind of a joint (degrees for revolute, millimetres for prismatic).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum JointKind {
@@ -291,6 +302,35 @@ pub struct Observation {
     pub distance: f64,
     /// The phase that failed, if any.
     pub failed_phase: Option<Phase>,
+}
+
+impl Observation {
+    /// The outcome of an action on `joint` from what a robot perceives — every joint's position
+    /// `before` and `after` it, and whether the joint seemed locked (`None`, with the phase that
+    /// failed, when the action perceived nothing) — the rest derived in the one way the engine
+    /// derives it: the configurations the positions show ([`config_at`]), whether and how far
+    /// the joint moved. What a hand-written robot returns, needing no simulator knowledge.
+    pub fn perceived(
+        joints: &[JointInfo],
+        joint: usize,
+        before: Vec<f64>,
+        after: Vec<f64>,
+        perceived_locked: Option<bool>,
+        failed_phase: Option<Phase>,
+    ) -> Observation {
+        let distance = (after[joint] - before[joint]).abs();
+        Observation {
+            joint,
+            config_before: config_at(joints, &before),
+            config_after: config_at(joints, &after),
+            positions_before: before,
+            positions_after: after,
+            perceived_locked,
+            moved: distance > 0.0,
+            distance,
+            failed_phase,
+        }
+    }
 }
 
 /// Why a robot could not carry out an action.

@@ -8,9 +8,8 @@ use std::time::Duration;
 
 use super::link::{Address, Link};
 use super::protocol::{Actuated, Reply, Request, BASE_PROTOCOL, STATE_PROTOCOL};
-use crate::config::Config;
 use crate::robot::{
-    config_at, motion_fault, positions_fault, JointInfo, Observation, Robot, RobotError, Start,
+    motion_fault, positions_fault, JointInfo, Observation, Robot, RobotError, Start,
 };
 
 /// The per-call timeout when none is given: long enough for a real arm's slowest action
@@ -171,9 +170,6 @@ impl RemoteRobot {
         }
     }
 
-    fn config_at(&self, positions: &[f64]) -> Config {
-        config_at(&self.joints, positions)
-    }
 }
 
 impl Robot for RemoteRobot {
@@ -188,10 +184,7 @@ impl Robot for RemoteRobot {
         self.check_positions(&positions, "reset")?;
         self.positions = positions.clone();
         self.last_seconds = None;
-        Ok(Start {
-            config: self.config_at(&positions),
-            positions,
-        })
+        Ok(Start::at(&self.joints, positions))
     }
 
     fn state(&mut self) -> Result<Vec<f64>, RobotError> {
@@ -263,19 +256,15 @@ impl Robot for RemoteRobot {
             return Err(RobotError::Fault(format!("{address}: {why}")));
         }
         let positions_before = std::mem::replace(&mut self.positions, positions.clone());
-        let distance = (positions[joint] - positions_before[joint]).abs();
         self.last_seconds = Some(seconds);
-        Ok(Observation {
+        Ok(Observation::perceived(
+            &self.joints,
             joint,
-            config_before: self.config_at(&positions_before),
-            config_after: self.config_at(&positions),
             positions_before,
-            positions_after: positions,
-            perceived_locked: locked,
-            moved: distance > 0.0,
-            distance,
+            positions,
+            locked,
             failed_phase,
-        })
+        ))
     }
 
     fn last_action_seconds(&self) -> Option<f64> {

@@ -20,6 +20,8 @@ use crate::robot::{JointInfo, Observation, Phase, Robot, RobotError, Start};
 #[derive(Clone, Debug)]
 pub struct SimRobot {
     joints: Vec<Joint>,
+    /// The joints as the robot describes them (what observations are derived from).
+    infos: Vec<JointInfo>,
     /// `rules_on[j]`: the rules whose target is `j`, in file order.
     rules_on: Vec<Vec<LockRule>>,
     noise: Noise,
@@ -46,6 +48,7 @@ impl SimRobot {
         let positions: Vec<f64> = joints.iter().map(|j| j.initial).collect();
         SimRobot {
             config: config_of(&joints, &positions),
+            infos: joints.iter().map(|j| j.info.clone()).collect(),
             positions,
             joints,
             rules_on,
@@ -93,26 +96,16 @@ impl SimRobot {
         }
     }
 
+    /// What the robot perceives of the action, derived as for any robot.
     fn observation(
         &self,
         joint: usize,
-        before: (Config, Vec<f64>),
+        before: Vec<f64>,
         perceived_locked: Option<bool>,
         failed_phase: Option<Phase>,
     ) -> Observation {
-        let (config_before, positions_before) = before;
-        let distance = (self.positions[joint] - positions_before[joint]).abs();
-        Observation {
-            joint,
-            config_before,
-            config_after: self.config(),
-            positions_after: self.positions.clone(),
-            positions_before,
-            perceived_locked,
-            moved: distance > 0.0,
-            distance,
-            failed_phase,
-        }
+        let after = self.positions.clone();
+        Observation::perceived(&self.infos, joint, before, after, perceived_locked, failed_phase)
     }
 }
 
@@ -128,7 +121,7 @@ fn config_of(joints: &[Joint], positions: &[f64]) -> Config {
 
 impl Robot for SimRobot {
     fn describe(&self) -> Vec<JointInfo> {
-        self.joints.iter().map(|j| j.info.clone()).collect()
+        self.infos.clone()
     }
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Start, RobotError> {
@@ -151,7 +144,7 @@ impl Robot for SimRobot {
         if joint >= n_joints {
             return Err(RobotError::NoSuchJoint { joint, n_joints });
         }
-        let before = (self.config(), self.positions.clone());
+        let before = self.positions.clone();
         self.last_held = None;
 
         for phase in [Phase::Approach, Phase::Grasp, Phase::Actuate] {
