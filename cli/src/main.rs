@@ -12,6 +12,7 @@ mod interrupt;
 mod live;
 mod merge;
 mod recorded_data;
+mod recorded_run;
 mod reference;
 mod remote_options;
 mod replay;
