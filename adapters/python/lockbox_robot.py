@@ -3,8 +3,8 @@
 
 The protocol (docs/robot-protocol.md) is JSON lines: the engine sends one request per line and
 this program answers each with one line. To connect a real robot, replace the three functions
-marked "REPLACE" below -- describe(), reset(seed) and actuate(joint) -- and leave the rest
-alone. As shipped, they drive FakeLockbox, a three-joint box in memory, so the adapter can be
+marked "REPLACE" below -- describe(), reset(seed) and actuate(joint), and positions() if trials
+on the robot are to be resumed -- and leave the rest alone. As shipped, they drive FakeLockbox, a three-joint box in memory, so the adapter can be
 tried and tested without hardware:
 
     # over the child process's stdin/stdout: the engine starts the adapter itself
@@ -26,7 +26,10 @@ import sys
 import threading
 import time
 
-PROTOCOL_VERSION = 1
+# The versions this adapter speaks; a session speaks the one the engine's hello asks for (1 for
+# a trial from its start, 2 -- which adds `state` -- to resume one).
+PROTOCOL_VERSIONS = (1, 2)
+PROTOCOL_VERSION = PROTOCOL_VERSIONS[-1]
 # The protocol's line limit: a longer line is skipped as it arrives, never held whole.
 MAX_LINE_BYTES = 1 << 20
 # A TCP session that sends no request for this long is closed (--idle-timeout).
@@ -120,6 +123,14 @@ def actuate(joint):
     return {"locked": locked, "positions": positions, "failed_phase": None}
 
 
+def positions():
+    """REPLACE (only to resume trials): every joint's position now, in joint order, read from
+    the sensors without moving anything. The engine asks when it resumes a trial that stopped
+    part way, and goes on only if the joints are where the trial left them. Raise
+    RobotFault("why") if the robot cannot tell."""
+    return list(BOX.positions)
+
+
 # ---------------------------------------------------------------------------------------------
 # The protocol: nothing below needs changing for a new robot.
 # ---------------------------------------------------------------------------------------------
@@ -138,17 +149,26 @@ def _fields(request, allowed):
         raise BadRequest("unknown field `%s` in a %s request" % (unknown[0], request.get("type")))
 
 
-def handle(request, n_joints, delay=0.0):
-    """The reply (a dict) to one request (a dict); raises BadRequest or RobotFault."""
+def handle(request, n_joints, delay=0.0, session=None):
+    """The reply (a dict) to one request (a dict); raises BadRequest or RobotFault. `session`
+    (a dict) keeps the version the session's hello asked for."""
+    session = {} if session is None else session
     kind = request.get("type")
     if kind == "hello":
         _fields(request, ("id", "type", "protocol"))
-        if request.get("protocol") != PROTOCOL_VERSION:
+        asked = request.get("protocol")
+        if isinstance(asked, bool) or asked not in PROTOCOL_VERSIONS:
             raise BadRequest(
-                "the engine speaks protocol version %s, this adapter version %d"
-                % (request.get("protocol"), PROTOCOL_VERSION))
-        return {"type": "hello", "protocol": PROTOCOL_VERSION, "robot": ROBOT_NAME,
-                "joints": describe()}
+                "the engine speaks protocol version %s, this adapter versions %d to %d"
+                % (asked, PROTOCOL_VERSIONS[0], PROTOCOL_VERSIONS[-1]))
+        session["protocol"] = asked
+        return {"type": "hello", "protocol": asked, "robot": ROBOT_NAME, "joints": describe()}
+    if kind == "state":
+        _fields(request, ("id", "type"))
+        if session.get("protocol", 1) < 2:
+            raise BadRequest("`state` is protocol version 2; this session's hello asked for "
+                             "version %s" % session.get("protocol", 1))
+        return {"type": "state", "positions": [float(q) for q in positions()]}
     if kind == "reset":
         _fields(request, ("id", "type", "seed"))
         seed = request.get("seed")
@@ -175,7 +195,7 @@ def handle(request, n_joints, delay=0.0):
     if kind == "bye":
         _fields(request, ("id", "type"))
         return {"type": "bye"}
-    raise BadRequest("unknown request type %r; protocol %d has hello, reset, actuate, bye"
+    raise BadRequest("unknown request type %r; protocol %d has hello, reset, actuate, state, bye"
                      % (kind, PROTOCOL_VERSION))
 
 
@@ -245,7 +265,7 @@ def _unique_keys(pairs):
     return seen
 
 
-def reply_to(line, n_joints, delay=0.0):
+def reply_to(line, n_joints, delay=0.0, session=None):
     """The reply (a dict, with its id) to one request line (str or BadLine)."""
     if isinstance(line, BadLine):
         return {"type": "error", "message": line.message, "id": None}
@@ -258,7 +278,7 @@ def reply_to(line, n_joints, delay=0.0):
         if not isinstance(request_id, int) or isinstance(request_id, bool) or request_id < 0:
             request_id = None
             raise BadRequest("missing or bad field `id` (a whole number >= 0)")
-        reply = handle(request, n_joints, delay)
+        reply = handle(request, n_joints, delay, session)
     except RecursionError:
         reply = {"type": "error", "message": "a line that is not JSON (nested too deeply)"}
     except ValueError as e:  # not JSON
@@ -273,10 +293,11 @@ def serve(lines_in, write_line, delay=0.0):
     """Answers requests from the iterable `lines_in` (str lines, or BadLine) through
     `write_line(text)` until `bye` or the end of input. Returns True after a bye."""
     n_joints = len(describe())
+    session = {}
     for line in lines_in:
         if isinstance(line, str) and not line.strip():
             continue
-        reply = reply_to(line, n_joints, delay)
+        reply = reply_to(line, n_joints, delay, session)
         write_line(json.dumps(reply))
         if reply["type"] == "bye":
             return True

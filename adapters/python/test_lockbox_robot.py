@@ -46,6 +46,24 @@ class Protocol(unittest.TestCase):
         self.assertGreaterEqual(replies[3]["seconds"], 0.0)
         self.assertEqual(replies[4], {"type": "bye", "id": 4})
 
+    def test_state_is_version_two_and_moves_nothing(self):
+        replies = session(
+            {"id": 0, "type": "hello", "protocol": 1},
+            {"id": 1, "type": "state"},
+        )
+        self.assertEqual(replies[0]["protocol"], 1, "the version asked for")
+        self.assertIn("`state` is protocol version 2", replies[1]["message"])
+        replies = session(
+            {"id": 0, "type": "hello", "protocol": 2},
+            {"id": 1, "type": "reset", "seed": None},
+            {"id": 2, "type": "actuate", "joint": 0},
+            {"id": 3, "type": "state"},
+            {"id": 4, "type": "state"},
+        )
+        self.assertEqual(replies[0]["protocol"], 2)
+        self.assertEqual(replies[3], {"type": "state", "positions": [20.0, 0.0, 0.0], "id": 3})
+        self.assertEqual(replies[4]["positions"], [20.0, 0.0, 0.0], "asking moved nothing")
+
     def test_the_fake_box_opens_in_order(self):
         robot.BOX.reset(None)
         perceived = [robot.BOX.actuate(j)[0] for j in (1, 0, 1, 2)]
@@ -56,7 +74,7 @@ class Protocol(unittest.TestCase):
         replies = session(
             "garbage",
             "[1, 2]",
-            {"id": 1, "type": "hello", "protocol": 2},
+            {"id": 1, "type": "hello", "protocol": 3},
             {"id": 2, "type": "actuate", "joint": 3},
             {"id": 3, "type": "actuate", "joint": 0, "speed": 5},
             {"id": 4, "type": "dance"},
@@ -66,7 +84,7 @@ class Protocol(unittest.TestCase):
         self.assertIn("not JSON", replies[0]["message"])
         self.assertIsNone(replies[0]["id"])
         self.assertIn("a JSON object", replies[1]["message"])
-        self.assertIn("protocol version 2", replies[2]["message"])
+        self.assertIn("protocol version 3", replies[2]["message"])
         self.assertIn("joint 3 does not exist", replies[3]["message"])
         self.assertEqual(replies[3]["id"], 2)
         self.assertIn("unknown field `speed`", replies[4]["message"])

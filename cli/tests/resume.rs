@@ -33,17 +33,19 @@ fn noisy_layout(dir: &Path) -> String {
 }
 
 /// A recording's lines without what differs between two runs of one trial or marks its
-/// interruption: the engine's timings, the header's robot address, the `fault`, `end` and
-/// `resume` lines but the last `end`.
+/// interruption: the engine's timings and the robot's, the header's robot address, the
+/// `fault`, `stopped`, `end` and `resume` lines but the last `end`.
 fn comparable(path: &Path) -> Vec<serde_json::Value> {
     let mut lines = recording_lines(path);
     for line in &mut lines {
         let line = line.as_object_mut().unwrap();
         line.remove("wall_seconds");
+        line.remove("seconds");
         line.remove("robot");
     }
     let last = lines.pop().unwrap();
-    lines.retain(|v| !matches!(v["event"].as_str(), Some("fault" | "end" | "resume")));
+    let markers = ["fault", "stopped", "end", "resume"];
+    lines.retain(|v| !v["event"].as_str().is_some_and(|e| markers.contains(&e)));
     lines.push(last);
     lines
 }
@@ -289,4 +291,76 @@ fn a_resume_is_refused_clearly_by_a_version_one_robot_and_on_a_moved_box() {
         "--strategy", "maxce",
     ]);
     assert!(text(&twice.stderr).contains("cannot be used with"));
+}
+
+/// A robot whose box stays where the arm left it — the Python adapter over TCP, its fake box
+/// shared by its sessions, as a real one is — stopped by Ctrl-C part way, is resumed in a new
+/// session to the trial that ran straight through on a fresh adapter. The adapter's noise draws
+/// from its own generator, which the resume does not touch.
+#[test]
+fn a_trial_stopped_by_ctrl_c_resumes_on_the_python_adapter() {
+    common::bridge::python3();
+    let dir = scratch_folder("resume", "python");
+    let layout = "adapters/python/fake.toml";
+    let adapter = || {
+        let mut command = common::bridge::python3();
+        command.args(["adapters/python/lockbox_robot.py", "--listen", "127.0.0.1:0"]);
+        command.args(["--delay", "0.05", "--noise", "0.1"]);
+        Server::start(command)
+    };
+    let trial = ["--lockbox", layout, "--strategy", "random", "--steps", "40", "--seed", "7"];
+    let fresh = adapter();
+    let (straight_csv, csv) = (dir.join("straight.csv"), dir.join("steps.csv"));
+    let straight_record = dir.join("straight.jsonl");
+    let mut args = vec!["run", "--robot", &fresh.address];
+    args.extend(trial);
+    let (s, r) = (path_text(&straight_csv), path_text(&straight_record));
+    args.extend(["--csv", &s, "--record", &r]);
+    succeeded(&run(&args));
+
+    let robot = adapter();
+    let record = dir.join("stopped.jsonl");
+    let mut child = lockbox()
+        .args(["run", "--robot", &robot.address])
+        .args(trial)
+        .arg("--csv")
+        .arg(&csv)
+        .arg("--record")
+        .arg(&record)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Interrupt once 5 steps are on the screen.
+    let mut stdout = BufReader::new(child.stdout.take().unwrap());
+    let mut shown = 0;
+    while shown < 6 {
+        let mut line = String::new();
+        assert!(stdout.read_line(&mut line).unwrap() > 0, "the run ended early");
+        shown += table_rows(&line).len();
+    }
+    let kill = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let output = child.wait_with_output().unwrap();
+    let stderr = text(&output.stderr);
+    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    let last = stderr.lines().last().unwrap();
+    assert!(last.contains(" of 40 actions (Ctrl-C)") && last.contains("--resume"), "{stderr}");
+
+    // The same adapter, a new session: its box is where the trial stopped.
+    let resumed = run(&[
+        "run", "--robot", &robot.address, "--resume", &path_text(&record), "--csv",
+        &path_text(&csv),
+    ]);
+    succeeded(&resumed);
+    assert_eq!(read(&csv), read(&straight_csv), "the rows of the straight trial");
+    assert_eq!(comparable(&record), comparable(&straight_record));
+    // Its recording holds the stop, the resume, and 40 actions.
+    let lines = recording_lines(&record);
+    assert_eq!(common::bridge::events(&lines, "stopped").len(), 1);
+    assert_eq!(common::bridge::events(&lines, "resume").len(), 1);
+    assert_eq!(common::bridge::events(&lines, "actuate").len(), 40);
 }
