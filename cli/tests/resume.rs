@@ -364,3 +364,58 @@ fn a_trial_stopped_by_ctrl_c_resumes_on_the_python_adapter() {
     assert_eq!(common::bridge::events(&lines, "resume").len(), 1);
     assert_eq!(common::bridge::events(&lines, "actuate").len(), 40);
 }
+
+/// A robot sweep whose robot dies part way through a trial: the rerun of the same command
+/// resumes that trial from its recording (the robot, restarted at the same address, restored to
+/// where the box was) and runs the trials after it, giving the results of the sweep that ran
+/// straight through.
+#[test]
+fn a_robot_sweep_resumes_the_trial_its_robot_died_in() {
+    let dir = scratch_folder("resume", "sweep");
+    let layout = noisy_layout(&dir);
+    let sweep = |name: &str, robot: &str| {
+        let text = format!(
+            "name = \"resumed\"\nlockboxes = [{layout:?}]\npriors = [\"uniform\"]\nstrategies = [\"random\", \"maxce\"]\ntrials = 2\nsteps = 12\nseed = 4\nrobot = {robot:?}\n"
+        );
+        write_file(&dir, &format!("{name}.toml"), &text)
+    };
+    let serve = |extra: &[&str]| {
+        let mut command = lockbox();
+        command.args(["serve-sim", &layout, "--listen"]).args(extra);
+        Server::start(command)
+    };
+    let straight_robot = serve(&["127.0.0.1:0"]);
+    let straight_file = sweep("straight", &straight_robot.address);
+    let straight = dir.join("out-straight");
+    let (s, a) = (path_text(&straight), straight_robot.address.clone());
+    succeeded(&run(&["sweep", &straight_file, "--out", &s, "--allow-robot", &a]));
+
+    // The robot dies at action 21 of the sweep: action 8 of its second trial.
+    let dying = serve(&["127.0.0.1:0", "--die-after", "20"]);
+    let address = dying.address.clone();
+    let file = sweep("dying", &address);
+    let out = dir.join("out");
+    let command = ["sweep", &file, "--out", &path_text(&out), "--allow-robot", &address];
+    let first = run(&command);
+    assert_eq!(first.status.code(), Some(1), "{}", text(&first.stderr));
+    let stopped = std::fs::read_dir(out.join("recordings"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| read(p).contains("\"event\":\"fault\""))
+        .expect("the recording of the trial the robot died in");
+    assert_eq!(common::bridge::events(&recording_lines(&stopped), "actuate").len(), 8);
+    // The robot comes back at the same address, its box where it was.
+    let at_death = dir.join("at-death.jsonl");
+    std::fs::copy(&stopped, &at_death).unwrap();
+    let listen = address.trim_start_matches("tcp://").to_string();
+    drop(dying);
+    let _restored = serve(&[&listen, "--restore", &path_text(&at_death)]);
+    let rerun = run(&command);
+    succeeded(&rerun);
+    let lines = recording_lines(&stopped);
+    assert_eq!(common::bridge::events(&lines, "resume").len(), 1, "resumed, not restarted");
+    assert_eq!(common::bridge::events(&lines, "actuate").len(), 12);
+    for file in ["steps.csv", "trials.csv"] {
+        assert_eq!(read(&out.join(file)), read(&straight.join(file)), "{file}");
+    }
+}

@@ -1,7 +1,10 @@
 //! Sweeps on a robot reached over the protocol (the sweep file's `robot` key): the trials run
 //! one after another (there is one robot), each in its own session, each writing a recording
 //! into `<out>/recordings/` as it goes. A trial whose robot fails is a failed trial like any
-//! other: the rerun of the sweep runs it again.
+//! other, and the rerun of the sweep runs it again: it resumes the trial from its recording
+//! where the robot can (protocol version 2, its joints where the trial stopped:
+//! [`super::resume`]), and otherwise starts it again from a reset, the stopped recording kept
+//! beside the new one (`….stopped.jsonl`).
 //!
 //! In the address, `{layout}` stands for the path of the trial's layout, so that
 //! `robot = "exec:lockbox serve-sim {layout} --stdio"` serves every lockbox of a sweep — the
@@ -15,13 +18,14 @@ use std::time::Duration;
 
 use crate::bridge::client::description_mismatch;
 use crate::bridge::{Address, RemoteRobot, RobotGrants, DEFAULT_TIMEOUT};
-use crate::recording::{Recorder, TrialInfo};
-use crate::robot::Robot;
+use crate::recording::{Recorder, Recording, TrialInfo};
+use crate::robot::{Robot, RobotError};
 use crate::truth::Truth;
 
+use super::resume::{resume_check, resume_checked};
 use super::spec::{run, TrialSpec, Watch};
 use super::sweep::{SweepLockbox, TrialPlan};
-use super::trial::TrialRecord;
+use super::trial::{TrialError, TrialRecord};
 
 /// What stands for a trial's layout path in a sweep's robot address.
 pub const LAYOUT_PLACEHOLDER: &str = "{layout}";
@@ -111,24 +115,108 @@ pub(super) fn run_on_robot(
     watch: Watch,
 ) -> Result<TrialRecord, String> {
     let address = robot.address_for(lockbox)?;
-    let mut remote = RemoteRobot::connect(&address, robot.timeout).map_err(|e| e.to_string())?;
-    if let Some(why) = description_mismatch(&remote.describe(), &lockbox.layout.joint_infos()) {
-        return Err(format!(
-            "the robot at {address} does not match {}: {why}",
-            lockbox.path
-        ));
-    }
     let info = spec.recording_info();
     let folder = out_dir.join("recordings");
     std::fs::create_dir_all(&folder)
         .map_err(|e| format!("cannot create {}: {e}", folder.display()))?;
     let path = folder.join(recording_name(&info, plan.ordinal));
+    let (shown, timeout) = (address.to_string(), robot.timeout);
+    // A trial that stopped part way is continued where its robot can (protocol version 2, its
+    // joints where the recording left them); otherwise it starts again from a reset, and the
+    // stopped recording is kept beside the new one.
+    if let Some(recording) = stopped_recording(&path, spec) {
+        if let Some(mut remote) = connect_to_resume(&address, timeout, lockbox)? {
+            let mut recorder = Recorder::append(&path, &mut remote, &recording)
+                .map_err(|e| e.to_string())?
+                .with_stop(stop);
+            if resume_check(&recording, &mut recorder).is_ok() {
+                let outcome = resume_checked(&recording, &mut recorder, Some(truth), watch);
+                return finish(recorder, outcome, &path);
+            }
+        }
+        set_aside(&path)?;
+    }
+    let mut remote = connect(&address, timeout, lockbox)?;
     let name = remote.name().to_string();
-    let shown = address.to_string();
     let mut recorder = Recorder::create(&path, &mut remote, &shown, &name, &info)
         .map_err(|e| e.to_string())?
         .with_stop(stop);
-    match run(spec, &mut recorder, Some(truth), watch) {
+    let outcome = run(spec, &mut recorder, Some(truth), watch);
+    finish(recorder, outcome, &path)
+}
+
+/// Connects to the robot of a trial and checks it is the layout's.
+fn connect(
+    address: &Address,
+    timeout: Duration,
+    lockbox: &SweepLockbox,
+) -> Result<RemoteRobot, String> {
+    let remote = RemoteRobot::connect(address, timeout).map_err(|e| e.to_string())?;
+    check_description(&remote, address, lockbox)?;
+    Ok(remote)
+}
+
+fn check_description(
+    remote: &RemoteRobot,
+    address: &Address,
+    lockbox: &SweepLockbox,
+) -> Result<(), String> {
+    match description_mismatch(&remote.describe(), &lockbox.layout.joint_infos()) {
+        None => Ok(()),
+        Some(why) => Err(format!(
+            "the robot at {address} does not match {}: {why}",
+            lockbox.path
+        )),
+    }
+}
+
+/// The robot connected to resume a trial (protocol version 2), or `None` for a robot of
+/// version 1, which cannot.
+fn connect_to_resume(
+    address: &Address,
+    timeout: Duration,
+    lockbox: &SweepLockbox,
+) -> Result<Option<RemoteRobot>, String> {
+    match RemoteRobot::connect_to_resume(address, timeout) {
+        Ok(remote) => {
+            check_description(&remote, address, lockbox)?;
+            Ok(Some(remote))
+        }
+        Err(RobotError::Unsupported(_)) => Ok(None),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
+/// The recording at `path`, if it holds this trial (`spec`) stopped part way after its reset.
+fn stopped_recording(path: &Path, spec: &TrialSpec) -> Option<Recording> {
+    let recording = Recording::load(path).ok()?;
+    let same = TrialSpec::of_recording(&recording.header.trial).ok()? == *spec;
+    (same && recording.start.is_some() && !recording.is_complete()).then_some(recording)
+}
+
+/// Moves a stopped recording out of the way of its trial's new one:
+/// `…-3.jsonl` → `…-3.stopped.jsonl` (`.stopped-2.jsonl`, … if taken).
+fn set_aside(path: &Path) -> Result<(), String> {
+    let stem = path.with_extension("");
+    let aside = (1..)
+        .map(|n| match n {
+            1 => stem.with_extension("stopped.jsonl"),
+            n => stem.with_extension(format!("stopped-{n}.jsonl")),
+        })
+        .find(|p| !p.exists())
+        .expect("a free name");
+    std::fs::rename(path, &aside).map_err(|e| {
+        format!("cannot move {} to {}: {e}", path.display(), aside.display())
+    })
+}
+
+/// Ends the recording of a trial that ran (or failed).
+fn finish(
+    recorder: Recorder,
+    outcome: Result<TrialRecord, TrialError>,
+    path: &Path,
+) -> Result<TrialRecord, String> {
+    match outcome {
         Ok(record) => {
             recorder.finish(None).map_err(|e| e.to_string())?;
             Ok(record)

@@ -66,8 +66,19 @@ pub fn resume(
     truth: Option<&Truth>,
     watch: Watch,
 ) -> Result<TrialRecord, TrialError> {
-    let spec = TrialSpec::of_recording(&recording.header.trial)?;
     resume_check(recording, robot)?;
+    resume_checked(recording, robot, truth, watch)
+}
+
+/// [`resume`] on a robot [`resume_check`] has accepted (for a caller that falls back to
+/// something else when it refuses).
+pub fn resume_checked(
+    recording: &Recording,
+    robot: &mut dyn Robot,
+    truth: Option<&Truth>,
+    watch: Watch,
+) -> Result<TrialRecord, TrialError> {
+    let spec = TrialSpec::of_recording(&recording.header.trial)?;
     let mut resumed = Resumed {
         recorded: ReplayRobot::new(recording),
         live: robot,
