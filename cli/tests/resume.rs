@@ -418,4 +418,30 @@ fn a_robot_sweep_resumes_the_trial_its_robot_died_in() {
     for file in ["steps.csv", "trials.csv"] {
         assert_eq!(read(&out.join(file)), read(&straight.join(file)), "{file}");
     }
+
+    // A robot whose box was reset meanwhile cannot resume: the trial starts again from a
+    // reset, and the stopped recording is kept beside the new one.
+    let dying = serve(&["127.0.0.1:0", "--die-after", "20"]);
+    let address = dying.address.clone();
+    let file = sweep("dying-again", &address);
+    let out = dir.join("out-again");
+    let command = ["sweep", &file, "--out", &path_text(&out), "--allow-robot", &address];
+    assert_eq!(run(&command).status.code(), Some(1));
+    drop(dying);
+    let _fresh = serve(&[address.trim_start_matches("tcp://")]);
+    succeeded(&run(&command));
+    let recordings: Vec<_> = std::fs::read_dir(out.join("recordings"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    let aside: Vec<_> = recordings
+        .iter()
+        .filter(|p| p.to_string_lossy().ends_with(".stopped.jsonl"))
+        .collect();
+    assert_eq!(aside.len(), 1, "{recordings:?}");
+    assert_eq!(common::bridge::events(&recording_lines(aside[0]), "actuate").len(), 8);
+    assert!(recordings.iter().all(|p| !read(p).contains("\"event\":\"resume\"")));
+    for file in ["steps.csv", "trials.csv"] {
+        assert_eq!(read(&out.join(file)), read(&straight.join(file)), "{file}");
+    }
 }
