@@ -9,12 +9,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context;
-use lockbox::experiment::results::{
-    belief_rows_at, decision_rows_at, step_row, TrialKey,
-};
+use lockbox::experiment::results::{belief_rows_at, decision_rows_at, step_row, TrialKey};
+use lockbox::experiment::spec::with_parents;
 use lockbox::experiment::{Shown, TrialRecord, TrialSeeds, TrialSpec};
 use lockbox::script::params::label;
-use lockbox::experiment::spec::with_parents;
 
 use crate::table::{print_header, print_row, print_summary};
 
@@ -39,7 +37,9 @@ impl Files {
         let trace_file = trace.filter(|p| *p != Path::new("-"));
         Ok(Files {
             steps: csv.map(|p| RowFile::create(p, "--csv")).transpose()?,
-            decisions: trace_file.map(|p| RowFile::create(p, "--trace")).transpose()?,
+            decisions: trace_file
+                .map(|p| RowFile::create(p, "--trace"))
+                .transpose()?,
             beliefs: beliefs
                 .map(|p| RowFile::create(p, "--trace-belief"))
                 .transpose()?,
@@ -67,7 +67,10 @@ impl RowFile {
     }
 
     /// Appends `rows` and hands them to the file at once (the header comes with the first).
-    fn append<R: serde::Serialize>(&mut self, rows: impl IntoIterator<Item = R>) -> anyhow::Result<()> {
+    fn append<R: serde::Serialize>(
+        &mut self,
+        rows: impl IntoIterator<Item = R>,
+    ) -> anyhow::Result<()> {
         for row in rows {
             self.out.serialize(row)?;
         }
@@ -186,7 +189,11 @@ impl Live {
             }
         }
         // The files first: once a step is on the screen, it is in the files too.
-        let scores = if self.files.scores_inline { shown.scores } else { &[] };
+        let scores = if self.files.scores_inline {
+            shown.scores
+        } else {
+            &[]
+        };
         print_row(row, &self.names, scores);
         if let Some(p) = &self.progress {
             if row.step > p.from {

@@ -130,7 +130,10 @@ pub fn continue_command(args: &Args, recording: &Path) -> String {
         add("--lockbox", Some(text(layout)));
     }
     if args.remote.robot_timeout != DEFAULT_TIMEOUT.as_secs_f64() {
-        add("--robot-timeout", Some(args.remote.robot_timeout.to_string()));
+        add(
+            "--robot-timeout",
+            Some(args.remote.robot_timeout.to_string()),
+        );
     }
     if let Some(csv) = &args.csv {
         add("--csv", Some(text(csv)));

@@ -82,7 +82,10 @@ fn resume_recorded(
 ) -> anyhow::Result<ExitCode> {
     let recording = Recording::load(path).context("--resume")?;
     if let Some(note) = &recording.cut_off {
-        errln!("warning: {}: {note}; the trial resumes after it", path.display());
+        errln!(
+            "warning: {}: {note}; the trial resumes after it",
+            path.display()
+        );
     }
     let spec = TrialSpec::of_recording(&recording.header.trial).context("--resume")?;
     // The truth metrics come from --lockbox, else from the layout the trial was checked against.
@@ -95,7 +98,10 @@ fn resume_recorded(
     let layout = layout.or(recorded.as_ref());
     if let Some(layout) = layout {
         if let Some(why) = description_mismatch(&recording.header.joints, &layout.joint_infos()) {
-            bail!("--resume {}: the recorded robot does not match the layout: {why}", path.display());
+            bail!(
+                "--resume {}: the recorded robot does not match the layout: {why}",
+                path.display()
+            );
         }
     }
     let mut robot = RemoteRobot::connect_to_resume(address, args.remote.timeout())
@@ -106,7 +112,12 @@ fn resume_recorded(
         path.display(),
         spec.steps
     );
-    let names = recording.header.joints.iter().map(|j| j.name.clone()).collect();
+    let names = recording
+        .header
+        .joints
+        .iter()
+        .map(|j| j.name.clone())
+        .collect();
     let live = Live::start(&spec, names, files, &format!("robot {address}"), Some(done))?;
     let recorder = Recorder::append(path, &mut robot, &recording).context("--resume")?;
     let truth = layout.map(Layout::truth);

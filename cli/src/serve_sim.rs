@@ -4,17 +4,17 @@
 use std::net::TcpListener;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::Ordering::{self, SeqCst};
 use std::sync::atomic::AtomicUsize;
+use std::sync::atomic::Ordering::{self, SeqCst};
 use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::{bail, Context};
 use lockbox::bridge::server::{serve_listener, serve_session, Limits, SessionEnd};
-use lockbox::layout::Layout;
-use lockbox::rng::rng_from_seed;
 use lockbox::experiment::resume::restore;
+use lockbox::layout::Layout;
 use lockbox::recording::Recording;
+use lockbox::rng::rng_from_seed;
 use lockbox::robot::{JointInfo, Observation, Robot, RobotError, Start};
 use lockbox::sim::SimRobot;
 
@@ -73,7 +73,10 @@ impl Robot for Dying {
     fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
         if let Some(left) = &self.left {
             // Every session's actions count against the one K.
-            if left.fetch_update(SeqCst, SeqCst, |k| k.checked_sub(1)).is_err() {
+            if left
+                .fetch_update(SeqCst, SeqCst, |k| k.checked_sub(1))
+                .is_err()
+            {
                 errln!("--die-after: ending the process before this action, as asked");
                 std::process::exit(3);
             }

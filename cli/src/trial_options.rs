@@ -122,7 +122,10 @@ impl TrialOptions {
     /// The trial on `lockbox` these options ask for, its parameters canonical and the
     /// policy's role checked.
     pub fn spec(&self, lockbox: LockboxSpec) -> anyhow::Result<TrialSpec> {
-        let strategy = self.strategy.as_deref().context("--strategy: name the strategy")?;
+        let strategy = self
+            .strategy
+            .as_deref()
+            .context("--strategy: name the strategy")?;
         let mut spec = TrialSpec::new(lockbox, strategy);
         spec.policy.params = given(&self.params, "--param")?;
         spec.belief = self.belief.spec()?;

@@ -536,7 +536,10 @@ robot.serve(sys.stdin, lambda text: print(text, flush=True))
     let last = stderr.lines().last().unwrap();
     assert!(
         last.starts_with("stopped after 3 of 100 actions (Ctrl-C)")
-            && last.contains(&format!("--resume {} --lockbox adapters/python/fake.toml`", path_text(&record))),
+            && last.contains(&format!(
+                "--resume {} --lockbox adapters/python/fake.toml`",
+                path_text(&record)
+            )),
         "{stderr}"
     );
     let lines = recording_lines(&record);

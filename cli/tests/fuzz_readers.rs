@@ -39,8 +39,26 @@ enum Edit {
 
 /// Tokens that break readers: out-of-range numbers, wrong types, repeated keys.
 const NASTY: &[&str] = &[
-    "1e300", "-1e300", "NaN", "-1", "0", "1", "2", "99", "18446744073709551616", "null", "true",
-    "\"\"", "\"x\"", "[]", "{}", "[1,2]", "0.5", "\"joint\":0,\"joint\":1", "-0", "1111111",
+    "1e300",
+    "-1e300",
+    "NaN",
+    "-1",
+    "0",
+    "1",
+    "2",
+    "99",
+    "18446744073709551616",
+    "null",
+    "true",
+    "\"\"",
+    "\"x\"",
+    "[]",
+    "{}",
+    "[1,2]",
+    "0.5",
+    "\"joint\":0,\"joint\":1",
+    "-0",
+    "1111111",
 ];
 
 fn edit() -> impl Strategy<Value = Edit> {
@@ -57,7 +75,10 @@ fn edit() -> impl Strategy<Value = Edit> {
 /// The nearest character boundary at or below `at % (len + 1)`.
 fn boundary(text: &str, at: usize) -> usize {
     let at = at % (text.len() + 1);
-    (0..=at).rev().find(|&i| text.is_char_boundary(i)).unwrap_or(0)
+    (0..=at)
+        .rev()
+        .find(|&i| text.is_char_boundary(i))
+        .unwrap_or(0)
 }
 
 fn apply(text: &str, edits: &[Edit]) -> String {
@@ -330,12 +351,18 @@ proptest! {
 
 #[test]
 fn the_edits_do_what_they_say() {
-    assert_eq!(apply("{\"a\":12,\"b\":3}", &[Edit::Token(5, "1e300")]), "{\"a\":1e300,\"b\":3}");
+    assert_eq!(
+        apply("{\"a\":12,\"b\":3}", &[Edit::Token(5, "1e300")]),
+        "{\"a\":1e300,\"b\":3}"
+    );
     assert_eq!(apply("ab\ncd\n", &[Edit::DuplicateLine(4)]), "ab\ncd\ncd\n");
     assert_eq!(apply("abcdef", &[Edit::Delete(1, 2)]), "adef");
     assert_eq!(apply("abcdef", &[Edit::Truncate(3)]), "abc");
     // The recording has every kind of line the reader knows.
     for event in ["reset", "actuate", "end", "resume"] {
-        assert!(recording_text().contains(&format!("\"event\":\"{event}\"")), "{event}");
+        assert!(
+            recording_text().contains(&format!("\"event\":\"{event}\"")),
+            "{event}"
+        );
     }
 }

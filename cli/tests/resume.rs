@@ -12,8 +12,7 @@ use std::time::{Duration, Instant};
 
 mod common;
 use common::bridge::{
-    lockbox, recording_lines, run, scripted_robot, serve_sim_exec, succeeded, text, Misstep,
-    Server,
+    lockbox, recording_lines, run, scripted_robot, serve_sim_exec, succeeded, text, Misstep, Server,
 };
 use common::{repo, scratch_folder, write_file};
 
@@ -67,7 +66,14 @@ fn a_robot_that_stalls_after_k_actions_has_already_shown_and_written_k() {
     let k = 3;
     let address = scripted_robot(2 + k, Misstep::Sleep(Duration::from_secs(60)));
     let mut child = lockbox()
-        .args(["run", "--robot", &address, "--goals", "drawer", "--strategy"])
+        .args([
+            "run",
+            "--robot",
+            &address,
+            "--goals",
+            "drawer",
+            "--strategy",
+        ])
         .args(["expert", "--steps", "8", "--robot-timeout", "50", "--csv"])
         .arg(&csv)
         .arg("--record")
@@ -109,12 +115,22 @@ struct Files {
 
 fn trial_args<'a>(layout: &'a str, strategy: &'a str) -> Vec<&'a str> {
     vec![
-        "--lockbox", layout, "--strategy", strategy, "--steps", "12", "--seed", "5",
+        "--lockbox",
+        layout,
+        "--strategy",
+        strategy,
+        "--steps",
+        "12",
+        "--seed",
+        "5",
     ]
 }
 
 fn outputs(dir: &Path, name: &str) -> (std::path::PathBuf, std::path::PathBuf) {
-    (dir.join(format!("{name}.csv")), dir.join(format!("{name}-decisions.csv")))
+    (
+        dir.join(format!("{name}.csv")),
+        dir.join(format!("{name}-decisions.csv")),
+    )
 }
 
 fn read(path: &Path) -> String {
@@ -128,7 +144,11 @@ fn straight(dir: &Path, layout: &str, strategy: &str) -> Files {
     let robot = serve_sim_exec(layout);
     args.push(&robot);
     args.extend(trial_args(layout, strategy));
-    let (c, d, r) = (path_text(&csv), path_text(&decisions), path_text(&recording));
+    let (c, d, r) = (
+        path_text(&csv),
+        path_text(&decisions),
+        path_text(&recording),
+    );
     args.extend(["--csv", &c, "--trace", &d, "--record", &r]);
     let output = run(&args);
     succeeded(&output);
@@ -154,7 +174,11 @@ fn interrupted(
     let name = format!("{strategy}-{k}");
     let (csv, decisions) = outputs(dir, &name);
     let recording = dir.join(format!("{name}.jsonl"));
-    let (c, d, r) = (path_text(&csv), path_text(&decisions), path_text(&recording));
+    let (c, d, r) = (
+        path_text(&csv),
+        path_text(&decisions),
+        path_text(&recording),
+    );
     let mut args = vec!["run", "--robot", dying];
     args.extend(trial_args(layout, strategy));
     args.extend(["--csv", &c, "--trace", &d, "--record", &r]);
@@ -167,8 +191,10 @@ fn interrupted(
     let last = stderr.lines().last().unwrap();
     assert!(
         last.contains(&format!("stopped after {k} of 12 actions"))
-            && last.contains(&format!("continue with `lockbox run --robot"))
-            && last.contains(&format!("--resume {r} --lockbox {layout} --csv {c} --trace {d}`")),
+            && last.contains("continue with `lockbox run --robot")
+            && last.contains(&format!(
+                "--resume {r} --lockbox {layout} --csv {c} --trace {d}`"
+            )),
         "{stderr}"
     );
     // The box stays where the robot left it: a simulator restored from the recording.
@@ -176,7 +202,16 @@ fn interrupted(
     std::fs::copy(&recording, &at_death).unwrap();
     let (address, _server) = restored(&at_death);
     let resumed = run(&[
-        "run", "--robot", &address, "--resume", &r, "--lockbox", layout, "--csv", &c, "--trace",
+        "run",
+        "--robot",
+        &address,
+        "--resume",
+        &r,
+        "--lockbox",
+        layout,
+        "--csv",
+        &c,
+        "--trace",
         &d,
     ]);
     succeeded(&resumed);
@@ -194,7 +229,11 @@ fn interrupted(
 }
 
 fn assert_same(resumed: &Files, straight: &Files, what: &str) {
-    assert_eq!(table_rows(&resumed.stdout), table_rows(&straight.stdout), "{what}");
+    assert_eq!(
+        table_rows(&resumed.stdout),
+        table_rows(&straight.stdout),
+        "{what}"
+    );
     assert_eq!(resumed.csv, straight.csv, "{what}: steps.csv rows");
     assert_eq!(resumed.decisions, straight.decisions, "{what}: decisions");
     assert_eq!(
@@ -215,10 +254,18 @@ fn a_trial_whose_robot_dies_at_action_k_resumes_to_the_straight_trial_over_exec(
         for k in [0, 1, 4, 7, 11] {
             let dying = format!("{} --die-after {k}", serve_sim_exec(&layout));
             let resumed = interrupted(&dir, &layout, strategy, k, &dying, |at_death| {
-                let restored = format!("{} --restore {}", serve_sim_exec(&layout), path_text(at_death));
+                let restored = format!(
+                    "{} --restore {}",
+                    serve_sim_exec(&layout),
+                    path_text(at_death)
+                );
                 (restored, None)
             });
-            assert_same(&resumed, &straight, &format!("{strategy}, died at action {k}"));
+            assert_same(
+                &resumed,
+                &straight,
+                &format!("{strategy}, died at action {k}"),
+            );
         }
     }
 }
@@ -230,7 +277,14 @@ fn a_trial_whose_server_dies_resumes_over_tcp() {
     let straight = straight(&dir, &layout, "random");
     let k = 6;
     let mut dying = lockbox();
-    dying.args(["serve-sim", &layout, "--listen", "127.0.0.1:0", "--die-after", &k.to_string()]);
+    dying.args([
+        "serve-sim",
+        &layout,
+        "--listen",
+        "127.0.0.1:0",
+        "--die-after",
+        &k.to_string(),
+    ]);
     let dying = Server::start(dying);
     let resumed = interrupted(&dir, &layout, "random", k, &dying.address, |at_death| {
         let mut restored = lockbox();
@@ -249,8 +303,17 @@ fn a_resume_is_refused_clearly_by_a_version_one_robot_and_on_a_moved_box() {
     // The scripted robot speaks protocol version 1 and closes at its third action.
     let address = scripted_robot(4, Misstep::Close);
     let died = run(&[
-        "run", "--robot", &address, "--goals", "drawer", "--strategy", "expert", "--steps", "6",
-        "--record", &path_text(&record),
+        "run",
+        "--robot",
+        &address,
+        "--goals",
+        "drawer",
+        "--strategy",
+        "expert",
+        "--steps",
+        "6",
+        "--record",
+        &path_text(&record),
     ]);
     assert_eq!(died.status.code(), Some(2));
     let before = std::fs::read(&record).unwrap();
@@ -263,32 +326,58 @@ fn a_resume_is_refused_clearly_by_a_version_one_robot_and_on_a_moved_box() {
             && stderr.contains("answers `state`"),
         "{stderr}"
     );
-    assert!(text(&refused.stdout).is_empty(), "no table for a trial that did not resume");
-    assert_eq!(std::fs::read(&record).unwrap(), before, "the recording is untouched");
+    assert!(
+        text(&refused.stdout).is_empty(),
+        "no table for a trial that did not resume"
+    );
+    assert_eq!(
+        std::fs::read(&record).unwrap(),
+        before,
+        "the recording is untouched"
+    );
 
     // A simulator that starts afresh is not where the trial stopped.
     let layout = noisy_layout(&dir);
     let sim_record = dir.join("sim.jsonl");
     let dying = format!("{} --die-after 3", serve_sim_exec(&layout));
     let died = run(&[
-        "run", "--robot", &dying, "--lockbox", &layout, "--strategy", "expert", "--steps", "6",
-        "--record", &path_text(&sim_record),
+        "run",
+        "--robot",
+        &dying,
+        "--lockbox",
+        &layout,
+        "--strategy",
+        "expert",
+        "--steps",
+        "6",
+        "--record",
+        &path_text(&sim_record),
     ]);
     assert_eq!(died.status.code(), Some(2));
     let fresh = run(&[
-        "run", "--robot", &serve_sim_exec(&layout), "--resume", &path_text(&sim_record),
+        "run",
+        "--robot",
+        &serve_sim_exec(&layout),
+        "--resume",
+        &path_text(&sim_record),
     ]);
     let stderr = text(&fresh.stderr);
     assert_eq!(fresh.status.code(), Some(2), "{stderr}");
     assert!(
-        stderr.contains("the robot's joints show configuration 00000, the recording left the box at")
+        stderr
+            .contains("the robot's joints show configuration 00000, the recording left the box at")
             && stderr.contains("put the box back as the recording left it after action 3"),
         "{stderr}"
     );
     // The trial's settings come from the recording: giving them again is refused.
     let twice = run(&[
-        "run", "--robot", &serve_sim_exec(&layout), "--resume", &path_text(&sim_record),
-        "--strategy", "maxce",
+        "run",
+        "--robot",
+        &serve_sim_exec(&layout),
+        "--resume",
+        &path_text(&sim_record),
+        "--strategy",
+        "maxce",
     ]);
     assert!(text(&twice.stderr).contains("cannot be used with"));
 }
@@ -304,11 +393,24 @@ fn a_trial_stopped_by_ctrl_c_resumes_on_the_python_adapter() {
     let layout = "adapters/python/fake.toml";
     let adapter = || {
         let mut command = common::bridge::python3();
-        command.args(["adapters/python/lockbox_robot.py", "--listen", "127.0.0.1:0"]);
+        command.args([
+            "adapters/python/lockbox_robot.py",
+            "--listen",
+            "127.0.0.1:0",
+        ]);
         command.args(["--delay", "0.05", "--noise", "0.1"]);
         Server::start(command)
     };
-    let trial = ["--lockbox", layout, "--strategy", "random", "--steps", "40", "--seed", "7"];
+    let trial = [
+        "--lockbox",
+        layout,
+        "--strategy",
+        "random",
+        "--steps",
+        "40",
+        "--seed",
+        "7",
+    ];
     let fresh = adapter();
     let (straight_csv, csv) = (dir.join("straight.csv"), dir.join("steps.csv"));
     let straight_record = dir.join("straight.jsonl");
@@ -336,7 +438,10 @@ fn a_trial_stopped_by_ctrl_c_resumes_on_the_python_adapter() {
     let mut shown = 0;
     while shown < 6 {
         let mut line = String::new();
-        assert!(stdout.read_line(&mut line).unwrap() > 0, "the run ended early");
+        assert!(
+            stdout.read_line(&mut line).unwrap() > 0,
+            "the run ended early"
+        );
         shown += table_rows(&line).len();
     }
     let kill = std::process::Command::new("kill")
@@ -348,15 +453,27 @@ fn a_trial_stopped_by_ctrl_c_resumes_on_the_python_adapter() {
     let stderr = text(&output.stderr);
     assert_eq!(output.status.code(), Some(130), "{stderr}");
     let last = stderr.lines().last().unwrap();
-    assert!(last.contains(" of 40 actions (Ctrl-C)") && last.contains("--resume"), "{stderr}");
+    assert!(
+        last.contains(" of 40 actions (Ctrl-C)") && last.contains("--resume"),
+        "{stderr}"
+    );
 
     // The same adapter, a new session: its box is where the trial stopped.
     let resumed = run(&[
-        "run", "--robot", &robot.address, "--resume", &path_text(&record), "--csv",
+        "run",
+        "--robot",
+        &robot.address,
+        "--resume",
+        &path_text(&record),
+        "--csv",
         &path_text(&csv),
     ]);
     succeeded(&resumed);
-    assert_eq!(read(&csv), read(&straight_csv), "the rows of the straight trial");
+    assert_eq!(
+        read(&csv),
+        read(&straight_csv),
+        "the rows of the straight trial"
+    );
     assert_eq!(comparable(&record), comparable(&straight_record));
     // Its recording holds the stop, the resume, and 40 actions.
     let lines = recording_lines(&record);
@@ -388,14 +505,28 @@ fn a_robot_sweep_resumes_the_trial_its_robot_died_in() {
     let straight_file = sweep("straight", &straight_robot.address);
     let straight = dir.join("out-straight");
     let (s, a) = (path_text(&straight), straight_robot.address.clone());
-    succeeded(&run(&["sweep", &straight_file, "--out", &s, "--allow-robot", &a]));
+    succeeded(&run(&[
+        "sweep",
+        &straight_file,
+        "--out",
+        &s,
+        "--allow-robot",
+        &a,
+    ]));
 
     // The robot dies at action 21 of the sweep: action 8 of its second trial.
     let dying = serve(&["127.0.0.1:0", "--die-after", "20"]);
     let address = dying.address.clone();
     let file = sweep("dying", &address);
     let out = dir.join("out");
-    let command = ["sweep", &file, "--out", &path_text(&out), "--allow-robot", &address];
+    let command = [
+        "sweep",
+        &file,
+        "--out",
+        &path_text(&out),
+        "--allow-robot",
+        &address,
+    ];
     let first = run(&command);
     assert_eq!(first.status.code(), Some(1), "{}", text(&first.stderr));
     let stopped = std::fs::read_dir(out.join("recordings"))
@@ -403,7 +534,10 @@ fn a_robot_sweep_resumes_the_trial_its_robot_died_in() {
         .map(|e| e.unwrap().path())
         .find(|p| read(p).contains("\"event\":\"fault\""))
         .expect("the recording of the trial the robot died in");
-    assert_eq!(common::bridge::events(&recording_lines(&stopped), "actuate").len(), 8);
+    assert_eq!(
+        common::bridge::events(&recording_lines(&stopped), "actuate").len(),
+        8
+    );
     // The robot comes back at the same address, its box where it was.
     let at_death = dir.join("at-death.jsonl");
     std::fs::copy(&stopped, &at_death).unwrap();
@@ -413,7 +547,11 @@ fn a_robot_sweep_resumes_the_trial_its_robot_died_in() {
     let rerun = run(&command);
     succeeded(&rerun);
     let lines = recording_lines(&stopped);
-    assert_eq!(common::bridge::events(&lines, "resume").len(), 1, "resumed, not restarted");
+    assert_eq!(
+        common::bridge::events(&lines, "resume").len(),
+        1,
+        "resumed, not restarted"
+    );
     assert_eq!(common::bridge::events(&lines, "actuate").len(), 12);
     for file in ["steps.csv", "trials.csv"] {
         assert_eq!(read(&out.join(file)), read(&straight.join(file)), "{file}");
@@ -425,7 +563,14 @@ fn a_robot_sweep_resumes_the_trial_its_robot_died_in() {
     let address = dying.address.clone();
     let file = sweep("dying-again", &address);
     let out = dir.join("out-again");
-    let command = ["sweep", &file, "--out", &path_text(&out), "--allow-robot", &address];
+    let command = [
+        "sweep",
+        &file,
+        "--out",
+        &path_text(&out),
+        "--allow-robot",
+        &address,
+    ];
     assert_eq!(run(&command).status.code(), Some(1));
     drop(dying);
     let _fresh = serve(&[address.trim_start_matches("tcp://")]);
@@ -439,8 +584,13 @@ fn a_robot_sweep_resumes_the_trial_its_robot_died_in() {
         .filter(|p| p.to_string_lossy().ends_with(".stopped.jsonl"))
         .collect();
     assert_eq!(aside.len(), 1, "{recordings:?}");
-    assert_eq!(common::bridge::events(&recording_lines(aside[0]), "actuate").len(), 8);
-    assert!(recordings.iter().all(|p| !read(p).contains("\"event\":\"resume\"")));
+    assert_eq!(
+        common::bridge::events(&recording_lines(aside[0]), "actuate").len(),
+        8
+    );
+    assert!(recordings
+        .iter()
+        .all(|p| !read(p).contains("\"event\":\"resume\"")));
     for file in ["steps.csv", "trials.csv"] {
         assert_eq!(read(&out.join(file)), read(&straight.join(file)), "{file}");
     }

@@ -826,9 +826,7 @@ impl Recording {
                 self.truly_locked.push(truly_locked);
             }
             Event::Resume {
-                step,
-                positions: p,
-                ..
+                step, positions: p, ..
             } => {
                 if self.start.is_none() {
                     return Err("a resume before the reset".into());

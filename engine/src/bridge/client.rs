@@ -169,7 +169,6 @@ impl RemoteRobot {
             ))),
         }
     }
-
 }
 
 impl Robot for RemoteRobot {

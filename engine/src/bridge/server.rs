@@ -431,9 +431,15 @@ mod tests {
             r#"{"id":1,"type":"state"}"#,
             "\n",
         ));
-        assert_eq!(replies[0]["protocol"], 1, "a robot answers with the version asked");
+        assert_eq!(
+            replies[0]["protocol"], 1,
+            "a robot answers with the version asked"
+        );
         let refusal = replies[1]["message"].as_str().unwrap();
-        assert!(refusal.contains("`state` is protocol version 2"), "{refusal}");
+        assert!(
+            refusal.contains("`state` is protocol version 2"),
+            "{refusal}"
+        );
         let replies = session(concat!(
             r#"{"id":0,"type":"hello","protocol":2}"#,
             "\n",
@@ -447,7 +453,14 @@ mod tests {
             "\n",
         ));
         assert_eq!(replies[0]["protocol"], 2);
-        assert_eq!(replies[3], json!({"id": 3, "type": "state", "positions": [90.0]}));
-        assert_eq!(replies[4]["positions"], json!([90.0]), "asking twice moves nothing");
+        assert_eq!(
+            replies[3],
+            json!({"id": 3, "type": "state", "positions": [90.0]})
+        );
+        assert_eq!(
+            replies[4]["positions"],
+            json!([90.0]),
+            "asking twice moves nothing"
+        );
     }
 }

@@ -205,9 +205,8 @@ fn set_aside(path: &Path) -> Result<(), String> {
         })
         .find(|p| !p.exists())
         .expect("a free name");
-    std::fs::rename(path, &aside).map_err(|e| {
-        format!("cannot move {} to {}: {e}", path.display(), aside.display())
-    })
+    std::fs::rename(path, &aside)
+        .map_err(|e| format!("cannot move {} to {}: {e}", path.display(), aside.display()))
 }
 
 /// Ends the recording of a trial that ran (or failed).

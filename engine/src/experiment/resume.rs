@@ -46,8 +46,11 @@ pub fn resume_check(recording: &Recording, robot: &mut dyn Robot) -> Result<(), 
     let positions = robot
         .state()
         .map_err(|e| TrialError::Resume(e.to_string()))?;
-    if let Some(why) = resume_fault(&recording.header.joints, recording.last_positions(), &positions)
-    {
+    if let Some(why) = resume_fault(
+        &recording.header.joints,
+        recording.last_positions(),
+        &positions,
+    ) {
         return refuse(format!(
             "{why}: put the box back as the recording left it after action {}, or start a new \
              trial",
@@ -266,7 +269,10 @@ mod tests {
             };
             let straight = run(&spec, &mut recorder, Some(&truth), watch).unwrap();
             recorder.finish(None).unwrap();
-            assert!(straight.rows.iter().any(|r| r.observed.is_none()), "a phase failed");
+            assert!(
+                straight.rows.iter().any(|r| r.observed.is_none()),
+                "a phase failed"
+            );
 
             for k in [0, 1, 2, 5, 11, 17, 23] {
                 let path = dir.path().join(format!("{policy}-{k}.jsonl"));
@@ -301,7 +307,10 @@ mod tests {
                 assert_eq!(comparable(&path), comparable(&straight_path), "k = {k}");
                 let whole = Recording::load(&path).unwrap();
                 assert_eq!(whole.resumes.len(), 1);
-                assert!(whole.is_complete(), "the resumed recording is a whole trial");
+                assert!(
+                    whole.is_complete(),
+                    "the resumed recording is a whole trial"
+                );
             }
         }
     }
@@ -321,9 +330,14 @@ mod tests {
                 k: 4,
                 done: 0,
             };
-            let mut recorder =
-                Recorder::create(&path, &mut dying, "in-process", "sim", &spec.recording_info())
-                    .unwrap();
+            let mut recorder = Recorder::create(
+                &path,
+                &mut dying,
+                "in-process",
+                "sim",
+                &spec.recording_info(),
+            )
+            .unwrap();
             assert!(run(&spec, &mut recorder, None, Watch::default()).is_err());
         }
         let before = std::fs::read(&path).unwrap();
@@ -331,7 +345,10 @@ mod tests {
         // The box was reset meanwhile: its joints are where a new trial starts.
         let mut moved = spec.sim_robot(&layout).unwrap();
         moved.reset(None).unwrap();
-        let opened = recording.actions.iter().any(|a| a.config_after != a.config_before);
+        let opened = recording
+            .actions
+            .iter()
+            .any(|a| a.config_after != a.config_before);
         assert!(opened, "the first actions moved a joint");
         let mut recorder = Recorder::append(&path, &mut moved, &recording).unwrap();
         let err = resume(&recording, &mut recorder, None, Watch::default()).unwrap_err();

@@ -105,7 +105,14 @@ impl SimRobot {
         failed_phase: Option<Phase>,
     ) -> Observation {
         let after = self.positions.clone();
-        Observation::perceived(&self.infos, joint, before, after, perceived_locked, failed_phase)
+        Observation::perceived(
+            &self.infos,
+            joint,
+            before,
+            after,
+            perceived_locked,
+            failed_phase,
+        )
     }
 }
 
