@@ -11,7 +11,7 @@ use std::time::Instant;
 use anyhow::Context;
 use lockbox::experiment::results::{belief_rows_at, decision_rows_at, step_row, TrialKey};
 use lockbox::experiment::spec::with_parents;
-use lockbox::experiment::{Shown, TrialRecord, TrialSeeds, TrialSpec};
+use lockbox::experiment::{Shown, TrialRecord, TrialSeeds, TrialSpec, Watch};
 use lockbox::script::params::label;
 
 use crate::table::{print_header, print_row, print_summary};
@@ -200,6 +200,17 @@ impl Live {
                 p.show(row.step);
             }
         }
+    }
+
+    /// Runs `trial` with a watch that shows each step here as it completes (and keeps every
+    /// decision's scores if `trace`).
+    pub fn watching<T>(&mut self, trace: bool, trial: impl FnOnce(Watch<'_>) -> T) -> T {
+        let mut show = |shown: Shown| self.show(shown);
+        trial(Watch {
+            trace,
+            step: Some(&mut show),
+            ..Watch::default()
+        })
     }
 
     /// The trial finished: whether it solved the box; an error if a file could not be written.

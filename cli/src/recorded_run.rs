@@ -6,7 +6,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use lockbox::experiment::resume::resume;
-use lockbox::experiment::{run as run_trial, Shown, TrialError, TrialSpec, Watch};
+use lockbox::experiment::{run as run_trial, TrialError, TrialSpec};
 use lockbox::recording::{Recorder, Recording};
 use lockbox::robot::RobotError;
 use lockbox::truth::Truth;
@@ -33,18 +33,10 @@ pub fn drive(
     trial: Trial,
 ) -> anyhow::Result<ExitCode> {
     let mut recorder = recorder.with_stop(crate::interrupt::stop_flag());
-    let outcome = {
-        let mut show = |shown: Shown| live.show(shown);
-        let watch = Watch {
-            trace: args.trace.is_some(),
-            step: Some(&mut show),
-            ..Watch::default()
-        };
-        match trial {
-            Trial::Fresh(spec, truth) => run_trial(spec, &mut recorder, truth, watch),
-            Trial::Resumed(recording, truth) => resume(recording, &mut recorder, truth, watch),
-        }
-    };
+    let outcome = live.watching(args.trace.is_some(), |watch| match trial {
+        Trial::Fresh(spec, truth) => run_trial(spec, &mut recorder, truth, watch),
+        Trial::Resumed(recording, truth) => resume(recording, &mut recorder, truth, watch),
+    });
     let shown = path.display();
     let actions = recorder.actions();
     let steps = spec.steps;

@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
+use lockbox::experiment::run as run_trial;
 use lockbox::experiment::spec::LockboxSpec;
-use lockbox::experiment::{run as run_trial, Shown, Watch};
 use lockbox::layout::Layout;
 
 use crate::live::{Files, Live};
@@ -95,15 +95,9 @@ fn in_process(args: &Args, layout: &Layout, files: Files) -> anyhow::Result<Exit
     let detection = spec.detection.mode()?.to_string();
     let mut live = Live::start(&spec, layout.names(), files, &detection, None)?;
     let truth = layout.truth();
-    let outcome = {
-        let mut show = |shown: Shown| live.show(shown);
-        let watch = Watch {
-            trace: args.trace.is_some(),
-            step: Some(&mut show),
-            ..Watch::default()
-        };
+    let outcome = live.watching(args.trace.is_some(), |watch| {
         run_trial(&spec, &mut robot, Some(&truth), watch)
-    };
+    });
     let on = format!(
         "trial of {} on {}",
         spec.policy.label(),

@@ -523,14 +523,7 @@ robot.serve(sys.stdin, lambda text: print(text, flush=True))
         assert!(child.try_wait().unwrap().is_none(), "the run ended early");
         std::thread::sleep(Duration::from_millis(10));
     }
-    let kill = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let output = child.wait_with_output().unwrap();
-    let stderr = text(&output.stderr);
-    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    let stderr = common::bridge::interrupt(child);
     assert!(stderr.contains("finishing what is under way"), "{stderr}");
     // The last line says after which action it stopped, and how to go on from there.
     let last = stderr.lines().last().unwrap();

@@ -444,14 +444,7 @@ fn a_trial_stopped_by_ctrl_c_resumes_on_the_python_adapter() {
         );
         shown += table_rows(&line).len();
     }
-    let kill = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let output = child.wait_with_output().unwrap();
-    let stderr = text(&output.stderr);
-    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    let stderr = common::bridge::interrupt(child);
     let last = stderr.lines().last().unwrap();
     assert!(
         last.contains(" of 40 actions (Ctrl-C)") && last.contains("--resume"),
@@ -485,113 +478,97 @@ fn a_trial_stopped_by_ctrl_c_resumes_on_the_python_adapter() {
 /// A robot sweep whose robot dies part way through a trial: the rerun of the same command
 /// resumes that trial from its recording (the robot, restarted at the same address, restored to
 /// where the box was) and runs the trials after it, giving the results of the sweep that ran
-/// straight through.
+/// straight through. A robot whose box was reset meanwhile cannot resume: the trial starts
+/// again, the stopped recording kept beside the new one, and the results are the same.
 #[test]
 fn a_robot_sweep_resumes_the_trial_its_robot_died_in() {
     let dir = scratch_folder("resume", "sweep");
     let layout = noisy_layout(&dir);
-    let sweep = |name: &str, robot: &str| {
-        let text = format!(
-            "name = \"resumed\"\nlockboxes = [{layout:?}]\npriors = [\"uniform\"]\nstrategies = [\"random\", \"maxce\"]\ntrials = 2\nsteps = 12\nseed = 4\nrobot = {robot:?}\n"
-        );
-        write_file(&dir, &format!("{name}.toml"), &text)
-    };
-    let serve = |extra: &[&str]| {
+    let serve = |listen: &str, extra: &[&str]| {
         let mut command = lockbox();
-        command.args(["serve-sim", &layout, "--listen"]).args(extra);
+        command
+            .args(["serve-sim", &layout, "--listen", listen])
+            .args(extra);
         Server::start(command)
     };
-    let straight_robot = serve(&["127.0.0.1:0"]);
-    let straight_file = sweep("straight", &straight_robot.address);
-    let straight = dir.join("out-straight");
-    let (s, a) = (path_text(&straight), straight_robot.address.clone());
-    succeeded(&run(&[
-        "sweep",
-        &straight_file,
-        "--out",
-        &s,
-        "--allow-robot",
-        &a,
-    ]));
+    // A sweep named `name` on a new robot (with `extra` options): the robot, and the command
+    // that runs the sweep into its folder.
+    let sweep_on = |name: &str, extra: &[&str]| {
+        let robot = serve("127.0.0.1:0", extra);
+        let text = format!(
+            "name = \"resumed\"\nlockboxes = [{layout:?}]\npriors = [\"uniform\"]\nstrategies = [\"random\", \"maxce\"]\ntrials = 2\nsteps = 12\nseed = 4\nrobot = {:?}\n",
+            robot.address
+        );
+        let file = write_file(&dir, &format!("{name}.toml"), &text);
+        let out = path_text(&dir.join(name));
+        let command: Vec<String> = [
+            "sweep",
+            &file,
+            "--out",
+            &out,
+            "--allow-robot",
+            &robot.address,
+        ]
+        .map(String::from)
+        .into();
+        (robot, command, dir.join(name))
+    };
+    let sweep = |command: &[String]| {
+        let args: Vec<&str> = command.iter().map(String::as_str).collect();
+        run(&args)
+    };
+    let results = |out: &Path| ["steps.csv", "trials.csv"].map(|f| read(&out.join(f)));
+    let recordings = |out: &Path| -> Vec<std::path::PathBuf> {
+        let mut all: Vec<_> = std::fs::read_dir(out.join("recordings"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        all.sort();
+        all
+    };
+    let count =
+        |path: &Path, event: &str| common::bridge::events(&recording_lines(path), event).len();
+    let (_robot, command, straight) = sweep_on("straight", &[]);
+    succeeded(&sweep(&command));
 
-    // The robot dies at action 21 of the sweep: action 8 of its second trial.
-    let dying = serve(&["127.0.0.1:0", "--die-after", "20"]);
-    let address = dying.address.clone();
-    let file = sweep("dying", &address);
-    let out = dir.join("out");
-    let command = [
-        "sweep",
-        &file,
-        "--out",
-        &path_text(&out),
-        "--allow-robot",
-        &address,
-    ];
-    let first = run(&command);
-    assert_eq!(first.status.code(), Some(1), "{}", text(&first.stderr));
-    let stopped = std::fs::read_dir(out.join("recordings"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .find(|p| read(p).contains("\"event\":\"fault\""))
-        .expect("the recording of the trial the robot died in");
-    assert_eq!(
-        common::bridge::events(&recording_lines(&stopped), "actuate").len(),
-        8
-    );
-    // The robot comes back at the same address, its box where it was.
-    let at_death = dir.join("at-death.jsonl");
-    std::fs::copy(&stopped, &at_death).unwrap();
-    let listen = address.trim_start_matches("tcp://").to_string();
-    drop(dying);
-    let _restored = serve(&[&listen, "--restore", &path_text(&at_death)]);
-    let rerun = run(&command);
-    succeeded(&rerun);
-    let lines = recording_lines(&stopped);
-    assert_eq!(
-        common::bridge::events(&lines, "resume").len(),
-        1,
-        "resumed, not restarted"
-    );
-    assert_eq!(common::bridge::events(&lines, "actuate").len(), 12);
-    for file in ["steps.csv", "trials.csv"] {
-        assert_eq!(read(&out.join(file)), read(&straight.join(file)), "{file}");
-    }
-
-    // A robot whose box was reset meanwhile cannot resume: the trial starts again from a
-    // reset, and the stopped recording is kept beside the new one.
-    let dying = serve(&["127.0.0.1:0", "--die-after", "20"]);
-    let address = dying.address.clone();
-    let file = sweep("dying-again", &address);
-    let out = dir.join("out-again");
-    let command = [
-        "sweep",
-        &file,
-        "--out",
-        &path_text(&out),
-        "--allow-robot",
-        &address,
-    ];
-    assert_eq!(run(&command).status.code(), Some(1));
-    drop(dying);
-    let _fresh = serve(&[address.trim_start_matches("tcp://")]);
-    succeeded(&run(&command));
-    let recordings: Vec<_> = std::fs::read_dir(out.join("recordings"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    let aside: Vec<_> = recordings
-        .iter()
-        .filter(|p| p.to_string_lossy().ends_with(".stopped.jsonl"))
-        .collect();
-    assert_eq!(aside.len(), 1, "{recordings:?}");
-    assert_eq!(
-        common::bridge::events(&recording_lines(aside[0]), "actuate").len(),
-        8
-    );
-    assert!(recordings
-        .iter()
-        .all(|p| !read(p).contains("\"event\":\"resume\"")));
-    for file in ["steps.csv", "trials.csv"] {
-        assert_eq!(read(&out.join(file)), read(&straight.join(file)), "{file}");
+    for restored in [true, false] {
+        // The robot dies at action 21 of the sweep: action 8 of its second trial.
+        let name = if restored { "restored" } else { "reset" };
+        let (dying, command, out) = sweep_on(name, &["--die-after", "20"]);
+        let first = sweep(&command);
+        assert_eq!(first.status.code(), Some(1), "{}", text(&first.stderr));
+        let stopped = recordings(&out)
+            .into_iter()
+            .find(|p| read(p).contains("\"event\":\"fault\""))
+            .expect("the recording of the trial the robot died in");
+        assert_eq!(count(&stopped, "actuate"), 8);
+        // The robot comes back at the same address: its box where it was, or reset.
+        let at_death = dir.join(format!("{name}-at-death.jsonl"));
+        std::fs::copy(&stopped, &at_death).unwrap();
+        let listen = dying.address.trim_start_matches("tcp://").to_string();
+        drop(dying);
+        let at_death = path_text(&at_death);
+        let restore = ["--restore", at_death.as_str()];
+        let _back = serve(&listen, if restored { &restore[..] } else { &[] });
+        succeeded(&sweep(&command));
+        assert_eq!(results(&out), results(&straight), "{name}");
+        let aside: Vec<_> = recordings(&out)
+            .into_iter()
+            .filter(|p| p.to_string_lossy().ends_with(".stopped.jsonl"))
+            .collect();
+        if restored {
+            assert_eq!(
+                (count(&stopped, "resume"), count(&stopped, "actuate")),
+                (1, 12)
+            );
+            assert!(aside.is_empty());
+        } else {
+            assert_eq!(aside.len(), 1, "the stopped recording kept beside");
+            assert_eq!(count(&aside[0], "actuate"), 8);
+            assert_eq!(
+                (count(&stopped, "resume"), count(&stopped, "actuate")),
+                (0, 12)
+            );
+        }
     }
 }

@@ -177,6 +177,20 @@ pub fn scripted_robot(at: u64, misstep: Misstep) -> String {
     address
 }
 
+/// Interrupts `child` as a Ctrl-C does (SIGINT, by its id) and waits for it: its stderr, after
+/// checking that it stopped with status 130.
+pub fn interrupt(child: Child) -> String {
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let output = child.wait_with_output().unwrap();
+    let stderr = text(&output.stderr);
+    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    stderr
+}
+
 /// The events of a recording, as JSON values (the header first).
 pub fn recording_lines(path: &Path) -> Vec<serde_json::Value> {
     std::fs::read_to_string(path)
