@@ -249,7 +249,7 @@ mod tests {
 
     /// The fault-injection check: a trial whose robot dies at action k, resumed from its
     /// recording on the same box, gives the rows, decisions and recording of the trial run
-    /// straight through — for k over the whole trial, under a policy that draws from its
+    /// straight through — for every k of the trial, under a policy that draws from its
     /// generator (random) and one that scores (maxce).
     #[test]
     fn a_trial_stopped_at_any_action_and_resumed_is_the_trial_run_straight_through() {
@@ -274,7 +274,8 @@ mod tests {
                 "a phase failed"
             );
 
-            for k in [0, 1, 2, 5, 11, 17, 23] {
+            // Every action of the trial, the first and the last included.
+            for k in 0..spec.steps {
                 let path = dir.path().join(format!("{policy}-{k}.jsonl"));
                 let mut sim = spec.sim_robot(&layout).unwrap();
                 {

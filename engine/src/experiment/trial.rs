@@ -156,7 +156,7 @@ pub enum TrialError {
         /// The goal out of range.
         goal: usize,
     },
-    /// The robot could not reset (or, resuming, say where its joints are).
+    /// The robot could not reset.
     #[error("reset: {0}")]
     Reset(RobotError),
     /// The trial cannot be resumed from its recording on this robot.
