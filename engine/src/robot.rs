@@ -21,6 +21,18 @@ pub trait Robot {
     /// Approach joint `joint`, grasp it, try to move it to its other limit, release, retract.
     fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError>;
 
+    /// Where every joint is now, as the robot perceives it, without moving any: what resuming
+    /// an interrupted trial checks against its recording (the `state` request of the robot
+    /// protocol). Only a trial that resumes asks; a robot that cannot tell refuses, and the
+    /// default does.
+    fn state(&mut self) -> Result<Vec<f64>, RobotError> {
+        Err(RobotError::Unsupported(
+            "this robot cannot say where its joints are without moving them, so a trial on it \
+             cannot be resumed"
+                .into(),
+        ))
+    }
+
     /// How long the last `actuate` took, in seconds, as the robot measured it; `None` for a
     /// robot that does not say (the simulator). Recordings keep it beside the wall time.
     fn last_action_seconds(&self) -> Option<f64> {
@@ -43,6 +55,17 @@ pub struct Start {
     pub config: Config,
     /// Every joint's position.
     pub positions: Vec<f64>,
+}
+
+impl Start {
+    /// The start of a robot whose joints stand at `positions`: the configuration is the one
+    /// they show ([`config_at`]), as everywhere in the engine.
+    pub fn at(joints: &[JointInfo], positions: Vec<f64>) -> Start {
+        Start {
+            config: config_at(joints, &positions),
+            positions,
+        }
+    }
 }
 
 /// The mechanical kind of a joint (degrees for revolute, millimetres for prismatic).
@@ -281,6 +304,35 @@ pub struct Observation {
     pub failed_phase: Option<Phase>,
 }
 
+impl Observation {
+    /// The outcome of an action on `joint` from what a robot perceives — every joint's position
+    /// `before` and `after` it, and whether the joint seemed locked (`None`, with the phase that
+    /// failed, when the action perceived nothing) — the rest derived in the one way the engine
+    /// derives it: the configurations the positions show ([`config_at`]), whether and how far
+    /// the joint moved. What a hand-written robot returns, needing no simulator knowledge.
+    pub fn perceived(
+        joints: &[JointInfo],
+        joint: usize,
+        before: Vec<f64>,
+        after: Vec<f64>,
+        perceived_locked: Option<bool>,
+        failed_phase: Option<Phase>,
+    ) -> Observation {
+        let distance = (after[joint] - before[joint]).abs();
+        Observation {
+            joint,
+            config_before: config_at(joints, &before),
+            config_after: config_at(joints, &after),
+            positions_before: before,
+            positions_after: after,
+            perceived_locked,
+            moved: distance > 0.0,
+            distance,
+            failed_phase,
+        }
+    }
+}
+
 /// Why a robot could not carry out an action.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RobotError {
@@ -295,6 +347,9 @@ pub enum RobotError {
     /// The robot failed in a way that is not an observation (e.g. a real robot's fault).
     #[error("the robot failed: {0}")]
     Fault(String),
+    /// The robot cannot do what was asked of it (an older robot asked to resume a trial).
+    #[error("{0}")]
+    Unsupported(String),
     /// The run was asked to stop (Ctrl-C) between two actions; nothing failed.
     #[error("stopped on request after {actions} actions")]
     Stopped {
