@@ -4,6 +4,7 @@
 #[macro_use]
 mod output;
 
+mod compare;
 mod configs;
 mod fit;
 mod flags;
@@ -55,6 +56,8 @@ enum Command {
     Merge(merge::Args),
     /// Write a comparison report (SVG figures, one HTML page) from a results folder.
     Report(report::Args),
+    /// Compare two policies of a results folder, paired on common random numbers.
+    Compare(compare::Args),
     /// Run the reference comparison (scripts/reference.toml) into out/reference with its report.
     Reference(reference::Args),
     /// Run a driver script (Rhai) that drives its own loop with the robot API.
@@ -78,6 +81,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => sweep::run(args),
         Command::Merge(args) => merge::run(args),
         Command::Report(args) => report::run(args),
+        Command::Compare(args) => compare::run(args),
         Command::Reference(args) => reference::run(args),
         Command::Script(args) => script::run(args),
         Command::ServeSim(args) => serve_sim::run(args),

@@ -2,6 +2,8 @@
 //!
 //! Pure functions of [`Results`]; the formulas themselves live in [`crate::stats`].
 
+use crate::compare::interval::{median_interval, wilson};
+use crate::compare::marks::Marks;
 use crate::load::{FinishedTrial, Results, Trial};
 use crate::metric::Metric;
 use crate::stats::{mean_band, median_steps, MeanBand, MedianSteps};
@@ -228,6 +230,10 @@ pub struct SummaryRow {
     pub steps_to_open: Vec<Option<u32>>,
     /// The median of `steps_to_open` with unsolved trials as `+∞`; `None` with no trials.
     pub median_steps: Option<MedianSteps>,
+    /// The 95% Wilson interval of the success rate; `None` when no trial finished.
+    pub success_interval: Option<(f64, f64)>,
+    /// The 95% bootstrap interval of the median (bounds `+∞` for "not opened").
+    pub median_interval: Option<(f64, f64)>,
     /// Finished trials without the truth metrics (run against a robot whose truth is
     /// unknown), left out of the three means below.
     pub no_truth: usize,
@@ -237,6 +243,9 @@ pub struct SummaryRow {
     pub final_correct: MeanBand,
     /// Mean `classified` at each trial's last step.
     pub final_classified: MeanBand,
+    /// Which cells are marked best, or tied with the best ([`crate::compare::marks`]); all
+    /// unmarked as [`summary`] makes the rows.
+    pub marks: Marks,
 }
 
 impl SummaryRow {
@@ -281,16 +290,22 @@ pub fn summary(results: &Results, scope: &Scope) -> Vec<SummaryRow> {
                     })
                 })
                 .count();
+            let solved = trials.iter().filter(|t| t.solved).count();
+            // Seeded by what it estimates, so that a rerun draws the same resamples.
+            let label = format!("median|{}|{prior}|{strategy}", scope.label());
             rows.push(SummaryRow {
                 finished: trials.len(),
                 failed,
-                solved: trials.iter().filter(|t| t.solved).count(),
+                solved,
                 median_steps: median_steps(&steps_to_open),
+                success_interval: wilson(solved, trials.len()),
+                median_interval: median_interval(&label, &steps_to_open),
                 steps_to_open,
                 no_truth,
                 final_kl: last(Metric::KlTruth),
                 final_correct: last(Metric::Correct),
                 final_classified: last(Metric::Classified),
+                marks: Marks::default(),
                 prior: prior.clone(),
                 model: None,
                 strategy,

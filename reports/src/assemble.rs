@@ -3,6 +3,8 @@
 use std::collections::HashMap;
 
 use crate::aggregate::{curve_set, summary, Scope};
+use crate::compare::marks::mark;
+use crate::compare::page::across;
 use crate::error::ReportError;
 use crate::html::{page, Figure, Section};
 use crate::load::Results;
@@ -17,6 +19,12 @@ use crate::{Breakdown, ReportOptions};
 
 /// The first table of the page as CSV, beside `index.html` (`summary_csv`).
 pub(crate) const SUMMARY_CSV: &str = "summary.csv";
+
+/// The comparisons across lockboxes (IQM, probability of improvement) as CSV.
+pub(crate) const COMPARISON_CSV: &str = "comparison.csv";
+
+/// The performance profiles as CSV.
+pub(crate) const PROFILES_CSV: &str = "profiles.csv";
 
 /// A file of the report: its path inside the report folder and its contents.
 pub(crate) struct ReportFile {
@@ -100,7 +108,8 @@ impl Builder<'_> {
         paper_style: Option<&PaperStyle>,
     ) -> Result<Section, ReportError> {
         let set = curve_set(self.results, scope);
-        let rows = summary(self.results, scope);
+        let mut rows = summary(self.results, scope);
+        mark(self.results, scope, &mut rows, &self.palette);
         let path = format!("{folder}/grid.svg");
         let svg = metric_grid(&path, &set, &self.palette)?;
         let grid = self.add(
@@ -180,6 +189,7 @@ impl Builder<'_> {
             more,
             paper,
             folder: folder.to_owned(),
+            across: String::new(),
         })
     }
 }
@@ -226,7 +236,7 @@ pub(crate) fn report_files(
         Some(model) => format!("All lockboxes, model {model}"),
         None => "All lockboxes".into(),
     };
-    let main = builder.section(
+    let mut main = builder.section(
         &Scope::All,
         "all",
         "summary".into(),
@@ -255,8 +265,18 @@ pub(crate) fn report_files(
         }
         breakdowns.push((heading.to_owned(), sections));
     }
+    let across = across(results, &builder.palette)?;
+    main.across = across.html;
     let index = page(results, &builder.palette, &main, &breakdowns);
     let mut files = builder.files;
+    files.extend(
+        [
+            (across.figure.0, across.figure.1),
+            (COMPARISON_CSV.into(), across.comparison_csv),
+            (PROFILES_CSV.into(), across.profiles_csv),
+        ]
+        .map(|(path, contents)| ReportFile { path, contents }),
+    );
     files.push(ReportFile {
         path: SUMMARY_CSV.into(),
         contents: summary_csv(&main.summary, &builder.palette),
@@ -309,6 +329,7 @@ fn model_facets(
     // Rows grouped by prior, then in model order, then strategy order.
     let priors = &results.priors;
     all_rows.sort_by_key(|r| priors.iter().position(|p| *p == r.prior));
+    mark(results, &Scope::All, &mut all_rows, &palette);
     let first = &sections[0];
     let main = Section {
         id: "summary".into(),
@@ -322,6 +343,7 @@ fn model_facets(
         more: Vec::new(),
         paper: Vec::new(),
         folder: first.folder.clone(),
+        across: String::new(),
     };
     let breakdowns = vec![("By model".to_owned(), sections)];
     let index = page(results, &palette, &main, &breakdowns);

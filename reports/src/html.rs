@@ -4,10 +4,10 @@ use std::fmt::Write as _;
 
 use serde_json::Value;
 
-use crate::aggregate::{best, Better, SummaryRow};
+use crate::aggregate::SummaryRow;
 use crate::load::Results;
 use crate::palette::Palette;
-use crate::stats::{MeanBand, MedianSteps};
+use crate::table::summary_table;
 
 /// One inline figure and the file it is also saved as.
 #[derive(Clone, Debug)]
@@ -37,6 +37,8 @@ pub struct Section {
     pub paper: Vec<Figure>,
     /// The section's folder in the report, where all its figures are saved.
     pub folder: String,
+    /// The comparisons across lockboxes, after the table (HTML; empty but for the pooled scope).
+    pub across: String,
 }
 
 /// Escapes text for HTML content and attribute values.
@@ -83,6 +85,7 @@ th { background: #f2f2f2; }
 td.name, th.name { text-align: left; }
 tr.prior th { text-align: left; background: #e6e6e6; }
 td.best { font-weight: bold; background: #d9f0d3; }
+td.tied { background: #ecf7e8; }
 td.bound { color: #555; font-style: italic; }
 .swatch { display: inline-block; width: 12px; height: 12px; margin-right: 6px;
           vertical-align: -1px; border-radius: 2px; }
@@ -94,206 +97,6 @@ details { margin: 8px 0; }
 summary { cursor: pointer; font-weight: bold; }
 pre { background: #f6f6f6; padding: 8px; overflow-x: auto; font-size: 13px; }
 "#;
-
-/// Display precision of the mean columns (ranking uses the displayed value, so cells that read
-/// the same are marked alike).
-const DECIMALS: i32 = 2;
-
-fn round(v: f64, decimals: i32) -> f64 {
-    let f = 10f64.powi(decimals);
-    (v * f).round() / f
-}
-
-/// A mean's cell: value, its band in the tooltip; `∞` when any trial's value was infinite;
-/// "no truth" when no trial has the value because the truth was unknown (`no_truth` trials
-/// lack it).
-fn mean_cell(band: &MeanBand, marked: bool, no_truth: usize) -> String {
-    let class = if marked { " class=\"best\"" } else { "" };
-    if !band.has_mean() && band.excluded == 0 && no_truth > 0 {
-        return format!(
-            "<td title=\"the truth of these {no_truth} trials is unknown, so this metric is empty\">no truth</td>"
-        );
-    }
-    let without = if no_truth > 0 {
-        format!(
-            " <span class=\"dim\" title=\"{no_truth} trials have no truth and are left out\">({no_truth} no truth)</span>"
-        )
-    } else {
-        String::new()
-    };
-    if band.excluded > 0 {
-        let total = band.n + band.excluded;
-        let finite = if band.has_mean() {
-            format!("; the other {} average {:.2}", band.n, band.mean)
-        } else {
-            String::new()
-        };
-        return format!(
-            "<td{class} title=\"{} of {total} trials end with kl_truth = ∞{finite}\">∞ <span class=\"dim\">({}/{total})</span>{without}</td>",
-            band.excluded, band.excluded
-        );
-    }
-    if !band.has_mean() {
-        return format!("<td{class}>–</td>");
-    }
-    let tip = match band.half_width {
-        Some(h) => format!(
-            "mean {:.4} ± {:.4} (95% confidence interval, n = {})",
-            band.mean, h, band.n
-        ),
-        None => format!("mean {:.4} (n = 1, no interval)", band.mean),
-    };
-    format!("<td{class} title=\"{tip}\">{:.2}{without}</td>", band.mean)
-}
-
-/// The value a mean column is ranked by: the displayed mean, `+∞` when any trial was `∞`.
-fn mean_rank(band: &MeanBand) -> Option<f64> {
-    if band.excluded > 0 {
-        Some(f64::INFINITY)
-    } else {
-        band.has_mean().then(|| round(band.mean, DECIMALS))
-    }
-}
-
-/// Marks of a steps-to-open column within one prior: bounds compete only among themselves,
-/// when there is no strategy.
-fn steps_marks(
-    rows: &[&SummaryRow],
-    palette: &Palette,
-    better: Better,
-    value: impl Fn(&SummaryRow) -> Option<f64>,
-) -> Vec<bool> {
-    let has_rivals = rows.iter().any(|r| !palette.style(&r.strategy).bound);
-    let values: Vec<Option<f64>> = rows
-        .iter()
-        .map(|r| {
-            if has_rivals && palette.style(&r.strategy).bound {
-                None
-            } else {
-                value(r)
-            }
-        })
-        .collect();
-    best(&values, better)
-}
-
-/// Marks of a learning-metric column within one prior: every policy is ranked, bounds too.
-fn metric_marks(
-    rows: &[&SummaryRow],
-    better: Better,
-    value: impl Fn(&SummaryRow) -> Option<f64>,
-) -> Vec<bool> {
-    best(&rows.iter().map(|r| value(r)).collect::<Vec<_>>(), better)
-}
-
-/// The summary table, rows grouped by prior, best of each column marked within its prior;
-/// `joints` is the unit of the joint counts (`joints`, or `fraction of joints`).
-fn summary_table(rows: &[SummaryRow], palette: &Palette, joints: &str) -> String {
-    // A table comparing belief models has a model column after the strategy's.
-    let with_model = rows.iter().any(|r| r.model.is_some());
-    let (model_head, columns) = if with_model {
-        ("<th class=\"name\">model</th>", 8)
-    } else {
-        ("", 7)
-    };
-    let mut html = format!(
-        "<table class=\"summary\">\n<thead><tr><th class=\"name\">strategy</th>{model_head}<th>trials</th>\
-         <th>success rate</th><th>median steps to open</th><th>final KL<br>(nats)</th>\
-         <th>final correct<br>({joints})</th><th>final classified<br>({joints})</th></tr></thead>\n<tbody>\n",
-    );
-    let mut priors: Vec<&str> = Vec::new();
-    for r in rows {
-        if !priors.contains(&r.prior.as_str()) {
-            priors.push(&r.prior);
-        }
-    }
-    for prior in priors {
-        let group: Vec<&SummaryRow> = rows.iter().filter(|r| r.prior == prior).collect();
-        let success = steps_marks(&group, palette, Better::Higher, |r| {
-            r.success_rate().map(|s| round(s, 2))
-        });
-        let median = steps_marks(&group, palette, Better::Lower, |r| {
-            r.median_steps.map(MedianSteps::value)
-        });
-        let kl = metric_marks(&group, Better::Lower, |r| mean_rank(&r.final_kl));
-        let correct = metric_marks(&group, Better::Higher, |r| mean_rank(&r.final_correct));
-        let classified = metric_marks(&group, Better::Higher, |r| mean_rank(&r.final_classified));
-        let _ = writeln!(
-            html,
-            "<tr class=\"prior\"><th colspan=\"{columns}\">prior {}</th></tr>",
-            escape(prior)
-        );
-        for (i, r) in group.iter().enumerate() {
-            let style = palette.style(&r.strategy);
-            // A bound is labelled, and set apart, on the steps-to-open columns only.
-            let steps_class = |b: bool| {
-                if b {
-                    " class=\"best\""
-                } else if style.bound {
-                    " class=\"bound\" title=\"a bound: given the ground truth, not ranked on steps to open\""
-                } else {
-                    ""
-                }
-            };
-            let bound_label = if style.bound {
-                " <span class=\"dim\">(bound)</span>"
-            } else {
-                ""
-            };
-            let trials = if r.failed > 0 {
-                format!(
-                    "{} <span class=\"dim\">(+{} failed)</span>",
-                    r.finished, r.failed
-                )
-            } else {
-                r.finished.to_string()
-            };
-            let success_text = match r.success_rate() {
-                Some(s) => format!(
-                    "{:.0}% <span class=\"dim\">({}/{})</span>",
-                    100.0 * s,
-                    r.solved,
-                    r.finished
-                ),
-                None => "–".into(),
-            };
-            let median_text = match r.median_steps {
-                Some(MedianSteps::Steps(m)) if m.fract() == 0.0 => format!("{m:.0}"),
-                Some(MedianSteps::Steps(m)) => format!("{m:.1}"),
-                Some(MedianSteps::NotOpened) => "not opened".into(),
-                None => "–".into(),
-            };
-            let _ = writeln!(
-                html,
-                "<tr><td class=\"name\"><span class=\"swatch\" style=\"background:{}\"></span>{}</td>{}\
-                 <td>{trials}</td><td{}>{success_text}{bound_label}</td><td{}>{median_text}{bound_label}</td>{}{}{}</tr>",
-                style.css(),
-                escape(&r.strategy),
-                match &r.model {
-                    Some(m) => format!("<td class=\"name\">{}</td>", escape(m)),
-                    None => String::new(),
-                },
-                steps_class(success[i]),
-                steps_class(median[i]),
-                mean_cell(&r.final_kl, kl[i], r.no_truth),
-                mean_cell(&r.final_correct, correct[i], r.no_truth),
-                mean_cell(&r.final_classified, classified[i], r.no_truth),
-            );
-        }
-    }
-    html.push_str("</tbody>\n</table>\n");
-    html.push_str(
-        "<p class=\"dim\">Bold on green: best in its column within the prior (highest success, \
-         lowest median steps, lowest KL, highest correct and classified; ties all marked). A \
-         bound (given the ground truth, like the oracle) is a reference for steps to open: \
-         labelled (bound) there and not ranked; on the final metrics it is ranked like any \
-         policy. Final values are means over trials at the last step; hover a cell for its 95% \
-         confidence interval; \"no truth\" marks trials whose truth is unknown, left out of the \
-         truth metrics. The median counts a trial that did not open the box as +∞, so it reads \
-         \"not opened\" when at least half did not open it.</p>\n",
-    );
-    html
-}
 
 fn figure_html(f: &Figure) -> String {
     format!(
@@ -313,6 +116,7 @@ fn section_html(s: &Section, palette: &Palette, heading: bool, joints: &str) -> 
         String::new()
     };
     html.push_str(&summary_table(&s.summary, palette, joints));
+    html.push_str(&s.across);
     for f in &s.figures {
         html.push_str(&figure_html(f));
     }

@@ -23,6 +23,7 @@
 pub mod aggregate;
 mod assemble;
 pub mod combine;
+pub mod compare;
 mod error;
 pub mod fit_report;
 pub mod html;
@@ -38,6 +39,7 @@ mod rows;
 pub mod select;
 pub mod stats;
 pub mod summary_csv;
+mod table;
 
 use std::path::{Path, PathBuf};
 

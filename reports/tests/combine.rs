@@ -38,7 +38,12 @@ fn texts(path: &Path) -> Vec<String> {
 /// The strategy names of the summary table, in table order (first prior only).
 fn table_strategies(html: &str) -> Vec<String> {
     let mut names = Vec::new();
-    for row in html.split("<tr>").skip(1) {
+    let start = html
+        .find("<table class=\"summary\">")
+        .expect("a summary table");
+    let table = &html[start..start + html[start..].find("</table>").unwrap()];
+    let body = table.split("<tbody>").nth(1).expect("a table body");
+    for row in body.split("<tr>").skip(1) {
         let Some(cell) = row.split("</span>").nth(1) else {
             continue;
         };

@@ -77,17 +77,24 @@ fn synthetic_sweep_gives_well_formed_figures_and_a_self_contained_page() {
     assert_eq!(summary.trials, 2 * 2 * 3 * 5 - 1);
     assert_eq!(summary.warnings.len(), 1, "{:?}", summary.warnings);
 
-    // all + 2 families + 2 lockboxes, each: grid, steps to open, 5 metrics × 2 priors.
+    // all + 2 families + 2 lockboxes, each: grid, steps to open, 5 metrics × 2 priors; and the
+    // performance profiles of all lockboxes.
     let mut svgs = Vec::new();
     svg_files(&out, &mut svgs);
-    assert_eq!(svgs.len(), 5 * (2 + 10));
+    assert_eq!(svgs.len(), 5 * (2 + 10) + 1);
     assert_eq!(summary.figures, svgs.len());
     for svg in &svgs {
         let texts = svg_texts(svg);
         // The oracle is a bound (trials.csv says so): labelled one for steps to open, a
         // policy like the others on the learning metrics.
         let steps_figure = svg.ends_with("steps-to-open.svg");
+        // The profiles draw the strategies only: a bound's profile would say nothing.
+        let profiles = svg.ends_with("profiles.svg");
         for strategy in &fixture.strategies {
+            if profiles && fixture.bounds.contains(strategy) {
+                assert!(!texts.contains(&strategy.to_string()), "{texts:?}");
+                continue;
+            }
             let entry = if fixture.bounds.contains(strategy) && steps_figure {
                 format!("{strategy} (bound)")
             } else {
@@ -132,18 +139,22 @@ fn synthetic_sweep_gives_well_formed_figures_and_a_self_contained_page() {
         assert!(!lower.contains(banned), "index.html contains {banned}");
     }
     // Inline: every figure of the pooled section (grid, steps, 10 single), and the grid and
-    // steps figures of each of the 4 breakdown sections.
-    assert_eq!(html.matches("<svg ").count(), 12 + 4 * 2);
+    // steps figures of each of the 4 breakdown sections, and the performance profiles.
+    assert_eq!(html.matches("<svg ").count(), 12 + 4 * 2 + 1);
     assert!(html.contains("Synthetic results for the report tests"));
     assert!(html.contains("class=\"best\""));
     assert!(html.contains("not opened"));
     assert!(html.contains("operations limit reached"));
-    // The bound is ranked on the final metrics (and, knowing the truth, is best there), but
+    // The bound is ranked on the final metrics (and, knowing the truth, is best there: best
+    // alone, or — five trials a cell are few for a paired test — tied with the runner-up), but
     // labelled and left unranked on steps to open.
     let oracle_rows = table_rows(&html, "oracle");
     assert!(!oracle_rows.is_empty());
     for row in &oracle_rows {
-        assert!(row.contains("class=\"best\""), "{row}");
+        assert!(
+            row.contains("class=\"best\"") || row.contains("class=\"tied\""),
+            "{row}"
+        );
         assert_eq!(row.matches("(bound)").count(), 2, "{row}");
         assert_eq!(row.matches("class=\"bound\"").count(), 2, "{row}");
     }
@@ -210,7 +221,7 @@ fn any_names_and_a_single_prior_need_no_code_changes() {
     let html = std::fs::read_to_string(&summary.index_html).unwrap();
     assert!(table_rows(&html, "s3")[0].contains("(bound)"));
     assert!(!table_rows(&html, "oracle")[0].contains("(bound)"));
-    assert_eq!(summary.figures, 2 * (2 + 5));
+    assert_eq!(summary.figures, 2 * (2 + 5) + 1);
     if std::env::var_os("LOCKBOX_REPORT_KEEP").is_none() {
         let _ = std::fs::remove_dir_all(&root);
     }

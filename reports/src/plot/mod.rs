@@ -5,6 +5,7 @@
 mod curves;
 pub mod fit;
 mod paper;
+pub mod profile;
 pub mod recovery;
 mod steps;
 
