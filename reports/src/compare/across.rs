@@ -229,17 +229,21 @@ pub fn profile(
     if per_box.is_empty() {
         return None;
     }
+    // Each box's values sorted once, then walked along the ascending thresholds.
     let curve = |samples: &[Vec<f64>]| -> Vec<f64> {
-        thresholds
-            .iter()
-            .map(|x| {
-                samples
-                    .iter()
-                    .map(|s| s.iter().filter(|v| *v <= x).count() as f64 / s.len() as f64)
-                    .sum::<f64>()
-                    / samples.len() as f64
-            })
-            .collect()
+        let mut sum = vec![0.0; thresholds.len()];
+        for s in samples {
+            let mut v = s.clone();
+            v.sort_by(f64::total_cmp);
+            let mut below = 0;
+            for (k, x) in thresholds.iter().enumerate() {
+                while below < v.len() && v[below] <= *x {
+                    below += 1;
+                }
+                sum[k] += below as f64 / v.len() as f64;
+            }
+        }
+        sum.iter().map(|s| s / samples.len() as f64).collect()
     };
     let fraction = curve(&per_box);
     // One resample of every box gives one whole curve; the band is taken threshold by

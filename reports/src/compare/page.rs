@@ -180,6 +180,21 @@ pub fn across(results: &Results, palette: &Palette) -> Result<Across, ReportErro
             );
         }
         html.push_str("<th>IQM of normalised score</th></tr></thead>\n<tbody>\n");
+        // P(Y better than X) = 1 − P(X better than Y), ties counting ½ both ways: each pair is
+        // resampled once, for the cell above the diagonal, and mirrored below it.
+        let mut poi = vec![vec![None; all.len()]; all.len()];
+        for i in 0..all.len() {
+            for j in i + 1..all.len() {
+                let (x, y) = (&all[i], &all[j]);
+                let label = format!("{prior}|{}|{}", x.strategy, y.strategy);
+                let e = probability_of_improvement(&label, x, y, steps);
+                poi[i][j] = e;
+                poi[j][i] = e.map(|e| Estimate {
+                    value: 1.0 - e.value,
+                    interval: e.interval.map(|(lo, hi)| (1.0 - hi, 1.0 - lo)),
+                });
+            }
+        }
         for (i, x) in all.iter().enumerate() {
             let _ = write!(
                 html,
@@ -192,8 +207,7 @@ pub fn across(results: &Results, palette: &Palette) -> Result<Across, ReportErro
                     html.push_str("<td class=\"dim\">–</td>");
                     continue;
                 }
-                let label = format!("{prior}|{}|{}", x.strategy, y.strategy);
-                let poi = probability_of_improvement(&label, x, y, steps);
+                let poi = poi[i][j];
                 let boxes = x
                     .boxes
                     .iter()
