@@ -12,6 +12,7 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context};
 use lockbox::experiment::store::write_atomic;
+use lockbox_reports::aggregate::Scope;
 use lockbox_reports::compare::two::{comparison_csv, comparison_rows, Row, Value};
 use lockbox_reports::load::read_results;
 use lockbox_reports::metric::Metric;
@@ -32,6 +33,9 @@ pub struct Args {
     /// Only this prior [default: every prior of the sweep].
     #[arg(long, value_name = "PRIOR")]
     prior: Option<String>,
+    /// Only this lockbox (its name in trials.csv) [default: every lockbox, pooled].
+    #[arg(long, value_name = "NAME")]
+    lockbox: Option<String>,
     /// Also write the comparison as CSV here (columns in docs/results-format.md).
     #[arg(long, value_name = "PATH")]
     csv: Option<PathBuf>,
@@ -180,7 +184,30 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             );
         }
     }
-    let rows = comparison_rows(&results, &args.a, &args.b, args.prior.as_deref(), &metrics);
+    let scope = match &args.lockbox {
+        None => Scope::All,
+        Some(name) if results.lockboxes.iter().any(|l| &l.name == name) => {
+            Scope::Lockbox(name.clone())
+        }
+        Some(name) => bail!(
+            "--lockbox {name}: not a lockbox of {}; the lockboxes are {}",
+            args.results.display(),
+            results
+                .lockboxes
+                .iter()
+                .map(|l| l.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    };
+    let rows = comparison_rows(
+        &results,
+        &scope,
+        &args.a,
+        &args.b,
+        args.prior.as_deref(),
+        &metrics,
+    );
     if rows.is_empty() {
         bail!(
             "{} and {} have no trials on the same lockbox, prior and trial index in {}",
@@ -194,10 +221,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .with_context(|| format!("--csv {}", csv.display()))?;
     }
     outln!(
-        "{}: {} vs {}, pooled over lockboxes; 95% intervals (Wilson, seeded bootstrap, Student t)",
+        "{}: {} vs {}, {}; 95% intervals (Wilson, seeded bootstrap, Student t)",
         args.results.display(),
         args.a,
-        args.b
+        args.b,
+        match &args.lockbox {
+            Some(name) => format!("lockbox {name}"),
+            None => "pooled over lockboxes".into(),
+        }
     );
     print(&rows, &args.a, &args.b);
     Ok(ExitCode::SUCCESS)

@@ -103,6 +103,8 @@ fn median_text(r: &SummaryRow) -> String {
         None => return "–".into(),
     };
     match r.median_interval {
+        // Every resample "not opened": the interval says no more than the median.
+        Some((lo, _)) if lo.is_infinite() => median,
         Some((lo, hi)) => format!(
             "{median} <span class=\"dim\">[{}–{}]</span>",
             steps_text(lo),

@@ -108,24 +108,25 @@ fn median_value(label: &str, steps: &[Option<u32>]) -> Value {
 }
 
 /// Every row comparing `a` with `b`: under each prior (or only `prior`), pooled over the
-/// lockboxes, for the final `metrics`.
+/// lockboxes of `scope`, for the final `metrics`.
 pub fn comparison_rows(
     results: &Results,
+    scope: &Scope,
     a: &str,
     b: &str,
     prior: Option<&str>,
     metrics: &[Metric],
 ) -> Vec<Row> {
     let mut rows = Vec::new();
-    for p in priors_in(results, &Scope::All) {
+    for p in priors_in(results, scope) {
         if prior.is_some_and(|only| only != p) {
             continue;
         }
-        let found = pairs(results, &Scope::All, &p, Arm::strategy(a), Arm::strategy(b));
+        let found = pairs(results, scope, &p, Arm::strategy(a), Arm::strategy(b));
         if found.is_empty() {
             continue;
         }
-        let label = format!("compare|{p}|{a}|{b}");
+        let label = format!("compare|{}|{p}|{a}|{b}", scope.label());
         let first = rows.len();
         let n = found.len();
         let s = success_difference(&label, &found);
@@ -205,7 +206,11 @@ pub fn comparison_rows(
         for (row, p) in rows[first..].iter_mut().zip(adjusted) {
             row.p_holm = Some(p);
         }
-        let (x, y) = (strata(results, &p, a), strata(results, &p, b));
+        let (mut x, mut y) = (strata(results, &p, a), strata(results, &p, b));
+        if let Scope::Lockbox(l) = scope {
+            x.boxes.retain(|(name, _)| name == l);
+            y.boxes.retain(|(name, _)| name == l);
+        }
         if let Some(poi) = probability_of_improvement(&label, &x, &y, steps) {
             rows.push(Row {
                 prior: p.clone(),
