@@ -69,6 +69,12 @@ def made(tmp_path_factory):
     folders["reference"] = root / "reference"
     lockbox("sweep", "scripts/reference.toml", "--out", str(folders["reference"]))
     lockbox("report", str(folders["reference"]))
+    folders["compare"] = root / "compare"
+    folders["compare"].mkdir()
+    lockbox(
+        "compare", str(folders["reference"]), "maxce", "expert", "--csv",
+        str(folders["compare"] / "compare.csv"),
+    )
     folders["replay"] = root / "replay"
     lockbox(
         "replay", "data/synthetic/robot-maxce-uniform.csv", "--lockbox", "lockboxes/robot.toml",
@@ -140,7 +146,8 @@ def test_the_dtype_tables_cover_every_file_kind(made):
     kinds = {path.name for path in results_files(made)}
     expected = {
         "steps.csv", "trials.csv", "decisions.csv", "beliefs.csv", "fits.csv", "choices.csv",
-        "subjects.csv", "recovery.csv", "confusion.csv", "summary.csv",
+        "subjects.csv", "recovery.csv", "confusion.csv", "summary.csv", "comparison.csv",
+        "profiles.csv", "compare.csv",
     }
     assert kinds == expected
     assert set(dtype_tables()) == expected
@@ -286,11 +293,13 @@ def test_the_worked_analysis_recomputes_the_report_table(made):
     assert len(strategy_rows) == len(shown)
     for cells, (_, ours) in zip(strategy_rows, shown.iterrows()):
         name, trials, success, median, kl, correct, classified = cells
+        # Each cell's number, before its interval ("8 [7–9]", "1.81 ±0.10").
+        number = lambda cell: cell.replace(" (bound)", "").split(" [")[0].split(" ±")[0]
         assert name == ours["strategy"]
         assert trials == str(ours["trials"])
         assert success.split()[0] == ours["success"]
-        assert median.replace(" (bound)", "") == ours["median steps"]
-        assert (kl, correct, classified) == (ours["final KL"], ours["correct"], ours["classified"])
+        assert number(median) == ours["median steps"]
+        assert tuple(map(number, (kl, correct, classified))) == (ours["final KL"], ours["correct"], ours["classified"])
 
     # The page shows what the code prints.
     text = (DOCS / "analysis.md").read_text()
