@@ -347,7 +347,7 @@ mod tests {
         let x = strata_of("x", &x_boxes);
         assert_eq!(iqm_of_scores("t", &x, &reference).unwrap().value, 0.375);
         // Profile at 1, 4: box 0 has 0/4 and 2/4 at most, box 1 1/1 and 1/1 → means ½, ¾.
-        let p = profile("t", &x, &[1.0, 4.0], |t| steps_value(t)).unwrap();
+        let p = profile("t", &x, &[1.0, 4.0], steps_value).unwrap();
         assert_eq!(p.fraction, [0.5, 0.75]);
         assert!(p
             .band
