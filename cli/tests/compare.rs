@@ -4,22 +4,15 @@
 use std::collections::HashMap;
 use std::fs;
 use std::path::Path;
-use std::process::Command;
 
 mod common;
+use common::bridge::{run, text};
 use common::{repo, scratch_folder, write_file};
 
+/// Runs `lockbox ARGS`: whether it succeeded, its stdout and its stderr.
 fn lockbox(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_lockbox"))
-        .args(args)
-        .current_dir(repo())
-        .output()
-        .unwrap();
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let out = run(args);
+    (out.status.success(), text(&out.stdout), text(&out.stderr))
 }
 
 /// A sweep of two layouts, both priors, expert, random and the oracle, 6 trials of 20 steps.
@@ -50,8 +43,8 @@ fn sweep(dir: &Path) -> String {
 }
 
 /// The CSV as maps from column to field, in order.
-fn rows(text: &str) -> Vec<HashMap<String, String>> {
-    let mut reader = csv::Reader::from_reader(text.as_bytes());
+fn rows(csv_text: &str) -> Vec<HashMap<String, String>> {
+    let mut reader = csv::Reader::from_reader(csv_text.as_bytes());
     let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
     reader
         .records()

@@ -14,6 +14,7 @@ use crate::html::escape;
 use crate::load::Results;
 use crate::palette::Palette;
 use crate::stats::MedianSteps;
+use crate::table::swatched;
 
 /// One cell's numbers.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -126,12 +127,7 @@ pub fn matrix_html(results: &Results, palette: &Palette) -> String {
             escape(&prior)
         );
         for s in &strategies {
-            let _ = write!(
-                html,
-                "<th class=\"name\"><span class=\"swatch\" style=\"background:{}\"></span>{}</th>",
-                palette.style(s).css(),
-                escape(s)
-            );
+            let _ = write!(html, "<th class=\"name\">{}</th>", swatched(palette, s));
         }
         html.push_str("</tr></thead>\n<tbody>\n");
         let column = |name: &String| results.strategies.iter().position(|s| s == name);

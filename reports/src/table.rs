@@ -9,6 +9,15 @@ use crate::html::escape;
 use crate::palette::Palette;
 use crate::stats::{MeanBand, MedianSteps};
 
+/// A strategy's name after its colour swatch, as every table of the page shows it.
+pub(crate) fn swatched(palette: &Palette, name: &str) -> String {
+    format!(
+        "<span class=\"swatch\" style=\"background:{}\"></span>{}",
+        palette.style(name).css(),
+        escape(name)
+    )
+}
+
 /// The class attribute of a marked cell.
 fn mark_class(mark: Mark) -> &'static str {
     match mark {
@@ -170,10 +179,9 @@ pub fn summary_table(rows: &[SummaryRow], palette: &Palette, joints: &str) -> St
             };
             let _ = writeln!(
                 html,
-                "<tr><td class=\"name\"><span class=\"swatch\" style=\"background:{}\"></span>{}</td>{}\
+                "<tr><td class=\"name\">{}</td>{}\
                  <td>{trials}</td><td{}>{}{bound_label}</td><td{}>{}{bound_label}</td>{}{}{}</tr>",
-                style.css(),
-                escape(&r.strategy),
+                swatched(palette, &r.strategy),
                 match &r.model {
                     Some(m) => format!("<td class=\"name\">{}</td>", escape(m)),
                     None => String::new(),

@@ -19,6 +19,7 @@ use crate::load::Results;
 use crate::metric::Metric;
 use crate::palette::Palette;
 use crate::plot::profile::{profile_figure, PriorProfiles};
+use crate::table::swatched;
 
 /// What the section adds to a report: its HTML, its figure and its two CSV files.
 pub struct Across {
@@ -172,12 +173,7 @@ pub fn across(results: &Results, palette: &Palette) -> Result<Across, ReportErro
             "<table class=\"poi\">\n<thead><tr><th class=\"name\">P(row better than column)</th>",
         );
         for s in &policies {
-            let _ = write!(
-                html,
-                "<th class=\"name\"><span class=\"swatch\" style=\"background:{}\"></span>{}</th>",
-                palette.style(s).css(),
-                escape(s)
-            );
+            let _ = write!(html, "<th class=\"name\">{}</th>", swatched(palette, s));
         }
         html.push_str("<th>IQM of normalised score</th></tr></thead>\n<tbody>\n");
         // P(Y better than X) = 1 − P(X better than Y), ties counting ½ both ways: each pair is
@@ -198,9 +194,8 @@ pub fn across(results: &Results, palette: &Palette) -> Result<Across, ReportErro
         for (i, x) in all.iter().enumerate() {
             let _ = write!(
                 html,
-                "<tr><td class=\"name\"><span class=\"swatch\" style=\"background:{}\"></span>{}</td>",
-                palette.style(&x.strategy).css(),
-                escape(&x.strategy)
+                "<tr><td class=\"name\">{}</td>",
+                swatched(palette, &x.strategy)
             );
             for (j, y) in all.iter().enumerate() {
                 if i == j {
