@@ -114,6 +114,22 @@ fn every_command_ends_quietly_when_its_output_is_closed() {
     whole_rows(&dir.join("quick/trials.csv"));
     with_stdout_closed_ending(&["report", &at("quick")], 0);
     with_stdout_closed(&["configs", &at("quick/steps.csv")]);
+    // compare writes its CSV whole before it prints, then ends quietly.
+    with_stdout_closed(&[
+        "compare",
+        &at("quick"),
+        "maxce",
+        "expert",
+        "--csv",
+        &at("c.csv"),
+    ]);
+    assert!(
+        std::fs::read_to_string(dir.join("c.csv"))
+            .unwrap()
+            .lines()
+            .count()
+            > 1
+    );
     // With stderr closed too, the sweep stops as a Ctrl-C stops it: what it wrote is whole and
     // the same command resumes it.
     with_both_closed(&["sweep", "scripts/quick.toml", "--out", &at("quick-2")]);
