@@ -276,6 +276,7 @@ pub fn page(
     }
     html.push_str("<nav><a href=\"#summary\">summary</a>");
     if results.models.len() <= 1 {
+        html.push_str("<a href=\"#across\">across lockboxes</a>");
         html.push_str("<a href=\"#by-lockbox\">lockbox × strategy</a>");
     }
     for (i, (heading, _)) in breakdowns.iter().enumerate() {
