@@ -33,6 +33,9 @@ pub struct Args {
     /// Only this prior [default: every prior of the sweep].
     #[arg(long, value_name = "PRIOR")]
     prior: Option<String>,
+    /// The belief model, in a folder whose sweep has a model axis (`models`; required there).
+    #[arg(long, value_name = "MODEL")]
+    model: Option<String>,
     /// Only this lockbox (its name in trials.csv) [default: every lockbox, pooled].
     #[arg(long, value_name = "NAME")]
     lockbox: Option<String>,
@@ -160,6 +163,26 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         crate::guard::check_outputs(&[("--csv", csv.as_path())], &inputs)?;
     }
     let results = read_results(&args.results)?;
+    // Pairs of one belief model: pooling the models would mix different problems in one test.
+    let results = match (&args.model, results.models.as_slice()) {
+        (None, []) => results,
+        (None, [_]) => results,
+        (Some(m), models) if models.contains(m) => results.only_model(m),
+        (None, models) => bail!(
+            "{} has a model axis: say which belief model to compare with --model (one of {})",
+            args.results.display(),
+            models.join(", ")
+        ),
+        (Some(m), []) => bail!(
+            "--model {m}: {} has no model axis; leave out --model",
+            args.results.display()
+        ),
+        (Some(m), models) => bail!(
+            "--model {m}: not a model of {}; the models are {}",
+            args.results.display(),
+            models.join(", ")
+        ),
+    };
     for name in [&args.a, &args.b] {
         if !results.strategies.contains(name) {
             bail!(

@@ -173,7 +173,7 @@ fn bad_requests_are_refused_with_what_to_do() {
     let results = sweep(&dir);
     let trials = Path::new(&results).join("trials.csv");
     let before = fs::read(&trials).unwrap();
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 7] = [
         (
             &["expert", "plan"],
             "no strategy plan; the strategies are expert, random, oracle",
@@ -190,6 +190,10 @@ fn bad_requests_are_refused_with_what_to_do() {
         (
             &["expert", "random", "--lockbox", "none"],
             "--lockbox none: not a lockbox",
+        ),
+        (
+            &["expert", "random", "--model", "study"],
+            "has no model axis",
         ),
         (
             &["expert", "random", "--csv", trials.to_str().unwrap()],
@@ -211,4 +215,34 @@ fn bad_requests_are_refused_with_what_to_do() {
     );
     let (ok, _, err) = lockbox(&["compare", dir.join("nothing").to_str().unwrap(), "a", "b"]);
     assert!(!ok && err.contains("nothing"), "{err}");
+}
+
+#[test]
+fn a_sweep_with_a_model_axis_is_compared_one_model_at_a_time() {
+    let dir = scratch_folder("compare", "models");
+    let layout = format!(
+        "{:?}",
+        repo().join("lockboxes/serial-4.toml").display().to_string()
+    );
+    let file = write_file(
+        &dir,
+        "models.toml",
+        &format!(
+            "name = \"models\"\nlockboxes = [{layout}]\npriors = [\"uniform\"]\n\
+             strategies = [\"expert\", \"maxce\"]\nmodels = [\"exact\", \"study\"]\n\
+             trials = 3\nsteps = 15\nseed = 2\n"
+        ),
+    );
+    let results = dir.join("results").display().to_string();
+    let (ok, _, err) = lockbox(&["sweep", &file, "--out", &results]);
+    assert!(ok, "{err}");
+    let (ok, _, err) = lockbox(&["compare", &results, "expert", "maxce"]);
+    assert!(
+        !ok && err.contains("--model (one of exact, study)"),
+        "{err}"
+    );
+    let (ok, out, err) = lockbox(&["compare", &results, "expert", "maxce", "--model", "study"]);
+    assert!(ok, "{err}");
+    // Three trials of one model, not six of two.
+    assert!(out.contains("3 pairs"), "{out}");
 }
