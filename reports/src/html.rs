@@ -200,6 +200,10 @@ before the first action). The shaded band is the 95% confidence interval of that
 mean ± t<sub>0.975, n−1</sub>·s/√n with s the sample standard deviation over the n trials
 (Student t). Where bands do not overlap, the difference is unlikely to be chance; with one trial
 there is no band.</li>
+<li>Numbers in brackets are 95% intervals (Wilson's for a success rate, a seeded bootstrap for
+a median), ± the Student-t interval of a mean. A mark on green is the best of its column or a
+row a paired test cannot tell from it; bold only when the best stands alone. "Across
+lockboxes" compares each pair of strategies head to head (reports/README.md, "Comparisons").</li>
 <li>kl_truth and entropy are in nats; correct, not_opened and classified count joints; a step is
 one action.</li>
 <li>kl_truth is ∞ when the belief gives the truth probability 0. Such values are left out of the

@@ -25,6 +25,10 @@ pub struct Cell {
     pub median: Option<MedianSteps>,
     /// Mean final `correct` over the box's joints; `None` without a truth or a joint count.
     pub correct_fraction: Option<f64>,
+    /// The success rate's 95% Wilson interval.
+    pub success_interval: Option<(f64, f64)>,
+    /// The median's 95% bootstrap interval.
+    pub median_interval: Option<(f64, f64)>,
 }
 
 /// The cell of `row` for a box of `joints` joints.
@@ -39,6 +43,8 @@ pub fn cell(row: &SummaryRow, joints: Option<u64>) -> Cell {
         success: row.success_rate(),
         median: row.median_steps,
         correct_fraction,
+        success_interval: row.success_interval,
+        median_interval: row.median_interval,
     }
 }
 
@@ -108,6 +114,34 @@ fn median_text(m: Option<MedianSteps>) -> String {
     }
 }
 
+/// A cell's 95% intervals in words, for its tooltip.
+fn cell_intervals(c: &Cell) -> String {
+    let steps = |v: f64| {
+        if v.is_infinite() {
+            "∞".to_owned()
+        } else {
+            format!("{v}")
+        }
+    };
+    let success = c.success_interval.map_or(String::new(), |(lo, hi)| {
+        format!(
+            "success {} [{}–{}] (Wilson)",
+            percent(c.success),
+            percent(Some(lo)),
+            percent(Some(hi))
+        )
+    });
+    let median = c.median_interval.map_or(String::new(), |(lo, hi)| {
+        format!(
+            "; median steps {} [{}–{}] (bootstrap)",
+            median_text(c.median),
+            steps(lo),
+            steps(hi)
+        )
+    });
+    format!("95% intervals: {success}{median}")
+}
+
 /// The tables as HTML, one per prior, under a heading with id `by-lockbox`.
 pub fn matrix_html(results: &Results, palette: &Palette) -> String {
     let strategies: Vec<&String> = results
@@ -118,7 +152,8 @@ pub fn matrix_html(results: &Results, palette: &Palette) -> String {
     let mut html = String::from(
         "<h2 id=\"by-lockbox\">Lockbox × strategy</h2>\n<p class=\"dim\">Each cell: success \
          rate · median steps to open (unsolved trials as +∞) · final correct as a fraction of \
-         the box's joints. The last row averages each lockbox equally; it has no median.</p>\n",
+         the box's joints; hover a cell for the 95% intervals of its rate and median. The last \
+         row averages each lockbox equally; it has no median.</p>\n",
     );
     for (prior, rows) in cells(results) {
         let _ = write!(
@@ -137,9 +172,12 @@ pub fn matrix_html(results: &Results, palette: &Palette) -> String {
                 let cell = column(s).and_then(|i| cells[i]);
                 match cell {
                     Some(c) => {
+                        // Ten trials a cell: the intervals are wide, so they are one hover
+                        // away here, and in full in the pooled table above.
                         let _ = write!(
                             html,
-                            "<td>{} · {} · {}</td>",
+                            "<td title=\"{}\">{} · {} · {}</td>",
+                            cell_intervals(&c),
                             percent(c.success),
                             median_text(c.median),
                             percent(c.correct_fraction)
@@ -169,4 +207,24 @@ pub fn matrix_html(results: &Results, palette: &Palette) -> String {
         html.push_str("</tr>\n</tbody>\n</table>\n");
     }
     html
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_cells_tooltip_holds_its_intervals() {
+        let c = Cell {
+            success: Some(0.7),
+            median: Some(MedianSteps::Steps(12.0)),
+            correct_fraction: Some(0.5),
+            success_interval: Some((0.396_778, 0.892_209)),
+            median_interval: Some((9.0, f64::INFINITY)),
+        };
+        assert_eq!(
+            cell_intervals(&c),
+            "95% intervals: success 70% [40%–89%] (Wilson); median steps 12 [9–∞] (bootstrap)"
+        );
+    }
 }
