@@ -112,8 +112,6 @@ fn every_command_ends_quietly_when_its_output_is_closed() {
     // A sweep and a report talk on stderr only: with stdout closed they lose nothing.
     with_stdout_closed_ending(&["sweep", "scripts/quick.toml", "--out", &at("quick")], 0);
     whole_rows(&dir.join("quick/trials.csv"));
-    with_stdout_closed_ending(&["report", &at("quick")], 0);
-    with_stdout_closed(&["configs", &at("quick/steps.csv")]);
     // compare writes its CSV whole before it prints, then ends quietly.
     with_stdout_closed(&[
         "compare",
@@ -130,6 +128,8 @@ fn every_command_ends_quietly_when_its_output_is_closed() {
             .count()
             > 1
     );
+    with_stdout_closed_ending(&["report", &at("quick")], 0);
+    with_stdout_closed(&["configs", &at("quick/steps.csv")]);
     // With stderr closed too, the sweep stops as a Ctrl-C stops it: what it wrote is whole and
     // the same command resumes it.
     with_both_closed(&["sweep", "scripts/quick.toml", "--out", &at("quick-2")]);

@@ -244,6 +244,15 @@ pub(crate) fn report_files(
         true,
         options.paper.as_ref(),
     )?;
+    // The comparisons across lockboxes: a section after the pooled table, and its files.
+    let across = across(results, &builder.palette)?;
+    main.across = across.html;
+    let across_files = [
+        (across.figure.0, across.figure.1),
+        (COMPARISON_CSV.into(), across.comparison_csv),
+        (PROFILES_CSV.into(), across.profiles_csv),
+    ]
+    .map(|(path, contents)| ReportFile { path, contents });
     let mut breakdowns = Vec::new();
     for &by in &options.breakdowns {
         let (heading, kind) = match by {
@@ -265,22 +274,13 @@ pub(crate) fn report_files(
         }
         breakdowns.push((heading.to_owned(), sections));
     }
-    let across = across(results, &builder.palette)?;
-    main.across = across.html;
     let index = page(results, &builder.palette, &main, &breakdowns);
     let mut files = builder.files;
-    files.extend(
-        [
-            (across.figure.0, across.figure.1),
-            (COMPARISON_CSV.into(), across.comparison_csv),
-            (PROFILES_CSV.into(), across.profiles_csv),
-        ]
-        .map(|(path, contents)| ReportFile { path, contents }),
-    );
     files.push(ReportFile {
         path: SUMMARY_CSV.into(),
         contents: summary_csv(&main.summary, &builder.palette),
     });
+    files.extend(across_files);
     files.push(ReportFile {
         path: "index.html".into(),
         contents: index,
