@@ -6,9 +6,9 @@ use std::fs;
 use std::path::Path;
 use std::sync::Arc;
 
+use lockbox::belief::hypothesis::Hypothesis;
 use lockbox::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext};
 use lockbox::experiment::merge::merge;
-use lockbox::experiment::results::hypothesis_label;
 use lockbox::experiment::results::schema::BeliefRow;
 use lockbox::experiment::{run_sweep, RunOptions, Shard, Sweep};
 use lockbox::layout::Layout;
@@ -103,7 +103,7 @@ fn beliefs_sum_to_one_and_start_at_the_prior() {
             let mut prior = resolve::prior(prior_name).unwrap();
             let belief =
                 Belief::new(space.clone(), BetaPrior::default(), prior.as_mut(), &ctx).unwrap();
-            let labels: Vec<String> = space.hypotheses().iter().map(hypothesis_label).collect();
+            let labels: Vec<String> = space.hypotheses().iter().map(Hypothesis::label).collect();
             for r in rows
                 .iter()
                 .filter(|r| r.step == 0 && &r.lockbox == name && r.prior == label)

@@ -710,7 +710,7 @@ fn select(ctx) {
     check(ctx.config.len() == 4 && ctx.config.to_string().len() == 4, "config");
     let b = ctx.belief;
     check(b.config == ctx.config && b.n == 4, "belief config");
-    check(b.hypotheses == ["I", "0", "1", "2", "3"], "hypotheses");
+    check(b.hypotheses == ["none", "j0", "j1", "j2", "j3"], "hypotheses");
     for j in 0..4 {
         check((b.posterior(j).sum() - 1.0).abs() < 1e-12, "posterior sums to 1");
         let os = b.outcomes(j);

@@ -14,7 +14,13 @@
 //! - a **missing value** is an empty field (pandas: `NaN`, R: `NA`);
 //! - a **float** is the shortest text that reads back to the same number, and an infinity is
 //!   `Inf` or `-Inf`, which pandas and R both read as infinite (Rust's `inf` is read by pandas
-//!   but spelled differently from R's own output); `inf`, as older files wrote it, still reads.
+//!   but spelled differently from R's own output); `inf`, as older files wrote it, still reads;
+//! - a **hypothesis** (what locks one joint) is `none` (no joint locks it), `j2` (joint 2
+//!   decides) or `j1+j3` (the parent set {1, 3} decides), joints by index: one notation for
+//!   `beliefs.csv`, the `map` of `steps.csv` (`none;j0;j1;j1+j2`, joint 0 first), scripts'
+//!   `b.hypotheses` and every page. A word and a prefixed index are text to every reader (a bare
+//!   `2` would be a number, `-` a missing value to some); older files' `-`/`2`/`1+3` in `map`
+//!   and scripts' old `I` still read.
 //!
 //! ```
 //! use lockbox_results::codec;
@@ -26,6 +32,75 @@
 //! assert_eq!(codec::float_text(0.1 + 0.2), "0.30000000000000004");
 //! assert_eq!(codec::bool_from_text("1"), Some(true)); // the old spelling
 //! ```
+
+use std::fmt::Write as _;
+
+/// The hypothesis "no joint locks it".
+pub const NO_LOCKER: &str = "none";
+
+/// The prefix of a joint's index in a hypothesis: `j2`.
+pub const JOINT_PREFIX: char = 'j';
+
+/// Appends hypothesis `parents` (joint indices, ascending) to `text`: `none`, `j2`, `j1+j3`.
+/// Writing into a caller's string keeps the `map` of every step of every sweep one allocation.
+pub fn push_hypothesis(text: &mut String, parents: impl IntoIterator<Item = usize>) {
+    let start = text.len();
+    for (i, k) in parents.into_iter().enumerate() {
+        if i > 0 {
+            text.push('+');
+        }
+        text.push(JOINT_PREFIX);
+        // Writing into a String cannot fail.
+        let _ = write!(text, "{k}");
+    }
+    if text.len() == start {
+        text.push_str(NO_LOCKER);
+    }
+}
+
+/// Hypothesis `parents` as text: `none`, `j2`, `j1+j3` ([`push_hypothesis`]).
+pub fn hypothesis_text(parents: impl IntoIterator<Item = usize>) -> String {
+    let mut text = String::new();
+    push_hypothesis(&mut text, parents);
+    text
+}
+
+/// The parents of a hypothesis's text, in the current spelling (`none`, `j2`, `j1+j3`) or an
+/// older one (`-` and `2`, `1+3` of `map` before this notation; `I` of scripts). Anything else
+/// is refused with what a hypothesis looks like.
+pub fn hypothesis_parents(text: &str) -> Result<Vec<usize>, String> {
+    if matches!(text, NO_LOCKER | "-" | "I") {
+        return Ok(Vec::new());
+    }
+    let refused = || {
+        format!(
+            "hypothesis {text:?} is not `none`, `j2` (joint 2 decides) or `j1+j3` (joints by \
+             index; files written before this notation have `-`, `2`, `1+3`)"
+        )
+    };
+    text.split('+')
+        .map(|part| {
+            let digits = part.strip_prefix(JOINT_PREFIX).unwrap_or(part);
+            if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+                return Err(refused());
+            }
+            digits.parse().map_err(|_| refused())
+        })
+        .collect()
+}
+
+/// A `map` field (one hypothesis per joint, joint 0 first, joined by `;`) in the current
+/// spelling, from either spelling: `-;0;1+2` and `none;j0;j1+j2` both give `none;j0;j1+j2`.
+pub fn map_current(text: &str) -> Result<String, String> {
+    let mut out = String::with_capacity(text.len() * 2);
+    for (j, part) in text.split(';').enumerate() {
+        if j > 0 {
+            out.push(';');
+        }
+        push_hypothesis(&mut out, hypothesis_parents(part)?);
+    }
+    Ok(out)
+}
 
 /// The first character of a configuration's field: what makes `c0100` text to any reader.
 pub const CONFIG_PREFIX: char = 'c';
@@ -125,6 +200,33 @@ mod tests {
             let err = config_bits(bad).unwrap_err();
             assert!(err.contains("one 0/1 per joint"), "{bad}: {err}");
         }
+    }
+
+    #[test]
+    fn hypotheses_have_one_spelling_and_the_old_ones_read() {
+        assert_eq!(hypothesis_text([]), "none");
+        assert_eq!(hypothesis_text([2]), "j2");
+        assert_eq!(hypothesis_text([1, 3]), "j1+j3");
+        assert_eq!(hypothesis_text([10, 11]), "j10+j11");
+        for (text, parents) in [
+            ("none", vec![]),
+            ("-", vec![]),
+            ("I", vec![]),
+            ("j2", vec![2]),
+            ("2", vec![2]),
+            ("j1+j3", vec![1, 3]),
+            ("1+3", vec![1, 3]),
+            ("j10", vec![10]),
+        ] {
+            assert_eq!(hypothesis_parents(text), Ok(parents), "{text}");
+        }
+        for bad in ["", "j", "x2", "j-1", "1+", "+", "J2", "none+j1", "j2 "] {
+            let err = hypothesis_parents(bad).unwrap_err();
+            assert!(err.contains("joints by"), "{bad}: {err}");
+        }
+        assert_eq!(map_current("-;0;-;1+2").unwrap(), "none;j0;none;j1+j2");
+        assert_eq!(map_current("none;j0;none;j1+j2").unwrap(), "none;j0;none;j1+j2");
+        assert!(map_current("-;0;;1").is_err());
     }
 
     #[test]

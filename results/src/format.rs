@@ -163,3 +163,28 @@ pub(crate) mod config_option {
         }
     }
 }
+
+/// `Option<String>` of a `map` field, written as it is and read back in the current spelling
+/// (`none;j0;j1+j2`) from it or from the older `-;0;1+2` ([`codec::map_current`]), so a merged
+/// or resumed folder never mixes the two.
+pub(crate) mod map_option {
+    use super::*;
+
+    pub(crate) fn serialize<S: Serializer>(
+        value: &Option<String>,
+        serializer: S,
+    ) -> Result<S::Ok, S::Error> {
+        value.serialize(serializer)
+    }
+
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(
+        deserializer: D,
+    ) -> Result<Option<String>, D::Error> {
+        match Option::<String>::deserialize(deserializer)? {
+            None => Ok(None),
+            Some(text) => codec::map_current(&text)
+                .map(Some)
+                .map_err(de::Error::custom),
+        }
+    }
+}

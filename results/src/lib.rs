@@ -21,6 +21,7 @@
 //!   (older files' `1`/`0` still read);
 //! - a configuration (`config_before`) as `c` and its bits, `c0100` (older files' `0100`
 //!   still reads);
+//! - a hypothesis as `none`, `j2`, `j1+j3` (`map`'s older `-`, `2`, `1+3` still read);
 //! - [`Role`] as `strategy` or `bound`.
 //!
 //! ```
@@ -203,9 +204,11 @@ row! {
         #[serde(default, with = "format::flag_option")]
         pub truly_locked: Option<bool>,
         /// The MAP structure after `t` actions: each joint's most probable hypothesis, joint 0
-        /// first, separated by `;` — `-` for no locker, `k` for joint `k`, `a+b` for a parent
-        /// set (e.g. `-;0;1;1+2`); ties to the hypothesis listed first (docs/results-format.md).
-        #[serde(default)]
+        /// first, separated by `;` — `none` for no locker, `jk` for joint `k`, `ja+jb` for a
+        /// parent set (e.g. `none;j0;j1;j1+j2`, [`codec::hypothesis_text`]); ties to the
+        /// hypothesis listed first (docs/results-format.md). Older files' `-;0;1;1+2` reads
+        /// back in this spelling.
+        #[serde(default, with = "format::map_option")]
         pub map: Option<String>,
     }
 }
@@ -545,18 +548,18 @@ mod tests {
         row.moved = Some(true);
         row.position = Some(12.5);
         row.truly_locked = Some(false);
-        row.map = Some("-;0;-;1+2".into());
+        row.map = Some("none;j0;none;j1+j2".into());
         let text = csv_of(std::slice::from_ref(&row));
         assert!(
-            text.ends_with(",1,1,true,,,4,1,,c0100,true,12.5,false,-;0;-;1+2\n"),
+            text.ends_with(",1,1,true,,,4,1,,c0100,true,12.5,false,none;j0;none;j1+j2\n"),
             "{text}"
         );
         assert_eq!(read_back::<StepRow>(&text), std::slice::from_ref(&row));
         // The spelling of files written before the configuration prefix and true/false, and
         // Rust's own `inf`, read back to the same row.
         let old = text.replace(
-            ",true,,,4,1,,c0100,true,12.5,false,",
-            ",1,,,4,1,,0100,1,12.5,0,",
+            ",true,,,4,1,,c0100,true,12.5,false,none;j0;none;j1+j2",
+            ",1,,,4,1,,0100,1,12.5,0,-;0;-;1+2",
         );
         assert!(
             old.ends_with(",1,1,1,,,4,1,,0100,1,12.5,0,-;0;-;1+2\n"),

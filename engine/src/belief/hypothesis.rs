@@ -75,13 +75,10 @@ impl Hypothesis {
         }
     }
 
-    /// A short label: `I` or the parents joined by `+`, e.g. `2` or `1+3`.
+    /// The hypothesis in the one notation of every results file and page
+    /// (`lockbox_results::codec`): `none`, `j2` (joint 2 decides) or `j1+j3`.
     pub fn label(&self) -> String {
-        if self.len == 0 {
-            return "I".to_string();
-        }
-        let names: Vec<String> = self.parents().iter().map(|k| k.to_string()).collect();
-        names.join("+")
+        lockbox_results::codec::hypothesis_text(self.parents().iter().map(|&k| k as usize))
     }
 }
 
@@ -315,7 +312,7 @@ mod tests {
         assert_eq!(space.cell_index(0, &c), 0);
         assert_eq!(space.cell_index(1, &c), 1); // joint 0 closed: first cell of h=1
         assert_eq!(space.cell_index(2, &c), 4); // joint 1 open: second cell of h=2
-        assert_eq!(space.hypotheses()[2].label(), "1");
+        assert_eq!(space.hypotheses()[2].label(), "j1");
         assert!(space.consistent(0, &[]));
         assert!(!space.consistent(0, &[1]));
         assert!(space.consistent(2, &[1, 2]) && space.consistent(3, &[1, 2]));
@@ -328,7 +325,10 @@ mod tests {
         let labels: Vec<String> = parent_sets(4, 2).iter().map(Hypothesis::label).collect();
         assert_eq!(
             labels,
-            ["I", "0", "1", "2", "3", "0+1", "0+2", "0+3", "1+2", "1+3", "2+3"]
+            [
+                "none", "j0", "j1", "j2", "j3", "j0+j1", "j0+j2", "j0+j3", "j1+j2", "j1+j3",
+                "j2+j3"
+            ]
         );
         for (n, k) in [(4, 2), (6, 2), (12, 2), (6, 3), (2, 3), (5, 1)] {
             assert_eq!(

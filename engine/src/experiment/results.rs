@@ -6,7 +6,6 @@
 //! Numbers are written with Rust's shortest round-trip formatting, so the same trial always
 //! gives the same bytes.
 
-use std::fmt::Write as _;
 use std::io::Write;
 
 pub use lockbox_results as schema;
@@ -94,24 +93,16 @@ pub fn components_label(parts: &[(String, f64)]) -> String {
     pairs.join(";")
 }
 
-/// The `map` column: each joint's hypothesis, joint 0 first, joined by `;` — `-` for no
-/// locker, the locker's index, or a parent set's indices joined by `+` (`-;0;1;1+2`).
+/// The `map` column: each joint's hypothesis, joint 0 first, joined by `;`, each in the one
+/// notation of `schema::codec` (`none;j0;j1;j1+j2`).
 pub fn map_label(map: &[Hypothesis]) -> String {
     // Written into one string: this runs for every row of every sweep.
-    let mut label = String::with_capacity(3 * map.len());
+    let mut label = String::with_capacity(4 * map.len());
     for (j, h) in map.iter().enumerate() {
         if j > 0 {
             label.push(';');
         }
-        if h.parents().is_empty() {
-            label.push('-');
-        }
-        for (i, k) in h.parents().iter().enumerate() {
-            if i > 0 {
-                label.push('+');
-            }
-            let _ = write!(label, "{k}");
-        }
+        schema::codec::push_hypothesis(&mut label, h.parents().iter().map(|&k| k as usize));
     }
     label
 }
@@ -238,7 +229,7 @@ pub fn write_decisions<W: Write>(
 /// [`super::spec::run`].
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct BeliefTrace {
-    /// The hypotheses' labels ([`hypothesis_label`]), in the space's order.
+    /// The hypotheses' labels ([`Hypothesis::label`]), in the space's order.
     labels: Vec<String>,
     /// Per step `t = 0 … T`, per joint, the posterior over the hypotheses.
     steps: Vec<Vec<Vec<f64>>>,
@@ -252,7 +243,7 @@ impl BeliefTrace {
                 .space()
                 .hypotheses()
                 .iter()
-                .map(hypothesis_label)
+                .map(Hypothesis::label)
                 .collect();
         }
         debug_assert_eq!(t, self.steps.len());
@@ -266,18 +257,6 @@ impl BeliefTrace {
     /// Whether no step was kept.
     pub fn is_empty(&self) -> bool {
         self.steps.is_empty()
-    }
-}
-
-/// A hypothesis as `beliefs.csv` writes it: `none`, `j2` (joint 2 decides), `j1+j3`.
-pub fn hypothesis_label(h: &Hypothesis) -> String {
-    match h.parents() {
-        [] => "none".to_string(),
-        parents => parents
-            .iter()
-            .map(|k| format!("j{k}"))
-            .collect::<Vec<_>>()
-            .join("+"),
     }
 }
 
@@ -340,7 +319,7 @@ mod tests {
             Hypothesis::set(&[1, 2]),
             Hypothesis::set(&[0, 3, 140]),
         ];
-        assert_eq!(map_label(&map), "-;0;12;1+2;0+3+140");
+        assert_eq!(map_label(&map), "none;j0;j12;j1+j2;j0+j3+j140");
         assert_eq!(map_label(&[]), "");
     }
 
