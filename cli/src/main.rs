@@ -5,6 +5,8 @@
 mod output;
 
 mod configs;
+mod draw;
+mod explore;
 mod fit;
 mod flags;
 mod guard;
@@ -44,6 +46,10 @@ struct Cli {
 enum Command {
     /// Check lockbox layout files.
     Validate(validate::Args),
+    /// Draw lockbox layouts as graphs: who locks whom, and while what holds.
+    Draw(draw::Args),
+    /// Write one trial of a results folder as a page to step through (box, belief, scores).
+    Explore(explore::Args),
     /// Actuate joints of a simulated lockbox by hand.
     Sim(sim::Args),
     /// Run one trial of a strategy on a lockbox and print every step.
@@ -73,6 +79,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result: anyhow::Result<ExitCode> = match cli.command {
         Command::Validate(args) => validate::run(args),
+        Command::Draw(args) => draw::run(args),
+        Command::Explore(args) => explore::run(args),
         Command::Sim(args) => sim::run(args),
         Command::Run(args) => run::run(*args),
         Command::Sweep(args) => sweep::run(args),

@@ -144,6 +144,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         png: args.png,
         small_multiples: args.small_multiples,
         per_joint: args.per_joint,
+        ..ReportOptions::default()
     };
     let dirs: Vec<&Path> = args.dirs.iter().map(PathBuf::as_path).collect();
     write_options(&dirs, &out, &options)?;
@@ -201,7 +202,14 @@ fn breakdowns(by: &[By]) -> Vec<Breakdown> {
 
 /// Writes the report of `dirs` into `out` and prints where it went.
 fn write_options(dirs: &[&Path], out: &Path, options: &ReportOptions) -> anyhow::Result<()> {
-    let summary = write_combined_report(dirs, out, options)?;
+    // The report draws each lockbox; the library reads no layouts, so they are found here.
+    let (layouts, layout_notes) = crate::draw::results_layouts(dirs);
+    let options = ReportOptions {
+        layouts,
+        layout_notes,
+        ..options.clone()
+    };
+    let summary = write_combined_report(dirs, out, &options)?;
     for warning in &summary.warnings {
         errln!("warning: {warning}");
     }

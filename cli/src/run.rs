@@ -170,6 +170,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         &names,
         args.trace.is_some() && trace_file.is_none(),
     );
+    if let Some(notice) = truth
+        .as_ref()
+        .and_then(|t| lockbox::metrics::outside_model_notice(t, spec.belief.parents, &names))
+    {
+        errln!("note: {notice}");
+    }
     let seeds = spec.seeds;
     write_to(csv_file, args.csv.as_deref(), || {
         csv_text(|out| write_steps(out, &key, seeds, &record))

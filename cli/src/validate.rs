@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use lockbox::layout::Layout;
 
-/// Check lockbox layout files; exits 1 when any is invalid.
+/// Check lockbox layout files; exits 1 when any is invalid. `lockbox draw FILE…` draws them.
 #[derive(clap::Args)]
 pub struct Args {
     /// Layout files (`*.toml`) to check.
@@ -38,6 +38,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 outln!("{err}");
             }
         }
+    }
+    if all_valid {
+        // On stderr: stdout stays one line per file.
+        errln!("to see a layout as a graph of who locks whom: lockbox draw FILE… (→ out/draw/)");
     }
     Ok(if all_valid {
         ExitCode::SUCCESS

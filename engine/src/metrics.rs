@@ -92,6 +92,39 @@ pub fn against_truth(belief: &Belief, truth: &Truth, config: &Config) -> TruthMe
     }
 }
 
+/// The joints whose true lockers a belief of parent sets of at most `parents` joints cannot
+/// name (more lockers than that): where the truth lies outside the belief's model.
+pub fn outside_model(truth: &Truth, parents: usize) -> Vec<usize> {
+    (0..truth.n_joints())
+        .filter(|&j| truth.lockers(j).len() > parents)
+        .collect()
+}
+
+/// What to tell a reader of the metrics when the truth lies outside the belief's model
+/// (docs/model.md §4, "When the truth lies outside the model's space"), naming the joints by
+/// `names`; `None` when every joint's true lockers are a hypothesis.
+pub fn outside_model_notice(truth: &Truth, parents: usize, names: &[String]) -> Option<String> {
+    let outside = outside_model(truth, parents);
+    let widest = outside.iter().map(|&j| truth.lockers(j).len()).max()?;
+    let name = |j: usize| names.get(j).cloned().unwrap_or_else(|| format!("joint {j}"));
+    let joints: Vec<String> = outside
+        .iter()
+        .map(|&j| {
+            let lockers: Vec<String> = truth.lockers(j).iter().map(|&k| name(k)).collect();
+            format!("{} (locked by {})", name(j), lockers.join(" and "))
+        })
+        .collect();
+    Some(format!(
+        "the truth lies outside the belief's model: {} {} more lockers than parents = {parents} \
+         can name. kl_truth and classified then count any one true locker as right: they say \
+         whether the belief found a real locker, not the structure (classified = N does not mean \
+         the structure was found); correct compares models on equal terms. With parents = \
+         {widest} the truth is one of the hypotheses (docs/model.md §4).",
+        joints.join(", "),
+        if outside.len() == 1 { "has" } else { "have" },
+    ))
+}
+
 /// The fraction of the most probable hypotheses (ties by [`tied`]) that are consistent.
 fn classified_fraction(posterior: &[f64], consistent: impl Fn(usize) -> bool) -> f64 {
     let best = posterior.iter().copied().fold(0.0, f64::max);
@@ -108,6 +141,27 @@ fn classified_fraction(posterior: &[f64], consistent: impl Fn(usize) -> bool) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_notice_names_the_joints_a_belief_cannot_hold() {
+        // either-5: j3 is locked by j1 and j2 together; every other joint by at most one.
+        let text = include_str!("../../lockboxes/either-5.toml");
+        let layout = crate::layout::Layout::parse(text, "either-5.toml").unwrap();
+        let truth = layout.truth();
+        assert_eq!(outside_model(&truth, 1), [3]);
+        assert!(outside_model(&truth, 2).is_empty());
+        let notice = outside_model_notice(&truth, 1, &layout.names()).unwrap();
+        assert!(
+            notice.contains("j3 (locked by j1 and j2) has more lockers than parents = 1"),
+            "{notice}"
+        );
+        assert!(notice.contains("With parents = 2 the truth is one of the hypotheses"));
+        assert_eq!(outside_model_notice(&truth, 2, &layout.names()), None);
+        // serial-4 is a chain: one locker each, inside the 1-to-1 model.
+        let text = include_str!("../../lockboxes/serial-4.toml");
+        let serial = crate::layout::Layout::parse(text, "serial-4.toml").unwrap();
+        assert_eq!(outside_model_notice(&serial.truth(), 1, &serial.names()), None);
+    }
     use crate::belief::BetaPrior;
     use crate::test_support::chain;
     use crate::truth::DiscreteRule;

@@ -211,6 +211,7 @@ fn breakdown_scopes(results: &Results, by: Breakdown) -> Vec<(Scope, String)> {
 pub(crate) fn report_files(
     results: &Results,
     options: &ReportOptions,
+    learned: Option<&crate::structure::LearnedStructure>,
 ) -> Result<Vec<ReportFile>, ReportError> {
     if results.models.len() > 1 {
         return model_facets(results, options);
@@ -255,8 +256,11 @@ pub(crate) fn report_files(
         }
         breakdowns.push((heading.to_owned(), sections));
     }
-    let index = page(results, &builder.palette, &main, &breakdowns);
+    let (structure, structure_html) =
+        crate::structure::section::structure_section(results, options, learned);
+    let index = page(results, &builder.palette, &main, &breakdowns, &structure_html);
     let mut files = builder.files;
+    files.extend(structure);
     files.push(ReportFile {
         path: SUMMARY_CSV.into(),
         contents: summary_csv(&main.summary, &builder.palette),
@@ -324,7 +328,7 @@ fn model_facets(
         folder: first.folder.clone(),
     };
     let breakdowns = vec![("By model".to_owned(), sections)];
-    let index = page(results, &palette, &main, &breakdowns);
+    let index = page(results, &palette, &main, &breakdowns, "");
     files.push(ReportFile {
         path: SUMMARY_CSV.into(),
         contents: summary_csv(&main.summary, &palette),

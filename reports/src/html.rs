@@ -419,6 +419,7 @@ pub fn page(
     palette: &Palette,
     main: &Section,
     breakdowns: &[(String, Vec<Section>)],
+    structure: &str,
 ) -> String {
     let m = &results.manifest;
     let finished = results
@@ -477,6 +478,9 @@ pub fn page(
     for (i, (heading, _)) in breakdowns.iter().enumerate() {
         let _ = write!(html, "<a href=\"#breakdown-{i}\">{}</a>", escape(heading));
     }
+    if !structure.is_empty() {
+        html.push_str("<a href=\"#structure\">structure</a>");
+    }
     html.push_str("<a href=\"#manifest\">sweep</a><a href=\"#reading\">how to read</a></nav>\n");
     if !results.warnings.is_empty() {
         html.push_str("<div class=\"warnings\"><p><b>Warnings</b></p><ul>\n");
@@ -503,6 +507,7 @@ pub fn page(
             html.push_str("</details>\n");
         }
     }
+    html.push_str(structure);
     html.push_str(&manifest_html(results));
     html.push_str(HOW_TO_READ);
     html.push_str("</body>\n</html>\n");

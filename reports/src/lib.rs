@@ -37,6 +37,7 @@ pub mod png;
 mod rows;
 pub mod select;
 pub mod stats;
+pub mod structure;
 pub mod summary_csv;
 
 use std::path::{Path, PathBuf};
@@ -77,6 +78,11 @@ pub struct ReportOptions {
     /// Show the joint counts (`correct`, `not_opened`, `classified`) as fractions of each
     /// box's N joints, so that boxes of different sizes average on one scale (`--per-joint`).
     pub per_joint: bool,
+    /// The lockboxes' layouts, drawn in the structure section with what each strategy learned
+    /// (the crate reads no layouts: the caller finds them, e.g. through the manifest's paths).
+    pub layouts: Vec<structure::BoxGraph>,
+    /// Why a lockbox of the results is not drawn (its layout not found), shown there.
+    pub layout_notes: Vec<String>,
 }
 
 /// The row convention of the metric figures (docs/reproducing-the-study.md).
@@ -173,7 +179,8 @@ pub fn write_combined_report(
     }
     select::only_strategies(&mut results, &options.strategies)?;
     select::relabel(&mut results, &options.labels)?;
-    let files = assemble::report_files(&results, options)?;
+    let learned = structure::section::read_learned(results_dirs, &results, options)?;
+    let files = assemble::report_files(&results, options, learned.as_ref())?;
     let staging = output::Staging::new(out_dir, results_dirs)?;
     let mut png_font = None;
     if options.png {

@@ -5,7 +5,7 @@
 //! that trials.csv does not list, names missing from the manifest) becomes a warning that the
 //! page shows, not an error.
 
-mod fields;
+pub(crate) mod fields;
 mod manifest;
 
 use std::collections::HashMap;
