@@ -138,10 +138,7 @@ pub fn results_layouts(dirs: &[&Path]) -> (Vec<BoxGraph>, Vec<String>) {
                 ));
                 continue;
             };
-            let candidates = [
-                PathBuf::from(path),
-                dir.join("..").join("..").join(path),
-            ];
+            let candidates = [PathBuf::from(path), dir.join("..").join("..").join(path)];
             let Some(found) = candidates.iter().find(|p| p.is_file()) else {
                 notes.push(format!(
                     "lockbox {name}: its layout {path} (from {}) is not found from here; run the \

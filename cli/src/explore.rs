@@ -52,19 +52,28 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         trial: args.trial,
     };
     let out = args.out.clone().unwrap_or_else(|| {
-        let slug: String = format!(
-            "{}-{}-{}-{}",
-            id.lockbox, id.prior, id.strategy, id.trial
-        )
-        .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || matches!(c, '-' | '.') { c } else { '_' })
-        .collect();
+        let slug: String = format!("{}-{}-{}-{}", id.lockbox, id.prior, id.strategy, id.trial)
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || matches!(c, '-' | '.') {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
         args.results.join("explore").join(format!("{slug}.html"))
     });
-    let mut inputs: Vec<PathBuf> = ["steps.csv", "trials.csv", "manifest.json", "beliefs.csv", "decisions.csv"]
-        .iter()
-        .map(|f| args.results.join(f))
-        .collect();
+    let mut inputs: Vec<PathBuf> = [
+        "steps.csv",
+        "trials.csv",
+        "manifest.json",
+        "beliefs.csv",
+        "decisions.csv",
+    ]
+    .iter()
+    .map(|f| args.results.join(f))
+    .collect();
     inputs.extend(args.layout.clone());
     let input_refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
     guard::check_not_input("--out", &out, &input_refs)?;
@@ -113,7 +122,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 /// page.
 fn write_whole(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: cannot create", dir.display()))?;
     }
     let tmp = path.with_extension(format!("html.tmp-{}", std::process::id()));
     std::fs::write(&tmp, bytes).with_context(|| format!("{}: cannot write", tmp.display()))?;

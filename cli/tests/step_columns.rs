@@ -177,7 +177,10 @@ fn a_tiny_box_gives_the_hand_computed_action_columns() {
     // has the two outcomes in two cells (likelihood ½ · ½ = 0.25), while "no locker", "j1" and
     // "j2" put both in one cell (½ · α/(2α+1) = 0.0417 with α = 0.1): j1's MAP is j0.
     let maps: Vec<&str> = rows.iter().map(|r| r.map.as_deref().unwrap()).collect();
-    assert_eq!(maps[..3], ["none;none;none", "none;none;none", "none;none;none"]);
+    assert_eq!(
+        maps[..3],
+        ["none;none;none", "none;none;none", "none;none;none"]
+    );
     assert_eq!(maps[3], "none;j0;none");
 }
 

@@ -106,7 +106,12 @@ pub fn outside_model(truth: &Truth, parents: usize) -> Vec<usize> {
 pub fn outside_model_notice(truth: &Truth, parents: usize, names: &[String]) -> Option<String> {
     let outside = outside_model(truth, parents);
     let widest = outside.iter().map(|&j| truth.lockers(j).len()).max()?;
-    let name = |j: usize| names.get(j).cloned().unwrap_or_else(|| format!("joint {j}"));
+    let name = |j: usize| {
+        names
+            .get(j)
+            .cloned()
+            .unwrap_or_else(|| format!("joint {j}"))
+    };
     let joints: Vec<String> = outside
         .iter()
         .map(|&j| {
@@ -160,7 +165,10 @@ mod tests {
         // serial-4 is a chain: one locker each, inside the 1-to-1 model.
         let text = include_str!("../../lockboxes/serial-4.toml");
         let serial = crate::layout::Layout::parse(text, "serial-4.toml").unwrap();
-        assert_eq!(outside_model_notice(&serial.truth(), 1, &serial.names()), None);
+        assert_eq!(
+            outside_model_notice(&serial.truth(), 1, &serial.names()),
+            None
+        );
     }
     use crate::belief::BetaPrior;
     use crate::test_support::chain;

@@ -258,7 +258,13 @@ pub(crate) fn report_files(
     }
     let (structure, structure_html) =
         crate::structure::section::structure_section(results, options, learned);
-    let index = page(results, &builder.palette, &main, &breakdowns, &structure_html);
+    let index = page(
+        results,
+        &builder.palette,
+        &main,
+        &breakdowns,
+        &structure_html,
+    );
     let mut files = builder.files;
     files.extend(structure);
     files.push(ReportFile {

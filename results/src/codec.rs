@@ -225,7 +225,10 @@ mod tests {
             assert!(err.contains("joints by"), "{bad}: {err}");
         }
         assert_eq!(map_current("-;0;-;1+2").unwrap(), "none;j0;none;j1+j2");
-        assert_eq!(map_current("none;j0;none;j1+j2").unwrap(), "none;j0;none;j1+j2");
+        assert_eq!(
+            map_current("none;j0;none;j1+j2").unwrap(),
+            "none;j0;none;j1+j2"
+        );
         assert!(map_current("-;0;;1").is_err());
     }
 

@@ -48,7 +48,7 @@ impl Panel {
         };
         let drawn_h = span_y * scale;
         let height = (drawn_h + 2.0 * margin).clamp(width / 3.0, width);
-        let left = margin + (inner - span_x * scale) / 2.0;
+        let left = margin + (inner - (x1 - x0) * scale) / 2.0;
         let top = (height - drawn_h) / 2.0;
         let points = paper
             .iter()

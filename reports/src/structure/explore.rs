@@ -82,37 +82,43 @@ pub fn read_trials(dir: &Path, ids: &[TrialId]) -> Result<Vec<TrialTrace>, Repor
             .position(|id| id.matches(lockbox, prior, strategy, trial))
     };
     let steps_path = dir.join(lockbox_results::STEPS_FILE);
-    let mut seen: Vec<String> = Vec::new();
+    // The names the folder has, to say what it holds when a trial is not there.
+    let mut seen: [Vec<String>; 3] = Default::default();
+    let mut most_trials = 0;
     Table::<StepRow>::open(&steps_path)?.for_each_row(|place, row| {
-        match find(&row.lockbox, &row.prior, &row.strategy, row.trial) {
-            Some(i) => {
-                let trace = &mut traces[i];
-                if row.model.is_some() && trace.steps.iter().any(|s| s.step == row.step) {
-                    return Err(place.error(
-                        "the sweep has a model axis: this trial exists once per model, and \
-                         the explorer draws one",
-                    ));
-                }
-                trace.steps.push(row);
+        for (names, name) in seen
+            .iter_mut()
+            .zip([&row.lockbox, &row.prior, &row.strategy])
+        {
+            if names.len() < 30 && !names.contains(name) {
+                names.push(name.clone());
             }
-            None if seen.len() < 12 => {
-                let key = format!("{} / {} / {}", row.lockbox, row.prior, row.strategy);
-                if !seen.contains(&key) {
-                    seen.push(key);
-                }
+        }
+        most_trials = most_trials.max(row.trial + 1);
+        if let Some(i) = find(&row.lockbox, &row.prior, &row.strategy, row.trial) {
+            let trace = &mut traces[i];
+            if row.model.is_some() && trace.steps.iter().any(|s| s.step == row.step) {
+                return Err(place.error(
+                    "the sweep has a model axis: this trial exists once per model, and the \
+                     explorer draws one",
+                ));
             }
-            None => {}
+            trace.steps.push(row);
         }
         Ok(())
     })?;
     if let Some(i) = traces.iter().position(|t| t.steps.is_empty()) {
+        let [lockboxes, priors, strategies] = &seen;
         return Err(ReportError::NoData {
             path: steps_path,
             problem: format!(
-                "no rows of {} (lockbox / prior / strategy here include: {}); check the names \
-                 and the trial index",
+                "no rows of {}; the folder has lockboxes {}; priors {}; strategies {}; trials \
+                 0 … {}",
                 ids[i].describe(),
-                seen.join(", ")
+                lockboxes.join(", "),
+                priors.join(", "),
+                strategies.join(", "),
+                most_trials.saturating_sub(1)
             ),
         });
     }
@@ -393,7 +399,7 @@ const SCRIPT: &str = r##"
       var w = edgeWeight(belief, k, j), truth = g.getAttribute("data-true") === "true";
       var paths = g.querySelectorAll("path[fill=none]");
       var width = 0.6 + 6 * w;
-      g.setAttribute("visibility", belief && (w >= 0.02 || truth) ? "visible" : "hidden");
+      g.setAttribute("visibility", belief && (w >= 0.2 || truth) ? "visible" : "hidden");
       g.setAttribute("data-weight", w.toFixed(4));
       var top = paths[paths.length - 1];
       top.setAttribute("stroke-width", width.toFixed(2));
@@ -461,7 +467,12 @@ const SCRIPT: &str = r##"
     var b = state();
     if (b.t !== 1 || b.step === a.step) console.error("explorer self-test: ArrowRight did not step: " + a.step + " → " + b.step);
     if (b.action === a.action) console.error("explorer self-test: the action did not change at t = 1");
-    if (data.hypotheses.length && b.belief === a.belief) console.error("explorer self-test: the belief did not change at t = 1");
+    // One observation cannot move a belief whose hypotheses all predict it alike (the first
+    // action of a trial often): the belief is compared at the end.
+    document.dispatchEvent(new KeyboardEvent("keydown", { key: "End" }));
+    var e = state();
+    if (e.t !== last) console.error("explorer self-test: End showed " + e.step);
+    if (data.hypotheses.length && e.belief === a.belief) console.error("explorer self-test: the belief at t = " + last + " is the prior's");
     fromHash("#t=" + Math.min(last, 3));
     var c = state();
     if (c.t !== Math.min(last, 3)) console.error("explorer self-test: the fragment #t=3 showed " + c.step);
@@ -484,7 +495,11 @@ pub fn explore_page(
     let last = data["last"].as_u64().unwrap_or(0) as usize;
     let hypotheses: Vec<String> = data["hypotheses"]
         .as_array()
-        .map(|a| a.iter().filter_map(|h| h.as_str().map(str::to_owned)).collect())
+        .map(|a| {
+            a.iter()
+                .filter_map(|h| h.as_str().map(str::to_owned))
+                .collect()
+        })
         .unwrap_or_default();
     let n = graph.joints.len();
     let box_svg = draw_box(
@@ -533,9 +548,9 @@ pub fn explore_page(
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
          <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
          <title>explore: {}</title>\n<style>{CSS}</style>\n</head>\n<body>\n\
-         <h1>{}</h1>\n<p class=\"controls\"><button id=\"first\" title=\"Home\">⏮</button>\
+         <h1>{}</h1>\n<p class=\"controls\"><button id=\"first\" title=\"Home\">«</button>\
          <button id=\"prev\" title=\"←\">◀</button><b id=\"step\">t = 0</b>\
-         <button id=\"next\" title=\"→\">▶</button><button id=\"lastbtn\" title=\"End\">⏭</button>\
+         <button id=\"next\" title=\"→\">▶</button><button id=\"lastbtn\" title=\"End\">»</button>\
          <input id=\"slider\" type=\"range\" min=\"0\" max=\"{last}\" value=\"0\" \
          aria-label=\"step\"> keys ← → Home End; the address names the step (#t=5)</p>\n\
          <p id=\"action\" class=\"action\"></p>\n<p id=\"metrics\" class=\"metrics\"></p>\n",

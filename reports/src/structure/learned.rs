@@ -40,11 +40,7 @@ impl EdgeWeights {
                 weights[target * n + locker] = sum / trials as f64;
             }
         }
-        EdgeWeights {
-            n,
-            weights,
-            trials,
-        }
+        EdgeWeights { n, weights, trials }
     }
 
     /// Every edge of an `n`-joint box at weight 1: a drawing with all `n²` edges, for a page
@@ -230,7 +226,7 @@ pub fn learned_figure(
         "width and opacity: mean posterior probability that the locker locks the target \
          (a parent set counts in full towards each of its edges)",
         "blue, outlined: a true edge · dashed outline: a true edge under ½ (missed) · \
-         vermillion: a false edge · loop: a joint locking itself",
+         vermillion: a false edge (from 0.2) · loop: a joint locking itself",
     ]
     .iter()
     .enumerate()

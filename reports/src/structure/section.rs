@@ -98,7 +98,13 @@ pub(crate) fn structure_section(
         let slug: String = graph
             .name
             .chars()
-            .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' {
+                    c
+                } else {
+                    '_'
+                }
+            })
             .collect();
         let _ = writeln!(
             html,
@@ -141,7 +147,13 @@ pub(crate) fn structure_section(
             };
             let prior_slug: String = prior
                 .chars()
-                .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || c == '-' {
+                        c
+                    } else {
+                        '_'
+                    }
+                })
                 .collect();
             let path = format!("structure/{slug}-learned-{prior_slug}.svg");
             let _ = writeln!(

@@ -24,8 +24,10 @@ const TRUE_EDGE: &str = "#0072B2";
 const FALSE_EDGE: &str = "#D55E00";
 const OPEN_FILL: &str = "#ffe49a";
 const RULE_STROKE: &str = "#333333";
-/// Edges lighter than this are not drawn (unless true, then drawn as missed).
-const MIN_WEIGHT: f64 = 0.02;
+/// False edges lighter than this are not drawn: under a uniform prior every edge of a 5-joint
+/// box starts at 1/6, and drawing them all hides what was learned. A true edge is always drawn
+/// (dashed when missed).
+pub(crate) const MIN_WEIGHT: f64 = 0.2;
 
 /// What to draw on top of the box: its state at one step, or learned edges instead of rules.
 #[derive(Clone, Debug)]
@@ -134,7 +136,12 @@ fn rule_label(graph: &BoxGraph, rule: &GraphRule) -> String {
         let _ = write!(label, " · latch p {}", number(rule.probability));
     }
     if let Some(at) = rule.block_at {
-        let _ = write!(label, " · stops at {}{}", number(at), graph.unit(rule.target));
+        let _ = write!(
+            label,
+            " · stops at {}{}",
+            number(at),
+            graph.unit(rule.target)
+        );
     }
     label
 }
@@ -377,7 +384,9 @@ fn joints_svg(svg: &mut String, graph: &BoxGraph, points: &[Point], state: &BoxS
             let hidden = if acted { "" } else { "visibility=\"hidden\" " };
             svg.push_str(&shape(
                 R + 8.0,
-                &format!("class=\"acted\" {hidden}fill=\"none\" stroke=\"#c00\" stroke-width=\"3\""),
+                &format!(
+                    "class=\"acted\" {hidden}fill=\"none\" stroke=\"#c00\" stroke-width=\"3\""
+                ),
             ));
         }
         if joint.goal {
@@ -428,13 +437,12 @@ fn notes(graph: &BoxGraph, state: &BoxState) -> Vec<String> {
         lines.push(format!("⚠ noisy robot: {}", parts.join(", ")));
     }
     if state.legend {
-        lines.push(
-            "○ revolute  ▢ prismatic  ◎ goal  yellow: open  joint number inside".to_owned(),
-        );
+        lines.push("○ revolute  ▢ prismatic  ◎ goal  yellow: open  joint number inside".to_owned());
         if state.edges.is_some() {
             lines.push(
                 "width: mean posterior that the locker locks the target · blue outlined: true \
-                 edge · dashed outline: true edge under ½ (missed) · vermillion: false edge"
+                 edge · dashed outline: true edge under ½ (missed) · vermillion: false edge \
+                 (drawn from 0.2)"
                     .to_owned(),
             );
         } else {
@@ -569,7 +577,13 @@ mod tests {
         // Ungrouped first in file order, then the group's.
         assert_eq!(
             rules,
-            [("j0", "j1"), ("j0", "j2"), ("j3", "j4"), ("j1", "j3"), ("j2", "j3")]
+            [
+                ("j0", "j1"),
+                ("j0", "j2"),
+                ("j3", "j4"),
+                ("j1", "j3"),
+                ("j2", "j3")
+            ]
         );
         let groups: Vec<_> = doc.descendants().filter(|n| class(n, "group")).collect();
         assert_eq!(groups.len(), 1);

@@ -29,11 +29,7 @@ pub fn write_drawings(
     png: bool,
 ) -> Result<Drawings, ReportError> {
     let staging = Staging::new(out_dir, inputs)?;
-    let renderer = if png {
-        Some(PngRenderer::new()?)
-    } else {
-        None
-    };
+    let renderer = if png { Some(PngRenderer::new()?) } else { None };
     let mut figures = Vec::new();
     let mut names: Vec<String> = Vec::new();
     for graph in graphs {
