@@ -1,5 +1,6 @@
 //! Folders written before the current spellings of docs/results-format.md (`0100` for a
-//! configuration, `1`/`0` for `observed`, `moved`, `truly_locked`, `inf` for an infinity) still
+//! configuration, `1`/`0` for `observed`, `moved`, `truly_locked`, `inf` for an infinity,
+//! `-;0;1+2` for the `map` structure) still
 //! read: the report draws them as it draws a new folder, `lockbox merge` and a resumed sweep
 //! rewrite them in the current spelling (never a file mixing both), and `lockbox configs` reads
 //! their configurations as the new ones. The old folder is made from a new one by writing its
@@ -22,12 +23,13 @@ fn read(path: &Path) -> String {
 }
 
 /// `steps.csv` text in the spelling of earlier versions: the configuration's `c` dropped, the
-/// booleans of `observed`, `moved` and `truly_locked` as `1`/`0`, an infinite `kl_truth` `inf`.
+/// booleans of `observed`, `moved` and `truly_locked` as `1`/`0`, an infinite `kl_truth` `inf`,
+/// the `map` hypotheses as `-`, `2`, `1+3` instead of `none`, `j2`, `j1+j3`.
 fn old_spelling(steps: &str) -> String {
     let mut reader = csv::Reader::from_reader(steps.as_bytes());
     let header = reader.headers().unwrap().clone();
     let at = |name: &str| header.iter().position(|h| h == name).unwrap();
-    let (config, kl) = (at("config_before"), at("kl_truth"));
+    let (config, kl, map) = (at("config_before"), at("kl_truth"), at("map"));
     let flags = [at("observed"), at("moved"), at("truly_locked")];
     let mut out = csv::Writer::from_writer(Vec::new());
     out.write_record(&header).unwrap();
@@ -41,6 +43,7 @@ fn old_spelling(steps: &str) -> String {
                 "false" if flags.contains(&i) => "0".into(),
                 "Inf" if i == kl => "inf".into(),
                 _ if i == config => field.trim_start_matches('c').into(),
+                _ if i == map => field.replace("none", "-").replace('j', ""),
                 _ => field.into(),
             })
             .collect();
@@ -66,7 +69,9 @@ fn an_old_folder_reports_merges_and_resumes_in_the_current_spelling() {
     // The rewrite is the old format: bare bits and digits where the new file has words.
     let first_action = old_steps.lines().nth(2).unwrap();
     assert!(
-        first_action.contains(",0000,") && !first_action.contains("true"),
+        first_action.contains(",0000,")
+            && !first_action.contains("true")
+            && first_action.ends_with(",-;-;-;-"),
         "{first_action}"
     );
     std::fs::write(old.join("steps.csv"), &old_steps).unwrap();

@@ -192,7 +192,7 @@ pub fn learned_figure(
         }
     }
     let cols = learned.steps.len();
-    let key_h = 46.0;
+    let key_h = 78.0;
     let width = panel_w * cols as f64;
     let height = 24.0 + panel_h * rows.len() as f64 + key_h;
     let mut svg = String::new();
@@ -223,10 +223,10 @@ pub fn learned_figure(
     }
     let y = 24.0 + panel_h * rows.len() as f64;
     for (i, line) in [
-        "width and opacity: mean posterior probability that the locker locks the target \
-         (a parent set counts in full towards each of its edges)",
-        "blue, outlined: a true edge · dashed outline: a true edge under ½ (missed) · \
-         vermillion: a false edge (from 0.2) · loop: a joint locking itself",
+        "width and opacity: mean posterior probability that the locker locks the target",
+        "(a parent set counts in full towards each of its edges)",
+        "blue, outlined: a true edge · dashed outline: a true edge under ½ (missed)",
+        "vermillion: a false edge (drawn from 0.2) · loop: a joint locking itself",
     ]
     .iter()
     .enumerate()
