@@ -9,8 +9,8 @@ use crate::load::Results;
 use crate::metric::Metric;
 use crate::palette::Palette;
 use crate::plot::{
-    metric_figure, metric_grid, paper_metric_figure, paper_steps_figure, small_multiples,
-    steps_figure, PaperStyle,
+    metric_figure, metric_grid, paper_metric_figure, paper_steps_figure, prior_phrase,
+    small_multiples, steps_figure, PaperStyle,
 };
 use crate::summary_csv::summary_csv;
 use crate::{Breakdown, ReportOptions};
@@ -128,7 +128,12 @@ impl Builder<'_> {
             for metric in Metric::ALL {
                 let path = format!("{folder}/{}-{prior_slug}.svg", metric.column());
                 let svg = metric_figure(&path, &set, metric, prior, &self.palette)?;
-                let caption = format!("{} under prior {prior}, {}", metric.column(), scope.label());
+                let caption = format!(
+                    "{} under {}, {}",
+                    metric.column(),
+                    prior_phrase(prior),
+                    scope.label()
+                );
                 let figure = self.add(path, caption, svg);
                 if inline_singles {
                     more.push(figure);
@@ -137,8 +142,9 @@ impl Builder<'_> {
                     let path = format!("{folder}/multiples/{}-{prior_slug}.svg", metric.column());
                     let svg = small_multiples(&path, &set, metric, prior, &self.palette)?;
                     let caption = format!(
-                        "{} under prior {prior}, {}: a panel per strategy",
+                        "{} under {}, {}: a panel per strategy",
                         metric.column(),
+                        prior_phrase(prior),
                         scope.label()
                     );
                     more.push(self.add(path, caption, svg));
@@ -154,8 +160,9 @@ impl Builder<'_> {
                     let svg =
                         paper_metric_figure(&path, &set, metric, prior, &self.palette, style)?;
                     let caption = format!(
-                        "{} under prior {prior}, {}, {} in wide",
+                        "{} under {}, {}, {} in wide",
                         metric.column(),
+                        prior_phrase(prior),
                         scope.label(),
                         style.width_in
                     );
@@ -165,7 +172,8 @@ impl Builder<'_> {
                 let svg =
                     paper_steps_figure(&path, prior, &rows, set.max_steps, &self.palette, style)?;
                 let caption = format!(
-                    "steps to open under prior {prior}, {}, {} in wide",
+                    "steps to open under {}, {}, {} in wide",
+                    prior_phrase(prior),
                     scope.label(),
                     style.width_in
                 );

@@ -279,3 +279,52 @@ fn small_multiples_give_a_panel_per_strategy_with_the_others_in_grey() {
         let _ = std::fs::remove_dir_all(&root);
     }
 }
+
+#[test]
+fn the_counts_of_a_one_column_strip_end_inside_the_figure() {
+    // 2 lockboxes × 50 trials: each row's count is k/100, whose last digit used to fall past
+    // the right edge ("29/100" printed as "29/10").
+    let root = place("paper-counts");
+    let results = root.join("results");
+    common::Fixture {
+        trials: 50,
+        ..common::Fixture::default()
+    }
+    .write(&results);
+    let out = root.join("report");
+    let options = ReportOptions {
+        paper: Some(PaperStyle::ONE_COLUMN),
+        ..ReportOptions::default()
+    };
+    write_report(&results, &out, &options).unwrap();
+    let path = out.join("paper/steps-to-open-uniform.svg");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let view_width: f64 = doc
+        .root_element()
+        .attribute("viewBox")
+        .unwrap()
+        .split(' ')
+        .nth(2)
+        .unwrap()
+        .parse()
+        .unwrap();
+    let mut counts = 0;
+    for node in doc.descendants().filter(|n| n.has_tag_name("text")) {
+        let t = node.text().unwrap_or("").trim();
+        let Some((k, n)) = t.split_once('/') else {
+            continue;
+        };
+        if n != "100" || k.parse::<u32>().is_err() {
+            continue;
+        }
+        let x: f64 = node.attribute("x").unwrap().parse().unwrap();
+        let size: f64 = node.attribute("font-size").unwrap().parse().unwrap();
+        // The report's own estimate of a text's width, 0.6 em a character.
+        let end = x + 0.6 * size * t.chars().count() as f64;
+        assert!(end <= view_width, "{t:?} ends at {end:.1} of {view_width}");
+        counts += 1;
+    }
+    assert_eq!(counts, 3, "a count per strategy");
+    let _ = std::fs::remove_dir_all(&root);
+}

@@ -223,7 +223,12 @@ pub fn metric_figure(
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         let draw = || -> DrawResult {
             root.fill(&WHITE)?;
-            let title = format!("{}: {} — prior {prior}", metric.column(), metric.title());
+            let title = format!(
+                "{}: {} — {}",
+                metric.column(),
+                metric.title(),
+                super::prior_phrase(prior)
+            );
             let subtitle = format!(
                 "{} · {}",
                 set.scope.label(),
@@ -289,7 +294,8 @@ pub fn metric_grid(figure: &str, set: &CurveSet, palette: &Palette) -> Result<St
                     let curves = set.get(metric, prior);
                     let excluded: usize = curves.iter().map(Curve::excluded).sum();
                     let no_truth: usize = curves.iter().map(|c| c.no_truth).sum();
-                    let mut caption = format!("{} — prior {prior}", metric.column());
+                    let mut caption =
+                        format!("{} — {}", metric.column(), super::prior_phrase(prior));
                     if excluded > 0 {
                         caption.push_str(&format!(" (∞ left out: {excluded})"));
                     }
@@ -337,7 +343,12 @@ pub fn small_multiples(
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         let draw = || -> DrawResult {
             root.fill(&WHITE)?;
-            let title = format!("{}: {} — prior {prior}", metric.column(), metric.title());
+            let title = format!(
+                "{}: {} — {}",
+                metric.column(),
+                metric.title(),
+                super::prior_phrase(prior)
+            );
             let subtitle = format!(
                 "{} · one panel per strategy, the others in grey · {}",
                 set.scope.label(),

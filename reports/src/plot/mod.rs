@@ -37,6 +37,20 @@ fn anchored(px: f64, h: HPos, v: VPos) -> TextStyle<'static> {
 
 /// Width in pixels that text of `px` will take in a browser's sans-serif (DejaVu Sans is the
 /// widest common one at ≈ 0.6 em per character; plotters' own guess is narrower).
+/// "prior NAME", or the name alone when it already says it is a prior: a prior relabelled
+/// "Uniform prior" is titled "Uniform prior", not "prior Uniform prior".
+pub fn prior_phrase(prior: &str) -> String {
+    if prior
+        .to_lowercase()
+        .split_whitespace()
+        .any(|w| w == "prior")
+    {
+        prior.to_owned()
+    } else {
+        format!("prior {prior}")
+    }
+}
+
 fn text_width(text: &str, px: f64) -> u32 {
     (text.chars().count() as f64 * px * 0.6).ceil() as u32
 }
@@ -155,5 +169,18 @@ fn trials_label(counts: impl IntoIterator<Item = usize>) -> String {
         format!("n = {lo} trials per strategy")
     } else {
         format!("n = {lo}–{hi} trials per strategy")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::prior_phrase;
+
+    #[test]
+    fn a_prior_is_named_a_prior_once() {
+        assert_eq!(prior_phrase("uniform"), "prior uniform");
+        assert_eq!(prior_phrase("Uniform prior"), "Uniform prior");
+        assert_eq!(prior_phrase("prior_rbf"), "prior prior_rbf");
+        assert_eq!(prior_phrase("Prior of the study"), "Prior of the study");
     }
 }

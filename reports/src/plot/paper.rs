@@ -100,7 +100,11 @@ pub fn paper_metric_figure(
             root.fill(&WHITE)?;
             let (chart, legend) = root.split_vertically(chart_h);
             let panel = Panel {
-                caption: Some(format!("{} — prior {prior}", metric.column())),
+                caption: Some(format!(
+                    "{} — {}",
+                    metric.column(),
+                    super::prior_phrase(prior)
+                )),
                 curves,
                 metric,
                 max_steps: set.max_steps,
@@ -178,6 +182,20 @@ pub fn paper_steps_figure(
         .max()
         .unwrap_or(40)
         + 2 * sizes.gap as u32;
+    // The `k/n` counts start inside the plot and run to its right: the margin holds the
+    // widest whole, so "29/100" never loses its last digit at a column's width.
+    let widest_count = rows
+        .iter()
+        .map(|r| {
+            let n = r.steps_to_open.len();
+            text_width(&format!("{n}/{n}"), sizes.count)
+        })
+        .max()
+        .unwrap_or(0);
+    let sizes = StripSizes {
+        margin_right: sizes.margin_right.max(widest_count),
+        ..sizes
+    };
     let width = (style.width_in * 72.0).round() as u32;
     let row_h = (label_pt * 2.2).ceil() as u32;
     // Caption, the rows, the axis with its title, the margins.

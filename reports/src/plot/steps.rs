@@ -105,7 +105,7 @@ pub(super) fn draw_strip(
     let cols = Columns::new(t_max);
     let k = rows.len().max(1) as f64;
     let mut chart = ChartBuilder::on(area)
-        .caption(format!("prior {prior}"), font(z.caption))
+        .caption(super::prior_phrase(prior), font(z.caption))
         .margin(z.margin)
         .margin_right(z.margin_right)
         .x_label_area_size(z.x_area)

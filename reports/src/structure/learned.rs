@@ -202,13 +202,13 @@ pub fn learned_figure(
          data-prior=\"{}\" width=\"{width:.0}\" height=\"{height:.0}\" viewBox=\"0 0 {width:.0} \
          {height:.0}\" font-family=\"sans-serif\" role=\"img\" aria-label=\"learned structure of {}\">\
          <rect width=\"100%\" height=\"100%\" fill=\"#fff\"/>\
-         <text x=\"8\" y=\"17\" font-size=\"14\" font-weight=\"bold\">{} under prior {}: the \
+         <text x=\"8\" y=\"17\" font-size=\"14\" font-weight=\"bold\">{} under {}: the \
          mean posterior of each locker → target edge</text>",
         crate::html::escape(&graph.name),
         crate::html::escape(prior),
         crate::html::escape(&graph.name),
         crate::html::escape(&graph.name),
-        crate::html::escape(prior),
+        crate::html::escape(&crate::plot::prior_phrase(prior)),
     );
     for (i, (strategy, step, panel)) in panels.iter().enumerate() {
         let (row, col) = (i / cols, i % cols);

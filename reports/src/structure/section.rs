@@ -131,12 +131,12 @@ pub(crate) fn structure_section(
             if !outside.is_empty() {
                 let _ = writeln!(
                     html,
-                    "<p class=\"notice\">Under prior {}: the truth lies outside the belief's \
+                    "<p class=\"notice\">Under {}: the truth lies outside the belief's \
                      model — {} {} more lockers than parents = {parents} can name. kl_truth and \
                      classified then count any one true locker as right (they say whether a \
                      real locker was found, not the structure); correct compares models on \
                      equal terms.</p>",
-                    escape(prior),
+                    escape(&crate::plot::prior_phrase(prior)),
                     escape(&outside.join(", ")),
                     if outside.len() == 1 { "has" } else { "have" }
                 );
@@ -158,10 +158,10 @@ pub(crate) fn structure_section(
             let path = format!("structure/{slug}-learned-{prior_slug}.svg");
             let _ = writeln!(
                 html,
-                "<figure>{svg}<figcaption>What each strategy learned of {} under prior {}: \
+                "<figure>{svg}<figcaption>What each strategy learned of {} under {}: \
                  <a href=\"{path}\">{path}</a></figcaption></figure>",
                 escape(&graph.name),
-                escape(prior)
+                escape(&crate::plot::prior_phrase(prior))
             );
             files.push(ReportFile {
                 path,
