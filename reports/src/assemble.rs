@@ -219,7 +219,7 @@ fn breakdown_scopes(results: &Results, by: Breakdown) -> Vec<(Scope, String)> {
 pub(crate) fn report_files(
     results: &Results,
     options: &ReportOptions,
-    learned: Option<&crate::structure::LearnedStructure>,
+    structure: &crate::structure::section::StructureData,
 ) -> Result<Vec<ReportFile>, ReportError> {
     if results.models.len() > 1 {
         return model_facets(results, options);
@@ -265,7 +265,7 @@ pub(crate) fn report_files(
         breakdowns.push((heading.to_owned(), sections));
     }
     let (structure, structure_html) =
-        crate::structure::section::structure_section(results, options, learned);
+        crate::structure::section::structure_section(results, options, structure);
     let index = page(
         results,
         &builder.palette,

@@ -179,8 +179,8 @@ pub fn write_combined_report(
     }
     select::only_strategies(&mut results, &options.strategies)?;
     select::relabel(&mut results, &options.labels)?;
-    let learned = structure::section::read_learned(results_dirs, &results, options)?;
-    let files = assemble::report_files(&results, options, learned.as_ref())?;
+    let structure = structure::section::read(results_dirs, &results, options)?;
+    let files = assemble::report_files(&results, options, &structure)?;
     let staging = output::Staging::new(out_dir, results_dirs)?;
     let mut png_font = None;
     if options.png {

@@ -4,6 +4,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use super::explore::{explore_page, read_trials, TrialId};
 use super::learned::{chosen_steps, learned_figure, LearnedStructure};
 use super::svg::{draw_box, BoxState};
 use crate::assemble::ReportFile;
@@ -12,9 +13,80 @@ use crate::html::escape;
 use crate::load::Results;
 use crate::ReportOptions;
 
+/// What the structure section draws besides the layouts, read from the results folders.
+#[derive(Default)]
+pub(crate) struct StructureData {
+    /// The learned structure, when the folders traced beliefs.
+    learned: Option<LearnedStructure>,
+    /// Explorer pages of a sample of trials: their id and page.
+    explorers: Vec<(TrialId, String)>,
+}
+
+/// How many lockboxes get explorer pages in a report: trial 0 of every strategy under the
+/// first prior, on the first lockboxes drawn.
+const EXPLORED_LOCKBOXES: usize = 3;
+
+/// Reads what the section needs: the learned structure and the sample's explorer pages.
+pub(crate) fn read(
+    dirs: &[&Path],
+    results: &Results,
+    options: &ReportOptions,
+) -> Result<StructureData, ReportError> {
+    Ok(StructureData {
+        learned: read_learned(dirs, results, options)?,
+        explorers: explorers(dirs, results, options)?,
+    })
+}
+
+/// The explorer pages of the sample: only for one folder whose names the report shows as
+/// they are (no --label), without a model axis.
+fn explorers(
+    dirs: &[&Path],
+    results: &Results,
+    options: &ReportOptions,
+) -> Result<Vec<(TrialId, String)>, ReportError> {
+    let ([dir], [], true) = (dirs, options.labels.as_slice(), results.models.len() <= 1) else {
+        return Ok(Vec::new());
+    };
+    let Some(prior) = results.priors.first() else {
+        return Ok(Vec::new());
+    };
+    let graphs: Vec<_> = results
+        .lockboxes
+        .iter()
+        .filter_map(|l| options.layouts.iter().find(|g| g.name == l.name))
+        .take(EXPLORED_LOCKBOXES)
+        .collect();
+    let ids: Vec<TrialId> = results
+        .trials
+        .iter()
+        .filter(|t| t.index == 0 && t.prior == *prior && t.finished().is_some())
+        .filter(|t| graphs.iter().any(|g| g.name == t.lockbox))
+        .map(|t| TrialId {
+            lockbox: t.lockbox.clone(),
+            prior: t.prior.clone(),
+            strategy: t.strategy.clone(),
+            trial: 0,
+        })
+        .collect();
+    if ids.is_empty() {
+        return Ok(Vec::new());
+    }
+    let traces = read_trials(dir, &ids)?;
+    Ok(ids
+        .into_iter()
+        .zip(traces)
+        .filter_map(|(id, trace)| {
+            let graph = graphs.iter().find(|g| g.name == id.lockbox)?;
+            let page = explore_page(graph, &id, &trace, &[]);
+            Some((id, page))
+        })
+        .collect())
+}
+
 /// The learned structure of the folders' `beliefs.csv` (the first folder that has one; `None`
 /// without any, or for a sweep with a model axis, whose beliefs would pool models).
-pub(crate) fn read_learned(
+fn read_learned(
     dirs: &[&Path],
     results: &Results,
     options: &ReportOptions,
@@ -54,6 +126,19 @@ pub(crate) fn read_learned(
     Ok(learned)
 }
 
+/// A name as part of a file name: letters, digits and `-` kept, anything else `_`.
+fn file_part(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
 /// The belief's largest parent set, from a prior's label (`… (parents=2)`; 1 without).
 fn parents_of(prior: &str) -> usize {
     prior
@@ -67,8 +152,9 @@ fn parents_of(prior: &str) -> usize {
 pub(crate) fn structure_section(
     results: &Results,
     options: &ReportOptions,
-    learned: Option<&LearnedStructure>,
+    data: &StructureData,
 ) -> (Vec<ReportFile>, String) {
+    let learned = data.learned.as_ref();
     let mut files = Vec::new();
     let mut html = String::new();
     if options.layouts.is_empty() && options.layout_notes.is_empty() {
@@ -111,6 +197,28 @@ pub(crate) fn structure_section(
             "<details class=\"structure\" id=\"structure-{slug}\"><summary>{}</summary>",
             escape(&graph.name)
         );
+        let pages: Vec<String> = data
+            .explorers
+            .iter()
+            .filter(|(id, _)| id.lockbox == graph.name)
+            .map(|(id, page)| {
+                let path = format!("explore/{slug}-{}.html", file_part(&id.strategy));
+                let link = format!("<a href=\"{path}\">{}</a>", escape(&id.strategy));
+                files.push(ReportFile {
+                    path,
+                    contents: page.clone(),
+                });
+                link
+            })
+            .collect();
+        if !pages.is_empty() {
+            let _ = writeln!(
+                html,
+                "<p>Step through trial 0 under {} (lockbox explore): {}</p>",
+                escape(&crate::plot::prior_phrase(&results.priors[0])),
+                pages.join(" · ")
+            );
+        }
         let path = format!("structure/{slug}.svg");
         let svg = draw_box(graph, &BoxState::default());
         let _ = writeln!(
