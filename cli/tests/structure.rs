@@ -247,6 +247,12 @@ fn the_learned_structure_is_the_mean_of_beliefs_csv_and_explore_steps_through_a_
     assert!(checked > 300, "{checked}");
     let page = read(&results.join("report/index.html"));
     assert!(page.contains("id=\"structure\""));
+    // Still a page without scripts or addresses; the explorer pages it links sit beside it.
+    for banned in ["http:", "https:", "<script"] {
+        assert!(!page.contains(banned), "index.html contains {banned}");
+    }
+    assert!(page.contains("href=\"explore/robot-maxce.html\""));
+    assert!(results.join("report/explore/robot-maxce.html").is_file());
     // The robot box has joints with two lockers: the page says the truth is outside the
     // 1-to-1 model.
     assert!(page.contains("the truth lies outside the belief's model"));

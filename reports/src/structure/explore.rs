@@ -381,8 +381,8 @@ const SCRIPT: &str = r##"
     var action = s.joint === null ? "t = 0: the prior, before any action" :
       "action " + t + ": " + data.joints[s.joint] + " — perceived " +
       (s.observed === null ? "nothing (a phase failed)" : (s.observed ? "locked" : "free")) +
-      (s.moved === null ? "" : (s.moved ? ", moved" : ", did not move")) +
-      (s.position === null ? "" : " to " + fmt(s.position));
+      (s.moved === null ? "" : (s.moved ? ", moved to " : ", did not move from ")) +
+      (s.position === null ? "" : fmt(s.position));
     $("action").textContent = action;
     document.querySelectorAll("#box .joint").forEach(function (g) {
       var j = +g.getAttribute("data-index");
@@ -457,8 +457,10 @@ const SCRIPT: &str = r##"
     return { step: $("step").textContent, action: $("action").textContent, belief: edges, t: t };
   }
   window.lockboxExplorer = { show: show, state: state, fromHash: fromHash };
+  // The step the address names, read before the first show() rewrites the address.
+  var asked = location.hash;
   show(0);
-  fromHash(location.hash);
+  fromHash(asked);
   if (document.documentElement.hasAttribute("data-selftest")) {
     // Step by the keyboard and back by the button; each must change what is shown.
     show(0);
@@ -538,6 +540,7 @@ pub fn explore_page(
         heat.push_str("</table>");
     }
     let json = data.to_string().replace("</", "<\\/");
+    let (box_svg, edges_svg) = (super::inline(&box_svg), super::inline(&edges_svg));
     let title = format!(
         "{} · {} · {} · trial {}",
         id.lockbox, id.prior, id.strategy, id.trial
@@ -563,11 +566,11 @@ pub fn explore_page(
     let _ = write!(
         html,
         "<div class=\"row\"><div id=\"box\">{box_svg}</div><div id=\"edges\">{edges_svg}</div></div>\n\
-         <p id=\"map\"></p>\n{heat}\n<h2>The decision at step t</h2>\n<table id=\"scores\" \
+         <p id=\"map\"></p>\n{heat}\n<h2>The next decision, from the belief at step t</h2>\n<table id=\"scores\" \
          class=\"scores\"></table>\n<h2>Metrics, cursor at t</h2>\n{}\n\
          <script type=\"application/json\" id=\"trial-data\">{json}</script>\n<script>{SCRIPT}</script>\n\
          </body>\n</html>\n",
-        curves_svg(trace, last)
+        super::inline(&curves_svg(trace, last))
     );
     html
 }

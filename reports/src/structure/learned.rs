@@ -215,10 +215,11 @@ pub fn learned_figure(
         let _ = writeln!(
             svg,
             "<g class=\"panel\" data-strategy=\"{}\" data-step=\"{step}\" \
-             transform=\"translate({:.0},{:.0})\">{panel}</g>",
+             transform=\"translate({:.0},{:.0})\">{}</g>",
             crate::html::escape(strategy),
             col as f64 * panel_w,
-            24.0 + row as f64 * panel_h
+            24.0 + row as f64 * panel_h,
+            super::inline(panel)
         );
     }
     let y = 24.0 + panel_h * rows.len() as f64;

@@ -78,6 +78,12 @@ pub struct BoxGraph {
     pub noise: Vec<(String, f64)>,
 }
 
+/// An SVG document of this module made fit to sit inside HTML (or inside another SVG): without
+/// its namespace URL, which the HTML parser supplies itself, so that a page names no address.
+pub(crate) fn inline(svg: &str) -> String {
+    svg.replace(" xmlns=\"http://www.w3.org/2000/svg\"", "")
+}
+
 impl BoxGraph {
     /// The true lockers of joint `j`: the joints of the rules on it, ascending, each once.
     pub fn lockers(&self, j: usize) -> Vec<usize> {

@@ -223,7 +223,8 @@ pub(crate) fn structure_section(
         let svg = draw_box(graph, &BoxState::default());
         let _ = writeln!(
             html,
-            "<figure>{svg}<figcaption>{} <a href=\"{path}\">{path}</a></figcaption></figure>",
+            "<figure>{}<figcaption>{} <a href=\"{path}\">{path}</a></figcaption></figure>",
+            super::inline(&svg),
             escape(&graph.description)
         );
         files.push(ReportFile {
@@ -266,8 +267,9 @@ pub(crate) fn structure_section(
             let path = format!("structure/{slug}-learned-{prior_slug}.svg");
             let _ = writeln!(
                 html,
-                "<figure>{svg}<figcaption>What each strategy learned of {} under {}: \
+                "<figure>{}<figcaption>What each strategy learned of {} under {}: \
                  <a href=\"{path}\">{path}</a></figcaption></figure>",
+                super::inline(&svg),
                 escape(&graph.name),
                 escape(&crate::plot::prior_phrase(prior))
             );

@@ -536,7 +536,7 @@ pub fn draw_sheet(graphs: &[BoxGraph]) -> String {
         let _ = writeln!(
             html,
             "<figure>{}<figcaption>{}</figcaption></figure>",
-            draw_box(graph, &state),
+            super::inline(&draw_box(graph, &state)),
             escape(&graph.description)
         );
     }
