@@ -14,7 +14,7 @@ use crate::guard::{self, Kind};
 /// target labelled with the locker's interval, AND-groups, latches and noise marked.
 ///
 /// Writes DIR/<name>.svg for each layout and DIR/index.html with all of them; 3-D locations
-/// are drawn in cabinet projection (docs/model.md §1, reports/README.md).
+/// are drawn in cabinet projection (reports/README.md, "The box as a graph").
 #[derive(clap::Args)]
 pub struct Args {
     /// Layout files (`*.toml`), e.g. lockboxes/*.toml.
