@@ -170,8 +170,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         &names,
         args.trace.is_some() && trace_file.is_none(),
     );
+    // Not once the table's reader has gone: the command then ends quietly.
     if let Some(notice) = truth
         .as_ref()
+        .filter(|_| !crate::output::closed())
         .and_then(|t| lockbox::metrics::outside_model_notice(t, spec.belief.parents, &names))
     {
         errln!("note: {notice}");

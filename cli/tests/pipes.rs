@@ -114,6 +114,21 @@ fn every_command_ends_quietly_when_its_output_is_closed() {
     whole_rows(&dir.join("quick/trials.csv"));
     with_stdout_closed_ending(&["report", &at("quick")], 0);
     with_stdout_closed(&["configs", &at("quick/steps.csv")]);
+    with_stdout_closed(&["draw", "lockboxes/robot.toml", "--out", &at("draw")]);
+    assert!(dir.join("draw/robot.svg").is_file());
+    with_stdout_closed(&[
+        "explore",
+        &at("quick"),
+        "--lockbox",
+        "robot",
+        "--prior",
+        "uniform",
+        "--strategy",
+        "maxce",
+        "--out",
+        &at("explore.html"),
+    ]);
+    assert!(dir.join("explore.html").is_file());
     // With stderr closed too, the sweep stops as a Ctrl-C stops it: what it wrote is whole and
     // the same command resumes it.
     with_both_closed(&["sweep", "scripts/quick.toml", "--out", &at("quick-2")]);

@@ -347,3 +347,42 @@ fn the_learned_structure_is_the_mean_of_beliefs_csv_and_explore_steps_through_a_
         text(&over.stderr)
     );
 }
+
+#[test]
+fn run_says_when_the_truth_lies_outside_the_beliefs_model() {
+    // either-5: j3 is locked by j1 AND j2, which a 1-to-1 belief cannot name.
+    let args = [
+        "run",
+        "--lockbox",
+        "lockboxes/either-5.toml",
+        "--strategy",
+        "maxce",
+        "--steps",
+        "5",
+    ];
+    let one = lockbox(&args);
+    succeeded(&one);
+    let err = text(&one.stderr);
+    assert!(
+        err.contains("note: the truth lies outside the belief's model: j3 (locked by j1 and j2)"),
+        "{err}"
+    );
+    assert!(
+        err.contains("With parents = 2 the truth is one of the hypotheses"),
+        "{err}"
+    );
+    let mut two = args.to_vec();
+    two.extend(["--parents", "2"]);
+    let two = lockbox(&two);
+    succeeded(&two);
+    assert!(
+        !text(&two.stderr).contains("outside the belief's model"),
+        "{}",
+        text(&two.stderr)
+    );
+    // The table on stdout is the same length either way: the note is not one of its lines.
+    assert_eq!(
+        text(&one.stdout).lines().count(),
+        text(&two.stdout).lines().count()
+    );
+}
