@@ -81,11 +81,15 @@ pub struct LearnedStructure {
     pub cells: BTreeMap<CellKey, Vec<EdgeWeights>>,
 }
 
-/// What is summed while reading: per step, the sums and the trials seen.
+/// One step's sums while reading: per (target, locker) the summed probability, and the trials
+/// seen.
+type StepSums = (HashMap<(usize, usize), f64>, HashSet<usize>);
+
+/// What is summed while reading a cell: the joints seen, and each chosen step's sums.
 #[derive(Default)]
 struct Sums {
     n: usize,
-    per_step: Vec<(HashMap<(usize, usize), f64>, HashSet<usize>)>,
+    per_step: Vec<StepSums>,
 }
 
 /// The steps a learned-structure figure shows for trials of `t` actions: 5, 10, 30, 100, 300
