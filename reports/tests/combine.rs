@@ -162,8 +162,13 @@ fn strategies_are_chosen_ordered_and_renamed_everywhere() {
         .filter(|t| ["oracle", "Random baseline", "maxce", "random"].contains(&t.as_str()))
         .collect();
     assert_eq!(legend, ["oracle", "Random baseline"]);
+    // A label that says "prior" is not titled "prior Uniform prior".
     assert!(
-        grid.iter().any(|t| t.ends_with("prior Uniform prior")),
+        grid.iter().any(|t| t.ends_with("— Uniform prior")),
+        "{grid:?}"
+    );
+    assert!(
+        !grid.iter().any(|t| t.contains("prior Uniform prior")),
         "{grid:?}"
     );
     assert!(
