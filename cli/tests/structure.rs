@@ -171,6 +171,25 @@ fn mean_edges(beliefs: &Path) -> HashMap<(String, String, String, usize, usize, 
         .collect()
 }
 
+/// `lockbox explore RESULTS --lockbox robot --prior uniform --strategy S --trial K --out OUT`.
+fn explore_robot(results: &Path, strategy: &str, trial: &str, out: &Path) -> std::process::Output {
+    let path = |p: &Path| p.display().to_string();
+    lockbox(&[
+        "explore",
+        &path(results),
+        "--lockbox",
+        "robot",
+        "--prior",
+        "uniform",
+        "--strategy",
+        strategy,
+        "--trial",
+        trial,
+        "--out",
+        &path(out),
+    ])
+}
+
 #[test]
 fn the_learned_structure_is_the_mean_of_beliefs_csv_and_explore_steps_through_a_trial() {
     let dir = scratch_folder("structure", "learned");
@@ -259,20 +278,7 @@ fn the_learned_structure_is_the_mean_of_beliefs_csv_and_explore_steps_through_a_
 
     // One trial as a page: its data inline, no network, no other file.
     let explore = dir.join("maxce.html");
-    let output = lockbox(&[
-        "explore",
-        &path(&results),
-        "--lockbox",
-        "robot",
-        "--prior",
-        "uniform",
-        "--strategy",
-        "maxce",
-        "--trial",
-        "2",
-        "--out",
-        &path(&explore),
-    ]);
+    let output = explore_robot(&results, "maxce", "2", &explore);
     succeeded(&output);
     assert!(
         text(&output.stdout).contains("(30 steps, "),
@@ -304,18 +310,7 @@ fn the_learned_structure_is_the_mean_of_beliefs_csv_and_explore_steps_through_a_
     assert!(decided > 10, "{decided}");
 
     // A trial that is not there: the error names what the folder has.
-    let missing = lockbox(&[
-        "explore",
-        &path(&results),
-        "--lockbox",
-        "robot",
-        "--prior",
-        "uniform",
-        "--strategy",
-        "maxce9",
-        "--out",
-        &path(&dir.join("missing.html")),
-    ]);
+    let missing = explore_robot(&results, "maxce9", "0", &dir.join("missing.html"));
     assert_eq!(missing.status.code(), Some(2));
     let err = text(&missing.stderr);
     assert!(
@@ -328,18 +323,7 @@ fn the_learned_structure_is_the_mean_of_beliefs_csv_and_explore_steps_through_a_
     );
     assert!(err.contains("trials 0 … 2"), "{err}");
     // Its --out may not replace a results file.
-    let over = lockbox(&[
-        "explore",
-        &path(&results),
-        "--lockbox",
-        "robot",
-        "--prior",
-        "uniform",
-        "--strategy",
-        "maxce",
-        "--out",
-        &path(&results.join("steps.csv")),
-    ]);
+    let over = explore_robot(&results, "maxce", "0", &results.join("steps.csv"));
     assert_eq!(over.status.code(), Some(2));
     assert!(
         text(&over.stderr).contains("never writes over"),

@@ -26,12 +26,13 @@ pub(crate) struct ReportFile {
 
 /// File-name-safe names that stay distinct: `serial 4` → `serial_4`, a second `serial_4` → `serial_4-2`.
 #[derive(Default)]
-struct Slugs {
+pub(crate) struct Slugs {
     given: HashMap<String, String>,
 }
 
 impl Slugs {
-    fn slug(&mut self, name: &str) -> String {
+    /// The file-name-safe name of `name`, the same each time it is asked for.
+    pub(crate) fn slug(&mut self, name: &str) -> String {
         if let Some(s) = self.given.get(name) {
             return s.clone();
         }

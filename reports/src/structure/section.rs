@@ -7,7 +7,7 @@ use std::path::Path;
 use super::explore::{explore_page, read_trials, TrialId};
 use super::learned::{chosen_steps, learned_figure, LearnedStructure};
 use super::svg::{draw_box, BoxState};
-use crate::assemble::ReportFile;
+use crate::assemble::{ReportFile, Slugs};
 use crate::error::ReportError;
 use crate::html::escape;
 use crate::load::Results;
@@ -126,19 +126,6 @@ fn read_learned(
     Ok(learned)
 }
 
-/// A name as part of a file name: letters, digits and `-` kept, anything else `_`.
-fn file_part(name: &str) -> String {
-    name.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
-}
-
 /// The belief's largest parent set, from a prior's label (`… (parents=2)`; 1 without).
 fn parents_of(prior: &str) -> usize {
     prior
@@ -177,21 +164,13 @@ pub(crate) fn structure_section(
         );
     }
     let strategies = &results.strategies;
+    let (mut slugs, mut prior_slugs, mut strategy_slugs) =
+        (Slugs::default(), Slugs::default(), Slugs::default());
     for lockbox in &results.lockboxes {
         let Some(graph) = options.layouts.iter().find(|g| g.name == lockbox.name) else {
             continue;
         };
-        let slug: String = graph
-            .name
-            .chars()
-            .map(|c| {
-                if c.is_ascii_alphanumeric() || c == '-' {
-                    c
-                } else {
-                    '_'
-                }
-            })
-            .collect();
+        let slug = slugs.slug(&graph.name);
         let _ = writeln!(
             html,
             "<details class=\"structure\" id=\"structure-{slug}\"><summary>{}</summary>",
@@ -202,7 +181,7 @@ pub(crate) fn structure_section(
             .iter()
             .filter(|(id, _)| id.lockbox == graph.name)
             .map(|(id, page)| {
-                let path = format!("explore/{slug}-{}.html", file_part(&id.strategy));
+                let path = format!("explore/{slug}-{}.html", strategy_slugs.slug(&id.strategy));
                 let link = format!("<a href=\"{path}\">{}</a>", escape(&id.strategy));
                 files.push(ReportFile {
                     path,
@@ -254,16 +233,7 @@ pub(crate) fn structure_section(
             let Some(svg) = learned_figure(graph, prior, strategies, learned) else {
                 continue;
             };
-            let prior_slug: String = prior
-                .chars()
-                .map(|c| {
-                    if c.is_ascii_alphanumeric() || c == '-' {
-                        c
-                    } else {
-                        '_'
-                    }
-                })
-                .collect();
+            let prior_slug = prior_slugs.slug(prior);
             let path = format!("structure/{slug}-learned-{prior_slug}.svg");
             let _ = writeln!(
                 html,

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use super::svg::{draw_box, draw_sheet, BoxState};
 use super::BoxGraph;
+use crate::assemble::Slugs;
 use crate::error::ReportError;
 use crate::output::Staging;
 use crate::png::PngRenderer;
@@ -31,17 +32,13 @@ pub fn write_drawings(
     let staging = Staging::new(out_dir, inputs)?;
     let renderer = if png { Some(PngRenderer::new()?) } else { None };
     let mut figures = Vec::new();
-    let mut names: Vec<String> = Vec::new();
-    for graph in graphs {
-        // Two layouts of one name (copies in two folders) get `name-2.svg`.
-        let base = file_name(&graph.name);
-        let mut name = base.clone();
-        let mut k = 2;
-        while names.contains(&name) {
-            name = format!("{base}-{k}");
-            k += 1;
-        }
-        names.push(name.clone());
+    let mut slugs = Slugs::default();
+    for (i, graph) in graphs.iter().enumerate() {
+        // Two layouts of one name (copies in two folders) get a file each (`robot_1.svg`).
+        let name = match graphs[..i].iter().any(|g| g.name == graph.name) {
+            false => slugs.slug(&graph.name),
+            true => slugs.slug(&format!("{}\u{0}{i}", graph.name)),
+        };
         let svg = draw_box(graph, &BoxState::default());
         let file = format!("{name}.svg");
         if let Some(renderer) = &renderer {
@@ -57,23 +54,4 @@ pub fn write_drawings(
         figures,
         png_font: renderer.map(|r| r.font().to_owned()),
     })
-}
-
-/// A layout name as a file name: letters, digits, `-`, `_`, `.` kept, anything else `_`.
-fn file_name(name: &str) -> String {
-    let safe: String = name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if safe.is_empty() || safe.starts_with('.') {
-        format!("_{safe}")
-    } else {
-        safe
-    }
 }
