@@ -1028,10 +1028,10 @@ fn scripts_see_parent_sets_and_prior_scripts_weigh_them() {
     )
     .unwrap_err()
     .to_string();
-    // 16 sets for 5 joints: I, five singles ([4] is index 5), ten pairs (3+4 the last).
+    // 16 sets for 5 joints: none, five singles ([4] is index 5), ten pairs (j3+j4 the last).
     let lines = printed.lock().unwrap().clone();
     // Weights 2 (I and the 10 pairs) and 1 (the 5 singles): 2/27 and 1/27.
-    assert_eq!(lines[..3], ["16", "[4]", "3+4"]);
+    assert_eq!(lines[..3], ["16", "[4]", "j3+j4"]);
     assert_eq!(lines[3].parse::<f64>().unwrap(), 2.0 / 27.0);
     assert_eq!(lines[4].parse::<f64>().unwrap(), 1.0 / 27.0);
     assert_eq!(lines[5], "5.0");
