@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use lockbox::layout::Layout;
-use lockbox_reports::structure::explore::{explore_page, read_trial, TrialId};
+use lockbox_reports::structure::explore::{explore_page, read_choices, read_trial, TrialId};
 
 use crate::guard;
 
@@ -32,6 +32,11 @@ pub struct Args {
     /// The trial's index within (lockbox, prior, strategy), from 0.
     #[arg(long, default_value_t = 0)]
     trial: usize,
+    /// A fit's folder (`lockbox fit … --out DIR`) of the recorded data this folder replays:
+    /// the page then shows, at each action of a subject (`--strategy subject:<id>`), the
+    /// probability each fitted candidate gave the subject's choice (its choices.csv).
+    #[arg(long, value_name = "DIR")]
+    fit: Option<PathBuf>,
     /// The layout to draw [default: the one the manifest names].
     #[arg(long, value_name = "FILE")]
     layout: Option<PathBuf>,
@@ -75,6 +80,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     .map(|f| args.results.join(f))
     .collect();
     inputs.extend(args.layout.clone());
+    inputs.extend(args.fit.iter().map(|f| f.join("choices.csv")));
     let input_refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
     guard::check_not_input("--out", &out, &input_refs)?;
     if out.exists() {
@@ -106,7 +112,32 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
         }
     };
-    let trace = read_trial(&args.results, &id)?;
+    // A fit's choices belong to a replayed subject: said before anything is read.
+    let subject = match &args.fit {
+        None => None,
+        Some(fit) => match id.strategy.strip_prefix("subject:") {
+            Some(subject) => Some((fit, subject)),
+            None => anyhow::bail!(
+                "--fit {}: --strategy {} is not a replayed subject (`subject:<id>`, as \
+                 `lockbox replay DATA --out DIR` names them)",
+                fit.display(),
+                id.strategy
+            ),
+        },
+    };
+    let mut trace = read_trial(&args.results, &id)?;
+    if let Some((fit, subject)) = subject {
+        let choices = fit.join("choices.csv");
+        trace.choices = read_choices(&choices, subject, id.trial)?;
+        if trace.choices.is_empty() {
+            anyhow::bail!(
+                "--fit {}: choices.csv has no rows of subject {subject}, trial {}; is it the \
+                 fit of the data this folder replays?",
+                fit.display(),
+                id.trial
+            );
+        }
+    }
     let html = explore_page(&graph, &id, &trace, &[]);
     write_whole(&out, html.as_bytes())?;
     outln!(

@@ -370,3 +370,86 @@ fn run_says_when_the_truth_lies_outside_the_beliefs_model() {
         text(&two.stdout).lines().count()
     );
 }
+
+#[test]
+fn a_replayed_subject_is_explored_with_the_fitted_models_probabilities_of_its_choices() {
+    let dir = scratch_folder("structure", "fitted");
+    let path = |p: &Path| p.display().to_string();
+    let (replayed, fit) = (dir.join("replayed"), dir.join("fit"));
+    let data = "data/synthetic/robot-maxce-uniform.csv";
+    succeeded(&lockbox(&[
+        "replay",
+        data,
+        "--lockbox",
+        "lockboxes/robot.toml",
+        "--out",
+        &path(&replayed),
+    ]));
+    succeeded(&lockbox(&[
+        "fit",
+        data,
+        "--lockbox",
+        "lockboxes/robot.toml",
+        "--candidates",
+        "data/synthetic/candidates.toml",
+        "--out",
+        &path(&fit),
+    ]));
+    let page = dir.join("s0.html");
+    let args = |strategy: &str| {
+        vec![
+            "explore".to_owned(),
+            path(&replayed),
+            "--lockbox".into(),
+            "robot".into(),
+            "--prior".into(),
+            "uniform".into(),
+            "--strategy".into(),
+            strategy.into(),
+            "--fit".into(),
+            path(&fit),
+            "--out".into(),
+            path(&page),
+        ]
+    };
+    let run = |strategy: &str| {
+        let a = args(strategy);
+        lockbox(&a.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    succeeded(&run("subject:s0"));
+    let html = read(&page);
+    let start = html.find("id=\"trial-data\">").unwrap() + "id=\"trial-data\">".len();
+    let end = start + html[start..].find("</script>").unwrap();
+    let shown: serde_json::Value = serde_json::from_str(&html[start..end]).unwrap();
+    // Every row of choices.csv for subject s0's trial 0, at its step, rounded to 4 decimals.
+    let mut reader = csv::Reader::from_path(fit.join("choices.csv")).unwrap();
+    let mut rows = 0;
+    for record in reader.records() {
+        let r = record.unwrap();
+        if &r[0] != "s0" || &r[1] != "0" {
+            continue;
+        }
+        let step: usize = r[2].parse().unwrap();
+        let p: f64 = r[5].parse().unwrap();
+        let at = shown["steps"][step]["choices"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["candidate"] == r[4])
+            .unwrap_or_else(|| panic!("step {step}: no {}", &r[4]));
+        assert_eq!(at["probability"].as_f64().unwrap(), (p * 1e4).round() / 1e4);
+        // The subject's choice at that step is the joint the replayed row acted on.
+        let joint = shown["steps"][step]["joint"].as_u64().unwrap() as usize;
+        assert_eq!(shown["joints"][joint], r[3]);
+        rows += 1;
+    }
+    assert_eq!(rows, 30 * 8, "30 actions × 8 candidates");
+    // --fit needs a replayed subject.
+    let wrong = run("maxce");
+    assert_eq!(wrong.status.code(), Some(2));
+    assert!(
+        text(&wrong.stderr).contains("is not a replayed subject"),
+        "{}",
+        text(&wrong.stderr)
+    );
+}

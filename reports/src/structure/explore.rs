@@ -64,6 +64,73 @@ pub struct TrialTrace {
     pub beliefs: Vec<BeliefRow>,
     /// `decisions.csv`, empty likewise.
     pub decisions: Vec<DecisionRow>,
+    /// A fit's `choices.csv` rows of this subject's trial ([`read_choices`]): per action
+    /// `(step, candidate, probability of the recorded choice)`; empty without a fit.
+    pub choices: Vec<(usize, String, f64)>,
+}
+
+/// The rows of a fit's `choices.csv` (`lockbox fit --out DIR`, docs/fitting.md) for `subject`'s
+/// trial `trial`: the probability each fitted candidate gave the subject's choice at each
+/// recorded action. An error names the file and line of a row that does not read.
+pub fn read_choices(
+    path: &Path,
+    subject: &str,
+    trial: usize,
+) -> Result<Vec<(usize, String, f64)>, ReportError> {
+    let mut reader = csv::Reader::from_path(path).map_err(|e| ReportError::Read {
+        path: path.to_owned(),
+        cause: std::io::Error::other(e.to_string()),
+    })?;
+    let header = reader
+        .headers()
+        .map_err(|e| ReportError::Row {
+            path: path.to_owned(),
+            line: 1,
+            problem: e.to_string(),
+        })?
+        .clone();
+    let column = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| ReportError::MissingColumn {
+                path: path.to_owned(),
+                column: name.to_owned(),
+                found: header.iter().collect::<Vec<_>>().join(", "),
+            })
+    };
+    let [s, t, st, c, p] = [
+        column("subject")?,
+        column("trial")?,
+        column("step")?,
+        column("candidate")?,
+        column("probability")?,
+    ];
+    let mut rows = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| ReportError::Row {
+            path: path.to_owned(),
+            line: e.position().map_or(0, |p| p.line()),
+            problem: e.to_string(),
+        })?;
+        let line = record.position().map_or(0, |p| p.line());
+        let bad = |column: &str, problem: &str| ReportError::Field {
+            path: path.to_owned(),
+            line,
+            column: column.to_owned(),
+            problem: problem.to_owned(),
+        };
+        if &record[s] != subject || record[t].parse::<usize>().ok() != Some(trial) {
+            continue;
+        }
+        let step = record[st]
+            .parse()
+            .map_err(|_| bad("step", "not a non-negative integer"))?;
+        let probability =
+            codec::float_from_text(&record[p]).ok_or_else(|| bad("probability", "not a number"))?;
+        rows.push((step, record[c].to_owned(), probability));
+    }
+    Ok(rows)
 }
 
 /// Reads trial `id` of the results folder `dir`; an error names what is missing and what
@@ -213,6 +280,13 @@ fn page_data(graph: &BoxGraph, id: &TrialId, trace: &TrialTrace, notes: &mut Vec
             }));
         }
     }
+    let mut choices: Vec<Vec<Value>> = vec![Vec::new(); last + 1];
+    for (step, candidate, probability) in &trace.choices {
+        if *step <= last {
+            choices[*step]
+                .push(json!({ "candidate": candidate, "probability": rounded(*probability) }));
+        }
+    }
     let steps: Vec<Value> = (0..=last)
         .map(|t| {
             let row = trace.steps.iter().find(|s| s.step == t);
@@ -233,6 +307,7 @@ fn page_data(graph: &BoxGraph, id: &TrialId, trace: &TrialTrace, notes: &mut Vec
                 ]),
                 "belief": if inline_beliefs { json!(belief[t]) } else { Value::Null },
                 "decisions": decisions[t],
+                "choices": choices[t],
             })
         })
         .collect();
@@ -422,6 +497,9 @@ const SCRIPT: &str = r##"
       }
     }
     $("map").textContent = s.map ? "MAP structure: " + s.map : "";
+    var fitted = (s.choices || []).slice().sort(function (a, b) { return b.probability - a.probability; });
+    $("choices").textContent = fitted.length ? "the fitted models' probability of this choice: " +
+      fitted.map(function (c) { return c.candidate + " " + fmt(c.probability); }).join(" · ") : "";
     var rows = (s.decisions || []).map(function (d) {
       return "<tr" + (d.chosen ? " class=\"chosen\"" : "") + "><td>" + data.joints[d.joint] +
         "</td><td>" + fmt(d.score) + "</td><td>" + (d.chosen ? "chosen" : "") + "</td><td>" +
@@ -556,7 +634,8 @@ pub fn explore_page(
          <button id=\"next\" title=\"→\">▶</button><button id=\"lastbtn\" title=\"End\">»</button>\
          <input id=\"slider\" type=\"range\" min=\"0\" max=\"{last}\" value=\"0\" \
          aria-label=\"step\"> keys ← → Home End; the address names the step (#t=5)</p>\n\
-         <p id=\"action\" class=\"action\"></p>\n<p id=\"metrics\" class=\"metrics\"></p>\n",
+         <p id=\"action\" class=\"action\"></p>\n<p id=\"choices\"></p>\n\
+         <p id=\"metrics\" class=\"metrics\"></p>\n",
         escape(&title),
         escape(&title)
     );
