@@ -248,7 +248,7 @@ fn page_data(graph: &BoxGraph, id: &TrialId, trace: &TrialTrace, notes: &mut Vec
     if h == 0 {
         notes.push(
             "no beliefs.csv rows for this trial: run the sweep (or `lockbox run`) with \
-             --trace-belief to see the belief step by step"
+             --trace-belief to see the belief step by step (a replay writes none)"
                 .into(),
         );
     }
@@ -618,7 +618,13 @@ pub fn explore_page(
         heat.push_str("</table>");
     }
     let json = data.to_string().replace("</", "<\\/");
-    let (box_svg, edges_svg) = (super::inline(&box_svg), super::inline(&edges_svg));
+    // Without beliefs (a replay writes none) the edge graph would stay empty: left out.
+    let edges_svg = if data["steps"][0]["belief"].is_null() {
+        String::new()
+    } else {
+        super::inline(&edges_svg)
+    };
+    let box_svg = super::inline(&box_svg);
     let title = format!(
         "{} · {} · {} · trial {}",
         id.lockbox, id.prior, id.strategy, id.trial
