@@ -6,8 +6,7 @@ use std::fs;
 use std::path::Path;
 use std::sync::Arc;
 
-use lockbox::belief::hypothesis::Hypothesis;
-use lockbox::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext};
+use lockbox::belief::{Belief, BetaPrior, Hypothesis, HypothesisSpace, PriorContext};
 use lockbox::experiment::merge::merge;
 use lockbox::experiment::results::schema::BeliefRow;
 use lockbox::experiment::{run_sweep, RunOptions, Shard, Sweep};

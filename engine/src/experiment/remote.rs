@@ -24,7 +24,7 @@ use super::sweep::{SweepLockbox, TrialPlan};
 use super::trial::TrialRecord;
 
 /// What stands for a trial's layout path in a sweep's robot address.
-pub const LAYOUT_PLACEHOLDER: &str = "{layout}";
+pub(crate) const LAYOUT_PLACEHOLDER: &str = "{layout}";
 
 /// The robot of a sweep.
 #[derive(Clone, Debug, PartialEq)]
@@ -92,7 +92,7 @@ impl SweepRobot {
     }
 
     /// The address of the robot for a trial on `lockbox`.
-    pub fn address_for(&self, lockbox: &SweepLockbox) -> Result<Address, String> {
+    pub(crate) fn address_for(&self, lockbox: &SweepLockbox) -> Result<Address, String> {
         Address::parse(&self.address.replace(LAYOUT_PLACEHOLDER, &lockbox.path))
     }
 }

@@ -59,7 +59,7 @@ impl RunOptions {
 
     /// The worker threads this run starts: `threads`, or one per core for 0, capped at
     /// [`RunOptions::max_threads`].
-    pub fn effective_threads(&self) -> usize {
+    pub(crate) fn effective_threads(&self) -> usize {
         match self.threads {
             0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
             t => t.min(Self::max_threads()),
@@ -138,7 +138,7 @@ pub enum RunError {
 }
 
 /// A human label for a trial, used in error messages.
-pub fn trial_label(sweep: &Sweep, plan: &TrialPlan) -> String {
+pub(crate) fn trial_label(sweep: &Sweep, plan: &TrialPlan) -> String {
     let key = sweep.spec(plan).key();
     let model = match &key.model {
         Some(m) => format!(" / {m}"),
