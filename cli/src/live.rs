@@ -12,7 +12,9 @@ use anyhow::Context;
 use lockbox::experiment::results::{belief_rows_at, decision_rows_at, step_row, TrialKey};
 use lockbox::experiment::spec::with_parents;
 use lockbox::experiment::{Shown, TrialRecord, TrialSeeds, TrialSpec, Watch};
+use lockbox::metrics::outside_model_notice;
 use lockbox::script::params::label;
+use lockbox::truth::Truth;
 
 use crate::table::{print_header, print_row, print_summary};
 
@@ -96,6 +98,10 @@ pub struct Live {
     pub actions: usize,
     /// Steps shown so far (0 until the robot was reset and step 0 shown).
     pub steps_shown: usize,
+    /// Said under the table when the truth lies outside the belief's model.
+    outside_model: Option<String>,
+    /// The belief's parents, for that notice.
+    parents: usize,
 }
 
 /// A robot trial's progress line: actions done of all, time taken, time per action.
@@ -152,7 +158,15 @@ impl Live {
             failed: None,
             actions: 0,
             steps_shown: 0,
+            outside_model: None,
+            parents: spec.belief.parents,
         })
+    }
+
+    /// Notes, for the end of the table, whether `truth` (when known) lies outside the belief's
+    /// model, and what the metrics then mean.
+    pub fn measured_against(&mut self, truth: Option<&Truth>) {
+        self.outside_model = truth.and_then(|t| outside_model_notice(t, self.parents, &self.names));
     }
 
     /// Shows one step as it completes: its line (and scores), its rows in the files, and on a
@@ -216,6 +230,10 @@ impl Live {
     /// The trial finished: whether it solved the box; an error if a file could not be written.
     pub fn finish(self, record: &TrialRecord) -> anyhow::Result<()> {
         print_summary(record);
+        // Not once the table's reader has gone: the command then ends quietly.
+        if let Some(notice) = self.outside_model.filter(|_| !crate::output::closed()) {
+            errln!("note: {notice}");
+        }
         self.failed.map_or(Ok(()), Err)
     }
 

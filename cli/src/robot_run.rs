@@ -60,10 +60,11 @@ pub fn run(
             .with_context(|| format!("--record: cannot create the folder {}", dir.display()))?;
     }
     let (shown, name) = (robot.address().to_string(), robot.name().to_string());
-    let live = Live::start(&spec, joints, files, &format!("robot {address}"), Some(0))?;
+    let mut live = Live::start(&spec, joints, files, &format!("robot {address}"), Some(0))?;
     let recorder = Recorder::create(&path, &mut robot, &shown, &name, &spec.recording_info())
         .context("--record")?;
     let truth = layout.map(Layout::truth);
+    live.measured_against(truth.as_ref());
     let trial = Trial::Fresh(&spec, truth.as_ref());
     let code = drive(args, &path, &spec, recorder, live, trial)?;
     robot
@@ -118,9 +119,10 @@ fn resume_recorded(
         .iter()
         .map(|j| j.name.clone())
         .collect();
-    let live = Live::start(&spec, names, files, &format!("robot {address}"), Some(done))?;
+    let mut live = Live::start(&spec, names, files, &format!("robot {address}"), Some(done))?;
     let recorder = Recorder::append(path, &mut robot, &recording).context("--resume")?;
     let truth = layout.map(Layout::truth);
+    live.measured_against(truth.as_ref());
     let trial = Trial::Resumed(&recording, truth.as_ref());
     let code = drive(args, path, &spec, recorder, live, trial)?;
     robot

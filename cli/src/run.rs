@@ -95,6 +95,7 @@ fn in_process(args: &Args, layout: &Layout, files: Files) -> anyhow::Result<Exit
     let detection = spec.detection.mode()?.to_string();
     let mut live = Live::start(&spec, layout.names(), files, &detection, None)?;
     let truth = layout.truth();
+    live.measured_against(Some(&truth));
     let outcome = live.watching(args.trace.is_some(), |watch| {
         run_trial(&spec, &mut robot, Some(&truth), watch)
     });

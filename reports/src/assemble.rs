@@ -11,8 +11,8 @@ use crate::load::Results;
 use crate::metric::Metric;
 use crate::palette::Palette;
 use crate::plot::{
-    metric_figure, metric_grid, paper_metric_figure, paper_steps_figure, small_multiples,
-    steps_figure, PaperStyle,
+    metric_figure, metric_grid, paper_metric_figure, paper_steps_figure, prior_phrase,
+    small_multiples, steps_figure, PaperStyle,
 };
 use crate::summary_csv::summary_csv;
 use crate::{Breakdown, ReportOptions};
@@ -34,12 +34,13 @@ pub(crate) struct ReportFile {
 
 /// File-name-safe names that stay distinct: `serial 4` → `serial_4`, a second `serial_4` → `serial_4-2`.
 #[derive(Default)]
-struct Slugs {
+pub(crate) struct Slugs {
     given: HashMap<String, String>,
 }
 
 impl Slugs {
-    fn slug(&mut self, name: &str) -> String {
+    /// The file-name-safe name of `name`, the same each time it is asked for.
+    pub(crate) fn slug(&mut self, name: &str) -> String {
         if let Some(s) = self.given.get(name) {
             return s.clone();
         }
@@ -137,7 +138,12 @@ impl Builder<'_> {
             for metric in Metric::ALL {
                 let path = format!("{folder}/{}-{prior_slug}.svg", metric.column());
                 let svg = metric_figure(&path, &set, metric, prior, &self.palette)?;
-                let caption = format!("{} under prior {prior}, {}", metric.column(), scope.label());
+                let caption = format!(
+                    "{} under {}, {}",
+                    metric.column(),
+                    prior_phrase(prior),
+                    scope.label()
+                );
                 let figure = self.add(path, caption, svg);
                 if inline_singles {
                     more.push(figure);
@@ -146,8 +152,9 @@ impl Builder<'_> {
                     let path = format!("{folder}/multiples/{}-{prior_slug}.svg", metric.column());
                     let svg = small_multiples(&path, &set, metric, prior, &self.palette)?;
                     let caption = format!(
-                        "{} under prior {prior}, {}: a panel per strategy",
+                        "{} under {}, {}: a panel per strategy",
                         metric.column(),
+                        prior_phrase(prior),
                         scope.label()
                     );
                     more.push(self.add(path, caption, svg));
@@ -163,8 +170,9 @@ impl Builder<'_> {
                     let svg =
                         paper_metric_figure(&path, &set, metric, prior, &self.palette, style)?;
                     let caption = format!(
-                        "{} under prior {prior}, {}, {} in wide",
+                        "{} under {}, {}, {} in wide",
                         metric.column(),
+                        prior_phrase(prior),
                         scope.label(),
                         style.width_in
                     );
@@ -174,7 +182,8 @@ impl Builder<'_> {
                 let svg =
                     paper_steps_figure(&path, prior, &rows, set.max_steps, &self.palette, style)?;
                 let caption = format!(
-                    "steps to open under prior {prior}, {}, {} in wide",
+                    "steps to open under {}, {}, {} in wide",
+                    prior_phrase(prior),
                     scope.label(),
                     style.width_in
                 );
@@ -221,6 +230,7 @@ fn breakdown_scopes(results: &Results, by: Breakdown) -> Vec<(Scope, String)> {
 pub(crate) fn report_files(
     results: &Results,
     options: &ReportOptions,
+    structure: &crate::structure::section::StructureData,
 ) -> Result<Vec<ReportFile>, ReportError> {
     if results.models.len() > 1 {
         return model_facets(results, options);
@@ -274,8 +284,17 @@ pub(crate) fn report_files(
         }
         breakdowns.push((heading.to_owned(), sections));
     }
-    let index = page(results, &builder.palette, &main, &breakdowns);
+    let (structure, structure_html) =
+        crate::structure::section::structure_section(results, options, structure);
+    let index = page(
+        results,
+        &builder.palette,
+        &main,
+        &breakdowns,
+        &structure_html,
+    );
     let mut files = builder.files;
+    files.extend(structure);
     files.push(ReportFile {
         path: SUMMARY_CSV.into(),
         contents: summary_csv(&main.summary, &builder.palette),
@@ -346,7 +365,7 @@ fn model_facets(
         across: String::new(),
     };
     let breakdowns = vec![("By model".to_owned(), sections)];
-    let index = page(results, &palette, &main, &breakdowns);
+    let index = page(results, &palette, &main, &breakdowns, "");
     files.push(ReportFile {
         path: SUMMARY_CSV.into(),
         contents: summary_csv(&main.summary, &palette),
