@@ -14,7 +14,7 @@ use anyhow::bail;
 use lockbox::fit::{candidates_file, fit_all, to_csv, FitRow};
 use lockbox::layout::Layout;
 
-use crate::script_options::{print_to_stderr, ScriptOptions};
+use crate::script_options::ScriptOptions;
 
 /// Fit candidate models (strategy × prior, β, ε) to recorded behaviour.
 #[derive(clap::Args)]
@@ -68,7 +68,6 @@ pub struct Args {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     outputs::check(&args)?;
-    print_to_stderr();
     if let Some(file) = &args.recover {
         return study::recover_to(&args, file);
     }
@@ -85,7 +84,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.data.is_empty() {
         bail!("give one or more data files (docs/recorded-format.md)");
     }
-    let candidates = candidates_file::load(candidates_path, &args.script.limits())?;
+    let candidates = candidates_file::load(candidates_path, &args.script.host())?;
     let mut data = crate::recorded_data::load(&args.data, &layout)?;
     for subject in data.drop_empty_subjects() {
         errln!("note: subject {subject} has no actions: it is reported here and not fitted");

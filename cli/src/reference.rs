@@ -5,6 +5,8 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use lockbox::experiment::Sweep;
+use lockbox::bridge::RobotGrants;
+use lockbox::script::ScriptLimits;
 
 use crate::report::By;
 
@@ -30,8 +32,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if !path.is_file() {
         anyhow::bail!("{REFERENCE_SWEEP} not found: run `lockbox reference` from the repository root (where README.md is)");
     }
-    crate::script_options::print_to_stderr();
-    let sweep = Sweep::load(path)?;
+    let host = crate::script_options::stderr_host(ScriptLimits::default());
+    let sweep = Sweep::load_allowing(path, &RobotGrants::none(), &host)?;
     let summary = crate::sweep::execute(&sweep, &args.out, args.threads, None, (false, false))?;
     let report_dir = lockbox_reports::default_out_dir(&args.out);
     crate::report::write(&args.out, &report_dir, &args.by)

@@ -16,7 +16,6 @@ use lockbox::robot::Robot;
 use lockbox::script::params::label;
 
 use crate::robot_run::{self, Ended, RemoteOptions};
-use crate::script_options::print_to_stderr;
 use crate::table::{create, print_table, write_to};
 use crate::trial_options::TrialOptions;
 
@@ -74,15 +73,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let beliefs_file = create(args.trace_belief.as_deref(), "--trace-belief")?;
     let mut beliefs = BeliefTrace::default();
     let mut watch_belief = |t: usize, b: &Belief| beliefs.watch(t, b);
+    // The trial's scripts print to stderr.
+    let host = args.trial.script.host();
     let watch = Watch {
         trace: args.trace.is_some(),
         belief: args
             .trace_belief
             .is_some()
             .then_some(&mut watch_belief as &mut dyn FnMut(usize, &Belief)),
+        scripts: Some(&host),
     };
     let truth = layout.as_ref().map(Layout::truth);
-    print_to_stderr();
     let on = |what: &str| match &args.lockbox {
         Some(path) => format!("{what} of {} on {}", args.trial.strategy, path.display()),
         None => format!("{what} of {}", args.trial.strategy),
@@ -95,7 +96,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 .expect("clap requires --lockbox without --robot");
             let spec = args
                 .trial
-                .spec(LockboxSpec::of_layout(layout, layout_path.as_deref()))?;
+                .spec(LockboxSpec::of_layout(layout, layout_path.as_deref()), &host)?;
             let mut robot = spec.sim_robot(layout)?;
             let record =
                 run_trial(&spec, &mut robot, truth.as_ref(), watch).with_context(|| on("trial"))?;
@@ -116,7 +117,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     goals,
                 },
             };
-            let spec = args.trial.spec(lockbox)?;
+            let spec = args.trial.spec(lockbox, &host)?;
             let path = args.remote.record.clone().unwrap_or_else(|| {
                 // A fresh name each time: a second run never replaces the first's recording.
                 crate::guard::first_free(&robot_run::default_recording(

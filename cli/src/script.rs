@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use lockbox::driver::run_driver_allowing;
 
 use crate::robot_grants::GrantOptions;
-use crate::script_options::{print_to_stderr, ScriptOptions};
+use crate::script_options::ScriptOptions;
 
 /// Run a driver script: a Rhai script that loads layouts, drives simulated robots, updates
 /// beliefs and runs trials itself (see scripts/explore.rhai). Its `print` goes to stdout.
@@ -28,14 +28,13 @@ pub struct Args {
 
 /// Runs the script, printing what it prints.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let limits = args.script.limits();
     // The driver's own print goes to stdout; strategy and prior scripts it runs print to stderr.
-    print_to_stderr();
+    let host = args.script.host();
     let print = |text: &str| outln!("{text}");
     run_driver_allowing(
         &args.file,
         &args.args,
-        &limits,
+        &host,
         &args.robots.grants(),
         print,
     )?;

@@ -3,7 +3,7 @@
 
 use std::io::Write;
 
-use lockbox::script::{set_output, ScriptLimits};
+use lockbox::script::{ScriptHost, ScriptLimits};
 
 /// Limits of every strategy and prior script call.
 #[derive(clap::Args, Clone, Debug)]
@@ -25,6 +25,11 @@ impl ScriptOptions {
             ..ScriptLimits::default()
         }
     }
+
+    /// The host of the command's scripts: these limits, messages to stderr.
+    pub fn host(&self) -> ScriptHost {
+        stderr_host(self.limits())
+    }
 }
 
 fn seconds(text: &str) -> Result<f64, String> {
@@ -34,11 +39,11 @@ fn seconds(text: &str) -> Result<f64, String> {
     ScriptLimits::check_seconds(value)
 }
 
-/// Sends `print` and `debug` of strategy and prior scripts to stderr, one line each, with the
-/// script's file, line and the step.
-pub fn print_to_stderr() {
-    set_output(|message| {
+/// A host whose scripts run within `limits` and send `print` and `debug` to stderr, one line
+/// each, with the script's file, line and the step.
+pub fn stderr_host(limits: ScriptLimits) -> ScriptHost {
+    ScriptHost::with_output(limits, |message| {
         // A closed stderr is not worth a panic.
         let _ = writeln!(std::io::stderr().lock(), "{message}");
-    });
+    })
 }

@@ -9,6 +9,7 @@ use std::time::{Duration, Instant};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use lockbox::script::ScriptLimits;
 use lockbox::experiment::{run_sweep_until, Progress, RunOptions, Shard, Sweep, SweepSummary};
 
 use crate::robot_grants::GrantOptions;
@@ -39,8 +40,9 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    crate::script_options::print_to_stderr();
-    let sweep = Sweep::load_allowing(&args.file, &args.robots.grants())?;
+    // The file's limits replace these.
+    let host = crate::script_options::stderr_host(ScriptLimits::default());
+    let sweep = Sweep::load_allowing(&args.file, &args.robots.grants(), &host)?;
     let out = args
         .out
         .clone()

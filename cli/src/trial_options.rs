@@ -9,9 +9,9 @@ use std::path::PathBuf;
 use anyhow::Context;
 use lockbox::belief::BetaPrior;
 use lockbox::experiment::spec::{BeliefSpec, LockboxSpec, ModelSpec, Named, DEFAULT_STEPS};
-use lockbox::experiment::{canonical, TrialSeeds, TrialSpec};
+use lockbox::experiment::{canonical_on, TrialSeeds, TrialSpec};
 use lockbox::script::params::parse_assignment;
-use lockbox::script::{ParamValue, Params};
+use lockbox::script::{ParamValue, Params, ScriptHost};
 
 use crate::robot_options::RobotOptions;
 use crate::script_options::ScriptOptions;
@@ -120,8 +120,8 @@ impl TrialOptions {
     }
 
     /// The trial on `lockbox` these options ask for, its parameters canonical and the
-    /// policy's role checked.
-    pub fn spec(&self, lockbox: LockboxSpec) -> anyhow::Result<TrialSpec> {
+    /// policy's role checked (its scripts loaded on `host`).
+    pub fn spec(&self, lockbox: LockboxSpec, host: &ScriptHost) -> anyhow::Result<TrialSpec> {
         let mut spec = TrialSpec::new(lockbox, &self.strategy);
         spec.policy.params = given(&self.params, "--param")?;
         spec.belief = self.belief.spec()?;
@@ -132,7 +132,7 @@ impl TrialOptions {
         };
         spec.detection = self.robot.detection()?.into();
         spec.limits = self.script.limits().into();
-        canonical(spec).context("--strategy/--param/--prior")
+        canonical_on(spec, host).context("--strategy/--param/--prior")
     }
 }
 

@@ -29,7 +29,7 @@ use crate::belief::{Belief, BeliefModel, BetaPrior, HypothesisSpace, PriorContex
 use crate::bridge::{Address, RemoteRobot, RobotGrants};
 use crate::config::Config;
 use crate::experiment::spec::{LockboxSpec, ModelSpec};
-use crate::experiment::{canonical, run, TrialSeeds, TrialSpec, Watch};
+use crate::experiment::{canonical_on, run, TrialSeeds, TrialSpec, Watch};
 use crate::history::{EverOpen, Step};
 use crate::layout::Layout;
 use crate::metrics::{self, Metrics};
@@ -38,7 +38,8 @@ use crate::rng::{rng_from_seed, TrialRng};
 use crate::robot::{BoxDescription, Observation, Robot};
 use crate::script::context::lock;
 use crate::script::convert::{api_error, joint, ApiResult};
-use crate::script::engine::{sandboxed_engine, ScriptLimits};
+use crate::script::engine::sandboxed_engine;
+use crate::script::ScriptHost;
 use crate::script::errors::{ScriptError, ScriptLoadError};
 use crate::script::guard::Deadline;
 use crate::script::load::{self, Unit};
@@ -59,15 +60,17 @@ pub enum DriverError {
     Run(#[from] ScriptError),
 }
 
-/// Runs the driver script at `path` with `ARGS = args`; `print` receives what it prints. No
-/// robot is granted: `connect_robot` is refused (see [`run_driver_allowing`]).
+/// Runs the driver script at `path` with `ARGS = args`; `print` receives what it prints. The
+/// strategy and prior scripts it runs run on `host` (their messages go to its sink), and the
+/// whole run is one call within `host`'s limits. No robot is granted: `connect_robot` is
+/// refused (see [`run_driver_allowing`]).
 pub fn run_driver(
     path: &Path,
     args: &[String],
-    limits: &ScriptLimits,
+    host: &ScriptHost,
     print: impl Fn(&str) + Send + Sync + 'static,
 ) -> Result<(), DriverError> {
-    run_driver_allowing(path, args, limits, &RobotGrants::none(), print)
+    run_driver_allowing(path, args, host, &RobotGrants::none(), print)
 }
 
 /// Runs the driver script at `path`, whose `connect_robot` may reach the robots of `robots`
@@ -76,16 +79,17 @@ pub fn run_driver(
 pub fn run_driver_allowing(
     path: &Path,
     args: &[String],
-    limits: &ScriptLimits,
+    host: &ScriptHost,
     robots: &RobotGrants,
     print: impl Fn(&str) + Send + Sync + 'static,
 ) -> Result<(), DriverError> {
+    let limits = host.limits();
     let shown = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|cause| ScriptLoadError::Read {
         path: shown.clone(),
         cause,
     })?;
-    let engine = driver_engine(limits, robots, print);
+    let engine = driver_engine(host, robots, print);
     let mut scope = Scope::new();
     let argv: Array = args.iter().map(|a| Dynamic::from(a.clone())).collect();
     scope.push_constant("ARGS", argv);
@@ -106,17 +110,17 @@ pub fn run_driver_allowing(
 /// only), `print`/`debug` to `print`, and the position tracer (a driver cannot be re-run to
 /// locate a limit: it has side effects).
 pub(crate) fn driver_engine(
-    limits: &ScriptLimits,
+    host: &ScriptHost,
     robots: &RobotGrants,
     print: impl Fn(&str) + Send + Sync + 'static,
 ) -> Engine {
-    let mut engine = sandboxed_engine(limits);
+    let mut engine = sandboxed_engine(host.limits());
     locate::install_tracer(&mut engine);
     let print = Arc::new(print);
     let debug = print.clone();
     engine.on_print(move |text| print(text));
     engine.on_debug(move |text, _, at| debug(&format!("[debug {at}] {text}")));
-    register(&mut engine, *limits, robots.clone());
+    register(&mut engine, host.clone(), robots.clone());
     engine
 }
 
@@ -216,11 +220,11 @@ fn new_belief(
     prior: &str,
     alpha: FLOAT,
     parents: usize,
-    limits: &ScriptLimits,
+    host: &ScriptHost,
 ) -> ApiResult<ScriptBelief> {
     let beta = BetaPrior::symmetric(alpha).map_err(|e| api_error(format!("new_belief: {e}")))?;
     let mut prior =
-        resolve::prior_with_limits(prior, limits).map_err(|e| api_error(e.to_string()))?;
+        resolve::prior_in(prior, host).map_err(|e| api_error(e.to_string()))?;
     let ctx = PriorContext::new(layout.box_description()).with_parents(parents);
     let space = Arc::new(HypothesisSpace::with_parents(layout.n_joints(), parents));
     let belief =
@@ -256,7 +260,7 @@ fn params_of(call: &str, map: &Map) -> ApiResult<Params> {
 /// optionally `params`, `prior`, `prior_params`, `steps`, `seed`, `sim_seed`, `alpha`,
 /// `parents` and `model` (`"study"`, `"exact+likelihood=pseudo"`), each defaulting as on the
 /// command line.
-fn spec_of(layout: &Layout, options: &Map, limits: &ScriptLimits) -> ApiResult<TrialSpec> {
+fn spec_of(layout: &Layout, options: &Map, host: &ScriptHost) -> ApiResult<TrialSpec> {
     const KEYS: &[&str] = &[
         "strategy",
         "params",
@@ -337,17 +341,21 @@ fn spec_of(layout: &Layout, options: &Map, limits: &ScriptLimits) -> ApiResult<T
         let written = BeliefModel::from_written(&model).map_err(|e| fail(e.to_string()))?;
         spec.belief.model = ModelSpec::labelled(&written, Some(model));
     }
-    spec.limits = (*limits).into();
-    canonical(spec).map_err(|e| fail(e.to_string()))
+    spec.limits = (*host.limits()).into();
+    canonical_on(spec, host).map_err(|e| fail(e.to_string()))
 }
 
 /// Runs `spec` on the simulated robot of `layout` and sums it up for a driver script.
-fn trial_summary(layout: &Layout, spec: &TrialSpec) -> ApiResult<Map> {
+fn trial_summary(layout: &Layout, spec: &TrialSpec, host: &ScriptHost) -> ApiResult<Map> {
     let truth = layout.truth();
     let mut robot = spec
         .sim_robot(layout)
         .map_err(|e| api_error(format!("run_trial: {e}")))?;
-    let record = run(spec, &mut robot, Some(&truth), Watch::default())
+    let watch = Watch {
+        scripts: Some(host),
+        ..Watch::default()
+    };
+    let record = run(spec, &mut robot, Some(&truth), watch)
         .map_err(|e| api_error(format!("run_trial: {e}")))?;
     let mut summary = Map::new();
     summary.insert("solved".into(), Dynamic::from(record.solved));
@@ -394,11 +402,11 @@ fn new_strategy(
     params: &Params,
     layout: &Layout,
     seed: INT,
-    limits: &ScriptLimits,
+    host: &ScriptHost,
 ) -> ApiResult<ScriptStrategyHandle> {
-    let (_, params) = resolve::canonical_policy(spec, params, limits)
+    let (_, params) = resolve::canonical_policy(spec, params, host)
         .map_err(|e| api_error(format!("new_strategy: {e}")))?;
-    let policy = resolve::policy_with(spec, &params, Some(&layout.truth()), limits)
+    let policy = resolve::policy_with(spec, &params, Some(&layout.truth()), host)
         .map_err(|e| api_error(e.to_string()))?;
     Ok(ScriptStrategyHandle {
         name: label(&resolve::display_name(spec), &params),
@@ -407,7 +415,7 @@ fn new_strategy(
     })
 }
 
-fn register(engine: &mut Engine, limits: ScriptLimits, robots: RobotGrants) {
+fn register(engine: &mut Engine, host: ScriptHost, robots: RobotGrants) {
     engine
         .register_type_with_name::<ScriptLayout>("Layout")
         .register_get("name", |l: &mut ScriptLayout| l.0.name().to_string())
@@ -539,21 +547,24 @@ fn register(engine: &mut Engine, limits: ScriptLimits, robots: RobotGrants) {
         .register_fn("to_string", describe_observation)
         .register_fn("to_debug", describe_observation);
 
+    let host1 = host.clone();
     engine.register_fn(
         "new_belief",
         move |layout: ScriptLayout, prior: &str, alpha: FLOAT| {
-            new_belief(&layout.0, prior, alpha, 1, &limits)
+            new_belief(&layout.0, prior, alpha, 1, &host1)
         },
     );
+    let host2 = host.clone();
     engine.register_fn("new_belief", move |layout: ScriptLayout, prior: &str| {
-        new_belief(&layout.0, prior, BetaPrior::default().alpha, 1, &limits)
+        new_belief(&layout.0, prior, BetaPrior::default().alpha, 1, &host2)
     });
     // `new_belief(layout, prior, alpha, parents)`: a belief over parent sets of up to `parents`.
+    let host3 = host.clone();
     engine.register_fn(
         "new_belief",
         move |layout: ScriptLayout, prior: &str, alpha: FLOAT, parents: INT| {
             let parents = parents_of("new_belief", parents)?;
-            new_belief(&layout.0, prior, alpha, parents, &limits)
+            new_belief(&layout.0, prior, alpha, parents, &host3)
         },
     );
     // `b.observe(obs)`: adds what the robot perceived (nothing if a phase failed) and moves the
@@ -611,23 +622,26 @@ fn register(engine: &mut Engine, limits: ScriptLimits, robots: RobotGrants) {
             let joint = strategy.select(&ctx, rng, &mut Vec::new()).map_err(|e| api_error(e.to_string()))?;
             Ok(joint as INT)
         });
+    let host4 = host.clone();
     engine.register_fn(
         "new_strategy",
         move |spec: &str, layout: ScriptLayout, seed: INT| {
-            new_strategy(spec, &Params::new(), &layout.0, seed, &limits)
+            new_strategy(spec, &Params::new(), &layout.0, seed, &host4)
         },
     );
     // `new_strategy(path, layout, seed, #{ c: 0.1 })`: a script given its parameters.
+    let host5 = host.clone();
     engine.register_fn(
         "new_strategy",
         move |spec: &str, layout: ScriptLayout, seed: INT, params: Map| {
             let params = params_of("new_strategy", &params)?;
-            new_strategy(spec, &params, &layout.0, seed, &limits)
+            new_strategy(spec, &params, &layout.0, seed, &host5)
         },
     );
 
     // `run_trial(layout, strategy, prior, steps, seed[, alpha[, parents]])`, and
     // `run_trial(layout, #{ strategy: …, params: #{ … }, … })` for every other setting.
+    let host_p = host.clone();
     let positional = move |layout: &Layout,
                            strategy: &str,
                            prior: &str,
@@ -642,15 +656,17 @@ fn register(engine: &mut Engine, limits: ScriptLimits, robots: RobotGrants) {
         options.insert("seed".into(), Dynamic::from(seed));
         options.insert("alpha".into(), Dynamic::from(alpha));
         options.insert("parents".into(), Dynamic::from(parents));
-        trial_summary(layout, &spec_of(layout, &options, &limits)?)
+        trial_summary(layout, &spec_of(layout, &options, &host_p)?, &host_p)
     };
     let default_alpha = BetaPrior::DEFAULT_ALPHA;
+    let positional1 = positional.clone();
     engine.register_fn(
         "run_trial",
         move |layout: ScriptLayout, strategy: &str, prior: &str, steps: INT, seed: INT| {
-            positional(&layout.0, strategy, prior, steps, seed, default_alpha, 1)
+            positional1(&layout.0, strategy, prior, steps, seed, default_alpha, 1)
         },
     );
+    let positional2 = positional.clone();
     engine.register_fn(
         "run_trial",
         move |layout: ScriptLayout,
@@ -659,9 +675,10 @@ fn register(engine: &mut Engine, limits: ScriptLimits, robots: RobotGrants) {
               steps: INT,
               seed: INT,
               alpha: FLOAT| {
-            positional(&layout.0, strategy, prior, steps, seed, alpha, 1)
+            positional2(&layout.0, strategy, prior, steps, seed, alpha, 1)
         },
     );
+    let positional3 = positional.clone();
     engine.register_fn(
         "run_trial",
         move |layout: ScriptLayout,
@@ -671,11 +688,12 @@ fn register(engine: &mut Engine, limits: ScriptLimits, robots: RobotGrants) {
               seed: INT,
               alpha: FLOAT,
               parents: INT| {
-            positional(&layout.0, strategy, prior, steps, seed, alpha, parents)
+            positional3(&layout.0, strategy, prior, steps, seed, alpha, parents)
         },
     );
+    let host6 = host.clone();
     engine.register_fn("run_trial", move |layout: ScriptLayout, options: Map| {
-        trial_summary(&layout.0, &spec_of(&layout.0, &options, &limits)?)
+        trial_summary(&layout.0, &spec_of(&layout.0, &options, &host6)?, &host6)
     });
     // Ever-open bookkeeping without a robot: the configuration with every joint closed.
     engine.register_fn("closed_config", |layout: ScriptLayout| {

@@ -11,6 +11,7 @@ use crate::config::Config;
 use crate::experiment::manifest::ManifestLockbox;
 use crate::experiment::results::{write_steps, write_trial, TrialKey};
 use crate::experiment::Manifest;
+use crate::script::ScriptHost;
 use crate::experiment::{run_custom, TrialError, TrialRecord, TrialSeeds, TrialSpec, Watch};
 use crate::layout::Layout;
 use crate::recorded::{RecordedData, RecordedStep, RecordedTrial};
@@ -88,8 +89,10 @@ fn run_recorded_choices(
     truth: Option<&Truth>,
     strategy: &mut Replayed,
 ) -> Result<TrialRecord, TrialError> {
+    // A prior script runs on a host of the replay's own: its messages are discarded.
+    let host = ScriptHost::new(spec.limits.limits());
     let prior = &spec.belief.prior;
-    let mut prior = resolve::prior_with(&prior.spec, &prior.params, &spec.limits.limits())?;
+    let mut prior = resolve::prior_with(&prior.spec, &prior.params, &host)?;
     run_custom(
         spec,
         robot,

@@ -15,7 +15,7 @@ use thiserror::Error;
 use crate::belief::prior::{self, Prior, SizePenalised, BUILTIN_PRIORS};
 use crate::bound::{self, NATIVE_BOUNDS};
 use crate::script::{
-    is_script_path, ParamValue, Params, ScriptLimits, ScriptLoadError, ScriptPrior, ScriptStrategy,
+    is_script_path, ParamValue, Params, ScriptHost, ScriptLoadError, ScriptPrior, ScriptStrategy,
 };
 use crate::strategy::{self, catalogue, Plan, PlanParams, Role, Strategy};
 use crate::truth::Truth;
@@ -85,15 +85,15 @@ pub enum ResolveError {
     },
 }
 
-/// The policy named `spec`: a native strategy or bound, or a script path; a script runs within
-/// `limits`. `truth` is handed to a bound, and to nothing else; `None` when the truth is unknown
-/// (a bound is then refused).
+/// The policy named `spec`: a native strategy or bound, or a script path; a script runs on
+/// `host` (within its limits). `truth` is handed to a bound, and to nothing else; `None` when
+/// the truth is unknown (a bound is then refused).
 pub fn policy(
     spec: &str,
     truth: Option<&Truth>,
-    limits: &ScriptLimits,
+    host: &ScriptHost,
 ) -> Result<Policy, ResolveError> {
-    policy_with(spec, &Params::new(), truth, limits)
+    policy_with(spec, &Params::new(), truth, host)
 }
 
 /// The policy named `spec` given parameters `params` (a script's, which it must declare).
@@ -101,13 +101,13 @@ pub fn policy_with(
     spec: &str,
     params: &Params,
     truth: Option<&Truth>,
-    limits: &ScriptLimits,
+    host: &ScriptHost,
 ) -> Result<Policy, ResolveError> {
     let without_truth = || ResolveError::BoundWithoutTruth {
         name: spec.to_string(),
     };
     if is_script_path(spec) {
-        let script = ScriptStrategy::load_with(Path::new(spec), params, limits)?;
+        let script = ScriptStrategy::load_with(Path::new(spec), params, host)?;
         let role = script.role();
         let script = match role {
             Role::Strategy => script,
@@ -195,10 +195,10 @@ fn no_params(kind: &'static str, spec: &str, params: &Params) -> Result<(), Reso
 pub(crate) fn role_of(
     spec: &str,
     params: &Params,
-    limits: &ScriptLimits,
+    host: &ScriptHost,
 ) -> Result<Role, ResolveError> {
     if is_script_path(spec) {
-        return Ok(ScriptStrategy::load_with(Path::new(spec), params, limits)?.role());
+        return Ok(ScriptStrategy::load_with(Path::new(spec), params, host)?.role());
     }
     if spec == PLAN {
         plan_params(params)?;
@@ -224,13 +224,13 @@ pub(crate) fn role_of(
 pub fn canonical_policy(
     spec: &str,
     params: &Params,
-    limits: &ScriptLimits,
+    host: &ScriptHost,
 ) -> Result<(Role, Params), ResolveError> {
     if is_script_path(spec) {
-        let script = ScriptStrategy::load_with(Path::new(spec), params, limits)?;
+        let script = ScriptStrategy::load_with(Path::new(spec), params, host)?;
         return Ok((script.role(), as_run(params, script.params())));
     }
-    let role = role_of(spec, params, limits)?;
+    let role = role_of(spec, params, host)?;
     if spec == PLAN {
         // The planner's parameters are numbers: `weight = 2` and `2.0` are one policy.
         return Ok((role, floats(params)));
@@ -254,13 +254,13 @@ fn floats(params: &Params) -> Params {
 pub(crate) fn canonical_prior_params(
     spec: &str,
     params: &Params,
-    limits: &ScriptLimits,
+    host: &ScriptHost,
 ) -> Result<Params, ResolveError> {
     if is_script_path(spec) {
-        let script = ScriptPrior::load_with(Path::new(spec), params, limits)?;
+        let script = ScriptPrior::load_with(Path::new(spec), params, host)?;
         return Ok(as_run(params, script.params()));
     }
-    prior_with(spec, params, limits)?;
+    prior_with(spec, params, host)?;
     Ok(floats(params))
 }
 
@@ -279,32 +279,33 @@ fn as_run(given: &Params, run: &rhai::Map) -> Params {
         .collect()
 }
 
-/// The prior named `spec`: a built-in name or a script path, with the default script limits.
+/// The prior named `spec`: a built-in name or a script path, run by a host of its own with the
+/// default script limits (its messages discarded).
 pub fn prior(spec: &str) -> Result<Box<dyn Prior + Send>, ResolveError> {
-    prior_with_limits(spec, &ScriptLimits::default())
+    prior_in(spec, &ScriptHost::default())
 }
 
-/// The prior named `spec`; a script runs within `limits`.
-pub fn prior_with_limits(
+/// The prior named `spec`; a script runs on `host`.
+pub fn prior_in(
     spec: &str,
-    limits: &ScriptLimits,
+    host: &ScriptHost,
 ) -> Result<Box<dyn Prior + Send>, ResolveError> {
-    prior_with(spec, &Params::new(), limits)
+    prior_with(spec, &Params::new(), host)
 }
 
 /// The prior named `spec` given parameters `params` (a script's, which it must declare); a
-/// script runs within `limits`. Loading checks the name, the script and the parameters, and
+/// script runs on `host`. Loading checks the name, the script and the parameters, and
 /// computes no weights, so it also serves to check a prior before any trial.
 pub fn prior_with(
     spec: &str,
     params: &Params,
-    limits: &ScriptLimits,
+    host: &ScriptHost,
 ) -> Result<Box<dyn Prior + Send>, ResolveError> {
     if is_script_path(spec) {
         return Ok(Box::new(ScriptPrior::load_with(
             Path::new(spec),
             params,
-            limits,
+            host,
         )?));
     }
     if spec == SizePenalised::NAME {

@@ -25,7 +25,7 @@ pub(super) fn recover_to(args: &Args, file: &Path) -> anyhow::Result<ExitCode> {
     if !args.data.is_empty() {
         bail!("--recover simulates its own subjects: remove the data files");
     }
-    let study = Recovery::load(file, &args.script.limits())?;
+    let study = Recovery::load(file, &args.script.host())?;
     let total = study.n_subjects();
     errln!(
         "recovery: {} layouts × {} generators, {total} subjects × {} actions, {} candidates each",
@@ -77,7 +77,7 @@ pub(super) fn recover_to(args: &Args, file: &Path) -> anyhow::Result<ExitCode> {
 pub(super) fn simulate_to(args: &Args, layout: &Layout, spec: &str) -> anyhow::Result<ExitCode> {
     let (strategy, prior) = spec.split_once('/').unwrap_or((spec, "uniform"));
     let settings = Settings {
-        limits: args.script.limits(),
+        scripts: args.script.host(),
         ..Settings::default()
     };
     let candidate = Candidate::with_settings(strategy, prior, &settings)?;

@@ -12,7 +12,6 @@ use lockbox::layout::Layout;
 use lockbox::replay::replay_to_results;
 
 use super::Args;
-use crate::script_options::print_to_stderr;
 
 /// `--out DIR`: every recorded trial replayed through the belief the options give
 /// (`lockbox::replay::replay_to_results`). Every trial is replayed before a file is written, so
@@ -29,14 +28,13 @@ pub(super) fn replay_to_folder(args: &Args, out: &Path) -> anyhow::Result<ExitCo
     let lockbox = LockboxSpec::of_layout(&layout, Some(&shown_path));
     let mut spec = TrialSpec::new(lockbox, "subject");
     spec.limits = args.script.limits().into();
-    spec.belief = canonical_belief(args.belief.spec()?, &spec.limits.limits())
+    spec.belief = canonical_belief(args.belief.spec()?, &args.script.host())
         .context("--prior/--prior-param")?;
     crate::guard::check_folder("--out", out, crate::guard::Kind::Replay)?;
     let data = crate::recorded_data::load(&args.data, &layout)?;
     if data.trials.is_empty() {
         bail!("{}: no recorded trials", data.source);
     }
-    print_to_stderr();
     let name = out
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

@@ -13,7 +13,6 @@ use lockbox::recording::Recording;
 use lockbox::replay::{recorded_key, replay};
 
 use super::Args;
-use crate::script_options::print_to_stderr;
 use crate::table::{create, print_table, write_to};
 
 /// Replays the recording at `recording_path`, prints its table and writes `--csv`.
@@ -50,7 +49,6 @@ pub(super) fn replay_one(args: &Args, recording_path: &Path) -> anyhow::Result<E
     let truth = layout.as_ref().map(Layout::truth);
     let mut spec = TrialSpec::of_recording(trial).with_context(|| format!("{shown}: trial"))?;
     spec.limits = args.script.limits().into();
-    print_to_stderr();
     let record =
         replay(&recording, &spec, truth.as_ref()).with_context(|| format!("replaying {shown}"))?;
     let model = spec.belief.model.model()?;

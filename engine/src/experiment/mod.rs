@@ -13,6 +13,6 @@ pub(crate) mod trial;
 
 pub use manifest::{Manifest, Shard};
 pub use runner::{run_sweep, run_sweep_until, Progress, RunError, RunOptions, SweepSummary};
-pub use spec::{canonical, run, run_custom, TrialSpec, Watch};
+pub use spec::{canonical, canonical_on, run, run_custom, TrialSpec, Watch};
 pub use sweep::{Sweep, SweepError, TrialPlan};
 pub use trial::{StepRow, TrialError, TrialRecord, TrialSeeds};

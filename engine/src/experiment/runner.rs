@@ -180,6 +180,7 @@ fn run_planned(
         let watch = Watch {
             trace: traces.decisions,
             belief: Some(watch),
+            scripts: Some(&sweep.scripts),
         };
         if let Some(robot) = &sweep.robot {
             let lockbox = &sweep.lockboxes[plan.lockbox];

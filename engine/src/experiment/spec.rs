@@ -19,7 +19,7 @@ use crate::resolve::{self, display_name, ResolveError};
 use crate::rng::{derive_seed, rng_from_seed};
 use crate::robot::Robot;
 use crate::script::params::label;
-use crate::script::{Params, ScriptLimits};
+use crate::script::{Params, ScriptHost, ScriptLimits};
 use crate::sim::{DetectionMode, SimRobot};
 use crate::strategy::{Role, Strategy};
 use crate::truth::Truth;
@@ -467,13 +467,22 @@ impl TrialSpec {
 /// float), the size-penalised prior's `gamma` a float, the policy's role as the policy
 /// declares it. Loading checks the names, the scripts and the parameters without running a
 /// trial, so a sweep calls it for every entry before any trial starts.
-pub fn canonical(mut spec: TrialSpec) -> Result<TrialSpec, ResolveError> {
-    let limits = spec.limits.limits();
+///
+/// The scripts are loaded on a host of their own (their load-time messages discarded); see
+/// [`canonical_on`] to load them on the caller's.
+pub fn canonical(spec: TrialSpec) -> Result<TrialSpec, ResolveError> {
+    let host = ScriptHost::new(spec.limits.limits());
+    canonical_on(spec, &host)
+}
+
+/// [`canonical`], its scripts loaded on `host` with the spec's limits.
+pub fn canonical_on(mut spec: TrialSpec, host: &ScriptHost) -> Result<TrialSpec, ResolveError> {
+    let host = host.with_limits(spec.limits.limits());
     let (role, params) =
-        resolve::canonical_policy(&spec.policy.spec, &spec.policy.params, &limits)?;
+        resolve::canonical_policy(&spec.policy.spec, &spec.policy.params, &host)?;
     spec.policy.role = role;
     spec.policy.params = params;
-    spec.belief = canonical_belief(spec.belief, &limits)?;
+    spec.belief = canonical_belief(spec.belief, &host)?;
     Ok(spec)
 }
 
@@ -481,25 +490,41 @@ pub fn canonical(mut spec: TrialSpec) -> Result<TrialSpec, ResolveError> {
 /// a trial whose policy is not the spec's (a replay of recorded choices).
 pub fn canonical_belief(
     mut belief: BeliefSpec,
-    limits: &ScriptLimits,
+    host: &ScriptHost,
 ) -> Result<BeliefSpec, ResolveError> {
     let prior = &belief.prior;
-    belief.prior.params = resolve::canonical_prior_params(&prior.spec, &prior.params, limits)?;
+    belief.prior.params = resolve::canonical_prior_params(&prior.spec, &prior.params, host)?;
     Ok(belief)
 }
 
 /// Shown the belief after every step `t` (`t`, belief).
 pub type BeliefWatch<'a> = dyn FnMut(usize, &Belief) + 'a;
 
-/// What a trial shows besides its record: every decision's scores (`trace`) and the belief
-/// after every step (`belief`, what `--trace-belief` writes; lent, not kept, so a trial that is
-/// not watched pays nothing).
+/// What a trial shows besides its record: every decision's scores (`trace`), the belief after
+/// every step (`belief`, what `--trace-belief` writes; lent, not kept, so a trial that is not
+/// watched pays nothing), and its scripts' messages (`scripts`).
 #[derive(Default)]
 pub struct Watch<'a> {
     /// Whether to keep every decision's scores.
     pub trace: bool,
     /// Shown the belief after every step `t = 0 … T`.
     pub belief: Option<&'a mut BeliefWatch<'a>>,
+    /// The host that runs the trial's strategy and prior scripts, with the spec's limits: its
+    /// sink receives their `print` and `debug`, and the scripts it compiled are reused (a
+    /// command's or a sweep's trials share one). `None`: a host of the trial's own, which
+    /// discards the messages.
+    pub scripts: Option<&'a ScriptHost>,
+}
+
+impl Watch<'_> {
+    /// The host the trial's scripts run on, with `spec`'s limits.
+    fn host(&self, spec: &TrialSpec) -> ScriptHost {
+        let limits = spec.limits.limits();
+        match self.scripts {
+            Some(host) => host.with_limits(limits),
+            None => ScriptHost::new(limits),
+        }
+    }
 }
 
 /// Runs the trial `spec` on `robot`: the prior and the policy resolved from the spec (a bound
@@ -512,11 +537,11 @@ pub fn run(
     truth: Option<&Truth>,
     watch: Watch,
 ) -> Result<TrialRecord, TrialError> {
-    let limits = spec.limits.limits();
+    let host = watch.host(spec);
     let prior = &spec.belief.prior;
-    let mut prior = resolve::prior_with(&prior.spec, &prior.params, &limits)?;
+    let mut prior = resolve::prior_with(&prior.spec, &prior.params, &host)?;
     let policy = &spec.policy;
-    let mut policy = resolve::policy_with(&policy.spec, &policy.params, truth, &limits)?;
+    let mut policy = resolve::policy_with(&policy.spec, &policy.params, truth, &host)?;
     run_custom(
         spec,
         robot,

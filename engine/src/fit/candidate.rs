@@ -17,7 +17,7 @@ use crate::resolve;
 use crate::rng::rng_from_seed;
 use crate::robot::BoxDescription;
 use crate::script::params::label;
-use crate::script::{is_script_path, Decides, Params, ScriptLimits, ScriptStrategy};
+use crate::script::{is_script_path, Decides, Params, ScriptHost, ScriptStrategy};
 use crate::strategy::catalogue::{self, NativePolicy};
 use crate::strategy::{
     DecisionContext, DecisionRule, Expert, Lookahead, LookaheadRule, UntriedScores,
@@ -107,8 +107,9 @@ pub struct Settings {
     /// The folder relative script paths are read from (the candidates file's; `None`: the
     /// current directory).
     pub base: Option<PathBuf>,
-    /// The limits of every call of the candidate's strategy and prior scripts.
-    pub limits: ScriptLimits,
+    /// The host that runs the candidate's strategy and prior scripts (its limits bound every
+    /// call; the candidates of one fit share it, so each script is compiled once).
+    pub scripts: ScriptHost,
 }
 
 impl Default for Settings {
@@ -119,7 +120,7 @@ impl Default for Settings {
             model: "exact".into(),
             params: Params::new(),
             base: None,
-            limits: ScriptLimits::default(),
+            scripts: ScriptHost::default(),
         }
     }
 }
@@ -153,8 +154,8 @@ pub struct Candidate {
     pub script: Option<PathBuf>,
     /// The prior's spec, script paths resolved against the candidates file's folder.
     pub prior_spec: String,
-    /// The limits of every call of its strategy and prior scripts.
-    pub limits: ScriptLimits,
+    /// The host that runs its strategy and prior scripts.
+    pub scripts: ScriptHost,
 }
 
 /// `path` relative to `base` unless it is absolute or there is no base.
@@ -191,7 +192,7 @@ impl Candidate {
         let base = settings.base.as_deref();
         let (kind, script, shown) = if is_script_path(strategy) {
             let path = resolved(base, strategy);
-            let loaded = ScriptStrategy::load_with(&path, &settings.params, &settings.limits)
+            let loaded = ScriptStrategy::load_with(&path, &settings.params, &settings.scripts)
                 .map_err(|e| FitError::new(e.to_string()))?;
             let kind = match loaded.decides() {
                 Decides::Score { untried } => Kind::Script { untried },
@@ -268,13 +269,13 @@ impl Candidate {
             params: settings.params.clone(),
             script,
             prior_spec,
-            limits: settings.limits,
+            scripts: settings.scripts.clone(),
         })
     }
 
     /// The candidate's prior, resolved.
     pub fn load_prior(&self) -> Result<Box<dyn Prior + Send>, FitError> {
-        resolve::prior_with_limits(&self.prior_spec, &self.limits)
+        resolve::prior_in(&self.prior_spec, &self.scripts)
             .map_err(|e| FitError::new(format!("candidate {}: {e}", self.name)))
     }
 }
@@ -293,7 +294,7 @@ impl Decider {
     pub fn new(candidate: &Candidate) -> Result<Decider, FitError> {
         let script = match &candidate.script {
             Some(path) => Some(
-                ScriptStrategy::load_with(path, &candidate.params, &candidate.limits)
+                ScriptStrategy::load_with(path, &candidate.params, &candidate.scripts)
                     .map_err(|e| FitError::new(format!("candidate {}: {e}", candidate.name)))?,
             ),
             None => None,

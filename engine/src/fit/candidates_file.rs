@@ -13,7 +13,7 @@ use super::candidate::Settings;
 use super::{Candidate, FitError};
 use crate::belief::hypothesis::parents_size;
 use crate::belief::BetaPrior;
-use crate::script::{ParamValue, Params, ScriptLimits};
+use crate::script::{ParamValue, Params, ScriptHost};
 
 /// A value or a list of values (a grid axis).
 #[derive(Clone, Deserialize)]
@@ -131,7 +131,7 @@ pub(crate) fn expand(
     source: &str,
     what: &str,
     base: Option<&Path>,
-    limits: &ScriptLimits,
+    host: &ScriptHost,
 ) -> Result<Vec<Candidate>, FitError> {
     let mut out: Vec<Candidate> = Vec::new();
     for (i, entry) in entries.iter().enumerate() {
@@ -195,7 +195,7 @@ pub(crate) fn expand(
                                     model: model.clone(),
                                     params: point.clone(),
                                     base: base.map(Path::to_path_buf),
-                                    limits: *limits,
+                                    scripts: host.clone(),
                                 };
                                 let c = Candidate::with_settings(s, p, &settings)
                                     .map_err(|e| at(&e))?;
@@ -222,27 +222,27 @@ pub(crate) fn expand(
 }
 
 /// Parses the candidates `text` (named `source` in messages; script paths relative to `base`;
-/// every script call of the candidates within `limits`).
+/// every script call of the candidates on `host`).
 pub(crate) fn parse_in(
     text: &str,
     source: &str,
     base: Option<&Path>,
-    limits: &ScriptLimits,
+    host: &ScriptHost,
 ) -> Result<Vec<Candidate>, FitError> {
     let file: File = toml::from_str(text).map_err(|e| FitError::new(format!("{source}: {e}")))?;
-    expand(&file.candidates, source, "candidates", base, limits)
+    expand(&file.candidates, source, "candidates", base, host)
 }
 
 /// Parses the candidates `text` (named `source` in messages; script paths relative to the
 /// current directory; the default script limits).
 pub fn parse(text: &str, source: &str) -> Result<Vec<Candidate>, FitError> {
-    parse_in(text, source, None, &ScriptLimits::default())
+    parse_in(text, source, None, &ScriptHost::default())
 }
 
-/// Reads the candidates file at `path`; the candidates' scripts run within `limits`.
-pub fn load(path: &Path, limits: &ScriptLimits) -> Result<Vec<Candidate>, FitError> {
+/// Reads the candidates file at `path`; the candidates' scripts run on `host`.
+pub fn load(path: &Path, host: &ScriptHost) -> Result<Vec<Candidate>, FitError> {
     let source = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| FitError::new(format!("{source}: cannot read: {e}")))?;
-    parse_in(&text, &source, path.parent(), limits)
+    parse_in(&text, &source, path.parent(), host)
 }

@@ -16,7 +16,7 @@ use super::candidates_file::{expand, Entry, OneOrMany};
 use super::simulate::simulate;
 use super::{csv_text, csv_with, fit_all, num, opt, Candidate, FitError, ParamFit};
 use crate::layout::Layout;
-use crate::script::ScriptLimits;
+use crate::script::ScriptHost;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -64,21 +64,21 @@ pub struct Recovery {
 
 impl Recovery {
     /// Reads the recovery file at `path`; layouts and script paths are relative to it, and its
-    /// scripts run within `limits`. Errors name the file (and the table).
-    pub fn load(path: &Path, limits: &ScriptLimits) -> Result<Recovery, FitError> {
+    /// scripts run on `host`. Errors name the file (and the table).
+    pub fn load(path: &Path, host: &ScriptHost) -> Result<Recovery, FitError> {
         let source = path.display().to_string();
         let text = std::fs::read_to_string(path)
             .map_err(|e| FitError::new(format!("{source}: cannot read: {e}")))?;
-        Recovery::parse(&text, &source, path.parent(), limits)
+        Recovery::parse(&text, &source, path.parent(), host)
     }
 
     /// Parses a recovery file's `text` (named `source`; relative paths from `base`; its scripts
-    /// within `limits`).
+    /// on `host`).
     pub fn parse(
         text: &str,
         source: &str,
         base: Option<&Path>,
-        limits: &ScriptLimits,
+        host: &ScriptHost,
     ) -> Result<Recovery, FitError> {
         let file: File =
             toml::from_str(text).map_err(|e| FitError::new(format!("{source}: {e}")))?;
@@ -109,9 +109,9 @@ impl Recovery {
             let layout = Layout::load(&path).map_err(|e| at(format!("layouts: {e}")))?;
             layouts.push((written.clone(), layout));
         }
-        let generators = expand(&file.generators, source, "generators", base, limits)?;
+        let generators = expand(&file.generators, source, "generators", base, host)?;
         let candidates = match &file.candidates {
-            Some(entries) => expand(entries, source, "candidates", base, limits)?,
+            Some(entries) => expand(entries, source, "candidates", base, host)?,
             None => generators.clone(),
         };
         Ok(Recovery {

@@ -34,6 +34,8 @@ pub(crate) const SCAN_EVERY: u64 = 1 << 14;
 /// The token a script stopped by its deadline is terminated with (see [`is_time_up`]).
 const TIME_UP: &str = "lockbox: max_seconds";
 
+// Per-call state, not shared state: set when a call starts and cleared when it ends, these
+// describe only the script running on this thread (a host's engines share no other state).
 thread_local! {
     /// When the script running on this thread must stop.
     static DEADLINE: Cell<Option<Instant>> = const { Cell::new(None) };

@@ -27,11 +27,17 @@
 //! Scripts are sandboxed ([`ScriptLimits`]): operations, wall-clock time and data sizes per call
 //! ([`guard`]), call and expression depth; no `eval`, no files (drivers may load layouts and
 //! scripts; modules are read when a script is loaded, never while it runs), no network. `print`
-//! and `debug` go to the sink the program installs ([`output`]), and nowhere by default. Every
-//! error names the script file, line and column ([`errors`]).
+//! and `debug` go to the sink of the [`ScriptHost`] that runs the script ([`output`]), and
+//! nowhere by default. Every error names the script file, line and column ([`errors`]).
+//!
+//! A [`ScriptHost`] is what a program owns to run scripts: the limits, the sink, and the engines
+//! and compiled scripts built so far. Whatever loads or runs a script takes one (a command
+//! builds one, a sweep's worker threads share it); nothing about scripts is process-wide. The
+//! thread-locals left (the moment a message reports, a call's deadline, a traced re-run's
+//! trace) describe the call running on the thread and are reset around each call.
 //!
 //! Performance follows what was measured (an engine per thread is ~2× faster on 2 cores than one
-//! shared engine): each thread builds its [`rhai::Engine`] once and compiles each script once
+//! shared engine): a host builds one [`rhai::Engine`] per thread and compiles each script once
 //! ([`engine`]); a `fn score` that is one expression over pure belief primitives is evaluated by
 //! the host without the interpreter, bit for bit alike (`kernel`); the primitives are coarse (a
 //! whole-belief KL, both outcomes of a step, a two-step look-ahead, a tie-broken argmax are one
@@ -40,10 +46,10 @@
 //!
 //! ```
 //! use lockbox::resolve;
-//! use lockbox::script::ScriptLimits;
+//! use lockbox::script::ScriptHost;
 //! use lockbox::strategy::Role;
 //!
-//! let maxce = resolve::policy("../strategies/maxce.rhai", None, &ScriptLimits::default()).unwrap();
+//! let maxce = resolve::policy("../strategies/maxce.rhai", None, &ScriptHost::default()).unwrap();
 //! assert_eq!((maxce.strategy.name(), maxce.role), ("maxce", Role::Strategy));
 //! ```
 
@@ -69,7 +75,8 @@ pub use api::context::{ScriptContext, ScriptStep};
 pub use api::sample::Mechanism;
 pub use errors::{ScriptError, ScriptLoadError};
 pub use limits::ScriptLimits;
-pub use output::{clear_output, set_output, Moment, ScriptMessage, ScriptOutput};
+pub use host::engine::ScriptHost;
+pub use output::{Moment, ScriptMessage, ScriptOutput};
 pub use params::{ParamValue, Params};
 pub use prior::ScriptPrior;
 pub use score::strategy::{Decides, ScriptStrategy};

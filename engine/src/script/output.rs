@@ -1,10 +1,13 @@
-//! Where `print` and `debug` of strategy and prior scripts go: a sink the program installs.
+//! Where `print` and `debug` of strategy and prior scripts go: the sink of the script host
+//! that runs them.
 //!
 //! The library never prints (ARCHITECTURE.md): a script's `print(x)` and `debug(x)` become a
 //! [`ScriptMessage`] — the text, the script file, line and column of the call, and the moment
-//! (loading, a prior's joint, a trial's step) — handed to the sink set with [`set_output`].
-//! Without one, messages are discarded. `lockbox run`, `sweep` and `script` install a sink that
-//! writes them to stderr, one line each.
+//! (loading, a prior's joint, a trial's step) — handed to the sink of the
+//! [`ScriptHost`](crate::script::ScriptHost) whose engine runs the script. A host without one
+//! discards them. There is no process-wide sink: two hosts in one process (two embedded
+//! experiments, two tests) each receive only their own scripts' messages. `lockbox run`,
+//! `sweep` and `script` build a host whose sink writes them to stderr, one line each.
 //!
 //! Rhai's own print callback does not see where `print` was called, so `print` is registered
 //! again here for every type Rhai prints (a registered function takes precedence over Rhai's
@@ -12,7 +15,7 @@
 
 use std::cell::Cell;
 use std::fmt;
-use std::sync::{Arc, RwLock};
+use std::sync::Arc;
 
 use rhai::{Array, Dynamic, Engine, ImmutableString, Map, NativeCallContext, Position, FLOAT};
 
@@ -69,23 +72,11 @@ impl fmt::Display for ScriptMessage {
 /// What receives script messages.
 pub type ScriptOutput = Arc<dyn Fn(&ScriptMessage) + Send + Sync>;
 
-/// The process's sink; `None` discards.
-static OUTPUT: RwLock<Option<ScriptOutput>> = RwLock::new(None);
-
 thread_local! {
-    /// What the script running on this thread is doing, for messages.
+    /// What the script running on this thread is doing, for messages. Per-call state, not a
+    /// sink or a cache: a [`MomentGuard`] sets it around a call and restores it when dropped,
+    /// so it only ever describes the call running on this thread.
     static MOMENT: Cell<Moment> = const { Cell::new(Moment::Load) };
-}
-
-/// Sends every later `print` and `debug` of strategy and prior scripts, on every thread, to
-/// `sink` (replacing any sink set before).
-pub fn set_output(sink: impl Fn(&ScriptMessage) + Send + Sync + 'static) {
-    *OUTPUT.write().unwrap_or_else(|e| e.into_inner()) = Some(Arc::new(sink));
-}
-
-/// Discards script messages again (the default).
-pub fn clear_output() {
-    *OUTPUT.write().unwrap_or_else(|e| e.into_inner()) = None;
 }
 
 /// Marks what the scripts of this thread are doing until the guard is dropped.
@@ -104,9 +95,8 @@ impl Drop for MomentGuard {
     }
 }
 
-/// Hands a message to the sink, if there is one.
-fn emit(source: Option<&str>, at: Position, debug: bool, text: &str) {
-    let sink = OUTPUT.read().unwrap_or_else(|e| e.into_inner()).clone();
+/// Hands a message to `sink`, if there is one.
+fn emit(sink: Option<&ScriptOutput>, source: Option<&str>, at: Position, debug: bool, text: &str) {
     if let Some(sink) = sink {
         sink(&ScriptMessage {
             script: source.unwrap_or("script").to_string(),
@@ -129,44 +119,47 @@ fn printed(ctx: &NativeCallContext, value: Dynamic) -> String {
         .unwrap_or_else(|_| value.to_string())
 }
 
-fn print_value(ctx: NativeCallContext, value: Dynamic) -> ImmutableString {
+fn print_value(
+    sink: Option<&ScriptOutput>,
+    ctx: NativeCallContext,
+    value: Dynamic,
+) -> ImmutableString {
     let text = printed(&ctx, value);
-    emit(ctx.call_source(), ctx.call_position(), false, &text);
+    emit(sink, ctx.call_source(), ctx.call_position(), false, &text);
     ImmutableString::new()
 }
 
-/// Routes `print` and `debug` of strategy and prior scripts to the sink.
-pub(crate) fn register(engine: &mut Engine) {
+/// Routes `print` and `debug` of the scripts `engine` runs to `sink` (`None` discards them; the
+/// functions are registered all the same, so that a script costs the same operations either
+/// way).
+pub(crate) fn register(engine: &mut Engine, sink: Option<ScriptOutput>) {
     // Rhai passes what `print` returns to its print callback; here the text has been sent
     // already, with its position.
     engine.on_print(|_| {});
-    engine.on_debug(|text, source, at| emit(source, at, true, text));
+    let to = sink.clone();
+    engine.on_debug(move |text, source, at| emit(to.as_ref(), source, at, true, text));
+    // Each registered `print` holds its own handle on the sink.
+    let print = move |ctx: NativeCallContext, x: Dynamic| print_value(sink.as_ref(), ctx, x);
+    let p = print.clone();
+    let p2 = print.clone();
+    let p3 = print.clone();
+    let p4 = print.clone();
+    let p5 = print.clone();
+    let p6 = print.clone();
+    let p7 = print.clone();
+    let p8 = print.clone();
     engine
-        .register_fn("print", |ctx: NativeCallContext, x: Dynamic| {
-            print_value(ctx, x)
+        .register_fn("print", print)
+        .register_fn("print", move |ctx: NativeCallContext, x: ImmutableString| {
+            p(ctx, x.into())
         })
-        .register_fn("print", |ctx: NativeCallContext, x: ImmutableString| {
-            print_value(ctx, x.into())
-        })
-        .register_fn("print", |ctx: NativeCallContext, x: char| {
-            print_value(ctx, x.into())
-        })
-        .register_fn("print", |ctx: NativeCallContext, x: bool| {
-            print_value(ctx, x.into())
-        })
-        .register_fn("print", |ctx: NativeCallContext, x: FLOAT| {
-            print_value(ctx, x.into())
-        })
-        .register_fn("print", |ctx: NativeCallContext, x: ()| {
-            print_value(ctx, x.into())
-        })
-        .register_fn("print", |ctx: NativeCallContext, x: Array| {
-            print_value(ctx, x.into())
-        })
-        .register_fn("print", |ctx: NativeCallContext, x: Map| {
-            print_value(ctx, x.into())
-        })
-        .register_fn("print", |ctx: NativeCallContext| {
-            print_value(ctx, ImmutableString::new().into())
+        .register_fn("print", move |ctx: NativeCallContext, x: char| p2(ctx, x.into()))
+        .register_fn("print", move |ctx: NativeCallContext, x: bool| p3(ctx, x.into()))
+        .register_fn("print", move |ctx: NativeCallContext, x: FLOAT| p4(ctx, x.into()))
+        .register_fn("print", move |ctx: NativeCallContext, x: ()| p5(ctx, x.into()))
+        .register_fn("print", move |ctx: NativeCallContext, x: Array| p6(ctx, x.into()))
+        .register_fn("print", move |ctx: NativeCallContext, x: Map| p7(ctx, x.into()))
+        .register_fn("print", move |ctx: NativeCallContext| {
+            p8(ctx, ImmutableString::new().into())
         });
 }

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use super::convert::describe;
 use super::errors::ScriptLoadError;
-use super::host::engine::{Script, ScriptLimits};
+use super::host::engine::{Script, ScriptHost};
 
 /// One parameter value.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -167,9 +167,9 @@ pub fn merge(declared: &Map, given: &Params) -> Result<Map, ParamMismatch> {
 pub(crate) fn of_script(
     script: &Script,
     given: &Params,
-    limits: &ScriptLimits,
+    host: &ScriptHost,
 ) -> Result<Map, ScriptLoadError> {
-    let declared = match script.declared("params", limits)? {
+    let declared = match script.declared("params", host)? {
         None => {
             if let Some(name) = given.keys().next() {
                 let (line, column) = script.position_of("params");

@@ -14,7 +14,7 @@ use rhai::{Engine, Map, INT};
 use super::api::prior::ScriptPriorContext;
 use super::convert::{describe, numbers};
 use super::errors::{ScriptError, ScriptLoadError};
-use super::host::engine::{self, Entry, Script, ScriptLimits};
+use super::host::engine::{self, Entry, Script, ScriptHost};
 use super::host::locate;
 use super::output::{Moment, MomentGuard};
 use super::params::{self, Params};
@@ -33,15 +33,16 @@ pub(crate) const PRIOR: Entry = Entry {
 pub struct ScriptPrior {
     script: Script,
     name: String,
-    limits: ScriptLimits,
+    /// The host whose engines run it (and whose limits bound each call).
+    host: ScriptHost,
     params: Arc<Map>,
 }
 
 impl ScriptPrior {
-    /// Loads the prior script at `path` (compiled once per thread and file version) with its declared
+    /// Loads the prior script at `path` (compiled once per host and file version) with its declared
     /// parameters.
-    pub fn load(path: &Path, limits: &ScriptLimits) -> Result<ScriptPrior, ScriptLoadError> {
-        ScriptPrior::load_with(path, &Params::new(), limits)
+    pub fn load(path: &Path, host: &ScriptHost) -> Result<ScriptPrior, ScriptLoadError> {
+        ScriptPrior::load_with(path, &Params::new(), host)
     }
 
     /// Loads the prior script at `path` with parameters `given` (each one the script declares
@@ -49,11 +50,11 @@ impl ScriptPrior {
     pub(crate) fn load_with(
         path: &Path,
         given: &Params,
-        limits: &ScriptLimits,
+        host: &ScriptHost,
     ) -> Result<ScriptPrior, ScriptLoadError> {
-        let script = engine::load(path, limits)?;
+        let script = host.load(path)?;
         engine::require(&script, &PRIOR)?;
-        let params = params::of_script(&script, given, limits)?;
+        let params = params::of_script(&script, given, host)?;
         let name = path
             .file_stem()
             .and_then(|s| s.to_str())
@@ -62,7 +63,7 @@ impl ScriptPrior {
         Ok(ScriptPrior {
             script,
             name,
-            limits: *limits,
+            host: host.clone(),
             params: Arc::new(params),
         })
     }
@@ -92,11 +93,11 @@ impl Prior for ScriptPrior {
             self.script
                 .call(engine, budget, PRIOR.name, (script_ctx.clone(), j as INT))
         };
-        let engine = engine::thread_engine(&self.limits);
-        let value = run(&engine, self.limits.time_limit()).map_err(|err| {
+        let engine = self.host.engine();
+        let value = run(&engine, self.host.limits().time_limit()).map_err(|err| {
             let trace = if locate::is_unpositioned_limit(&err) {
-                let budget = locate::rerun_budget(&self.limits);
-                locate::locate(&self.limits, |engine| run(engine, budget).map(|_| ()))
+                let budget = locate::rerun_budget(self.host.limits());
+                locate::locate(self.host.limits(), |engine| run(engine, budget).map(|_| ()))
             } else {
                 None
             };
@@ -104,7 +105,7 @@ impl Prior for ScriptPrior {
                 ScriptError::from_eval_traced(
                     &self.script.shown,
                     &err,
-                    &self.limits,
+                    self.host.limits(),
                     trace.as_ref(),
                     true,
                 )
@@ -120,7 +121,7 @@ impl Prior for ScriptPrior {
         let weights =
             numbers(&array, &format!("{label}: the weights for joint {j}")).map_err(|err| {
                 self.unusable(
-                    ScriptError::from_eval(&self.script.shown, &err, &self.limits).message,
+                    ScriptError::from_eval(&self.script.shown, &err, self.host.limits()).message,
                 )
             })?;
         // Checked with the script's position in the name; the raw weights go on unnormalised.

@@ -14,7 +14,7 @@ use crate::experiment::remote::SweepRobot;
 use crate::experiment::spec::{Named, PolicySpec};
 use crate::layout::Layout;
 use crate::resolve::{self, ResolveError};
-use crate::script::{is_script_path as is_script, Params, ScriptLimits};
+use crate::script::{is_script_path as is_script, Params, ScriptHost};
 use crate::strategy::Role;
 use crate::toml_position::Locator;
 
@@ -27,6 +27,7 @@ pub(super) fn load(
     plan: SweepPlan,
     (text, file, base): (&str, &str, &Path),
     robots: &RobotGrants,
+    host: &ScriptHost,
     loc: &Locator<SweepError>,
 ) -> Result<Sweep, SweepError> {
     let invalid = |span: std::ops::Range<usize>, message: String| loc.error(span, message);
@@ -47,12 +48,13 @@ pub(super) fn load(
         }
     };
     let limits = plan.limits;
+    let host = host.with_limits(limits);
     let priors = resolved(&plan.priors, "priors", loc, &|p| {
-        let params = resolve::canonical_prior_params(&p.spec, &p.params, &limits)?;
+        let params = resolve::canonical_prior_params(&p.spec, &p.params, &host)?;
         Ok((params, Role::Strategy))
     })?;
     let strategies = resolved(&plan.strategies, "strategies", loc, &|s| {
-        let (role, params) = resolve::canonical_policy(&s.spec, &s.params, &limits)?;
+        let (role, params) = resolve::canonical_policy(&s.spec, &s.params, &host)?;
         Ok((params, role))
     })?;
     let priors: Vec<SweepPrior> = priors
@@ -75,7 +77,7 @@ pub(super) fn load(
     let scripts = priors.iter().map(|p| &p.prior.spec);
     hash_scripts(
         scripts.chain(strategies.iter().map(|s| &s.spec)),
-        &limits,
+        &host,
         &mut hasher,
     );
     let trials = *plan.trials.get_ref();
@@ -109,6 +111,7 @@ pub(super) fn load(
         beta: plan.beta,
         detection: plan.detection,
         limits,
+        scripts: host,
         robot,
         hash,
     })
@@ -205,13 +208,12 @@ fn resolved(
 /// Hashes every file of the script `specs` (each script and the modules it imports), once.
 fn hash_scripts<'a>(
     specs: impl Iterator<Item = &'a String>,
-    limits: &ScriptLimits,
+    host: &ScriptHost,
     hasher: &mut Sha256,
 ) {
     let mut hashed: Vec<PathBuf> = Vec::new();
     for spec in specs.filter(|spec| is_script(spec)) {
-        for file in crate::script::engine::script_files(Path::new(spec), limits).unwrap_or_default()
-        {
+        for file in host.script_files(Path::new(spec)).unwrap_or_default() {
             if !hashed.contains(&file) {
                 hasher.update(std::fs::read(&file).unwrap_or_default());
                 hashed.push(file);

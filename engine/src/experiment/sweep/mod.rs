@@ -37,7 +37,7 @@ use thiserror::Error;
 use crate::belief::BetaPrior;
 use crate::bridge::RobotGrants;
 use crate::layout::Layout;
-use crate::script::ScriptLimits;
+use crate::script::{ScriptHost, ScriptLimits};
 use crate::sim::DetectionMode;
 use crate::toml_position::{Locator, Positioned};
 
@@ -163,6 +163,10 @@ pub struct Sweep {
     pub detection: DetectionMode,
     /// Limits of every strategy and prior script of the sweep.
     pub limits: ScriptLimits,
+    /// The host that loaded the sweep's scripts and runs them, with the sweep's limits: its
+    /// worker threads share it (its sink receives every trial's messages, and each script is
+    /// compiled once for the whole sweep).
+    pub scripts: ScriptHost,
     /// The robot the trials run on, one after another, instead of the simulator.
     pub robot: Option<SweepRobot>,
     /// SHA-256 over the definition and the contents of every file it uses.
@@ -188,26 +192,32 @@ pub struct TrialPlan {
 
 impl Sweep {
     /// Reads and validates a sweep file, loading every lockbox it names; a `robot` key is
-    /// refused (no robot is granted: see [`Sweep::load_allowing`]).
+    /// refused (no robot is granted: see [`Sweep::load_allowing`]); its scripts' messages are
+    /// discarded.
     pub fn load(path: &Path) -> Result<Sweep, SweepError> {
-        Sweep::load_allowing(path, &RobotGrants::none())
+        Sweep::load_allowing(path, &RobotGrants::none(), &ScriptHost::default())
     }
 
     /// Reads and validates a sweep file whose `robot`, if it has one, must be one of `robots`
     /// (the command line's `--allow-robot`): a file never starts a program or opens a
-    /// connection on its own.
-    pub fn load_allowing(path: &Path, robots: &RobotGrants) -> Result<Sweep, SweepError> {
+    /// connection on its own. Its scripts run on `host` (its sink and caches; the limits are
+    /// the file's).
+    pub fn load_allowing(
+        path: &Path,
+        robots: &RobotGrants,
+        host: &ScriptHost,
+    ) -> Result<Sweep, SweepError> {
         let text = std::fs::read_to_string(path).map_err(|cause| SweepError::Read {
             path: path.display().to_string(),
             cause,
         })?;
-        Sweep::parse_allowing(&text, path, robots)
+        Sweep::parse_allowing(&text, path, robots, host)
     }
 
     /// Validates a sweep given as text, without a robot; `path` names it in errors and anchors
     /// relative paths.
     pub fn parse(text: &str, path: &Path) -> Result<Sweep, SweepError> {
-        Sweep::parse_allowing(text, path, &RobotGrants::none())
+        Sweep::parse_allowing(text, path, &RobotGrants::none(), &ScriptHost::default())
     }
 
     /// Validates a sweep given as text whose `robot`, if any, must be one of `robots`: the raw
@@ -217,13 +227,14 @@ impl Sweep {
         text: &str,
         path: &Path,
         robots: &RobotGrants,
+        host: &ScriptHost,
     ) -> Result<Sweep, SweepError> {
         let file = path.display().to_string();
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let loc: Locator<SweepError> = Locator::new(text, &file, SWEEP_DOCS);
         let raw = raw::read(text, &loc)?;
         let plan = plan::validate(raw, &base, &loc)?;
-        load::load(plan, (text, &file, &base), robots, &loc)
+        load::load(plan, (text, &file, &base), robots, host, &loc)
     }
 
     /// Number of trials of the whole sweep.

@@ -1,15 +1,15 @@
-//! The sandboxed Rhai engine and the per-thread engines and compiled scripts.
+//! The sandboxed Rhai engine and the [`ScriptHost`] that owns the engines and compiled scripts.
 //!
 //! Measured on 2 cores: one `Engine`/`AST` shared by two threads gives no speedup while one
-//! per worker thread gives ~2×, and building an engine costs ~0.3 ms. So each thread builds
-//! one engine per set of limits, once, and compiles each script file once; the objects handed out
-//! (compiled scripts) carry their own `Arc<AST>` and fetch the thread's engine at each call.
+//! per worker thread gives ~2×, and building an engine costs ~0.3 ms. So a host builds one
+//! engine per thread and set of limits, once, and compiles each script file once; the objects
+//! handed out (compiled scripts) carry their own `Arc<AST>`, and the strategy or prior holding
+//! one fetches the thread's engine from its host at each call.
 
-use std::cell::RefCell;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::rc::Rc;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
+use std::thread::ThreadId;
 use std::time::Duration;
 
 use crate::script::api;
@@ -20,7 +20,7 @@ use super::load::{self, Unit};
 use crate::script::errors::ScriptLoadError;
 use crate::script::guard::{self, Deadline};
 pub(crate) use crate::script::limits::ScriptLimits;
-use crate::script::output::{Moment, MomentGuard};
+use crate::script::output::{Moment, MomentGuard, ScriptMessage, ScriptOutput};
 
 /// Most modules one call may import (each `import` statement run counts once).
 const MAX_MODULES: usize = 64;
@@ -127,17 +127,18 @@ impl Script {
     }
 
     /// What `fn name()` declares, if the script defines it (`fn bound()`, `fn params()`, …):
-    /// called once, on this thread's engine.
+    /// called once, on this thread's engine of `host`.
     pub(crate) fn declared(
         &self,
         name: &'static str,
-        limits: &ScriptLimits,
+        host: &ScriptHost,
     ) -> Result<Option<Dynamic>, ScriptLoadError> {
         if !self.defines(name, 0) {
             return Ok(None);
         }
+        let limits = host.limits();
         let _moment = MomentGuard::set(Moment::Load);
-        let engine = thread_engine(limits);
+        let engine = host.engine();
         let (line, column) = self.position_of(name);
         self.call(&engine, limits.time_limit(), name, ())
             .map(Some)
@@ -164,12 +165,165 @@ impl Script {
     }
 }
 
-thread_local! {
-    /// This thread's sandboxed engines, one per set of limits (almost always just one).
-    static ENGINES: RefCell<Vec<(ScriptLimits, Rc<Engine>)>> = const { RefCell::new(Vec::new()) };
-    /// This thread's compiled scripts, by canonical path and limits, with the stamps of the
-    /// files each was compiled from.
-    static SCRIPTS: RefCell<Compiled> = RefCell::new(HashMap::new());
+/// The state scripts run with, owned by whoever runs them (a command, a sweep, an embedding
+/// program): the limits of every call, where `print` and `debug` go, and the engines and
+/// compiled scripts it has built. Cheap to clone (the state is shared behind an `Arc`); a
+/// sweep's worker threads share one host. There is no process-wide state besides: two hosts
+/// in one process each send their scripts' messages to their own sink and compile their own
+/// scripts, and everything a host built is freed with its last clone.
+///
+/// ```
+/// use std::sync::{Arc, Mutex};
+/// use lockbox::script::{ScriptHost, ScriptLimits};
+///
+/// let printed = Arc::new(Mutex::new(Vec::new()));
+/// let sink = printed.clone();
+/// let host = ScriptHost::with_output(ScriptLimits::default(), move |m| {
+///     sink.lock().unwrap().push(m.text.clone())
+/// });
+/// let maxce = lockbox::resolve::policy("../strategies/maxce.rhai", None, &host).unwrap();
+/// assert_eq!(maxce.strategy.name(), "maxce");
+/// ```
+#[derive(Clone, Default)]
+pub struct ScriptHost {
+    /// The limits of every call of the scripts this handle loads.
+    limits: ScriptLimits,
+    /// The sink and the caches, shared by every clone and by [`ScriptHost::with_limits`].
+    shared: Arc<Shared>,
+}
+
+/// What clones of one host share.
+#[derive(Default)]
+struct Shared {
+    /// Where `print` and `debug` go; `None` discards.
+    output: Option<ScriptOutput>,
+    /// One engine per thread and set of limits: measured on 2 cores, one `Engine` shared by
+    /// two threads gives no speedup while one per worker thread gives ~2×. A thread's engines
+    /// stay until the host is dropped (a sweep's pool has a few threads).
+    engines: Mutex<HashMap<(ThreadId, ScriptLimits), Arc<Engine>>>,
+    /// The compiled scripts (shared by the threads: an `AST` is read-only).
+    scripts: Mutex<Compiled>,
+}
+
+/// Two handles are equal when they are the same host (one shared state) with the same limits.
+impl PartialEq for ScriptHost {
+    fn eq(&self, other: &ScriptHost) -> bool {
+        self.limits == other.limits && Arc::ptr_eq(&self.shared, &other.shared)
+    }
+}
+
+impl std::fmt::Debug for ScriptHost {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ScriptHost")
+            .field("limits", &self.limits)
+            .field("output", &self.shared.output.is_some())
+            .finish_non_exhaustive()
+    }
+}
+
+impl ScriptHost {
+    /// A host whose scripts run within `limits` and whose messages are discarded.
+    pub fn new(limits: ScriptLimits) -> ScriptHost {
+        ScriptHost {
+            limits,
+            shared: Arc::default(),
+        }
+    }
+
+    /// A host whose scripts run within `limits` and send every `print` and `debug`, from
+    /// whichever thread runs them, to `sink`.
+    pub fn with_output(
+        limits: ScriptLimits,
+        sink: impl Fn(&ScriptMessage) + Send + Sync + 'static,
+    ) -> ScriptHost {
+        ScriptHost {
+            limits,
+            shared: Arc::new(Shared {
+                output: Some(Arc::new(sink)),
+                ..Shared::default()
+            }),
+        }
+    }
+
+    /// This host with other limits: the same sink and the same caches (a trial whose spec sets
+    /// its own limits, run by a command's host).
+    pub fn with_limits(&self, limits: ScriptLimits) -> ScriptHost {
+        ScriptHost {
+            limits,
+            shared: self.shared.clone(),
+        }
+    }
+
+    /// The limits of every script call.
+    pub fn limits(&self) -> &ScriptLimits {
+        &self.limits
+    }
+
+    /// This thread's engine of strategy and prior scripts, built on first use: the sandbox,
+    /// with `print` and `debug` going to the host's sink ([`crate::script::output`]).
+    ///
+    /// Returned as an `Arc` so that no lock is held while a script runs (a driver script's
+    /// `run_trial` calls strategy scripts from inside a script call).
+    pub(crate) fn engine(&self) -> Arc<Engine> {
+        let key = (std::thread::current().id(), self.limits);
+        let mut engines = self.shared.engines.lock().unwrap_or_else(|e| e.into_inner());
+        engines
+            .entry(key)
+            .or_insert_with(|| {
+                let mut engine = sandboxed_engine(&self.limits);
+                crate::script::output::register(&mut engine, self.shared.output.clone());
+                Arc::new(engine)
+            })
+            .clone()
+    }
+
+    /// Loads the strategy or prior script at `path`, compiling it (and the modules it imports)
+    /// once per host while its files stay as they were: a file edited while the host lives (a
+    /// long driver script, a notebook embedding the engine) is compiled again at its next load,
+    /// never served stale. Checking costs one `stat` per file per load; loads happen per trial,
+    /// never while a script runs.
+    pub(crate) fn load(&self, path: &Path) -> Result<Script, ScriptLoadError> {
+        let shown = path.display().to_string();
+        let canonical = path.canonicalize().map_err(|cause| ScriptLoadError::Read {
+            path: shown.clone(),
+            cause,
+        })?;
+        let key = (canonical.clone(), self.limits);
+        let cached = self.scripts().get(&key).cloned();
+        if let Some((script, stamped)) = cached {
+            if stamps(&script.files) == stamped {
+                return Ok(Script { shown, ..script });
+            }
+        }
+        let before = stamps(std::slice::from_ref(&canonical));
+        let text = std::fs::read_to_string(path).map_err(|cause| ScriptLoadError::Read {
+            path: shown.clone(),
+            cause,
+        })?;
+        let engine = self.engine();
+        let unit = Unit::Functions {
+            file: canonical,
+            limits: self.limits,
+        };
+        let script = load::compile(&engine, &Scope::new(), &text, &shown, &unit)?;
+        // The script's own stamp from before it was read (an edit while it compiled shows as a
+        // change next time); its modules' from after.
+        let mut stamped = before;
+        stamped.extend(stamps(&script.files[1..]));
+        self.scripts().insert(key, (script.clone(), stamped));
+        Ok(script)
+    }
+
+    /// The files the strategy or prior script at `path` is made of: the script, then every
+    /// module it imports (for hashing what a sweep uses).
+    pub(crate) fn script_files(&self, path: &Path) -> Result<Vec<PathBuf>, ScriptLoadError> {
+        Ok(self.load(path)?.files.to_vec())
+    }
+
+    /// The compiled scripts, locked (never while a script runs).
+    fn scripts(&self) -> std::sync::MutexGuard<'_, Compiled> {
+        self.shared.scripts.lock().unwrap_or_else(|e| e.into_inner())
+    }
 }
 
 /// Compiled scripts by canonical path and limits, each with the stamps of its files.
@@ -189,70 +343,6 @@ fn stamps(files: &[PathBuf]) -> Vec<Stamp> {
             Err(_) => Stamp(None, None),
         })
         .collect()
-}
-
-/// This thread's engine of strategy and prior scripts for `limits`, built on first use: the
-/// sandbox, with `print` and `debug` going to the program's sink ([`crate::script::output`]).
-///
-/// Returned as an `Rc` so that no borrow of the thread's table is held while a script runs (a
-/// driver script's `run_trial` calls strategy scripts from inside a script call).
-pub(crate) fn thread_engine(limits: &ScriptLimits) -> Rc<Engine> {
-    ENGINES.with(|engines| {
-        if let Some((_, engine)) = engines.borrow().iter().find(|(l, _)| l == limits) {
-            return engine.clone();
-        }
-        let mut engine = sandboxed_engine(limits);
-        crate::script::output::register(&mut engine);
-        let engine = Rc::new(engine);
-        engines.borrow_mut().push((*limits, engine.clone()));
-        engine
-    })
-}
-
-/// Loads the strategy or prior script at `path`, compiling it (and the modules it imports)
-/// once per thread while its files stay as they were: a file edited while the process runs (a
-/// long driver script, a notebook embedding the engine) is compiled again at its next load,
-/// never served stale. Checking costs one `stat` per file per load; loads happen per trial,
-/// never while a script runs.
-pub(crate) fn load(path: &Path, limits: &ScriptLimits) -> Result<Script, ScriptLoadError> {
-    let shown = path.display().to_string();
-    let canonical = path.canonicalize().map_err(|cause| ScriptLoadError::Read {
-        path: shown.clone(),
-        cause,
-    })?;
-    let key = (canonical.clone(), *limits);
-    let cached = SCRIPTS.with(|scripts| scripts.borrow().get(&key).cloned());
-    if let Some((script, stamped)) = cached {
-        if stamps(&script.files) == stamped {
-            return Ok(Script { shown, ..script });
-        }
-    }
-    let before = stamps(std::slice::from_ref(&canonical));
-    let text = std::fs::read_to_string(path).map_err(|cause| ScriptLoadError::Read {
-        path: shown.clone(),
-        cause,
-    })?;
-    let engine = thread_engine(limits);
-    let unit = Unit::Functions {
-        file: canonical,
-        limits: *limits,
-    };
-    let script = load::compile(&engine, &Scope::new(), &text, &shown, &unit)?;
-    // The script's own stamp from before it was read (an edit while it compiled shows as a
-    // change next time); its modules' from after.
-    let mut stamped = before;
-    stamped.extend(stamps(&script.files[1..]));
-    SCRIPTS.with(|scripts| scripts.borrow_mut().insert(key, (script.clone(), stamped)));
-    Ok(script)
-}
-
-/// The files the strategy or prior script at `path` is made of: the script, then every module
-/// it imports (for hashing what a sweep uses).
-pub(crate) fn script_files(
-    path: &Path,
-    limits: &ScriptLimits,
-) -> Result<Vec<PathBuf>, ScriptLoadError> {
-    Ok(load(path, limits)?.files.to_vec())
 }
 
 /// Checks that `script` defines `entry`, naming what it defines instead.
@@ -288,16 +378,8 @@ pub(crate) fn defined_functions(script: &Script) -> String {
 
 /// Whether a strategy script declares itself a bound: it defines `fn bound()`, and calling it
 /// gives `true`. Any other return value is an error naming the script.
-pub(crate) fn declares_bound(
-    script: &Script,
-    limits: &ScriptLimits,
-) -> Result<bool, ScriptLoadError> {
-    declared_flag(
-        script,
-        "bound",
-        "true (or be left out for a strategy)",
-        limits,
-    )
+pub(crate) fn declares_bound(script: &Script, host: &ScriptHost) -> Result<bool, ScriptLoadError> {
+    declared_flag(script, "bound", "true (or be left out for a strategy)", host)
     .map(|flag| flag == Some(true))
 }
 
@@ -306,9 +388,9 @@ pub(crate) fn declared_flag(
     script: &Script,
     name: &'static str,
     must: &str,
-    limits: &ScriptLimits,
+    host: &ScriptHost,
 ) -> Result<Option<bool>, ScriptLoadError> {
-    let Some(value) = script.declared(name, limits)? else {
+    let Some(value) = script.declared(name, host)? else {
         return Ok(None);
     };
     match value.as_bool() {
@@ -345,7 +427,9 @@ pub(crate) fn find_fn(text: &str, name: &str) -> Option<(usize, usize)> {
 
 #[cfg(test)]
 mod tests {
-    use super::{find_fn, load, ScriptLimits};
+    use std::sync::{Arc, Mutex};
+
+    use super::{find_fn, ScriptHost, ScriptLimits};
 
     #[test]
     fn a_script_or_module_edited_while_the_process_runs_is_compiled_again() {
@@ -355,11 +439,11 @@ mod tests {
         let path = dir.path().join("s.rhai");
         std::fs::write(&lib, "fn one() { 1 }\n").unwrap();
         std::fs::write(&path, "import \"h\" as h;\nfn select(ctx) { h::one() }\n").unwrap();
-        let limits = ScriptLimits::default();
-        let first = load(&path, &limits).unwrap();
+        let host = ScriptHost::default();
+        let first = host.load(&path).unwrap();
         assert!(first.defines("select", 1) && !first.defines("score", 2));
         // Unchanged: the compiled script is the cached one (the same syntax tree).
-        let again = load(&path, &limits).unwrap();
+        let again = host.load(&path).unwrap();
         assert!(std::sync::Arc::ptr_eq(&first.ast, &again.ast));
         // The script edited: compiled again.
         std::fs::write(
@@ -367,12 +451,58 @@ mod tests {
             "import \"h\" as h;\nfn score(ctx, j) { h::one() * 2.0 }\n",
         )
         .unwrap();
-        let edited = load(&path, &limits).unwrap();
+        let edited = host.load(&path).unwrap();
         assert!(edited.defines("score", 2) && !edited.defines("select", 1));
         // Only its module edited: compiled again too.
         std::fs::write(&lib, "fn one() { 1.5 }\n").unwrap();
-        let module_edited = load(&path, &limits).unwrap();
+        let module_edited = host.load(&path).unwrap();
         assert!(!std::sync::Arc::ptr_eq(&edited.ast, &module_edited.ast));
+    }
+
+    /// Two hosts in one process, each with its own sink, loading scripts on two threads at
+    /// once: each sink receives exactly its own scripts' messages, and a host without a sink
+    /// sends them nowhere (in particular not to the other hosts).
+    #[test]
+    fn each_host_receives_only_its_own_scripts_messages() {
+        let dir = tempfile::tempdir().unwrap();
+        let script = |name: &str, word: &str| {
+            let path = dir.path().join(name);
+            let text = format!("fn params() {{ print(\"{word}\"); debug(1); #{{}} }}\n");
+            std::fs::write(&path, text).unwrap();
+            path
+        };
+        let (a, b) = (script("a.rhai", "from a"), script("b.rhai", "from b"));
+        let sink = |seen: &Arc<Mutex<Vec<String>>>| {
+            let seen = seen.clone();
+            move |m: &super::ScriptMessage| seen.lock().unwrap().push(m.to_string())
+        };
+        let (seen_a, seen_b) = (Arc::default(), Arc::default());
+        let host_a = ScriptHost::with_output(ScriptLimits::default(), sink(&seen_a));
+        let host_b = ScriptHost::with_output(ScriptLimits::default(), sink(&seen_b));
+        let silent = ScriptHost::default();
+        std::thread::scope(|s| {
+            for (host, path) in [(&host_a, &a), (&host_b, &b), (&silent, &a)] {
+                s.spawn(move || {
+                    for _ in 0..3 {
+                        host.load(path).unwrap().declared("params", host).unwrap();
+                    }
+                });
+            }
+        });
+        let shown = |path: &std::path::Path, word: &str| {
+            let p = path.display();
+            vec![format!("{p}:1:16: load: {word}"), format!("{p}:1:32: load: [debug] 1")].repeat(3)
+        };
+        assert_eq!(*seen_a.lock().unwrap(), shown(&a, "from a"));
+        assert_eq!(*seen_b.lock().unwrap(), shown(&b, "from b"));
+        // A clone with other limits shares the sink.
+        let tight = host_a.with_limits(ScriptLimits {
+            max_operations: 1_000,
+            ..ScriptLimits::default()
+        });
+        tight.load(&b).unwrap().declared("params", &tight).unwrap();
+        assert_eq!(seen_a.lock().unwrap().len(), 8);
+        assert_eq!(seen_b.lock().unwrap().len(), 6);
     }
 
     #[test]

@@ -13,7 +13,6 @@
 //! located where it was running when the re-run stopped — in a runaway loop, the loop.
 
 use std::cell::RefCell;
-use std::rc::Rc;
 use std::time::Duration;
 
 use rhai::debugger::{DebuggerCommand, DebuggerEvent};
@@ -31,9 +30,9 @@ pub(crate) fn rerun_budget(limits: &ScriptLimits) -> Duration {
 }
 
 thread_local! {
+    /// Where the traced run on this thread has been. Per-call state: [`reset`] clears it
+    /// before each traced run and [`last`] reads it right after.
     static TRACE: RefCell<Trace> = RefCell::new(Trace::default());
-    /// This thread's tracing engines, one per set of limits, built on the first failure.
-    static TRACERS: RefCell<Vec<(ScriptLimits, Rc<Engine>)>> = const { RefCell::new(Vec::new()) };
 }
 
 /// Whether `err` is one whose position Rhai loses: a limit or a termination.
@@ -97,18 +96,12 @@ pub(crate) fn last() -> Trace {
     TRACE.with(|trace| trace.borrow().clone())
 }
 
-/// This thread's tracing engine for `limits` (the sandbox plus the tracer).
-pub(crate) fn tracing_engine(limits: &ScriptLimits) -> Rc<Engine> {
-    TRACERS.with(|tracers| {
-        if let Some((_, engine)) = tracers.borrow().iter().find(|(l, _)| l == limits) {
-            return engine.clone();
-        }
-        let mut engine = sandboxed_engine(limits);
-        install_tracer(&mut engine);
-        let engine = Rc::new(engine);
-        tracers.borrow_mut().push((*limits, engine.clone()));
-        engine
-    })
+/// A tracing engine for `limits` (the sandbox plus the tracer). Built for each re-run (about
+/// 0.3 ms, only after a call failed), so that no engine outlives the host that ran the script.
+pub(crate) fn tracing_engine(limits: &ScriptLimits) -> Engine {
+    let mut engine = sandboxed_engine(limits);
+    install_tracer(&mut engine);
+    engine
 }
 
 /// Runs `call` again on the tracing engine and returns where it stopped, if it failed the same

@@ -25,7 +25,7 @@ use crate::script::api::belief::ScriptBelief;
 use crate::script::api::context::{lock, Decision, ScriptContext, TrialState};
 use crate::script::convert::{describe, number};
 use crate::script::errors::{ScriptError, ScriptLoadError};
-use crate::script::host::engine::{self, defined_functions, Script, ScriptLimits};
+use crate::script::host::engine::{self, defined_functions, Script, ScriptHost};
 use crate::script::host::load::SCORE_ALL;
 use crate::script::host::locate;
 use crate::script::output::{Moment, MomentGuard};
@@ -56,7 +56,8 @@ pub struct ScriptStrategy {
     script: Script,
     decides: Decides,
     name: String,
-    limits: ScriptLimits,
+    /// The host whose engines run it (and whose limits bound each call).
+    host: ScriptHost,
     trial: Arc<TrialState>,
     role: Role,
     description: Arc<BoxDescription>,
@@ -75,11 +76,11 @@ pub struct ScriptStrategy {
 }
 
 impl ScriptStrategy {
-    /// Loads the strategy script at `path` (compiled once per thread and file version) with its declared
+    /// Loads the strategy script at `path` (compiled once per host and file version) with its declared
     /// parameters. A script that declares itself a bound needs the truth before it runs: see
     /// [`ScriptStrategy::given_truth`].
-    pub fn load(path: &Path, limits: &ScriptLimits) -> Result<ScriptStrategy, ScriptLoadError> {
-        ScriptStrategy::load_with(path, &Params::new(), limits)
+    pub fn load(path: &Path, host: &ScriptHost) -> Result<ScriptStrategy, ScriptLoadError> {
+        ScriptStrategy::load_with(path, &Params::new(), host)
     }
 
     /// Loads the strategy script at `path` with parameters `given` (each one the script
@@ -87,16 +88,16 @@ impl ScriptStrategy {
     pub(crate) fn load_with(
         path: &Path,
         given: &Params,
-        limits: &ScriptLimits,
+        host: &ScriptHost,
     ) -> Result<ScriptStrategy, ScriptLoadError> {
-        let script = engine::load(path, limits)?;
-        let decides = decides(&script, limits)?;
-        let role = if engine::declares_bound(&script, limits)? {
+        let script = host.load(path)?;
+        let decides = decides(&script, host)?;
+        let role = if engine::declares_bound(&script, host)? {
             Role::Bound
         } else {
             Role::Strategy
         };
-        let params = params::of_script(&script, given, limits)?;
+        let params = params::of_script(&script, given, host)?;
         let kernel = match decides {
             Decides::Score { .. } => Kernel::of_score(&script.ast).and_then(|k| k.bind(&params)),
             Decides::Select => None,
@@ -110,8 +111,8 @@ impl ScriptStrategy {
             script,
             decides,
             name,
-            limits: *limits,
-            trial: Arc::new(TrialState::new(None, params, *limits)),
+            host: host.clone(),
+            trial: Arc::new(TrialState::new(None, params, *host.limits())),
             role,
             description: Arc::new(BoxDescription {
                 joints: Vec::new(),
@@ -160,7 +161,7 @@ impl ScriptStrategy {
         self.trial = Arc::new(TrialState::new(
             Some(truth.clone()),
             self.trial.params.clone(),
-            self.limits,
+            *self.host.limits(),
         ));
         self
     }
@@ -206,14 +207,14 @@ impl ScriptStrategy {
             lock(&self.trial.rng).clone(),
             lock(&self.trial.state).clone(),
         );
-        let engine = engine::thread_engine(&self.limits);
-        run(&engine, self.limits.time_limit()).map_err(|err| {
+        let engine = self.host.engine();
+        run(&engine, self.host.limits().time_limit()).map_err(|err| {
             let trace = locate::is_unpositioned_limit(&err).then(|| {
                 *lock(&self.trial.rng) = saved.0;
                 *lock(&self.trial.state) = saved.1;
-                let budget = locate::rerun_budget(&self.limits);
+                let budget = locate::rerun_budget(self.host.limits());
                 let mut trace =
-                    locate::locate(&self.limits, |engine| run(engine, budget).map(|_| ()))?;
+                    locate::locate(self.host.limits(), |engine| run(engine, budget).map(|_| ()))?;
                 if entry == SCORE_ALL && trace.calls.len() <= 1 {
                     // Stopped in the host's loop over the joints, between two scores: say
                     // `fn score`, not a line of the host's helper.
@@ -226,7 +227,7 @@ impl ScriptStrategy {
             let err = ScriptError::from_eval_traced(
                 &self.script.shown,
                 &err,
-                &self.limits,
+                self.host.limits(),
                 trace.flatten().as_ref(),
                 true,
             );
@@ -356,7 +357,7 @@ impl ScriptStrategy {
             return Ok(false);
         };
         let start = scores.len();
-        if !kernel.fits(&self.limits, ctx.n_joints())
+        if !kernel.fits(self.host.limits(), ctx.n_joints())
             || !kernel.score_all(ctx.belief, &ctx.config, &mut self.cells, scores)
         {
             return Ok(false);
@@ -432,7 +433,7 @@ impl ScriptStrategy {
 /// How `script` decides: it must define exactly one of `fn select(ctx)` and `fn score(ctx, j)`;
 /// `fn untried_first()` and `fn untried_infinite()` (a score script's only) say how the model's
 /// untried rule applies to its scores.
-fn decides(script: &Script, limits: &ScriptLimits) -> Result<Decides, ScriptLoadError> {
+fn decides(script: &Script, host: &ScriptHost) -> Result<Decides, ScriptLoadError> {
     let select = script.defines("select", 1);
     let score = script.defines("score", 2);
     let entry_error = |at: &str, message: String| {
@@ -488,9 +489,9 @@ fn decides(script: &Script, limits: &ScriptLimits) -> Result<Decides, ScriptLoad
             Ok(Decides::Select)
         }
         (false, true) => {
-            let first = engine::declared_flag(script, "untried_first", "true or false", limits)?;
+            let first = engine::declared_flag(script, "untried_first", "true or false", host)?;
             let infinite =
-                engine::declared_flag(script, "untried_infinite", "true or false", limits)?;
+                engine::declared_flag(script, "untried_infinite", "true or false", host)?;
             let untried = match (first.unwrap_or(true), infinite.unwrap_or(false)) {
                 (true, false) => UntriedScores::Uninformative,
                 (true, true) => UntriedScores::InfiniteWhenUninformative,
