@@ -21,7 +21,7 @@ use lockbox::layout::Layout;
 use lockbox::resolve;
 use lockbox::rng::rng_from_seed;
 use lockbox::robot::Robot;
-use lockbox::script::{ScriptLimits, ScriptStrategy};
+use lockbox::script::{ScriptHost, ScriptLimits, ScriptStrategy};
 use lockbox::sim::SimRobot;
 use lockbox::strategy::{untried, DecisionContext, Strategy};
 use rand::seq::SliceRandom;
@@ -93,7 +93,11 @@ fn decisions(c: &mut Criterion) {
         description: &description,
     };
     let limits = ScriptLimits::default();
-    let strategy = |spec: &str| resolve::policy(spec, None, &limits).unwrap().strategy;
+    let strategy = |spec: &str| {
+        resolve::policy(spec, None, &ScriptHost::new(limits))
+            .unwrap()
+            .strategy
+    };
     let mut group = c.benchmark_group("decision serial-6 N=6");
     for name in ["minent", "maxce", "maxce2_full"] {
         // The shipped script (one-step expectations by `b.expected_kl`) and the same strategy
@@ -106,7 +110,7 @@ fn decisions(c: &mut Criterion) {
             .join(format!("strategies/outcomes/{name}.rhai"))
             .display()
             .to_string();
-        let interpreted = ScriptStrategy::load(Path::new(&shipped), &limits)
+        let interpreted = ScriptStrategy::load(Path::new(&shipped), &ScriptHost::new(limits))
             .unwrap()
             .interpreted();
         let mut strategies: [(&str, Box<dyn Strategy + Send>); 4] = [
@@ -148,7 +152,9 @@ fn decisions(c: &mut Criterion) {
         }
     }
     let floor = repo().join("benches/scripts/constant.rhai");
-    let mut floor = ScriptStrategy::load(&floor, &limits).unwrap().interpreted();
+    let mut floor = ScriptStrategy::load(&floor, &ScriptHost::new(limits))
+        .unwrap()
+        .interpreted();
     let mut rng = rng_from_seed(4);
     let mut scores = Vec::with_capacity(6);
     group.bench_function("floor/interpreted", |bench| {

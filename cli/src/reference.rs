@@ -4,8 +4,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
-use lockbox::experiment::Sweep;
 use lockbox::bridge::RobotGrants;
+use lockbox::experiment::Sweep;
 use lockbox::script::ScriptLimits;
 
 use crate::report::By;

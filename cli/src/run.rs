@@ -94,9 +94,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             let layout = layout
                 .as_ref()
                 .expect("clap requires --lockbox without --robot");
-            let spec = args
-                .trial
-                .spec(LockboxSpec::of_layout(layout, layout_path.as_deref()), &host)?;
+            let spec = args.trial.spec(
+                LockboxSpec::of_layout(layout, layout_path.as_deref()),
+                &host,
+            )?;
             let mut robot = spec.sim_robot(layout)?;
             let record =
                 run_trial(&spec, &mut robot, truth.as_ref(), watch).with_context(|| on("trial"))?;

@@ -31,12 +31,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     // The driver's own print goes to stdout; strategy and prior scripts it runs print to stderr.
     let host = args.script.host();
     let print = |text: &str| outln!("{text}");
-    run_driver_allowing(
-        &args.file,
-        &args.args,
-        &host,
-        &args.robots.grants(),
-        print,
-    )?;
+    run_driver_allowing(&args.file, &args.args, &host, &args.robots.grants(), print)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -9,8 +9,8 @@ use std::time::{Duration, Instant};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use lockbox::script::ScriptLimits;
 use lockbox::experiment::{run_sweep_until, Progress, RunOptions, Shard, Sweep, SweepSummary};
+use lockbox::script::ScriptLimits;
 
 use crate::robot_grants::GrantOptions;
 

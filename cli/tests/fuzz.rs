@@ -15,7 +15,7 @@ use lockbox::belief::BetaPrior;
 use lockbox::experiment::{run_sweep, RunOptions, Sweep, TrialSeeds};
 use lockbox::layout::Layout;
 use lockbox::resolve;
-use lockbox::script::ScriptLimits;
+use lockbox::script::{ScriptHost, ScriptLimits};
 use lockbox::sim::DetectionMode;
 use proptest::prelude::*;
 
@@ -211,7 +211,7 @@ proptest! {
         fs::write(&path, apply(&original, &edits)).unwrap();
         let layout = common::load_layout("robot.toml");
         let truth = layout.truth();
-        if let Ok(mut policy) = resolve::policy(path.to_str().unwrap(), Some(&truth), &tight_limits()) {
+        if let Ok(mut policy) = resolve::policy(path.to_str().unwrap(), Some(&truth), &ScriptHost::new(tight_limits())) {
             let setup = common::Setup {
                 goals: layout.goals(),
                 steps: 6,
@@ -237,8 +237,8 @@ proptest! {
         let path = tmp.path().join(format!("edited-{}.rhai", names[which]));
         fs::write(&path, apply(&original, &edits)).unwrap();
         let layout = common::load_layout("serial-4.toml");
-        if let Ok(mut prior) = resolve::prior_with_limits(path.to_str().unwrap(), &tight_limits()) {
-            let mut maxce = resolve::policy("maxce", None, &tight_limits()).unwrap();
+        if let Ok(mut prior) = resolve::prior_in(path.to_str().unwrap(), &ScriptHost::new(tight_limits())) {
+            let mut maxce = resolve::policy("maxce", None, &ScriptHost::new(tight_limits())).unwrap();
             let setup = common::Setup {
                 goals: layout.goals(),
                 steps: 3,

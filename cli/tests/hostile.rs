@@ -11,7 +11,7 @@ use lockbox::driver::run_driver;
 use lockbox::experiment::{Sweep, TrialError, TrialSeeds};
 use lockbox::layout::Layout;
 use lockbox::resolve;
-use lockbox::script::ScriptLimits;
+use lockbox::script::{ScriptHost, ScriptLimits};
 use lockbox::sim::DetectionMode;
 
 mod common;
@@ -34,7 +34,7 @@ fn shipped(path: &str) -> String {
 /// The error of a trial of `strategy` on serial-4 within `limits`.
 fn trial_error(strategy: &str, steps: usize, limits: &ScriptLimits) -> String {
     let b = layout("serial-4");
-    let mut s = resolve::policy(strategy, Some(&b.truth()), limits)
+    let mut s = resolve::policy(strategy, Some(&b.truth()), &ScriptHost::new(*limits))
         .unwrap_or_else(|e| panic!("{e}"))
         .strategy;
     let mut p = resolve::prior("uniform").unwrap();
@@ -170,7 +170,7 @@ fn a_driver_mixing_two_boxes_gets_an_error_not_a_panic() {
     ];
     for (name, text, message) in cases {
         let path = write(&dir, name, &text);
-        let err = run_driver(Path::new(&path), &[], &ScriptLimits::default(), |_| {})
+        let err = run_driver(Path::new(&path), &[], &ScriptHost::default(), |_| {})
             .unwrap_err()
             .to_string();
         assert_has(&err, &[message]);
@@ -213,7 +213,7 @@ fn a_call_is_stopped_by_its_time_limit_where_it_runs() {
         "slow-prior.rhai",
         "fn prior(ctx, j) {\n    loop { }\n}\n",
     );
-    let mut p = resolve::prior_with_limits(&prior, &limits).unwrap();
+    let mut p = resolve::prior_in(&prior, &ScriptHost::new(limits)).unwrap();
     let ctx = PriorContext::new(layout("serial-4").box_description());
     let err = p.weights(&ctx, 0).unwrap_err().to_string();
     assert_has(&err, &["slow-prior.rhai:2:", "stopped after 0.3 s"]);
@@ -325,7 +325,7 @@ fn prior_weights_that_overflow_are_refused_naming_the_script() {
         &["huge.rhai:1:1 (fn prior)", "sum to inf", "scale them down"],
     );
     // Through a trial, before any step.
-    let mut s = resolve::policy("random", None, &ScriptLimits::default())
+    let mut s = resolve::policy("random", None, &ScriptHost::default())
         .unwrap()
         .strategy;
     let setup = common::Setup {

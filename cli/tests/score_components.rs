@@ -9,7 +9,7 @@ use lockbox::belief::prior::Uniform;
 use lockbox::belief::BetaPrior;
 use lockbox::experiment::results::{decision_rows, TrialKey};
 use lockbox::experiment::{TrialRecord, TrialSeeds};
-use lockbox::script::{ScriptLimits, ScriptStrategy};
+use lockbox::script::{ScriptHost, ScriptStrategy};
 use lockbox::sim::DetectionMode;
 use lockbox::strategy::{self, Role, Strategy};
 
@@ -24,7 +24,7 @@ const WITH_PARTS: &str = "fn score(ctx, j) {\n    let kl = ctx.belief.expected_k
 fn script(dir: &Path, name: &str, text: &str) -> ScriptStrategy {
     let path = dir.join(format!("{name}.rhai"));
     fs::write(&path, text).unwrap();
-    ScriptStrategy::load(&path, &ScriptLimits::default()).unwrap()
+    ScriptStrategy::load(&path, &ScriptHost::default()).unwrap()
 }
 
 fn traced(strategy: &mut dyn Strategy) -> TrialRecord {

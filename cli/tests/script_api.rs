@@ -13,7 +13,7 @@ use lockbox::experiment::{run_sweep, RunOptions, Sweep, TrialRecord, TrialSeeds}
 use lockbox::layout::Layout;
 use lockbox::resolve;
 use lockbox::rng::derive_seed;
-use lockbox::script::{set_output, Moment, ParamValue, Params, ScriptLimits, ScriptMessage};
+use lockbox::script::{Moment, ParamValue, Params, ScriptHost, ScriptLimits, ScriptMessage};
 use lockbox::sim::DetectionMode;
 
 mod common;
@@ -41,11 +41,29 @@ fn trial_with(
     prior: &str,
     steps: usize,
 ) -> Result<TrialRecord, String> {
-    let limits = ScriptLimits::default();
-    let mut s = resolve::policy_with(strategy, params, Some(&layout.truth()), &limits)
+    trial_on(
+        &ScriptHost::default(),
+        layout,
+        strategy,
+        params,
+        prior,
+        steps,
+    )
+}
+
+/// [`trial_with`], its scripts run on `host`.
+fn trial_on(
+    host: &ScriptHost,
+    layout: &Layout,
+    strategy: &str,
+    params: &Params,
+    prior: &str,
+    steps: usize,
+) -> Result<TrialRecord, String> {
+    let mut s = resolve::policy_with(strategy, params, Some(&layout.truth()), host)
         .map_err(|e| e.to_string())?
         .strategy;
-    let mut p = resolve::prior_with_limits(prior, &limits).map_err(|e| e.to_string())?;
+    let mut p = resolve::prior_in(prior, host).map_err(|e| e.to_string())?;
     let setup = common::Setup {
         goals: layout.goals(),
         steps,
@@ -76,7 +94,7 @@ fn joints(record: &TrialRecord) -> Vec<usize> {
 }
 
 fn load_error(path: &str) -> String {
-    match resolve::policy(path, None, &ScriptLimits::default()) {
+    match resolve::policy(path, None, &ScriptHost::default()) {
         Ok(_) => panic!("{path}: loaded"),
         Err(e) => e.to_string(),
     }
@@ -219,7 +237,7 @@ fn parameters_are_declared_with_defaults_read_as_ctx_params_and_checked() {
     assert_eq!(joints(&record), vec![1, 1]);
     let limits = ScriptLimits::default();
     let error = |given: Params| {
-        resolve::policy_with(&script, &given, None, &limits)
+        resolve::policy_with(&script, &given, None, &ScriptHost::new(limits))
             .err()
             .unwrap()
             .to_string()
@@ -249,7 +267,7 @@ fn parameters_are_declared_with_defaults_read_as_ctx_params_and_checked() {
         "maxce",
         &params(&[("c", ParamValue::Int(1))]),
         None,
-        &limits,
+        &ScriptHost::new(limits),
     )
     .err()
     .unwrap()
@@ -265,7 +283,7 @@ fn parameters_are_declared_with_defaults_read_as_ctx_params_and_checked() {
         &shipped("strategies/maxce.rhai"),
         &params(&[("c", ParamValue::Int(1))]),
         None,
-        &limits,
+        &ScriptHost::new(limits),
     )
     .err()
     .unwrap()
@@ -299,7 +317,7 @@ fn prior_scripts_take_parameters_and_see_the_box() {
     let limits = ScriptLimits::default();
     let ctx = lockbox::belief::PriorContext::new(layout("serial-4").box_description());
     let weights = |given: Params| {
-        resolve::prior_with(&path, &given, &limits)
+        resolve::prior_with(&path, &given, &ScriptHost::new(limits))
             .unwrap()
             .weights(&ctx, 1)
             .unwrap()
@@ -309,10 +327,14 @@ fn prior_scripts_take_parameters_and_see_the_box() {
         weights(params(&[("independent", ParamValue::Float(0.2))]))[0],
         0.2
     );
-    let native = resolve::prior_with("uniform", &params(&[("x", ParamValue::Int(1))]), &limits)
-        .err()
-        .unwrap()
-        .to_string();
+    let native = resolve::prior_with(
+        "uniform",
+        &params(&[("x", ParamValue::Int(1))]),
+        &ScriptHost::new(limits),
+    )
+    .err()
+    .unwrap()
+    .to_string();
     assert_has(
         &native,
         &["prior \"uniform\" is built in and takes no parameters"],
@@ -621,10 +643,9 @@ fn imports_that_cannot_be_resolved_are_refused_where_they_are_written() {
     );
     // Drivers run their own code and import nothing.
     let driver = write(&dir, "driver.rhai", "import \"busy\" as b;\nprint(1);\n");
-    let err =
-        lockbox::driver::run_driver(Path::new(&driver), &[], &ScriptLimits::default(), |_| {})
-            .unwrap_err()
-            .to_string();
+    let err = lockbox::driver::run_driver(Path::new(&driver), &[], &ScriptHost::default(), |_| {})
+        .unwrap_err()
+        .to_string();
     assert_has(
         &err,
         &["driver.rhai:1:1: a driver script cannot import modules"],
@@ -756,15 +777,32 @@ fn layout_text_with_lo_open() -> Layout {
 // ---------------------------------------------------------------------------------------------
 // print and debug
 
-#[test]
-fn print_and_debug_go_to_the_programs_sink_with_script_line_and_moment() {
-    let dir = folder("print");
+/// The messages a host's sink receives.
+fn collecting_host() -> (ScriptHost, Arc<Mutex<Vec<ScriptMessage>>>) {
     let seen: Arc<Mutex<Vec<ScriptMessage>>> = Arc::default();
     let sink = seen.clone();
-    set_output(move |m| {
-        if m.script.contains("lockbox-script-api/print") {
-            sink.lock().unwrap().push(m.clone());
-        }
+    let host = ScriptHost::with_output(ScriptLimits::default(), move |m| {
+        sink.lock().unwrap().push(m.clone())
+    });
+    (host, seen)
+}
+
+/// Every message reaches the sink of the host that ran the script, and no other: another
+/// host's trial running at the same time, on another thread, prints into its own sink only
+/// (no filtering by file is needed, though the test binary runs other tests at once).
+#[test]
+fn print_and_debug_go_to_the_hosts_sink_with_script_line_and_moment() {
+    let dir = folder("print");
+    let (host, seen) = collecting_host();
+    let (other_host, other_seen) = collecting_host();
+    let other = write(
+        &dir,
+        "other.rhai",
+        "fn select(ctx) {\n    print(`other ${ctx.step}`);\n    0\n}\n",
+    );
+    let serial4 = layout("serial-4");
+    let elsewhere = std::thread::spawn(move || {
+        trial_on(&other_host, &serial4, &other, &Params::new(), "uniform", 3).unwrap();
     });
     let strategy = write(
         &dir,
@@ -776,8 +814,30 @@ fn print_and_debug_go_to_the_programs_sink_with_script_line_and_moment() {
         "talking-prior.rhai",
         "fn prior(ctx, j) {\n    print(j);\n    let w = []; w.pad(ctx.n + 1, 1.0); w\n}\n",
     );
-    trial_with(&layout("serial-4"), &strategy, &Params::new(), &prior, 5).unwrap();
+    trial_on(
+        &host,
+        &layout("serial-4"),
+        &strategy,
+        &Params::new(),
+        &prior,
+        5,
+    )
+    .unwrap();
+    elsewhere.join().unwrap();
     let messages = seen.lock().unwrap().clone();
+    // The other host's: its three steps, nothing of this host's scripts.
+    let others: Vec<String> = other_seen
+        .lock()
+        .unwrap()
+        .iter()
+        .map(|m| m.to_string())
+        .collect();
+    assert_eq!(others.len(), 3, "{others:?}");
+    assert!(
+        others.iter().all(|m| m.contains("other.rhai:2:5: step ")),
+        "{others:?}"
+    );
+    assert!(others[2].ends_with("step 2: other 2"), "{others:?}");
     let prints: Vec<String> = messages.iter().map(|m| m.to_string()).collect();
     let of = |script: &str| {
         messages
@@ -791,6 +851,11 @@ fn print_and_debug_go_to_the_programs_sink_with_script_line_and_moment() {
     assert_eq!(
         (priors[2].line, priors[2].column, priors[2].text.as_str()),
         (2, 5, "2")
+    );
+    assert_eq!(
+        priors.len() + of("talk.rhai").len(),
+        messages.len(),
+        "{prints:?}"
     );
     let talk = of("talk.rhai");
     // Joints are scored from step 4 (untried first): one print and one debug per decision.
@@ -1023,7 +1088,7 @@ fn scripts_see_parent_sets_and_prior_scripts_weigh_them() {
     let err = lockbox::driver::run_driver(
         Path::new(&driver),
         &[],
-        &ScriptLimits::default(),
+        &ScriptHost::default(),
         move |line| sink.lock().unwrap().push(line.to_string()),
     )
     .unwrap_err()
@@ -1140,7 +1205,7 @@ fn a_driver_passes_script_parameters_and_a_whole_trial_specification() {
     let err = lockbox::driver::run_driver(
         Path::new(&driver),
         &[],
-        &ScriptLimits::default(),
+        &ScriptHost::default(),
         move |line| sink.lock().unwrap().push(line.to_string()),
     )
     .unwrap_err()

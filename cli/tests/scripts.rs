@@ -12,7 +12,7 @@ use lockbox::experiment::{TrialError, TrialRecord, TrialSeeds};
 use lockbox::layout::Layout;
 use lockbox::resolve::{self, ResolveError};
 use lockbox::rng::derive_seed;
-use lockbox::script::ScriptLimits;
+use lockbox::script::{ScriptHost, ScriptLimits};
 use lockbox::sim::DetectionMode;
 use lockbox::strategy::{Strategy, StrategyError};
 
@@ -72,7 +72,7 @@ fn strategy_on(
     layout: &Layout,
     limits: &ScriptLimits,
 ) -> Result<Box<dyn Strategy + Send>, ResolveError> {
-    resolve::policy(spec, Some(&layout.truth()), limits).map(|p| p.strategy)
+    resolve::policy(spec, Some(&layout.truth()), &ScriptHost::new(*limits)).map(|p| p.strategy)
 }
 
 /// A trial on `layout`'s simulated robot.
@@ -95,7 +95,8 @@ fn trial_with(
     limits: &ScriptLimits,
 ) -> Result<TrialRecord, TrialError> {
     let mut s = strategy_on(strategy, layout, limits).unwrap_or_else(|e| panic!("{e}"));
-    let mut p = resolve::prior_with_limits(prior, limits).unwrap_or_else(|e| panic!("{e}"));
+    let mut p =
+        resolve::prior_in(prior, &ScriptHost::new(*limits)).unwrap_or_else(|e| panic!("{e}"));
     run_trial(&setup(layout, steps, seed), layout, p.as_mut(), s.as_mut())
 }
 
@@ -774,11 +775,16 @@ fn drive(path: &str, args: &[&str], limits: &ScriptLimits) -> (Result<(), Driver
     let out = Arc::new(Mutex::new(String::new()));
     let sink = out.clone();
     let args: Vec<String> = args.iter().map(|a| a.to_string()).collect();
-    let result = run_driver(Path::new(path), &args, limits, move |line| {
-        let mut text = sink.lock().unwrap();
-        text.push_str(line);
-        text.push('\n');
-    });
+    let result = run_driver(
+        Path::new(path),
+        &args,
+        &ScriptHost::new(*limits),
+        move |line| {
+            let mut text = sink.lock().unwrap();
+            text.push_str(line);
+            text.push('\n');
+        },
+    );
     let text = out.lock().unwrap().clone();
     (result, text)
 }
@@ -1026,19 +1032,21 @@ fn a_strategy_cannot_read_the_truth_and_a_declared_bound_can() {
     );
     let limits = ScriptLimits::default();
     assert_eq!(
-        resolve::policy(&cheat, None, &limits).unwrap().role,
+        resolve::policy(&cheat, None, &ScriptHost::new(limits))
+            .unwrap()
+            .role,
         lockbox::strategy::Role::Strategy
     );
 
     // Declared, the same one line opens serial-4 in the minimum 4 actions — as a bound.
     let text = "fn bound() { true }\nfn select(ctx) {\n    ctx.oracle_actions()[0]\n}\n";
     let bound = script_file("declared.rhai", text);
-    let policy = resolve::policy(&bound, Some(&serial4.truth()), &limits).unwrap();
+    let policy = resolve::policy(&bound, Some(&serial4.truth()), &ScriptHost::new(limits)).unwrap();
     assert_eq!(policy.role, lockbox::strategy::Role::Bound);
     let record = trial(&serial4, &bound, "uniform", 4, 1).unwrap();
     assert_eq!(record.steps_to_open, Some(4));
     // Without a truth a bound is refused, saying why.
-    let err = resolve::policy(&bound, None, &limits)
+    let err = resolve::policy(&bound, None, &ScriptHost::new(limits))
         .err()
         .unwrap()
         .to_string();
@@ -1046,7 +1054,7 @@ fn a_strategy_cannot_read_the_truth_and_a_declared_bound_can() {
 
     // `fn bound()` must say true.
     let odd = script_file("odd.rhai", "fn bound() { 42 }\nfn select(ctx) { 0 }\n");
-    let err = resolve::policy(&odd, None, &limits)
+    let err = resolve::policy(&odd, None, &ScriptHost::new(limits))
         .err()
         .unwrap()
         .to_string();

@@ -9,7 +9,7 @@ use lockbox::experiment::{TrialRecord, TrialSeeds};
 use lockbox::layout::Layout;
 use lockbox::resolve;
 use lockbox::rng::TrialRng;
-use lockbox::script::ScriptLimits;
+use lockbox::script::{ScriptHost, ScriptLimits};
 use lockbox::sim::DetectionMode;
 use lockbox::strategy::{DecisionContext, Role, Strategy, StrategyError};
 
@@ -188,7 +188,8 @@ fn consecutive_rows_agree_on_every_shipped_layout() {
         let n = layout.n_joints();
         let truth = layout.truth();
         for seed in 0..3 {
-            let mut policy = resolve::policy("random", Some(&truth), &limits).unwrap();
+            let mut policy =
+                resolve::policy("random", Some(&truth), &ScriptHost::new(limits)).unwrap();
             let record = common::run_simulated(
                 &layout,
                 DetectionMode::default(),

@@ -12,7 +12,7 @@ use lockbox::layout::{JointKind, Layout, Limit};
 use lockbox::location::Location;
 use lockbox::resolve;
 use lockbox::robot::{JointInfo, Observation, Robot, RobotError, Start};
-use lockbox::script::ScriptLimits;
+use lockbox::script::{ScriptHost, ScriptLimits};
 use lockbox::sim::DetectionMode;
 use lockbox::strategy::{self, Role};
 
@@ -101,7 +101,7 @@ fn trial_with_parents(
         parents,
     };
     let truth = layout.truth();
-    let mut policy = resolve::policy(name, Some(&truth), &ScriptLimits::default()).unwrap();
+    let mut policy = resolve::policy(name, Some(&truth), &ScriptHost::default()).unwrap();
     common::run_simulated(
         layout,
         DetectionMode::default(),
@@ -322,7 +322,7 @@ fn a_trial_drives_any_robot_and_leaves_truth_metrics_empty_without_a_truth() {
         open: [false; 2],
         resets: 0,
     };
-    let mut maxce = resolve::policy("maxce", None, &limits).unwrap();
+    let mut maxce = resolve::policy("maxce", None, &ScriptHost::new(limits)).unwrap();
     let record = common::run_trial(
         &setup,
         &mut robot,
@@ -353,7 +353,7 @@ fn a_trial_drives_any_robot_and_leaves_truth_metrics_empty_without_a_truth() {
     );
 
     // A bound needs the truth; without one it is refused with a message that says so.
-    let err = resolve::policy("oracle", None, &limits)
+    let err = resolve::policy("oracle", None, &ScriptHost::new(limits))
         .err()
         .unwrap()
         .to_string();
@@ -364,7 +364,7 @@ fn a_trial_drives_any_robot_and_leaves_truth_metrics_empty_without_a_truth() {
     let oracle = resolve::policy(
         "oracle",
         Some(&common::load_layout("serial-4.toml").truth()),
-        &limits,
+        &ScriptHost::new(limits),
     )
     .unwrap();
     assert_eq!(oracle.role, Role::Bound);
@@ -373,7 +373,7 @@ fn a_trial_drives_any_robot_and_leaves_truth_metrics_empty_without_a_truth() {
         open: [true; 2],
         resets: 0,
     };
-    let mut maxce = resolve::policy("maxce", None, &limits).unwrap();
+    let mut maxce = resolve::policy("maxce", None, &ScriptHost::new(limits)).unwrap();
     let replay = common::run_trial(
         &setup,
         &mut again,

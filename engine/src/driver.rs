@@ -39,12 +39,12 @@ use crate::robot::{BoxDescription, Observation, Robot};
 use crate::script::context::lock;
 use crate::script::convert::{api_error, joint, ApiResult};
 use crate::script::engine::sandboxed_engine;
-use crate::script::ScriptHost;
 use crate::script::errors::{ScriptError, ScriptLoadError};
 use crate::script::guard::Deadline;
 use crate::script::load::{self, Unit};
 use crate::script::locate;
 use crate::script::params::label;
+use crate::script::ScriptHost;
 use crate::script::{ParamValue, Params, ScriptBelief, ScriptConfig};
 use crate::sim::SimRobot;
 use crate::strategy::{DecisionContext, Strategy};
@@ -223,8 +223,7 @@ fn new_belief(
     host: &ScriptHost,
 ) -> ApiResult<ScriptBelief> {
     let beta = BetaPrior::symmetric(alpha).map_err(|e| api_error(format!("new_belief: {e}")))?;
-    let mut prior =
-        resolve::prior_in(prior, host).map_err(|e| api_error(e.to_string()))?;
+    let mut prior = resolve::prior_in(prior, host).map_err(|e| api_error(e.to_string()))?;
     let ctx = PriorContext::new(layout.box_description()).with_parents(parents);
     let space = Arc::new(HypothesisSpace::with_parents(layout.n_joints(), parents));
     let belief =

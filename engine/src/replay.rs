@@ -11,7 +11,6 @@ use crate::config::Config;
 use crate::experiment::manifest::ManifestLockbox;
 use crate::experiment::results::{write_steps, write_trial, TrialKey};
 use crate::experiment::Manifest;
-use crate::script::ScriptHost;
 use crate::experiment::{run_custom, TrialError, TrialRecord, TrialSeeds, TrialSpec, Watch};
 use crate::layout::Layout;
 use crate::recorded::{RecordedData, RecordedStep, RecordedTrial};
@@ -19,6 +18,7 @@ use crate::recording::{Recording, ReplayRobot, TrialInfo};
 use crate::resolve;
 use crate::rng::TrialRng;
 use crate::robot::{JointInfo, Observation, Robot, RobotError, Start};
+use crate::script::ScriptHost;
 use crate::strategy::{DecisionContext, Strategy, StrategyError};
 use crate::truth::Truth;
 

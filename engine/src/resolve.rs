@@ -286,10 +286,7 @@ pub fn prior(spec: &str) -> Result<Box<dyn Prior + Send>, ResolveError> {
 }
 
 /// The prior named `spec`; a script runs on `host`.
-pub fn prior_in(
-    spec: &str,
-    host: &ScriptHost,
-) -> Result<Box<dyn Prior + Send>, ResolveError> {
+pub fn prior_in(spec: &str, host: &ScriptHost) -> Result<Box<dyn Prior + Send>, ResolveError> {
     prior_with(spec, &Params::new(), host)
 }
 

@@ -16,7 +16,7 @@ use lockbox::location::Location;
 use lockbox::resolve;
 use lockbox::rng::rng_from_seed;
 use lockbox::robot::{BoxDescription, JointInfo};
-use lockbox::script::{ScriptLimits, ScriptStrategy};
+use lockbox::script::{ScriptHost, ScriptLimits, ScriptStrategy};
 use lockbox::strategy::{native, DecisionContext, Strategy};
 use rand::Rng;
 
@@ -93,9 +93,11 @@ fn shipped_scripts_score_exactly_as_the_native_strategies() {
             let shipped = root.join(format!("{name}.rhai"));
             let mut scripts: Vec<(String, Box<dyn Strategy>)> = Vec::new();
             let spec = shipped.display().to_string();
-            let kernel = resolve::policy(&spec, None, &limits).unwrap().strategy;
+            let kernel = resolve::policy(&spec, None, &ScriptHost::new(limits))
+                .unwrap()
+                .strategy;
             scripts.push((spec.clone(), kernel));
-            let interpreted = ScriptStrategy::load(&shipped, &limits).unwrap();
+            let interpreted = ScriptStrategy::load(&shipped, &ScriptHost::new(limits)).unwrap();
             assert!(interpreted.has_kernel(), "{spec} is one expression");
             scripts.push((
                 format!("{spec} (interpreted)"),
@@ -110,7 +112,9 @@ fn shipped_scripts_score_exactly_as_the_native_strategies() {
             }
             for path in paths {
                 let spec = path.display().to_string();
-                let script = resolve::policy(&spec, None, &limits).unwrap().strategy;
+                let script = resolve::policy(&spec, None, &ScriptHost::new(limits))
+                    .unwrap()
+                    .strategy;
                 scripts.push((spec, script));
             }
             for (spec, mut script) in scripts {

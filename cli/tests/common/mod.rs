@@ -94,7 +94,7 @@ pub fn run_trial(
 ) -> Result<lockbox::experiment::TrialRecord, lockbox::experiment::TrialError> {
     let watch = lockbox::experiment::Watch {
         trace: setup.trace,
-        belief: None,
+        ..lockbox::experiment::Watch::default()
     };
     lockbox::experiment::run_custom(&spec_of(setup), robot, truth, prior, strategy, watch)
 }
@@ -117,7 +117,7 @@ pub fn run_simulated(
     let mut robot = spec.sim_robot(layout)?;
     let watch = lockbox::experiment::Watch {
         trace: setup.trace,
-        belief: None,
+        ..lockbox::experiment::Watch::default()
     };
     let truth = layout.truth();
     lockbox::experiment::run_custom(&spec, &mut robot, Some(&truth), prior, strategy, watch)

@@ -478,8 +478,7 @@ pub fn canonical(spec: TrialSpec) -> Result<TrialSpec, ResolveError> {
 /// [`canonical`], its scripts loaded on `host` with the spec's limits.
 pub fn canonical_on(mut spec: TrialSpec, host: &ScriptHost) -> Result<TrialSpec, ResolveError> {
     let host = host.with_limits(spec.limits.limits());
-    let (role, params) =
-        resolve::canonical_policy(&spec.policy.spec, &spec.policy.params, &host)?;
+    let (role, params) = resolve::canonical_policy(&spec.policy.spec, &spec.policy.params, &host)?;
     spec.policy.role = role;
     spec.policy.params = params;
     spec.belief = canonical_belief(spec.belief, &host)?;

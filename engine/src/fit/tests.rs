@@ -7,7 +7,7 @@ use super::likelihood::log_likelihood;
 use super::*;
 use crate::fit::simulate::simulate;
 use crate::recorded::RecordedTrial;
-use crate::script::ScriptLimits;
+use crate::script::{ScriptHost, ScriptLimits};
 
 fn robot() -> Layout {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../lockboxes/robot.toml");
@@ -256,7 +256,7 @@ fn a_grid_crosses_script_parameters_and_belief_settings_with_readable_names() {
     let text = "[[candidates]]\nstrategies = [\"scaled.rhai\"]\nparams = { k = [1, 2] }\n\
                 [[candidates]]\nstrategies = [\"random\", \"expert\", \"maxce\"]\n\
                 alpha = [0.1, 0.5]\nmodel = [\"exact\", \"study\"]\n";
-    let c = candidates_file::parse_in(text, "c.toml", Some(dir.path()), &ScriptLimits::default())
+    let c = candidates_file::parse_in(text, "c.toml", Some(dir.path()), &ScriptHost::default())
         .unwrap();
     let names: Vec<&str> = c.iter().map(|c| c.name.as_str()).collect();
     assert_eq!(
@@ -344,7 +344,7 @@ fn tiny_recovery(subjects: usize) -> recover::Recovery {
          steps = 30\nseed = 2\n[[generators]]\nstrategies = [\"random\", \"expert\"]\n"
     );
     let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../lockboxes");
-    recover::Recovery::parse(&text, "r.toml", Some(&base), &ScriptLimits::default()).unwrap()
+    recover::Recovery::parse(&text, "r.toml", Some(&base), &ScriptHost::default()).unwrap()
 }
 
 #[test]
@@ -418,9 +418,10 @@ fn played(
         None => candidate.strategy.clone(),
     };
     let limits = ScriptLimits::default();
-    let mut strategy = crate::resolve::policy_with(&spec, &candidate.params, None, &limits)
-        .unwrap()
-        .strategy;
+    let mut strategy =
+        crate::resolve::policy_with(&spec, &candidate.params, None, &ScriptHost::new(limits))
+            .unwrap()
+            .strategy;
     let played =
         crate::test_support::play(strategy.as_mut(), &truth, &description, belief, seed, steps);
     let chosen: Vec<(usize, bool)> = played.iter().map(|p| (p.0, p.2)).collect();
@@ -506,8 +507,10 @@ fn the_fit_runs_its_scripts_within_the_limits_it_is_given() {
     let maxce = Candidate::new("maxce", "uniform", 1).unwrap();
     let data = simulate(&maxce, &layout, 4.0, 0.1, 2, 1, 10, 5).unwrap();
     let fit = |limits: ScriptLimits| {
-        let cands = candidates_file::parse_in(text, "c.toml", Some(dir.path()), &limits).unwrap();
-        assert_eq!(cands[0].limits, limits);
+        let cands =
+            candidates_file::parse_in(text, "c.toml", Some(dir.path()), &ScriptHost::new(limits))
+                .unwrap();
+        assert_eq!(*cands[0].scripts.limits(), limits);
         fit_data(&cands, &layout, &data, false)
     };
     assert!(fit(ScriptLimits::default()).is_ok());

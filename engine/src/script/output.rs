@@ -150,15 +150,28 @@ pub(crate) fn register(engine: &mut Engine, sink: Option<ScriptOutput>) {
     let p8 = print.clone();
     engine
         .register_fn("print", print)
-        .register_fn("print", move |ctx: NativeCallContext, x: ImmutableString| {
-            p(ctx, x.into())
+        .register_fn(
+            "print",
+            move |ctx: NativeCallContext, x: ImmutableString| p(ctx, x.into()),
+        )
+        .register_fn("print", move |ctx: NativeCallContext, x: char| {
+            p2(ctx, x.into())
         })
-        .register_fn("print", move |ctx: NativeCallContext, x: char| p2(ctx, x.into()))
-        .register_fn("print", move |ctx: NativeCallContext, x: bool| p3(ctx, x.into()))
-        .register_fn("print", move |ctx: NativeCallContext, x: FLOAT| p4(ctx, x.into()))
-        .register_fn("print", move |ctx: NativeCallContext, x: ()| p5(ctx, x.into()))
-        .register_fn("print", move |ctx: NativeCallContext, x: Array| p6(ctx, x.into()))
-        .register_fn("print", move |ctx: NativeCallContext, x: Map| p7(ctx, x.into()))
+        .register_fn("print", move |ctx: NativeCallContext, x: bool| {
+            p3(ctx, x.into())
+        })
+        .register_fn("print", move |ctx: NativeCallContext, x: FLOAT| {
+            p4(ctx, x.into())
+        })
+        .register_fn("print", move |ctx: NativeCallContext, x: ()| {
+            p5(ctx, x.into())
+        })
+        .register_fn("print", move |ctx: NativeCallContext, x: Array| {
+            p6(ctx, x.into())
+        })
+        .register_fn("print", move |ctx: NativeCallContext, x: Map| {
+            p7(ctx, x.into())
+        })
         .register_fn("print", move |ctx: NativeCallContext| {
             p8(ctx, ImmutableString::new().into())
         });

@@ -266,7 +266,11 @@ impl ScriptHost {
     /// `run_trial` calls strategy scripts from inside a script call).
     pub(crate) fn engine(&self) -> Arc<Engine> {
         let key = (std::thread::current().id(), self.limits);
-        let mut engines = self.shared.engines.lock().unwrap_or_else(|e| e.into_inner());
+        let mut engines = self
+            .shared
+            .engines
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
         engines
             .entry(key)
             .or_insert_with(|| {
@@ -322,7 +326,10 @@ impl ScriptHost {
 
     /// The compiled scripts, locked (never while a script runs).
     fn scripts(&self) -> std::sync::MutexGuard<'_, Compiled> {
-        self.shared.scripts.lock().unwrap_or_else(|e| e.into_inner())
+        self.shared
+            .scripts
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
     }
 }
 
@@ -379,7 +386,12 @@ pub(crate) fn defined_functions(script: &Script) -> String {
 /// Whether a strategy script declares itself a bound: it defines `fn bound()`, and calling it
 /// gives `true`. Any other return value is an error naming the script.
 pub(crate) fn declares_bound(script: &Script, host: &ScriptHost) -> Result<bool, ScriptLoadError> {
-    declared_flag(script, "bound", "true (or be left out for a strategy)", host)
+    declared_flag(
+        script,
+        "bound",
+        "true (or be left out for a strategy)",
+        host,
+    )
     .map(|flag| flag == Some(true))
 }
 
@@ -491,7 +503,11 @@ mod tests {
         });
         let shown = |path: &std::path::Path, word: &str| {
             let p = path.display();
-            vec![format!("{p}:1:16: load: {word}"), format!("{p}:1:32: load: [debug] 1")].repeat(3)
+            let once = [
+                format!("{p}:1:16: load: {word}"),
+                format!("{p}:1:32: load: [debug] 1"),
+            ];
+            once.iter().cycle().take(6).cloned().collect::<Vec<_>>()
         };
         assert_eq!(*seen_a.lock().unwrap(), shown(&a, "from a"));
         assert_eq!(*seen_b.lock().unwrap(), shown(&b, "from b"));

@@ -526,6 +526,7 @@ mod tests {
     use crate::belief::{BetaPrior, HypothesisSpace, PriorContext};
     use crate::rng::rng_from_seed;
     use crate::robot::BoxDescription;
+    use crate::script::ScriptHost;
     use crate::strategy::{DecisionContext, Strategy};
 
     /// Score scripts a kernel evaluates, with a parameter `w` (default 0.5) for some.
@@ -600,12 +601,14 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let limits = ScriptLimits::default();
         for (i, text) in KERNELS.iter().chain(INTERPRETED).enumerate() {
-            let s = ScriptStrategy::load(&write(dir.path(), i, text), &limits).unwrap();
+            let s = ScriptStrategy::load(&write(dir.path(), i, text), &ScriptHost::new(limits))
+                .unwrap();
             assert_eq!(s.has_kernel(), i < KERNELS.len(), "{text}");
         }
         // A parameter that is not a number leaves the score to the interpreter.
         let text = "fn params() { #{ w: \"x\" } }\nfn score(ctx, j) { ctx.params.w * ctx.belief.entropy(j) }";
-        let s = ScriptStrategy::load(&write(dir.path(), 99, text), &limits).unwrap();
+        let s =
+            ScriptStrategy::load(&write(dir.path(), 99, text), &ScriptHost::new(limits)).unwrap();
         assert!(!s.has_kernel());
     }
 
@@ -627,9 +630,11 @@ mod tests {
             };
             for (i, text) in KERNELS.iter().enumerate() {
                 let path = write(dir.path(), i, text);
-                let mut kernel = ScriptStrategy::load(&path, &limits).unwrap();
+                let mut kernel = ScriptStrategy::load(&path, &ScriptHost::new(limits)).unwrap();
                 assert!(kernel.has_kernel());
-                let mut interpreted = ScriptStrategy::load(&path, &limits).unwrap().interpreted();
+                let mut interpreted = ScriptStrategy::load(&path, &ScriptHost::new(limits))
+                    .unwrap()
+                    .interpreted();
                 let (mut a, mut b) = (Vec::new(), Vec::new());
                 let ja = kernel.select(&ctx, &mut rng_from_seed(case), &mut a);
                 let jb = interpreted.select(&ctx, &mut rng_from_seed(case), &mut b);
@@ -677,7 +682,7 @@ mod tests {
         ];
         for (i, (text, says)) in cases.iter().enumerate() {
             let path = write(dir.path(), i, text);
-            let mut s = ScriptStrategy::load(&path, &limits).unwrap();
+            let mut s = ScriptStrategy::load(&path, &ScriptHost::new(limits)).unwrap();
             assert!(s.has_kernel(), "{text}");
             let err = s
                 .select(&ctx, &mut rng_from_seed(1), &mut Vec::new())
@@ -706,7 +711,7 @@ mod tests {
             max_operations: 10,
             ..ScriptLimits::default()
         };
-        let mut s = ScriptStrategy::load(&path, &limits).unwrap();
+        let mut s = ScriptStrategy::load(&path, &ScriptHost::new(limits)).unwrap();
         assert!(s.has_kernel());
         let err = s
             .select(&ctx, &mut rng_from_seed(1), &mut Vec::new())

@@ -10,7 +10,7 @@ use super::strategy::ScriptStrategy;
 use crate::belief::model::{BeliefModel, SWITCHES};
 use crate::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext};
 use crate::layout::Layout;
-use crate::script::ScriptLimits;
+use crate::script::{ScriptHost, ScriptLimits};
 use crate::strategy::{native, Strategy};
 use crate::test_support::{play, Played};
 
@@ -96,7 +96,8 @@ fn score_scripts_choose_as_their_native_twins_under_every_model_and_switch() {
                     for (seed, prior) in [(3, "uniform"), (8, "adversarial")] {
                         let script_path = root.join(format!("strategies/{name}.rhai"));
                         let mut native_strategy = native(name).unwrap();
-                        let mut script = ScriptStrategy::load(&script_path, &limits).unwrap();
+                        let mut script =
+                            ScriptStrategy::load(&script_path, &ScriptHost::new(limits)).unwrap();
                         let want = choices(layout, model, k, prior, native_strategy.as_mut(), seed);
                         let got = choices(layout, model, k, prior, &mut script, seed);
                         let at = format!(
@@ -115,7 +116,9 @@ fn score_scripts_choose_as_their_native_twins_under_every_model_and_switch() {
                         only_rule.untried = BeliefModel::EXACT.untried;
                         only_rule.ties = BeliefModel::EXACT.ties;
                         if only_rule == BeliefModel::EXACT && *model != BeliefModel::EXACT {
-                            let mut script = ScriptStrategy::load(&script_path, &limits).unwrap();
+                            let mut script =
+                                ScriptStrategy::load(&script_path, &ScriptHost::new(limits))
+                                    .unwrap();
                             let exact = &BeliefModel::EXACT;
                             let old = choices(layout, exact, k, prior, &mut script, seed);
                             fixed +=
