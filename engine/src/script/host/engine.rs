@@ -504,7 +504,7 @@ mod tests {
         let shown = |path: &std::path::Path, word: &str| {
             let p = path.display();
             let once = [
-                format!("{p}:1:16: load: {word}"),
+                format!("{p}:1:15: load: {word}"),
                 format!("{p}:1:32: load: [debug] 1"),
             ];
             once.iter().cycle().take(6).cloned().collect::<Vec<_>>()
