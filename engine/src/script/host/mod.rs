@@ -1,5 +1,5 @@
 //! Running scripts in the sandbox: the engine with the API of [`super::api`] registered, the
-//! per-thread engines and compiled scripts, loading (what may stand outside functions, and
+//! `ScriptHost` (the engines and compiled scripts a program owns), loading (what may stand outside functions, and
 //! `import` from `lib/`), and locating where a limit stopped a call.
 
 pub(crate) mod engine;
