@@ -3,9 +3,9 @@
 //!
 //! A spec that ends in `.rhai` or contains a path separator is a script path (relative to the
 //! current directory); anything else is a native name. A policy is a strategy or a bound
-//! ([`Role`]); only a bound is handed the truth, and only here. Scripts are compiled once per
-//! thread and run on that thread's engine ([`crate::script::engine`]), so resolving per trial
-//! inside a parallel sweep is cheap. Parameters ([`Params`]) go to scripts, which declare them;
+//! ([`Role`]); only a bound is handed the truth, and only here. Scripts are loaded on the
+//! [`ScriptHost`] given, which compiles each once and runs it on the calling thread's engine,
+//! so resolving per trial inside a parallel sweep (whose threads share one host) is cheap. Parameters ([`Params`]) go to scripts, which declare them;
 //! a native strategy or prior takes none.
 
 use std::path::Path;
