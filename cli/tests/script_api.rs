@@ -33,25 +33,7 @@ fn layout(name: &str) -> Layout {
     common::load_layout(&format!("{name}.toml"))
 }
 
-/// A trial of `strategy` (with `params`) under `prior` on `layout`.
-fn trial_with(
-    layout: &Layout,
-    strategy: &str,
-    params: &Params,
-    prior: &str,
-    steps: usize,
-) -> Result<TrialRecord, String> {
-    trial_on(
-        &ScriptHost::default(),
-        layout,
-        strategy,
-        params,
-        prior,
-        steps,
-    )
-}
-
-/// [`trial_with`], its scripts run on `host`.
+/// A trial of `strategy` (with `params`) under `prior` on `layout`, its scripts run on `host`.
 fn trial_on(
     host: &ScriptHost,
     layout: &Layout,
@@ -86,7 +68,14 @@ fn trial_on(
 }
 
 fn trial(layout: &Layout, strategy: &str, steps: usize) -> Result<TrialRecord, String> {
-    trial_with(layout, strategy, &Params::new(), "uniform", steps)
+    trial_on(
+        &ScriptHost::default(),
+        layout,
+        strategy,
+        &Params::new(),
+        "uniform",
+        steps,
+    )
 }
 
 fn joints(record: &TrialRecord) -> Vec<usize> {
@@ -229,11 +218,19 @@ fn parameters_are_declared_with_defaults_read_as_ctx_params_and_checked() {
     let text = "fn params() { #{ c: 0.5, k: 2, on: true, mode: \"left\" } }\n\nfn select(ctx) {\n    let p = ctx.params;\n    if type_of(p.c) != \"f64\" || type_of(p.k) != \"i64\" { throw `types ${type_of(p.c)} ${type_of(p.k)}`; }\n    ctx.params.k\n}\n";
     let script = write(&dir, "knobs.rhai", text);
     // Defaults.
-    let record = trial_with(&box4, &script, &Params::new(), "uniform", 2).unwrap();
+    let record = trial_on(
+        &ScriptHost::default(),
+        &box4,
+        &script,
+        &Params::new(),
+        "uniform",
+        2,
+    )
+    .unwrap();
     assert_eq!(joints(&record), vec![2, 2]);
     // Given values override; an integer where the default is a float becomes that float.
     let given = params(&[("k", ParamValue::Int(1)), ("c", ParamValue::Int(3))]);
-    let record = trial_with(&box4, &script, &given, "uniform", 2).unwrap();
+    let record = trial_on(&ScriptHost::default(), &box4, &script, &given, "uniform", 2).unwrap();
     assert_eq!(joints(&record), vec![1, 1]);
     let limits = ScriptLimits::default();
     let error = |given: Params| {
@@ -564,7 +561,15 @@ fn scripts_import_modules_from_the_nearest_lib_folder() {
         "strategies/flat.rhai",
         "import \"helpers/inner\" as inner;\nfn prior(ctx, j) { let w = []; w.pad(ctx.n + 1, inner::one()); w }\n",
     );
-    trial_with(&box4, "random", &Params::new(), &prior, 2).unwrap();
+    trial_on(
+        &ScriptHost::default(),
+        &box4,
+        "random",
+        &Params::new(),
+        &prior,
+        2,
+    )
+    .unwrap();
 }
 
 #[test]
