@@ -7,7 +7,11 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use lockbox::experiment::merge::merge;
+use std::sync::{Arc, Mutex};
+
+use lockbox::bridge::RobotGrants;
 use lockbox::experiment::{run_sweep, RunOptions, Shard, Sweep};
+use lockbox::script::{ScriptHost, ScriptLimits};
 
 mod common;
 use common::repo;
@@ -441,6 +445,46 @@ fn bounds_are_labelled_and_robot_options_are_sweep_keys() {
 // Runs that cannot fit, two writers, full disks.
 
 /// `lockbox sweep` with `args`, its exit status and stderr.
+/// A sweep's worker threads share the host it was loaded on: the host's sink receives each
+/// decision's `print` once, from every thread, and the results are those of a sweep whose
+/// messages are discarded, byte for byte.
+#[test]
+fn a_sweeps_scripts_print_to_the_host_it_was_loaded_on() {
+    let tmp = tempfile::tempdir().unwrap();
+    fs::write(
+        tmp.path().join("talk.rhai"),
+        "fn select(ctx) {\n    print(`t${ctx.step}`);\n    ctx.step % ctx.n\n}\n",
+    )
+    .unwrap();
+    let text = format!(
+        "name = \"talk\"\nlockboxes = [{:?}]\npriors = [\"uniform\"]\nstrategies = [\"talk.rhai\"]\ntrials = 4\nsteps = 3\n",
+        repo().join("lockboxes/serial-4.toml").display().to_string(),
+    );
+    let path = tmp.path().join("talk.toml");
+    fs::write(&path, text).unwrap();
+    let seen = Arc::new(Mutex::new(Vec::new()));
+    let sink = seen.clone();
+    let host = ScriptHost::with_output(ScriptLimits::default(), move |m| {
+        sink.lock().unwrap().push(m.to_string())
+    });
+    let talking = Sweep::load_allowing(&path, &RobotGrants::none(), &host).unwrap();
+    run(&talking, &tmp.path().join("talking"), 2, None);
+    let mut messages = seen.lock().unwrap().clone();
+    messages.sort();
+    let mut expected: Vec<String> = (0..3)
+        .flat_map(|t| vec![format!("talk.rhai:2:5: step {t}: t{t}"); 4])
+        .collect();
+    expected.sort();
+    let tails: Vec<String> = messages
+        .iter()
+        .map(|m| m.rsplit('/').next().unwrap().to_string())
+        .collect();
+    assert_eq!(tails, expected);
+    let silent = Sweep::load(&path).unwrap();
+    run(&silent, &tmp.path().join("silent"), 1, None);
+    assert_same_files(&tmp.path().join("talking"), &tmp.path().join("silent"));
+}
+
 fn lockbox_sweep(args: &[&str]) -> (std::process::ExitStatus, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_lockbox"))
         .arg("sweep")
