@@ -14,6 +14,7 @@ use lockbox::experiment::spec::with_parents;
 use lockbox::experiment::{Shown, TrialRecord, TrialSeeds, TrialSpec, Watch};
 use lockbox::metrics::outside_model_notice;
 use lockbox::script::params::label;
+use lockbox::script::ScriptHost;
 use lockbox::truth::Truth;
 
 use crate::table::{print_header, print_row, print_summary};
@@ -217,12 +218,18 @@ impl Live {
     }
 
     /// Runs `trial` with a watch that shows each step here as it completes (and keeps every
-    /// decision's scores if `trace`).
-    pub fn watching<T>(&mut self, trace: bool, trial: impl FnOnce(Watch<'_>) -> T) -> T {
+    /// decision's scores if `trace`), its scripts run on `scripts`.
+    pub fn watching<T>(
+        &mut self,
+        trace: bool,
+        scripts: &ScriptHost,
+        trial: impl FnOnce(Watch<'_>) -> T,
+    ) -> T {
         let mut show = |shown: Shown| self.show(shown);
         trial(Watch {
             trace,
             step: Some(&mut show),
+            scripts: Some(scripts),
             ..Watch::default()
         })
     }

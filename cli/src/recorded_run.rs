@@ -33,7 +33,9 @@ pub fn drive(
     trial: Trial,
 ) -> anyhow::Result<ExitCode> {
     let mut recorder = recorder.with_stop(crate::interrupt::stop_flag());
-    let outcome = live.watching(args.trace.is_some(), |watch| match trial {
+    // The trial's scripts print to stderr.
+    let scripts = args.trial.script.host();
+    let outcome = live.watching(args.trace.is_some(), &scripts, |watch| match trial {
         Trial::Fresh(spec, truth) => run_trial(spec, &mut recorder, truth, watch),
         Trial::Resumed(recording, truth) => resume(recording, &mut recorder, truth, watch),
     });

@@ -46,7 +46,7 @@ pub fn run(
             goals,
         },
     };
-    let spec = args.trial.spec(lockbox)?;
+    let spec = args.trial.spec(lockbox, &args.trial.script.host())?;
     let path = args.remote.record.clone().unwrap_or_else(|| {
         // A fresh name each time: a second run never replaces the first's recording.
         crate::guard::first_free(&default_recording(

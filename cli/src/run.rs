@@ -13,7 +13,6 @@ use lockbox::layout::Layout;
 use crate::live::{Files, Live};
 use crate::remote_options::RemoteOptions;
 use crate::robot_run;
-use crate::script_options::print_to_stderr;
 use crate::trial_options::TrialOptions;
 
 /// Run one trial of a strategy on a lockbox and print every step.
@@ -77,7 +76,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.trace.as_deref(),
         args.trace_belief.as_deref(),
     )?;
-    print_to_stderr();
     match (&args.remote.robot, &layout) {
         (Some(address), _) => robot_run::run(&args, address, layout.as_ref(), files),
         (None, Some(layout)) => in_process(&args, layout, files),
@@ -88,15 +86,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 /// The trial on the simulator of `layout`.
 fn in_process(args: &Args, layout: &Layout, files: Files) -> anyhow::Result<ExitCode> {
     let path = args.lockbox.as_ref().map(|p| p.display().to_string());
+    // The trial's scripts print to stderr.
+    let scripts = args.trial.script.host();
     let spec = args
         .trial
-        .spec(LockboxSpec::of_layout(layout, path.as_deref()))?;
+        .spec(LockboxSpec::of_layout(layout, path.as_deref()), &scripts)?;
     let mut robot = spec.sim_robot(layout)?;
     let detection = spec.detection.mode()?.to_string();
     let mut live = Live::start(&spec, layout.names(), files, &detection, None)?;
     let truth = layout.truth();
     live.measured_against(Some(&truth));
-    let outcome = live.watching(args.trace.is_some(), |watch| {
+    let outcome = live.watching(args.trace.is_some(), &scripts, |watch| {
         run_trial(&spec, &mut robot, Some(&truth), watch)
     });
     let on = format!(

@@ -18,6 +18,7 @@ use crate::recording::{Recording, ReplayRobot, TrialInfo};
 use crate::resolve;
 use crate::rng::TrialRng;
 use crate::robot::{JointInfo, Observation, Robot, RobotError, Start};
+use crate::script::ScriptHost;
 use crate::strategy::{DecisionContext, Strategy, StrategyError};
 use crate::truth::Truth;
 
@@ -88,8 +89,10 @@ fn run_recorded_choices(
     truth: Option<&Truth>,
     strategy: &mut Replayed,
 ) -> Result<TrialRecord, TrialError> {
+    // A prior script runs on a host of the replay's own: its messages are discarded.
+    let host = ScriptHost::new(spec.limits.limits());
     let prior = &spec.belief.prior;
-    let mut prior = resolve::prior_with(&prior.spec, &prior.params, &spec.limits.limits())?;
+    let mut prior = resolve::prior_with(&prior.spec, &prior.params, &host)?;
     run_custom(
         spec,
         robot,

@@ -181,6 +181,7 @@ fn run_planned(
             trace: traces.decisions,
             belief: Some(watch),
             step: None,
+            scripts: Some(&sweep.scripts),
         };
         if let Some(robot) = &sweep.robot {
             let lockbox = &sweep.lockboxes[plan.lockbox];
