@@ -36,9 +36,10 @@ use serde::{Deserialize, Serialize};
 
 pub mod codec;
 mod format;
+pub mod manifest;
 pub mod paths;
 
-/// The name of a sweep's manifest (described in `docs/results-format.md`, not defined here).
+/// The name of every results folder's manifest (its contents: [`manifest::Manifest`]).
 pub const MANIFEST_FILE: &str = "manifest.json";
 
 /// The name of the file of [`StepRow`]s.
