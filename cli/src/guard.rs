@@ -8,6 +8,8 @@ use std::fmt;
 use std::path::{Component, Path, PathBuf};
 
 use anyhow::bail;
+use lockbox_results::manifest::{Kind as ResultsKind, Manifest};
+use lockbox_results::MANIFEST_FILE;
 
 /// The kinds of results folders, each written by one command.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -47,10 +49,9 @@ pub fn folder_kind(dir: &Path) -> Option<Kind> {
         return Some(Kind::Fit);
     }
     if has("trials.csv") || has("steps.csv") || has("manifest.json") {
-        let manifest = std::fs::read_to_string(dir.join("manifest.json")).unwrap_or_default();
-        let replayed = serde_json::from_str::<serde_json::Value>(&manifest)
-            .ok()
-            .is_some_and(|m| m["seed_derivation"] == lockbox::replay::REPLAYED);
+        let manifest = std::fs::read_to_string(dir.join(MANIFEST_FILE)).unwrap_or_default();
+        let replayed =
+            Manifest::from_json(&manifest).is_ok_and(|m| m.kind() == ResultsKind::Replay);
         return Some(if replayed { Kind::Replay } else { Kind::Sweep });
     }
     if has("index.html") {

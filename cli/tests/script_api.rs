@@ -8,7 +8,7 @@ use std::process::Command;
 use std::sync::{Arc, Mutex};
 
 use lockbox::belief::BetaPrior;
-use lockbox::experiment::manifest::Manifest;
+use lockbox::experiment::sweep_manifest;
 use lockbox::experiment::{run_sweep, RunOptions, Sweep, TrialRecord, TrialSeeds};
 use lockbox::layout::Layout;
 use lockbox::resolve;
@@ -381,12 +381,12 @@ fn a_list_of_parameter_values_in_a_sweep_is_a_grid_of_labelled_policies() {
         )
     );
     // The manifest records every policy's parameters; results carry the labels.
-    let manifest = Manifest::of(&sweep, None);
+    let manifest = sweep_manifest(&sweep, None);
     assert_eq!(manifest.strategies[2], "ucb(c=0.1,k=1)");
     assert!(manifest.strategy_params[0].is_empty());
-    assert_eq!(manifest.strategy_params[5]["c"], ParamValue::Float(1.0));
-    assert_eq!(manifest.strategy_params[5]["k"], ParamValue::Int(2));
-    assert_eq!(manifest.prior_params[1]["w"], ParamValue::Float(2.0));
+    assert_eq!(manifest.strategy_params[5]["c"], serde_json::json!(1.0));
+    assert_eq!(manifest.strategy_params[5]["k"], serde_json::json!(2));
+    assert_eq!(manifest.prior_params[1]["w"], serde_json::json!(2.0));
     let json = manifest.to_json();
     assert!(
         json.contains("\"strategy_params\"") && json.contains("\"k\": 2"),
@@ -417,7 +417,7 @@ fn a_list_of_parameter_values_in_a_sweep_is_a_grid_of_labelled_policies() {
     // Without parameters the manifest has no parameter keys, as before they existed.
     let plain = dir.join("plain.toml");
     fs::write(&plain, sweep_text("[\"maxce\"]", "[\"uniform\"]")).unwrap();
-    let json = Manifest::of(&Sweep::load(&plain).unwrap(), None).to_json();
+    let json = sweep_manifest(&Sweep::load(&plain).unwrap(), None).to_json();
     assert!(!json.contains("params"), "{json}");
 }
 

@@ -8,7 +8,7 @@
 //! [`RecordedRobot`]: [`replay_recorded`].
 
 use crate::config::Config;
-use crate::experiment::manifest::ManifestLockbox;
+use crate::experiment::manifest::{manifest_params, ManifestLockbox, SweepManifest};
 use crate::experiment::results::{write_steps, write_trial, TrialKey};
 use crate::experiment::Manifest;
 use crate::experiment::{run_custom, TrialError, TrialRecord, TrialSeeds, TrialSpec, Watch};
@@ -234,7 +234,7 @@ pub fn recorded_key(info: &TrialInfo) -> TrialKey {
 
 /// What `seed_derivation` says in the manifest of a folder of replayed recorded behaviour: it
 /// also marks the folder as one a replay may write over.
-pub const REPLAYED: &str = "none: recorded behaviour replayed (lockbox replay --out)";
+pub use lockbox_results::manifest::REPLAYED;
 
 /// Why recorded behaviour could not be replayed into results.
 #[derive(Debug, thiserror::Error)]
@@ -265,7 +265,7 @@ pub struct ReplayedResults {
     pub steps: String,
     /// `trials.csv`.
     pub trials: String,
-    /// `manifest.json`.
+    /// `manifest.json`: a [`Manifest::Replay`].
     pub manifest: Manifest,
 }
 
@@ -332,7 +332,7 @@ pub fn replay_to_results(
     let alpha = model.alpha_in(belief.alpha);
     let model_label = belief.model.label.clone();
     let strategies: Vec<String> = subjects.iter().map(|s| subject_label(s)).collect();
-    let manifest = Manifest {
+    let manifest = Manifest::Replay(SweepManifest {
         name: name.to_string(),
         description: format!(
             "recorded behaviour from {} replayed through the belief (prior {}, model {}, α = \
@@ -351,8 +351,8 @@ pub fn replay_to_results(
         lockboxes: vec![ManifestLockbox {
             name: layout.name().to_string(),
             family: layout.family().to_string(),
-            path: spec.lockbox.path.clone().unwrap_or_default(),
-            joints: layout.n_joints(),
+            path: Some(spec.lockbox.path.clone().unwrap_or_default()),
+            joints: Some(layout.n_joints()),
         }],
         priors: vec![belief.prior_label()],
         models: model_label.iter().cloned().collect(),
@@ -370,12 +370,12 @@ pub fn replay_to_results(
         prior_params: if belief.prior.params.is_empty() {
             Vec::new()
         } else {
-            vec![belief.prior.params.clone()]
+            vec![manifest_params(&belief.prior.params)]
         },
         strategy_params: Vec::new(),
         seed_derivation: REPLAYED.to_string(),
         shard: None,
-    };
+    });
     Ok(ReplayedResults {
         steps: text(steps)?,
         trials: text(trials)?,

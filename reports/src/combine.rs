@@ -13,6 +13,7 @@
 
 use std::collections::BTreeSet;
 
+use lockbox_results::manifest::SweepManifest;
 use serde_json::{Map, Value};
 
 use crate::error::ReportError;
@@ -87,7 +88,7 @@ pub fn combine(parts: Vec<Results>) -> Result<Results, ReportError> {
         }
         sweeps.push(Value::String(format!(
             "{} ({}): {}",
-            part.manifest.name,
+            part.manifest.sweep.name,
             part.dir.display(),
             part.strategies
                 .iter()
@@ -116,15 +117,17 @@ pub fn combine(parts: Vec<Results>) -> Result<Results, ReportError> {
     let description = parts
         .iter()
         .zip(&labels)
-        .map(|(p, l)| format!("{l}: {}", p.manifest.description))
+        .map(|(p, l)| format!("{l}: {}", p.manifest.sweep.description))
         .collect::<Vec<_>>()
         .join(" · ");
+    // The other keys are the first folder's (the ones that must agree are equal).
     combined.manifest = Manifest {
-        name: labels.join(" + "),
-        description: format!("{} folders combined. {description}", parts.len()),
-        lockboxes: first.manifest.lockboxes.clone(),
-        priors: first.manifest.priors.clone(),
-        strategies: combined.strategies.clone(),
+        sweep: SweepManifest {
+            name: labels.join(" + "),
+            description: format!("{} folders combined. {description}", parts.len()),
+            strategies: combined.strategies.clone(),
+            ..first.manifest.sweep.clone()
+        },
         all,
     };
     Ok(combined)
@@ -133,11 +136,14 @@ pub fn combine(parts: Vec<Results>) -> Result<Results, ReportError> {
 /// A short, distinct label per folder: the sweep's name, or the folder's path when two sweeps
 /// share a name.
 fn sweep_labels(parts: &[Results]) -> Vec<String> {
-    let names: Vec<&str> = parts.iter().map(|p| p.manifest.name.as_str()).collect();
+    let names: Vec<&str> = parts
+        .iter()
+        .map(|p| p.manifest.sweep.name.as_str())
+        .collect();
     parts
         .iter()
         .map(|p| {
-            let name = p.manifest.name.as_str();
+            let name = p.manifest.sweep.name.as_str();
             if names.iter().filter(|n| **n == name).count() > 1 {
                 p.dir.display().to_string()
             } else {

@@ -437,13 +437,13 @@ pub fn page(
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
          <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
          <title>lockbox report: {}</title>\n<style>{CSS}</style>\n</head>\n<body>\n",
-        escape(&m.name)
+        escape(&m.sweep.name)
     );
-    let _ = writeln!(html, "<h1>lockbox report: {}</h1>", escape(&m.name));
+    let _ = writeln!(html, "<h1>lockbox report: {}</h1>", escape(&m.sweep.name));
     let _ = writeln!(
         html,
         "<p class=\"description\">{}</p>",
-        escape(&m.description)
+        escape(&m.sweep.description)
     );
     let _ = writeln!(
         html,

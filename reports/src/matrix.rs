@@ -50,7 +50,7 @@ pub fn cells(results: &Results) -> Vec<(String, Vec<MatrixRow>)> {
         .lockboxes
         .iter()
         .map(|l| {
-            let joints = l.joints.or_else(|| {
+            let joints = l.joints.map(|n| n as u64).or_else(|| {
                 results
                     .trials
                     .iter()

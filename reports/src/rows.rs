@@ -12,15 +12,8 @@ use crate::MetricRows;
 /// The rows a sweep's belief models ask for: the study's when the manifest lists models and
 /// every one of them has `metric_rows=study_rows` among its switches (`model_switches`).
 pub(crate) fn asked_by_models(manifest: &Manifest) -> MetricRows {
-    let Some(serde_json::Value::Array(models)) = manifest.all.get("model_switches") else {
-        return MetricRows::T0ToT;
-    };
-    let study = |switches: &serde_json::Value| {
-        switches.as_array().is_some_and(|list| {
-            list.iter()
-                .any(|s| s.as_str() == Some("metric_rows=study_rows"))
-        })
-    };
+    let models = &manifest.sweep.model_switches;
+    let study = |switches: &Vec<String>| switches.iter().any(|s| s == "metric_rows=study_rows");
     if !models.is_empty() && models.iter().all(study) {
         MetricRows::StudyRows
     } else {

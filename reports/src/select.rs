@@ -33,7 +33,7 @@ pub fn only_strategies(results: &mut Results, chosen: &[String]) -> Result<(), R
     results.trials.retain(|t| chosen.contains(&t.strategy));
     results.strategies = chosen.to_vec();
     results.bounds.retain(|b| chosen.contains(b));
-    results.manifest.strategies = chosen.to_vec();
+    results.manifest.sweep.strategies = chosen.to_vec();
     Ok(())
 }
 
@@ -84,7 +84,7 @@ pub fn relabel(results: &mut Results, labels: &[(String, String)]) -> Result<(),
         if is_strategy {
             swap(&mut results.strategies);
             swap(&mut results.bounds);
-            swap(&mut results.manifest.strategies);
+            swap(&mut results.manifest.sweep.strategies);
             for t in &mut results.trials {
                 if &t.strategy == old {
                     t.strategy = new.clone();
@@ -92,7 +92,7 @@ pub fn relabel(results: &mut Results, labels: &[(String, String)]) -> Result<(),
             }
         } else {
             swap(&mut results.priors);
-            swap(&mut results.manifest.priors);
+            swap(&mut results.manifest.sweep.priors);
             for t in &mut results.trials {
                 if &t.prior == old {
                     t.prior = new.clone();

@@ -209,7 +209,10 @@ fn missing_files_bad_manifest_and_empty_folder() {
         )
         .unwrap()
     });
-    assert!(err.contains("manifest.json: missing key `priors`"), "{err}");
+    assert!(
+        err.contains("manifest.json: line 1, column 62: missing field `priors`"),
+        "{err}"
+    );
     let err = error_after("header-only", |dir| {
         let header = std::fs::read_to_string(dir.join("trials.csv"))
             .unwrap()

@@ -601,14 +601,25 @@ mod tests {
         let m = Manifest::from_json(text).unwrap().into_sweep().unwrap();
         assert_eq!(m.lockboxes[0].joints, None);
         assert_eq!(m.shard, None);
-        let err = Manifest::from_json(r#"{"name":"x","description":"","lockboxes":[],"strategies":[]}"#)
-            .unwrap_err();
-        assert_eq!((err.line, err.problem.as_str()), (1, "missing field `priors`"));
+        let err =
+            Manifest::from_json(r#"{"name":"x","description":"","lockboxes":[],"strategies":[]}"#)
+                .unwrap_err();
+        assert_eq!(
+            (err.line, err.problem.as_str()),
+            (1, "missing field `priors`")
+        );
         let err = Manifest::from_json("{\n  \"name\": \"x\",\n  oops\n}").unwrap_err();
         assert_eq!((err.line, err.column), (3, 3));
-        assert!(err.to_string().starts_with("line 3, column 3: not valid JSON"), "{err}");
+        assert!(
+            err.to_string()
+                .starts_with("line 3, column 3: not valid JSON"),
+            "{err}"
+        );
         let err = Manifest::from_json("{\"name\": 3}").unwrap_err();
-        assert!(err.problem.starts_with("invalid type: integer `3`"), "{err}");
+        assert!(
+            err.problem.starts_with("invalid type: integer `3`"),
+            "{err}"
+        );
         assert_eq!(Manifest::from_json("[1]").unwrap_err().line, 0);
     }
 
@@ -618,9 +629,15 @@ mod tests {
         // 1 lockbox × 2 priors × 1 model × 3 strategies × 2 trials = 12; (adversarial,
         // oracle, trial 1) is the last: ((0·2 + 1)·1 + 0)·3 + 2 = 5, times 2 trials, + 1 = 11.
         assert_eq!(m.total_trials(), 12);
-        assert_eq!(m.ordinal("serial-4", "adversarial", None, "oracle", 1), Some(11));
+        assert_eq!(
+            m.ordinal("serial-4", "adversarial", None, "oracle", 1),
+            Some(11)
+        );
         assert_eq!(m.ordinal("serial-4", "uniform", None, "random", 0), Some(0));
-        assert_eq!(m.ordinal("serial-4", "uniform", Some("exact"), "random", 0), None);
+        assert_eq!(
+            m.ordinal("serial-4", "uniform", Some("exact"), "random", 0),
+            None
+        );
         assert_eq!(m.ordinal("serial-4", "uniform", None, "random", 2), None);
         let shard = Shard::parse("1/3").unwrap();
         let owned: Vec<usize> = (0..12).filter(|&o| shard.owns(o)).collect();

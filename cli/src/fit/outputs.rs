@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::bail;
-use lockbox::fit::output::{write_file, write_fit_dir, FitManifest, ManifestLayout};
+use lockbox::fit::output::{fit_manifest, manifest_layout, write_file, write_fit_dir};
 use lockbox::fit::{to_csv, Candidate, Fitted};
 use lockbox::layout::Layout;
 use lockbox::recorded::RecordedData;
@@ -96,16 +96,15 @@ pub(super) fn write_dir(
     fitted: &Fitted,
     seconds: f64,
 ) -> anyhow::Result<()> {
-    let manifest = FitManifest::new(
+    let manifest = fit_manifest(
         candidates,
         &candidates_path.display().to_string(),
         data,
         args.data.iter().map(|p| p.display().to_string()).collect(),
-        ManifestLayout::of(layout, &layout_path.display().to_string()),
+        manifest_layout(layout, &layout_path.display().to_string()),
         args.per_subject,
         seconds,
     );
-    let manifest = serde_json::to_string_pretty(&manifest)? + "\n";
     write_fit_dir(
         dir,
         candidates,

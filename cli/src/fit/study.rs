@@ -7,12 +7,13 @@ use std::time::Instant;
 
 use anyhow::bail;
 use lockbox::fit::candidate::Settings;
-use lockbox::fit::output::{create_dir, write_file, RecoveryManifest};
+use lockbox::fit::output::{create_dir, recovery_manifest, write_file};
 use lockbox::fit::recover::{self, Recovery};
 use lockbox::fit::simulate::simulate;
 use lockbox::fit::Candidate;
 use lockbox::layout::Layout;
 use lockbox_reports::fit_report::{self, FitReportOptions};
+use lockbox_results::manifest::Manifest;
 
 use super::outputs::write_path;
 use super::Args;
@@ -48,15 +49,11 @@ pub(super) fn recover_to(args: &Args, file: &Path) -> anyhow::Result<ExitCode> {
     let seconds = started.elapsed().as_secs_f64();
     let cells = recover::confusion(&study, &outcomes);
     let summary = recover::correct_per_layout(&study, &outcomes);
-    let manifest = RecoveryManifest::new(&study, &summary, seconds);
+    let manifest = Manifest::Recovery(recovery_manifest(&study, &summary, seconds));
     create_dir(dir)?;
     write_file(dir, "recovery.csv", &recover::recovery_csv(&outcomes))?;
     write_file(dir, "confusion.csv", &recover::confusion_csv(&cells))?;
-    write_file(
-        dir,
-        "manifest.json",
-        &(serde_json::to_string_pretty(&manifest)? + "\n"),
-    )?;
+    write_file(dir, "manifest.json", &manifest.to_json())?;
     let page = fit_report::write_recovery(dir, &FitReportOptions::default())?;
     for (layout, right, all) in &summary {
         errln!(

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use super::manifest::Manifest;
+use super::manifest::SweepManifest;
 use super::store::{self, read_grouped, write_grouped, Grouped, ResultsFile, StoreError};
 
 /// Why shards could not be merged.
@@ -60,7 +60,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeSummary, MergeError>
     if inputs.iter().any(|dir| real_path(dir) == out_real) {
         return Err(MergeError::OutIsInput(out_shown));
     }
-    let mut manifest: Option<(Manifest, String)> = None;
+    let mut manifest: Option<(SweepManifest, String)> = None;
     let mut merged: [Grouped; 4] = Default::default();
     let mut origin: std::collections::BTreeMap<usize, String> = Default::default();
     let files = [

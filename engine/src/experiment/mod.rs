@@ -11,7 +11,7 @@ pub mod store;
 pub(crate) mod sweep;
 pub(crate) mod trial;
 
-pub use manifest::{Manifest, Shard};
+pub use manifest::{sweep_manifest, Manifest, Shard, SweepManifest};
 pub use runner::{run_sweep, run_sweep_until, Progress, RunError, RunOptions, SweepSummary};
 pub use spec::{canonical, run, run_custom, TrialSpec, Watch};
 pub use sweep::{Sweep, SweepError, TrialPlan};

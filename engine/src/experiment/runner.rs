@@ -17,7 +17,7 @@ use std::sync::mpsc;
 use rayon::prelude::*;
 use thiserror::Error;
 
-use super::manifest::{Manifest, Shard};
+use super::manifest::{sweep_manifest, Shard, SweepManifest};
 use super::remote;
 use super::results::{write_beliefs, write_decisions, write_steps, write_trial, BeliefTrace};
 use super::spec::{run, Watch};
@@ -318,7 +318,7 @@ impl Collected {
 fn prepare(
     sweep: &Sweep,
     options: &RunOptions,
-    manifest: &Manifest,
+    manifest: &SweepManifest,
 ) -> Result<Collected, RunError> {
     let dir = &options.out_dir;
     match store::read_manifest(dir)? {
@@ -379,13 +379,16 @@ fn prepare(
 /// Whether a folder's manifest is this run's. A folder written before layout paths were shown
 /// folded (`scripts/../lockboxes/a.toml`, now `lockboxes/a.toml`) still is: the paths only
 /// display what the sweep hash covers.
-fn same_run(existing: &Manifest, manifest: &Manifest) -> bool {
+fn same_run(existing: &SweepManifest, manifest: &SweepManifest) -> bool {
     if existing == manifest {
         return true;
     }
     let mut folded = existing.clone();
     for lockbox in &mut folded.lockboxes {
-        lockbox.path = lockbox_results::paths::normalise(&lockbox.path);
+        lockbox.path = lockbox
+            .path
+            .as_deref()
+            .map(lockbox_results::paths::normalise);
     }
     folded == *manifest
 }
@@ -478,7 +481,7 @@ pub fn run_sweep_until(
     interrupt: &AtomicBool,
 ) -> Result<SweepSummary, RunError> {
     check_size(sweep, options.shard)?;
-    let manifest = Manifest::of(sweep, options.shard);
+    let manifest = sweep_manifest(sweep, options.shard);
     fs::create_dir_all(&options.out_dir).map_err(|cause| StoreError::Io {
         path: options.out_dir.display().to_string(),
         cause,

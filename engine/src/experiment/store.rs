@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use super::manifest::Manifest;
+use super::manifest::{Manifest, SweepManifest};
 use super::results::{BELIEFS_HEADER, DECISIONS_HEADER, STEPS_HEADER, TRIALS_HEADER};
 use lockbox_results::{BeliefRow, DecisionRow, Row, StepRow, TrialRow, MODEL_COLUMN};
 
@@ -149,7 +149,7 @@ pub(crate) type Grouped = BTreeMap<usize, Vec<String>>;
 pub(crate) fn read_grouped(
     dir: &Path,
     file: ResultsFile,
-    manifest: &Manifest,
+    manifest: &SweepManifest,
 ) -> Result<Grouped, StoreError> {
     let path = dir.join(file.name());
     let mut grouped = Grouped::new();
@@ -228,7 +228,7 @@ pub(crate) fn read_grouped(
 fn ordinal_of(
     record: &csv::StringRecord,
     file: ResultsFile,
-    manifest: &Manifest,
+    manifest: &SweepManifest,
 ) -> Result<usize, String> {
     let [l, p, m, s, t] = file
         .key_columns(!manifest.models.is_empty())
@@ -318,17 +318,36 @@ fn replace_via(
     result
 }
 
-/// Reads `dir/manifest.json`, or `None` if there is none.
-pub(crate) fn read_manifest(dir: &Path) -> Result<Option<Manifest>, StoreError> {
+/// Reads `dir/manifest.json`, or `None` if there is none: a sweep's (or a replay's, whose files
+/// are a sweep's) — a fit's or a recovery's is an error saying so.
+pub(crate) fn read_manifest(dir: &Path) -> Result<Option<SweepManifest>, StoreError> {
     let path = dir.join("manifest.json");
     match fs::read_to_string(&path) {
-        Ok(text) => serde_json::from_str(&text)
-            .map(Some)
-            .map_err(|e| StoreError::Malformed {
+        Ok(text) => {
+            let malformed = |line: usize, message: String| StoreError::Malformed {
                 path: path.display().to_string(),
-                line: e.line(),
-                message: format!("not a lockbox manifest: {e}"),
-            }),
+                line,
+                message,
+            };
+            let manifest = Manifest::from_json(&text).map_err(|e| {
+                let place = if e.line > 0 {
+                    format!(" (column {})", e.column)
+                } else {
+                    String::new()
+                };
+                malformed(
+                    e.line.max(1),
+                    format!("not a lockbox manifest: {}{place}", e.problem),
+                )
+            })?;
+            let kind = manifest.kind();
+            manifest.into_sweep().map(Some).ok_or_else(|| {
+                malformed(
+                    1,
+                    format!("the folder holds {kind}, not a sweep's: give a sweep's folder"),
+                )
+            })
+        }
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
         Err(cause) => Err(StoreError::Io {
             path: path.display().to_string(),

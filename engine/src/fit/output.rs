@@ -120,7 +120,7 @@ pub fn create_dir(dir: &Path) -> Result<(), FitError> {
 }
 
 /// Writes a fit's folder: `fits.csv`, `choices.csv`, `subjects.csv` when the fit was per
-/// subject, then `manifest.json` (given, as JSON text).
+/// subject, then `manifest.json`.
 pub fn write_fit_dir(
     dir: &Path,
     candidates: &[Candidate],
@@ -128,7 +128,7 @@ pub fn write_fit_dir(
     data: &RecordedData,
     layout: &Layout,
     per_subject: bool,
-    manifest: &str,
+    manifest: &FitManifest,
 ) -> Result<(), FitError> {
     create_dir(dir)?;
     write_file(dir, "fits.csv", &to_csv(&fitted.rows))?;
@@ -140,179 +140,88 @@ pub fn write_fit_dir(
     if per_subject {
         write_file(dir, "subjects.csv", &subjects_csv(&fitted.rows))?;
     }
-    write_file(dir, "manifest.json", manifest)
+    let manifest = Manifest::Fit(manifest.clone()).to_json();
+    write_file(dir, MANIFEST_FILE, &manifest)
 }
 
-/// A layout as a fit's or a recovery's manifest lists it.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct ManifestLayout {
-    /// Number of joints.
-    pub joints: usize,
-    /// Layout name.
-    pub name: String,
-    /// The file it was loaded from.
-    pub path: String,
-}
+use lockbox_results::manifest::Manifest;
+pub use lockbox_results::manifest::{
+    FitManifest, ManifestLayout, RecoveredLayout, RecoveryManifest,
+};
+use lockbox_results::manifest::{FIT_COMMAND, RECOVERY_COMMAND};
+use lockbox_results::MANIFEST_FILE;
 
-impl ManifestLayout {
-    /// `layout`, loaded from `path`.
-    pub fn of(layout: &Layout, path: &str) -> ManifestLayout {
-        ManifestLayout {
-            joints: layout.n_joints(),
-            name: layout.name().to_string(),
-            path: path.to_string(),
-        }
+/// `layout`, loaded from `path`, as a fit's or a recovery's manifest lists it.
+pub fn manifest_layout(layout: &Layout, path: &str) -> ManifestLayout {
+    ManifestLayout {
+        joints: layout.n_joints(),
+        name: layout.name().to_string(),
+        path: path.to_string(),
     }
 }
 
-/// The `manifest.json` of `lockbox fit --out DIR`: what was fitted to what. (Fields in name
-/// order: the order the file has always listed them in.)
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct FitManifest {
-    /// Every candidate's name.
-    pub candidates: Vec<String>,
-    /// The candidates file.
-    pub candidates_file: String,
-    /// Recorded choices fitted.
-    pub choices: usize,
-    /// `lockbox fit`.
-    pub command: String,
-    /// The data files.
-    pub data: Vec<String>,
-    /// The `lockbox` crate version.
-    pub engine_version: String,
-    /// The layout the data were recorded on.
-    pub lockbox: ManifestLayout,
-    /// Whether each subject was fitted on its own too.
-    pub per_subject: bool,
-    /// Subjects in the data.
-    pub subjects: usize,
-    /// Threads the fit ran on.
-    pub threads: usize,
-    /// Recorded trials.
-    pub trials: usize,
-    /// Seconds the fit took.
-    pub wall_time_seconds: f64,
-}
-
-impl FitManifest {
-    /// The manifest of a fit of `candidates` (from `candidates_file`) to `data` (from the
-    /// files `data_files`) on `layout`, which took `seconds`.
-    pub fn new(
-        candidates: &[Candidate],
-        candidates_file: &str,
-        data: &RecordedData,
-        data_files: Vec<String>,
-        layout: ManifestLayout,
-        per_subject: bool,
-        seconds: f64,
-    ) -> FitManifest {
-        FitManifest {
-            candidates: candidates.iter().map(|c| c.name.clone()).collect(),
-            candidates_file: candidates_file.to_string(),
-            choices: data.n_choices(),
-            command: "lockbox fit".into(),
-            data: data_files,
-            engine_version: env!("CARGO_PKG_VERSION").into(),
-            lockbox: layout,
-            per_subject,
-            subjects: data.subjects().len(),
-            threads: super::threads(),
-            trials: data.trials.len(),
-            wall_time_seconds: seconds,
-        }
+/// The manifest of a fit of `candidates` (from `candidates_file`) to `data` (from the files
+/// `data_files`) on `layout`, which took `seconds`.
+pub fn fit_manifest(
+    candidates: &[Candidate],
+    candidates_file: &str,
+    data: &RecordedData,
+    data_files: Vec<String>,
+    layout: ManifestLayout,
+    per_subject: bool,
+    seconds: f64,
+) -> FitManifest {
+    FitManifest {
+        candidates: candidates.iter().map(|c| c.name.clone()).collect(),
+        candidates_file: candidates_file.to_string(),
+        choices: data.n_choices(),
+        command: FIT_COMMAND.into(),
+        data: data_files,
+        engine_version: env!("CARGO_PKG_VERSION").into(),
+        lockbox: layout,
+        per_subject,
+        subjects: data.subjects().len(),
+        threads: super::threads(),
+        trials: data.trials.len(),
+        wall_time_seconds: seconds,
     }
 }
 
-/// How many subjects of one layout a recovery assigned to their generating model.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct RecoveredLayout {
-    /// Subjects whose rank-1 candidate is their generator.
-    pub assigned_to_generator: usize,
-    /// The layout's name.
-    pub layout: String,
-    /// Subjects simulated on it.
-    pub subjects: usize,
-}
-
-/// The `manifest.json` of `lockbox fit --recover FILE --out DIR`. (Fields in name order, as the
-/// file has always listed them.)
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct RecoveryManifest {
-    /// The generators' inverse temperatures.
-    pub beta: Vec<f64>,
-    /// Every candidate's name.
-    pub candidates: Vec<String>,
-    /// `lockbox fit --recover`.
-    pub command: String,
-    /// Per layout, the subjects assigned to their generator.
-    pub correct: Vec<RecoveredLayout>,
-    /// The `lockbox` crate version.
-    pub engine_version: String,
-    /// The generators' lapse rates.
-    pub epsilon: Vec<f64>,
-    /// Every generator's name.
-    pub generators: Vec<String>,
-    /// The layouts.
-    pub layouts: Vec<ManifestLayout>,
-    /// The recovery file.
-    pub recovery_file: String,
-    /// Its seed.
-    pub seed: u64,
-    /// How each subject's seed derives from it.
-    pub seed_derivation: String,
-    /// Actions per trial.
-    pub steps: usize,
-    /// Subjects simulated in all.
-    pub subjects: usize,
-    /// Subjects per generator, β and ε.
-    pub subjects_per_point: usize,
-    /// Threads the recovery ran on.
-    pub threads: usize,
-    /// Trials per subject.
-    pub trials: usize,
-    /// Seconds it took.
-    pub wall_time_seconds: f64,
-}
-
-impl RecoveryManifest {
-    /// The manifest of the recovery `study`, whose subjects per layout `summary` counts
-    /// (layout, assigned to their generator, all), which took `seconds`.
-    pub fn new(
-        study: &super::recover::Recovery,
-        summary: &[(String, usize, usize)],
-        seconds: f64,
-    ) -> RecoveryManifest {
-        RecoveryManifest {
-            beta: study.betas.clone(),
-            candidates: study.candidates.iter().map(|c| c.name.clone()).collect(),
-            command: "lockbox fit --recover".into(),
-            correct: summary
-                .iter()
-                .map(|(layout, right, all)| RecoveredLayout {
-                    assigned_to_generator: *right,
-                    layout: layout.clone(),
-                    subjects: *all,
-                })
-                .collect(),
-            engine_version: env!("CARGO_PKG_VERSION").into(),
-            epsilon: study.epsilons.clone(),
-            generators: study.generators.iter().map(|c| c.name.clone()).collect(),
-            layouts: study
-                .layouts
-                .iter()
-                .map(|(path, l)| ManifestLayout::of(l, path))
-                .collect(),
-            recovery_file: study.source.clone(),
-            seed: study.seed,
-            seed_derivation: "splitmix64 over (seed, layout, generator, point, subject index)"
-                .into(),
-            steps: study.steps,
-            subjects: study.n_subjects(),
-            subjects_per_point: study.subjects,
-            threads: super::threads(),
-            trials: study.trials,
-            wall_time_seconds: seconds,
-        }
+/// The manifest of the recovery `study`, whose subjects per layout `summary` counts (layout,
+/// assigned to their generator, all), which took `seconds`.
+pub fn recovery_manifest(
+    study: &super::recover::Recovery,
+    summary: &[(String, usize, usize)],
+    seconds: f64,
+) -> RecoveryManifest {
+    RecoveryManifest {
+        beta: study.betas.clone(),
+        candidates: study.candidates.iter().map(|c| c.name.clone()).collect(),
+        command: RECOVERY_COMMAND.into(),
+        correct: summary
+            .iter()
+            .map(|(layout, right, all)| RecoveredLayout {
+                assigned_to_generator: *right,
+                layout: layout.clone(),
+                subjects: *all,
+            })
+            .collect(),
+        engine_version: env!("CARGO_PKG_VERSION").into(),
+        epsilon: study.epsilons.clone(),
+        generators: study.generators.iter().map(|c| c.name.clone()).collect(),
+        layouts: study
+            .layouts
+            .iter()
+            .map(|(path, l)| manifest_layout(l, path))
+            .collect(),
+        recovery_file: study.source.clone(),
+        seed: study.seed,
+        seed_derivation: "splitmix64 over (seed, layout, generator, point, subject index)".into(),
+        steps: study.steps,
+        subjects: study.n_subjects(),
+        subjects_per_point: study.subjects,
+        threads: super::threads(),
+        trials: study.trials,
+        wall_time_seconds: seconds,
     }
 }

@@ -443,18 +443,20 @@ fn ordered_names(
     warnings: &mut Vec<String>,
 ) -> (Vec<LockboxInfo>, Vec<String>, Vec<String>) {
     let mut lockboxes: Vec<LockboxInfo> = manifest
+        .sweep
         .lockboxes
         .iter()
         .filter(|l| trials.iter().any(|t| t.lockbox == l.name))
         .cloned()
         .collect();
     let mut priors: Vec<String> = manifest
+        .sweep
         .priors
         .iter()
         .filter(|p| trials.iter().any(|t| &t.prior == *p))
         .cloned()
         .collect();
-    let mut strategies = manifest.strategies.clone();
+    let mut strategies = manifest.sweep.strategies.clone();
     for t in trials {
         if !lockboxes.iter().any(|l| l.name == t.lockbox) {
             warnings.push(format!(
@@ -464,7 +466,7 @@ fn ordered_names(
             lockboxes.push(LockboxInfo {
                 name: t.lockbox.clone(),
                 family: t.family.clone(),
-                joints: t.finished().map(|f| u64::from(f.joints)),
+                joints: t.finished().map(|f| f.joints as usize),
                 path: None,
             });
         }
