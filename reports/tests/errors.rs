@@ -210,7 +210,7 @@ fn missing_files_bad_manifest_and_empty_folder() {
         .unwrap()
     });
     assert!(
-        err.contains("manifest.json: line 1, column 62: missing field `priors`"),
+        err.contains("manifest.json: line 1, column 60: missing field `priors`"),
         "{err}"
     );
     let err = error_after("header-only", |dir| {
