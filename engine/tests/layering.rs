@@ -82,7 +82,7 @@ const INNER: &[(&str, &[&[&str]])] = &[
 /// Modules whose parts are not layered yet, and why.
 const INNER_NOT_YET: &[(&str, &str)] = &[(
     "experiment",
-    "sweep and remote, and sweep and manifest, use each other; the trial specification (#22) reworks them",
+    "sweep and remote use each other; the trial specification (#22) reworks them",
 )];
 
 fn layer_of(module: &str) -> Option<usize> {
