@@ -3,6 +3,8 @@
 
 use std::process::Command;
 
+use lockbox_results::manifest::{Kind, Manifest};
+
 mod common;
 use common::repo;
 
@@ -132,6 +134,25 @@ fn out_folder_holds_fits_choices_subjects_and_a_manifest() {
     let manifest: serde_json::Value = serde_json::from_str(&read("manifest.json")).unwrap();
     assert_eq!(manifest["choices"], 300);
     assert_eq!(manifest["candidates"].as_array().unwrap().len(), 8);
+    // The shared Manifest reads it as a fit's, and writes it back byte for byte.
+    let typed = Manifest::from_json(&read("manifest.json")).unwrap();
+    assert_eq!(typed.kind(), Kind::Fit);
+    assert_eq!(typed.to_json(), read("manifest.json"));
+    // A fit's folder is not a sweep's to merge: refused with what it holds.
+    let merged = dir.path().join("merged");
+    let merge = lockbox(&[
+        "merge",
+        out.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(!merge.status.success());
+    let stderr = String::from_utf8_lossy(&merge.stderr);
+    assert!(
+        stderr.contains("manifest.json:1: the folder holds a fit's results, not a sweep's"),
+        "{stderr}"
+    );
+    assert!(!merged.exists());
     // The four files and the fit page with its figures; no temporary left behind.
     let mut names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()

@@ -92,6 +92,10 @@ fn the_synthetic_data_replay_into_a_folder_the_report_reads() {
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
     assert_eq!(manifest["strategies"].as_array().unwrap().len(), 10);
     assert_eq!(manifest["priors"][0], "uniform");
+    let text = std::fs::read_to_string(out.join("manifest.json")).unwrap();
+    let typed = lockbox_results::manifest::Manifest::from_json(&text).unwrap();
+    assert_eq!(typed.kind(), lockbox_results::manifest::Kind::Replay);
+    assert_eq!(typed.to_json(), text);
 
     let report = dir.join("report");
     let report_text = report.display().to_string();
