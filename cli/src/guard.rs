@@ -26,15 +26,25 @@ pub enum Kind {
     Report,
 }
 
+impl Kind {
+    /// The kind of results folder as `lockbox-results` names it; `None` for a report.
+    fn results_kind(self) -> Option<ResultsKind> {
+        match self {
+            Kind::Sweep => Some(ResultsKind::Sweep),
+            Kind::Replay => Some(ResultsKind::Replay),
+            Kind::Fit => Some(ResultsKind::Fit),
+            Kind::Recovery => Some(ResultsKind::Recovery),
+            Kind::Report => None,
+        }
+    }
+}
+
 impl fmt::Display for Kind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Kind::Sweep => "a sweep's results",
-            Kind::Replay => "a replay's results",
-            Kind::Fit => "a fit's results",
-            Kind::Recovery => "a recovery study's results",
-            Kind::Report => "a report",
-        })
+        match self.results_kind() {
+            Some(kind) => kind.fmt(f),
+            None => f.write_str("a report"),
+        }
     }
 }
 
