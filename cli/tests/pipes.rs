@@ -112,6 +112,22 @@ fn every_command_ends_quietly_when_its_output_is_closed() {
     // A sweep and a report talk on stderr only: with stdout closed they lose nothing.
     with_stdout_closed_ending(&["sweep", "scripts/quick.toml", "--out", &at("quick")], 0);
     whole_rows(&dir.join("quick/trials.csv"));
+    // compare writes its CSV whole before it prints, then ends quietly.
+    with_stdout_closed(&[
+        "compare",
+        &at("quick"),
+        "maxce",
+        "expert",
+        "--csv",
+        &at("c.csv"),
+    ]);
+    assert!(
+        std::fs::read_to_string(dir.join("c.csv"))
+            .unwrap()
+            .lines()
+            .count()
+            > 1
+    );
     with_stdout_closed_ending(&["report", &at("quick")], 0);
     with_stdout_closed(&["configs", &at("quick/steps.csv")]);
     // With stderr closed too, the sweep stops as a Ctrl-C stops it: what it wrote is whole and

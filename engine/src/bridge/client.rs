@@ -7,10 +7,9 @@
 use std::time::Duration;
 
 use super::link::{Address, Link};
-use super::protocol::{Actuated, Reply, Request, PROTOCOL_VERSION};
-use crate::config::Config;
+use super::protocol::{Actuated, Reply, Request, BASE_PROTOCOL, STATE_PROTOCOL};
 use crate::robot::{
-    config_at, motion_fault, positions_fault, JointInfo, Observation, Robot, RobotError, Start,
+    motion_fault, positions_fault, JointInfo, Observation, Robot, RobotError, Start,
 };
 
 /// The per-call timeout when none is given: long enough for a real arm's slowest action
@@ -31,11 +30,43 @@ pub struct RemoteRobot {
     positions: Vec<f64>,
     last_seconds: Option<f64>,
     closed: bool,
+    /// The version the session speaks (what the hello asked for).
+    protocol: u64,
 }
 
 impl RemoteRobot {
-    /// Connects to the robot at `address` and shakes hands; `timeout` bounds every call.
+    /// Connects to the robot at `address` and shakes hands in protocol version 1, which every
+    /// robot speaks; `timeout` bounds every call.
     pub fn connect(address: &Address, timeout: Duration) -> Result<RemoteRobot, RobotError> {
+        RemoteRobot::connect_with(address, timeout, BASE_PROTOCOL)
+    }
+
+    /// Connects to resume a trial: the hello asks for protocol version 2, whose `state` says
+    /// where the joints are. A robot of version 1 refuses it, and the error says what such a
+    /// robot lacks.
+    pub fn connect_to_resume(
+        address: &Address,
+        timeout: Duration,
+    ) -> Result<RemoteRobot, RobotError> {
+        let explain = |why: String| {
+            RobotError::Unsupported(format!(
+                "{why}\nresuming a trial needs a robot of protocol version {STATE_PROTOCOL}, which \
+                 answers `state` with its joints' positions (docs/robot-protocol.md, \"Resuming \
+                 a trial\"); this robot can run trials from their start only"
+            ))
+        };
+        RemoteRobot::connect_with(address, timeout, STATE_PROTOCOL).map_err(|e| match e {
+            RobotError::Unsupported(why) => explain(why),
+            RobotError::Fault(why) if why.contains("refused request 0 (hello)") => explain(why),
+            other => other,
+        })
+    }
+
+    fn connect_with(
+        address: &Address,
+        timeout: Duration,
+        protocol: u64,
+    ) -> Result<RemoteRobot, RobotError> {
         let link = Link::open(address, timeout).map_err(RobotError::Fault)?;
         let mut remote = RemoteRobot {
             link,
@@ -46,11 +77,20 @@ impl RemoteRobot {
             positions: Vec::new(),
             last_seconds: None,
             closed: false,
+            protocol,
         };
-        match remote.call(Request::Hello {
-            protocol: PROTOCOL_VERSION,
-        })? {
-            Reply::Hello { robot, joints, .. } => {
+        match remote.call(Request::Hello { protocol })? {
+            Reply::Hello {
+                robot,
+                joints,
+                protocol: answered,
+            } => {
+                if answered != protocol {
+                    return Err(RobotError::Unsupported(format!(
+                        "{address}: asked for protocol version {protocol}, the robot answered \
+                         version {answered}; a robot answers with the version asked, or refuses it"
+                    )));
+                }
                 remote.robot = robot;
                 remote.joints = joints;
             }
@@ -129,10 +169,6 @@ impl RemoteRobot {
             ))),
         }
     }
-
-    fn config_at(&self, positions: &[f64]) -> Config {
-        config_at(&self.joints, positions)
-    }
 }
 
 impl Robot for RemoteRobot {
@@ -147,10 +183,26 @@ impl Robot for RemoteRobot {
         self.check_positions(&positions, "reset")?;
         self.positions = positions.clone();
         self.last_seconds = None;
-        Ok(Start {
-            config: self.config_at(&positions),
-            positions,
-        })
+        Ok(Start::at(&self.joints, positions))
+    }
+
+    fn state(&mut self) -> Result<Vec<f64>, RobotError> {
+        if self.protocol < STATE_PROTOCOL {
+            return Err(RobotError::Unsupported(format!(
+                "{}: the session speaks protocol version {}, which has no `state`; connect with \
+                 RemoteRobot::connect_to_resume",
+                self.link.address(),
+                self.protocol
+            )));
+        }
+        let Reply::State { positions } = self.call(Request::State)? else {
+            unreachable!("parse returns the expected reply")
+        };
+        self.check_positions(&positions, "state")?;
+        // The next action starts where the robot says the joints are now.
+        self.positions = positions.clone();
+        self.last_seconds = None;
+        Ok(positions)
     }
 
     fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
@@ -203,19 +255,15 @@ impl Robot for RemoteRobot {
             return Err(RobotError::Fault(format!("{address}: {why}")));
         }
         let positions_before = std::mem::replace(&mut self.positions, positions.clone());
-        let distance = (positions[joint] - positions_before[joint]).abs();
         self.last_seconds = Some(seconds);
-        Ok(Observation {
+        Ok(Observation::perceived(
+            &self.joints,
             joint,
-            config_before: self.config_at(&positions_before),
-            config_after: self.config_at(&positions),
             positions_before,
-            positions_after: positions,
-            perceived_locked: locked,
-            moved: distance > 0.0,
-            distance,
+            positions,
+            locked,
             failed_phase,
-        })
+        ))
     }
 
     fn last_action_seconds(&self) -> Option<f64> {

@@ -12,10 +12,10 @@ use std::io::Write;
 pub use lockbox_results as schema;
 use schema::{BeliefRow, DecisionRow, Row, TrialRow};
 
-use super::trial::{TrialRecord, TrialSeeds};
+use super::trial::{StepRow, TrialRecord, TrialSeeds};
 use crate::belief::hypothesis::Hypothesis;
 use crate::belief::Belief;
-use crate::strategy::Role;
+use crate::strategy::{Components, Role};
 
 /// Column names of `steps.csv`: the fields of [`schema::StepRow`].
 pub(crate) const STEPS_HEADER: &[&str] = schema::StepRow::COLUMNS;
@@ -56,32 +56,35 @@ pub fn step_rows<'a>(
     seeds: TrialSeeds,
     record: &'a TrialRecord,
 ) -> impl Iterator<Item = schema::StepRow> + 'a {
-    record.rows.iter().map(move |row| {
-        let m = row.metrics;
-        let action = row.action.as_ref();
-        schema::StepRow {
-            lockbox: key.lockbox.clone(),
-            family: key.family.clone(),
-            prior: key.prior.clone(),
-            model: key.model.clone(),
-            strategy: key.strategy.clone(),
-            trial: key.trial,
-            seed: seeds.strategy,
-            step: row.step,
-            joint: row.joint,
-            observed: row.observed,
-            kl_truth: m.kl_truth,
-            correct: m.correct,
-            not_opened: m.not_opened,
-            entropy: m.entropy,
-            classified: m.classified,
-            config_before: action.map(|a| a.config_before.to_bits(row.map.len())),
-            moved: action.map(|a| a.moved),
-            position: action.and_then(|a| a.position),
-            truly_locked: action.and_then(|a| a.truly_locked),
-            map: Some(map_label(&row.map)),
-        }
-    })
+    record.rows.iter().map(move |row| step_row(key, seeds, row))
+}
+
+/// The `steps.csv` row of one step: what a live CSV appends as the step completes.
+pub fn step_row(key: &TrialKey, seeds: TrialSeeds, row: &StepRow) -> schema::StepRow {
+    let m = row.metrics;
+    let action = row.action.as_ref();
+    schema::StepRow {
+        lockbox: key.lockbox.clone(),
+        family: key.family.clone(),
+        prior: key.prior.clone(),
+        model: key.model.clone(),
+        strategy: key.strategy.clone(),
+        trial: key.trial,
+        seed: seeds.strategy,
+        step: row.step,
+        joint: row.joint,
+        observed: row.observed,
+        kl_truth: m.kl_truth,
+        correct: m.correct,
+        not_opened: m.not_opened,
+        entropy: m.entropy,
+        classified: m.classified,
+        config_before: action.map(|a| a.config_before.to_bits(row.map.len())),
+        moved: action.map(|a| a.moved),
+        position: action.and_then(|a| a.position),
+        truly_locked: action.and_then(|a| a.truly_locked),
+        map: Some(map_label(&row.map)),
+    }
 }
 
 /// The `components` column of `decisions.csv`: `name=value` pairs joined by `;`, the values
@@ -175,26 +178,37 @@ pub fn decision_rows<'a>(
         .iter()
         .enumerate()
         .flat_map(move |(t, scores)| {
-            let chosen = record.rows[t + 1].joint;
-            let parts = record.components.get(t);
-            scores
-                .iter()
-                .enumerate()
-                .map(move |(j, &score)| DecisionRow {
-                    lockbox: key.lockbox.clone(),
-                    prior: key.prior.clone(),
-                    model: key.model.clone(),
-                    strategy: key.strategy.clone(),
-                    trial: key.trial,
-                    step: t,
-                    joint: j,
-                    score,
-                    chosen: chosen == Some(j),
-                    components: parts
-                        .and_then(|p| p.get(j))
-                        .filter(|p| !p.is_empty())
-                        .map(|p| components_label(p)),
-                })
+            let parts = record.components.get(t).map_or(&[][..], Vec::as_slice);
+            decision_rows_at(key, t, scores, parts, record.rows[t + 1].joint)
+        })
+}
+
+/// The `decisions.csv` rows of the decision at step `t`: every candidate's score (and its
+/// named parts, `components`), the joint `chosen` marked. What a live trace appends.
+pub fn decision_rows_at<'a>(
+    key: &'a TrialKey,
+    t: usize,
+    scores: &'a [f64],
+    components: &'a [Components],
+    chosen: Option<usize>,
+) -> impl Iterator<Item = DecisionRow> + 'a {
+    scores
+        .iter()
+        .enumerate()
+        .map(move |(j, &score)| DecisionRow {
+            lockbox: key.lockbox.clone(),
+            prior: key.prior.clone(),
+            model: key.model.clone(),
+            strategy: key.strategy.clone(),
+            trial: key.trial,
+            step: t,
+            joint: j,
+            score,
+            chosen: chosen == Some(j),
+            components: components
+                .get(j)
+                .filter(|p| !p.is_empty())
+                .map(|p| components_label(p)),
         })
 }
 
@@ -286,23 +300,41 @@ pub(crate) fn belief_rows<'a>(
     key: &'a TrialKey,
     trace: &'a BeliefTrace,
 ) -> impl Iterator<Item = BeliefRow> + 'a {
-    trace.steps.iter().enumerate().flat_map(move |(t, joints)| {
-        joints.iter().enumerate().flat_map(move |(j, posterior)| {
-            posterior
-                .iter()
-                .zip(&trace.labels)
-                .map(move |(&probability, label)| BeliefRow {
-                    lockbox: key.lockbox.clone(),
-                    prior: key.prior.clone(),
-                    model: key.model.clone(),
-                    strategy: key.strategy.clone(),
-                    trial: key.trial,
-                    step: t,
-                    joint: j,
-                    hypothesis: label.clone(),
-                    probability,
-                })
-        })
+    trace
+        .steps
+        .iter()
+        .enumerate()
+        .flat_map(move |(t, joints)| posterior_rows(key, t, &trace.labels, joints))
+}
+
+/// The `beliefs.csv` rows of the belief after step `t`: what a live trace appends.
+pub fn belief_rows_at(key: &TrialKey, t: usize, belief: &Belief) -> Vec<BeliefRow> {
+    let mut one = BeliefTrace::default();
+    one.watch(0, belief);
+    posterior_rows(key, t, &one.labels, &one.steps[0]).collect()
+}
+
+fn posterior_rows<'a>(
+    key: &'a TrialKey,
+    t: usize,
+    labels: &'a [String],
+    joints: &'a [Vec<f64>],
+) -> impl Iterator<Item = BeliefRow> + 'a {
+    joints.iter().enumerate().flat_map(move |(j, posterior)| {
+        posterior
+            .iter()
+            .zip(labels)
+            .map(move |(&probability, label)| BeliefRow {
+                lockbox: key.lockbox.clone(),
+                prior: key.prior.clone(),
+                model: key.model.clone(),
+                strategy: key.strategy.clone(),
+                trial: key.trial,
+                step: t,
+                joint: j,
+                hypothesis: label.clone(),
+                probability,
+            })
     })
 }
 
