@@ -8,6 +8,8 @@ use std::fmt;
 use std::path::{Component, Path, PathBuf};
 
 use anyhow::bail;
+use lockbox_results::manifest::{Kind as ResultsKind, Manifest};
+use lockbox_results::MANIFEST_FILE;
 
 /// The kinds of results folders, each written by one command.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -24,15 +26,25 @@ pub enum Kind {
     Report,
 }
 
+impl Kind {
+    /// The kind of results folder as `lockbox-results` names it; `None` for a report.
+    fn results_kind(self) -> Option<ResultsKind> {
+        match self {
+            Kind::Sweep => Some(ResultsKind::Sweep),
+            Kind::Replay => Some(ResultsKind::Replay),
+            Kind::Fit => Some(ResultsKind::Fit),
+            Kind::Recovery => Some(ResultsKind::Recovery),
+            Kind::Report => None,
+        }
+    }
+}
+
 impl fmt::Display for Kind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Kind::Sweep => "a sweep's results",
-            Kind::Replay => "a replay's results",
-            Kind::Fit => "a fit's results",
-            Kind::Recovery => "a recovery study's results",
-            Kind::Report => "a report",
-        })
+        match self.results_kind() {
+            Some(kind) => kind.fmt(f),
+            None => f.write_str("a report"),
+        }
     }
 }
 
@@ -47,10 +59,9 @@ pub fn folder_kind(dir: &Path) -> Option<Kind> {
         return Some(Kind::Fit);
     }
     if has("trials.csv") || has("steps.csv") || has("manifest.json") {
-        let manifest = std::fs::read_to_string(dir.join("manifest.json")).unwrap_or_default();
-        let replayed = serde_json::from_str::<serde_json::Value>(&manifest)
-            .ok()
-            .is_some_and(|m| m["seed_derivation"] == lockbox::replay::REPLAYED);
+        let manifest = std::fs::read_to_string(dir.join(MANIFEST_FILE)).unwrap_or_default();
+        let replayed =
+            Manifest::from_json(&manifest).is_ok_and(|m| m.kind() == ResultsKind::Replay);
         return Some(if replayed { Kind::Replay } else { Kind::Sweep });
     }
     if has("index.html") {
