@@ -113,6 +113,13 @@ impl Belief {
         }
     }
 
+    /// A belief over the same hypotheses and Beta prior before any observation, from other
+    /// priors (validated and normalised), under the exact model: what a planner that plans
+    /// with its own prior replays the readings into.
+    pub fn with_priors(&self, priors: Vec<Vec<f64>>) -> Belief {
+        Belief::from_normalised_priors(self.space.clone(), self.beta, priors)
+    }
+
     /// The belief model it computes under.
     pub fn model(&self) -> &BeliefModel {
         &self.model

@@ -16,14 +16,31 @@
 //! outcome).
 //!
 //! *Sampled mechanisms.* A sample draws, for every joint, a hypothesis from its posterior and, for
-//! each of that hypothesis's cells, whether the cell locks (with the cell's predictive
-//! probability); its relaxed distance is what the oracle's A* heuristic computes under a known
-//! mechanism (`bound::plan`): actions needed if a joint, once at a limit, counted as being at
-//! both. The uniforms behind the samples are drawn once per decision from the trial's generator
+//! each of that hypothesis's cells, whether the cell locks: a cell with readings when its
+//! predictive is ≥ ½ (the oracle's rule for a latch), a cell without with its predictive
+//! probability (`mechanism`). Its relaxed distance is what the oracle's A* heuristic computes
+//! under a known mechanism (`bound::plan`): actions needed if a joint, once at a limit, counted
+//! as being at both; a sample under which the goal never opens is charged `unreachable · N`.
+//! The uniforms behind the samples are drawn once per decision from the trial's generator
 //! and shared by every leaf (common random numbers), so two leaves differ only by what their
 //! beliefs differ in, and a joint's sample is redrawn at a leaf only when a step on the path
 //! changed that joint's belief. Nothing is allocated per hypothesis or per node once the scratch
 //! is warm.
+//!
+//! *Open first, learn after.* A trial runs a fixed number of actions, so opening early costs
+//! nothing in learning: the planner values the goal strongly (`w = 5` nats an action) until
+//! every goal has been open, then only information. While the goal is unopened the outcomes of
+//! a step are weighed as the samples weigh them — a cell with readings deterministic — so that
+//! trying a joint again where it locked, which the Beta predictive gives a small chance of
+//! moving, is worth nothing towards the goal (it was the planner's main waste of actions).
+//!
+//! *Its own prior.* The opening is planned with the trial's readings under the prior
+//! `π_j(h)^τ` (times an optional locality factor), by default `τ = 0`: a uniform prior,
+//! whatever the trial's. Under the adversarial prior (`I` at 0.7) almost every sample of the
+//! trial's belief holds a locked goal locked for good, every leaf is charged alike, and the
+//! goal term stops guiding; planning with the readings under a uniform prior breaks that
+//! lock-in. While the goal is unopened the whole look-ahead, its KL term included, runs on this
+//! planning belief; once it is open, on the trial's own belief, whose `kl_truth` is measured.
 //!
 //! *Budget.* `budget` caps the belief nodes of one decision's tree: the planner plans to the
 //! deepest horizon up to `horizon` whose full tree, `Σ_d (2N)^d` nodes, fits — a count, not a
@@ -32,9 +49,10 @@
 //! *Belief models.* Under the 1-to-1 model and parent sets (`parents = 2`, 3) alike it plans
 //! with the belief's own hypothesis space: a sample's hypothesis is a parent set, its cells
 //! the parents' configurations. Under a model whose steps are not docs/model.md's (the study's)
-//! it looks ahead with the exact model's closed-form steps from the current belief: the model
-//! decides where the belief stands after each real reading; the look-ahead moves it the exact
-//! way.
+//! it looks ahead with the exact model's closed-form steps: from the current belief once the
+//! goal is open, and while it is not from its own planning belief, the trial's readings replayed
+//! under the exact model (the study's α kept); the model decides where the trial's belief stands
+//! after each real reading.
 //!
 //! The planner reads only its [`DecisionContext`] (belief, configuration, history and the box's
 //! public description, whose goals it opens); it is never given the truth.
@@ -48,6 +66,12 @@ use crate::belief::{Belief, JointBelief};
 use crate::config::Config;
 use crate::history::{start_of, EverOpen};
 use crate::rng::TrialRng;
+
+mod mechanism;
+
+pub use mechanism::{
+    map_joint, planned_locked, relaxed_distance, sample_joint, Sampled, UNIFORMS_PER_JOINT,
+};
 
 /// The planner's parameters (`--param horizon=2`, or `params = { weight = … }` in a sweep).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -67,6 +91,10 @@ pub struct PlanParams {
     /// The distance charged, in multiples of `N`, for a sampled mechanism under which the goal
     /// can never be opened from the leaf.
     pub unreachable: f64,
+    /// `τ`: how far the planner trusts the trial's prior while the goal is unopened: it plans
+    /// with the readings under the prior `π_j(h)^τ · nearness` (0: its own, uniform times
+    /// nearness; 1: the trial's).
+    pub trust: f64,
 }
 
 /// Deepest look-ahead `horizon` may ask for.
@@ -75,25 +103,24 @@ pub const MAX_HORIZON: usize = 4;
 /// Most samples `samples` may ask for.
 pub const MAX_SAMPLES: usize = 1024;
 
-/// Most cells a sampled hypothesis has: `2^K` for `K ≤ 3` parents.
-const MAX_CELLS: usize = 8;
-
 impl Default for PlanParams {
     fn default() -> PlanParams {
         PlanParams {
-            horizon: 3,
-            weight: 1.0,
+            horizon: 2,
+            weight: 5.0,
             samples: 16,
             budget: 4000,
             locality: 0.0,
-            unreachable: 0.5,
+            unreachable: 4.0,
+            trust: 0.0,
         }
     }
 }
 
 impl PlanParams {
     /// The parameter names, in name order, for messages.
-    pub const NAMES: &'static str = "budget, horizon, locality, samples, unreachable, weight";
+    pub const NAMES: &'static str =
+        "budget, horizon, locality, samples, trust, unreachable, weight";
 
     /// Sets parameter `key` to `value`, or says what is wrong and what it takes.
     pub fn set(&mut self, key: &str, value: f64) -> Result<(), String> {
@@ -118,6 +145,8 @@ impl PlanParams {
             "unreachable" => {
                 return Err(format!("`unreachable` must be a number ≥ 0, got {value}"))
             }
+            "trust" if (0.0..=1.0).contains(&value) => self.trust = value,
+            "trust" => return Err(format!("`trust` must be a number from 0 to 1, got {value}")),
             _ => {
                 return Err(format!(
                     "`{key}` is not one of its parameters; it takes {}",
@@ -126,6 +155,11 @@ impl PlanParams {
             }
         }
         Ok(())
+    }
+
+    /// Whether it plans the opening with a prior of its own rather than the trial's belief.
+    pub fn own_prior(&self) -> bool {
+        self.trust != 1.0 || self.locality > 0.0
     }
 
     /// The horizon planned to for `n` joints: the deepest up to `horizon` whose full tree of
@@ -147,14 +181,6 @@ impl PlanParams {
     }
 }
 
-/// One joint's sampled mechanism: its hypothesis and which of its cells are free (bit `z` set:
-/// the joint moves when its parents are in cell `z`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-struct Sampled {
-    hypothesis: u32,
-    free: u8,
-}
-
 /// A node of the look-ahead: what the path so far leaves.
 struct Node {
     config: Config,
@@ -172,7 +198,7 @@ pub struct Plan {
     /// Per depth of the path: the joint its step changed and that joint's belief after it.
     path: Vec<(usize, JointBelief)>,
     /// Uniforms of the samples: per sample and joint, one for the hypothesis and
-    /// [`MAX_CELLS`] for the cells.
+    /// [`UNIFORMS_PER_JOINT`] − 1 for the cells.
     uniforms: Vec<f64>,
     /// Per sample and joint, the mechanism sampled from the root belief.
     root_samples: Vec<Sampled>,
@@ -180,8 +206,6 @@ pub struct Plan {
     leaf_samples: Vec<Sampled>,
     /// Per joint, the relaxed actions until it can be at its closed and its open limit.
     level: Vec<[u32; 2]>,
-    /// Per joint and hypothesis, the factor `locality` puts on its posterior weight.
-    nearness: Vec<f64>,
 }
 
 impl Plan {
@@ -195,7 +219,6 @@ impl Plan {
             root_samples: Vec::new(),
             leaf_samples: Vec::new(),
             level: Vec::new(),
-            nearness: Vec::new(),
         }
     }
 
@@ -227,40 +250,23 @@ impl Plan {
             self.path
                 .resize_with(depth, || (0, belief.joint(0).clone()));
         }
-        if !root.solved && self.params.weight > 0.0 {
-            self.weigh_nearness(ctx);
-            self.draw_samples(belief, rng);
-        }
+        // While the goal is unopened the planner plans with its own prior when it has one.
+        let own;
+        let belief = if !root.solved && self.params.weight > 0.0 {
+            let planning = if self.params.own_prior() {
+                own = planning_belief(ctx, &self.params);
+                &own
+            } else {
+                belief
+            };
+            self.draw_samples(planning, rng);
+            planning
+        } else {
+            belief
+        };
         scores.clear();
         for j in 0..n {
             scores.push(self.action_value(belief, &root, j, 0, depth));
-        }
-    }
-
-    /// The factor of every (joint, hypothesis) under `locality` (see [`PlanParams::locality`]).
-    fn weigh_nearness(&mut self, ctx: &DecisionContext) {
-        let n = ctx.n_joints();
-        let space = ctx.belief.space();
-        self.nearness.clear();
-        for j in 0..n {
-            let nearest = (0..n)
-                .filter(|&k| k != j)
-                .map(|k| ctx.distance(j, k))
-                .fold(f64::INFINITY, f64::min);
-            for h in space.hypotheses() {
-                let mut factor = 1.0;
-                if self.params.locality > 0.0 {
-                    for &k in h.parents().iter().filter(|&&k| k as usize != j) {
-                        let d = ctx.distance(j, k as usize);
-                        factor *= if d > 0.0 {
-                            (nearest / d).powf(self.params.locality)
-                        } else {
-                            1.0
-                        };
-                    }
-                }
-                self.nearness.push(factor);
-            }
         }
     }
 
@@ -270,14 +276,14 @@ impl Plan {
         let s = self.params.samples;
         self.uniforms.clear();
         self.uniforms
-            .extend((0..s * n * (1 + MAX_CELLS)).map(|_| rng.gen::<f64>()));
+            .extend((0..s * n * UNIFORMS_PER_JOINT).map(|_| rng.gen::<f64>()));
         self.root_samples.clear();
         for sample in 0..s {
             for j in 0..n {
-                let u = &self.uniforms[(sample * n + j) * (1 + MAX_CELLS)..][..1 + MAX_CELLS];
-                let near = &self.nearness[j * belief.space().len()..][..belief.space().len()];
+                let u =
+                    &self.uniforms[(sample * n + j) * UNIFORMS_PER_JOINT..][..UNIFORMS_PER_JOINT];
                 self.root_samples
-                    .push(sample_joint(belief, belief.joint(j), near, u));
+                    .push(sample_joint(belief, belief.joint(j), u));
             }
         }
     }
@@ -297,9 +303,17 @@ impl Plan {
         let sums = from.step_sums(root.joint(j), |h| space.cell_index(h, &node.config));
         let score = sums.score();
         let cost = if node.solved { 0.0 } else { self.params.weight };
+        // While the goal is unopened, the outcomes are weighed as the sampled mechanisms weigh
+        // them (cells with readings deterministic).
+        let p = if node.solved || self.params.weight == 0.0 {
+            score.p
+        } else {
+            let locked = planned_locked(root, from, &node.config);
+            [1.0 - locked, locked]
+        };
         let mut value = 0.0;
         for locked in [false, true] {
-            let p = score.p[locked as usize];
+            let p = p[locked as usize];
             if p <= 0.0 {
                 continue;
             }
@@ -369,10 +383,10 @@ impl Plan {
                     self.leaf_samples.push(Sampled::default());
                     continue; // a later step changed it again: that one counts
                 }
-                let u = &self.uniforms[(sample * n + j) * (1 + MAX_CELLS)..][..1 + MAX_CELLS];
-                let near = &self.nearness[j * root.space().len()..][..root.space().len()];
+                let u =
+                    &self.uniforms[(sample * n + j) * UNIFORMS_PER_JOINT..][..UNIFORMS_PER_JOINT];
                 self.leaf_samples
-                    .push(sample_joint(root, &self.path[step].1, near, u));
+                    .push(sample_joint(root, &self.path[step].1, u));
             }
             total += self
                 .relaxed_distance(root, node, sample, d)
@@ -391,9 +405,8 @@ impl Plan {
         self.root_samples[sample * n + j]
     }
 
-    /// The relaxed opening distance of `sample`'s mechanism from `node` (see the module doc):
-    /// the actions until every unopened goal has been at its open limit if a joint, once at a
-    /// limit, counted as being at both; `None` when it never can.
+    /// The relaxed opening distance of `sample`'s mechanism from `node` (see the module doc);
+    /// `None` when the goal never opens under it.
     fn relaxed_distance(
         &mut self,
         root: &Belief,
@@ -402,93 +415,63 @@ impl Plan {
         d: usize,
     ) -> Option<u32> {
         let n = root.n_joints();
-        let hypotheses = root.space().hypotheses();
-        self.level.clear();
-        self.level.resize(n, [u32::MAX; 2]);
-        for j in 0..n {
-            self.level[j][node.config.bit(j)] = 0;
-        }
-        let mut changed = true;
-        while changed {
-            changed = false;
-            for j in 0..n {
-                let Sampled { hypothesis, free } = self.sampled(sample, n, j, d);
-                let parents = hypotheses[hypothesis as usize].parents();
-                // The earliest a free cell of the parents can be reached.
-                let mut moves_at = u32::MAX;
-                for z in (0..1usize << parents.len()).filter(|z| free >> z & 1 == 1) {
-                    let mut at = 0;
-                    for (i, &k) in parents.iter().enumerate() {
-                        at = at.max(self.level[k as usize][z >> i & 1]);
-                    }
-                    moves_at = moves_at.min(at);
-                }
-                if moves_at == u32::MAX {
-                    continue;
-                }
-                for b in 0..2 {
-                    let from = self.level[j][1 - b];
-                    if from == u32::MAX {
-                        continue;
-                    }
-                    let reach = moves_at.max(from) + 1;
-                    if reach < self.level[j][b] {
-                        self.level[j][b] = reach;
-                        changed = true;
-                    }
-                }
-            }
-        }
-        let mut distance = 0;
-        for g in self
-            .goals
-            .open_joints()
-            .filter(|&g| !node.opened.is_open(g))
-        {
-            distance = distance.max(self.level[g][1]);
-        }
-        (distance != u32::MAX).then_some(distance)
+        let mut level = std::mem::take(&mut self.level);
+        let distance = relaxed_distance(
+            root,
+            |j| self.sampled(sample, n, j, d),
+            &node.config,
+            &self.goals,
+            &node.opened,
+            &mut level,
+        );
+        self.level = level;
+        distance
     }
 }
 
-/// A mechanism for one joint drawn from its belief `joint` with the uniforms `u` (one for the
-/// hypothesis, then one per cell): the hypothesis by inversion of the posterior weighted by
-/// `near` (renormalised); a cell with readings locked when its predictive is ≥ ½ (the oracle's
-/// rule for a latch), a cell without locked with its predictive probability.
-fn sample_joint(belief: &Belief, joint: &JointBelief, near: &[f64], u: &[f64]) -> Sampled {
-    let posterior = joint.posterior();
-    let total: f64 = posterior.iter().zip(near).map(|(p, f)| p * f).sum();
-    let target = u[0] * total;
-    let mut hypothesis = usize::MAX;
-    let mut acc = 0.0;
-    for (h, (&p, &f)) in posterior.iter().zip(near).enumerate() {
-        acc += p * f;
-        if p > 0.0 && target < acc {
-            hypothesis = h;
-            break;
+/// The belief the planner plans an opening with: the trial's readings (at the configuration
+/// before each action, as §2 stores them) under the prior
+/// `π_j(h)^τ · Π_{k ∈ h, k ≠ j} (d_min / ‖p_j − p_k‖)^λ`, normalised, and the exact model.
+pub fn planning_belief(ctx: &DecisionContext, params: &PlanParams) -> Belief {
+    let belief = ctx.belief;
+    let n = belief.n_joints();
+    let hypotheses = belief.space().hypotheses();
+    let priors = (0..n)
+        .map(|j| {
+            let nearest = (0..n)
+                .filter(|&k| k != j)
+                .map(|k| ctx.distance(j, k))
+                .fold(f64::INFINITY, f64::min);
+            let mut weights: Vec<f64> = hypotheses
+                .iter()
+                .zip(belief.prior(j))
+                .map(|(h, &p)| {
+                    let mut w = if params.trust == 1.0 {
+                        p
+                    } else {
+                        p.powf(params.trust)
+                    };
+                    for &k in h.parents().iter().filter(|&&k| k as usize != j) {
+                        let d = ctx.distance(j, k as usize);
+                        if params.locality > 0.0 && d > 0.0 {
+                            w *= (nearest / d).powf(params.locality);
+                        }
+                    }
+                    w
+                })
+                .collect();
+            let total: f64 = weights.iter().sum();
+            weights.iter_mut().for_each(|w| *w /= total);
+            weights
+        })
+        .collect();
+    let mut own = belief.with_priors(priors);
+    for step in ctx.history {
+        if let Some(locked) = step.observed {
+            own.observe(step.joint, &step.config_before, locked);
         }
     }
-    // Rounding may leave the running sum a little below the total: the last possible
-    // hypothesis takes the rest.
-    if hypothesis == usize::MAX {
-        hypothesis = posterior.iter().rposition(|&p| p > 0.0).unwrap_or(0);
-    }
-    let space = belief.space();
-    let mut free = 0u8;
-    for (i, z) in space.cells_of(hypothesis).enumerate() {
-        let (n1, n0) = joint.cell_counts(z);
-        let q = belief.beta().locked_probability(n1, n0);
-        // A cell with readings locks when its latch more likely holds than not, as the oracle
-        // plans; one without is a draw from its predictive.
-        let locked = if n1 + n0 > 0 { q >= 0.5 } else { u[1 + i] < q };
-        if !locked {
-            free |= 1 << i;
-        }
-    }
-    Sampled {
-        hypothesis: hypothesis as u32,
-        free,
-    }
+    own
 }
 
 impl Strategy for Plan {

@@ -63,16 +63,16 @@ fn scores(plan: &mut Plan, belief: &Belief, c: &Config, n: usize, seed: u64) -> 
 
 #[test]
 fn the_horizon_shrinks_to_the_node_budget() {
-    let p = PlanParams::default(); // horizon 3, budget 4000
-                                   // N = 6: 12 + 144 + 1728 = 1884 nodes at depth 3.
+    // Horizon 3, budget 4000. N = 6: 12 + 144 + 1728 = 1884 nodes at depth 3.
+    let p = params(3, 1.0, 16);
     assert_eq!(p.depth_for(6), 3);
     // N = 16: 32 + 1024 fits, + 32768 does not; N = 64: 128 + 16384 does not, so one step.
     assert_eq!(p.depth_for(16), 2);
     assert_eq!(p.depth_for(64), 1);
-    let small = PlanParams {
-        budget: 1000,
-        ..PlanParams::default()
-    };
+    // The default horizon 2: 2 at N = 6 and 16, 1 at N = 64.
+    let default = PlanParams::default();
+    assert_eq!([6, 16, 64].map(|n| default.depth_for(n)), [2, 2, 1]);
+    let small = PlanParams { budget: 1000, ..p };
     assert_eq!(small.depth_for(6), 2);
     assert_eq!(params(2, 1.0, 1).depth_for(6), 2);
     // A budget below one step still plans one step.
@@ -96,12 +96,13 @@ fn parameters_are_checked_by_name_and_range() {
         ("samples", 0.0),
         ("weight", -1.0),
         ("weight", f64::NAN),
+        ("trust", 1.5),
     ] {
         assert!(p.set(key, value).is_err(), "{key} = {value}");
     }
     let unknown = p.set("depth", 2.0).unwrap_err();
     assert!(
-        unknown.contains("budget, horizon, locality, samples, unreachable, weight"),
+        unknown.contains("budget, horizon, locality, samples, trust, unreachable, weight"),
         "{unknown}"
     );
 }
@@ -159,16 +160,7 @@ fn the_goal_term_by_hand_on_one_joint() {
         unreachable: 2.0,
         ..params(1, 1.0, 4096)
     });
-    let description = line(1);
-    let ctx = DecisionContext {
-        belief: &fresh,
-        config: Config::CLOSED,
-        step: 0,
-        history: &[],
-        description: &description,
-    };
     plan.goals = Config::CLOSED.with(0, true);
-    plan.weigh_nearness(&ctx);
     plan.draw_samples(&fresh, &mut rng_from_seed(1));
     let root = Node {
         config: Config::CLOSED,
@@ -182,7 +174,9 @@ fn the_goal_term_by_hand_on_one_joint() {
 #[test]
 fn a_goal_one_action_away_is_acted_on_at_once() {
     // Two joints, the goal is joint 1, fresh belief: acting on 1 opens it with P = ½ now; acting
-    // on 0 cannot open it this step. Every seed chooses 1.
+    // on 0 cannot open it this step. Every seed chooses 1 with enough samples that the mean
+    // distance is the value's and not the draw's (with the default 16 an unlucky draw can
+    // tip it: the charge of an unreachable sample is large).
     let belief = uniform_belief(2, BetaPrior::default());
     let description = line(2);
     for seed in 0..20 {
@@ -194,9 +188,12 @@ fn a_goal_one_action_away_is_acted_on_at_once() {
             description: &description,
         };
         let mut s = Vec::new();
-        let j = Plan::new(PlanParams::default())
-            .select(&ctx, &mut rng_from_seed(seed), &mut s)
-            .unwrap();
+        let j = Plan::new(PlanParams {
+            samples: 256,
+            ..PlanParams::default()
+        })
+        .select(&ctx, &mut rng_from_seed(seed), &mut s)
+        .unwrap();
         assert_eq!(j, 1, "seed {seed}: {s:?}");
     }
 }
@@ -238,6 +235,113 @@ fn once_solved_it_only_learns_and_draws_nothing() {
     Plan::new(PlanParams::default()).score_all(&ctx, &mut rng, &mut solved);
     assert_eq!(rng, before);
     let mut learning = Vec::new();
-    Plan::new(params(3, 0.0, 16)).score_all(&ctx, &mut rng, &mut learning);
+    let horizon = PlanParams::default().horizon;
+    Plan::new(params(horizon, 0.0, 16)).score_all(&ctx, &mut rng, &mut learning);
     assert_eq!(solved, learning);
+}
+
+#[test]
+fn outcomes_towards_the_goal_are_weighed_with_deterministic_cells() {
+    // Three joints, uniform belief over (I, 0, 1, 2), joint 1 read locked at 000. Every
+    // hypothesis's cell of 000 holds that reading (predictive 11/12 ≥ ½: locked), so at 000 it
+    // is locked for sure; at 100 hypothesis `0` puts it in an empty cell (predictive ½):
+    // P(locked) = 3/4 · 1 + 1/4 · ½ = 7/8. An untried joint keeps its predictive ½.
+    let mut belief = uniform_belief(3, BetaPrior::default());
+    belief.observe(1, &Config::CLOSED, true);
+    let at = |bits: u64| Config::from_word(bits);
+    assert_eq!(planned_locked(&belief, belief.joint(1), &at(0b000)), 1.0);
+    assert_eq!(
+        planned_locked(&belief, belief.joint(1), &at(0b001)),
+        7.0 / 8.0
+    );
+    assert_eq!(planned_locked(&belief, belief.joint(2), &at(0b000)), 0.5);
+}
+
+#[test]
+fn it_plans_the_opening_with_the_readings_under_its_own_prior() {
+    // τ = 0: the adversarial trial belief's readings replayed under a uniform prior give the
+    // posterior a uniform trial belief has after the same readings; τ = 1 gives the trial's.
+    let n = 4;
+    let space = Arc::new(HypothesisSpace::one_to_one(n));
+    let ctx = line_context(n);
+    let mut adversarial = Belief::new(
+        space.clone(),
+        BetaPrior::default(),
+        &mut *crate::belief::prior::builtin("adversarial").unwrap(),
+        &ctx,
+    )
+    .unwrap();
+    let mut uniform = Belief::new(space, BetaPrior::default(), &mut Uniform, &ctx).unwrap();
+    let mut history = Vec::new();
+    let mut c = Config::CLOSED;
+    for (j, locked) in [(1, true), (0, false), (1, false), (2, true), (3, true)] {
+        adversarial.observe(j, &c, locked);
+        uniform.observe(j, &c, locked);
+        let after = if locked { c.clone() } else { c.flipped(j) };
+        history.push(crate::history::Step {
+            joint: j,
+            config_before: c.clone(),
+            config_after: after.clone(),
+            observed: Some(locked),
+            moved: !locked,
+        });
+        c = after;
+    }
+    let description = line(n);
+    let decision = DecisionContext {
+        belief: &adversarial,
+        config: c,
+        step: history.len(),
+        history: &history,
+        description: &description,
+    };
+    for (trust, expected) in [(0.0, &uniform), (1.0, &adversarial)] {
+        let own = planning_belief(
+            &decision,
+            &PlanParams {
+                trust,
+                ..PlanParams::default()
+            },
+        );
+        for j in 0..n {
+            for (a, b) in own.posterior(j).iter().zip(expected.posterior(j)) {
+                assert!((a - b).abs() < 1e-12, "τ = {trust}, joint {j}: {a} vs {b}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_goal_that_locked_is_not_tried_again_where_it_locked() {
+    // Three joints in a line, the goal (joint 2) read locked at 000: trying it again at 000 can
+    // open it under no sampled mechanism, so the planner acts on another joint, whatever the
+    // seed. The margin is small (about 0.4 of values near −60: most samples leave the goal
+    // unreachable from every leaf alike), so the mean distance takes 4096 samples here.
+    let mut belief = uniform_belief(3, BetaPrior::default());
+    belief.observe(2, &Config::CLOSED, true);
+    let history = [crate::history::Step {
+        joint: 2,
+        config_before: Config::CLOSED,
+        config_after: Config::CLOSED,
+        observed: Some(true),
+        moved: false,
+    }];
+    let description = line(3);
+    for seed in 0..5 {
+        let ctx = DecisionContext {
+            belief: &belief,
+            config: Config::CLOSED,
+            step: 1,
+            history: &history,
+            description: &description,
+        };
+        let mut s = Vec::new();
+        let j = Plan::new(PlanParams {
+            samples: 4096,
+            ..PlanParams::default()
+        })
+        .select(&ctx, &mut rng_from_seed(seed), &mut s)
+        .unwrap();
+        assert_ne!(j, 2, "seed {seed}: {s:?}");
+    }
 }
