@@ -15,6 +15,7 @@ use lockbox::belief::{Belief, BeliefModel, BetaPrior, HypothesisSpace, PriorCont
 use lockbox::config::Config;
 use lockbox::experiment::spec::{LockboxSpec, ModelSpec};
 use lockbox::experiment::{run, run_sweep, RunOptions, Sweep, TrialSeeds, TrialSpec, Watch};
+use lockbox::history::Step;
 use lockbox::layout::Layout;
 use lockbox::location::Location;
 use lockbox::rng::{rng_from_seed, TrialRng};
@@ -175,6 +176,13 @@ fn serial(n: usize) -> Layout {
 /// seeded random order, then the first half of the chain opened in order, then `n / 4` random
 /// joints. Every joint has been tried, and the opened ones have been seen at two configurations.
 fn serial_state(layout: &Layout) -> (Belief, Config) {
+    let (belief, config, _) = serial_history(layout);
+    (belief, config)
+}
+
+/// [`serial_state`] with the history behind it (what the planner replays into its planning
+/// belief).
+fn serial_history(layout: &Layout) -> (Belief, Config, Vec<Step>) {
     let n = layout.n_joints();
     let ctx = PriorContext::new(layout.box_description());
     let mut belief = Belief::new(
@@ -190,14 +198,22 @@ fn serial_state(layout: &Layout) -> (Belief, Config) {
     actions.shuffle(&mut rng);
     actions.extend(0..n / 2);
     actions.extend((0..n / 4).map(|_| rng.gen_range(0..n)));
+    let mut history = Vec::new();
     for j in actions {
         let obs = robot.actuate(j).unwrap();
         if let Some(locked) = obs.perceived_locked {
             belief.observe(j, &obs.config_before, locked);
         }
+        history.push(Step {
+            joint: j,
+            config_before: obs.config_before,
+            config_after: obs.config_after,
+            observed: obs.perceived_locked,
+            moved: obs.moved,
+        });
     }
     assert!(strategy::untried(&belief).is_empty(), "every joint tried");
-    (belief, robot.config())
+    (belief, robot.config(), history)
 }
 
 /// One decision of `maxce` and `maxce2_full` on serial chains: the growth with N.
@@ -222,15 +238,16 @@ fn serial_decisions(c: &mut Criterion) {
     }
 }
 
-/// One decision of the planner `plan` on serial chains of 6, 16 and 64 joints, at its defaults
-/// (horizon 3 within a budget of 4000 nodes: depth 3 at N = 6, 2 at N = 16, 1 at N = 64) and at
-/// horizon 2.
+/// One decision of the planner `plan` on serial chains of 6, 16 and 64 joints, goal unopened
+/// (its planning belief replayed from the history at every decision), at its defaults (horizon 2
+/// within a budget of 4000 nodes: depth 2 at N = 6 and 16, 1 at N = 64) and at horizon 3 (depth
+/// 3 at N = 6).
 fn plan_decisions(c: &mut Criterion) {
     for n in [6, 16, 64] {
         let layout = serial(n);
-        let (belief, config) = serial_state(&layout);
+        let (belief, config, history) = serial_history(&layout);
         let description = layout.box_description();
-        for horizon in [3, 2] {
+        for horizon in [2, 3] {
             let mut plan = Plan::new(PlanParams {
                 horizon,
                 ..PlanParams::default()
@@ -243,8 +260,8 @@ fn plan_decisions(c: &mut Criterion) {
                     let ctx = DecisionContext {
                         belief: &belief,
                         config: config.clone(),
-                        step: 2 * n,
-                        history: &[],
+                        step: history.len(),
+                        history: &history,
                         description: &description,
                     };
                     black_box(plan.select(&ctx, &mut rng, &mut scores).unwrap())

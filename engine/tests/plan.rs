@@ -90,3 +90,66 @@ fn the_planner_decides_alike_with_and_without_the_truth() {
         assert_eq!(choices[0], choices[1], "{file}, parents {parents}");
     }
 }
+
+/// The script planner `strategies/plan.rhai`, built on the planner's script primitives, and the
+/// native `plan` make the same choices with the same scores (to rounding: the script adds the
+/// divergence once per leaf where the native planner adds it step by step) on whole trials
+/// against a robot that hides its mechanism, under both priors and with one and two lockers per
+/// joint — the exact model, where both look ahead with the same steps (under a model whose steps
+/// are not the exact ones the script's `b.outcomes` follow the model, the native planner the
+/// exact closed forms).
+#[test]
+fn the_script_planner_chooses_as_the_native_one() {
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../strategies/plan.rhai")
+        .display()
+        .to_string();
+    // Trials that opened the box, so that both phases (opening, then learning) are compared.
+    let (mut trials, mut solved) = (0, 0);
+    for (file, prior, parents) in [
+        ("serial-4.toml", "uniform", 1),
+        ("robot.toml", "adversarial", 1),
+        ("zigzag-4.toml", "uniform", 2),
+    ] {
+        let layout = layout(file);
+        for seed in 0..2 {
+            trials += 1;
+            let mut runs = Vec::new();
+            for policy in ["plan", script.as_str()] {
+                let mut spec = TrialSpec::new(LockboxSpec::of_layout(&layout, None), policy);
+                spec.steps = 20;
+                spec.seeds = TrialSeeds {
+                    sim: seed,
+                    strategy: 40 + seed,
+                };
+                spec.belief.parents = parents;
+                spec.belief.prior.spec = prior.to_string();
+                let mut robot = Hidden(SimRobot::new(&layout, rng_from_seed(seed)));
+                let watch = Watch {
+                    trace: true,
+                    ..Watch::default()
+                };
+                let record = lockbox::experiment::run(&spec, &mut robot, None, watch)
+                    .unwrap_or_else(|e| panic!("{file}, {policy}: {e}"));
+                runs.push(record);
+            }
+            let joints = |r: &lockbox::experiment::TrialRecord| {
+                r.rows.iter().map(|row| row.joint).collect::<Vec<_>>()
+            };
+            assert_eq!(joints(&runs[0]), joints(&runs[1]), "{file}, seed {seed}");
+            solved += runs[0].solved as usize;
+            for (t, (a, b)) in runs[0].decisions.iter().zip(&runs[1].decisions).enumerate() {
+                for (j, (x, y)) in a.iter().zip(b).enumerate() {
+                    assert!(
+                        (x - y).abs() <= 1e-9 * x.abs().max(1.0),
+                        "{file}, seed {seed}, step {t}, joint {j}: native {x}, script {y}"
+                    );
+                }
+            }
+        }
+    }
+    assert!(
+        2 * solved >= trials,
+        "{solved} of {trials} trials opened the box"
+    );
+}

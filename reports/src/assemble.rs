@@ -10,7 +10,7 @@ use crate::metric::Metric;
 use crate::palette::Palette;
 use crate::plot::{
     metric_figure, metric_grid, paper_metric_figure, paper_steps_figure, small_multiples,
-    steps_figure, PaperStyle,
+    steps_figure, tradeoff_figure, PaperStyle,
 };
 use crate::summary_csv::summary_csv;
 use crate::{Breakdown, ReportOptions};
@@ -123,6 +123,17 @@ impl Builder<'_> {
             svg,
         );
         let mut more = Vec::new();
+        // Opening against learning (plot/tradeoff.rs): in the pooled section only.
+        let path = format!("{folder}/tradeoff.svg");
+        let tradeoff = if inline_singles {
+            tradeoff_figure(&path, &scope.label(), &set.priors, &rows, &self.palette)?
+        } else {
+            None
+        };
+        if let Some(svg) = tradeoff {
+            let caption = format!("Opening against learning by policy, {}", scope.label());
+            more.push(self.add(path, caption, svg));
+        }
         for prior in &set.priors {
             let prior_slug = self.prior_slugs.slug(prior);
             for metric in Metric::ALL {

@@ -77,10 +77,11 @@ fn synthetic_sweep_gives_well_formed_figures_and_a_self_contained_page() {
     assert_eq!(summary.trials, 2 * 2 * 3 * 5 - 1);
     assert_eq!(summary.warnings.len(), 1, "{:?}", summary.warnings);
 
-    // all + 2 families + 2 lockboxes, each: grid, steps to open, 5 metrics × 2 priors.
+    // all + 2 families + 2 lockboxes, each: grid, steps to open, 5 metrics × 2 priors; and
+    // the pooled section's opening-against-learning figure.
     let mut svgs = Vec::new();
     svg_files(&out, &mut svgs);
-    assert_eq!(svgs.len(), 5 * (2 + 10));
+    assert_eq!(svgs.len(), 5 * (2 + 10) + 1);
     assert_eq!(summary.figures, svgs.len());
     for svg in &svgs {
         let texts = svg_texts(svg);

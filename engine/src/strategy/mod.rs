@@ -13,7 +13,7 @@ mod decision;
 mod definitional;
 mod expert;
 mod lookahead;
-mod plan;
+pub mod plan;
 
 use rand::Rng;
 use thiserror::Error;

@@ -7,10 +7,12 @@ pub mod fit;
 mod paper;
 pub mod recovery;
 mod steps;
+mod tradeoff;
 
 pub use curves::{metric_figure, metric_grid, small_multiples, value_range};
 pub use paper::{paper_metric_figure, paper_steps_figure, PaperStyle, MIN_PT};
 pub use steps::steps_figure;
+pub use tradeoff::tradeoff_figure;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -45,6 +45,7 @@ pub(crate) fn sandboxed_engine(limits: &ScriptLimits) -> Engine {
     api::context::register(&mut engine);
     api::model::register(&mut engine);
     api::sample::register(&mut engine);
+    api::planning::register(&mut engine);
     api::prior::register(&mut engine);
     engine
 }

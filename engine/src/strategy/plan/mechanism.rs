@@ -170,3 +170,71 @@ pub fn planned_locked(belief: &Belief, joint: &JointBelief, config: &Config) -> 
     }
     locked.clamp(0.0, 1.0)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::belief::BetaPrior;
+    use crate::test_support::uniform_belief;
+
+    /// Joint `j`'s mechanism: hypothesis `h` (0 = I, 1 + k = joint k) with free cells `free`.
+    fn m(h: u32, free: u8) -> Sampled {
+        Sampled {
+            hypothesis: h,
+            free,
+        }
+    }
+
+    #[test]
+    fn the_relaxed_distance_of_a_chain_by_hand() {
+        // Joint 0 free (I, its one cell free), joint 1 free while joint 0 is open (hypothesis
+        // 0, cell c_0 = 1), joint 2 free while joint 1 is open: the goal (joint 2) opens after
+        // 0, 1, 2 — three actions from 000, one from 010, none once it has been open.
+        let belief = uniform_belief(3, BetaPrior::default());
+        let chain = [m(0, 0b1), m(1, 0b10), m(2, 0b10)];
+        let goal = Config::CLOSED.with(2, true);
+        let mut level = Vec::new();
+        let d = |c: Config, opened: Config, mech: &[Sampled], level: &mut Vec<[u32; 2]>| {
+            relaxed_distance(&belief, |j| mech[j], &c, &goal, &opened, level)
+        };
+        assert_eq!(
+            d(Config::CLOSED, Config::CLOSED, &chain, &mut level),
+            Some(3)
+        );
+        let c = Config::CLOSED.with(1, true);
+        assert_eq!(d(c, Config::CLOSED, &chain, &mut level), Some(1));
+        assert_eq!(d(Config::CLOSED, goal.clone(), &chain, &mut level), Some(0));
+        // Joint 1 free while joint 0 is *closed* (cell c_0 = 0): 1 then 2, two actions.
+        let closed = [m(0, 0b1), m(1, 0b01), m(2, 0b10)];
+        assert_eq!(
+            d(Config::CLOSED, Config::CLOSED, &closed, &mut level),
+            Some(2)
+        );
+        // The goal independent and locked (no free cell): it never opens.
+        let stuck = [m(0, 0b1), m(1, 0b10), m(0, 0b0)];
+        assert_eq!(d(Config::CLOSED, Config::CLOSED, &stuck, &mut level), None);
+    }
+
+    #[test]
+    fn the_most_probable_mechanism_and_a_draw_read_the_cells_alike() {
+        // Three joints, joint 1 read locked at 000 and free at 100: the posterior over
+        // (I, 0, 1, 2) is (1, 6, 1, 1)/9 (docs/model.md §2, worked example), so its most
+        // probable hypothesis is `0`, whose cells both hold a reading: c_0 = 0 locked
+        // (predictive 11/12), c_0 = 1 free (1/12). A draw with u = 0.5 falls in `0` too
+        // (cumulative 1/9 … 7/9) and reads its cells the same way, whatever their uniforms.
+        let mut belief = uniform_belief(3, BetaPrior::default());
+        belief.observe(1, &Config::CLOSED, true);
+        belief.observe(1, &Config::CLOSED.with(0, true), false);
+        let expected = m(1, 0b10);
+        assert_eq!(map_joint(&belief, belief.joint(1)), expected);
+        let mut u = [0.0; UNIFORMS_PER_JOINT];
+        u[0] = 0.5;
+        assert_eq!(sample_joint(&belief, belief.joint(1), &u), expected);
+        // An untried joint: every hypothesis equally likely, the lowest index (I) most probable,
+        // its empty cell free; a draw with u = 0.1 < ½ for its cell locks it.
+        assert_eq!(map_joint(&belief, belief.joint(2)), m(0, 0b1));
+        let mut u = [0.1; UNIFORMS_PER_JOINT];
+        u[0] = 0.0;
+        assert_eq!(sample_joint(&belief, belief.joint(2), &u), m(0, 0b0));
+    }
+}
