@@ -14,7 +14,7 @@
 // horizon is its tree's (the native planner's too at N ≤ 6 with its default budget).
 //   lockbox run --lockbox lockboxes/robot.toml --strategy strategies/plan.rhai --param weight=3
 
-fn params() { #{ horizon: 2, weight: 5.0, samples: 16, unreachable: 4.0, trust: 0.0, locality: 0.0 } }
+fn params() { #{ horizon: 2, weight: 5.0, samples: 16, unreachable: 2.0, trust: 0.0, locality: 0.0 } }
 
 fn select(ctx) {
     let p = ctx.params;

@@ -111,7 +111,7 @@ impl Default for PlanParams {
             samples: 16,
             budget: 4000,
             locality: 0.0,
-            unreachable: 4.0,
+            unreachable: 2.0,
             trust: 0.0,
         }
     }
