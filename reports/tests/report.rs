@@ -132,9 +132,9 @@ fn synthetic_sweep_gives_well_formed_figures_and_a_self_contained_page() {
     ] {
         assert!(!lower.contains(banned), "index.html contains {banned}");
     }
-    // Inline: every figure of the pooled section (grid, steps, 10 single), and the grid and
-    // steps figures of each of the 4 breakdown sections.
-    assert_eq!(html.matches("<svg ").count(), 12 + 4 * 2);
+    // Inline: every figure of the pooled section (grid, steps, trade-off, 10 single), and the
+    // grid and steps figures of each of the 4 breakdown sections.
+    assert_eq!(html.matches("<svg ").count(), 13 + 4 * 2);
     assert!(html.contains("Synthetic results for the report tests"));
     assert!(html.contains("class=\"best\""));
     assert!(html.contains("not opened"));
@@ -211,7 +211,8 @@ fn any_names_and_a_single_prior_need_no_code_changes() {
     let html = std::fs::read_to_string(&summary.index_html).unwrap();
     assert!(table_rows(&html, "s3")[0].contains("(bound)"));
     assert!(!table_rows(&html, "oracle")[0].contains("(bound)"));
-    assert_eq!(summary.figures, 2 * (2 + 5));
+    // Two sections of grid, steps and five metrics; the pooled one's trade-off figure.
+    assert_eq!(summary.figures, 2 * (2 + 5) + 1);
     if std::env::var_os("LOCKBOX_REPORT_KEEP").is_none() {
         let _ = std::fs::remove_dir_all(&root);
     }

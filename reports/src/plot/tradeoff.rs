@@ -6,13 +6,18 @@
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
-use super::{anchored, draw_title, drawing_failed, font, Area, DrawResult};
+use super::{
+    anchored, draw_legend, draw_title, drawing_failed, font, legend_width, Area, DrawResult,
+};
 use crate::aggregate::SummaryRow;
 use crate::error::ReportError;
 use crate::palette::Palette;
 
 /// Space for the title and subtitle.
 const HEADER: u32 = 58;
+
+/// What the legend's colours mean here.
+const LEGEND_NOTES: [&str; 2] = ["a point: all trials of a", "policy under the prior"];
 
 /// The trade-off figure of `rows` (the summary rows of a scope), one panel per prior; `None`
 /// when no row has both a success rate and a finite mean `kl_truth` (trials without the truth).
@@ -37,8 +42,16 @@ pub fn tradeoff_figure(
         return Ok(None);
     }
     let top = points.iter().map(|p| p.2).fold(0.0, f64::max) * 1.08 + 0.1;
-    let (panel_w, panel_h) = (560, 460);
-    let size = (panel_w * priors.len().max(1) as u32, HEADER + panel_h);
+    let mut strategies: Vec<String> = Vec::new();
+    for (row, _, _) in &points {
+        if !strategies.contains(&row.strategy) {
+            strategies.push(row.strategy.clone());
+        }
+    }
+    let legend_w = legend_width(&strategies);
+    let (panel_w, panel_h) = (520, 460);
+    let panels_w = panel_w * priors.len().max(1) as u32;
+    let size = (panels_w + legend_w, HEADER + panel_h);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
@@ -50,11 +63,13 @@ pub fn tradeoff_figure(
             );
             draw_title(&root, "Opening against learning", Some(&subtitle))?;
             let (_, body) = root.split_vertically(HEADER);
+            let (body, legend) = body.split_horizontally(panels_w);
             let panels = body.split_evenly((1, priors.len().max(1)));
             for (prior, area) in priors.iter().zip(&panels) {
                 let mine: Vec<_> = points.iter().filter(|p| &p.0.prior == prior).collect();
                 draw_panel(area, prior, &mine, top, palette)?;
             }
+            draw_legend(&legend, &strategies, palette, &LEGEND_NOTES)?;
             root.present()
         };
         draw().map_err(|e| drawing_failed(figure, e))?;
@@ -89,19 +104,22 @@ fn draw_panel(
         .draw()?;
     for (i, (row, x, y)) in points.iter().map(|p| **p).enumerate() {
         let colour = palette.style(&row.strategy).colour;
-        chart.draw_series(std::iter::once(Circle::new((x, y), 5, colour.filled())))?;
-        // Labels alternate above and below their point so that neighbours stay apart.
+        // Labels alternate above and below their point so that neighbours stay apart; on the
+        // right half they end at their point.
         let (dy, v) = if i % 2 == 0 {
-            (-9, VPos::Bottom)
+            (-8, VPos::Bottom)
         } else {
-            (9, VPos::Top)
+            (8, VPos::Top)
         };
-        let (px, py) = chart.backend_coord(&(x, y));
-        let h = if x > 70.0 { HPos::Right } else { HPos::Left };
-        area.draw(&Text::new(
-            row.strategy.clone(),
-            (px, py + dy),
-            anchored(11.0, h, v),
+        let (dx, h) = if x > 60.0 {
+            (-7, HPos::Right)
+        } else {
+            (7, HPos::Left)
+        };
+        chart.draw_series(std::iter::once(
+            EmptyElement::at((x, y))
+                + Circle::new((0, 0), 5, colour.filled())
+                + Text::new(row.strategy.clone(), (dx, dy), anchored(12.0, h, v)),
         ))?;
     }
     Ok(())
