@@ -42,6 +42,9 @@ pub fn tradeoff_figure(
         return Ok(None);
     }
     let top = points.iter().map(|p| p.2).fold(0.0, f64::max) * 1.08 + 0.1;
+    // The success axis starts at the lowest rate's ten below it, so that the points spread.
+    let lowest = points.iter().map(|p| p.1).fold(100.0, f64::min);
+    let left = (10.0 * ((lowest - 5.0) / 10.0).floor()).max(0.0);
     let mut strategies: Vec<String> = Vec::new();
     for (row, _, _) in &points {
         if !strategies.contains(&row.strategy) {
@@ -67,7 +70,7 @@ pub fn tradeoff_figure(
             let panels = body.split_evenly((1, priors.len().max(1)));
             for (prior, area) in priors.iter().zip(&panels) {
                 let mine: Vec<_> = points.iter().filter(|p| &p.0.prior == prior).collect();
-                draw_panel(area, prior, &mine, top, palette)?;
+                draw_panel(area, prior, &mine, (left, top), palette)?;
             }
             draw_legend(&legend, &strategies, palette, &LEGEND_NOTES)?;
             root.present()
@@ -82,7 +85,7 @@ fn draw_panel(
     area: &Area<'_>,
     prior: &str,
     points: &[&(&SummaryRow, f64, f64)],
-    top: f64,
+    (left, top): (f64, f64),
     palette: &Palette,
 ) -> DrawResult {
     let mut chart = ChartBuilder::on(area)
@@ -91,7 +94,7 @@ fn draw_panel(
         .caption(format!("prior {prior}"), font(14.0))
         .x_label_area_size(46)
         .y_label_area_size(56)
-        .build_cartesian_2d(0.0..105.0, 0.0..top)?;
+        .build_cartesian_2d(left..105.0, 0.0..top)?;
     chart
         .configure_mesh()
         .x_desc("success rate (%)")
@@ -111,7 +114,7 @@ fn draw_panel(
         } else {
             (8, VPos::Top)
         };
-        let (dx, h) = if x > 60.0 {
+        let (dx, h) = if x > (left + 105.0) / 2.0 {
             (-7, HPos::Right)
         } else {
             (7, HPos::Left)
