@@ -122,8 +122,17 @@ fn draw_panel(
         chart.draw_series(std::iter::once(
             EmptyElement::at((x, y))
                 + Circle::new((0, 0), 5, colour.filled())
-                + Text::new(row.strategy.clone(), (dx, dy), anchored(12.0, h, v)),
+                + Text::new(label(row), (dx, dy), anchored(12.0, h, v)),
         ))?;
     }
     Ok(())
+}
+
+/// A point's label: its policy, and its belief model in a folder with a model axis (where the
+/// pooled rows of one policy are one per model).
+fn label(row: &SummaryRow) -> String {
+    match &row.model {
+        Some(model) => format!("{} ({model})", row.strategy),
+        None => row.strategy.clone(),
+    }
 }
