@@ -13,11 +13,11 @@ use lockbox::experiment::RunError;
 const SETTINGS: &[(&str, &str)] = &[
     (
         "`max_operations`",
-        "--max-operations (run, script, replay; max_operations in a sweep file)",
+        "--max-operations (run, script, replay, fit; max_operations in a sweep file)",
     ),
     (
         "`max_seconds`",
-        "--max-seconds (run, script, replay; max_seconds in a sweep file)",
+        "--max-seconds (run, script, replay, fit; max_seconds in a sweep file)",
     ),
     (
         "`robot_timeout`",
@@ -77,7 +77,7 @@ mod tests {
             anyhow::anyhow!("the script was stopped after 5 operations; raise `max_operations`");
         let shown = format!("{:#}", with_flags(err));
         assert!(shown.ends_with(
-            "\n  on the command line: --max-operations (run, script, replay; max_operations in a \
+            "\n  on the command line: --max-operations (run, script, replay, fit; max_operations in a \
              sweep file)"
         ));
         let plain = format!("{:#}", with_flags(anyhow::anyhow!("no such file")));

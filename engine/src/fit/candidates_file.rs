@@ -13,12 +13,12 @@ use super::candidate::Settings;
 use super::{Candidate, FitError};
 use crate::belief::hypothesis::parents_size;
 use crate::belief::BetaPrior;
-use crate::script::{ParamValue, Params};
+use crate::script::{ParamValue, Params, ScriptLimits};
 
 /// A value or a list of values (a grid axis).
 #[derive(Clone, Deserialize)]
 #[serde(untagged)]
-pub enum OneOrMany<T> {
+pub(crate) enum OneOrMany<T> {
     /// One value.
     One(T),
     /// A grid axis.
@@ -27,7 +27,7 @@ pub enum OneOrMany<T> {
 
 impl<T: Clone> OneOrMany<T> {
     /// The values, in order.
-    pub fn values(&self) -> Vec<T> {
+    pub(crate) fn values(&self) -> Vec<T> {
         match self {
             OneOrMany::One(v) => vec![v.clone()],
             OneOrMany::Many(v) => v.clone(),
@@ -44,7 +44,7 @@ struct File {
 /// One `[[candidates]]` table (also the `[[generators]]` of a recovery file).
 #[derive(Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Entry {
+pub(crate) struct Entry {
     strategies: Vec<String>,
     #[serde(default = "uniform")]
     priors: Vec<String>,
@@ -121,16 +121,17 @@ fn beta_priors(entry: &Entry) -> Result<Vec<Option<BetaPrior>>, String> {
 /// The most candidates one fit takes: each costs a replay of every subject's trials (about a
 /// millisecond per subject and candidate at 30 actions), so 1,000 candidates × 100 subjects is a
 /// few minutes on two cores; past it a grid is refused with its size, before any work.
-pub const MAX_CANDIDATES: usize = 1_000;
+pub(crate) const MAX_CANDIDATES: usize = 1_000;
 
 /// The candidates of `entries` (each table's grid, in order; `source` names the file and
 /// `what` the tables in messages, e.g. `candidates`), `random` and `expert` once whatever the
 /// priors and belief settings (their choices do not depend on them), duplicates refused.
-pub fn expand(
+pub(crate) fn expand(
     entries: &[Entry],
     source: &str,
     what: &str,
     base: Option<&Path>,
+    limits: &ScriptLimits,
 ) -> Result<Vec<Candidate>, FitError> {
     let mut out: Vec<Candidate> = Vec::new();
     for (i, entry) in entries.iter().enumerate() {
@@ -194,6 +195,7 @@ pub fn expand(
                                     model: model.clone(),
                                     params: point.clone(),
                                     base: base.map(Path::to_path_buf),
+                                    limits: *limits,
                                 };
                                 let c = Candidate::with_settings(s, p, &settings)
                                     .map_err(|e| at(&e))?;
@@ -219,22 +221,28 @@ pub fn expand(
     Ok(out)
 }
 
-/// Parses the candidates `text` (named `source` in messages; script paths relative to `base`).
-pub fn parse_in(text: &str, source: &str, base: Option<&Path>) -> Result<Vec<Candidate>, FitError> {
+/// Parses the candidates `text` (named `source` in messages; script paths relative to `base`;
+/// every script call of the candidates within `limits`).
+pub(crate) fn parse_in(
+    text: &str,
+    source: &str,
+    base: Option<&Path>,
+    limits: &ScriptLimits,
+) -> Result<Vec<Candidate>, FitError> {
     let file: File = toml::from_str(text).map_err(|e| FitError::new(format!("{source}: {e}")))?;
-    expand(&file.candidates, source, "candidates", base)
+    expand(&file.candidates, source, "candidates", base, limits)
 }
 
 /// Parses the candidates `text` (named `source` in messages; script paths relative to the
-/// current directory).
+/// current directory; the default script limits).
 pub fn parse(text: &str, source: &str) -> Result<Vec<Candidate>, FitError> {
-    parse_in(text, source, None)
+    parse_in(text, source, None, &ScriptLimits::default())
 }
 
-/// Reads the candidates file at `path`.
-pub fn load(path: &Path) -> Result<Vec<Candidate>, FitError> {
+/// Reads the candidates file at `path`; the candidates' scripts run within `limits`.
+pub fn load(path: &Path, limits: &ScriptLimits) -> Result<Vec<Candidate>, FitError> {
     let source = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| FitError::new(format!("{source}: cannot read: {e}")))?;
-    parse_in(&text, &source, path.parent())
+    parse_in(&text, &source, path.parent(), limits)
 }

@@ -51,13 +51,13 @@
 // limits, convert, output | guard | errors, api | host | params | score, prior.
 pub(crate) mod api;
 pub(crate) mod convert;
-pub mod errors;
+pub(crate) mod errors;
 pub(crate) mod guard;
 pub(crate) mod host;
 pub(crate) mod limits;
-pub mod output;
+pub(crate) mod output;
 pub mod params;
-pub mod prior;
+pub(crate) mod prior;
 pub(crate) mod score;
 
 // The paths the rest of the engine uses for the host's parts.
@@ -76,6 +76,6 @@ pub use score::strategy::{Decides, ScriptStrategy};
 
 /// Whether a strategy or prior spec names a script rather than a built-in: it ends in `.rhai`
 /// or contains a path separator.
-pub fn is_script_path(spec: &str) -> bool {
+pub(crate) fn is_script_path(spec: &str) -> bool {
     spec.ends_with(".rhai") || spec.contains('/') || spec.contains(std::path::MAIN_SEPARATOR)
 }

@@ -69,7 +69,7 @@ use crate::rng::TrialRng;
 
 mod mechanism;
 
-pub use mechanism::{
+pub(crate) use mechanism::{
     map_joint, planned_locked, relaxed_distance, sample_joint, Sampled, UNIFORMS_PER_JOINT,
 };
 
@@ -432,7 +432,7 @@ impl Plan {
 /// The belief the planner plans an opening with: the trial's readings (at the configuration
 /// before each action, as §2 stores them) under the prior
 /// `π_j(h)^τ · Π_{k ∈ h, k ≠ j} (d_min / ‖p_j − p_k‖)^λ`, normalised, and the exact model.
-pub fn planning_belief(ctx: &DecisionContext, params: &PlanParams) -> Belief {
+pub(crate) fn planning_belief(ctx: &DecisionContext, params: &PlanParams) -> Belief {
     let belief = ctx.belief;
     let n = belief.n_joints();
     let hypotheses = belief.space().hypotheses();

@@ -37,7 +37,7 @@ use crate::strategy::DecisionContext;
 /// Uniforms for `count` sampled mechanisms of an `n`-joint box, in the native planner's order
 /// (per sample, per joint, [`UNIFORMS_PER_JOINT`]).
 #[derive(Clone, Debug)]
-pub struct PlanSamples {
+pub(crate) struct PlanSamples {
     uniforms: Arc<Vec<f64>>,
     count: usize,
     n: usize,
@@ -61,7 +61,7 @@ impl PlanSamples {
 
 /// A mechanism over a belief's hypotheses: per joint, its hypothesis and free cells.
 #[derive(Clone, Debug)]
-pub struct Structure {
+pub(crate) struct Structure {
     sampled: Vec<Sampled>,
     /// The belief it was drawn from (its hypothesis space).
     from: ScriptBelief,

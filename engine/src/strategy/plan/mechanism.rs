@@ -9,26 +9,26 @@ use crate::belief::{Belief, JointBelief};
 use crate::config::Config;
 
 /// Most cells a sampled hypothesis has: `2^K` for `K ≤ 3` parents.
-pub const MAX_CELLS: usize = 8;
+pub(crate) const MAX_CELLS: usize = 8;
 
 /// Uniforms one joint's draw takes: one for the hypothesis, one per cell.
-pub const UNIFORMS_PER_JOINT: usize = 1 + MAX_CELLS;
+pub(crate) const UNIFORMS_PER_JOINT: usize = 1 + MAX_CELLS;
 
 /// One joint's mechanism: its hypothesis and which of its cells are free (bit `z` set: the
 /// joint moves when its parents are in cell `z`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Sampled {
+pub(crate) struct Sampled {
     /// The hypothesis's index in the belief's space.
-    pub hypothesis: u32,
+    pub(crate) hypothesis: u32,
     /// The free cells, one bit per cell.
-    pub free: u8,
+    pub(crate) free: u8,
 }
 
 /// A mechanism for one joint drawn from its belief `joint` with the uniforms `u` (one for the
 /// hypothesis, then one per cell): the hypothesis by inversion of the posterior; a cell with
 /// readings locked when its predictive is ≥ ½ (the oracle's rule for a latch), a cell without
 /// locked with its predictive probability.
-pub fn sample_joint(belief: &Belief, joint: &JointBelief, u: &[f64]) -> Sampled {
+pub(crate) fn sample_joint(belief: &Belief, joint: &JointBelief, u: &[f64]) -> Sampled {
     let posterior = joint.posterior();
     let total: f64 = posterior.iter().sum();
     let target = u[0] * total;
@@ -52,7 +52,7 @@ pub fn sample_joint(belief: &Belief, joint: &JointBelief, u: &[f64]) -> Sampled 
 /// The most probable mechanism for one joint: its most probable hypothesis (the lowest index
 /// among ties), a cell with readings locked when its predictive is ≥ ½, a cell without readings
 /// free (nothing says it locks: the plan it gives is one worth trying).
-pub fn map_joint(belief: &Belief, joint: &JointBelief) -> Sampled {
+pub(crate) fn map_joint(belief: &Belief, joint: &JointBelief) -> Sampled {
     let posterior = joint.posterior();
     let mut hypothesis = 0;
     for (h, &p) in posterior.iter().enumerate() {
@@ -91,7 +91,7 @@ fn with_cells(
 /// `goals` not in `opened` has been at its open limit if a joint, once at a limit, counted as
 /// being at both; `None` when it never can. `level` is scratch (per joint, the relaxed actions
 /// until it can be at its closed and its open limit).
-pub fn relaxed_distance(
+pub(crate) fn relaxed_distance(
     belief: &Belief,
     of: impl Fn(usize) -> Sampled,
     config: &Config,
@@ -149,7 +149,7 @@ pub fn relaxed_distance(
 /// ≥ ½), and a cell without readings keeps its predictive: the branch weights of the
 /// planner's look-ahead while the goal is unopened, so that trying a joint again where it
 /// locked is worth nothing towards the goal, as under every sampled mechanism.
-pub fn planned_locked(belief: &Belief, joint: &JointBelief, config: &Config) -> f64 {
+pub(crate) fn planned_locked(belief: &Belief, joint: &JointBelief, config: &Config) -> f64 {
     let space = belief.space();
     let mut locked = 0.0;
     for (h, &p) in joint.posterior().iter().enumerate() {
