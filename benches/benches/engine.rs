@@ -19,7 +19,7 @@ use lockbox::history::Step;
 use lockbox::layout::Layout;
 use lockbox::location::Location;
 use lockbox::rng::{rng_from_seed, TrialRng};
-use lockbox::robot::{BoxDescription, JointInfo, JointKind, Limit, Robot};
+use lockbox::robot::{BoxDescription, JointInfo, JointKind, Limit};
 use lockbox::sim::SimRobot;
 use lockbox::strategy::{self, DecisionContext, Plan, PlanParams, Strategy};
 use rand::seq::SliceRandom;
@@ -198,20 +198,7 @@ fn serial_history(layout: &Layout) -> (Belief, Config, Vec<Step>) {
     actions.shuffle(&mut rng);
     actions.extend(0..n / 2);
     actions.extend((0..n / 4).map(|_| rng.gen_range(0..n)));
-    let mut history = Vec::new();
-    for j in actions {
-        let obs = robot.actuate(j).unwrap();
-        if let Some(locked) = obs.perceived_locked {
-            belief.observe(j, &obs.config_before, locked);
-        }
-        history.push(Step {
-            joint: j,
-            config_before: obs.config_before,
-            config_after: obs.config_after,
-            observed: obs.perceived_locked,
-            moved: obs.moved,
-        });
-    }
+    let history = lockbox_benches::act(&mut robot, &mut belief, actions);
     assert!(strategy::untried(&belief).is_empty(), "every joint tried");
     (belief, robot.config(), history)
 }

@@ -20,7 +20,6 @@ use lockbox::history::Step;
 use lockbox::layout::Layout;
 use lockbox::resolve;
 use lockbox::rng::rng_from_seed;
-use lockbox::robot::Robot;
 use lockbox::script::{ScriptLimits, ScriptStrategy};
 use lockbox::sim::SimRobot;
 use lockbox::strategy::{untried, DecisionContext, Strategy};
@@ -59,20 +58,7 @@ fn state() -> State {
     let mut actions: Vec<usize> = (0..n).collect();
     actions.shuffle(&mut rng);
     actions.extend((0..2).map(|_| rng.gen_range(0..n)));
-    let mut history = Vec::new();
-    for j in actions {
-        let obs = robot.actuate(j).unwrap();
-        if let Some(locked) = obs.perceived_locked {
-            belief.observe(j, &obs.config_before, locked);
-        }
-        history.push(Step {
-            joint: j,
-            config_before: obs.config_before,
-            config_after: obs.config_after,
-            observed: obs.perceived_locked,
-            moved: obs.moved,
-        });
-    }
+    let history = lockbox_benches::act(&mut robot, &mut belief, actions);
     assert!(untried(&belief).is_empty(), "every joint has been tried");
     State {
         config: robot.config(),

@@ -171,6 +171,31 @@ fn the_goal_term_by_hand_on_one_joint() {
     assert!((leaf + 1.5).abs() < 0.03, "{leaf}");
 }
 
+/// The default planner's choice (with `samples` samples) at 000 after `history`, and its scores.
+fn choice(
+    belief: &Belief,
+    history: &[crate::history::Step],
+    description: &crate::robot::BoxDescription,
+    samples: usize,
+    seed: u64,
+) -> (usize, Vec<f64>) {
+    let ctx = DecisionContext {
+        belief,
+        config: Config::CLOSED,
+        step: history.len(),
+        history,
+        description,
+    };
+    let mut scores = Vec::new();
+    let j = Plan::new(PlanParams {
+        samples,
+        ..PlanParams::default()
+    })
+    .select(&ctx, &mut rng_from_seed(seed), &mut scores)
+    .unwrap();
+    (j, scores)
+}
+
 #[test]
 fn a_goal_one_action_away_is_acted_on_at_once() {
     // Two joints, the goal is joint 1, fresh belief: acting on 1 opens it with P = ½ now; acting
@@ -180,20 +205,7 @@ fn a_goal_one_action_away_is_acted_on_at_once() {
     let belief = uniform_belief(2, BetaPrior::default());
     let description = line(2);
     for seed in 0..20 {
-        let ctx = DecisionContext {
-            belief: &belief,
-            config: Config::CLOSED,
-            step: 0,
-            history: &[],
-            description: &description,
-        };
-        let mut s = Vec::new();
-        let j = Plan::new(PlanParams {
-            samples: 256,
-            ..PlanParams::default()
-        })
-        .select(&ctx, &mut rng_from_seed(seed), &mut s)
-        .unwrap();
+        let (j, s) = choice(&belief, &[], &description, 256, seed);
         assert_eq!(j, 1, "seed {seed}: {s:?}");
     }
 }
@@ -328,20 +340,7 @@ fn a_goal_that_locked_is_not_tried_again_where_it_locked() {
     }];
     let description = line(3);
     for seed in 0..5 {
-        let ctx = DecisionContext {
-            belief: &belief,
-            config: Config::CLOSED,
-            step: 1,
-            history: &history,
-            description: &description,
-        };
-        let mut s = Vec::new();
-        let j = Plan::new(PlanParams {
-            samples: 4096,
-            ..PlanParams::default()
-        })
-        .select(&ctx, &mut rng_from_seed(seed), &mut s)
-        .unwrap();
+        let (j, s) = choice(&belief, &history, &description, 4096, seed);
         assert_ne!(j, 2, "seed {seed}: {s:?}");
     }
 }
