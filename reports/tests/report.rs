@@ -78,10 +78,10 @@ fn synthetic_sweep_gives_well_formed_figures_and_a_self_contained_page() {
     assert_eq!(summary.warnings.len(), 1, "{:?}", summary.warnings);
 
     // all + 2 families + 2 lockboxes, each: grid, steps to open, 5 metrics × 2 priors; and the
-    // performance profiles of all lockboxes.
+    // performance profiles and the opening-against-learning figure of all lockboxes.
     let mut svgs = Vec::new();
     svg_files(&out, &mut svgs);
-    assert_eq!(svgs.len(), 5 * (2 + 10) + 1);
+    assert_eq!(svgs.len(), 5 * (2 + 10) + 2);
     assert_eq!(summary.figures, svgs.len());
     for svg in &svgs {
         let texts = svg_texts(svg);
@@ -138,9 +138,9 @@ fn synthetic_sweep_gives_well_formed_figures_and_a_self_contained_page() {
     ] {
         assert!(!lower.contains(banned), "index.html contains {banned}");
     }
-    // Inline: every figure of the pooled section (grid, steps, 10 single), and the grid and
-    // steps figures of each of the 4 breakdown sections, and the performance profiles.
-    assert_eq!(html.matches("<svg ").count(), 12 + 4 * 2 + 1);
+    // Inline: every figure of the pooled section (grid, steps, trade-off, 10 single), and the
+    // grid and steps figures of each of the 4 breakdown sections, and the performance profiles.
+    assert_eq!(html.matches("<svg ").count(), 13 + 4 * 2 + 1);
     assert!(html.contains("Synthetic results for the report tests"));
     assert!(html.contains("class=\"best\""));
     assert!(html.contains("not opened"));
@@ -221,7 +221,9 @@ fn any_names_and_a_single_prior_need_no_code_changes() {
     let html = std::fs::read_to_string(&summary.index_html).unwrap();
     assert!(table_rows(&html, "s3")[0].contains("(bound)"));
     assert!(!table_rows(&html, "oracle")[0].contains("(bound)"));
-    assert_eq!(summary.figures, 2 * (2 + 5) + 1);
+    // Two sections of grid, steps and five metrics; the pooled one's performance profiles and
+    // trade-off figure.
+    assert_eq!(summary.figures, 2 * (2 + 5) + 2);
     if std::env::var_os("LOCKBOX_REPORT_KEEP").is_none() {
         let _ = std::fs::remove_dir_all(&root);
     }
