@@ -524,14 +524,10 @@ impl<'a> Parser<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn robot() -> Layout {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../lockboxes/robot.toml");
-        Layout::load(Path::new(path)).unwrap()
-    }
+    use crate::test_support::robot_layout;
 
     fn err(text: &str) -> String {
-        RecordedData::parse(text, "d.csv", &robot())
+        RecordedData::parse(text, "d.csv", &robot_layout())
             .unwrap_err()
             .to_string()
     }
@@ -541,7 +537,7 @@ mod tests {
         let text = "# a comment\nsubject,trial,step,joint,outcome,position,time\n\
                     a,1,0,door1,moved,90,0.5\na,1,1,1,moved,,1.0\na,1,2,door5,locked,0,\n\
                     b,1,0,slide2,locked,0,\n";
-        let data = RecordedData::parse(text, "d.csv", &robot()).unwrap();
+        let data = RecordedData::parse(text, "d.csv", &robot_layout()).unwrap();
         assert_eq!(data.trials.len(), 2);
         assert_eq!(data.subjects(), vec!["a", "b"]);
         let a = &data.trials[0];
@@ -557,7 +553,7 @@ mod tests {
 
     #[test]
     fn to_csv_reads_back_identically() {
-        let layout = robot();
+        let layout = robot_layout();
         let t = RecordedTrial::from_choices(
             "s",
             "1",
@@ -587,7 +583,7 @@ mod tests {
         let text = format!(
             "{h}a,1,0,door1,moved,c00000\na,1,1,slide2,moved,10000\na,1,2,door5,locked,c11000\n"
         );
-        let data = RecordedData::parse(&text, "d.csv", &robot()).unwrap();
+        let data = RecordedData::parse(&text, "d.csv", &robot_layout()).unwrap();
         let before: Vec<String> = data.trials[0]
             .steps
             .iter()
@@ -645,7 +641,7 @@ mod tests {
         use crate::robot::Robot;
         use crate::sim::SimRobot;
 
-        let layout = robot();
+        let layout = robot_layout();
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("run.jsonl");
         let info = TrialInfo {

@@ -388,24 +388,17 @@ pub fn replay_to_results(
 
 #[cfg(test)]
 mod tests {
-    use std::path::Path;
-
     use super::*;
     use crate::experiment::run;
     use crate::experiment::spec::{LockboxSpec, Named};
-    use crate::layout::Layout;
-
-    fn robot() -> Layout {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../lockboxes/robot.toml");
-        Layout::load(Path::new(path)).unwrap()
-    }
+    use crate::test_support::robot_layout;
 
     /// A simulated trial of a native strategy, written down as recorded data (joint, moved)
     /// and replayed, gives the simulated trial's every row back: same joints, outcomes and
     /// metrics, step by step.
     #[test]
     fn a_simulated_trial_recorded_and_replayed_gives_its_own_rows() {
-        let layout = robot();
+        let layout = robot_layout();
         let truth = layout.truth();
         for (name, prior_name, parents) in [
             ("maxce", "uniform", 1),
@@ -443,7 +436,7 @@ mod tests {
     /// The recorded robot refuses a joint the recorded trial did not actuate, naming both.
     #[test]
     fn the_recorded_robot_refuses_another_joint() {
-        let layout = robot();
+        let layout = robot_layout();
         let recorded = RecordedTrial::from_choices("s", "1", layout.initial_config(), &[(0, true)]);
         let mut robot = RecordedRobot::new(&recorded, layout.joint_infos());
         robot.reset(None).unwrap();

@@ -5,7 +5,7 @@ use std::sync::Arc;
 use crate::belief::prior::Uniform;
 use crate::belief::{Belief, BetaPrior, HypothesisSpace, PriorContext};
 use crate::config::Config;
-use crate::layout::{JointKind, Limit};
+use crate::layout::{JointKind, Layout, Limit};
 use crate::location::Location;
 use crate::robot::{BoxDescription, JointInfo};
 use crate::truth::{DiscreteRule, Truth};
@@ -115,4 +115,10 @@ pub(crate) fn play(
         out.push((j, scores, !locked));
     }
     out
+}
+
+/// The shipped robot lockbox (`lockboxes/robot.toml`), the box most unit tests run trials on.
+pub(crate) fn robot_layout() -> Layout {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../lockboxes/robot.toml");
+    Layout::load(std::path::Path::new(path)).unwrap()
 }

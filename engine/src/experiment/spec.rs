@@ -592,21 +592,15 @@ pub fn run_custom(
 
 #[cfg(test)]
 mod tests {
-    use std::path::Path;
-
     use super::*;
     use crate::script::ParamValue;
-
-    fn robot() -> Layout {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../lockboxes/robot.toml");
-        Layout::load(Path::new(path)).unwrap()
-    }
+    use crate::test_support::robot_layout;
 
     /// A spec survives JSON (what a recording stores) unchanged, and a recording's header made
     /// from it gives it back.
     #[test]
     fn a_spec_round_trips_through_json_and_a_recording_header() {
-        let layout = robot();
+        let layout = robot_layout();
         let mut spec = TrialSpec::new(LockboxSpec::of_layout(&layout, Some("robot.toml")), "maxce");
         spec.belief.model = ModelSpec::given("exact", &["likelihood=pseudo".into()]).unwrap();
         spec.belief.parents = 1;
@@ -630,7 +624,7 @@ mod tests {
     /// its fields describe, under the exact model.
     #[test]
     fn an_old_recording_header_is_the_trial_its_fields_describe() {
-        let layout = robot();
+        let layout = robot_layout();
         let mut spec = TrialSpec::new(LockboxSpec::of_layout(&layout, None), "maxce");
         spec.steps = 12;
         let mut info = spec.recording_info();
@@ -650,7 +644,7 @@ mod tests {
     /// and one set of seeds with `gamma = 1.0`; a native policy's role is found.
     #[test]
     fn canonical_values_give_one_label_and_one_seed() {
-        let layout = robot();
+        let layout = robot_layout();
         let with = |gamma: ParamValue| {
             let mut spec = TrialSpec::new(LockboxSpec::of_layout(&layout, None), "oracle");
             spec.belief.prior = Named {
@@ -676,7 +670,7 @@ mod tests {
     /// A value no trial can have, read from a file, is an error naming it, not a panic.
     #[test]
     fn an_impossible_spec_is_refused_with_the_value() {
-        let layout = robot();
+        let layout = robot_layout();
         let mut spec = TrialSpec::new(LockboxSpec::of_layout(&layout, None), "maxce");
         spec.belief.alpha = -1.0;
         let mut robot = spec.sim_robot(&layout).unwrap();

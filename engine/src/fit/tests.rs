@@ -8,15 +8,11 @@ use super::*;
 use crate::fit::simulate::simulate;
 use crate::recorded::RecordedTrial;
 use crate::script::{ScriptHost, ScriptLimits};
-
-fn robot() -> Layout {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../lockboxes/robot.toml");
-    Layout::load(Path::new(path)).unwrap()
-}
+use crate::test_support::robot_layout;
 
 #[test]
 fn a_known_beta_is_recovered_within_two_standard_errors_in_most_seeds() {
-    let layout = robot();
+    let layout = robot_layout();
     let maxce = Candidate::new("maxce", "uniform", 1).unwrap();
     let (beta, eps) = (4.0, 0.1);
     let mut within = 0;
@@ -40,7 +36,7 @@ fn a_known_beta_is_recovered_within_two_standard_errors_in_most_seeds() {
 
 #[test]
 fn the_generating_candidate_beats_random_and_the_simulated_choices_replay() {
-    let layout = robot();
+    let layout = robot_layout();
     let cands = vec![
         Candidate::new("random", "uniform", 1).unwrap(),
         Candidate::new("expert", "uniform", 1).unwrap(),
@@ -73,7 +69,7 @@ fn the_generating_candidate_beats_random_and_the_simulated_choices_replay() {
 
 #[test]
 fn random_data_give_a_small_beta_or_a_large_lapse() {
-    let layout = robot();
+    let layout = robot_layout();
     let random = Candidate::new("random", "uniform", 1).unwrap();
     let maxce = Candidate::new("maxce", "uniform", 1).unwrap();
     let data = simulate(&random, &layout, 0.0, 0.5, 10, 1, 30, 3).unwrap();
@@ -134,7 +130,7 @@ fn strategies_dir() -> std::path::PathBuf {
 fn a_known_beta_is_within_one_standard_error_in_most_seeds() {
     // On the scale it is fitted on, ln β̂ ± se(ln β) is an approximate 68 % interval: it should
     // hold in about 14 of 20 seeds; "most" is more than half.
-    let layout = robot();
+    let layout = robot_layout();
     let maxce = Candidate::new("maxce", "uniform", 1).unwrap();
     let beta: f64 = 4.0;
     let within = (100..120)
@@ -151,7 +147,7 @@ fn a_known_beta_is_within_one_standard_error_in_most_seeds() {
 
 #[test]
 fn the_maxce_script_gives_the_native_maxce_likelihood() {
-    let layout = robot();
+    let layout = robot_layout();
     let native = Candidate::new("maxce", "adversarial", 1).unwrap();
     let path = strategies_dir().join("maxce.rhai");
     let script = Candidate::new(path.to_str().unwrap(), "adversarial", 1).unwrap();
@@ -186,7 +182,7 @@ fn constant_scores_fit_beta_near_zero_and_like_random() {
         "fn untried_first() { false }\nfn score(ctx, j) { 1.5 }\n",
     )
     .unwrap();
-    let layout = robot();
+    let layout = robot_layout();
     let flat = Candidate::new(path.to_str().unwrap(), "uniform", 1).unwrap();
     let random = Candidate::new("random", "uniform", 1).unwrap();
     let maxce = Candidate::new("maxce", "uniform", 1).unwrap();
@@ -274,7 +270,7 @@ fn a_grid_crosses_script_parameters_and_belief_settings_with_readable_names() {
         ]
     );
     // Scaling every score by k is the same model with β/k: the same maximum likelihood.
-    let layout = robot();
+    let layout = robot_layout();
     let maxce = Candidate::new("maxce", "uniform", 1).unwrap();
     let data = simulate(&maxce, &layout, 4.0, 0.1, 4, 1, 30, 21).unwrap();
     let rows = fit_data(&c[..2], &layout, &data, false).unwrap();
@@ -288,7 +284,7 @@ fn a_grid_crosses_script_parameters_and_belief_settings_with_readable_names() {
 
 #[test]
 fn the_output_files_agree_with_the_fits() {
-    let layout = robot();
+    let layout = robot_layout();
     let cands = vec![
         Candidate::new("random", "uniform", 1).unwrap(),
         Candidate::new("expert", "uniform", 1).unwrap(),
@@ -434,7 +430,7 @@ fn at_infinite_beta_the_fit_puts_its_mass_on_the_strategys_choice_at_every_step(
     // Native and score-script policies under the presets and the decision rule's switches, one
     // and two lockers: the strategy's joint is in the fit's β → ∞ set at every step, and so its
     // likelihood at a large β and no lapse stays finite.
-    let layout = robot();
+    let layout = robot_layout();
     let maxce = strategies_dir().join("maxce.rhai").display().to_string();
     let minent = strategies_dir().join("minent.rhai").display().to_string();
     let models: [(&str, &[&str]); 5] = [
@@ -495,7 +491,7 @@ fn at_infinite_beta_the_fit_puts_its_mass_on_the_strategys_choice_at_every_step(
 /// is stopped, with the setting named, under `max_operations = 100`.
 #[test]
 fn the_fit_runs_its_scripts_within_the_limits_it_is_given() {
-    let layout = robot();
+    let layout = robot_layout();
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(
         dir.path().join("busy.rhai"),
