@@ -9,6 +9,7 @@ use lockbox::experiment::resume::resume;
 use lockbox::experiment::{run as run_trial, TrialError, TrialSpec};
 use lockbox::recording::{Recorder, Recording};
 use lockbox::robot::RobotError;
+use lockbox::script::ScriptHost;
 use lockbox::truth::Truth;
 
 use crate::live::Live;
@@ -21,7 +22,8 @@ pub enum Trial<'a> {
     Resumed(&'a Recording, Option<&'a Truth>),
 }
 
-/// Runs `trial` through `recorder` (stopping cleanly on Ctrl-C), shown by `live`, and ends the
+/// Runs `trial` through `recorder` (stopping cleanly on Ctrl-C), its scripts on `scripts`,
+/// shown by `live`, and ends the
 /// recording at `path`: a trial that stops says what stopped it, after which action, and the
 /// command that continues it.
 pub fn drive(
@@ -31,11 +33,10 @@ pub fn drive(
     recorder: Recorder,
     mut live: Live,
     trial: Trial,
+    scripts: &ScriptHost,
 ) -> anyhow::Result<ExitCode> {
     let mut recorder = recorder.with_stop(crate::interrupt::stop_flag());
-    // The trial's scripts print to stderr.
-    let scripts = args.trial.script.host();
-    let outcome = live.watching(args.trace.is_some(), &scripts, |watch| match trial {
+    let outcome = live.watching(args.trace.is_some(), scripts, |watch| match trial {
         Trial::Fresh(spec, truth) => run_trial(spec, &mut recorder, truth, watch),
         Trial::Resumed(recording, truth) => resume(recording, &mut recorder, truth, watch),
     });

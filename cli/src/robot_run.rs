@@ -46,7 +46,9 @@ pub fn run(
             goals,
         },
     };
-    let spec = args.trial.spec(lockbox, &args.trial.script.host())?;
+    // The trial's scripts print to stderr; one host loads them for the spec and the trial.
+    let scripts = args.trial.script.host();
+    let spec = args.trial.spec(lockbox, &scripts)?;
     let path = args.remote.record.clone().unwrap_or_else(|| {
         // A fresh name each time: a second run never replaces the first's recording.
         crate::guard::first_free(&default_recording(
@@ -66,7 +68,7 @@ pub fn run(
     let truth = layout.map(Layout::truth);
     live.measured_against(truth.as_ref());
     let trial = Trial::Fresh(&spec, truth.as_ref());
-    let code = drive(args, &path, &spec, recorder, live, trial)?;
+    let code = drive(args, &path, &spec, recorder, live, trial, &scripts)?;
     robot
         .close()
         .map_err(|e| anyhow::anyhow!("after the trial: {e}"))?;
@@ -124,7 +126,15 @@ fn resume_recorded(
     let truth = layout.map(Layout::truth);
     live.measured_against(truth.as_ref());
     let trial = Trial::Resumed(&recording, truth.as_ref());
-    let code = drive(args, path, &spec, recorder, live, trial)?;
+    let code = drive(
+        args,
+        path,
+        &spec,
+        recorder,
+        live,
+        trial,
+        &args.trial.script.host(),
+    )?;
     robot
         .close()
         .map_err(|e| anyhow::anyhow!("after the trial: {e}"))?;
