@@ -3,6 +3,7 @@
 //! writes synthetic recorded data from a known model (the example data set is made this way);
 //! and `--recover FILE`, the model- and parameter-recovery study on synthetic subjects.
 
+mod groups;
 mod outputs;
 mod study;
 
@@ -11,6 +12,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::bail;
+use lockbox::fit::group::Evidence;
 use lockbox::fit::{candidates_file, fit_all, to_csv, FitRow};
 use lockbox::layout::Layout;
 
@@ -36,9 +38,14 @@ pub struct Args {
     /// recovery.csv, confusion.csv and manifest.json to the --out folder.
     #[arg(long, conflicts_with_all = ["simulate", "candidates", "per_subject"])]
     recover: Option<PathBuf>,
-    /// Fit each subject on its own too, besides the pooled fit.
+    /// Fit each subject on its own too, besides the pooled fit, and compare the candidates and
+    /// their families over the subjects (groups.csv).
     #[arg(long)]
     per_subject: bool,
+    /// The log evidence the group comparison reads from each subject's fit: `bic` (−BIC/2) or
+    /// `aic` (−AIC/2).
+    #[arg(long, default_value = "bic", value_parser = ["bic", "aic"], requires = "per_subject")]
+    evidence: String,
     /// Instead of fitting, write synthetic data from this candidate (`strategy/prior`, or
     /// `random`) to --out.
     #[arg(long)]
@@ -96,6 +103,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let fitted = fit_all(&candidates, &layout, &data, args.per_subject)?;
     let seconds = started.elapsed().as_secs_f64();
     let rows = &fitted.rows;
+    let groups = if args.per_subject {
+        let evidence = Evidence::named(&args.evidence).expect("clap checks the name");
+        groups::compare(rows, &candidates, candidates_path, evidence)?
+    } else {
+        Vec::new()
+    };
     match &args.out {
         Some(path) if path.extension().is_some_and(|e| e == "csv") => {
             outputs::write_path(path, &to_csv(rows))?;
@@ -106,7 +119,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             (&candidates, candidates_path),
             (&layout, layout_path),
             &data,
-            &fitted,
+            (&fitted, &groups),
             seconds,
         )?,
         None => out!("{}", to_csv(rows)),
@@ -119,6 +132,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         seconds
     );
     print_pooled(rows);
+    groups::print_summary(&groups);
     Ok(ExitCode::SUCCESS)
 }
 

@@ -146,7 +146,7 @@ def test_the_dtype_tables_cover_every_file_kind(made):
     kinds = {path.name for path in results_files(made)}
     expected = {
         "steps.csv", "trials.csv", "decisions.csv", "beliefs.csv", "fits.csv", "choices.csv",
-        "subjects.csv", "recovery.csv", "confusion.csv", "summary.csv", "comparison.csv",
+        "subjects.csv", "groups.csv", "recovery.csv", "confusion.csv", "summary.csv", "comparison.csv",
         "profiles.csv", "compare.csv",
     }
     assert kinds == expected

@@ -336,6 +336,10 @@ row! {
     }
 }
 
+// After `row!`: the macro is defined above.
+mod group_rows;
+pub use group_rows::{GroupRow, GROUPS_FILE};
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -4,11 +4,13 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::bail;
-use lockbox::fit::output::{fit_manifest, manifest_layout, write_file, write_fit_dir};
+use lockbox::fit::group;
+use lockbox::fit::output::{create_dir, fit_manifest, manifest_layout, write_file, write_fit_dir};
 use lockbox::fit::{to_csv, Candidate, Fitted};
 use lockbox::layout::Layout;
 use lockbox::recorded::RecordedData;
 use lockbox_reports::fit_report::{self, FitReportOptions};
+use lockbox_results::{GroupRow, GROUPS_FILE};
 
 use super::Args;
 use crate::guard;
@@ -65,6 +67,7 @@ pub(super) fn check(args: &Args) -> anyhow::Result<()> {
                 "fits.csv",
                 "choices.csv",
                 "subjects.csv",
+                "groups.csv",
                 "manifest.json",
                 "fit.html",
             ],
@@ -86,14 +89,15 @@ pub(super) fn write_path(path: &Path, text: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `--out DIR`: fits.csv, choices.csv, subjects.csv, manifest.json and the fit page.
+/// `--out DIR`: groups.csv (with --per-subject), fits.csv, choices.csv, subjects.csv,
+/// manifest.json (last, as ever) and the fit page.
 pub(super) fn write_dir(
     args: &Args,
     dir: &Path,
     (candidates, candidates_path): (&[Candidate], &Path),
     (layout, layout_path): (&Layout, &Path),
     data: &RecordedData,
-    fitted: &Fitted,
+    (fitted, groups): (&Fitted, &[GroupRow]),
     seconds: f64,
 ) -> anyhow::Result<()> {
     let manifest = fit_manifest(
@@ -105,6 +109,14 @@ pub(super) fn write_dir(
         args.per_subject,
         seconds,
     );
+    if args.per_subject {
+        create_dir(dir)?;
+        write_file(dir, GROUPS_FILE, &group::to_csv(groups))?;
+    } else if dir.join(GROUPS_FILE).is_file() {
+        // An earlier per-subject fit's comparison would otherwise stand beside these fits.
+        std::fs::remove_file(dir.join(GROUPS_FILE))
+            .map_err(|e| anyhow::anyhow!("cannot remove the earlier {}: {e}", dir.join(GROUPS_FILE).display()))?;
+    }
     write_fit_dir(
         dir,
         candidates,

@@ -10,6 +10,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use super::candidate::Settings;
+use super::group::FamilyEntry;
 use super::{Candidate, FitError};
 use crate::belief::hypothesis::parents_size;
 use crate::belief::BetaPrior;
@@ -39,6 +40,9 @@ impl<T: Clone> OneOrMany<T> {
 #[serde(deny_unknown_fields)]
 struct File {
     candidates: Vec<Entry>,
+    /// Families of candidates for the group comparison (`super::group::families`).
+    #[serde(default)]
+    families: Vec<FamilyEntry>,
 }
 
 /// One `[[candidates]]` table (also the `[[generators]]` of a recovery file).
@@ -245,4 +249,14 @@ pub fn load(path: &Path, host: &ScriptHost) -> Result<Vec<Candidate>, FitError> 
     let text = std::fs::read_to_string(path)
         .map_err(|e| FitError::new(format!("{source}: cannot read: {e}")))?;
     parse_in(&text, &source, path.parent(), host)
+}
+
+/// The `[[families]]` tables of the candidates file at `path` (none when it has none), for the
+/// group comparison; the file was read by [`load`] before, so only its families are new here.
+pub fn load_families(path: &Path) -> Result<Vec<FamilyEntry>, FitError> {
+    let source = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| FitError::new(format!("{source}: cannot read: {e}")))?;
+    let file: File = toml::from_str(&text).map_err(|e| FitError::new(format!("{source}: {e}")))?;
+    Ok(file.families)
 }

@@ -10,6 +10,7 @@
 
 pub mod candidate;
 pub mod candidates_file;
+pub mod group;
 pub mod likelihood;
 pub(crate) mod optimize;
 pub mod output;

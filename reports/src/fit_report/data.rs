@@ -90,6 +90,8 @@ pub struct FitData {
     pub choices: Option<Vec<ChoiceRow>>,
     /// `subjects.csv`, when the folder has it.
     pub subjects: Option<Vec<SubjectRow>>,
+    /// `groups.csv` (the group comparison), when the folder has it.
+    pub groups: Option<Vec<lockbox_results::GroupRow>>,
 }
 
 impl FitData {
@@ -107,10 +109,14 @@ impl FitData {
         let subjects = optional("subjects.csv")
             .map(|p| read_subjects(&p))
             .transpose()?;
+        let groups = optional(lockbox_results::GROUPS_FILE)
+            .map(|p| super::group::read(&p))
+            .transpose()?;
         Ok(FitData {
             fits,
             choices,
             subjects,
+            groups,
         })
     }
 

@@ -21,6 +21,7 @@
 //! ```
 
 pub mod data;
+mod group;
 mod page;
 pub mod ranking;
 mod table;

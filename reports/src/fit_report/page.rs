@@ -311,6 +311,7 @@ pub(crate) fn fit_page(
     html.push_str(
         "<nav><a href=\"#ranking\">ranking</a><a href=\"#parameters\">parameters</a>\
          <a href=\"#choices\">choices</a><a href=\"#subjects\">subjects</a>\
+         <a href=\"#groups\">group comparison</a>\
          <a href=\"#reading\">how to read</a></nav>\n",
     );
 
@@ -418,6 +419,7 @@ pub(crate) fn fit_page(
             "<p>No per-subject fits in this folder (run the fit with --per-subject).</p>\n",
         ),
     }
+    html.push_str(&super::group::section(data.groups.as_deref()));
     html.push_str(HOW_TO_READ_FIT);
     html.push_str("</body>\n</html>\n");
     Ok(PageFiles { html, figures })

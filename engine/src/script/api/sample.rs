@@ -122,7 +122,7 @@ pub(crate) fn beta_sample(a: f64, b: f64, rng: &mut TrialRng) -> f64 {
 
 /// `ln X` for `X ~ Gamma(shape, 1)`: Marsaglia–Tsang for shape ≥ 1; for shape < 1,
 /// `Gamma(a) = Gamma(a + 1) · U^(1/a)`.
-fn ln_gamma_sample(shape: f64, rng: &mut TrialRng) -> f64 {
+pub(crate) fn ln_gamma_sample(shape: f64, rng: &mut TrialRng) -> f64 {
     if shape < 1.0 {
         let u: f64 = rng.gen::<f64>().max(f64::MIN_POSITIVE);
         return ln_gamma_sample(shape + 1.0, rng) + u.ln() / shape;
