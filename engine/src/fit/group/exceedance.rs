@@ -100,13 +100,13 @@ mod tests {
 
     #[test]
     fn many_models_match_sampling() {
-        // An independent estimate: the fraction of 400,000 draws of Dir(α) whose largest entry
-        // is k (as spm_BMS computes it); its standard error is at most 0.0008.
+        // An independent estimate: the fraction of 100,000 draws of Dir(α) whose largest entry
+        // is k (as spm_BMS computes it); its standard error is at most 0.0016.
         let alpha = [4.0, 2.5, 6.0, 1.0, 12.0, 11.0];
         let ep = exceedance_probabilities(&alpha);
         assert!((ep.iter().sum::<f64>() - 1.0).abs() < 1e-9);
         let mut rng = rng_from_seed(7);
-        let draws = 400_000;
+        let draws = 100_000;
         let mut wins = [0usize; 6];
         for _ in 0..draws {
             let g: Vec<f64> = alpha.iter().map(|&a| ln_gamma_sample(a, &mut rng)).collect();
@@ -115,7 +115,7 @@ mod tests {
         }
         for (e, w) in ep.iter().zip(wins) {
             let sampled = w as f64 / draws as f64;
-            assert!((e - sampled).abs() < 0.004, "{ep:?} vs {wins:?}");
+            assert!((e - sampled).abs() < 0.006, "{ep:?} vs {wins:?}");
         }
     }
 

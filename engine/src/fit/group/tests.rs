@@ -164,20 +164,24 @@ fn variational_posterior_agrees_with_a_gibbs_sampler() {
     }
     let vb = rfx(&table, &[1.0; 3]);
     let (mean, ep) = gibbs(&table, 3, 40_000, 9);
+    // Measured: VB frequencies (0.586, 0.282, 0.132) against the sampler's (0.581, 0.279,
+    // 0.139); exceedance probabilities (0.926, 0.069, 0.005) against (0.840, 0.140, 0.020).
+    // The means agree; the mean-field posterior is narrower than the exact one (q(r) ignores
+    // that r and the assignments are correlated), so VB's exceedance probability of the
+    // leader is larger — the known overconfidence of the approximation (Rigoux et al. 2014).
     for k in 0..3 {
-        // Mean-field VB is known to be slightly overconfident; on this example it is within
-        // 0.02 of the sampler's posterior mean and 0.05 of its exceedance probabilities.
         assert!(
-            (vb.frequency[k] - mean[k]).abs() < 0.02,
+            (vb.frequency[k] - mean[k]).abs() < 0.01,
             "{:?} vs {mean:?}",
             vb.frequency
         );
         assert!(
-            (vb.exceedance[k] - ep[k]).abs() < 0.05,
+            (vb.exceedance[k] - ep[k]).abs() < 0.1,
             "{:?} vs {ep:?}",
             vb.exceedance
         );
     }
+    assert!(vb.exceedance[0] > ep[0] && ep[0] > 0.8);
 }
 
 /// `N` synthetic subjects of two models: each subject's model is 0 with probability `r`; its
@@ -309,7 +313,7 @@ fn user_families_match_patterns_and_refuse_overlaps() {
 fn a_family_is_compared_on_the_mean_of_its_members_evidence() {
     // Two families {0, 1} and {2}: a subject's family evidence is ln((e^ℓ₀ + e^ℓ₁)/2) and ℓ₂,
     // so the family comparison is rfx on that table.
-    let table = [-1.0, -3.0, -2.0, -5.0, -4.0, -4.5, 0.0, -0.2, -6.0];
+    let table: [f64; 9] = [-1.0, -3.0, -2.0, -5.0, -4.0, -4.5, 0.0, -0.2, -6.0];
     let family_table: Vec<f64> = table
         .chunks(3)
         .flat_map(|r| [((r[0].exp() + r[1].exp()) / 2.0).ln(), r[2]])
