@@ -99,13 +99,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if data.n_choices() == 0 {
         bail!("{}: no recorded actions to fit", data.source);
     }
+    let partitions = if args.per_subject {
+        groups::partitions(&candidates, candidates_path)?
+    } else {
+        Vec::new()
+    };
     let started = Instant::now();
     let fitted = fit_all(&candidates, &layout, &data, args.per_subject)?;
     let seconds = started.elapsed().as_secs_f64();
     let rows = &fitted.rows;
     let groups = if args.per_subject {
         let evidence = Evidence::named(&args.evidence).expect("clap checks the name");
-        groups::compare(rows, &candidates, candidates_path, evidence)?
+        groups::compare(rows, &candidates, &partitions, evidence)
     } else {
         Vec::new()
     };

@@ -153,7 +153,7 @@ fn out_folder_holds_fits_choices_subjects_and_a_manifest() {
         "{stderr}"
     );
     assert!(!merged.exists());
-    // The four files and the fit page with its figures; no temporary left behind.
+    // The five files and the fit page with its figures; no temporary left behind.
     let mut names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -166,6 +166,7 @@ fn out_folder_holds_fits_choices_subjects_and_a_manifest() {
             "fit-figures",
             "fit.html",
             "fits.csv",
+            "groups.csv",
             "manifest.json",
             "subjects.csv"
         ],

@@ -5,24 +5,33 @@
 use std::path::Path;
 
 use lockbox::fit::candidates_file;
-use lockbox::fit::group::{self, families, Evidence};
+use lockbox::fit::group::families::{self, Partition};
+use lockbox::fit::group::{self, Evidence};
 use lockbox::fit::{Candidate, FitRow};
 use lockbox_results::GroupRow;
 
-/// The rows of `groups.csv` for the per-subject `rows` of `candidates` (read from
-/// `candidates_path`, whose `[[families]]` add partitions), each subject's evidence
+/// The partitions of `candidates` to compare: the built-in ones and the `[[families]]` of the
+/// candidates file at `candidates_path` — read and checked before any fitting, so that a bad
+/// family costs no fit.
+pub(super) fn partitions(
+    candidates: &[Candidate],
+    candidates_path: &Path,
+) -> anyhow::Result<Vec<Partition>> {
+    let user = candidates_file::load_families(candidates_path)?;
+    let source = candidates_path.display().to_string();
+    Ok(families::partitions(candidates, &user, &source)?)
+}
+
+/// The rows of `groups.csv` for the per-subject `rows` of `candidates`, each subject's evidence
 /// approximated by `evidence`.
 pub(super) fn compare(
     rows: &[FitRow],
     candidates: &[Candidate],
-    candidates_path: &Path,
+    partitions: &[Partition],
     evidence: Evidence,
-) -> anyhow::Result<Vec<GroupRow>> {
-    let user = candidates_file::load_families(candidates_path)?;
-    let source = candidates_path.display().to_string();
-    let partitions = families::partitions(candidates, &user, &source)?;
+) -> Vec<GroupRow> {
     let names: Vec<String> = candidates.iter().map(|c| c.name.clone()).collect();
-    Ok(group::compare(rows, &names, &partitions, evidence))
+    group::compare(rows, &names, partitions, evidence)
 }
 
 /// One line per partition: its family of highest protected exceedance probability, with its

@@ -136,8 +136,8 @@ pub(crate) fn section(groups: Option<&[GroupRow]>) -> String {
             };
             let _ = writeln!(
                 html,
-                "<tr{}><td>{}</td><td>{members}</td><td>{:.2}</td><td>{:.3} [{:.3}, {:.3}]</td>\
-                 <td>{}</td><td>{}</td><td>{}</td></tr>",
+                "<tr{}><td style=\"text-align: left\">{}</td><td style=\"text-align: left\">{members}</td><td>{:.2}</td>\
+                 <td style=\"white-space: nowrap\">{:.3} [{:.3}, {:.3}]</td><td>{}</td><td>{}</td><td>{}</td></tr>",
                 if i == top {
                     " class=\"top\""
                 } else {
@@ -198,8 +198,8 @@ mod tests {
         ];
         let html = section(Some(&groups));
         assert_eq!(html.matches("<table class=\"groups\">").count(), 2);
-        assert!(html.contains("<tr class=\"top\"><td>maxce/uniform</td>"));
-        assert!(!html.contains("<tr class=\"top\"><td>random</td>"));
+        assert!(html.contains("<tr class=\"top\"><td style=\"text-align: left\">maxce/uniform</td>"));
+        assert!(!html.contains("<tr class=\"top\"><td style=\"text-align: left\">random</td>"));
         // The interval bar spans 0.25–0.75 of 120 px.
         assert!(html.contains("x1=\"30.0\" x2=\"90.0\""));
         assert_eq!(html.matches("do not tell the families apart").count(), 1);
