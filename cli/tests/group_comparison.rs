@@ -73,7 +73,9 @@ fn a_mixed_group_is_compared_by_candidate_and_by_family() {
     let stderr = String::from_utf8_lossy(&ran.stderr);
     assert!(ran.status.success(), "{stderr}");
     assert!(
-        stderr.contains("group comparison of 20 subjects (random-effects BMS over each subject's −BIC/2"),
+        stderr.contains(
+            "group comparison of 20 subjects (random-effects BMS over each subject's −BIC/2"
+        ),
         "{stderr}"
     );
     let text = std::fs::read_to_string(out.join("groups.csv")).unwrap();
@@ -85,16 +87,25 @@ fn a_mixed_group_is_compared_by_candidate_and_by_family() {
         p
     };
     // The candidates file's own partition (`look-ahead`) after the built-in ones.
-    assert_eq!(partitions, ["candidates", "strategy", "prior", "look-ahead"]);
+    assert_eq!(
+        partitions,
+        ["candidates", "strategy", "prior", "look-ahead"]
+    );
     for partition in &partitions {
-        let rows: Vec<&GroupRow> = groups.iter().filter(|g| g.partition == *partition).collect();
+        let rows: Vec<&GroupRow> = groups
+            .iter()
+            .filter(|g| g.partition == *partition)
+            .collect();
         let k = rows.len() as f64;
         // Σα = K prior counts + one count per subject; exceedance probabilities sum to 1; the
         // omnibus risk is the partition's; protected = (1 − BOR) xp + BOR / K.
         let alpha: f64 = rows.iter().map(|r| r.alpha).sum();
         let members: usize = rows.iter().map(|r| r.members.split(';').count()).sum();
         assert!(rows.iter().all(|r| r.subjects == 20 && r.evidence == "bic"));
-        assert!((alpha - (k + 20.0)).abs() < 1e-9, "{partition}: Σα = {alpha}");
+        assert!(
+            (alpha - (k + 20.0)).abs() < 1e-9,
+            "{partition}: Σα = {alpha}"
+        );
         let xp: f64 = rows.iter().map(|r| r.exceedance).sum();
         assert!((xp - 1.0).abs() < 1e-8, "{partition}: Σxp = {xp}");
         for r in &rows {
@@ -118,7 +129,10 @@ fn a_mixed_group_is_compared_by_candidate_and_by_family() {
         .iter()
         .find(|g| g.partition == "candidates" && g.family == "expert")
         .unwrap();
-    assert!(expert.alpha > 11.0 - 1e-6 && expert.alpha < 13.0, "{expert:?}");
+    assert!(
+        expert.alpha > 11.0 - 1e-6 && expert.alpha < 13.0,
+        "{expert:?}"
+    );
     assert!((expert.frequency - expert.alpha / 28.0).abs() < 1e-12);
     // By prior, random (a family alone) takes at most a share of the maxce subjects, the
     // uniform-prior family the largest share of them.
@@ -144,7 +158,11 @@ fn a_mixed_group_is_compared_by_candidate_and_by_family() {
         &aic_out,
         &["--per-subject", "--evidence", "aic"],
     );
-    assert!(ran.status.success(), "{}", String::from_utf8_lossy(&ran.stderr));
+    assert!(
+        ran.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ran.stderr)
+    );
     let aic = read_groups(&aic_out.join("groups.csv"));
     assert_eq!(aic.len(), groups.len());
     assert!(aic.iter().all(|g| g.evidence == "aic"));
@@ -157,7 +175,11 @@ fn a_mixed_group_is_compared_by_candidate_and_by_family() {
         &out,
         &[],
     );
-    assert!(ran.status.success(), "{}", String::from_utf8_lossy(&ran.stderr));
+    assert!(
+        ran.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ran.stderr)
+    );
     assert!(!out.join("groups.csv").exists());
     assert!(!std::fs::read_to_string(out.join("fit.html"))
         .unwrap()

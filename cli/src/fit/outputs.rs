@@ -114,8 +114,12 @@ pub(super) fn write_dir(
         write_file(dir, GROUPS_FILE, &group::to_csv(groups))?;
     } else if dir.join(GROUPS_FILE).is_file() {
         // An earlier per-subject fit's comparison would otherwise stand beside these fits.
-        std::fs::remove_file(dir.join(GROUPS_FILE))
-            .map_err(|e| anyhow::anyhow!("cannot remove the earlier {}: {e}", dir.join(GROUPS_FILE).display()))?;
+        std::fs::remove_file(dir.join(GROUPS_FILE)).map_err(|e| {
+            anyhow::anyhow!(
+                "cannot remove the earlier {}: {e}",
+                dir.join(GROUPS_FILE).display()
+            )
+        })?;
     }
     write_fit_dir(
         dir,

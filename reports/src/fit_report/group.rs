@@ -66,7 +66,10 @@ fn describe(partition: &str) -> String {
         "candidates" => "every candidate on its own".into(),
         "strategy" => "families by strategy".into(),
         "prior" => "families by prior (random and expert, which read no prior, alone)".into(),
-        other => format!("families of the candidates file, partition {}", escape(other)),
+        other => format!(
+            "families of the candidates file, partition {}",
+            escape(other)
+        ),
     }
 }
 
@@ -198,7 +201,9 @@ mod tests {
         ];
         let html = section(Some(&groups));
         assert_eq!(html.matches("<table class=\"groups\">").count(), 2);
-        assert!(html.contains("<tr class=\"top\"><td style=\"text-align: left\">maxce/uniform</td>"));
+        assert!(
+            html.contains("<tr class=\"top\"><td style=\"text-align: left\">maxce/uniform</td>")
+        );
         assert!(!html.contains("<tr class=\"top\"><td style=\"text-align: left\">random</td>"));
         // The interval bar spans 0.25–0.75 of 120 px.
         assert!(html.contains("x1=\"30.0\" x2=\"90.0\""));
@@ -216,7 +221,10 @@ mod tests {
         let line = "candidates,random,random,3,bic,2.0,0.5,0.1,0.9,0.5,0.5,1.0";
         std::fs::write(&path, format!("{header}\n{line}\n{line}\n")).unwrap();
         let err = read(&path).unwrap_err().to_string();
-        assert!(err.ends_with("groups.csv:3: family random appears twice in partition candidates"), "{err}");
+        assert!(
+            err.ends_with("groups.csv:3: family random appears twice in partition candidates"),
+            "{err}"
+        );
         std::fs::write(&path, format!("{header}\n{}\n", line.replace("2.0", "two"))).unwrap();
         let err = read(&path).unwrap_err().to_string();
         assert!(err.contains("groups.csv:2: column `alpha`"), "{err}");

@@ -78,10 +78,19 @@ mod tests {
     #[test]
     fn two_models_match_the_beta_closed_form() {
         // r₁ ~ Beta(α₁, α₂): EP₁ = P(r₁ > 1/2) = 1 − I_{1/2}(α₁, α₂).
-        for (a1, a2) in [(1.0, 1.0), (3.0, 1.0), (8.5, 4.5), (30.0, 2.0), (1.0, 101.0)] {
+        for (a1, a2) in [
+            (1.0, 1.0),
+            (3.0, 1.0),
+            (8.5, 4.5),
+            (30.0, 2.0),
+            (1.0, 101.0),
+        ] {
             let ep = exceedance_probabilities(&[a1, a2]);
             let exact = 1.0 - beta_cdf(0.5, a1, a2);
-            assert!((ep[0] - exact).abs() < 1e-9, "({a1}, {a2}): {ep:?} vs {exact}");
+            assert!(
+                (ep[0] - exact).abs() < 1e-9,
+                "({a1}, {a2}): {ep:?} vs {exact}"
+            );
             assert!((ep[0] + ep[1] - 1.0).abs() < 1e-9);
         }
         // Dir(3, 1): EP₁ = 1 − (1/2)³ = 7/8 (I_x(3, 1) = x³).
@@ -109,7 +118,10 @@ mod tests {
         let draws = 100_000;
         let mut wins = [0usize; 6];
         for _ in 0..draws {
-            let g: Vec<f64> = alpha.iter().map(|&a| ln_gamma_sample(a, &mut rng)).collect();
+            let g: Vec<f64> = alpha
+                .iter()
+                .map(|&a| ln_gamma_sample(a, &mut rng))
+                .collect();
             let best = (0..6).max_by(|&a, &b| g[a].total_cmp(&g[b])).unwrap();
             wins[best] += 1;
         }

@@ -78,8 +78,7 @@ pub fn partitions(
     let by_strategy = grouped(STRATEGY, candidates, strategy_family);
     let by_prior = grouped(PRIOR, candidates, prior_family);
     for partition in [alone, by_strategy, by_prior] {
-        let trivial = partition.name != CANDIDATES
-            && partition.families.len() == candidates.len();
+        let trivial = partition.name != CANDIDATES && partition.families.len() == candidates.len();
         if partition.families.len() >= 2 && !trivial {
             out.push(partition);
         }

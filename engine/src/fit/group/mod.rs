@@ -16,8 +16,8 @@
 //! evidence being the log of the mean of its members' evidences — a uniform prior over the
 //! members within a family — `ℓ_nf = ln Σ_{m∈f} exp(ℓ_nm) − ln |f|`.
 
-pub mod families;
 mod exceedance;
+pub mod families;
 pub mod rfx;
 mod special;
 
@@ -25,8 +25,8 @@ use lockbox_results::GroupRow;
 
 use super::FitRow;
 use crate::belief::math::log_sum_exp;
-use families::Partition;
 pub use families::FamilyEntry;
+use families::Partition;
 pub use rfx::{rfx, Rfx};
 
 /// The approximation of a subject's log evidence under a candidate from its fit.

@@ -62,7 +62,7 @@ pub fn rfx(ln_evidence: &[f64], alpha0: &[f64]) -> Rfx {
     let k = alpha0.len();
     assert!(k >= 2, "model selection needs two models or more");
     assert!(
-        !ln_evidence.is_empty() && ln_evidence.len() % k == 0,
+        !ln_evidence.is_empty() && ln_evidence.len().is_multiple_of(k),
         "a subjects × models table"
     );
     let mut alpha = alpha0.to_vec();
@@ -152,10 +152,7 @@ fn posterior_row(row: &[f64], psi: &[f64], log_g: &mut [f64]) {
 fn free_energy(ln_evidence: &[f64], alpha0: &[f64], alpha: &[f64], log_g: &mut [f64]) -> f64 {
     let k = alpha.len();
     let total: f64 = alpha.iter().sum();
-    let e_ln_r: Vec<f64> = alpha
-        .iter()
-        .map(|&a| digamma(a) - digamma(total))
-        .collect();
+    let e_ln_r: Vec<f64> = alpha.iter().map(|&a| digamma(a) - digamma(total)).collect();
     let psi: Vec<f64> = alpha.iter().map(|&a| digamma(a)).collect();
     // E[ln p(r | α₀)].
     let mut f = ln_gamma(alpha0.iter().sum()) - alpha0.iter().map(|&a| ln_gamma(a)).sum::<f64>();

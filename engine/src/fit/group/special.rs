@@ -93,8 +93,7 @@ pub(crate) fn beta_cdf(x: f64, a: f64, b: f64) -> f64 {
     if x >= 1.0 {
         return 1.0;
     }
-    let log_prefix =
-        a * x.ln() + b * (-x).ln_1p() - (ln_gamma(a) + ln_gamma(b) - ln_gamma(a + b));
+    let log_prefix = a * x.ln() + b * (-x).ln_1p() - (ln_gamma(a) + ln_gamma(b) - ln_gamma(a + b));
     if x < (a + 1.0) / (a + b + 2.0) {
         (log_prefix + beta_continued_fraction(x, a, b).ln()).exp() / a
     } else {
@@ -173,8 +172,8 @@ mod tests {
     fn incomplete_gamma_matches_closed_forms() {
         // P(1, x) = 1 − e^−x; P(2, x) = 1 − (1 + x) e^−x; on both sides of the series/fraction
         // switch at x = a + 1.
-        for x in [1e-8, 0.3, 1.0, 1.9, 2.1, 5.0, 30.0] {
-            let p1 = -(-x as f64).exp_m1();
+        for x in [1e-8f64, 0.3, 1.0, 1.9, 2.1, 5.0, 30.0] {
+            let p1 = -(-x).exp_m1();
             assert!((ln_gamma_p(1.0, x).exp() - p1).abs() < 1e-14 * p1.max(1e-300) + 1e-16);
             let p2 = 1.0 - (1.0 + x) * (-x).exp();
             if p2 > 1e-10 {
@@ -209,7 +208,10 @@ mod tests {
         for (a, b) in [(1.0, 9.0), (7.5, 3.5), (101.0, 2.0)] {
             for p in [0.025, 0.5, 0.975] {
                 let q = beta_quantile(p, a, b);
-                assert!((beta_cdf(q, a, b) - p).abs() < 1e-10, "Beta({a}, {b}) at {p}");
+                assert!(
+                    (beta_cdf(q, a, b) - p).abs() < 1e-10,
+                    "Beta({a}, {b}) at {p}"
+                );
             }
         }
     }

@@ -15,7 +15,13 @@ use crate::script::api::sample::ln_gamma_sample;
 fn decisive(winners: &[usize]) -> Vec<f64> {
     winners
         .iter()
-        .flat_map(|&w| if w == 0 { [0.0, -1000.0] } else { [-1000.0, 0.0] })
+        .flat_map(|&w| {
+            if w == 0 {
+                [0.0, -1000.0]
+            } else {
+                [-1000.0, 0.0]
+            }
+        })
         .collect()
 }
 
@@ -78,7 +84,11 @@ fn equal_evidence_gives_equal_frequencies_and_a_high_risk() {
         - ln_gamma(3.0 * a)
         - 3.0 * (a - 1.0) * e;
     assert!((r.null_evidence - n * -12.5).abs() < 1e-9);
-    assert!((r.free_energy - f1).abs() < 1e-9, "{} vs {f1}", r.free_energy);
+    assert!(
+        (r.free_energy - f1).abs() < 1e-9,
+        "{} vs {f1}",
+        r.free_energy
+    );
     assert!(r.bor > 0.9, "BOR {}", r.bor);
 }
 
@@ -217,7 +227,11 @@ fn a_known_frequency_is_recovered_within_its_interval() {
         sum += r.frequency[0];
     }
     assert!(covered >= 85, "covered in {covered} of {seeds} seeds");
-    assert!((sum / seeds as f64 - 0.7).abs() < 0.02, "mean {}", sum / 100.0);
+    assert!(
+        (sum / seeds as f64 - 0.7).abs() < 0.02,
+        "mean {}",
+        sum / 100.0
+    );
 }
 
 #[test]
@@ -267,10 +281,19 @@ fn built_in_partitions_group_by_strategy_and_prior() {
     // random reads no prior: it is its own family.
     assert_eq!(
         shape(&p[2]),
-        [s("random", &[0]), s("uniform", &[1, 3]), s("adversarial", &[2])]
+        [
+            s("random", &[0]),
+            s("uniform", &[1, 3]),
+            s("adversarial", &[2])
+        ]
     );
     // One prior only, one candidate per strategy: both partitions are left out.
-    let p = partitions(&candidates(&[("maxce", "uniform"), ("minent", "uniform")]), &[], "c").unwrap();
+    let p = partitions(
+        &candidates(&[("maxce", "uniform"), ("minent", "uniform")]),
+        &[],
+        "c",
+    )
+    .unwrap();
     assert_eq!(p.len(), 1);
 }
 
@@ -301,10 +324,22 @@ fn user_families_match_patterns_and_refuse_overlaps() {
     assert_eq!(belief.families[0].members, [1, 2, 3]);
 
     let err = |user: &[FamilyEntry]| partitions(&c, user, "c.toml").unwrap_err().0;
-    let e = err(&[entry("a", &["maxce*"], None), entry("b", &["maxce2*"], None)]);
-    assert!(e.contains("c.toml: families[1]: maxce2/uniform in family \"a\""), "{e}");
-    let e = err(&[entry("a", &["nothing*"], None), entry("b", &["random"], None)]);
-    assert!(e.contains("families[0]: members: \"nothing*\" matches no candidate"), "{e}");
+    let e = err(&[
+        entry("a", &["maxce*"], None),
+        entry("b", &["maxce2*"], None),
+    ]);
+    assert!(
+        e.contains("c.toml: families[1]: maxce2/uniform in family \"a\""),
+        "{e}"
+    );
+    let e = err(&[
+        entry("a", &["nothing*"], None),
+        entry("b", &["random"], None),
+    ]);
+    assert!(
+        e.contains("families[0]: members: \"nothing*\" matches no candidate"),
+        "{e}"
+    );
     let e = err(&[entry("a", &["random"], None)]);
     assert!(e.contains("partition \"families\" has one family"), "{e}");
     let e = err(&[entry("a", &["random"], Some("prior"))]);
