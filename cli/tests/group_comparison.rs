@@ -4,20 +4,12 @@
 //! `--evidence aic`; an earlier `groups.csv` removed by a fit that is not per subject.
 
 use std::path::Path;
-use std::process::Command;
 
 use lockbox_results::{GroupRow, Row};
 
 mod common;
+use common::bridge::run as lockbox;
 use common::repo;
-
-fn lockbox(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_lockbox"))
-        .current_dir(repo())
-        .args(args)
-        .output()
-        .unwrap()
-}
 
 /// The maxce/uniform data set with its subjects renamed `m0…m9`, so that it joins the expert
 /// data set's `s0…s9` as ten more subjects.
@@ -225,16 +217,14 @@ fn bad_families_are_refused_before_any_fit() {
         assert!(!out.exists());
     }
     // --evidence belongs to the group comparison, which needs --per-subject.
-    let ran = lockbox(&[
-        "fit",
-        "data/synthetic/robot-expert.csv",
-        "--lockbox",
-        "lockboxes/robot.toml",
-        "--candidates",
+    let out = dir.path().join("fit");
+    let ran = fit(
+        &["data/synthetic/robot-expert.csv"],
         "data/synthetic/candidates.toml",
-        "--evidence",
-        "aic",
-    ]);
+        &out,
+        &["--evidence", "aic"],
+    );
     assert!(!ran.status.success());
     assert!(String::from_utf8_lossy(&ran.stderr).contains("--per-subject"));
+    assert!(!out.exists());
 }
