@@ -1,6 +1,7 @@
 //! The candidates TOML of `lockbox fit --candidates FILE` (docs/fitting.md): `[[candidates]]`
 //! tables, each a grid — its strategies × priors × parent-set sizes × script parameters × Beta
-//! priors × belief models, crossed — whose every point is a candidate with its own name. Unknown
+//! priors × belief models, crossed — whose every point is a candidate with its own name — and
+//! optional `[[families]]` tables, families of candidates for the group comparison. Unknown
 //! keys and unknown strategies are errors naming the file and table; script paths are relative
 //! to the file.
 
