@@ -48,6 +48,7 @@ const INNER: &[(&str, &[&[&str]])] = &[
         &[
             &["likelihood", "optimize"],
             &["candidate"],
+            &["group"],
             &["candidates_file", "simulate"],
             &["recover"],
             &["output"],
