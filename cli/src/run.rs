@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use lockbox::experiment::run as run_trial;
+use lockbox::robot::TrialRobot;
 use lockbox::experiment::spec::LockboxSpec;
 use lockbox::layout::Layout;
 
@@ -97,7 +98,7 @@ fn in_process(args: &Args, layout: &Layout, files: Files) -> anyhow::Result<Exit
     let truth = layout.truth();
     live.measured_against(Some(&truth));
     let outcome = live.watching(args.trace.is_some(), &scripts, |watch| {
-        run_trial(&spec, &mut robot, Some(&truth), watch)
+        run_trial(&spec, TrialRobot::knowing(&mut robot), Some(&truth), watch)
     });
     let on = format!(
         "trial of {} on {}",

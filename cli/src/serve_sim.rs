@@ -15,7 +15,7 @@ use lockbox::experiment::resume::restore;
 use lockbox::layout::Layout;
 use lockbox::recording::Recording;
 use lockbox::rng::rng_from_seed;
-use lockbox::robot::{JointInfo, Observation, Robot, RobotError, Start};
+use lockbox::robot::{JointInfo, Perception, Robot, RobotError};
 use lockbox::sim::SimRobot;
 
 use crate::robot_options::RobotOptions;
@@ -67,10 +67,10 @@ impl Robot for Dying {
     fn describe(&self) -> Vec<JointInfo> {
         self.sim.describe()
     }
-    fn reset(&mut self, seed: Option<u64>) -> Result<Start, RobotError> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, RobotError> {
         self.sim.reset(seed)
     }
-    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+    fn actuate(&mut self, joint: usize) -> Result<Perception, RobotError> {
         if let Some(left) = &self.left {
             // Every session's actions count against the one K.
             if left
@@ -85,12 +85,6 @@ impl Robot for Dying {
     }
     fn state(&mut self) -> Result<Vec<f64>, RobotError> {
         self.sim.state()
-    }
-    fn last_action_seconds(&self) -> Option<f64> {
-        self.sim.last_action_seconds()
-    }
-    fn last_truly_locked(&self) -> Option<bool> {
-        self.sim.last_truly_locked()
     }
 }
 

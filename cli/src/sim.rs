@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::{bail, Context};
 use lockbox::layout::Layout;
 use lockbox::rng::rng_from_seed;
-use lockbox::robot::{Observation, Robot};
+use lockbox::robot::{Observation, Robot, Tracker};
 use lockbox::sim::SimRobot;
 
 use crate::robot_options::RobotOptions;
@@ -45,8 +45,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.seed,
         robot.config().to_bits(n)
     );
+    let mut tracker = Tracker::new(robot.describe());
+    tracker.place(robot.positions());
     for (step, &joint) in actions.iter().enumerate() {
-        let obs = robot.actuate(joint).context("actuating")?;
+        let perceived = robot.actuate(joint).context("actuating")?;
+        let obs = tracker.observe(joint, &perceived).context("actuating")?;
         outln!("{:>3}. {}", step + 1, describe(&layout, &obs));
     }
     Ok(ExitCode::SUCCESS)

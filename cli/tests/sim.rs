@@ -9,7 +9,7 @@ use std::process::Command;
 use lockbox::config::Config;
 use lockbox::layout::Layout;
 use lockbox::rng::rng_from_seed;
-use lockbox::robot::{Observation, Phase, Robot, RobotError};
+use lockbox::robot::{Observation, Phase, Robot, RobotError, Tracker};
 use lockbox::sim::{DetectionMode, SimRobot};
 use proptest::prelude::*;
 
@@ -24,8 +24,12 @@ fn robot_box(seed: u64) -> SimRobot {
     SimRobot::new(&load("robot.toml"), rng_from_seed(seed))
 }
 
+/// One action on `robot`, as the engine derives it from what the simulator perceives.
 fn act(robot: &mut SimRobot, joint: usize) -> Observation {
-    robot.actuate(joint).unwrap()
+    let mut tracker = Tracker::new(robot.describe());
+    tracker.place(robot.positions());
+    let perceived = robot.actuate(joint).unwrap();
+    tracker.observe(joint, &perceived).unwrap()
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -595,12 +599,17 @@ fn exercise(
         DetectionMode::default()
     };
     let mut robot = SimRobot::new(layout, rng_from_seed(seed)).with_detection(mode);
+    let mut tracker = Tracker::new(robot.describe());
+    tracker.place(robot.positions());
     for &joint in actions {
         match robot.actuate(joint) {
             Err(RobotError::NoSuchJoint { .. }) => prop_assert!(joint >= n),
             Err(err) => prop_assert!(false, "unexpected error {err}"),
-            Ok(obs) => {
+            Ok(perceived) => {
                 prop_assert!(joint < n);
+                let obs = tracker.observe(joint, &perceived);
+                prop_assert!(obs.is_ok(), "the engine takes what the simulator perceives");
+                let obs = obs.unwrap();
                 prop_assert_eq!(obs.config_after, robot.config());
                 prop_assert_eq!(obs.moved, obs.distance > 0.0);
                 prop_assert_eq!(obs.perceived_locked.is_none(), obs.failed_phase.is_some());

@@ -11,7 +11,7 @@ use lockbox::experiment::{TrialRecord, TrialSeeds};
 use lockbox::layout::{JointKind, Layout, Limit};
 use lockbox::location::Location;
 use lockbox::resolve;
-use lockbox::robot::{JointInfo, Observation, Robot, RobotError, Start};
+use lockbox::robot::{JointInfo, Perception, Robot, RobotError};
 use lockbox::script::{ScriptHost, ScriptLimits};
 use lockbox::sim::DetectionMode;
 use lockbox::strategy::{self, Role};
@@ -262,45 +262,22 @@ impl Robot for DoorAndDrawer {
             .collect()
     }
 
-    fn reset(&mut self, _seed: Option<u64>) -> Result<Start, RobotError> {
+    fn reset(&mut self, _seed: Option<u64>) -> Result<Vec<f64>, RobotError> {
         self.open = [false; 2];
         self.resets += 1;
-        Ok(Start {
-            config: Config::CLOSED,
-            positions: vec![0.0, 0.0],
-        })
+        Ok(vec![0.0, 0.0])
     }
 
-    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+    fn actuate(&mut self, joint: usize) -> Result<Perception, RobotError> {
         if joint > 1 {
             return Err(RobotError::NoSuchJoint { joint, n_joints: 2 });
         }
-        let before = Config::from_open(self.open);
-        let positions_before: Vec<f64> = self
-            .open
-            .iter()
-            .map(|&o| if o { 90.0 } else { 0.0 })
-            .collect();
         let locked = joint == 1 && !self.open[0];
         if !locked {
             self.open[joint] = !self.open[joint];
         }
-        let positions_after: Vec<f64> = self
-            .open
-            .iter()
-            .map(|&o| if o { 90.0 } else { 0.0 })
-            .collect();
-        Ok(Observation {
-            joint,
-            config_before: before,
-            config_after: Config::from_open(self.open),
-            distance: (positions_after[joint] - positions_before[joint]).abs(),
-            positions_before,
-            positions_after,
-            perceived_locked: Some(locked),
-            moved: !locked,
-            failed_phase: None,
-        })
+        let positions = self.open.iter().map(|&o| if o { 90.0 } else { 0.0 });
+        Ok(Perception::completed(positions.collect(), locked))
     }
 }
 

@@ -1,7 +1,7 @@
 //! A hand-written robot: two doors, the second locked while the first is shut. It says what it
 //! perceives (door angles, whether one seemed locked); the engine derives the rest.
 use lockbox::experiment::{run, spec::LockboxSpec, TrialSpec, Watch};
-use lockbox::robot::{JointInfo, JointKind, Limit, Observation, Robot, RobotError, Start};
+use lockbox::robot::{JointInfo, JointKind, Limit, Perception, Robot, RobotError};
 
 struct Doors(Vec<f64>);
 impl Robot for Doors {
@@ -15,15 +15,14 @@ impl Robot for Doors {
         };
         vec![door(0.0), door(1.0)]
     }
-    fn reset(&mut self, _seed: Option<u64>) -> Result<Start, RobotError> {
+    fn reset(&mut self, _seed: Option<u64>) -> Result<Vec<f64>, RobotError> {
         self.0 = vec![0.0, 0.0];
-        Ok(Start::at(&self.describe(), self.0.clone()))
+        Ok(self.0.clone())
     }
-    fn actuate(&mut self, j: usize) -> Result<Observation, RobotError> {
-        let (before, locked) = (self.0.clone(), j == 1 && self.0[0] < 45.0);
+    fn actuate(&mut self, j: usize) -> Result<Perception, RobotError> {
+        let locked = j == 1 && self.0[0] < 45.0;
         self.0[j] = if locked { self.0[j] } else { 90.0 - self.0[j] };
-        let (d, a, seen) = (self.describe(), self.0.clone(), Some(locked));
-        Ok(Observation::perceived(&d, j, before, a, seen, None))
+        Ok(Perception::completed(self.0.clone(), locked))
     }
 }
 

@@ -35,7 +35,7 @@ use crate::layout::Layout;
 use crate::metrics::{self, Metrics};
 use crate::resolve;
 use crate::rng::{rng_from_seed, TrialRng};
-use crate::robot::{BoxDescription, Observation, Robot};
+use crate::robot::{config_at, BoxDescription, Observation, Robot, Tracker, TrialRobot};
 use crate::script::context::lock;
 use crate::script::convert::{api_error, joint, ApiResult};
 use crate::script::engine::sandboxed_engine;
@@ -139,31 +139,32 @@ pub(crate) struct ScriptRobot {
 /// A robot and where it last left the joints (from its start, reset or last action).
 struct DriverRobot {
     robot: Box<dyn Robot + Send>,
-    config: Config,
-    positions: Vec<f64>,
+    tracker: Tracker,
 }
 
 impl DriverRobot {
     fn simulated(sim: SimRobot) -> DriverRobot {
+        let mut tracker = Tracker::new(sim.describe());
+        tracker.place(sim.positions());
         DriverRobot {
-            config: sim.config(),
-            positions: sim.positions().to_vec(),
             robot: Box::new(sim),
+            tracker,
         }
     }
 
     fn actuate(&mut self, j: usize) -> Result<Observation, crate::robot::RobotError> {
-        let obs = self.robot.actuate(j)?;
-        self.config = obs.config_after.clone();
-        self.positions = obs.positions_after.clone();
-        Ok(obs)
+        let perceived = self.robot.actuate(j)?;
+        self.tracker.observe(j, &perceived)
     }
 
     fn reset(&mut self, seed: Option<u64>) -> Result<(), crate::robot::RobotError> {
-        let start = self.robot.reset(seed)?;
-        self.config = start.config;
-        self.positions = start.positions;
-        Ok(())
+        let positions = self.robot.reset(seed)?;
+        self.tracker.start(positions).map(drop)
+    }
+
+    /// The configuration the joints show.
+    fn config(&self) -> Config {
+        config_at(self.tracker.joints(), self.tracker.positions())
     }
 }
 
@@ -354,7 +355,7 @@ fn trial_summary(layout: &Layout, spec: &TrialSpec, host: &ScriptHost) -> ApiRes
         scripts: Some(host),
         ..Watch::default()
     };
-    let record = run(spec, &mut robot, Some(&truth), watch)
+    let record = run(spec, TrialRobot::knowing(&mut robot), Some(&truth), watch)
         .map_err(|e| api_error(format!("run_trial: {e}")))?;
     let mut summary = Map::new();
     summary.insert("solved".into(), Dynamic::from(record.solved));
@@ -473,11 +474,12 @@ fn register(engine: &mut Engine, host: ScriptHost, robots: RobotGrants) {
             names.into_iter().map(|j| Dynamic::from(j.name)).collect()
         })
         .register_get("config", |r: &mut ScriptRobot| {
-            ScriptConfig::new(lock(&r.robot).config.clone(), r.n)
+            ScriptConfig::new(lock(&r.robot).config(), r.n)
         })
         .register_get("positions", |r: &mut ScriptRobot| -> Array {
             lock(&r.robot)
-                .positions
+                .tracker
+                .positions()
                 .iter()
                 .map(|&q| Dynamic::from(q))
                 .collect()
@@ -509,9 +511,8 @@ fn register(engine: &mut Engine, host: ScriptHost, robots: RobotGrants) {
                 RemoteRobot::connect(&address, timeout).map_err(|e| api_error(e.to_string()))?;
             let n = remote.describe().len();
             let mut robot = DriverRobot {
+                tracker: Tracker::new(remote.describe()),
                 robot: Box::new(remote),
-                config: Config::from_open(vec![false; n]),
-                positions: Vec::new(),
             };
             robot.reset(None).map_err(|e| api_error(e.to_string()))?;
             Ok(ScriptRobot {

@@ -665,18 +665,18 @@ mod tests {
             spec: None,
         };
         let mut sim = SimRobot::new(&layout, rng_from_seed(4));
-        let mut live = Vec::new();
         {
             let mut recorder =
                 Recorder::create(&path, &mut sim, "in-process", "sim", &info).unwrap();
             recorder.reset(Some(4)).unwrap();
             // door1 opens (moved), slide2 then moves, door1 again, the lid (locked at first).
             for joint in [0, 1, 0, 4, 2, 3] {
-                live.push(recorder.actuate(joint).unwrap());
+                recorder.actuate(joint).unwrap();
             }
             recorder.finish(None).unwrap();
         }
         let recording = Recording::load(&path).unwrap();
+        let live = &recording.actions;
         let trial = RecordedTrial::from_recording(&recording, "robot-run", "1");
         assert_eq!(
             (trial.subject.as_str(), trial.trial.as_str()),
@@ -684,7 +684,7 @@ mod tests {
         );
         assert_eq!(trial.steps.len(), 6, "every action had a perception");
         assert_eq!(trial.start, live[0].config_before);
-        for (step, obs) in trial.steps.iter().zip(&live) {
+        for (step, obs) in trial.steps.iter().zip(live) {
             assert_eq!(step.joint, obs.joint);
             assert_eq!(step.moved, obs.perceived_locked == Some(false));
             assert_eq!(step.config_before, obs.config_before);

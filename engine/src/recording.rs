@@ -21,12 +21,12 @@ use crate::belief::{BeliefModel, ModelError};
 use crate::bridge::protocol::{joint_from_json, joint_to_json, strict_json};
 use crate::config::Config;
 use crate::robot::{
-    config_at, motion_fault, positions_fault, JointInfo, Observation, Phase, Robot, RobotError,
-    Start,
+    config_at, motion_fault, positions_fault, JointInfo, KnowsTruth, Observation, Perception,
+    Phase, Robot, RobotError, Start, Tracker, TrialRobot,
 };
 
 /// The recording format's version, the header's `recording` field.
-pub const RECORDING_VERSION: u64 = 1;
+pub(crate) const RECORDING_VERSION: u64 = 1;
 
 /// Why a recording could not be written or read.
 #[derive(Debug, Error)]
@@ -105,7 +105,7 @@ pub struct TrialInfo {
 
 impl TrialInfo {
     /// The belief model the trial ran under (`exact` for a recording without one).
-    pub fn belief_model(&self) -> Result<BeliefModel, ModelError> {
+    pub(crate) fn belief_model(&self) -> Result<BeliefModel, ModelError> {
         self.model
             .as_deref()
             .map_or(Ok(BeliefModel::EXACT), BeliefModel::from_written)
@@ -156,7 +156,7 @@ struct RawHeader {
 /// One line after the header.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "event", rename_all = "lowercase", deny_unknown_fields)]
-pub enum Event {
+pub(crate) enum Event {
     /// The robot was reset.
     Reset {
         /// The seed sent.
@@ -230,9 +230,13 @@ pub enum Event {
     },
 }
 
-/// A robot whose every reset and action is written to a recording as it happens.
+/// A robot whose every reset and action is written to a recording as it happens. Each action is
+/// written as the engine derives it ([`Tracker`]); the recorder forwards what its robot
+/// perceived, and a simulator's truth when it was handed one knowing.
 pub struct Recorder<'r> {
-    robot: &'r mut dyn Robot,
+    robot: TrialRobot<'r>,
+    /// Where the joints are, for the derived facts of each action's line.
+    tracker: Tracker,
     out: LineWriter<File>,
     path: String,
     n: usize,
@@ -253,7 +257,7 @@ impl<'r> Recorder<'r> {
     /// is removed first (it was never read as part of the recording).
     pub fn append(
         path: &Path,
-        robot: &'r mut dyn Robot,
+        robot: impl Into<TrialRobot<'r>>,
         recording: &Recording,
     ) -> Result<Recorder<'r>, RecordingError> {
         let shown = path.display().to_string();
@@ -270,9 +274,12 @@ impl<'r> Recorder<'r> {
         file.set_len(whole as u64).map_err(io)?;
         let mut file = file;
         std::io::Seek::seek(&mut file, std::io::SeekFrom::End(0)).map_err(io)?;
+        let mut tracker = Tracker::new(recording.header.joints.clone());
+        tracker.place(recording.last_positions());
         Ok(Recorder {
             n: recording.header.joints.len(),
-            robot,
+            robot: robot.into(),
+            tracker,
             out: LineWriter::new(file),
             path: shown,
             actions: recording.actions.len(),
@@ -285,7 +292,7 @@ impl<'r> Recorder<'r> {
     /// Creates the recording at `path` (replacing one there) and writes its header.
     pub fn create(
         path: &Path,
-        robot: &'r mut dyn Robot,
+        robot: impl Into<TrialRobot<'r>>,
         address: &str,
         robot_name: &str,
         trial: &TrialInfo,
@@ -295,6 +302,7 @@ impl<'r> Recorder<'r> {
             path: shown.clone(),
             cause,
         })?;
+        let robot = robot.into();
         let joints = robot.describe();
         let header = RawHeader {
             recording: RECORDING_VERSION,
@@ -305,6 +313,7 @@ impl<'r> Recorder<'r> {
         };
         let mut recorder = Recorder {
             n: joints.len(),
+            tracker: Tracker::new(joints.clone()),
             robot,
             out: LineWriter::new(file),
             path: shown,
@@ -386,7 +395,7 @@ pub fn config_bits(config: &Config, n: usize) -> String {
 /// them at `left`, or `None` if it can: the positions must be the joints' (finite, within
 /// range), show the same configuration, and lie within [`crate::robot::POSITION_TOLERANCE`]
 /// of the span of where they were left (sensor noise, not motion).
-pub fn resume_fault(joints: &[JointInfo], left: &[f64], positions: &[f64]) -> Option<String> {
+pub(crate) fn resume_fault(joints: &[JointInfo], left: &[f64], positions: &[f64]) -> Option<String> {
     if let Some(why) = positions_fault(joints, positions) {
         return Some(format!("the robot puts {why}"));
     }
@@ -427,19 +436,24 @@ impl Robot for Recorder<'_> {
         self.robot.describe()
     }
 
-    fn reset(&mut self, seed: Option<u64>) -> Result<Start, RobotError> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, RobotError> {
         let started = Instant::now();
-        let start = self.robot.reset(seed).map_err(|e| self.fault(e))?;
+        let start = self
+            .robot
+            .robot()
+            .reset(seed)
+            .and_then(|positions| self.tracker.start(positions))
+            .map_err(|e| self.fault(e))?;
         self.record(&Event::Reset {
             seed,
             config: config_bits(&start.config, self.n),
             positions: start.positions.clone(),
             wall_seconds: started.elapsed().as_secs_f64(),
         })?;
-        Ok(start)
+        Ok(start.positions)
     }
 
-    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+    fn actuate(&mut self, joint: usize) -> Result<Perception, RobotError> {
         if self.stop.is_some_and(|s| s.load(Ordering::SeqCst)) {
             self.record(&Event::Stopped { step: self.actions })?;
             return Err(RobotError::Stopped {
@@ -454,8 +468,16 @@ impl Robot for Recorder<'_> {
             ));
         }
         let started = Instant::now();
-        let obs = self.robot.actuate(joint).map_err(|e| self.fault(e))?;
+        let perceived = self
+            .robot
+            .robot()
+            .actuate(joint)
+            .map_err(|e| self.fault(e))?;
         let wall_seconds = started.elapsed().as_secs_f64();
+        let obs = self
+            .tracker
+            .observe(joint, &perceived)
+            .map_err(|e| self.fault(e))?;
         self.record(&Event::Actuate {
             step: self.actions,
             joint,
@@ -465,29 +487,30 @@ impl Robot for Recorder<'_> {
             distance: obs.distance,
             config_before: config_bits(&obs.config_before, self.n),
             config_after: config_bits(&obs.config_after, self.n),
-            positions_before: obs.positions_before.clone(),
-            positions_after: obs.positions_after.clone(),
-            seconds: self.robot.last_action_seconds(),
+            positions_before: obs.positions_before,
+            positions_after: obs.positions_after,
+            seconds: perceived.seconds,
             wall_seconds,
-            truly_locked: self.robot.last_truly_locked(),
+            truly_locked: self.robot.truly_locked(),
         })?;
         self.actions += 1;
-        Ok(obs)
+        Ok(perceived)
     }
 
     /// Asks the robot where its joints are. On a recorder opened by [`Recorder::append`], an
     /// answer that matches where the recording left the joints ([`resume_fault`]) is written
-    /// as the `resume` marker; one that does not is returned unrecorded (the resume is refused
-    /// and the recording stays as it was).
+    /// as the `resume` marker, and the next action starts there; one that does not is returned
+    /// unrecorded (the resume is refused and the recording stays as it was).
     fn state(&mut self) -> Result<Vec<f64>, RobotError> {
         let started = Instant::now();
-        let positions = self.robot.state()?;
+        let positions = self.robot.robot().state()?;
         let Some(left) = &self.resuming else {
             return Ok(positions);
         };
-        if resume_fault(&self.robot.describe(), left, &positions).is_none() {
+        if resume_fault(self.tracker.joints(), left, &positions).is_none() {
             self.resuming = None;
             self.ended = false;
+            self.tracker.place(&positions);
             self.record(&Event::Resume {
                 step: self.actions,
                 positions: positions.clone(),
@@ -496,13 +519,11 @@ impl Robot for Recorder<'_> {
         }
         Ok(positions)
     }
+}
 
-    fn last_action_seconds(&self) -> Option<f64> {
-        self.robot.last_action_seconds()
-    }
-
+impl KnowsTruth for Recorder<'_> {
     fn last_truly_locked(&self) -> Option<bool> {
-        self.robot.last_truly_locked()
+        self.robot.truly_locked()
     }
 }
 
@@ -653,7 +674,7 @@ impl Recording {
 
     /// Where the recording leaves the joints: after its last resume, action or reset (empty
     /// before the reset).
-    pub fn last_positions(&self) -> &[f64] {
+    pub(crate) fn last_positions(&self) -> &[f64] {
         match self.resumes.last() {
             Some((step, positions)) if *step == self.actions.len() => positions,
             _ => match (self.actions.last(), &self.start) {
@@ -666,7 +687,7 @@ impl Recording {
 
     /// Whether the trial the recording holds ended with all its steps done, the recording
     /// whole.
-    pub fn is_complete(&self) -> bool {
+    pub(crate) fn is_complete(&self) -> bool {
         self.ended && self.stopped.is_none() && self.actions.len() >= self.header.trial.steps
     }
 
@@ -870,7 +891,7 @@ fn cut_off_note(number: usize) -> String {
 
 /// A robot that plays a recording back: the recorded start, then the recorded actions in
 /// order (asking for another joint than the recording has is an error).
-pub struct ReplayRobot {
+pub(crate) struct ReplayRobot {
     joints: Vec<JointInfo>,
     start: Option<Start>,
     actions: Vec<Observation>,
@@ -880,7 +901,7 @@ pub struct ReplayRobot {
 
 impl ReplayRobot {
     /// The robot of `recording`.
-    pub fn new(recording: &Recording) -> ReplayRobot {
+    pub(crate) fn new(recording: &Recording) -> ReplayRobot {
         ReplayRobot {
             joints: recording.header.joints.clone(),
             start: recording.start.clone(),
@@ -891,7 +912,7 @@ impl ReplayRobot {
     }
 
     /// Recorded actions not yet played.
-    pub fn remaining(&self) -> usize {
+    pub(crate) fn remaining(&self) -> usize {
         self.actions.len() - self.done
     }
 }
@@ -901,14 +922,17 @@ impl Robot for ReplayRobot {
         self.joints.clone()
     }
 
-    fn reset(&mut self, _seed: Option<u64>) -> Result<Start, RobotError> {
+    fn reset(&mut self, _seed: Option<u64>) -> Result<Vec<f64>, RobotError> {
         self.start
-            .clone()
+            .as_ref()
+            .map(|start| start.positions.clone())
             .ok_or_else(|| RobotError::Fault("the recording ends before the reset".into()))
     }
 
-    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
-        let obs = self.actions.get(self.done).cloned().ok_or_else(|| {
+    /// The recorded action's perception: the engine derives from it the very observation
+    /// that was recorded (the recording was checked to be so derived when it was read).
+    fn actuate(&mut self, joint: usize) -> Result<Perception, RobotError> {
+        let obs = self.actions.get(self.done).ok_or_else(|| {
             RobotError::Fault(format!("the recording ends after {} actions", self.done))
         })?;
         if obs.joint != joint {
@@ -918,9 +942,16 @@ impl Robot for ReplayRobot {
             )));
         }
         self.done += 1;
-        Ok(obs)
+        Ok(Perception {
+            positions: obs.positions_after.clone(),
+            locked: obs.perceived_locked,
+            failed_phase: obs.failed_phase,
+            seconds: None,
+        })
     }
+}
 
+impl KnowsTruth for ReplayRobot {
     fn last_truly_locked(&self) -> Option<bool> {
         self.done
             .checked_sub(1)
@@ -938,12 +969,6 @@ mod tests {
     /// Written here rather than taken from the simulator, which sits at this module's layer.
     struct Chain(Vec<f64>);
 
-    impl Chain {
-        fn config(&self) -> Config {
-            Config::from_open(self.0.iter().map(|&q| q > 45.0))
-        }
-    }
-
     impl Robot for Chain {
         fn describe(&self) -> Vec<JointInfo> {
             (0..self.0.len())
@@ -956,30 +981,16 @@ mod tests {
                 })
                 .collect()
         }
-        fn reset(&mut self, _: Option<u64>) -> Result<Start, RobotError> {
+        fn reset(&mut self, _: Option<u64>) -> Result<Vec<f64>, RobotError> {
             self.0.iter_mut().for_each(|q| *q = 0.0);
-            Ok(Start {
-                config: self.config(),
-                positions: self.0.clone(),
-            })
+            Ok(self.0.clone())
         }
-        fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
-            let (config_before, positions_before) = (self.config(), self.0.clone());
+        fn actuate(&mut self, joint: usize) -> Result<Perception, RobotError> {
             let locked = joint > 0 && self.0[joint - 1] <= 45.0;
             if !locked {
                 self.0[joint] = 90.0 - self.0[joint];
             }
-            Ok(Observation {
-                joint,
-                config_before,
-                config_after: self.config(),
-                positions_before,
-                positions_after: self.0.clone(),
-                perceived_locked: Some(locked),
-                moved: !locked,
-                distance: if locked { 0.0 } else { 90.0 },
-                failed_phase: None,
-            })
+            Ok(Perception::completed(self.0.clone(), locked))
         }
     }
 
@@ -1016,23 +1027,34 @@ mod tests {
         {
             let mut recorder =
                 Recorder::create(&path, &mut sim, "in-process", "sim", &info()).unwrap();
-            let start = recorder.reset(Some(4)).unwrap();
+            assert_eq!(recorder.reset(Some(4)).unwrap(), vec![0.0; 4]);
             for joint in [1, 0, 1] {
                 live.push(recorder.actuate(joint).unwrap());
             }
             assert_eq!(recorder.actions(), 3);
-            assert_eq!(start.config, Config::from_open([false; 4]));
-            assert_eq!(live[0].perceived_locked, Some(true));
-            assert_eq!(
-                live[1].config_after,
-                Config::from_open([true, false, false, false])
-            );
+            assert_eq!(live[0].locked, Some(true));
             recorder.finish(None).unwrap();
         }
         let recording = Recording::load(&path).unwrap();
         assert_eq!(recording.header.trial, info());
         assert_eq!(recording.header.joints, joints);
-        assert_eq!(recording.actions, live);
+        let start = recording.start.as_ref().unwrap();
+        assert_eq!(start.config, Config::from_open([false; 4]));
+        // Derived as written: joint 1 locked, then joint 0 opened 0 → 90, then joint 1 free.
+        let a = &recording.actions;
+        assert_eq!((a[0].joint, a[0].moved, a[0].distance), (1, false, 0.0));
+        assert_eq!((a[1].joint, a[1].moved, a[1].distance), (0, true, 90.0));
+        assert_eq!(a[1].config_before, Config::from_open([false; 4]));
+        assert_eq!(
+            a[1].config_after,
+            Config::from_open([true, false, false, false])
+        );
+        assert_eq!(a[2].positions_before, vec![90.0, 0.0, 0.0, 0.0]);
+        assert_eq!(a[2].positions_after, vec![90.0, 90.0, 0.0, 0.0]);
+        for (recorded, perceived) in a.iter().zip(&live) {
+            assert_eq!(recorded.positions_after, perceived.positions);
+            assert_eq!(recorded.perceived_locked, perceived.locked);
+        }
         assert!(recording.ended && recording.stopped.is_none());
 
         let mut replay = ReplayRobot::new(&recording);

@@ -11,13 +11,14 @@ use crate::config::Config;
 use crate::experiment::manifest::{manifest_params, ManifestLockbox, SweepManifest};
 use crate::experiment::results::{write_steps, write_trial, TrialKey};
 use crate::experiment::Manifest;
-use crate::experiment::{run_custom, TrialError, TrialRecord, TrialSeeds, TrialSpec, Watch};
+use crate::experiment::spec::run_with;
+use crate::experiment::{TrialError, TrialRecord, TrialSeeds, TrialSpec, Watch};
 use crate::layout::Layout;
 use crate::recorded::{RecordedData, RecordedStep, RecordedTrial};
 use crate::recording::{Recording, ReplayRobot, TrialInfo};
 use crate::resolve;
 use crate::rng::TrialRng;
-use crate::robot::{JointInfo, Observation, Robot, RobotError, Start};
+use crate::robot::{JointInfo, Perception, Robot, RobotError, TrialRobot};
 use crate::script::ScriptHost;
 use crate::strategy::{DecisionContext, Strategy, StrategyError};
 use crate::truth::Truth;
@@ -79,55 +80,57 @@ pub fn replay(
     };
     let mut robot = ReplayRobot::new(recording);
     let mut strategy = Replayed::new(recording);
-    run_recorded_choices(&spec, &mut robot, truth, &mut strategy)
+    // The recorded truth of each lock, when there is one; after a resume, the next action
+    // started where the robot then said its joints were, as it did live.
+    let robot = TrialRobot::knowing(&mut robot);
+    run_recorded_choices(&spec, robot, truth, &mut strategy, &recording.resumes)
 }
 
-/// [`run_custom`] of `spec` with its prior resolved and `strategy` the recorded choices.
+/// The trial `spec` with its prior resolved and `strategy` the recorded choices, its robot's
+/// joints `placed` where a resumed trial found them.
 fn run_recorded_choices(
     spec: &TrialSpec,
-    robot: &mut dyn Robot,
+    robot: TrialRobot,
     truth: Option<&Truth>,
     strategy: &mut Replayed,
+    placed: &[(usize, Vec<f64>)],
 ) -> Result<TrialRecord, TrialError> {
     // A prior script runs on a host of the replay's own: its messages are discarded.
     let host = ScriptHost::new(spec.limits.limits());
     let prior = &spec.belief.prior;
     let mut prior = resolve::prior_with(&prior.spec, &prior.params, &host)?;
-    run_custom(
-        spec,
-        robot,
-        truth,
-        prior.as_mut(),
-        strategy,
-        Watch::default(),
-    )
+    let watch = Watch::default();
+    run_with(spec, robot, truth, prior.as_mut(), strategy, watch, placed)
 }
 
 /// A robot that plays back a recorded trial (docs/recorded-format.md): each action's outcome
-/// is the recorded one, its configurations the ones the reader derived. It lets a recorded
-/// trial run through [`run_custom`] — the code of every live and simulated trial — so
-/// that its belief and metrics are computed as a sweep's are, not by a copy of the loop.
-pub struct RecordedRobot {
+/// is the recorded one, and the positions it perceives show the configurations the reader
+/// derived. It lets a recorded trial run through the trial loop of every live and simulated
+/// trial, so that its belief and metrics are computed as a sweep's are, not by a copy of it.
+pub(crate) struct RecordedRobot {
     joints: Vec<JointInfo>,
     start: Config,
     steps: Vec<RecordedStep>,
     done: usize,
+    /// Where the joints are: each at a limit, a moved joint at its recorded position if any.
+    positions: Vec<f64>,
 }
 
 impl RecordedRobot {
     /// The robot of `trial`, recorded on a box whose joints are `joints` (layout order).
-    pub fn new(trial: &RecordedTrial, joints: Vec<JointInfo>) -> RecordedRobot {
+    pub(crate) fn new(trial: &RecordedTrial, joints: Vec<JointInfo>) -> RecordedRobot {
         RecordedRobot {
             joints,
             start: trial.start.clone(),
             steps: trial.steps.clone(),
             done: 0,
+            positions: Vec::new(),
         }
     }
 
     /// Every joint at the limit `config` puts it at: recorded data keep only the moved joint's
     /// position, and no metric or belief reads positions.
-    fn positions(&self, config: &Config) -> Vec<f64> {
+    fn at_limits(&self, config: &Config) -> Vec<f64> {
         self.joints
             .iter()
             .enumerate()
@@ -147,15 +150,16 @@ impl Robot for RecordedRobot {
         self.joints.clone()
     }
 
-    fn reset(&mut self, _seed: Option<u64>) -> Result<Start, RobotError> {
+    fn reset(&mut self, _seed: Option<u64>) -> Result<Vec<f64>, RobotError> {
         self.done = 0;
-        Ok(Start {
-            positions: self.positions(&self.start),
-            config: self.start.clone(),
-        })
+        self.positions = self.at_limits(&self.start);
+        Ok(self.positions.clone())
     }
 
-    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+    /// The recorded outcome; a joint that moved goes to its recorded position (or its other
+    /// limit), one that did not stays where it was, so that the engine derives the recorded
+    /// movement. (A position recorded for a joint that did not move is not perceived.)
+    fn actuate(&mut self, joint: usize) -> Result<Perception, RobotError> {
         let step = self.steps.get(self.done).ok_or_else(|| {
             RobotError::Fault(format!(
                 "the recorded trial ends after {} actions",
@@ -168,30 +172,17 @@ impl Robot for RecordedRobot {
                 self.done, step.joint
             )));
         }
-        let before = step.config_before.clone();
-        let after = if step.moved {
-            before.flipped(joint)
-        } else {
-            before.clone()
-        };
-        let positions_before = self.positions(&before);
-        let mut positions_after = self.positions(&after);
-        if let Some(q) = step.position {
-            positions_after[joint] = q;
+        if step.moved {
+            let info = &self.joints[joint];
+            let limit = if step.config_before.is_open(joint) {
+                info.closed_limit()
+            } else {
+                info.open_limit()
+            };
+            self.positions[joint] = step.position.unwrap_or(limit);
         }
-        let distance = (positions_after[joint] - positions_before[joint]).abs();
         self.done += 1;
-        Ok(Observation {
-            joint,
-            config_before: before,
-            config_after: after,
-            positions_before,
-            positions_after,
-            perceived_locked: Some(!step.moved),
-            moved: step.moved,
-            distance,
-            failed_phase: None,
-        })
+        Ok(Perception::completed(self.positions.clone(), !step.moved))
     }
 }
 
@@ -215,11 +206,12 @@ pub fn replay_recorded(
         ..spec.clone()
     };
     let mut robot = RecordedRobot::new(trial, joints.to_vec());
+    let robot = TrialRobot::from(&mut robot);
     let mut strategy = Replayed::choices(
         format!("subject:{}", trial.subject),
         trial.steps.iter().map(|s| s.joint).collect(),
     );
-    run_recorded_choices(&spec, &mut robot, truth, &mut strategy)
+    run_recorded_choices(&spec, robot, truth, &mut strategy, &[])
 }
 
 /// The names the rows of a recorded trial carry: the live run's, as its recording keeps them.

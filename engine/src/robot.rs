@@ -9,17 +9,21 @@ use crate::config::Config;
 use crate::location::Location;
 
 /// What a trial drives: describe the joints, reset to the start, actuate one joint at a time.
+/// A robot reports only what it perceives — where its joints are, whether the joint seemed
+/// locked, which phase failed — and the engine derives the rest ([`Tracker`]).
 pub trait Robot {
     /// The joints the robot can actuate, by index.
     fn describe(&self) -> Vec<JointInfo>;
 
-    /// Puts the box back at its starting positions and returns them as the robot perceives
-    /// them. `seed` reseeds the robot's own randomness (a simulator's latches, noise and
-    /// failures); `None` keeps its generator where it is. A robot without randomness ignores it.
-    fn reset(&mut self, seed: Option<u64>) -> Result<Start, RobotError>;
+    /// Puts the box back at its starting positions and returns every joint's position as the
+    /// robot perceives it. `seed` reseeds the robot's own randomness (a simulator's latches,
+    /// noise and failures); `None` keeps its generator where it is. A robot without randomness
+    /// ignores it.
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, RobotError>;
 
-    /// Approach joint `joint`, grasp it, try to move it to its other limit, release, retract.
-    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError>;
+    /// Approach joint `joint`, grasp it, try to move it to its other limit, release, retract;
+    /// returns what the robot perceived.
+    fn actuate(&mut self, joint: usize) -> Result<Perception, RobotError>;
 
     /// Where every joint is now, as the robot perceives it, without moving any: what resuming
     /// an interrupted trial checks against its recording (the `state` request of the robot
@@ -32,19 +36,207 @@ pub trait Robot {
                 .into(),
         ))
     }
+}
 
-    /// How long the last `actuate` took, in seconds, as the robot measured it; `None` for a
-    /// robot that does not say (the simulator). Recordings keep it beside the wall time.
-    fn last_action_seconds(&self) -> Option<f64> {
-        None
+/// What a robot perceives of one action: what [`Robot::actuate`] returns. Configurations and
+/// motion are not the robot's to compute: [`Tracker::observe`] derives them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Perception {
+    /// Every joint's position after the action.
+    pub positions: Vec<f64>,
+    /// Whether the joint seemed locked; `None` when a phase failed, so that the action gives no
+    /// locking observation.
+    pub locked: Option<bool>,
+    /// The phase that failed, if any.
+    pub failed_phase: Option<Phase>,
+    /// How long the action took, in seconds, as the robot measured it; `None` for a robot that
+    /// does not say (the simulator). Recordings keep it beside the engine's wall time.
+    pub seconds: Option<f64>,
+}
+
+impl Perception {
+    /// An action that went through every phase: the joints at `positions`, the joint
+    /// perceived `locked` or free.
+    pub fn completed(positions: Vec<f64>, locked: bool) -> Perception {
+        Perception {
+            positions,
+            locked: Some(locked),
+            failed_phase: None,
+            seconds: None,
+        }
     }
 
-    /// Whether a lock truly held the joint of the last `actuate`, whatever the robot perceived:
-    /// known to a simulator (which draws its latches), `None` for a robot whose mechanism is
-    /// hidden (a real one) and for an action that failed before the joint was pushed.
-    /// `steps.csv` writes it as `truly_locked`, beside the perceived `observed`.
-    fn last_truly_locked(&self) -> Option<bool> {
-        None
+    /// An action whose `phase` failed: the joints at `positions`, no locking observation.
+    pub fn failed(positions: Vec<f64>, phase: Phase) -> Perception {
+        Perception {
+            positions,
+            locked: None,
+            failed_phase: Some(phase),
+            seconds: None,
+        }
+    }
+}
+
+/// Where a robot's joints are as the engine last heard — from the reset, the last action, or
+/// the robot's answer to [`Robot::state`] when a trial resumes — and the one place where what
+/// the robot perceived becomes an [`Observation`]: the configurations the positions show
+/// ([`config_at`]), whether and how far the joint moved. Every reader of a robot (the trial,
+/// recordings, driver scripts, `lockbox sim`) derives through it, so they cannot disagree.
+#[derive(Clone, Debug)]
+pub struct Tracker {
+    joints: Vec<JointInfo>,
+    /// Empty before the reset.
+    positions: Vec<f64>,
+}
+
+impl Tracker {
+    /// The tracker of a robot with `joints`, before its reset.
+    pub fn new(joints: Vec<JointInfo>) -> Tracker {
+        Tracker {
+            joints,
+            positions: Vec::new(),
+        }
+    }
+
+    /// The joints tracked.
+    pub(crate) fn joints(&self) -> &[JointInfo] {
+        &self.joints
+    }
+
+    /// Where the joints are (empty before the reset).
+    pub fn positions(&self) -> &[f64] {
+        &self.positions
+    }
+
+    /// The start of a trial whose reset put the joints at `positions` (checked by
+    /// [`positions_fault`]).
+    pub fn start(&mut self, positions: Vec<f64>) -> Result<Start, RobotError> {
+        if let Some(why) = positions_fault(&self.joints, &positions) {
+            return Err(RobotError::Fault(format!("the reset puts {why}")));
+        }
+        self.positions = positions.clone();
+        Ok(Start {
+            config: config_at(&self.joints, &positions),
+            positions,
+        })
+    }
+
+    /// The robot said its joints are at `positions` (a resumed trial's [`Robot::state`]): the
+    /// next action starts there.
+    pub fn place(&mut self, positions: &[f64]) {
+        self.positions = positions.to_vec();
+    }
+
+    /// What the action on `joint` did, from what the robot `perceived` and where the joints
+    /// were; the joints are then where it left them. Refused, as the robot's fault, when the
+    /// positions cannot be the joints' ([`positions_fault`], [`motion_fault`]) or no reset came
+    /// first.
+    pub fn observe(
+        &mut self,
+        joint: usize,
+        perceived: &Perception,
+    ) -> Result<Observation, RobotError> {
+        let n_joints = self.joints.len();
+        if joint >= n_joints {
+            return Err(RobotError::NoSuchJoint { joint, n_joints });
+        }
+        if self.positions.is_empty() {
+            return Err(RobotError::Fault(
+                "an action before the reset; reset the robot first".into(),
+            ));
+        }
+        let after = &perceived.positions;
+        let fault = positions_fault(&self.joints, after)
+            .map(|why| format!("the action on joint {joint} puts {why}"))
+            .or_else(|| motion_fault(&self.joints, joint, &self.positions, after));
+        if let Some(why) = fault {
+            return Err(RobotError::Fault(why));
+        }
+        if perceived.locked.is_some() == perceived.failed_phase.is_some() {
+            return Err(RobotError::Fault(format!(
+                "the action on joint {joint} perceived {:?} with failed phase {:?}: a completed \
+                 action says whether the joint was locked, a failed one only which phase failed",
+                perceived.locked, perceived.failed_phase
+            )));
+        }
+        let before = std::mem::replace(&mut self.positions, after.clone());
+        let distance = (after[joint] - before[joint]).abs();
+        Ok(Observation {
+            joint,
+            config_before: config_at(&self.joints, &before),
+            config_after: config_at(&self.joints, after),
+            positions_before: before,
+            positions_after: after.clone(),
+            perceived_locked: perceived.locked,
+            moved: distance > 0.0,
+            distance,
+            failed_phase: perceived.failed_phase,
+        })
+    }
+}
+
+/// What a simulator knows beyond what it perceives, outside the [`Robot`] contract: whether a
+/// lock truly held the joint of the last action. Only the `truly_locked` column of `steps.csv`
+/// reads it, and only when the caller hands the trial the robot as [`TrialRobot::Knowing`].
+pub trait KnowsTruth: Robot {
+    /// Whether a lock truly held the joint of the last `actuate`, whatever the robot perceived;
+    /// `None` before any action, for an action that failed before the joint was pushed, and for
+    /// a wrapper whose robot does not know.
+    fn last_truly_locked(&self) -> Option<bool>;
+}
+
+/// A robot handed to a trial (or a recorder), and whether the trial may ask it the truth of
+/// its locks. Any `&mut` robot converts into [`TrialRobot::Perceiving`]; a simulator's truth
+/// is asked for explicitly, with [`TrialRobot::knowing`].
+pub enum TrialRobot<'r> {
+    /// A robot that tells what it perceives and nothing more (a real one): `truly_locked`
+    /// stays empty.
+    Perceiving(&'r mut dyn Robot),
+    /// A simulator, or a wrapper forwarding one: its truth fills `truly_locked`.
+    Knowing(&'r mut dyn KnowsTruth),
+}
+
+impl<'r> TrialRobot<'r> {
+    /// `robot`, whose truth the trial reads.
+    pub fn knowing(robot: &'r mut dyn KnowsTruth) -> TrialRobot<'r> {
+        TrialRobot::Knowing(robot)
+    }
+
+    /// The robot, to drive.
+    pub(crate) fn robot(&mut self) -> &mut dyn Robot {
+        match self {
+            TrialRobot::Perceiving(robot) => &mut **robot,
+            TrialRobot::Knowing(robot) => &mut **robot,
+        }
+    }
+
+    /// Its joints ([`Robot::describe`]).
+    pub(crate) fn describe(&self) -> Vec<JointInfo> {
+        match self {
+            TrialRobot::Perceiving(robot) => robot.describe(),
+            TrialRobot::Knowing(robot) => robot.describe(),
+        }
+    }
+
+    /// Whether a lock truly held the joint of the last action, when the robot knows and was
+    /// handed over knowing.
+    pub(crate) fn truly_locked(&self) -> Option<bool> {
+        match self {
+            TrialRobot::Perceiving(_) => None,
+            TrialRobot::Knowing(robot) => robot.last_truly_locked(),
+        }
+    }
+}
+
+impl<'r, R: Robot + 'r> From<&'r mut R> for TrialRobot<'r> {
+    fn from(robot: &'r mut R) -> TrialRobot<'r> {
+        TrialRobot::Perceiving(robot)
+    }
+}
+
+impl<'r> From<&'r mut (dyn Robot + 'r)> for TrialRobot<'r> {
+    fn from(robot: &'r mut (dyn Robot + 'r)) -> TrialRobot<'r> {
+        TrialRobot::Perceiving(robot)
     }
 }
 
@@ -55,17 +247,6 @@ pub struct Start {
     pub config: Config,
     /// Every joint's position.
     pub positions: Vec<f64>,
-}
-
-impl Start {
-    /// The start of a robot whose joints stand at `positions`: the configuration is the one
-    /// they show ([`config_at`]), as everywhere in the engine.
-    pub fn at(joints: &[JointInfo], positions: Vec<f64>) -> Start {
-        Start {
-            config: config_at(joints, &positions),
-            positions,
-        }
-    }
 }
 
 /// The mechanical kind of a joint (degrees for revolute, millimetres for prismatic).
@@ -184,7 +365,7 @@ pub fn positions_fault(joints: &[JointInfo], positions: &[f64]) -> Option<String
 
 /// Why an action on `joint` cannot have taken the joints from `before` to `after` (another
 /// joint moved more than [`POSITION_TOLERANCE`] of its span), or `None` if it can.
-pub fn motion_fault(
+pub(crate) fn motion_fault(
     joints: &[JointInfo],
     joint: usize,
     before: &[f64],
@@ -280,7 +461,8 @@ impl fmt::Display for Phase {
     }
 }
 
-/// The outcome of one `actuate`.
+/// What one action did, as the engine derives it from the robot's [`Perception`] and where
+/// the joints were before ([`Tracker::observe`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Observation {
     /// The joint acted on.
@@ -302,35 +484,6 @@ pub struct Observation {
     pub distance: f64,
     /// The phase that failed, if any.
     pub failed_phase: Option<Phase>,
-}
-
-impl Observation {
-    /// The outcome of an action on `joint` from what a robot perceives — every joint's position
-    /// `before` and `after` it, and whether the joint seemed locked (`None`, with the phase that
-    /// failed, when the action perceived nothing) — the rest derived in the one way the engine
-    /// derives it: the configurations the positions show ([`config_at`]), whether and how far
-    /// the joint moved. What a hand-written robot returns, needing no simulator knowledge.
-    pub fn perceived(
-        joints: &[JointInfo],
-        joint: usize,
-        before: Vec<f64>,
-        after: Vec<f64>,
-        perceived_locked: Option<bool>,
-        failed_phase: Option<Phase>,
-    ) -> Observation {
-        let distance = (after[joint] - before[joint]).abs();
-        Observation {
-            joint,
-            config_before: config_at(joints, &before),
-            config_after: config_at(joints, &after),
-            positions_before: before,
-            positions_after: after,
-            perceived_locked,
-            moved: distance > 0.0,
-            distance,
-            failed_phase,
-        }
-    }
 }
 
 /// Why a robot could not carry out an action.

@@ -12,7 +12,7 @@ use lockbox::bridge::{Address, RemoteRobot};
 use lockbox::layout::Layout;
 use lockbox::recording::{Recorder, Recording, TrialInfo};
 use lockbox::rng::rng_from_seed;
-use lockbox::robot::{Robot, RobotError};
+use lockbox::robot::{Perception, Robot, RobotError};
 use lockbox::sim::SimRobot;
 use rand::Rng;
 
@@ -66,6 +66,12 @@ fn a_served_simulator_is_the_simulator() {
                 local.actuate(joint).unwrap(),
             );
             failures += usize::from(near.failed_phase.is_some());
+            // The protocol always carries the robot's duration; the served simulator says 0 s.
+            assert_eq!(far.seconds, Some(0.0));
+            let far = Perception {
+                seconds: None,
+                ..far
+            };
             assert_eq!(far, near);
         }
     }
@@ -162,19 +168,25 @@ probability = 0.7
         }
         recorder.finish(None).unwrap();
     }
-    let misread = live
+    let recording = Recording::load(&path).unwrap();
+    let recorded = &recording.actions;
+    let misread = recorded
         .iter()
         .filter(|o| o.perceived_locked == Some(true) && o.moved)
         .count();
-    let blocked_part_way = live
+    let blocked_part_way = recorded
         .iter()
         .filter(|o| o.joint == 1 && o.moved && o.perceived_locked == Some(true))
         .count();
-    let failed = live.iter().filter(|o| o.failed_phase.is_some()).count();
+    let failed = recorded.iter().filter(|o| o.failed_phase.is_some()).count();
     assert!(
         misread > 0 && blocked_part_way > 0 && failed > 0,
         "the odd cases occur"
     );
-    let recording = Recording::load(&path).unwrap();
-    assert_eq!(recording.actions, live);
+    assert_eq!(recorded.len(), live.len());
+    for (o, perceived) in recorded.iter().zip(&live) {
+        assert_eq!(o.positions_after, perceived.positions);
+        assert_eq!(o.perceived_locked, perceived.locked);
+        assert_eq!(o.failed_phase, perceived.failed_phase);
+    }
 }

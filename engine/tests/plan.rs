@@ -1,5 +1,5 @@
 //! The planner never reads the truth: run against a robot that hides its mechanism (no truth
-//! given to the trial, no `last_truly_locked`), it makes the very choices it makes when the
+//! given to the trial, the robot not handed over as knowing its locks), it makes the very choices it makes when the
 //! trial knows the truth, under the exact and the study model and with two lockers per joint.
 //! (An integration test: it drives whole trials through the public API.)
 
@@ -9,22 +9,22 @@ use lockbox::experiment::spec::{LockboxSpec, ModelSpec, TrialSpec};
 use lockbox::experiment::{run_custom, TrialSeeds, Watch};
 use lockbox::layout::Layout;
 use lockbox::rng::rng_from_seed;
-use lockbox::robot::{JointInfo, Observation, Robot, RobotError, Start};
+use lockbox::robot::{JointInfo, Perception, Robot, RobotError};
 use lockbox::sim::SimRobot;
 use lockbox::strategy::{Plan, PlanParams};
 
 /// A robot whose mechanism is hidden: the simulator behind the seam, with only what a real
-/// robot tells (no `last_truly_locked`).
+/// robot tells (it is no `KnowsTruth`).
 struct Hidden(SimRobot);
 
 impl Robot for Hidden {
     fn describe(&self) -> Vec<JointInfo> {
         self.0.describe()
     }
-    fn reset(&mut self, seed: Option<u64>) -> Result<Start, RobotError> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, RobotError> {
         self.0.reset(seed)
     }
-    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+    fn actuate(&mut self, joint: usize) -> Result<Perception, RobotError> {
         self.0.actuate(joint)
     }
 }

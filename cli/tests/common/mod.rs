@@ -120,5 +120,6 @@ pub fn run_simulated(
         ..lockbox::experiment::Watch::default()
     };
     let truth = layout.truth();
-    lockbox::experiment::run_custom(&spec, &mut robot, Some(&truth), prior, strategy, watch)
+    let robot = lockbox::robot::TrialRobot::knowing(&mut robot);
+    lockbox::experiment::run_custom(&spec, robot, Some(&truth), prior, strategy, watch)
 }

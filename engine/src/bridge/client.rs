@@ -1,16 +1,16 @@
 //! [`RemoteRobot`]: a robot on the other end of the protocol, behind the [`Robot`] seam.
 //!
-//! The robot reports positions; the engine turns them into configurations (each joint at the
-//! limit it is nearest to, [`JointInfo::is_open_at`]) and movements, exactly as the simulator
-//! does, so the trial cannot tell a served simulator from the one in process.
+//! The robot reports what it perceives — positions, the perceived lock, the failed phase, its
+//! own duration — which is exactly a [`Perception`]: the client checks it and hands it on, and
+//! the engine derives configurations and motion from it as from the simulator's
+//! ([`crate::robot::Tracker`]), so the trial cannot tell a served simulator from the one in
+//! process.
 
 use std::time::Duration;
 
 use super::link::{Address, Link};
 use super::protocol::{Actuated, Reply, Request, BASE_PROTOCOL, STATE_PROTOCOL};
-use crate::robot::{
-    motion_fault, positions_fault, JointInfo, Observation, Robot, RobotError, Start,
-};
+use crate::robot::{motion_fault, positions_fault, JointInfo, Perception, Robot, RobotError};
 
 /// The per-call timeout when none is given: long enough for a real arm's slowest action
 /// (approach, grasp, push, release, retract) with room to spare.
@@ -26,9 +26,8 @@ pub struct RemoteRobot {
     robot: String,
     joints: Vec<JointInfo>,
     next_id: u64,
-    /// Where the joints are, as last reported (the "before" of the next action).
+    /// Where the joints are, as last reported: what a reply's motion is checked against.
     positions: Vec<f64>,
-    last_seconds: Option<f64>,
     closed: bool,
     /// The version the session speaks (what the hello asked for).
     protocol: u64,
@@ -75,7 +74,6 @@ impl RemoteRobot {
             joints: Vec::new(),
             next_id: 0,
             positions: Vec::new(),
-            last_seconds: None,
             closed: false,
             protocol,
         };
@@ -176,14 +174,13 @@ impl Robot for RemoteRobot {
         self.joints.clone()
     }
 
-    fn reset(&mut self, seed: Option<u64>) -> Result<Start, RobotError> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, RobotError> {
         let Reply::Reset { positions } = self.call(Request::Reset { seed })? else {
             unreachable!("parse returns the expected reply")
         };
         self.check_positions(&positions, "reset")?;
         self.positions = positions.clone();
-        self.last_seconds = None;
-        Ok(Start::at(&self.joints, positions))
+        Ok(positions)
     }
 
     fn state(&mut self) -> Result<Vec<f64>, RobotError> {
@@ -199,13 +196,12 @@ impl Robot for RemoteRobot {
             unreachable!("parse returns the expected reply")
         };
         self.check_positions(&positions, "state")?;
-        // The next action starts where the robot says the joints are now.
+        // The next action's motion is checked from where the robot says the joints are now.
         self.positions = positions.clone();
-        self.last_seconds = None;
         Ok(positions)
     }
 
-    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+    fn actuate(&mut self, joint: usize) -> Result<Perception, RobotError> {
         let n_joints = self.joints.len();
         if joint >= n_joints {
             return Err(RobotError::NoSuchJoint { joint, n_joints });
@@ -254,20 +250,13 @@ impl Robot for RemoteRobot {
         if let Some(why) = motion_fault(&self.joints, joint, &self.positions, &positions) {
             return Err(RobotError::Fault(format!("{address}: {why}")));
         }
-        let positions_before = std::mem::replace(&mut self.positions, positions.clone());
-        self.last_seconds = Some(seconds);
-        Ok(Observation::perceived(
-            &self.joints,
-            joint,
-            positions_before,
+        self.positions.clone_from(&positions);
+        Ok(Perception {
             positions,
             locked,
             failed_phase,
-        ))
-    }
-
-    fn last_action_seconds(&self) -> Option<f64> {
-        self.last_seconds
+            seconds: Some(seconds),
+        })
     }
 }
 

@@ -92,7 +92,7 @@ impl RobotGrants {
 }
 
 /// `--allow-robot VALUE`, the value quoted so that a POSIX shell passes it as one argument.
-pub fn allow_flag(value: &str) -> String {
+pub(crate) fn allow_flag(value: &str) -> String {
     let plain = |c: char| c.is_ascii_alphanumeric() || "/:._-+=@,".contains(c);
     let quoted = if value.chars().all(plain) {
         value.to_string()

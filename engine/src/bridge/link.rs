@@ -107,7 +107,7 @@ fn split_words(text: &str) -> Result<Vec<String>, String> {
 type Received = Result<Option<String>, String>;
 
 /// An open line channel to a robot.
-pub struct Link {
+pub(crate) struct Link {
     address: Address,
     /// Lines to the writing thread, which answers each with how the write went: a robot that
     /// stops reading (its pipe or socket buffer full) cannot block the engine past a timeout.
@@ -124,7 +124,7 @@ pub struct Link {
 impl Link {
     /// Connects to (or starts) the robot at `address`, waiting at most `timeout` for a TCP
     /// connection.
-    pub fn open(address: &Address, timeout: Duration) -> Result<Link, String> {
+    pub(crate) fn open(address: &Address, timeout: Duration) -> Result<Link, String> {
         let mut socket = None;
         let (writer, reader, child): (Box<dyn Write + Send>, Box<dyn Read + Send>, _) =
             match address {
@@ -196,12 +196,12 @@ impl Link {
     }
 
     /// The address, for messages.
-    pub fn address(&self) -> &Address {
+    pub(crate) fn address(&self) -> &Address {
         &self.address
     }
 
     /// Sends one line (a newline is added), waiting at most `timeout` for it to be taken.
-    pub fn send(&mut self, line: &str, timeout: Duration) -> Result<(), String> {
+    pub(crate) fn send(&mut self, line: &str, timeout: Duration) -> Result<(), String> {
         if let Some(why) = &self.broken {
             return Err(why.clone());
         }
@@ -223,7 +223,7 @@ impl Link {
     }
 
     /// The next line, waiting at most `timeout`; `what` names the awaited reply in errors.
-    pub fn receive(&mut self, timeout: Duration, what: &str) -> Result<String, String> {
+    pub(crate) fn receive(&mut self, timeout: Duration, what: &str) -> Result<String, String> {
         if let Some(why) = &self.broken {
             return Err(why.clone());
         }
@@ -311,7 +311,7 @@ fn connect(at: &str, timeout: Duration) -> Result<TcpStream, String> {
 
 /// What [`Lines::next_line`] found.
 #[derive(Debug, PartialEq, Eq)]
-pub enum Next {
+pub(crate) enum Next {
     /// One whole line, without its end.
     Line(String),
     /// A line that cannot be read (longer than [`MAX_LINE_BYTES`], or not UTF-8): the text of
@@ -328,7 +328,7 @@ pub enum Next {
 /// sends: an overlong line is skipped as it streams in (so a 100 MiB line costs no memory),
 /// and a read timeout on the stream returns [`Next::Waiting`] without losing the part of a
 /// line already read, so a server can look at its clock and its stop flag between reads.
-pub struct Lines<R> {
+pub(crate) struct Lines<R> {
     reader: BufReader<R>,
     line: Vec<u8>,
     /// The start of an overlong line being skipped, for its error message.
@@ -337,7 +337,7 @@ pub struct Lines<R> {
 
 impl<R: Read> Lines<R> {
     /// Reads lines from `reader`.
-    pub fn new(reader: R) -> Lines<R> {
+    pub(crate) fn new(reader: R) -> Lines<R> {
         Lines {
             reader: BufReader::new(reader),
             line: Vec::new(),
@@ -346,7 +346,7 @@ impl<R: Read> Lines<R> {
     }
 
     /// The next line, a bad line's error, a timeout, or the end; `Err` only for a failed read.
-    pub fn next_line(&mut self) -> io::Result<Next> {
+    pub(crate) fn next_line(&mut self) -> io::Result<Next> {
         loop {
             let buffer = match self.reader.fill_buf() {
                 Ok(buffer) => buffer,

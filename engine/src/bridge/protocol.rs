@@ -261,7 +261,7 @@ impl Reply {
 
 /// A joint as the protocol writes it: name, kind, limits `[lo, hi]`, location `[x, y(, z)]`,
 /// open limit `"lo"`/`"hi"`.
-pub fn joint_to_json(joint: &JointInfo) -> Value {
+pub(crate) fn joint_to_json(joint: &JointInfo) -> Value {
     json!({
         "name": joint.name,
         "kind": joint.kind.name(),
@@ -272,7 +272,7 @@ pub fn joint_to_json(joint: &JointInfo) -> Value {
 }
 
 /// Reads one joint of a description (`at` names it in errors).
-pub fn joint_from_json(value: &Value, at: &str) -> Result<JointInfo, String> {
+pub(crate) fn joint_from_json(value: &Value, at: &str) -> Result<JointInfo, String> {
     let Value::Object(map) = value else {
         return Err(format!("{at} must be an object, not {value}"));
     };
@@ -346,7 +346,7 @@ fn object(line: &str) -> Result<Map<String, Value>, String> {
 /// the last of repeated keys, and `{"type":"actuate","joint":0,"joint":1}` must not quietly mean
 /// joint 1. Nesting is bounded by serde_json's recursion limit (128), so no input overflows the
 /// stack.
-pub fn strict_json(text: &str) -> Result<Value, serde_json::Error> {
+pub(crate) fn strict_json(text: &str) -> Result<Value, serde_json::Error> {
     let mut reader = serde_json::Deserializer::from_str(text);
     let Strict(value) = Strict::deserialize(&mut reader)?;
     reader.end()?;
@@ -414,7 +414,7 @@ impl<'de> Visitor<'de> for StrictVisitor {
 }
 
 /// The line, shortened, in backquotes, for messages.
-pub fn quote(line: &str) -> String {
+pub(crate) fn quote(line: &str) -> String {
     let line = line.trim_end();
     if line.chars().count() > QUOTED_CHARS {
         let cut: String = line.chars().take(QUOTED_CHARS).collect();

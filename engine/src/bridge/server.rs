@@ -169,20 +169,18 @@ fn answer(
             },
         },
         Request::Reset { seed } => match robot.reset(seed) {
-            Ok(start) => Reply::Reset {
-                positions: start.positions,
-            },
+            Ok(positions) => Reply::Reset { positions },
             Err(e) => Reply::Error {
                 message: e.to_string(),
             },
         },
         Request::Actuate { joint } => match robot.actuate(joint) {
-            Ok(obs) => Reply::Actuate(Actuated {
+            Ok(perceived) => Reply::Actuate(Actuated {
                 joint,
-                locked: obs.perceived_locked,
-                positions: obs.positions_after,
-                failed_phase: obs.failed_phase,
-                seconds: robot.last_action_seconds().unwrap_or(0.0),
+                locked: perceived.locked,
+                positions: perceived.positions,
+                failed_phase: perceived.failed_phase,
+                seconds: perceived.seconds.unwrap_or(0.0),
             }),
             Err(e) => Reply::Error {
                 message: e.to_string(),
@@ -312,7 +310,7 @@ fn transient(e: &io::Error) -> bool {
 mod tests {
     use super::*;
     use crate::location::Location;
-    use crate::robot::{JointInfo, JointKind, Limit, Observation, RobotError, Start};
+    use crate::robot::{JointInfo, JointKind, Limit, Perception, RobotError};
 
     /// One door that always opens.
     struct Door(f64);
@@ -327,34 +325,19 @@ mod tests {
                 open: Limit::Hi,
             }]
         }
-        fn reset(&mut self, _: Option<u64>) -> Result<Start, RobotError> {
+        fn reset(&mut self, _: Option<u64>) -> Result<Vec<f64>, RobotError> {
             self.0 = 0.0;
-            Ok(Start {
-                config: crate::config::Config::from_open([false]),
-                positions: vec![0.0],
-            })
+            Ok(vec![0.0])
         }
         fn state(&mut self) -> Result<Vec<f64>, RobotError> {
             Ok(vec![self.0])
         }
-        fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+        fn actuate(&mut self, joint: usize) -> Result<Perception, RobotError> {
             if joint > 0 {
                 return Err(RobotError::NoSuchJoint { joint, n_joints: 1 });
             }
-            let before = self.0;
-            self.0 = 90.0 - before;
-            let c = |q: f64| crate::config::Config::from_open([q > 45.0]);
-            Ok(Observation {
-                joint,
-                config_before: c(before),
-                config_after: c(self.0),
-                positions_before: vec![before],
-                positions_after: vec![self.0],
-                perceived_locked: Some(false),
-                moved: true,
-                distance: 90.0,
-                failed_phase: None,
-            })
+            self.0 = 90.0 - self.0;
+            Ok(Perception::completed(vec![self.0], false))
         }
     }
 

@@ -129,8 +129,8 @@ pub(super) fn run_on_robot(
             let mut recorder = Recorder::append(&path, &mut remote, &recording)
                 .map_err(|e| e.to_string())?
                 .with_stop(stop);
-            if resume_check(&recording, &mut recorder).is_ok() {
-                let outcome = resume_checked(&recording, &mut recorder, Some(truth), watch);
+            if let Ok(at) = resume_check(&recording, &mut recorder) {
+                let outcome = resume_checked(&recording, &mut recorder, at, Some(truth), watch);
                 return finish(recorder, outcome, &path);
             }
         }

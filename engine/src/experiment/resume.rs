@@ -13,17 +13,21 @@
 
 use crate::bridge::client::description_mismatch;
 use crate::recording::{resume_fault, Recording, ReplayRobot};
-use crate::robot::{JointInfo, Observation, Robot, RobotError, Start};
+use crate::robot::{JointInfo, KnowsTruth, Perception, Robot, RobotError, Tracker, TrialRobot};
 use crate::truth::Truth;
 
-use super::spec::{run, TrialSpec, Watch};
+use super::spec::{run_placed, TrialSpec, Watch};
 use super::trial::{TrialError, TrialRecord};
 
 /// Why a recording cannot be resumed on a robot, or `None` if it can: the trial must have
 /// been reset and not be complete, and the robot must be the recorded one with its joints
 /// where the recording left them. Asks the robot its [`Robot::state`] (which a recorder
-/// appending to the recording writes as its `resume` marker).
-pub fn resume_check(recording: &Recording, robot: &mut dyn Robot) -> Result<(), TrialError> {
+/// appending to the recording writes as its `resume` marker) and returns the answer: where the
+/// next action starts.
+pub(crate) fn resume_check(
+    recording: &Recording,
+    robot: &mut dyn Robot,
+) -> Result<Vec<f64>, TrialError> {
     let refuse = |why: String| Err(TrialError::Resume(why));
     let steps = recording.header.trial.steps;
     if recording.start.is_none() {
@@ -57,43 +61,50 @@ pub fn resume_check(recording: &Recording, robot: &mut dyn Robot) -> Result<(), 
             recording.actions.len()
         ));
     }
-    Ok(())
+    Ok(positions)
 }
 
 /// Resumes the trial `recording` holds on `robot` (checked by [`resume_check`] first), with
 /// its stored specification: the recorded steps are recomputed, then the trial goes on at the
-/// next action. `watch` sees every step, the recorded ones first; `truth` measures.
-pub fn resume(
+/// next action. `watch` sees every step, the recorded ones first; `truth` measures. A live
+/// robot handed over [`TrialRobot::knowing`] fills `truly_locked` from its actions on.
+pub fn resume<'r>(
     recording: &Recording,
-    robot: &mut dyn Robot,
+    robot: impl Into<TrialRobot<'r>>,
     truth: Option<&Truth>,
     watch: Watch,
 ) -> Result<TrialRecord, TrialError> {
-    resume_check(recording, robot)?;
-    resume_checked(recording, robot, truth, watch)
+    let mut robot = robot.into();
+    let at = resume_check(recording, robot.robot())?;
+    resume_checked(recording, robot, at, truth, watch)
 }
 
-/// [`resume`] on a robot [`resume_check`] has accepted (for a caller that falls back to
-/// something else when it refuses).
-pub fn resume_checked(
+/// [`resume`] on a robot [`resume_check`] has accepted, its joints at `at` (its answer; for a
+/// caller that falls back to something else when it refuses).
+pub(crate) fn resume_checked<'r>(
     recording: &Recording,
-    robot: &mut dyn Robot,
+    robot: impl Into<TrialRobot<'r>>,
+    at: Vec<f64>,
     truth: Option<&Truth>,
     watch: Watch,
 ) -> Result<TrialRecord, TrialError> {
     let spec = TrialSpec::of_recording(&recording.header.trial)?;
     let mut resumed = Resumed {
         recorded: ReplayRobot::new(recording),
-        live: robot,
+        live: robot.into(),
         live_actions: 0,
     };
-    run(&spec, &mut resumed, truth, watch)
+    // Each earlier resume, and this one, starts its next action where the robot said.
+    let mut placed = recording.resumes.clone();
+    placed.push((recording.actions.len(), at));
+    let robot = TrialRobot::knowing(&mut resumed);
+    run_placed(&spec, robot, truth, watch, &placed)
 }
 
 /// The robot of a resumed trial: the recording until its last action, the live robot after.
-pub struct Resumed<'r> {
+pub(crate) struct Resumed<'r> {
     recorded: ReplayRobot,
-    live: &'r mut dyn Robot,
+    live: TrialRobot<'r>,
     live_actions: usize,
 }
 
@@ -104,11 +115,11 @@ impl Robot for Resumed<'_> {
 
     /// The recorded start: the live robot is never reset (its joints are where the trial
     /// left them).
-    fn reset(&mut self, _seed: Option<u64>) -> Result<Start, RobotError> {
+    fn reset(&mut self, _seed: Option<u64>) -> Result<Vec<f64>, RobotError> {
         self.recorded.reset(None)
     }
 
-    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+    fn actuate(&mut self, joint: usize) -> Result<Perception, RobotError> {
         if self.recorded.remaining() > 0 {
             return self.recorded.actuate(joint).map_err(|e| {
                 RobotError::Fault(format!(
@@ -118,24 +129,18 @@ impl Robot for Resumed<'_> {
             });
         }
         self.live_actions += 1;
-        self.live.actuate(joint)
+        self.live.robot().actuate(joint)
     }
 
     fn state(&mut self) -> Result<Vec<f64>, RobotError> {
-        self.live.state()
+        self.live.robot().state()
     }
+}
 
-    fn last_action_seconds(&self) -> Option<f64> {
-        if self.live_actions > 0 {
-            self.live.last_action_seconds()
-        } else {
-            None
-        }
-    }
-
+impl KnowsTruth for Resumed<'_> {
     fn last_truly_locked(&self) -> Option<bool> {
         if self.live_actions > 0 {
-            self.live.last_truly_locked()
+            self.live.truly_locked()
         } else {
             self.recorded.last_truly_locked()
         }
@@ -149,14 +154,21 @@ impl Robot for Resumed<'_> {
 /// ended (`lockbox serve-sim --restore`): a real box stays where the arm left it.
 pub fn restore(robot: &mut dyn Robot, recording: &Recording) -> Result<(), String> {
     let seed = recording.header.trial.sim_seed;
-    let start = robot.reset(Some(seed)).map_err(|e| e.to_string())?;
+    let mut tracker = Tracker::new(robot.describe());
+    let start = robot
+        .reset(Some(seed))
+        .and_then(|positions| tracker.start(positions))
+        .map_err(|e| e.to_string())?;
     if recording.start.as_ref().is_some_and(|s| *s != start) {
         return Err(format!(
             "the robot's reset (seed {seed}) is not the recorded one: serve the recorded layout"
         ));
     }
     for (i, recorded) in recording.actions.iter().enumerate() {
-        let obs = robot.actuate(recorded.joint).map_err(|e| e.to_string())?;
+        let obs = robot
+            .actuate(recorded.joint)
+            .and_then(|perceived| tracker.observe(recorded.joint, &perceived))
+            .map_err(|e| e.to_string())?;
         if obs != *recorded {
             return Err(format!(
                 "action {i} (joint {}) does not give what the recording has (perceived {:?} at \
@@ -178,7 +190,7 @@ mod tests {
     use std::path::Path;
 
     use super::*;
-    use crate::experiment::spec::LockboxSpec;
+    use crate::experiment::spec::{run, LockboxSpec};
     use crate::experiment::TrialSeeds;
     use crate::layout::Layout;
     use crate::recording::Recorder;
@@ -194,7 +206,7 @@ mod tests {
 
     /// A robot that dies (a fault) at its action `k`, before touching the box.
     struct DiesAt<'r> {
-        robot: &'r mut dyn Robot,
+        robot: &'r mut dyn KnowsTruth,
         k: usize,
         done: usize,
     }
@@ -203,16 +215,19 @@ mod tests {
         fn describe(&self) -> Vec<JointInfo> {
             self.robot.describe()
         }
-        fn reset(&mut self, seed: Option<u64>) -> Result<Start, RobotError> {
+        fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, RobotError> {
             self.robot.reset(seed)
         }
-        fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+        fn actuate(&mut self, joint: usize) -> Result<Perception, RobotError> {
             if self.done == self.k {
                 return Err(RobotError::Fault("the arm's battery died".into()));
             }
             self.done += 1;
             self.robot.actuate(joint)
         }
+    }
+
+    impl KnowsTruth for DiesAt<'_> {
         fn last_truly_locked(&self) -> Option<bool> {
             self.robot.last_truly_locked()
         }
@@ -261,17 +276,24 @@ mod tests {
             let info = spec.recording_info();
             let straight_path = dir.path().join(format!("{policy}-straight.jsonl"));
             let mut sim = spec.sim_robot(&layout).unwrap();
+            let knowing = TrialRobot::knowing(&mut sim);
             let mut recorder =
-                Recorder::create(&straight_path, &mut sim, "in-process", "sim", &info).unwrap();
+                Recorder::create(&straight_path, knowing, "in-process", "sim", &info).unwrap();
             let watch = Watch {
                 trace: true,
                 ..Watch::default()
             };
-            let straight = run(&spec, &mut recorder, Some(&truth), watch).unwrap();
+            let knowing = TrialRobot::knowing(&mut recorder);
+            let straight = run(&spec, knowing, Some(&truth), watch).unwrap();
             recorder.finish(None).unwrap();
             assert!(
                 straight.rows.iter().any(|r| r.observed.is_none()),
                 "a phase failed"
+            );
+            let truly = |r: &super::super::StepRow| r.action.as_ref().and_then(|a| a.truly_locked);
+            assert!(
+                straight.rows.iter().any(|r| truly(r) == Some(true)),
+                "the simulator's truth reaches the rows"
             );
 
             // Every action of the trial, the first and the last included.
@@ -284,16 +306,19 @@ mod tests {
                         k,
                         done: 0,
                     };
+                    let knowing = TrialRobot::knowing(&mut dying);
                     let mut recorder =
-                        Recorder::create(&path, &mut dying, "in-process", "sim", &info).unwrap();
-                    let err = run(&spec, &mut recorder, Some(&truth), Watch::default());
+                        Recorder::create(&path, knowing, "in-process", "sim", &info).unwrap();
+                    let knowing = TrialRobot::knowing(&mut recorder);
+                    let err = run(&spec, knowing, Some(&truth), Watch::default());
                     assert!(matches!(err, Err(TrialError::Robot { step, .. }) if step == k));
                     recorder.finish(Some("the arm's battery died")).unwrap();
                 }
                 let recording = Recording::load(&path).unwrap();
                 assert_eq!(recording.actions.len(), k);
                 // The box stayed where the arm left it: the same simulator resumes.
-                let mut recorder = Recorder::append(&path, &mut sim, &recording).unwrap();
+                let knowing = TrialRobot::knowing(&mut sim);
+                let mut recorder = Recorder::append(&path, knowing, &recording).unwrap();
                 let mut shown = Vec::new();
                 let mut see = |s: super::super::Shown| shown.push(s.row.clone());
                 let watch = Watch {
@@ -301,7 +326,8 @@ mod tests {
                     step: Some(&mut see),
                     ..Watch::default()
                 };
-                let resumed = resume(&recording, &mut recorder, Some(&truth), watch).unwrap();
+                let knowing = TrialRobot::knowing(&mut recorder);
+                let resumed = resume(&recording, knowing, Some(&truth), watch).unwrap();
                 recorder.finish(None).unwrap();
                 assert_eq!(resumed, straight, "{policy}, died at action {k}");
                 assert_eq!(shown, straight.rows, "every step was shown, in order");
@@ -368,10 +394,10 @@ mod tests {
             fn describe(&self) -> Vec<JointInfo> {
                 self.0.describe()
             }
-            fn reset(&mut self, seed: Option<u64>) -> Result<Start, RobotError> {
+            fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, RobotError> {
                 self.0.reset(seed)
             }
-            fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+            fn actuate(&mut self, joint: usize) -> Result<Perception, RobotError> {
                 self.0.actuate(joint)
             }
         }

@@ -26,6 +26,7 @@ use super::store::{
 };
 use super::sweep::{Sweep, TrialPlan, MAX_RESULTS_BYTES};
 use super::trial::TrialRecord;
+use crate::robot::TrialRobot;
 use crate::truth::Truth;
 
 /// How to run a sweep.
@@ -190,7 +191,8 @@ fn run_planned(
         let mut robot = spec
             .sim_robot(&sweep.lockboxes[plan.lockbox].layout)
             .map_err(|e| e.to_string())?;
-        run(&spec, &mut robot, Some(truth), watch).map_err(|e| e.to_string())
+        let robot = TrialRobot::knowing(&mut robot);
+        run(&spec, robot, Some(truth), watch).map_err(|e| e.to_string())
     };
     match catch_unwind(AssertUnwindSafe(attempt)) {
         Ok(result) => result,

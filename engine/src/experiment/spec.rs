@@ -17,7 +17,7 @@ use crate::layout::Layout;
 use crate::recording::TrialInfo;
 use crate::resolve::{self, display_name, ResolveError};
 use crate::rng::{derive_seed, rng_from_seed};
-use crate::robot::Robot;
+use crate::robot::TrialRobot;
 use crate::script::params::label;
 use crate::script::{Params, ScriptHost, ScriptLimits};
 use crate::sim::{DetectionMode, SimRobot};
@@ -358,7 +358,7 @@ impl TrialSpec {
     /// prior's label without its parents, the policy's label and the trial index — not from
     /// the belief model or the parents, so that those are compared on common random numbers
     /// too. Labels are of canonical values, so a parameter's spelling does not change a seed.
-    pub fn derive_seeds(&mut self, sweep_seed: u64) {
+    pub(crate) fn derive_seeds(&mut self, sweep_seed: u64) {
         let lockbox = self.lockbox.name.as_str();
         let trial = self.trial.to_string();
         self.seeds = TrialSeeds {
@@ -536,38 +536,58 @@ impl Watch<'_> {
 /// Runs the trial `spec` on `robot`: the prior and the policy resolved from the spec (a bound
 /// given `truth`), the robot reset with the spec's robot seed, then `spec.steps` decisions and
 /// actions. `truth`, when known, measures the truth metrics and is handed to a bound; the
-/// strategy never sees it.
-pub fn run(
+/// strategy never sees it. `robot` is any `&mut` robot, or a simulator handed over
+/// [`TrialRobot::knowing`] to fill the `truly_locked` column.
+pub fn run<'r>(
     spec: &TrialSpec,
-    robot: &mut dyn Robot,
+    robot: impl Into<TrialRobot<'r>>,
     truth: Option<&Truth>,
     watch: Watch,
+) -> Result<TrialRecord, TrialError> {
+    run_placed(spec, robot.into(), truth, watch, &[])
+}
+
+/// [`run`] of a trial whose robot said where its joints were after some of its actions
+/// (`placed`: a resumed trial's, [`TrialSetup::placed`]).
+pub(crate) fn run_placed(
+    spec: &TrialSpec,
+    robot: TrialRobot,
+    truth: Option<&Truth>,
+    watch: Watch,
+    placed: &[(usize, Vec<f64>)],
 ) -> Result<TrialRecord, TrialError> {
     let host = watch.host(spec);
     let prior = &spec.belief.prior;
     let mut prior = resolve::prior_with(&prior.spec, &prior.params, &host)?;
     let policy = &spec.policy;
     let mut policy = resolve::policy_with(&policy.spec, &policy.params, truth, &host)?;
-    run_custom(
-        spec,
-        robot,
-        truth,
-        prior.as_mut(),
-        policy.strategy.as_mut(),
-        watch,
-    )
+    let strategy = policy.strategy.as_mut();
+    run_with(spec, robot, truth, prior.as_mut(), strategy, watch, placed)
 }
 
 /// [`run`] with a prior and a policy of the caller's own (an embedder's acquisition function,
 /// a replay's recorded choices, a fit's sampled subject): the spec gives everything else, and
 /// its prior and policy entries only name these in results.
-pub fn run_custom(
+pub fn run_custom<'r>(
     spec: &TrialSpec,
-    robot: &mut dyn Robot,
+    robot: impl Into<TrialRobot<'r>>,
     truth: Option<&Truth>,
     prior: &mut dyn Prior,
     strategy: &mut dyn Strategy,
     watch: Watch,
+) -> Result<TrialRecord, TrialError> {
+    run_with(spec, robot.into(), truth, prior, strategy, watch, &[])
+}
+
+/// [`run_custom`] of a trial resumed after some of its actions ([`run_placed`]).
+pub(crate) fn run_with(
+    spec: &TrialSpec,
+    robot: TrialRobot,
+    truth: Option<&Truth>,
+    prior: &mut dyn Prior,
+    strategy: &mut dyn Strategy,
+    watch: Watch,
+    placed: &[(usize, Vec<f64>)],
 ) -> Result<TrialRecord, TrialError> {
     let model = spec.belief.model.model()?;
     let setup = TrialSetup {
@@ -577,6 +597,7 @@ pub fn run_custom(
         seeds: spec.seeds,
         trace: watch.trace,
         parents: spec.belief.parents,
+        placed,
     };
     let (mut belief_watch, mut step_watch) = (watch.belief, watch.step);
     let mut show = |shown: Shown| {

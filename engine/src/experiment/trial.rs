@@ -19,7 +19,7 @@ use crate::history::{EverOpen, Step};
 use crate::metrics::{self, Metrics};
 use crate::resolve::ResolveError;
 use crate::rng::{rng_from_seed, TrialRng};
-use crate::robot::{BoxDescription, Robot, RobotError};
+use crate::robot::{BoxDescription, RobotError, Tracker, TrialRobot};
 use crate::strategy::{Components, DecisionContext, Strategy, StrategyError};
 use crate::tie::tied;
 use crate::truth::Truth;
@@ -53,6 +53,10 @@ pub(crate) struct TrialSetup<'a> {
     /// The largest parent set the belief considers: 1 for the 1-to-1 model, 2 or 3 for sets
     /// (docs/model.md §2).
     pub parents: usize,
+    /// Where the robot said its joints were after `k` actions, when a trial resumed there
+    /// (its [`crate::robot::Robot::state`]): the next action starts from there, not from where
+    /// action `k` left them. Empty for a trial run straight through.
+    pub placed: &'a [(usize, Vec<f64>)],
 }
 
 /// The metrics after `step` actions, with the action that led there.
@@ -83,8 +87,9 @@ pub struct ActionFacts {
     /// The joint's position after the action, in its own units (degrees or millimetres);
     /// `None` if the robot reported no position for it.
     pub position: Option<f64>,
-    /// Whether a lock stopped the joint short of its other limit ([`Robot::last_truly_locked`]);
-    /// `None` when the robot does not know.
+    /// Whether a lock stopped the joint short of its other limit
+    /// ([`crate::robot::KnowsTruth`]); `None` when the robot does not know or was not handed
+    /// to the trial as knowing.
     pub truly_locked: Option<bool>,
 }
 
@@ -189,11 +194,12 @@ pub struct Shown<'a> {
 /// Runs one trial against `robot`: reset with the trial's robot seed, then `setup.steps`
 /// decisions and actions under `model`, showing `watch` every step `t = 0 … T` as it
 /// completes. `truth`, when known, only measures the truth metrics. The one loop of every trial;
-/// [`super::spec::run`] and [`super::spec::run_custom`] call it.
+/// [`super::spec::run`] and [`super::spec::run_custom`] call it. What the robot perceives
+/// becomes each step's observation through the trial's one [`Tracker`].
 pub(crate) fn drive(
     setup: &TrialSetup,
     model: &BeliefModel,
-    robot: &mut dyn Robot,
+    mut robot: TrialRobot,
     truth: Option<&Truth>,
     prior: &mut dyn Prior,
     strategy: &mut dyn Strategy,
@@ -207,8 +213,11 @@ pub(crate) fn drive(
     if let Some(&goal) = setup.goals.iter().find(|&&g| g >= n) {
         return Err(TrialError::NoSuchGoal { joints: n, goal });
     }
+    let mut tracker = Tracker::new(description.joints.clone());
     let start = robot
+        .robot()
         .reset(Some(setup.seeds.sim))
+        .and_then(|positions| tracker.start(positions))
         .map_err(TrialError::Reset)?;
     let mut rng: TrialRng = rng_from_seed(setup.seeds.strategy);
     check_parents(n, setup.parents)?;
@@ -278,8 +287,13 @@ pub(crate) fn drive(
             decisions.push(scores.clone());
             components.push(strategy.take_components());
         }
+        if let Some((_, positions)) = setup.placed.iter().rev().find(|(k, _)| *k == t) {
+            tracker.place(positions);
+        }
         let obs = robot
+            .robot()
             .actuate(joint)
+            .and_then(|perceived| tracker.observe(joint, &perceived))
             .map_err(|error| TrialError::Robot { step: t, error })?;
         if let Some(locked) = obs.perceived_locked {
             let stored = match model.history_config {
@@ -292,7 +306,7 @@ pub(crate) fn drive(
             config_before: obs.config_before.clone(),
             moved: obs.moved,
             position: obs.positions_after.get(joint).copied(),
-            truly_locked: robot.last_truly_locked(),
+            truly_locked: robot.truly_locked(),
         };
         history.push(Step {
             joint,

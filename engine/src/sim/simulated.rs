@@ -14,13 +14,13 @@ use super::detection::DetectionMode;
 use crate::config::Config;
 use crate::layout::{Joint, Layout, LockRule, Noise};
 use crate::rng::{rng_from_seed, TrialRng};
-use crate::robot::{JointInfo, Observation, Phase, Robot, RobotError, Start};
+use crate::robot::{JointInfo, KnowsTruth, Perception, Phase, Robot, RobotError};
 
 /// A simulated lockbox and the robot that actuates it.
 #[derive(Clone, Debug)]
 pub struct SimRobot {
     joints: Vec<Joint>,
-    /// The joints as the robot describes them (what observations are derived from).
+    /// The joints as the robot describes them.
     infos: Vec<JointInfo>,
     /// `rules_on[j]`: the rules whose target is `j`, in file order.
     rules_on: Vec<Vec<LockRule>>,
@@ -32,7 +32,7 @@ pub struct SimRobot {
     rng: TrialRng,
     /// Whether a lock stopped the joint of the last action short of its other limit (`None`
     /// before any, or when the action failed before the joint was pushed):
-    /// [`Robot::last_truly_locked`].
+    /// [`KnowsTruth::last_truly_locked`].
     last_held: Option<bool>,
 }
 
@@ -95,25 +95,6 @@ impl SimRobot {
             Phase::Retract => f.retract,
         }
     }
-
-    /// What the robot perceives of the action, derived as for any robot.
-    fn observation(
-        &self,
-        joint: usize,
-        before: Vec<f64>,
-        perceived_locked: Option<bool>,
-        failed_phase: Option<Phase>,
-    ) -> Observation {
-        let after = self.positions.clone();
-        Observation::perceived(
-            &self.infos,
-            joint,
-            before,
-            after,
-            perceived_locked,
-            failed_phase,
-        )
-    }
 }
 
 /// The configuration of joints at `positions`.
@@ -131,7 +112,7 @@ impl Robot for SimRobot {
         self.infos.clone()
     }
 
-    fn reset(&mut self, seed: Option<u64>) -> Result<Start, RobotError> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f64>, RobotError> {
         if let Some(seed) = seed {
             self.rng = rng_from_seed(seed);
         }
@@ -140,24 +121,20 @@ impl Robot for SimRobot {
         }
         self.config = config_of(&self.joints, &self.positions);
         self.last_held = None;
-        Ok(Start {
-            config: self.config(),
-            positions: self.positions.clone(),
-        })
+        Ok(self.positions.clone())
     }
 
-    fn actuate(&mut self, joint: usize) -> Result<Observation, RobotError> {
+    fn actuate(&mut self, joint: usize) -> Result<Perception, RobotError> {
         let n_joints = self.joints.len();
         if joint >= n_joints {
             return Err(RobotError::NoSuchJoint { joint, n_joints });
         }
-        let before = self.positions.clone();
         self.last_held = None;
 
         for phase in [Phase::Approach, Phase::Grasp, Phase::Actuate] {
             let rate = self.failure_rate(phase);
             if chance(&mut self.rng, rate) {
-                return Ok(self.observation(joint, before, None, Some(phase)));
+                return Ok(Perception::failed(self.positions.clone(), phase));
             }
         }
 
@@ -213,16 +190,18 @@ impl Robot for SimRobot {
         for phase in [Phase::Release, Phase::Retract] {
             let rate = self.failure_rate(phase);
             if chance(&mut self.rng, rate) {
-                return Ok(self.observation(joint, before, None, Some(phase)));
+                return Ok(Perception::failed(self.positions.clone(), phase));
             }
         }
-        Ok(self.observation(joint, before, Some(locked), None))
+        Ok(Perception::completed(self.positions.clone(), locked))
     }
 
     fn state(&mut self) -> Result<Vec<f64>, RobotError> {
         Ok(self.positions.clone())
     }
+}
 
+impl KnowsTruth for SimRobot {
     fn last_truly_locked(&self) -> Option<bool> {
         self.last_held
     }
