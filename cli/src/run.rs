@@ -7,9 +7,9 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use lockbox::experiment::run as run_trial;
-use lockbox::robot::TrialRobot;
 use lockbox::experiment::spec::LockboxSpec;
 use lockbox::layout::Layout;
+use lockbox::robot::TrialRobot;
 
 use crate::live::{Files, Live};
 use crate::remote_options::RemoteOptions;

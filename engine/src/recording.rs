@@ -17,7 +17,6 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 use thiserror::Error;
 
-use crate::belief::{BeliefModel, ModelError};
 use crate::bridge::protocol::{joint_from_json, joint_to_json, strict_json};
 use crate::config::Config;
 use crate::robot::{
@@ -101,15 +100,6 @@ pub struct TrialInfo {
     /// replay from the fields above.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spec: Option<Value>,
-}
-
-impl TrialInfo {
-    /// The belief model the trial ran under (`exact` for a recording without one).
-    pub(crate) fn belief_model(&self) -> Result<BeliefModel, ModelError> {
-        self.model
-            .as_deref()
-            .map_or(Ok(BeliefModel::EXACT), BeliefModel::from_written)
-    }
 }
 
 fn one_parent() -> usize {
@@ -395,7 +385,11 @@ pub fn config_bits(config: &Config, n: usize) -> String {
 /// them at `left`, or `None` if it can: the positions must be the joints' (finite, within
 /// range), show the same configuration, and lie within [`crate::robot::POSITION_TOLERANCE`]
 /// of the span of where they were left (sensor noise, not motion).
-pub(crate) fn resume_fault(joints: &[JointInfo], left: &[f64], positions: &[f64]) -> Option<String> {
+pub(crate) fn resume_fault(
+    joints: &[JointInfo],
+    left: &[f64],
+    positions: &[f64],
+) -> Option<String> {
     if let Some(why) = positions_fault(joints, positions) {
         return Some(format!("the robot puts {why}"));
     }

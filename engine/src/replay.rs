@@ -10,8 +10,8 @@
 use crate::config::Config;
 use crate::experiment::manifest::{manifest_params, ManifestLockbox, SweepManifest};
 use crate::experiment::results::{write_steps, write_trial, TrialKey};
-use crate::experiment::Manifest;
 use crate::experiment::spec::run_with;
+use crate::experiment::Manifest;
 use crate::experiment::{TrialError, TrialRecord, TrialSeeds, TrialSpec, Watch};
 use crate::layout::Layout;
 use crate::recorded::{RecordedData, RecordedStep, RecordedTrial};

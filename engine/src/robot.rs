@@ -112,7 +112,7 @@ impl Tracker {
     /// [`positions_fault`]).
     pub fn start(&mut self, positions: Vec<f64>) -> Result<Start, RobotError> {
         if let Some(why) = positions_fault(&self.joints, &positions) {
-            return Err(RobotError::Fault(format!("the reset puts {why}")));
+            return Err(RobotError::Fault(format!("the reset reports {why}")));
         }
         self.positions = positions.clone();
         Ok(Start {
@@ -147,7 +147,7 @@ impl Tracker {
         }
         let after = &perceived.positions;
         let fault = positions_fault(&self.joints, after)
-            .map(|why| format!("the action on joint {joint} puts {why}"))
+            .map(|why| format!("the action on joint {joint} reports {why}"))
             .or_else(|| motion_fault(&self.joints, joint, &self.positions, after));
         if let Some(why) = fault {
             return Err(RobotError::Fault(why));
@@ -509,4 +509,119 @@ pub enum RobotError {
         /// The actions done before the stop.
         actions: usize,
     },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A door (0–90°, open at 90) and a slide (0–40 mm, open at 0).
+    fn joints() -> Vec<JointInfo> {
+        let joint = |name: &str, kind, limits, open| JointInfo {
+            name: name.into(),
+            kind,
+            location: Location::planar(0.0, 0.0),
+            limits,
+            open,
+        };
+        vec![
+            joint("door", JointKind::Revolute, (0.0, 90.0), Limit::Hi),
+            joint("slide", JointKind::Prismatic, (0.0, 40.0), Limit::Lo),
+        ]
+    }
+
+    #[test]
+    fn the_tracker_derives_each_observation_from_what_the_robot_perceived() {
+        let mut tracker = Tracker::new(joints());
+        // Door shut at 0°, slide pushed in at 40 mm (closed): configuration 00.
+        let start = tracker.start(vec![0.0, 40.0]).unwrap();
+        assert_eq!(start.config, Config::from_open([false, false]));
+        // The door swings to 90°: open, moved 90 (|90 − 0|), the slide untouched.
+        let obs = tracker
+            .observe(0, &Perception::completed(vec![90.0, 40.0], false))
+            .unwrap();
+        assert_eq!(obs.config_before, Config::from_open([false, false]));
+        assert_eq!(obs.config_after, Config::from_open([true, false]));
+        assert_eq!((obs.moved, obs.distance), (true, 90.0));
+        assert_eq!(obs.positions_before, vec![0.0, 40.0]);
+        // The slide is blocked part way at 25 mm: perceived locked, yet it moved 15 and is
+        // still nearer its closed limit (|25 − 40| < |25 − 0|).
+        let obs = tracker
+            .observe(1, &Perception::completed(vec![90.0, 25.0], true))
+            .unwrap();
+        assert_eq!((obs.moved, obs.distance), (true, 15.0));
+        assert_eq!(obs.config_after, Config::from_open([true, false]));
+        assert_eq!(obs.positions_before, vec![90.0, 40.0]);
+        // A grasp fails: nothing perceived, nothing moved.
+        let obs = tracker
+            .observe(1, &Perception::failed(vec![90.0, 25.0], Phase::Grasp))
+            .unwrap();
+        assert_eq!(
+            (obs.perceived_locked, obs.failed_phase),
+            (None, Some(Phase::Grasp))
+        );
+        assert_eq!((obs.moved, obs.distance), (false, 0.0));
+        // A resumed trial's robot says the slide sits at 24 mm: the next action starts there.
+        tracker.place(&[90.0, 24.0]);
+        let obs = tracker
+            .observe(1, &Perception::completed(vec![90.0, 0.0], false))
+            .unwrap();
+        assert_eq!((obs.distance, obs.positions_before[1]), (24.0, 24.0));
+        assert_eq!(obs.config_after, Config::from_open([true, true]));
+    }
+
+    #[test]
+    fn the_tracker_refuses_what_no_robot_can_perceive_naming_it() {
+        let mut tracker = Tracker::new(joints());
+        let early = tracker.observe(0, &Perception::completed(vec![0.0, 40.0], false));
+        assert!(early.unwrap_err().to_string().contains("before the reset"));
+        let far = tracker.start(vec![1000.0, 40.0]).unwrap_err().to_string();
+        assert!(
+            far.contains("the reset reports joint 0 (door) at 1000"),
+            "{far}"
+        );
+        tracker.start(vec![0.0, 40.0]).unwrap();
+        let cases: [(usize, Perception, &str); 5] = [
+            (
+                2,
+                Perception::completed(vec![0.0, 40.0], true),
+                "joint 2 does not exist",
+            ),
+            (
+                0,
+                Perception::completed(vec![90.0], false),
+                "reports 1 positions, but the robot has 2 joints",
+            ),
+            (
+                0,
+                Perception::completed(vec![90.0, 0.0], false),
+                "moved joint 1 (slide)",
+            ),
+            (
+                0,
+                Perception {
+                    failed_phase: Some(Phase::Retract),
+                    ..Perception::completed(vec![90.0, 40.0], false)
+                },
+                "a completed action says whether",
+            ),
+            (
+                0,
+                Perception {
+                    locked: None,
+                    ..Perception::completed(vec![90.0, 40.0], false)
+                },
+                "a failed one only which phase failed",
+            ),
+        ];
+        for (joint, perceived, expected) in cases {
+            let err = tracker.observe(joint, &perceived).unwrap_err().to_string();
+            assert!(err.contains(expected), "{expected:?} in {err}");
+        }
+        // Nothing refused moved the tracker: the door still opens from 0.
+        let obs = tracker
+            .observe(0, &Perception::completed(vec![90.0, 40.0], false))
+            .unwrap();
+        assert_eq!(obs.positions_before, vec![0.0, 40.0]);
+    }
 }

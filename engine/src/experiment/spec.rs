@@ -705,4 +705,34 @@ mod tests {
         spec.detection.threshold = 2.0;
         assert!(spec.sim_robot(&layout).is_err());
     }
+
+    /// The simulator's truth reaches the rows only when the caller asks for it: handed over
+    /// knowing, the `truly_locked` of each action is the simulator's; handed over as any
+    /// robot, it is empty and every other value is the same, bit for bit.
+    #[test]
+    fn the_truth_of_the_locks_is_read_only_from_a_robot_handed_over_knowing() {
+        let layout = robot_layout();
+        let truth = layout.truth();
+        let mut spec = TrialSpec::new(LockboxSpec::of_layout(&layout, None), "maxce");
+        spec.steps = 20;
+        let mut sim = spec.sim_robot(&layout).unwrap();
+        let knowing = run(
+            &spec,
+            TrialRobot::knowing(&mut sim),
+            Some(&truth),
+            Watch::default(),
+        );
+        let mut sim = spec.sim_robot(&layout).unwrap();
+        let perceiving = run(&spec, &mut sim, Some(&truth), Watch::default()).unwrap();
+        let mut knowing = knowing.unwrap();
+        let truly: Vec<Option<bool>> = knowing.rows[1..]
+            .iter_mut()
+            .map(|r| r.action.as_mut().unwrap().truly_locked.take())
+            .collect();
+        // The robot box is deterministic and noise-free: what is perceived is what is true.
+        let observed: Vec<Option<bool>> = knowing.rows[1..].iter().map(|r| r.observed).collect();
+        assert_eq!(truly, observed);
+        assert!(truly.contains(&Some(true)) && truly.contains(&Some(false)));
+        assert_eq!(knowing, perceiving);
+    }
 }
