@@ -30,6 +30,7 @@ use lockbox::fit::likelihood::Policy;
 use lockbox::fit::Candidate;
 use lockbox::layout::Layout;
 use lockbox::recorded::RecordedTrial;
+use lockbox::robot::TrialRobot;
 use lockbox::tie::tied;
 
 mod common;
@@ -222,9 +223,11 @@ fn every_path_computes_the_same_trial_from_one_spec() {
             let what = format!("{:?}", spec.key());
             let layout = &sweep.lockboxes[plan.lockbox].layout;
             let truth = layout.truth();
-            // In process, by the library: the reference of the cell.
+            // In process, by the library: the reference of the cell (the simulator handed over
+            // knowing its locks, as a sweep and `lockbox run` hand it).
             let mut robot = spec.sim_robot(layout).unwrap();
-            let record = run(&spec, &mut robot, Some(&truth), Watch::default()).unwrap();
+            let robot = TrialRobot::knowing(&mut robot);
+            let record = run(&spec, robot, Some(&truth), Watch::default()).unwrap();
             let library = String::from_utf8(
                 csv_text(|out| write_steps(out, &spec.key(), spec.seeds, &record)).unwrap(),
             )

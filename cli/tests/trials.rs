@@ -6,7 +6,6 @@ use std::process::Command;
 
 use lockbox::belief::prior::Uniform;
 use lockbox::belief::BetaPrior;
-use lockbox::config::Config;
 use lockbox::experiment::{TrialRecord, TrialSeeds};
 use lockbox::layout::{JointKind, Layout, Limit};
 use lockbox::location::Location;
