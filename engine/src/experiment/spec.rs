@@ -735,4 +735,46 @@ mod tests {
         assert!(truly.contains(&Some(true)) && truly.contains(&Some(false)));
         assert_eq!(knowing, perceiving);
     }
+
+    /// A hand-written robot that reports what no robot can (the other joint moved) fails the
+    /// trial at that step with the robot's fault, as a robot over the protocol would: no
+    /// panic, and the steps before it were shown.
+    #[test]
+    fn a_robot_reporting_the_impossible_stops_the_trial_at_that_step() {
+        use crate::robot::{JointInfo, Perception, Robot, RobotError};
+        struct Shaky(Vec<f64>, usize);
+        impl Robot for Shaky {
+            fn describe(&self) -> Vec<JointInfo> {
+                robot_layout().joint_infos()
+            }
+            fn reset(&mut self, _: Option<u64>) -> Result<Vec<f64>, RobotError> {
+                Ok(self.0.clone())
+            }
+            fn actuate(&mut self, joint: usize) -> Result<Perception, RobotError> {
+                self.1 += 1;
+                if self.1 == 3 {
+                    // Another joint than the one asked for moves (20 is in every range).
+                    self.0[if joint == 4 { 3 } else { 4 }] = 20.0;
+                }
+                Ok(Perception::completed(self.0.clone(), true))
+            }
+        }
+        let layout = robot_layout();
+        let spec = TrialSpec::new(LockboxSpec::of_layout(&layout, None), "maxce");
+        let mut shown = 0;
+        let mut see = |_: Shown| shown += 1;
+        let watch = Watch {
+            step: Some(&mut see),
+            ..Watch::default()
+        };
+        let mut robot = Shaky(vec![0.0; 5], 0);
+        let err = run(&spec, &mut robot, None, watch).unwrap_err();
+        assert!(matches!(err, TrialError::Robot { step: 2, .. }), "{err}");
+        let text = err.to_string();
+        assert!(
+            text.contains("from 0 to 20; an action moves only its own joint"),
+            "{text}"
+        );
+        assert_eq!(shown, 3, "steps 0, 1 and 2 were shown");
+    }
 }
