@@ -1,6 +1,9 @@
 //! The robot seam: what a trial drives, the same for the simulated robot and a real one
 //! (docs/model.md §1, The action). Gymnasium-style and as small: [`Robot::describe`] the joints,
-//! [`Robot::reset`] to the start, [`Robot::actuate`] one joint. Nothing here knows of the
+//! [`Robot::reset`] to the start, [`Robot::actuate`] one joint, each answered with what the
+//! robot perceives ([`Perception`]); the engine derives the rest in one place, [`Tracker`].
+//! What only a simulator can know, whether a lock truly held, is a separate trait
+//! ([`KnowsTruth`]) a caller opts into ([`TrialRobot::knowing`]). Nothing here depends on the
 //! simulator, the layout file or the ground truth.
 
 use std::fmt;
