@@ -158,7 +158,8 @@ impl Robot for RecordedRobot {
 
     /// The recorded outcome; a joint that moved goes to its recorded position (or its other
     /// limit), one that did not stays where it was, so that the engine derives the recorded
-    /// movement. (A position recorded for a joint that did not move is not perceived.)
+    /// movement. (A position recorded for a joint that did not move is not perceived: the
+    /// replay writes it into the row's `position` afterwards, [`replay_recorded`].)
     fn actuate(&mut self, joint: usize) -> Result<Perception, RobotError> {
         let step = self.steps.get(self.done).ok_or_else(|| {
             RobotError::Fault(format!(
@@ -211,7 +212,22 @@ pub fn replay_recorded(
         format!("subject:{}", trial.subject),
         trial.steps.iter().map(|s| s.joint).collect(),
     );
-    run_recorded_choices(&spec, robot, truth, &mut strategy, &[])
+    let mut record = run_recorded_choices(&spec, robot, truth, &mut strategy, &[])?;
+    // The `position` column says what the data recorded (or the limit the joint then stood
+    // at), not where the stand-in robot put a joint to show the recorded movement.
+    for (row, step) in record.rows[1..].iter_mut().zip(&trial.steps) {
+        let info = &joints[step.joint];
+        let open = step.config_before.is_open(step.joint) != step.moved;
+        let limit = if open {
+            info.open_limit()
+        } else {
+            info.closed_limit()
+        };
+        if let Some(action) = row.action.as_mut() {
+            action.position = Some(step.position.unwrap_or(limit));
+        }
+    }
+    Ok(record)
 }
 
 /// The names the rows of a recorded trial carry: the live run's, as its recording keeps them.
@@ -423,6 +439,33 @@ mod tests {
             assert_eq!(replayed.rows, expected, "{name}/{prior_name}/p{parents}");
             assert_eq!(replayed.steps_to_open, live.steps_to_open);
         }
+    }
+
+    /// A position the data recorded stays in the `position` column, for a joint that moved
+    /// and one that did not (door5 rattled to 3° while locked); a step without one gives the
+    /// limit the joint stands at. Either way the recorded movement is the row's.
+    #[test]
+    fn recorded_positions_are_the_rows_positions() {
+        let layout = robot_layout();
+        let steps = [(4, false), (0, true), (0, true), (4, false)];
+        let mut recorded = RecordedTrial::from_choices("s", "1", layout.initial_config(), &steps);
+        recorded.steps[0].position = Some(3.0);
+        recorded.steps[1].position = Some(88.0);
+        let spec = TrialSpec::new(LockboxSpec::of_layout(&layout, None), "maxce");
+        let joints = layout.joint_infos();
+        let replayed = replay_recorded(&recorded, &joints, &spec, None).unwrap();
+        let facts: Vec<(bool, Option<f64>)> = replayed.rows[1..]
+            .iter()
+            .map(|r| r.action.as_ref().map(|a| (a.moved, a.position)).unwrap())
+            .collect();
+        // door1 opens to 88°, then closes to its closed limit 0; door5 stays at 0 the 2nd time.
+        let expected = [
+            (false, Some(3.0)),
+            (true, Some(88.0)),
+            (true, Some(0.0)),
+            (false, Some(0.0)),
+        ];
+        assert_eq!(facts, expected);
     }
 
     /// The recorded robot refuses a joint the recorded trial did not actuate, naming both.
