@@ -17,7 +17,7 @@ use crate::layout::Layout;
 use crate::recording::TrialInfo;
 use crate::resolve::{self, display_name, ResolveError};
 use crate::rng::{derive_seed, rng_from_seed};
-use crate::robot::Robot;
+use crate::robot::TrialRobot;
 use crate::script::params::label;
 use crate::script::{Params, ScriptHost, ScriptLimits};
 use crate::sim::{DetectionMode, SimRobot};
@@ -358,7 +358,7 @@ impl TrialSpec {
     /// prior's label without its parents, the policy's label and the trial index — not from
     /// the belief model or the parents, so that those are compared on common random numbers
     /// too. Labels are of canonical values, so a parameter's spelling does not change a seed.
-    pub fn derive_seeds(&mut self, sweep_seed: u64) {
+    pub(crate) fn derive_seeds(&mut self, sweep_seed: u64) {
         let lockbox = self.lockbox.name.as_str();
         let trial = self.trial.to_string();
         self.seeds = TrialSeeds {
@@ -536,38 +536,58 @@ impl Watch<'_> {
 /// Runs the trial `spec` on `robot`: the prior and the policy resolved from the spec (a bound
 /// given `truth`), the robot reset with the spec's robot seed, then `spec.steps` decisions and
 /// actions. `truth`, when known, measures the truth metrics and is handed to a bound; the
-/// strategy never sees it.
-pub fn run(
+/// strategy never sees it. `robot` is any `&mut` robot, or a simulator handed over
+/// [`TrialRobot::knowing`] to fill the `truly_locked` column.
+pub fn run<'r>(
     spec: &TrialSpec,
-    robot: &mut dyn Robot,
+    robot: impl Into<TrialRobot<'r>>,
     truth: Option<&Truth>,
     watch: Watch,
+) -> Result<TrialRecord, TrialError> {
+    run_placed(spec, robot.into(), truth, watch, &[])
+}
+
+/// [`run`] of a trial whose robot said where its joints were after some of its actions
+/// (`placed`: a resumed trial's, [`TrialSetup::placed`]).
+pub(crate) fn run_placed(
+    spec: &TrialSpec,
+    robot: TrialRobot,
+    truth: Option<&Truth>,
+    watch: Watch,
+    placed: &[(usize, Vec<f64>)],
 ) -> Result<TrialRecord, TrialError> {
     let host = watch.host(spec);
     let prior = &spec.belief.prior;
     let mut prior = resolve::prior_with(&prior.spec, &prior.params, &host)?;
     let policy = &spec.policy;
     let mut policy = resolve::policy_with(&policy.spec, &policy.params, truth, &host)?;
-    run_custom(
-        spec,
-        robot,
-        truth,
-        prior.as_mut(),
-        policy.strategy.as_mut(),
-        watch,
-    )
+    let strategy = policy.strategy.as_mut();
+    run_with(spec, robot, truth, prior.as_mut(), strategy, watch, placed)
 }
 
 /// [`run`] with a prior and a policy of the caller's own (an embedder's acquisition function,
 /// a replay's recorded choices, a fit's sampled subject): the spec gives everything else, and
 /// its prior and policy entries only name these in results.
-pub fn run_custom(
+pub fn run_custom<'r>(
     spec: &TrialSpec,
-    robot: &mut dyn Robot,
+    robot: impl Into<TrialRobot<'r>>,
     truth: Option<&Truth>,
     prior: &mut dyn Prior,
     strategy: &mut dyn Strategy,
     watch: Watch,
+) -> Result<TrialRecord, TrialError> {
+    run_with(spec, robot.into(), truth, prior, strategy, watch, &[])
+}
+
+/// [`run_custom`] of a trial resumed after some of its actions ([`run_placed`]).
+pub(crate) fn run_with(
+    spec: &TrialSpec,
+    robot: TrialRobot,
+    truth: Option<&Truth>,
+    prior: &mut dyn Prior,
+    strategy: &mut dyn Strategy,
+    watch: Watch,
+    placed: &[(usize, Vec<f64>)],
 ) -> Result<TrialRecord, TrialError> {
     let model = spec.belief.model.model()?;
     let setup = TrialSetup {
@@ -577,6 +597,7 @@ pub fn run_custom(
         seeds: spec.seeds,
         trace: watch.trace,
         parents: spec.belief.parents,
+        placed,
     };
     let (mut belief_watch, mut step_watch) = (watch.belief, watch.step);
     let mut show = |shown: Shown| {
@@ -683,5 +704,77 @@ mod tests {
         spec.belief.model = ModelSpec::exact();
         spec.detection.threshold = 2.0;
         assert!(spec.sim_robot(&layout).is_err());
+    }
+
+    /// The simulator's truth reaches the rows only when the caller asks for it: handed over
+    /// knowing, the `truly_locked` of each action is the simulator's; handed over as any
+    /// robot, it is empty and every other value is the same, bit for bit.
+    #[test]
+    fn the_truth_of_the_locks_is_read_only_from_a_robot_handed_over_knowing() {
+        let layout = robot_layout();
+        let truth = layout.truth();
+        let mut spec = TrialSpec::new(LockboxSpec::of_layout(&layout, None), "maxce");
+        spec.steps = 20;
+        let mut sim = spec.sim_robot(&layout).unwrap();
+        let knowing = run(
+            &spec,
+            TrialRobot::knowing(&mut sim),
+            Some(&truth),
+            Watch::default(),
+        );
+        let mut sim = spec.sim_robot(&layout).unwrap();
+        let perceiving = run(&spec, &mut sim, Some(&truth), Watch::default()).unwrap();
+        let mut knowing = knowing.unwrap();
+        let truly: Vec<Option<bool>> = knowing.rows[1..]
+            .iter_mut()
+            .map(|r| r.action.as_mut().unwrap().truly_locked.take())
+            .collect();
+        // The robot box is deterministic and noise-free: what is perceived is what is true.
+        let observed: Vec<Option<bool>> = knowing.rows[1..].iter().map(|r| r.observed).collect();
+        assert_eq!(truly, observed);
+        assert!(truly.contains(&Some(true)) && truly.contains(&Some(false)));
+        assert_eq!(knowing, perceiving);
+    }
+
+    /// A hand-written robot that reports what no robot can (the other joint moved) fails the
+    /// trial at that step with the robot's fault, as a robot over the protocol would: no
+    /// panic, and the steps before it were shown.
+    #[test]
+    fn a_robot_reporting_the_impossible_stops_the_trial_at_that_step() {
+        use crate::robot::{JointInfo, Perception, Robot, RobotError};
+        struct Shaky(Vec<f64>, usize);
+        impl Robot for Shaky {
+            fn describe(&self) -> Vec<JointInfo> {
+                robot_layout().joint_infos()
+            }
+            fn reset(&mut self, _: Option<u64>) -> Result<Vec<f64>, RobotError> {
+                Ok(self.0.clone())
+            }
+            fn actuate(&mut self, joint: usize) -> Result<Perception, RobotError> {
+                self.1 += 1;
+                if self.1 == 3 {
+                    // Another joint than the one asked for moves (20 is in every range).
+                    self.0[if joint == 4 { 3 } else { 4 }] = 20.0;
+                }
+                Ok(Perception::completed(self.0.clone(), true))
+            }
+        }
+        let layout = robot_layout();
+        let spec = TrialSpec::new(LockboxSpec::of_layout(&layout, None), "maxce");
+        let mut shown = 0;
+        let mut see = |_: Shown| shown += 1;
+        let watch = Watch {
+            step: Some(&mut see),
+            ..Watch::default()
+        };
+        let mut robot = Shaky(vec![0.0; 5], 0);
+        let err = run(&spec, &mut robot, None, watch).unwrap_err();
+        assert!(matches!(err, TrialError::Robot { step: 2, .. }), "{err}");
+        let text = err.to_string();
+        assert!(
+            text.contains("from 0 to 20; an action moves only its own joint"),
+            "{text}"
+        );
+        assert_eq!(shown, 3, "steps 0, 1 and 2 were shown");
     }
 }
