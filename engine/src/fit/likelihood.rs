@@ -80,9 +80,18 @@ pub(crate) fn ln_policy(choice: &Choice, beta: f64) -> f64 {
 /// `ln p(chosen)` with the lapse: `p = (1 − ε) π + ε / N`, from `ln ε` and `ln(1 − ε)` so that
 /// neither end loses precision.
 pub(crate) fn ln_prob(choice: &Choice, beta: f64, ln_eps: f64, ln_one_minus_eps: f64) -> f64 {
-    let a = ln_one_minus_eps + ln_policy(choice, beta);
-    let b = ln_eps - (choice.n as f64).ln();
-    log_add_exp(a, b)
+    lapse(
+        ln_policy(choice, beta),
+        (choice.n as f64).ln(),
+        ln_eps,
+        ln_one_minus_eps,
+    )
+}
+
+/// `ln((1 − ε) π + ε / N)` from `ln π`, `ln N`, `ln ε` and `ln(1 − ε)`: the lapse mixture of
+/// one choice (here and in the fit's [`super::table`]).
+pub(crate) fn lapse(ln_pi: f64, ln_n: f64, ln_eps: f64, ln_one_minus_eps: f64) -> f64 {
+    log_add_exp(ln_one_minus_eps + ln_pi, ln_eps - ln_n)
 }
 
 /// `ln(e^a + e^b)`, exact at `−∞`.

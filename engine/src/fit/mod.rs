@@ -15,6 +15,7 @@ pub(crate) mod optimize;
 pub mod output;
 pub mod recover;
 pub mod simulate;
+mod table;
 
 use std::fmt;
 
@@ -22,8 +23,9 @@ use crate::layout::Layout;
 use crate::recorded::RecordedData;
 
 pub use candidate::{Candidate, Kind};
-use likelihood::{log_likelihood, log_likelihood_random, Choice};
+use likelihood::{log_likelihood_random, Choice};
 use optimize::{maximise, LN_BETA_RANGE, LOGIT_EPS_RANGE};
+use table::ChoiceTable;
 
 /// Why a fit could not be made; the message names the candidate, file or key.
 #[derive(Clone, Debug, PartialEq)]
@@ -98,6 +100,9 @@ const STARTS_LOGIT_EPS: [f64; 2] = [-3.0, 0.0];
 
 /// Fits `kind`'s parameters to `choices` by maximum likelihood.
 pub(crate) fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
+    // Every evaluation below goes through the table (the same bits, computed faster).
+    let table = ChoiceTable::new(choices);
+    let log_likelihood = |beta: f64, logit_eps: f64| table.log_likelihood(beta, logit_eps);
     let random = log_likelihood_random(choices);
     let base = ParamFit {
         log_likelihood: random,
@@ -114,11 +119,11 @@ pub(crate) fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
     let eps_of = |v: f64| 1.0 / (1.0 + (-v).exp());
     match kind {
         Kind::Random => ParamFit {
-            log_likelihood: log_likelihood(choices, 0.0, 0.0),
+            log_likelihood: log_likelihood(0.0, 0.0),
             ..base
         },
         Kind::Expert => {
-            let f = |x: &[f64]| log_likelihood(choices, 1.0, x[0]);
+            let f = |x: &[f64]| log_likelihood(1.0, x[0]);
             let starts: Vec<Vec<f64>> = STARTS_LOGIT_EPS.iter().map(|&v| vec![v]).collect();
             let o = maximise(&f, &[LOGIT_EPS_RANGE], &starts);
             let eps = eps_of(o.x[0]);
@@ -131,7 +136,7 @@ pub(crate) fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
             }
         }
         Kind::Scored(_) | Kind::Script { .. } => {
-            let f = |x: &[f64]| log_likelihood(choices, x[0].exp(), x[1]);
+            let f = |x: &[f64]| log_likelihood(x[0].exp(), x[1]);
             let mut starts = Vec::new();
             for &u in &STARTS_LN_BETA {
                 for &v in &STARTS_LOGIT_EPS {

@@ -1,0 +1,416 @@
+//! The log-likelihood of a fit's choices as a flat table, for the optimiser's thousands of
+//! evaluations (docs/fitting.md, "Fitting").
+//!
+//! [`super::likelihood::log_likelihood`] walks the [`Choice`]s and, at every step of every
+//! evaluation, scans the scores for `+∞`, allocates the softmax's arguments and takes `ln N` and
+//! `ln |set|` again. None of that depends on `β` or `ε`. A [`ChoiceTable`] does it once: the
+//! scores of every softmax step in one flat array with each step's best score beside it, and
+//! every step whose `π(chosen)` does not depend on `β` (a choice set, the `+∞` joints, or any
+//! step at `β = 0`) as one of a few distinct constants `(ln π, ln N)`, whose lapse mixture is
+//! computed once per evaluation instead of once per step. An evaluation then allocates
+//! nothing, and the exponential of a score equal to the best, which is 1, is not taken.
+//!
+//! Every number is computed by the same operations, in the same order, as the per-choice path
+//! (the same products `β s_j`, the same sums taken joint by joint and step by step), so the two
+//! give the same bits (tested), and a fit's every output is what it was before the table. That
+//! is also why nothing cleverer is done: regrouping the sums, or precomputing `exp(β s)` across
+//! `β`, would move the last digits of every fitted value.
+//!
+//! The optimiser evaluates some points more than once, and many `β` more than once with other
+//! `ε` (the search is clamped to its box, so steps beyond an edge land on the same point or the
+//! same `β`; the Hessian's points share three `β`): each table remembers the values it has
+//! computed, and the softmax values `ln π` of the last few `β` it was asked for.
+
+use std::cell::RefCell;
+use std::collections::HashMap;
+
+use super::likelihood::{lapse, softplus, Choice, Policy};
+
+/// How one recorded step's probability is found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Entry {
+    /// `ln π(chosen)` does not depend on `β > 0`: the step's term is the table's constant
+    /// `positive`, and `zero` at `β = 0` (where every softmax is uniform).
+    Fixed { positive: usize, zero: usize },
+    /// A softmax of `scores[start..start + len]`, every one below `+∞`, whose largest is
+    /// `best`; `zero` as for [`Entry::Fixed`].
+    Softmax {
+        start: usize,
+        len: usize,
+        chosen: usize,
+        best: f64,
+        ln_n: f64,
+        zero: usize,
+    },
+}
+
+/// A fit's choices, laid out for evaluating their log-likelihood at many `(β, ε)`.
+#[derive(Debug)]
+pub(crate) struct ChoiceTable {
+    /// One entry per recorded step, in the order of the choices.
+    entries: Vec<Entry>,
+    /// The scores of every softmax step, concatenated.
+    scores: Vec<f64>,
+    /// The distinct `(ln π(chosen), ln N)` of the steps that do not depend on `β`.
+    constants: Vec<(f64, f64)>,
+    /// The lapse mixtures of `constants` at the `ε` being evaluated (scratch, so that an
+    /// evaluation does not allocate).
+    terms: RefCell<Vec<f64>>,
+    /// The values computed so far, by the bits of `(β, logit ε)`.
+    memo: RefCell<HashMap<(u64, u64), f64>>,
+    /// `ln π(chosen)` of every softmax step at the last few `β`.
+    rows: RefCell<Rows>,
+}
+
+/// How many `β` a table keeps the softmax values of: the Hessian's three and one more.
+const ROWS: usize = 4;
+
+/// The softmax values of a table at up to [`ROWS`] values of `β`, the oldest replaced first.
+#[derive(Debug, Default)]
+struct Rows {
+    /// The bits of each row's `β`.
+    betas: Vec<u64>,
+    /// `ln π(chosen)` of every softmax step, in table order, per row.
+    values: Vec<Vec<f64>>,
+    /// The row replaced next once all are in use.
+    next: usize,
+}
+
+impl ChoiceTable {
+    /// The table of `choices`, in their order.
+    pub(crate) fn new<'a>(choices: impl IntoIterator<Item = &'a Choice>) -> ChoiceTable {
+        let mut table = ChoiceTable {
+            entries: Vec::new(),
+            scores: Vec::new(),
+            constants: Vec::new(),
+            terms: RefCell::new(Vec::new()),
+            memo: RefCell::new(HashMap::new()),
+            rows: RefCell::new(Rows::default()),
+        };
+        let mut index: HashMap<(u64, u64), usize> = HashMap::new();
+        let mut constant = |ln_pi: f64, ln_n: f64, constants: &mut Vec<(f64, f64)>| {
+            *index
+                .entry((ln_pi.to_bits(), ln_n.to_bits()))
+                .or_insert_with(|| {
+                    constants.push((ln_pi, ln_n));
+                    constants.len() - 1
+                })
+        };
+        for choice in choices {
+            // The constants are those of `ln_policy`, computed by the same expressions.
+            let ln_n = (choice.n as f64).ln();
+            let entry = match &choice.policy {
+                Policy::Set(set) => {
+                    let ln_pi = if set.contains(&choice.chosen) {
+                        -(set.len() as f64).ln()
+                    } else {
+                        f64::NEG_INFINITY
+                    };
+                    let k = constant(ln_pi, ln_n, &mut table.constants);
+                    Entry::Fixed {
+                        positive: k,
+                        zero: k,
+                    }
+                }
+                Policy::Scores(scores) => {
+                    let zero = constant(-(scores.len() as f64).ln(), ln_n, &mut table.constants);
+                    let infinite = scores.iter().filter(|&&s| s == f64::INFINITY).count();
+                    if infinite > 0 {
+                        let ln_pi = if scores[choice.chosen] == f64::INFINITY {
+                            -(infinite as f64).ln()
+                        } else {
+                            f64::NEG_INFINITY
+                        };
+                        Entry::Fixed {
+                            positive: constant(ln_pi, ln_n, &mut table.constants),
+                            zero,
+                        }
+                    } else {
+                        let start = table.scores.len();
+                        table.scores.extend_from_slice(scores);
+                        Entry::Softmax {
+                            start,
+                            len: scores.len(),
+                            chosen: choice.chosen,
+                            best: scores.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                            ln_n,
+                            zero,
+                        }
+                    }
+                }
+            };
+            table.entries.push(entry);
+        }
+        table
+    }
+
+    /// The log-likelihood at `β = beta ≥ 0` and lapse `ε = 1 / (1 + e^{−logit_eps})`: the same
+    /// value, bit for bit, as [`super::likelihood::log_likelihood`] of the choices.
+    pub(crate) fn log_likelihood(&self, beta: f64, logit_eps: f64) -> f64 {
+        debug_assert!(beta >= 0.0, "β = {beta} is negative");
+        let key = (beta.to_bits(), logit_eps.to_bits());
+        if let Some(&value) = self.memo.borrow().get(&key) {
+            return value;
+        }
+        let ln_eps = -softplus(-logit_eps);
+        let ln_one_minus = -softplus(logit_eps);
+        let mut terms = self.terms.borrow_mut();
+        terms.clear();
+        terms.extend(
+            self.constants
+                .iter()
+                .map(|&(ln_pi, ln_n)| lapse(ln_pi, ln_n, ln_eps, ln_one_minus)),
+        );
+        let mut rows = self.rows.borrow_mut();
+        let row = if beta > 0.0 {
+            self.softmax_row(&mut rows, beta)
+        } else {
+            &[]
+        };
+        let mut softmax = row.iter();
+        let value = self
+            .entries
+            .iter()
+            .map(|entry| match *entry {
+                Entry::Fixed { positive, zero } => terms[if beta > 0.0 { positive } else { zero }],
+                Entry::Softmax { zero, .. } if beta == 0.0 => terms[zero],
+                Entry::Softmax { ln_n, .. } => {
+                    let ln_pi = *softmax.next().expect("a value per softmax step");
+                    lapse(ln_pi, ln_n, ln_eps, ln_one_minus)
+                }
+            })
+            .sum();
+        self.memo.borrow_mut().insert(key, value);
+        value
+    }
+}
+
+impl ChoiceTable {
+    /// `ln π(chosen)` of every softmax step at `β > 0`, from `rows` or computed into them.
+    fn softmax_row<'r>(&self, rows: &'r mut Rows, beta: f64) -> &'r [f64] {
+        let bits = beta.to_bits();
+        if let Some(k) = rows.betas.iter().position(|&b| b == bits) {
+            return &rows.values[k];
+        }
+        let k = if rows.betas.len() < ROWS {
+            rows.betas.push(bits);
+            rows.values.push(Vec::new());
+            rows.betas.len() - 1
+        } else {
+            let k = rows.next;
+            rows.next = (k + 1) % ROWS;
+            rows.betas[k] = bits;
+            k
+        };
+        let values = &mut rows.values[k];
+        values.clear();
+        for entry in &self.entries {
+            if let Entry::Softmax {
+                start,
+                len,
+                chosen,
+                best,
+                ..
+            } = *entry
+            {
+                let scores = &self.scores[start..start + len];
+                values.push(ln_softmax(scores, chosen, best, beta));
+            }
+        }
+        values
+    }
+}
+
+/// `ln π(chosen)` of the softmax of `scores` (none `+∞`, the largest `best`) at `β > 0`, by
+/// the operations of `log_sum_exp` over `β s_j`: the largest `β s_j` is `β · best` (rounding
+/// preserves order), and a score equal to the best contributes `exp(0) = 1` exactly.
+fn ln_softmax(scores: &[f64], chosen: usize, best: f64, beta: f64) -> f64 {
+    let max = beta * best;
+    let lse = if max == f64::NEG_INFINITY {
+        f64::NEG_INFINITY
+    } else {
+        let mut sum = 0.0;
+        for &s in scores {
+            sum += if s == best { 1.0 } else { (beta * s - max).exp() };
+        }
+        max + sum.ln()
+    };
+    beta * scores[chosen] - lse
+}
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::*;
+    use crate::fit::likelihood::log_likelihood;
+
+    fn scored(scores: &[f64], chosen: usize) -> Choice {
+        Choice {
+            n: scores.len(),
+            chosen,
+            policy: Policy::Scores(scores.to_vec()),
+        }
+    }
+
+    fn set(n: usize, members: &[usize], chosen: usize) -> Choice {
+        Choice {
+            n,
+            chosen,
+            policy: Policy::Set(members.to_vec()),
+        }
+    }
+
+    /// The table's value and the per-choice path's, as bits.
+    fn both(choices: &[Choice], beta: f64, logit: f64) -> (u64, u64) {
+        let table = ChoiceTable::new(choices);
+        (
+            table.log_likelihood(beta, logit).to_bits(),
+            log_likelihood(choices, beta, logit).to_bits(),
+        )
+    }
+
+    #[test]
+    fn a_hand_computed_softmax_step_and_a_set_step() {
+        // Scores (0, 1, 2), β = 2, ε = 0.1, joint 2 chosen: π_2 = e^4 / (1 + e^2 + e^4),
+        // p = 0.9 π_2 + 0.1 / 3 = 0.813465…; the set {1, 3} of 5 joints, joint 1 chosen:
+        // p = 0.9 / 2 + 0.1 / 5 = 0.47.
+        let choices = [scored(&[0.0, 1.0, 2.0], 2), set(5, &[1, 3], 1)];
+        let table = ChoiceTable::new(&choices);
+        let logit = (0.1f64 / 0.9).ln();
+        let e4 = 4f64.exp();
+        let p = 0.9 * e4 / (1.0 + 2f64.exp() + e4) + 0.1 / 3.0;
+        assert!((p - 0.813_465).abs() < 1e-6);
+        let expected = p.ln() + 0.47f64.ln();
+        assert!((table.log_likelihood(2.0, logit) - expected).abs() < 1e-12);
+        // The softmax step is the one entry with scores; the set step and the softmax's β = 0
+        // value are constants.
+        assert_eq!(table.scores, vec![0.0, 1.0, 2.0]);
+        assert_eq!(table.constants.len(), 2);
+    }
+
+    #[test]
+    fn steps_that_do_not_depend_on_beta_share_their_constant() {
+        // 30 untried-first steps of three kinds, on 5 joints: three constants, whatever the
+        // number of steps.
+        let choices: Vec<Choice> = (0..30)
+            .map(|t| match t % 3 {
+                0 => set(5, &[0, 1, 2, 3, 4], t % 5),
+                1 => set(5, &[2, 4], 2),
+                _ => set(5, &[2, 4], 0),
+            })
+            .collect();
+        let table = ChoiceTable::new(&choices);
+        assert_eq!(table.constants.len(), 3);
+        let (a, b) = both(&choices, 3.0, -1.0);
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn infinite_scores_take_the_mass_above_beta_zero_and_none_at_it() {
+        // The study's untried = infinite rule: joints 1 and 3 at +∞.
+        let inf = f64::INFINITY;
+        let choices = [
+            scored(&[0.2, inf, 0.5, inf], 3),
+            scored(&[0.2, inf, 0.5, inf], 0),
+        ];
+        for beta in [0.0, 1e-3, 1.0, 50.0] {
+            for logit in [-12.0, -2.0, 0.0, 3.0] {
+                let (a, b) = both(&choices, beta, logit);
+                assert_eq!(a, b, "β = {beta}, logit ε = {logit}");
+            }
+        }
+        // At β > 0 the first choice has π = ½, the second only the lapse ε / 4.
+        let table = ChoiceTable::new(&choices);
+        let (eps, logit) = (0.2f64, (0.2f64 / 0.8).ln());
+        let expected = (0.8 * 0.5 + eps / 4.0).ln() + (eps / 4.0).ln();
+        assert!((table.log_likelihood(1.0, logit) - expected).abs() < 1e-12);
+        // At β = 0 both are uniform: π = ¼, p = ¼.
+        assert!((table.log_likelihood(0.0, logit) - 2.0 * 0.25f64.ln()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_remembered_value_is_the_computed_one() {
+        let choices = [scored(&[0.1, -2.0, 0.7, 0.7, 3.0], 2), set(5, &[1], 1)];
+        let table = ChoiceTable::new(&choices);
+        let first = table.log_likelihood(4.0, -2.5);
+        assert_eq!(table.memo.borrow().len(), 1);
+        assert_eq!(table.log_likelihood(4.0, -2.5).to_bits(), first.to_bits());
+        assert_eq!(table.memo.borrow().len(), 1);
+        assert_eq!(
+            first.to_bits(),
+            log_likelihood(&choices, 4.0, -2.5).to_bits()
+        );
+    }
+
+    #[test]
+    fn the_softmax_values_of_a_beta_are_reused_and_replaced_oldest_first() {
+        let choices = [scored(&[0.1, -2.0, 0.7, 0.7, 3.0], 2), set(5, &[1], 1)];
+        let table = ChoiceTable::new(&choices);
+        let at = |beta: f64, logit: f64| {
+            let value = table.log_likelihood(beta, logit);
+            assert_eq!(
+                value.to_bits(),
+                log_likelihood(&choices, beta, logit).to_bits()
+            );
+            table.rows.borrow().betas.clone()
+        };
+        let bits = |betas: &[f64]| betas.iter().map(|b| b.to_bits()).collect::<Vec<_>>();
+        assert_eq!(at(1.0, 0.0), bits(&[1.0]));
+        // Another ε at the same β: one row still.
+        assert_eq!(at(1.0, -3.0), bits(&[1.0]));
+        at(2.0, 0.0);
+        at(3.0, 0.0);
+        assert_eq!(at(4.0, 0.0), bits(&[1.0, 2.0, 3.0, 4.0]));
+        // A fifth β replaces the oldest row, then the next.
+        assert_eq!(at(5.0, 0.0), bits(&[5.0, 2.0, 3.0, 4.0]));
+        assert_eq!(at(6.0, 0.0), bits(&[5.0, 6.0, 3.0, 4.0]));
+        // β = 0 needs no row.
+        assert_eq!(at(0.0, 1.0), bits(&[5.0, 6.0, 3.0, 4.0]));
+    }
+
+    /// Scores as the fit sees them: finite values with ties (levelled to the best), exact
+    /// zeros, a few `+∞`.
+    fn a_score() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            6 => -3.0..3.0f64,
+            1 => Just(0.0),
+            1 => Just(1.25),
+            1 => Just(f64::INFINITY),
+        ]
+    }
+
+    fn a_choice() -> impl Strategy<Value = Choice> {
+        (2usize..7).prop_flat_map(|n| {
+            prop_oneof![
+                (prop::collection::vec(a_score(), n), 0..n).prop_map(move |(s, c)| Choice {
+                    n,
+                    chosen: c,
+                    policy: Policy::Scores(s),
+                }),
+                (prop::collection::btree_set(0..n, 1..=n), 0..n).prop_map(move |(s, c)| {
+                    Choice {
+                        n,
+                        chosen: c,
+                        policy: Policy::Set(s.into_iter().collect()),
+                    }
+                }),
+            ]
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+        #[test]
+        fn the_table_gives_the_per_choice_bits(
+            choices in prop::collection::vec(a_choice(), 0..40),
+            u in -8.0..6.0f64,
+            v in -12.0..12.0f64,
+        ) {
+            for beta in [0.0, u.exp(), 1.0] {
+                let (a, b) = both(&choices, beta, v);
+                prop_assert_eq!(a, b, "β = {}, logit ε = {}", beta, v);
+            }
+        }
+    }
+}
