@@ -4,7 +4,7 @@
 //! history, the strategy's scores, the untried-first set, the expert's choice set — is computed
 //! once per recorded step into a [`Choice`]; the likelihood of any `(β, ε)` is then a cheap sum
 //! over those, which is what lets the optimiser, the Hessian and the recovery runs call it
-//! thousands of times.
+//! thousands of times (through the fit's table, `table.rs`, which lays the choices out for it).
 
 use crate::belief::math::log_sum_exp;
 
@@ -89,7 +89,7 @@ pub(crate) fn ln_prob(choice: &Choice, beta: f64, ln_eps: f64, ln_one_minus_eps:
 }
 
 /// `ln((1 − ε) π + ε / N)` from `ln π`, `ln N`, `ln ε` and `ln(1 − ε)`: the lapse mixture of
-/// one choice (here and in the fit's [`super::table`]).
+/// one choice (here and in the fit's table, `table.rs`).
 pub(crate) fn lapse(ln_pi: f64, ln_n: f64, ln_eps: f64, ln_one_minus_eps: f64) -> f64 {
     log_add_exp(ln_one_minus_eps + ln_pi, ln_eps - ln_n)
 }
@@ -112,7 +112,10 @@ pub(crate) fn softplus(x: f64) -> f64 {
     }
 }
 
-/// The log-likelihood of `choices` at `β = beta` and lapse `ε = 1 / (1 + e^{−logit_eps})`.
+/// The log-likelihood of `choices` at `β = beta` and lapse `ε = 1 / (1 + e^{−logit_eps})`,
+/// choice by choice: the definition the fit's table (`table.rs`) computes faster and is tested
+/// against bit for bit.
+#[cfg(test)]
 pub(crate) fn log_likelihood(choices: &[Choice], beta: f64, logit_eps: f64) -> f64 {
     let ln_eps = -softplus(-logit_eps);
     let ln_one_minus = -softplus(logit_eps);

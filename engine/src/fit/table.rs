@@ -231,7 +231,11 @@ fn ln_softmax(scores: &[f64], chosen: usize, best: f64, beta: f64) -> f64 {
     } else {
         let mut sum = 0.0;
         for &s in scores {
-            sum += if s == best { 1.0 } else { (beta * s - max).exp() };
+            sum += if s == best {
+                1.0
+            } else {
+                (beta * s - max).exp()
+            };
         }
         max + sum.ln()
     };
