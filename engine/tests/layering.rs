@@ -47,7 +47,7 @@ const INNER: &[(&str, &[&[&str]])] = &[
         "fit",
         &[
             &["likelihood", "optimize"],
-            &["candidate"],
+            &["candidate", "table"],
             &["candidates_file", "simulate"],
             &["recover"],
             &["output"],
