@@ -131,10 +131,11 @@ pub(crate) fn log_likelihood_random(choices: &[Choice]) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
-    fn scored(scores: &[f64], chosen: usize) -> Choice {
+    /// A choice of `chosen` by a softmax of `scores` over as many joints.
+    pub(crate) fn scored(scores: &[f64], chosen: usize) -> Choice {
         Choice {
             n: scores.len(),
             chosen,

@@ -248,14 +248,7 @@ mod tests {
 
     use super::*;
     use crate::fit::likelihood::log_likelihood;
-
-    fn scored(scores: &[f64], chosen: usize) -> Choice {
-        Choice {
-            n: scores.len(),
-            chosen,
-            policy: Policy::Scores(scores.to_vec()),
-        }
-    }
+    use crate::fit::likelihood::tests::scored;
 
     fn set(n: usize, members: &[usize], chosen: usize) -> Choice {
         Choice {
@@ -375,23 +368,20 @@ mod tests {
 
     #[test]
     fn the_fits_own_choices_give_the_per_choice_bits() {
-        // Every fittable native strategy, one and two lockers, and the study's model (whose
+        // Every fittable native strategy (random, expert, minent, maxce, maxce2, maxce2_full), one
+        // and two lockers, and the study's model (whose
         // maxce scores untried joints +∞), on synthetic maxce subjects of the robot box.
         use crate::fit::candidate::Settings;
         use crate::fit::simulate::simulate;
-        use crate::fit::{all_choices, Candidate};
+        use crate::fit::{all_choices, Candidate, Kind};
         let layout = crate::test_support::robot_layout();
         let generator = Candidate::new("maxce", "uniform", 1).unwrap();
         let data = simulate(&generator, &layout, 4.0, 0.1, 3, 1, 30, 5).unwrap();
         let mut candidates = Vec::new();
-        for name in [
-            "random",
-            "expert",
-            "minent",
-            "maxce",
-            "maxce2",
-            "maxce2_full",
-        ] {
+        let fittable = crate::strategy::catalogue::NATIVE
+            .iter()
+            .filter(|s| Kind::named(s.name).is_some());
+        for name in fittable.map(|s| s.name) {
             for parents in [1, 2] {
                 candidates.push(Candidate::new(name, "adversarial", parents).unwrap());
             }
