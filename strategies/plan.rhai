@@ -14,7 +14,9 @@
 // horizon is its tree's (the native planner's too at N ≤ 6 with its default budget).
 //   lockbox run --lockbox lockboxes/robot.toml --strategy strategies/plan.rhai --param weight=3
 
-fn params() { #{ horizon: 2, weight: 5.0, samples: 16, unreachable: 2.0, trust: 0.0, locality: 0.0 } }
+fn params() {
+    #{ horizon: 2, weight: 5.0, samples: 16, unreachable: 2.0, trust: 0.0, locality: 0.0, stuck: 1.0, optimism: 0.0 }
+}
 
 fn select(ctx) {
     let p = ctx.params;
@@ -22,7 +24,9 @@ fn select(ctx) {
     let b = ctx.belief;
     let samples = ();
     if !ctx.solved(opened) && p.weight > 0.0 {
-        if p.trust != 1.0 || p.locality > 0.0 { b = ctx.planning_belief(p.trust, p.locality); }
+        if p.trust != 1.0 || p.locality > 0.0 || p.stuck != 1.0 || p.optimism != 0.0 {
+            b = ctx.planning_belief(p);
+        }
         samples = ctx.plan_samples(p.samples);
     }
     let scores = [];

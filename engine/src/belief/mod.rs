@@ -113,11 +113,11 @@ impl Belief {
         }
     }
 
-    /// A belief over the same hypotheses and Beta prior before any observation, from other
-    /// priors (validated and normalised), under the exact model: what a planner that plans
-    /// with its own prior replays the readings into.
-    pub fn with_priors(&self, priors: Vec<Vec<f64>>) -> Belief {
-        Belief::from_normalised_priors(self.space.clone(), self.beta, priors)
+    /// A belief over the same hypotheses before any observation, from other priors (validated
+    /// and normalised) and another Beta prior of the cells, under the exact model: what a
+    /// planner that plans with its own prior replays the readings into.
+    pub fn with_priors(&self, priors: Vec<Vec<f64>>, beta: BetaPrior) -> Belief {
+        Belief::from_normalised_priors(self.space.clone(), beta, priors)
     }
 
     /// The belief model it computes under.

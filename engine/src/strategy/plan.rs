@@ -62,7 +62,7 @@ use rand::Rng as _;
 use super::catalogue::{self, NativePolicy};
 use super::decision::{DecisionRule, UntriedScores};
 use super::{DecisionContext, Strategy, StrategyError};
-use crate::belief::{Belief, JointBelief};
+use crate::belief::{Belief, BetaPrior, JointBelief};
 use crate::config::Config;
 use crate::history::{start_of, EverOpen};
 use crate::rng::TrialRng;
@@ -95,6 +95,15 @@ pub struct PlanParams {
     /// with the readings under the prior `π_j(h)^τ · nearness` (0: its own, uniform times
     /// nearness; 1: the trial's).
     pub trust: f64,
+    /// `σ`: the planning prior's weight, against a lock by another joint, of the hypotheses
+    /// under which no other joint locks `j` (`I`, `j` itself): a joint of them that read locked
+    /// stays locked for good, which a box built to be opened rarely has (1: the weight `π^τ`
+    /// gives them).
+    pub stuck: f64,
+    /// `o`: how much the planning belief expects a cell without readings to be free: its Beta
+    /// prior is `(α(1 − o), α(1 + o))`, so such a cell locks with `(1 − o)/2` (0: the trial's
+    /// symmetric prior, ½).
+    pub optimism: f64,
 }
 
 /// Deepest look-ahead `horizon` may ask for.
@@ -113,6 +122,8 @@ impl Default for PlanParams {
             locality: 0.0,
             unreachable: 2.0,
             trust: 0.0,
+            stuck: 1.0,
+            optimism: 0.0,
         }
     }
 }
@@ -120,7 +131,7 @@ impl Default for PlanParams {
 impl PlanParams {
     /// The parameter names, in name order, for messages.
     pub const NAMES: &'static str =
-        "budget, horizon, locality, samples, trust, unreachable, weight";
+        "budget, horizon, locality, optimism, samples, stuck, trust, unreachable, weight";
 
     /// Sets parameter `key` to `value`, or says what is wrong and what it takes.
     pub fn set(&mut self, key: &str, value: f64) -> Result<(), String> {
@@ -147,6 +158,14 @@ impl PlanParams {
             }
             "trust" if (0.0..=1.0).contains(&value) => self.trust = value,
             "trust" => return Err(format!("`trust` must be a number from 0 to 1, got {value}")),
+            "stuck" if (0.0..=1.0).contains(&value) => self.stuck = value,
+            "stuck" => return Err(format!("`stuck` must be a number from 0 to 1, got {value}")),
+            "optimism" if (0.0..1.0).contains(&value) => self.optimism = value,
+            "optimism" => {
+                return Err(format!(
+                    "`optimism` must be a number from 0 up to (not including) 1, got {value}"
+                ))
+            }
             _ => {
                 return Err(format!(
                     "`{key}` is not one of its parameters; it takes {}",
@@ -159,7 +178,7 @@ impl PlanParams {
 
     /// Whether it plans the opening with a prior of its own rather than the trial's belief.
     pub fn own_prior(&self) -> bool {
-        self.trust != 1.0 || self.locality > 0.0
+        self.trust != 1.0 || self.locality > 0.0 || self.stuck != 1.0 || self.optimism != 0.0
     }
 
     /// The horizon planned to for `n` joints: the deepest up to `horizon` whose full tree of
@@ -430,8 +449,12 @@ impl Plan {
 }
 
 /// The belief the planner plans an opening with: the trial's readings (at the configuration
-/// before each action, as §2 stores them) under the prior
-/// `π_j(h)^τ · Π_{k ∈ h, k ≠ j} (d_min / ‖p_j − p_k‖)^λ`, normalised, and the exact model.
+/// before each action, as §2 stores them) under its own prior, normalised, the Beta prior
+/// `(α(1 − o), α(1 + o))` and the exact model. The prior of hypothesis `h` of joint `j` is
+/// `π_j(h)^τ · σ` when no joint other than `j` is in `h` (`I`, `j` itself), and otherwise
+/// `π_j(h)^τ · ν(h) / ν̄`, with the nearness `ν(h) = Π_{k ∈ h, k ≠ j} (d_min / ‖p_j − p_k‖)^λ`
+/// and `ν̄` its mean over those hypotheses: nearness moves weight among the lockers only, never
+/// onto `I`, whose lock (once read) is for good.
 pub(crate) fn planning_belief(ctx: &DecisionContext, params: &PlanParams) -> Belief {
     let belief = ctx.belief;
     let n = belief.n_joints();
@@ -442,22 +465,37 @@ pub(crate) fn planning_belief(ctx: &DecisionContext, params: &PlanParams) -> Bel
                 .filter(|&k| k != j)
                 .map(|k| ctx.distance(j, k))
                 .fold(f64::INFINITY, f64::min);
-            let mut weights: Vec<f64> = hypotheses
+            // Per hypothesis: whether another joint is in it, and its nearness.
+            let nearness: Vec<Option<f64>> = hypotheses
+                .iter()
+                .map(|h| {
+                    let others = h.parents().iter().filter(|&&k| k as usize != j);
+                    others.clone().next()?;
+                    Some(others.fold(1.0, |w, &k| {
+                        let d = ctx.distance(j, k as usize);
+                        if params.locality > 0.0 && d > 0.0 {
+                            w * (nearest / d).powf(params.locality)
+                        } else {
+                            w
+                        }
+                    }))
+                })
+                .collect();
+            let (sum, count) = nearness
+                .iter()
+                .flatten()
+                .fold((0.0, 0usize), |(s, c), v| (s + v, c + 1));
+            let mean = if count > 0 { sum / count as f64 } else { 1.0 };
+            let mut weights: Vec<f64> = nearness
                 .iter()
                 .zip(belief.prior(j))
-                .map(|(h, &p)| {
-                    let mut w = if params.trust == 1.0 {
+                .map(|(near, &p)| {
+                    let w = if params.trust == 1.0 {
                         p
                     } else {
                         p.powf(params.trust)
                     };
-                    for &k in h.parents().iter().filter(|&&k| k as usize != j) {
-                        let d = ctx.distance(j, k as usize);
-                        if params.locality > 0.0 && d > 0.0 {
-                            w *= (nearest / d).powf(params.locality);
-                        }
-                    }
-                    w
+                    w * near.map_or(params.stuck, |v| v / mean)
                 })
                 .collect();
             let total: f64 = weights.iter().sum();
@@ -465,7 +503,12 @@ pub(crate) fn planning_belief(ctx: &DecisionContext, params: &PlanParams) -> Bel
             weights
         })
         .collect();
-    let mut own = belief.with_priors(priors);
+    let alpha = belief.beta().alpha;
+    let beta = BetaPrior {
+        alpha: alpha * (1.0 - params.optimism),
+        beta: alpha * (1.0 + params.optimism),
+    };
+    let mut own = belief.with_priors(priors, beta);
     for step in ctx.history {
         if let Some(locked) = step.observed {
             own.observe(step.joint, &step.config_before, locked);

@@ -6,8 +6,9 @@
 //!
 //! - `ctx.ever_open`: the joints that have been open so far (a `Config`); `ctx.solved(opened)`:
 //!   whether every goal is open in `opened`.
-//! - `ctx.planning_belief(trust, locality)`: the trial's readings under the planner's prior
-//!   `π_j(h)^trust` times the locality factor, at the current configuration.
+//! - `ctx.planning_belief(params)`: the trial's readings under the planner's own prior and Beta
+//!   prior (its `trust`, `locality`, `stuck` and `optimism` read from the map `params`, the
+//!   others at the native defaults), at the current configuration.
 //! - `b.planned_locked(j)`: the probability that `j` reads locked here with every cell that has
 //!   readings taken as deterministic (the planner's branch weights while the goal is unopened).
 //! - `ctx.plan_samples(count)`: `count` mechanisms' uniforms, drawn from the trial's generator
@@ -123,6 +124,28 @@ fn same_size(b: &ScriptBelief, n: usize, what: &str) -> ApiResult<()> {
     }
 }
 
+/// The planner's parameters that shape its planning belief (`trust`, `locality`, `stuck`,
+/// `optimism`) read from a script's map, the others at their defaults; other keys are left
+/// alone, so a script passes its `ctx.params` whole.
+fn planning_params(map: &rhai::Map) -> ApiResult<PlanParams> {
+    let mut params = PlanParams::default();
+    for key in ["trust", "locality", "stuck", "optimism"] {
+        let Some(value) = map.get(key) else { continue };
+        let value = value
+            .as_float()
+            .or_else(|_| value.as_int().map(|i| i as FLOAT))
+            .map_err(|kind| {
+                api_error(format!(
+                    "ctx.planning_belief: `{key}` must be a number, got a {kind}"
+                ))
+            })?;
+        params
+            .set(key, value)
+            .map_err(|e| api_error(format!("ctx.planning_belief: {e}")))?;
+    }
+    Ok(params)
+}
+
 /// Registers the planner's primitives.
 pub(crate) fn register(engine: &mut Engine) {
     engine
@@ -136,10 +159,8 @@ pub(crate) fn register(engine: &mut Engine) {
         })
         .register_fn(
             "planning_belief",
-            |c: &mut ScriptContext, trust: FLOAT, locality: FLOAT| -> ApiResult<ScriptBelief> {
-                let mut params = PlanParams::default();
-                params.set("trust", trust).map_err(api_error)?;
-                params.set("locality", locality).map_err(api_error)?;
+            |c: &mut ScriptContext, params: rhai::Map| -> ApiResult<ScriptBelief> {
+                let params = planning_params(&params)?;
                 let decision = DecisionContext {
                     belief: c.decision.belief.belief(),
                     config: c.config().clone(),

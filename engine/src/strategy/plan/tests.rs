@@ -102,7 +102,7 @@ fn parameters_are_checked_by_name_and_range() {
     }
     let unknown = p.set("depth", 2.0).unwrap_err();
     assert!(
-        unknown.contains("budget, horizon, locality, samples, trust, unreachable, weight"),
+        unknown.contains("budget, horizon, locality, optimism, samples, stuck, trust, unreachable, weight"),
         "{unknown}"
     );
 }
@@ -312,6 +312,8 @@ fn it_plans_the_opening_with_the_readings_under_its_own_prior() {
             &decision,
             &PlanParams {
                 trust,
+                stuck: 1.0,
+                optimism: 0.0,
                 ..PlanParams::default()
             },
         );
