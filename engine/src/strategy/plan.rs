@@ -76,8 +76,11 @@ pub(crate) use mechanism::{
 /// The planner's parameters (`--param horizon=2`, or `params = { weight = … }` in a sweep).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlanParams {
-    /// Actions looked ahead, 1 … [`MAX_HORIZON`].
+    /// Actions looked ahead while some goal has never been open, 1 … [`MAX_HORIZON`].
     pub horizon: usize,
+    /// Actions looked ahead once every goal has been open (learning only, no samples, so a
+    /// deeper tree costs less), 1 … [`MAX_HORIZON`].
+    pub learning_horizon: usize,
     /// `w`: nats of information one action towards the goal is worth (0: learning only).
     pub weight: f64,
     /// Mechanisms sampled from the belief per decision for the distance beyond the horizon.
@@ -116,14 +119,15 @@ impl Default for PlanParams {
     fn default() -> PlanParams {
         PlanParams {
             horizon: 2,
+            learning_horizon: 3,
             weight: 5.0,
             samples: 16,
             budget: 4000,
-            locality: 0.0,
-            unreachable: 2.0,
+            locality: 3.0,
+            unreachable: 1.0,
             trust: 0.0,
-            stuck: 1.0,
-            optimism: 0.0,
+            stuck: 0.1,
+            optimism: 0.8,
         }
     }
 }
@@ -131,7 +135,7 @@ impl Default for PlanParams {
 impl PlanParams {
     /// The parameter names, in name order, for messages.
     pub const NAMES: &'static str =
-        "budget, horizon, locality, optimism, samples, stuck, trust, unreachable, weight";
+        "budget, horizon, learning_horizon, locality, optimism, samples, stuck, trust, unreachable, weight";
 
     /// Sets parameter `key` to `value`, or says what is wrong and what it takes.
     pub fn set(&mut self, key: &str, value: f64) -> Result<(), String> {
@@ -146,6 +150,7 @@ impl PlanParams {
         };
         match key {
             "horizon" => self.horizon = whole(MAX_HORIZON)?,
+            "learning_horizon" => self.learning_horizon = whole(MAX_HORIZON)?,
             "samples" => self.samples = whole(MAX_SAMPLES)?,
             "budget" => self.budget = whole(100_000_000)?,
             "weight" if value.is_finite() && value >= 0.0 => self.weight = value,
@@ -181,14 +186,26 @@ impl PlanParams {
         self.trust != 1.0 || self.locality > 0.0 || self.stuck != 1.0 || self.optimism != 0.0
     }
 
-    /// The horizon planned to for `n` joints: the deepest up to `horizon` whose full tree of
-    /// `Σ_{d ≤ D} (2N)^d` belief nodes fits the budget, and at least 1.
+    /// The horizon planned to for `n` joints while the goal is unopened: the deepest up to
+    /// `horizon` whose full tree of `Σ_{d ≤ D} (2N)^d` belief nodes fits the budget, and at
+    /// least 1.
     pub fn depth_for(&self, n: usize) -> usize {
+        self.fitting(self.horizon, n)
+    }
+
+    /// The horizon planned to for `n` joints once every goal has been open: the same for
+    /// `learning_horizon`.
+    pub fn learning_depth_for(&self, n: usize) -> usize {
+        self.fitting(self.learning_horizon, n)
+    }
+
+    /// The deepest horizon up to `horizon` whose tree fits the budget, and at least 1.
+    fn fitting(&self, horizon: usize, n: usize) -> usize {
         let branching = 2 * n.max(1);
         let mut nodes = 0usize;
         let mut level = 1usize;
         let mut depth = 0;
-        while depth < self.horizon {
+        while depth < horizon {
             level = level.saturating_mul(branching);
             nodes = nodes.saturating_add(level);
             if nodes > self.budget && depth >= 1 {
@@ -264,7 +281,11 @@ impl Plan {
             opened,
             config: ctx.config.clone(),
         };
-        let depth = self.params.depth_for(n);
+        let depth = if root.solved {
+            self.params.learning_depth_for(n)
+        } else {
+            self.params.depth_for(n)
+        };
         if self.path.len() < depth {
             self.path
                 .resize_with(depth, || (0, belief.joint(0).clone()));
