@@ -15,7 +15,8 @@
 //   lockbox run --lockbox lockboxes/robot.toml --strategy strategies/plan.rhai --param weight=3
 
 fn params() {
-    #{ horizon: 2, weight: 5.0, samples: 16, unreachable: 2.0, trust: 0.0, locality: 0.0, stuck: 1.0, optimism: 0.0 }
+    #{ horizon: 2, learning_horizon: 3, weight: 5.0, samples: 16, unreachable: 1.0, trust: 0.0,
+       locality: 3.0, stuck: 0.1, optimism: 0.8 }
 }
 
 fn select(ctx) {
@@ -29,8 +30,9 @@ fn select(ctx) {
         }
         samples = ctx.plan_samples(p.samples);
     }
+    let horizon = if ctx.solved(opened) { p.learning_horizon } else { p.horizon };
     let scores = [];
-    for j in 0..b.n { scores.push(value(ctx, p, samples, b, b, opened, j, p.horizon)); }
+    for j in 0..b.n { scores.push(value(ctx, p, samples, b, b, opened, j, horizon)); }
     ctx.argmax(scores)
 }
 

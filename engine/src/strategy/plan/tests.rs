@@ -10,11 +10,25 @@ use crate::rng::rng_from_seed;
 use crate::strategy::{Lookahead, LookaheadRule};
 use crate::test_support::{description, line_context, uniform_belief};
 
+/// The planner with `horizon` (also once solved), `weight` and `samples`, planning the opening
+/// on the readings under a uniform prior with the trial's Beta prior (no locality, `stuck` 1,
+/// `optimism` 0), so that hand computations read the trial's predictives.
 fn params(horizon: usize, weight: f64, samples: usize) -> PlanParams {
     PlanParams {
         horizon,
+        learning_horizon: horizon,
         weight,
         samples,
+        ..neutral()
+    }
+}
+
+/// The defaults with the planning prior uniform and the trial's Beta prior.
+fn neutral() -> PlanParams {
+    PlanParams {
+        locality: 0.0,
+        stuck: 1.0,
+        optimism: 0.0,
         ..PlanParams::default()
     }
 }
@@ -97,12 +111,16 @@ fn parameters_are_checked_by_name_and_range() {
         ("weight", -1.0),
         ("weight", f64::NAN),
         ("trust", 1.5),
+        ("learning_horizon", 0.0),
+        ("stuck", 1.5),
+        ("optimism", 1.0),
+        ("optimism", -0.1),
     ] {
         assert!(p.set(key, value).is_err(), "{key} = {value}");
     }
     let unknown = p.set("depth", 2.0).unwrap_err();
     assert!(
-        unknown.contains("budget, horizon, locality, optimism, samples, stuck, trust, unreachable, weight"),
+        unknown.contains("budget, horizon, learning_horizon, locality, optimism, samples, stuck, trust, unreachable, weight"),
         "{unknown}"
     );
 }
@@ -246,8 +264,9 @@ fn once_solved_it_only_learns_and_draws_nothing() {
     let mut solved = Vec::new();
     Plan::new(PlanParams::default()).score_all(&ctx, &mut rng, &mut solved);
     assert_eq!(rng, before);
+    // Once solved it looks `learning_horizon` (3) ahead, as the learning-only planner does.
     let mut learning = Vec::new();
-    let horizon = PlanParams::default().horizon;
+    let horizon = PlanParams::default().learning_horizon;
     Plan::new(params(horizon, 0.0, 16)).score_all(&ctx, &mut rng, &mut learning);
     assert_eq!(solved, learning);
 }
@@ -310,12 +329,7 @@ fn it_plans_the_opening_with_the_readings_under_its_own_prior() {
     for (trust, expected) in [(0.0, &uniform), (1.0, &adversarial)] {
         let own = planning_belief(
             &decision,
-            &PlanParams {
-                trust,
-                stuck: 1.0,
-                optimism: 0.0,
-                ..PlanParams::default()
-            },
+            &PlanParams { trust, ..neutral() },
         );
         for j in 0..n {
             for (a, b) in own.posterior(j).iter().zip(expected.posterior(j)) {
@@ -345,4 +359,54 @@ fn a_goal_that_locked_is_not_tried_again_where_it_locked() {
         let (j, s) = choice(&belief, &history, &description, 4096, seed);
         assert_ne!(j, 2, "seed {seed}: {s:?}");
     }
+}
+
+#[test]
+fn the_planning_prior_by_hand() {
+    // Three joints on a line at x = 0, 1, 3, no readings, τ = 0 (uniform to the power 0), λ = 1,
+    // σ = 0.1, o = 0.5. Joint 0's hypotheses are (I, 0, 1, 2): I and 0 (itself) have no other
+    // joint and weigh σ = 0.1 each; 1 and 2 are at 1 and 3 (d_min = 1), nearness 1 and 1/3,
+    // mean 2/3, so they weigh 3/2 and 1/2. Normalised by 2.2: (1, 1, 15, 5)/22.
+    // Joint 1 (at 1): 0 and 2 at 1 and 2, nearness 1 and 1/2, mean 3/4: 4/3 and 2/3; with I and
+    // itself at 0.1 the total is 2.2: (0.1, 4/3, 0.1, 2/3)/2.2 over (I, 0, 1, 2).
+    // The Beta prior is (α(1 − o), α(1 + o)) = (0.05, 0.15): a cell without readings locks with
+    // 0.25, one read locked once with 1.05/1.2 = 0.875.
+    let n = 3;
+    let belief = uniform_belief(n, BetaPrior::default());
+    let description = description(&[[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]]);
+    let ctx = DecisionContext {
+        belief: &belief,
+        config: Config::CLOSED,
+        step: 0,
+        history: &[],
+        description: &description,
+    };
+    let params = PlanParams {
+        trust: 0.0,
+        locality: 1.0,
+        stuck: 0.1,
+        optimism: 0.5,
+        ..PlanParams::default()
+    };
+    let own = planning_belief(&ctx, &params);
+    let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
+    let joint0 = [1.0, 1.0, 15.0, 5.0].map(|w| w / 22.0);
+    assert!(close(own.prior(0), &joint0), "{:?}", own.prior(0));
+    let joint1 = [0.1, 4.0 / 3.0, 0.1, 2.0 / 3.0].map(|w| w / 2.2);
+    assert!(close(own.prior(1), &joint1), "{:?}", own.prior(1));
+    let beta = own.beta();
+    assert!((beta.alpha - 0.05).abs() < 1e-15 && (beta.beta - 0.15).abs() < 1e-15);
+    assert!((beta.locked_probability(0, 0) - 0.25).abs() < 1e-15);
+    assert!((beta.locked_probability(1, 0) - 0.875).abs() < 1e-15);
+    // Nearness moves weight among the lockers only: without it (λ = 0) the lockers of joint 0
+    // weigh 1 each and I and itself σ: (0.1, 0.1, 1, 1)/2.2, the same share 2/2.2 for lockers.
+    let flat = planning_belief(
+        &ctx,
+        &PlanParams {
+            locality: 0.0,
+            ..params
+        },
+    );
+    let joint0 = [0.1, 0.1, 1.0, 1.0].map(|w| w / 2.2);
+    assert!(close(flat.prior(0), &joint0), "{:?}", flat.prior(0));
 }
