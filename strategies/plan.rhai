@@ -8,9 +8,10 @@
 //
 // where the mean distance is the relaxed opening distance of `samples` mechanisms drawn from the
 // leaf's belief (a mechanism under which the goal never opens charged `unreachable · N`). While
-// the goal is unopened the planner plans on its own planning belief (the readings under the
-// prior π^trust) and weighs outcomes with deterministic cells (`b.planned_locked(j)`); once every
-// goal has been open it only learns, on the trial's belief. The script has no node budget: its
+// the goal is unopened the planner plans on its own planning belief (the readings under its own
+// prior and Beta prior: `trust`, `stuck`, `locality`, `optimism`) and weighs outcomes with
+// deterministic cells (`b.planned_locked(j)`); once every goal has been open it only learns, on
+// the trial's belief, `learning_horizon` actions deep. The script has no node budget: its
 // horizon is its tree's (the native planner's too at N ≤ 6 with its default budget).
 //   lockbox run --lockbox lockboxes/robot.toml --strategy strategies/plan.rhai --param weight=3
 

@@ -34,13 +34,18 @@
 //! trying a joint again where it locked, which the Beta predictive gives a small chance of
 //! moving, is worth nothing towards the goal (it was the planner's main waste of actions).
 //!
-//! *Its own prior.* The opening is planned with the trial's readings under the prior
-//! `π_j(h)^τ` (times an optional locality factor), by default `τ = 0`: a uniform prior,
-//! whatever the trial's. Under the adversarial prior (`I` at 0.7) almost every sample of the
-//! trial's belief holds a locked goal locked for good, every leaf is charged alike, and the
-//! goal term stops guiding; planning with the readings under a uniform prior breaks that
-//! lock-in. While the goal is unopened the whole look-ahead, its KL term included, runs on this
-//! planning belief; once it is open, on the trial's own belief, whose `kl_truth` is measured.
+//! *Its own prior.* The opening is planned with the trial's readings under a prior and a Beta
+//! prior of the planner's own (`planning_belief`): the trial's prior to the power `τ` (by
+//! default 0: uniform, whatever the trial's), the hypotheses under which no other joint locks
+//! `j` (`I`, `j` itself) weighed by `σ` (0.1: a box built to be opened rarely holds a joint
+//! locked for good), a nearness factor moved among the lockers only (`λ` = 3), and the cells'
+//! Beta prior `(α(1 − o), α(1 + o))` (`o` = 0.8: a cell without readings is probably free).
+//! Without these almost every sampled mechanism of a reference chain is one under which the
+//! goal never opens (an untested cell locked, two neighbours locking each other shut), every
+//! leaf is charged alike, and the goal term stops guiding: it took a median of 14 actions to
+//! open, against 9 with them. While the goal is unopened the whole look-ahead, its KL term
+//! included, runs on this planning belief; once it is open, on the trial's own belief, whose
+//! `kl_truth` is measured, `learning_horizon` actions deep.
 //!
 //! *Budget.* `budget` caps the belief nodes of one decision's tree: the planner plans to the
 //! deepest horizon up to `horizon` whose full tree, `Σ_d (2N)^d` nodes, fits — a count, not a

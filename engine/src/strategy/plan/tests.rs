@@ -327,10 +327,7 @@ fn it_plans_the_opening_with_the_readings_under_its_own_prior() {
         description: &description,
     };
     for (trust, expected) in [(0.0, &uniform), (1.0, &adversarial)] {
-        let own = planning_belief(
-            &decision,
-            &PlanParams { trust, ..neutral() },
-        );
+        let own = planning_belief(&decision, &PlanParams { trust, ..neutral() });
         for j in 0..n {
             for (a, b) in own.posterior(j).iter().zip(expected.posterior(j)) {
                 assert!((a - b).abs() < 1e-12, "τ = {trust}, joint {j}: {a} vs {b}");
