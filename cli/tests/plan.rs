@@ -129,7 +129,7 @@ fn a_bad_parameter_is_refused_with_what_it_takes() {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(stderr.contains("bad.toml"), "{stderr}");
     assert!(
-        stderr.contains("`depth` is not one of its parameters; it takes budget, horizon, locality, samples, trust, unreachable, weight"),
+        stderr.contains("`depth` is not one of its parameters; it takes budget, horizon, learning_horizon, locality, optimism, samples, stuck, trust, unreachable, weight"),
         "{stderr}"
     );
     assert!(!out.join("trials.csv").exists(), "nothing written");

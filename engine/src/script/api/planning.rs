@@ -289,3 +289,32 @@ fn describe(m: &mut Structure) -> String {
         .collect();
     format!("Structure({})", parts.join(", "))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_planning_parameters_are_read_from_a_map_by_name() {
+        // The planner's keys are read (an integer as a number), the others left alone, a
+        // missing key at the native default.
+        let mut map = rhai::Map::new();
+        map.insert("trust".into(), Dynamic::from(1 as INT));
+        map.insert("optimism".into(), Dynamic::from(0.5 as FLOAT));
+        map.insert("horizon".into(), Dynamic::from("not read"));
+        let params = planning_params(&map).unwrap();
+        let defaults = PlanParams::default();
+        assert_eq!((params.trust, params.optimism), (1.0, 0.5));
+        assert_eq!(
+            (params.stuck, params.locality),
+            (defaults.stuck, defaults.locality)
+        );
+        // A value out of range or not a number is refused, naming the key.
+        map.insert("stuck".into(), Dynamic::from(2.0 as FLOAT));
+        let e = planning_params(&map).unwrap_err().to_string();
+        assert!(e.contains("`stuck` must be a number from 0 to 1"), "{e}");
+        map.insert("stuck".into(), Dynamic::from("high"));
+        let e = planning_params(&map).unwrap_err().to_string();
+        assert!(e.contains("`stuck` must be a number"), "{e}");
+    }
+}
