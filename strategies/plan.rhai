@@ -8,13 +8,17 @@
 //
 // where the mean distance is the relaxed opening distance of `samples` mechanisms drawn from the
 // leaf's belief (a mechanism under which the goal never opens charged `unreachable · N`). While
-// the goal is unopened the planner plans on its own planning belief (the readings under the
-// prior π^trust) and weighs outcomes with deterministic cells (`b.planned_locked(j)`); once every
-// goal has been open it only learns, on the trial's belief. The script has no node budget: its
+// the goal is unopened the planner plans on its own planning belief (the readings under its own
+// prior and Beta prior: `trust`, `stuck`, `locality`, `optimism`) and weighs outcomes with
+// deterministic cells (`b.planned_locked(j)`); once every goal has been open it only learns, on
+// the trial's belief, `learning_horizon` actions deep. The script has no node budget: its
 // horizon is its tree's (the native planner's too at N ≤ 6 with its default budget).
 //   lockbox run --lockbox lockboxes/robot.toml --strategy strategies/plan.rhai --param weight=3
 
-fn params() { #{ horizon: 2, weight: 5.0, samples: 16, unreachable: 2.0, trust: 0.0, locality: 0.0 } }
+fn params() {
+    #{ horizon: 2, learning_horizon: 3, weight: 5.0, samples: 16, unreachable: 1.0, trust: 0.0,
+       locality: 3.0, stuck: 0.1, optimism: 0.8 }
+}
 
 fn select(ctx) {
     let p = ctx.params;
@@ -22,11 +26,14 @@ fn select(ctx) {
     let b = ctx.belief;
     let samples = ();
     if !ctx.solved(opened) && p.weight > 0.0 {
-        if p.trust != 1.0 || p.locality > 0.0 { b = ctx.planning_belief(p.trust, p.locality); }
+        if p.trust != 1.0 || p.locality > 0.0 || p.stuck != 1.0 || p.optimism != 0.0 {
+            b = ctx.planning_belief(p);
+        }
         samples = ctx.plan_samples(p.samples);
     }
+    let horizon = if ctx.solved(opened) { p.learning_horizon } else { p.horizon };
     let scores = [];
-    for j in 0..b.n { scores.push(value(ctx, p, samples, b, b, opened, j, p.horizon)); }
+    for j in 0..b.n { scores.push(value(ctx, p, samples, b, b, opened, j, horizon)); }
     ctx.argmax(scores)
 }
 

@@ -34,13 +34,18 @@
 //! trying a joint again where it locked, which the Beta predictive gives a small chance of
 //! moving, is worth nothing towards the goal (it was the planner's main waste of actions).
 //!
-//! *Its own prior.* The opening is planned with the trial's readings under the prior
-//! `π_j(h)^τ` (times an optional locality factor), by default `τ = 0`: a uniform prior,
-//! whatever the trial's. Under the adversarial prior (`I` at 0.7) almost every sample of the
-//! trial's belief holds a locked goal locked for good, every leaf is charged alike, and the
-//! goal term stops guiding; planning with the readings under a uniform prior breaks that
-//! lock-in. While the goal is unopened the whole look-ahead, its KL term included, runs on this
-//! planning belief; once it is open, on the trial's own belief, whose `kl_truth` is measured.
+//! *Its own prior.* The opening is planned with the trial's readings under a prior and a Beta
+//! prior of the planner's own (`planning_belief`): the trial's prior to the power `τ` (by
+//! default 0: uniform, whatever the trial's), the hypotheses under which no other joint locks
+//! `j` (`I`, `j` itself) weighed by `σ` (0.1: a box built to be opened rarely holds a joint
+//! locked for good), a nearness factor moved among the lockers only (`λ` = 3), and the cells'
+//! Beta prior `(α(1 − o), α(1 + o))` (`o` = 0.8: a cell without readings is probably free).
+//! Without these almost every sampled mechanism of a reference chain is one under which the
+//! goal never opens (an untested cell locked, two neighbours locking each other shut), every
+//! leaf is charged alike, and the goal term stops guiding: it took a median of 14 actions to
+//! open, against 9 with them. While the goal is unopened the whole look-ahead, its KL term
+//! included, runs on this planning belief; once it is open, on the trial's own belief, whose
+//! `kl_truth` is measured, `learning_horizon` actions deep.
 //!
 //! *Budget.* `budget` caps the belief nodes of one decision's tree: the planner plans to the
 //! deepest horizon up to `horizon` whose full tree, `Σ_d (2N)^d` nodes, fits — a count, not a
@@ -62,7 +67,7 @@ use rand::Rng as _;
 use super::catalogue::{self, NativePolicy};
 use super::decision::{DecisionRule, UntriedScores};
 use super::{DecisionContext, Strategy, StrategyError};
-use crate::belief::{Belief, JointBelief};
+use crate::belief::{Belief, BetaPrior, JointBelief};
 use crate::config::Config;
 use crate::history::{start_of, EverOpen};
 use crate::rng::TrialRng;
@@ -76,8 +81,11 @@ pub(crate) use mechanism::{
 /// The planner's parameters (`--param horizon=2`, or `params = { weight = … }` in a sweep).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlanParams {
-    /// Actions looked ahead, 1 … [`MAX_HORIZON`].
+    /// Actions looked ahead while some goal has never been open, 1 … [`MAX_HORIZON`].
     pub horizon: usize,
+    /// Actions looked ahead once every goal has been open (learning only, no samples, so a
+    /// deeper tree costs less), 1 … [`MAX_HORIZON`].
+    pub learning_horizon: usize,
     /// `w`: nats of information one action towards the goal is worth (0: learning only).
     pub weight: f64,
     /// Mechanisms sampled from the belief per decision for the distance beyond the horizon.
@@ -95,6 +103,15 @@ pub struct PlanParams {
     /// with the readings under the prior `π_j(h)^τ · nearness` (0: its own, uniform times
     /// nearness; 1: the trial's).
     pub trust: f64,
+    /// `σ`: the planning prior's weight, against a lock by another joint, of the hypotheses
+    /// under which no other joint locks `j` (`I`, `j` itself): a joint of them that read locked
+    /// stays locked for good, which a box built to be opened rarely has (1: the weight `π^τ`
+    /// gives them).
+    pub stuck: f64,
+    /// `o`: how much the planning belief expects a cell without readings to be free: its Beta
+    /// prior is `(α(1 − o), α(1 + o))`, so such a cell locks with `(1 − o)/2` (0: the trial's
+    /// symmetric prior, ½).
+    pub optimism: f64,
 }
 
 /// Deepest look-ahead `horizon` may ask for.
@@ -107,12 +124,15 @@ impl Default for PlanParams {
     fn default() -> PlanParams {
         PlanParams {
             horizon: 2,
+            learning_horizon: 3,
             weight: 5.0,
             samples: 16,
             budget: 4000,
-            locality: 0.0,
-            unreachable: 2.0,
+            locality: 3.0,
+            unreachable: 1.0,
             trust: 0.0,
+            stuck: 0.1,
+            optimism: 0.8,
         }
     }
 }
@@ -120,7 +140,7 @@ impl Default for PlanParams {
 impl PlanParams {
     /// The parameter names, in name order, for messages.
     pub const NAMES: &'static str =
-        "budget, horizon, locality, samples, trust, unreachable, weight";
+        "budget, horizon, learning_horizon, locality, optimism, samples, stuck, trust, unreachable, weight";
 
     /// Sets parameter `key` to `value`, or says what is wrong and what it takes.
     pub fn set(&mut self, key: &str, value: f64) -> Result<(), String> {
@@ -135,6 +155,7 @@ impl PlanParams {
         };
         match key {
             "horizon" => self.horizon = whole(MAX_HORIZON)?,
+            "learning_horizon" => self.learning_horizon = whole(MAX_HORIZON)?,
             "samples" => self.samples = whole(MAX_SAMPLES)?,
             "budget" => self.budget = whole(100_000_000)?,
             "weight" if value.is_finite() && value >= 0.0 => self.weight = value,
@@ -147,6 +168,14 @@ impl PlanParams {
             }
             "trust" if (0.0..=1.0).contains(&value) => self.trust = value,
             "trust" => return Err(format!("`trust` must be a number from 0 to 1, got {value}")),
+            "stuck" if (0.0..=1.0).contains(&value) => self.stuck = value,
+            "stuck" => return Err(format!("`stuck` must be a number from 0 to 1, got {value}")),
+            "optimism" if (0.0..1.0).contains(&value) => self.optimism = value,
+            "optimism" => {
+                return Err(format!(
+                    "`optimism` must be a number from 0 up to (not including) 1, got {value}"
+                ))
+            }
             _ => {
                 return Err(format!(
                     "`{key}` is not one of its parameters; it takes {}",
@@ -159,17 +188,29 @@ impl PlanParams {
 
     /// Whether it plans the opening with a prior of its own rather than the trial's belief.
     pub fn own_prior(&self) -> bool {
-        self.trust != 1.0 || self.locality > 0.0
+        self.trust != 1.0 || self.locality > 0.0 || self.stuck != 1.0 || self.optimism != 0.0
     }
 
-    /// The horizon planned to for `n` joints: the deepest up to `horizon` whose full tree of
-    /// `Σ_{d ≤ D} (2N)^d` belief nodes fits the budget, and at least 1.
+    /// The horizon planned to for `n` joints while the goal is unopened: the deepest up to
+    /// `horizon` whose full tree of `Σ_{d ≤ D} (2N)^d` belief nodes fits the budget, and at
+    /// least 1.
     pub fn depth_for(&self, n: usize) -> usize {
+        self.fitting(self.horizon, n)
+    }
+
+    /// The horizon planned to for `n` joints once every goal has been open: the same for
+    /// `learning_horizon`.
+    pub fn learning_depth_for(&self, n: usize) -> usize {
+        self.fitting(self.learning_horizon, n)
+    }
+
+    /// The deepest horizon up to `horizon` whose tree fits the budget, and at least 1.
+    fn fitting(&self, horizon: usize, n: usize) -> usize {
         let branching = 2 * n.max(1);
         let mut nodes = 0usize;
         let mut level = 1usize;
         let mut depth = 0;
-        while depth < self.horizon {
+        while depth < horizon {
             level = level.saturating_mul(branching);
             nodes = nodes.saturating_add(level);
             if nodes > self.budget && depth >= 1 {
@@ -245,7 +286,11 @@ impl Plan {
             opened,
             config: ctx.config.clone(),
         };
-        let depth = self.params.depth_for(n);
+        let depth = if root.solved {
+            self.params.learning_depth_for(n)
+        } else {
+            self.params.depth_for(n)
+        };
         if self.path.len() < depth {
             self.path
                 .resize_with(depth, || (0, belief.joint(0).clone()));
@@ -430,8 +475,12 @@ impl Plan {
 }
 
 /// The belief the planner plans an opening with: the trial's readings (at the configuration
-/// before each action, as §2 stores them) under the prior
-/// `π_j(h)^τ · Π_{k ∈ h, k ≠ j} (d_min / ‖p_j − p_k‖)^λ`, normalised, and the exact model.
+/// before each action, as §2 stores them) under its own prior, normalised, the Beta prior
+/// `(α(1 − o), α(1 + o))` and the exact model. The prior of hypothesis `h` of joint `j` is
+/// `π_j(h)^τ · σ` when no joint other than `j` is in `h` (`I`, `j` itself), and otherwise
+/// `π_j(h)^τ · ν(h) / ν̄`, with the nearness `ν(h) = Π_{k ∈ h, k ≠ j} (d_min / ‖p_j − p_k‖)^λ`
+/// and `ν̄` its mean over those hypotheses: nearness moves weight among the lockers only, never
+/// onto `I`, whose lock (once read) is for good.
 pub(crate) fn planning_belief(ctx: &DecisionContext, params: &PlanParams) -> Belief {
     let belief = ctx.belief;
     let n = belief.n_joints();
@@ -442,22 +491,37 @@ pub(crate) fn planning_belief(ctx: &DecisionContext, params: &PlanParams) -> Bel
                 .filter(|&k| k != j)
                 .map(|k| ctx.distance(j, k))
                 .fold(f64::INFINITY, f64::min);
-            let mut weights: Vec<f64> = hypotheses
+            // Per hypothesis: whether another joint is in it, and its nearness.
+            let nearness: Vec<Option<f64>> = hypotheses
+                .iter()
+                .map(|h| {
+                    let others = h.parents().iter().filter(|&&k| k as usize != j);
+                    others.clone().next()?;
+                    Some(others.fold(1.0, |w, &k| {
+                        let d = ctx.distance(j, k as usize);
+                        if params.locality > 0.0 && d > 0.0 {
+                            w * (nearest / d).powf(params.locality)
+                        } else {
+                            w
+                        }
+                    }))
+                })
+                .collect();
+            let (sum, count) = nearness
+                .iter()
+                .flatten()
+                .fold((0.0, 0usize), |(s, c), v| (s + v, c + 1));
+            let mean = if count > 0 { sum / count as f64 } else { 1.0 };
+            let mut weights: Vec<f64> = nearness
                 .iter()
                 .zip(belief.prior(j))
-                .map(|(h, &p)| {
-                    let mut w = if params.trust == 1.0 {
+                .map(|(near, &p)| {
+                    let w = if params.trust == 1.0 {
                         p
                     } else {
                         p.powf(params.trust)
                     };
-                    for &k in h.parents().iter().filter(|&&k| k as usize != j) {
-                        let d = ctx.distance(j, k as usize);
-                        if params.locality > 0.0 && d > 0.0 {
-                            w *= (nearest / d).powf(params.locality);
-                        }
-                    }
-                    w
+                    w * near.map_or(params.stuck, |v| v / mean)
                 })
                 .collect();
             let total: f64 = weights.iter().sum();
@@ -465,7 +529,12 @@ pub(crate) fn planning_belief(ctx: &DecisionContext, params: &PlanParams) -> Bel
             weights
         })
         .collect();
-    let mut own = belief.with_priors(priors);
+    let alpha = belief.beta().alpha;
+    let beta = BetaPrior {
+        alpha: alpha * (1.0 - params.optimism),
+        beta: alpha * (1.0 + params.optimism),
+    };
+    let mut own = belief.with_priors(priors, beta);
     for step in ctx.history {
         if let Some(locked) = step.observed {
             own.observe(step.joint, &step.config_before, locked);
