@@ -188,3 +188,44 @@ pub(crate) mod map_option {
         }
     }
 }
+
+/// A float written as a fit's files spell it ([`codec::float_text_compact`]: `2.0`,
+/// `1.15e-170`, `Inf`), read back from any spelling [`codec::float_from_text`] accepts.
+struct Compact(f64);
+
+impl Serialize for Compact {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(&codec::float_text_compact(self.0))
+    }
+}
+
+/// `f64` in a fit's spelling (`2.0`, `1.15e-170`, `Inf`).
+pub(crate) mod compact {
+    use super::*;
+
+    pub(crate) fn serialize<S: Serializer>(value: &f64, serializer: S) -> Result<S::Ok, S::Error> {
+        Compact(*value).serialize(serializer)
+    }
+
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+        Parsed::deserialize(deserializer).map(|p| p.0)
+    }
+}
+
+/// `Option<f64>` in a fit's spelling, or an empty field for `None`.
+pub(crate) mod compact_option {
+    use super::*;
+
+    pub(crate) fn serialize<S: Serializer>(
+        value: &Option<f64>,
+        serializer: S,
+    ) -> Result<S::Ok, S::Error> {
+        value.map(Compact).serialize(serializer)
+    }
+
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(
+        deserializer: D,
+    ) -> Result<Option<f64>, D::Error> {
+        Option::<Parsed>::deserialize(deserializer).map(|p| p.map(|p| p.0))
+    }
+}

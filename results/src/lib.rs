@@ -3,7 +3,7 @@
 //! This crate is the contract between the engine, which writes a sweep's results files, and
 //! the report, which reads them. Each row is one struct here: [`StepRow`] for `steps.csv`,
 //! [`TrialRow`] for `trials.csv`, [`DecisionRow`] for `decisions.csv`, [`BeliefRow`] for
-//! `beliefs.csv`. A file's header is its
+//! `beliefs.csv`; [`fit_rows`] holds those of a fit's files. A file's header is its
 //! struct's field names in order (csv's serde support writes the header from them, and
 //! [`Row::COLUMNS`] lists them), so neither side spells a column out and the two cannot
 //! drift apart. What the files hold, for the people who read them with pandas, polars or R, is
@@ -114,6 +114,9 @@ macro_rules! row {
         }
     };
 }
+
+// After `row!`, which it uses.
+pub mod fit_rows;
 
 /// What a policy of a sweep is: a strategy, or a bound given the ground truth.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]

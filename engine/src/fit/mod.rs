@@ -18,6 +18,9 @@ pub mod simulate;
 
 use std::fmt;
 
+use lockbox_results::fit_rows::FitRow as FitsCsvRow;
+use lockbox_results::Row;
+
 use crate::layout::Layout;
 use crate::recorded::RecordedData;
 
@@ -312,122 +315,79 @@ fn rank(block: &mut [FitRow]) {
     }
 }
 
-/// The columns of `fits.csv` (docs/fitting.md, "Output"): the tidy columns, then `best`
-/// (`true` on each scope's rank-1 row), `params` (a script strategy's parameters, `name=value`
-/// joined by `;`), the cells' Beta prior `prior_alpha`, `prior_beta` and the belief `model`.
-pub const FITS_COLUMNS: &[&str] = &[
-    "scope",
-    "subject",
-    "candidate",
-    "strategy",
-    "prior",
-    "parents",
-    "k",
-    "n",
-    "log_likelihood",
-    "aic",
-    "bic",
-    "lr_random",
-    "log_likelihood_random",
-    "beta",
-    "se_beta",
-    "ln_beta",
-    "se_ln_beta",
-    "epsilon",
-    "se_epsilon",
-    "akaike_weight",
-    "schwarz_weight",
-    "rank",
-    "degenerate",
-    "best",
-    "params",
-    "prior_alpha",
-    "prior_beta",
-    "model",
-];
+/// The columns of `fits.csv` (docs/fitting.md, "Output"), from its row in `lockbox-results`:
+/// the tidy columns, then `best` (`true` on each scope's rank-1 row), `params` (a script
+/// strategy's parameters, `name=value` joined by `;`), the cells' Beta prior `prior_alpha`,
+/// `prior_beta` and the belief `model`.
+pub const FITS_COLUMNS: &[&str] = FitsCsvRow::COLUMNS;
 
-/// A CSV writer into memory with the given header.
-pub(crate) fn csv_with(header: &[&str]) -> csv::Writer<Vec<u8>> {
-    let mut out = csv::Writer::from_writer(Vec::new());
-    out.write_record(header).expect("writing to memory");
-    out
-}
-
-/// The text a [`csv_with`] writer holds.
-pub(crate) fn csv_text(out: csv::Writer<Vec<u8>>) -> String {
+/// The CSV text of `rows`, the header of `T` first (even with no rows, so that an empty fit
+/// still names its columns); fields holding a comma or a quote are quoted (RFC 4180).
+pub(crate) fn rows_csv<T: Row>(rows: impl IntoIterator<Item = T>) -> String {
+    let mut out = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new());
+    out.write_record(T::COLUMNS).expect("writing to memory");
+    for row in rows {
+        out.serialize(row).expect("writing to memory");
+    }
     let bytes = out.into_inner().expect("writing to memory");
     String::from_utf8(bytes).expect("every field is text")
 }
 
-/// A number as a CSV field: shortest round-trip digits, with an exponent for very small or
-/// large values (an Akaike weight of 10⁻¹⁷⁰ is `1.15e-170`, not 170 zeros), infinities `Inf`
-/// (the spelling of `lockbox_results::codec`, which pandas and R read alike).
-pub(crate) fn num(x: f64) -> String {
-    lockbox_results::codec::float_text_compact(x)
+/// A reason a fit is degenerate as a field of a fit's files: commas written as `;`, so that
+/// the field is never quoted.
+pub(crate) fn reason_field(reason: &Option<String>) -> Option<String> {
+    reason.as_ref().map(|r| r.replace(',', ";"))
 }
 
-/// An optional number as a CSV field: empty when absent.
-pub(crate) fn opt(x: Option<f64>) -> String {
-    x.map(num).unwrap_or_default()
-}
-
-/// The tidy CSV of `rows` (`fits.csv`, [`FITS_COLUMNS`]); fields with commas are quoted.
-pub fn to_csv(rows: &[FitRow]) -> String {
-    let mut out = csv_with(FITS_COLUMNS);
-    for r in rows {
-        let f = &r.fit;
-        let c = &r.candidate;
+impl FitRow {
+    /// This row as `fits.csv` holds it.
+    pub fn to_row(&self) -> FitsCsvRow {
+        let f = &self.fit;
+        let c = &self.candidate;
         let belief = c.kind.reads_belief();
         let params: Vec<String> = c.params.iter().map(|(k, v)| format!("{k}={v}")).collect();
-        let fields = [
-            r.scope.to_string(),
-            r.subject.clone(),
-            c.name.clone(),
-            c.strategy.clone(),
-            if belief {
+        FitsCsvRow {
+            scope: self.scope.to_string(),
+            subject: self.subject.clone(),
+            candidate: c.name.clone(),
+            strategy: c.strategy.clone(),
+            prior: if belief {
                 c.prior.clone()
             } else {
                 String::new()
             },
-            c.parents.to_string(),
-            f.k.to_string(),
-            f.n.to_string(),
-            num(f.log_likelihood),
-            num(f.aic()),
-            num(f.bic()),
-            num(f.lr_random()),
-            num(f.log_likelihood_random),
-            opt(f.beta),
-            opt(f.se_beta),
-            opt(f.ln_beta.map(|(u, _)| u)),
-            opt(f.ln_beta.and_then(|(_, s)| s)),
-            opt(f.epsilon),
-            opt(f.se_epsilon),
-            num(r.akaike_weight),
-            num(r.schwarz_weight),
-            r.rank.to_string(),
-            f.degenerate.clone().unwrap_or_default().replace(',', ";"),
-            lockbox_results::codec::bool_text(r.rank == 1).to_owned(),
-            params.join(";"),
-            if belief {
-                num(c.beta_prior.alpha)
-            } else {
-                String::new()
-            },
-            if belief {
-                num(c.beta_prior.beta)
-            } else {
-                String::new()
-            },
-            if c.kind == Kind::Random {
-                String::new()
-            } else {
-                c.model_name.clone()
-            },
-        ];
-        out.write_record(&fields).expect("writing to memory");
+            parents: c.parents,
+            k: f.k,
+            n: f.n,
+            log_likelihood: f.log_likelihood,
+            aic: f.aic(),
+            bic: f.bic(),
+            lr_random: f.lr_random(),
+            log_likelihood_random: f.log_likelihood_random,
+            beta: f.beta,
+            se_beta: f.se_beta,
+            ln_beta: f.ln_beta.map(|(u, _)| u),
+            se_ln_beta: f.ln_beta.and_then(|(_, s)| s),
+            epsilon: f.epsilon,
+            se_epsilon: f.se_epsilon,
+            akaike_weight: self.akaike_weight,
+            schwarz_weight: self.schwarz_weight,
+            rank: self.rank,
+            degenerate: reason_field(&f.degenerate),
+            best: self.rank == 1,
+            params: params.join(";"),
+            prior_alpha: belief.then_some(c.beta_prior.alpha),
+            prior_beta: belief.then_some(c.beta_prior.beta),
+            model: (c.kind != Kind::Random).then(|| c.model_name.clone()),
+        }
     }
-    csv_text(out)
+}
+
+/// The tidy CSV of `rows` (`fits.csv`, [`FITS_COLUMNS`]).
+pub fn to_csv(rows: &[FitRow]) -> String {
+    rows_csv(rows.iter().map(FitRow::to_row))
 }
 
 #[cfg(test)]

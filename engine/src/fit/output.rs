@@ -7,30 +7,12 @@
 use std::path::Path;
 
 use super::likelihood::{ln_prob, softplus};
-use super::{csv_text, csv_with, fitted_point, num, to_csv, Candidate, FitError, FitRow, Fitted};
+use lockbox_results::fit_rows::{ChoiceRow, SubjectRow};
+
+use super::{fitted_point, rows_csv, to_csv, Candidate, FitError, FitRow, Fitted};
 use crate::experiment::store::write_atomic;
 use crate::layout::Layout;
 use crate::recorded::RecordedData;
-
-/// The columns of `choices.csv`.
-pub(crate) const CHOICES_COLUMNS: &[&str] = &[
-    "subject",
-    "trial",
-    "step",
-    "joint",
-    "candidate",
-    "probability",
-];
-
-/// The columns of `subjects.csv`.
-pub(crate) const SUBJECTS_COLUMNS: &[&str] = &[
-    "subject",
-    "n",
-    "best",
-    "best_akaike_weight",
-    "second",
-    "second_akaike_weight",
-];
 
 /// `choices.csv`: for every recorded choice (trial by trial, `step` counting actions from 1)
 /// and every candidate, the probability the candidate at its pooled fitted `β`, `ε` gave the
@@ -50,60 +32,53 @@ pub(crate) fn choices_csv(
             (beta, -softplus(-logit), -softplus(logit))
         })
         .collect();
-    let mut out = csv_with(CHOICES_COLUMNS);
+    let mut rows = Vec::new();
     for (t, trial) in data.trials.iter().enumerate() {
         for (s, step) in trial.steps.iter().enumerate() {
             for (c, candidate) in candidates.iter().enumerate() {
                 let (beta, ln_eps, ln_one_minus) = points[c];
                 let p = ln_prob(&fitted.choices[c][t][s], beta, ln_eps, ln_one_minus).exp();
-                let joint = names.get(step.joint).cloned().unwrap_or_default();
-                out.write_record([
-                    trial.subject.as_str(),
-                    trial.trial.as_str(),
-                    &(s + 1).to_string(),
-                    &joint,
-                    &candidate.name,
-                    &num(p),
-                ])
-                .expect("writing to memory");
+                rows.push(ChoiceRow {
+                    subject: trial.subject.clone(),
+                    trial: trial.trial.clone(),
+                    step: s + 1,
+                    joint: names.get(step.joint).cloned().unwrap_or_default(),
+                    candidate: candidate.name.clone(),
+                    probability: p,
+                });
             }
         }
     }
-    csv_text(out)
+    rows_csv(rows)
 }
 
 /// `subjects.csv`: each subject's best and second-best candidate by AIC, with their Akaike
 /// weights (the second empty when there is one candidate).
 pub(crate) fn subjects_csv(rows: &[FitRow]) -> String {
-    let mut out = csv_with(SUBJECTS_COLUMNS);
     let mut subjects: Vec<&str> = Vec::new();
     for r in rows.iter().filter(|r| r.scope == "subject") {
         if !subjects.contains(&r.subject.as_str()) {
             subjects.push(&r.subject);
         }
     }
-    for subject in subjects {
+    let lines = subjects.into_iter().map(|subject| {
         let block: Vec<&FitRow> = rows
             .iter()
             .filter(|r| r.scope == "subject" && r.subject == subject)
             .collect();
         let at = |rank: usize| block.iter().find(|r| r.rank == rank);
         let best = at(1).expect("every block has a rank 1");
-        let (second, second_w) = match at(2) {
-            Some(r) => (r.candidate.name.clone(), num(r.akaike_weight)),
-            None => (String::new(), String::new()),
-        };
-        out.write_record([
-            subject,
-            &best.fit.n.to_string(),
-            &best.candidate.name,
-            &num(best.akaike_weight),
-            &second,
-            &second_w,
-        ])
-        .expect("writing to memory");
-    }
-    csv_text(out)
+        let second = at(2);
+        SubjectRow {
+            subject: subject.to_string(),
+            n: best.fit.n,
+            best: best.candidate.name.clone(),
+            best_akaike_weight: best.akaike_weight,
+            second: second.map(|r| r.candidate.name.clone()),
+            second_akaike_weight: second.map(|r| r.akaike_weight),
+        }
+    });
+    rows_csv(lines)
 }
 
 /// Writes `text` to `dir/name` atomically; the error names the file.

@@ -14,7 +14,9 @@ use serde::Deserialize;
 
 use super::candidates_file::{expand, Entry, OneOrMany};
 use super::simulate::simulate;
-use super::{csv_text, csv_with, fit_all, num, opt, Candidate, FitError, ParamFit};
+use lockbox_results::fit_rows::{ConfusionRow, RecoveryRow};
+
+use super::{fit_all, reason_field, rows_csv, Candidate, FitError, ParamFit};
 use crate::layout::Layout;
 use crate::script::ScriptHost;
 
@@ -252,51 +254,26 @@ pub fn run(
         .collect()
 }
 
-/// The columns of `recovery.csv`.
-pub(crate) const RECOVERY_COLUMNS: &[&str] = &[
-    "layout",
-    "generator",
-    "subject",
-    "true_beta",
-    "true_epsilon",
-    "winner",
-    "winner_akaike_weight",
-    "fitted_beta",
-    "se_beta",
-    "fitted_epsilon",
-    "se_epsilon",
-    "degenerate",
-];
-
-/// The columns of `confusion.csv`.
-pub(crate) const CONFUSION_COLUMNS: &[&str] =
-    &["layout", "generator", "assigned", "count", "fraction"];
-
 /// `recovery.csv`: one row per subject; `fitted_*` are the generator's own fit, empty where it
 /// has no such parameter.
 pub fn recovery_csv(outcomes: &[SubjectOutcome]) -> String {
-    let mut out = csv_with(RECOVERY_COLUMNS);
-    for o in outcomes {
+    rows_csv(outcomes.iter().map(|o| {
         let f = o.generator_fit.as_ref();
-        out.write_record([
-            o.layout.clone(),
-            o.generator.clone(),
-            o.subject.to_string(),
-            opt(o.true_beta),
-            opt(o.true_epsilon),
-            o.winner.clone(),
-            num(o.winner_akaike_weight),
-            opt(f.and_then(|f| f.beta)),
-            opt(f.and_then(|f| f.se_beta)),
-            opt(f.and_then(|f| f.epsilon)),
-            opt(f.and_then(|f| f.se_epsilon)),
-            f.and_then(|f| f.degenerate.clone())
-                .unwrap_or_default()
-                .replace(',', ";"),
-        ])
-        .expect("writing to memory");
-    }
-    csv_text(out)
+        RecoveryRow {
+            layout: o.layout.clone(),
+            generator: o.generator.clone(),
+            subject: o.subject.to_string(),
+            true_beta: o.true_beta,
+            true_epsilon: o.true_epsilon,
+            winner: o.winner.clone(),
+            winner_akaike_weight: o.winner_akaike_weight,
+            fitted_beta: f.and_then(|f| f.beta),
+            se_beta: f.and_then(|f| f.se_beta),
+            fitted_epsilon: f.and_then(|f| f.epsilon),
+            se_epsilon: f.and_then(|f| f.se_epsilon),
+            degenerate: f.and_then(|f| reason_field(&f.degenerate)),
+        }
+    }))
 }
 
 /// One cell of the confusion matrix.
@@ -344,18 +321,13 @@ pub fn confusion(study: &Recovery, outcomes: &[SubjectOutcome]) -> Vec<Cell> {
 
 /// `confusion.csv`.
 pub fn confusion_csv(cells: &[Cell]) -> String {
-    let mut out = csv_with(CONFUSION_COLUMNS);
-    for c in cells {
-        out.write_record([
-            c.layout.clone(),
-            c.generator.clone(),
-            c.assigned.clone(),
-            c.count.to_string(),
-            num(c.fraction),
-        ])
-        .expect("writing to memory");
-    }
-    csv_text(out)
+    rows_csv(cells.iter().map(|c| ConfusionRow {
+        layout: c.layout.clone(),
+        generator: c.generator.clone(),
+        assigned: c.assigned.clone(),
+        count: c.count,
+        fraction: c.fraction,
+    }))
 }
 
 /// Per layout: subjects assigned to their own generator, and all subjects.

@@ -294,7 +294,10 @@ fn the_output_files_agree_with_the_fits() {
     let fitted = fit_all(&cands, &layout, &data, true).unwrap();
     let choices = output::choices_csv(&cands, &fitted, &data, &layout);
     let mut reader = csv::Reader::from_reader(choices.as_bytes());
-    assert_eq!(reader.headers().unwrap(), output::CHOICES_COLUMNS);
+    assert_eq!(
+        reader.headers().unwrap(),
+        lockbox_results::fit_rows::ChoiceRow::COLUMNS
+    );
     let records: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
     assert_eq!(records.len(), data.n_choices() * cands.len());
     // Steps count from 1 within each trial; joints are named as in the layout.

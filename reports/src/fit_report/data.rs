@@ -1,84 +1,21 @@
 //! The files `lockbox fit … --out DIR` writes (`fits.csv`, `choices.csv`, `subjects.csv`;
-//! docs/fit-report.md), read into rows. Columns are found by name; unknown ones are ignored.
+//! docs/fit-report.md), read into their rows, which `lockbox-results` defines for the engine
+//! that writes them and this page alike. Columns are found by name; unknown ones are ignored,
+//! and the columns a row lists as added later may be missing.
 
 use std::collections::HashSet;
 use std::path::Path;
 
+pub use lockbox_results::fit_rows::{ChoiceRow, ConfusionRow, FitRow, RecoveryRow, SubjectRow};
+use lockbox_results::fit_rows::{POOLED, SUBJECT};
+
 use super::table::Table;
 use crate::error::ReportError;
 
-/// One row of `fits.csv`: a candidate's maximum-likelihood fit, pooled or to one subject.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FitRow {
-    /// `pooled` (every subject together) or `subject`.
-    pub scope: String,
-    /// The subject (empty for a pooled fit).
-    pub subject: String,
-    /// The candidate's name.
-    pub candidate: String,
-    /// Fitted parameters, when given.
-    pub k: Option<usize>,
-    /// Choices fitted, when given.
-    pub n: Option<usize>,
-    /// Maximised log-likelihood.
-    pub log_likelihood: f64,
-    /// AIC = 2k − 2 log L.
-    pub aic: f64,
-    /// BIC = k ln n − 2 log L, when given.
-    pub bic: Option<f64>,
-    /// The likelihood-ratio statistic against random, when given.
-    pub lr_random: Option<f64>,
-    /// Fitted inverse temperature and its standard error (no β: empty).
-    pub beta: Option<f64>,
-    /// Standard error of β.
-    pub se_beta: Option<f64>,
-    /// ln β and its standard error, when given (β's interval on a log scale).
-    pub ln_beta: Option<f64>,
-    /// Standard error of ln β.
-    pub se_ln_beta: Option<f64>,
-    /// Fitted lapse rate (no ε: empty).
-    pub epsilon: Option<f64>,
-    /// Standard error of ε.
-    pub se_epsilon: Option<f64>,
-    /// Akaike weight within the scope, when given.
-    pub akaike_weight: Option<f64>,
-    /// Schwarz (BIC) weight within the scope, when given.
-    pub schwarz_weight: Option<f64>,
-    /// Why the fit is degenerate (an edge of the range, no information), if it is.
-    pub degenerate: Option<String>,
-}
-
-/// One row of `choices.csv`: the probability a candidate, at its pooled fit, gave to one
-/// recorded choice.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ChoiceRow {
-    /// The subject.
-    pub subject: String,
-    /// The recorded trial's id.
-    pub trial: String,
-    /// The step, from 1.
-    pub step: usize,
-    /// The candidate.
-    pub candidate: String,
-    /// The probability of the recorded choice.
-    pub probability: f64,
-}
-
-/// One row of `subjects.csv`: a subject's best and second-best candidates.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SubjectRow {
-    /// The subject.
-    pub subject: String,
-    /// Its recorded choices, when given.
-    pub n: Option<usize>,
-    /// The best candidate by AIC of its own fits.
-    pub best: String,
-    /// Its Akaike weight.
-    pub best_akaike_weight: Option<f64>,
-    /// The runner-up, if any.
-    pub second: Option<String>,
-    /// Its Akaike weight.
-    pub second_akaike_weight: Option<f64>,
+/// A reason a fit is degenerate, or `None` for an empty field and the words hand-written
+/// files use for "no" (`false`, `0`, `no`).
+fn reason(text: Option<String>) -> Option<String> {
+    text.filter(|t| !matches!(t.to_ascii_lowercase().as_str(), "" | "false" | "0" | "no"))
 }
 
 /// A fit folder's contents.
@@ -122,42 +59,18 @@ impl FitData {
 
 fn read_fits(path: &Path) -> Result<Vec<FitRow>, ReportError> {
     let t = Table::read(path)?;
-    let scope = t.column("scope")?;
-    let subject = t.optional("subject");
-    let candidate = t.column("candidate")?;
-    let log_likelihood = t.column("log_likelihood")?;
-    let aic = t.column("aic")?;
-    let opt = |name| t.optional(name);
+    let (scope, candidate) = (t.column("scope")?, t.column("candidate")?);
     let mut rows = Vec::new();
     let mut seen = HashSet::new();
-    for row in t.rows() {
-        let scope_text = row.text(scope).to_owned();
-        if scope_text != "pooled" && scope_text != "subject" {
+    for row in t.rows_of::<FitRow>()? {
+        let (row, mut fit) = row?;
+        if fit.scope != POOLED && fit.scope != SUBJECT {
             return Err(row.error(
                 scope,
-                format!("{scope_text:?}: expected `pooled` or `subject`"),
+                format!("{:?}: expected `pooled` or `subject`", fit.scope),
             ));
         }
-        let fit = FitRow {
-            subject: row.optional_text(subject).unwrap_or_default(),
-            candidate: row.text(candidate).to_owned(),
-            k: row.optional_count(opt("k"))?,
-            n: row.optional_count(opt("n"))?,
-            log_likelihood: row.number(log_likelihood)?,
-            aic: row.number(aic)?,
-            bic: row.optional_number(opt("bic"))?,
-            lr_random: row.optional_number(opt("lr_random"))?,
-            beta: row.optional_number(opt("beta"))?,
-            se_beta: row.optional_number(opt("se_beta"))?,
-            ln_beta: row.optional_number(opt("ln_beta"))?,
-            se_ln_beta: row.optional_number(opt("se_ln_beta"))?,
-            epsilon: row.optional_number(opt("epsilon"))?,
-            se_epsilon: row.optional_number(opt("se_epsilon"))?,
-            akaike_weight: row.optional_number(opt("akaike_weight"))?,
-            schwarz_weight: row.optional_number(opt("schwarz_weight"))?,
-            degenerate: row.flag(opt("degenerate")),
-            scope: scope_text,
-        };
+        fit.degenerate = reason(fit.degenerate);
         if fit.candidate.is_empty() {
             return Err(row.error(candidate, "empty; expected the candidate's name".into()));
         }
@@ -183,7 +96,7 @@ fn read_fits(path: &Path) -> Result<Vec<FitRow>, ReportError> {
         }
         rows.push(fit);
     }
-    if !rows.iter().any(|r| r.scope == "pooled") {
+    if !rows.iter().any(|r| r.scope == POOLED) {
         return Err(ReportError::NoData {
             path: path.to_owned(),
             problem: "no pooled fit (scope = pooled): nothing to rank".into(),
@@ -194,92 +107,28 @@ fn read_fits(path: &Path) -> Result<Vec<FitRow>, ReportError> {
 
 fn read_choices(path: &Path) -> Result<Vec<ChoiceRow>, ReportError> {
     let t = Table::read(path)?;
-    let subject = t.column("subject")?;
-    let trial = t.column("trial")?;
-    let step = t.column("step")?;
-    let candidate = t.column("candidate")?;
-    let probability = t.column("probability")?;
-    t.rows()
+    let (step, probability) = (t.column("step")?, t.column("probability")?);
+    let rows = t
+        .rows_of::<ChoiceRow>()?
         .map(|row| {
-            let s = row.count(step)?;
-            if s == 0 {
+            let (row, choice) = row?;
+            if choice.step == 0 {
                 return Err(row.error(step, "0: steps count from 1".into()));
             }
-            Ok(ChoiceRow {
-                subject: row.text(subject).to_owned(),
-                trial: row.text(trial).to_owned(),
-                step: s,
-                candidate: row.text(candidate).to_owned(),
-                probability: row.fraction(probability)?,
-            })
+            row.check_fraction(probability, choice.probability)?;
+            Ok(choice)
         })
-        .collect()
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(rows)
 }
 
 fn read_subjects(path: &Path) -> Result<Vec<SubjectRow>, ReportError> {
     let t = Table::read(path)?;
-    let subject = t.column("subject")?;
-    let best = t.column("best")?;
-    let n = t.optional("n");
-    let best_w = t.optional("best_akaike_weight");
-    let second = t.optional("second");
-    let second_w = t.optional("second_akaike_weight");
-    t.rows()
-        .map(|row| {
-            Ok(SubjectRow {
-                subject: row.text(subject).to_owned(),
-                n: row.optional_count(n)?,
-                best: row.text(best).to_owned(),
-                best_akaike_weight: row.optional_number(best_w)?,
-                second: row.optional_text(second),
-                second_akaike_weight: row.optional_number(second_w)?,
-            })
-        })
-        .collect()
-}
-
-/// One row of `recovery.csv`: a simulated subject, who generated it and what the fit found.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RecoveryRow {
-    /// The layout simulated on.
-    pub layout: String,
-    /// The generating candidate.
-    pub generator: String,
-    /// The simulated subject.
-    pub subject: String,
-    /// The generator's β and ε (empty: the generator has none).
-    pub true_beta: Option<f64>,
-    /// The generator's ε.
-    pub true_epsilon: Option<f64>,
-    /// The candidate the fit ranked first.
-    pub winner: String,
-    /// Its Akaike weight.
-    pub winner_akaike_weight: Option<f64>,
-    /// The generator refitted: β, its standard error, ε and its standard error.
-    pub fitted_beta: Option<f64>,
-    /// Standard error of the fitted β.
-    pub se_beta: Option<f64>,
-    /// The fitted ε.
-    pub fitted_epsilon: Option<f64>,
-    /// Standard error of the fitted ε.
-    pub se_epsilon: Option<f64>,
-    /// Why the refit is degenerate, if it is.
-    pub degenerate: Option<String>,
-}
-
-/// One row of `confusion.csv`: how often the subjects of a generator were assigned a candidate.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ConfusionRow {
-    /// The layout.
-    pub layout: String,
-    /// The generating candidate.
-    pub generator: String,
-    /// The candidate the fit assigned.
-    pub assigned: String,
-    /// How many subjects.
-    pub count: usize,
-    /// `count` over the generator's subjects.
-    pub fraction: f64,
+    let rows = t
+        .rows_of::<SubjectRow>()?
+        .map(|row| row.map(|(_, subject)| subject))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(rows)
 }
 
 /// A recovery folder's contents.
@@ -333,48 +182,26 @@ impl RecoveryData {
 
 fn read_recovery(path: &Path) -> Result<Vec<RecoveryRow>, ReportError> {
     let t = Table::read(path)?;
-    let layout = t.column("layout")?;
-    let generator = t.column("generator")?;
-    let subject = t.column("subject")?;
-    let winner = t.column("winner")?;
-    let opt = |name| t.optional(name);
-    t.rows()
+    let rows = t
+        .rows_of::<RecoveryRow>()?
         .map(|row| {
-            Ok(RecoveryRow {
-                layout: row.text(layout).to_owned(),
-                generator: row.text(generator).to_owned(),
-                subject: row.text(subject).to_owned(),
-                true_beta: row.optional_number(opt("true_beta"))?,
-                true_epsilon: row.optional_number(opt("true_epsilon"))?,
-                winner: row.text(winner).to_owned(),
-                winner_akaike_weight: row.optional_number(opt("winner_akaike_weight"))?,
-                fitted_beta: row.optional_number(opt("fitted_beta"))?,
-                se_beta: row.optional_number(opt("se_beta"))?,
-                fitted_epsilon: row.optional_number(opt("fitted_epsilon"))?,
-                se_epsilon: row.optional_number(opt("se_epsilon"))?,
-                degenerate: row.flag(opt("degenerate")),
-            })
+            let (_, mut r) = row?;
+            r.degenerate = reason(r.degenerate);
+            Ok(r)
         })
-        .collect()
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(rows)
 }
 
 fn read_confusion(path: &Path) -> Result<Vec<ConfusionRow>, ReportError> {
     let t = Table::read(path)?;
-    let layout = t.column("layout")?;
-    let generator = t.column("generator")?;
-    let assigned = t.column("assigned")?;
-    let count = t.column("count")?;
     let fraction = t.column("fraction")?;
     let mut seen = HashSet::new();
-    t.rows()
+    let rows = t
+        .rows_of::<ConfusionRow>()?
         .map(|row| {
-            let c = ConfusionRow {
-                layout: row.text(layout).to_owned(),
-                generator: row.text(generator).to_owned(),
-                assigned: row.text(assigned).to_owned(),
-                count: row.count(count)?,
-                fraction: row.fraction(fraction)?,
-            };
+            let (row, c) = row?;
+            row.check_fraction(fraction, c.fraction)?;
             if !seen.insert((c.layout.clone(), c.generator.clone(), c.assigned.clone())) {
                 return Err(ReportError::Row {
                     path: t.path().to_owned(),
@@ -387,5 +214,6 @@ fn read_confusion(path: &Path) -> Result<Vec<ConfusionRow>, ReportError> {
             }
             Ok(c)
         })
-        .collect()
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(rows)
 }

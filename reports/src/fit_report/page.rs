@@ -137,14 +137,14 @@ fn ranking_table(ranked: &[Ranked<'_>], palette: &Palette) -> String {
             r.rank,
             palette.style(&f.candidate).css(),
             escape(&f.candidate),
-            f.k.map_or("–".into(), |k| k.to_string()),
+            f.k,
             f.log_likelihood,
             f.aic,
             r.delta_aic,
             weight(Some(r.akaike_weight)),
-            number(f.bic, 2),
-            weight(r.schwarz_weight),
-            number(f.lr_random, 2),
+            number(Some(f.bic), 2),
+            weight(Some(r.schwarz_weight)),
+            number(Some(f.lr_random), 2),
             plus_minus(f.beta, f.se_beta),
             plus_minus(f.epsilon, f.se_epsilon),
         );
@@ -200,9 +200,9 @@ fn subjects_from_fits(fits: &[FitRow]) -> Vec<SubjectRow> {
             let ranked = rank(&own);
             SubjectRow {
                 subject: s.to_owned(),
-                n: ranked.first().and_then(|r| r.fit.n),
+                n: ranked[0].fit.n,
                 best: ranked[0].fit.candidate.clone(),
-                best_akaike_weight: Some(ranked[0].akaike_weight),
+                best_akaike_weight: ranked[0].akaike_weight,
                 second: ranked.get(1).map(|r| r.fit.candidate.clone()),
                 second_akaike_weight: ranked.get(1).map(|r| r.akaike_weight),
             }
@@ -229,10 +229,10 @@ fn subjects_table(rows: &[SubjectRow], pooled_best: &str, palette: &Palette) -> 
             "<tr><td class=\"name\">{}</td><td>{}</td><td class=\"name{}\">{}</td><td>{}</td>\
              <td class=\"name\">{}</td><td>{}</td></tr>",
             escape(&r.subject),
-            r.n.map_or("–".into(), |n| n.to_string()),
+            r.n,
             if r.best == pooled_best { "" } else { " other" },
             name(&r.best),
-            weight(r.best_akaike_weight),
+            weight(Some(r.best_akaike_weight)),
             r.second.as_deref().map_or("–".into(), name),
             weight(r.second_akaike_weight),
         );
@@ -299,7 +299,7 @@ pub(crate) fn fit_page(
         "<p class=\"facts\">{} candidates · {} recorded choices (pooled){} · best by AIC: <b>{}</b> \
          (Akaike weight {})</p>",
         ranked.len(),
-        best.fit.n.map_or("–".into(), |n| n.to_string()),
+        best.fit.n,
         if subjects > 0 {
             format!(" · {subjects} subjects fitted on their own too")
         } else {
@@ -616,10 +616,7 @@ pub(crate) fn recovery_page(data: &RecoveryData, title: &str) -> Result<PageFile
             ));
             figures.push((name, svg));
         }
-        let weights_note: Vec<f64> = points
-            .iter()
-            .filter_map(|r| r.winner_akaike_weight)
-            .collect();
+        let weights_note: Vec<f64> = points.iter().map(|r| r.winner_akaike_weight).collect();
         if !weights_note.is_empty() {
             let _ = writeln!(
                 html,
@@ -646,6 +643,7 @@ mod tests {
             subject: subject.into(),
             trial: trial.into(),
             step,
+            joint: "door1".into(),
             candidate: "maxce/uniform".into(),
             probability: p,
         }
@@ -683,21 +681,31 @@ mod tests {
             scope: "pooled".into(),
             subject: String::new(),
             candidate: "maxce/uniform".into(),
-            k: Some(2),
-            n: Some(20),
+            strategy: "maxce".into(),
+            prior: "uniform".into(),
+            parents: 1,
+            k: 2,
+            n: 20,
             log_likelihood: -18.0,
             aic: 40.0,
-            bic: None,
-            lr_random: None,
+            bic: 42.0,
+            lr_random: 28.38,
+            log_likelihood_random: -32.19,
             beta: Some(4.0),
             se_beta: Some(1.5),
             ln_beta: Some(4f64.ln()),
             se_ln_beta: Some(0.375),
             epsilon: Some(0.05),
             se_epsilon: Some(0.05),
-            akaike_weight: None,
-            schwarz_weight: None,
+            akaike_weight: 0.705,
+            schwarz_weight: 0.57,
+            rank: 1,
             degenerate: None,
+            best: true,
+            params: String::new(),
+            prior_alpha: Some(0.1),
+            prior_beta: Some(0.1),
+            model: Some("exact".into()),
         };
         let (lo, hi) = beta_estimate(&fit).unwrap().interval.unwrap();
         assert!((lo - 4.0 * (-0.735f64).exp()).abs() < 1e-12);

@@ -15,8 +15,8 @@ pub struct Ranked<'a> {
     pub delta_aic: f64,
     /// `exp(−ΔAIC/2)` normalised over the ranked candidates.
     pub akaike_weight: f64,
-    /// The same from BIC, when every candidate has one.
-    pub schwarz_weight: Option<f64>,
+    /// The same from BIC.
+    pub schwarz_weight: f64,
 }
 
 /// `exp(−Δ/2)` of each value's distance to the lowest, normalised to sum 1 (an infinite value
@@ -43,8 +43,8 @@ pub fn rank<'a>(fits: &[&'a FitRow]) -> Vec<Ranked<'a>> {
     sorted.sort_by(|a, b| a.aic.total_cmp(&b.aic));
     let aic: Vec<f64> = sorted.iter().map(|f| f.aic).collect();
     let akaike = weights(&aic);
-    let bic: Option<Vec<f64>> = sorted.iter().map(|f| f.bic).collect();
-    let schwarz = bic.map(|b| weights(&b));
+    let bic: Vec<f64> = sorted.iter().map(|f| f.bic).collect();
+    let schwarz = weights(&bic);
     let best = aic.first().copied().unwrap_or(0.0);
     sorted
         .into_iter()
@@ -54,7 +54,7 @@ pub fn rank<'a>(fits: &[&'a FitRow]) -> Vec<Ranked<'a>> {
             fit,
             delta_aic: fit.aic - best,
             akaike_weight: akaike[i],
-            schwarz_weight: schwarz.as_ref().map(|s| s[i]),
+            schwarz_weight: schwarz[i],
         })
         .collect()
 }

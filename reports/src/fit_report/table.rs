@@ -1,17 +1,19 @@
-//! A CSV file read by column name: the fit's files are a contract of names, not positions, so a
-//! column may move or a new one appear without breaking the page. Every problem names the file
-//! and the line (the header is line 1).
+//! A CSV file read by column name into the rows `lockbox-results` defines: the fit's files are
+//! a contract of names, not positions, so a column may move or a new one appear without
+//! breaking the page. Every problem names the file and the line (the header is line 1), and a
+//! bad value its column.
 
 use std::path::{Path, PathBuf};
 
 use csv::StringRecord;
+use lockbox_results::Row as ResultsRow;
 
 use crate::error::ReportError;
 
 /// A CSV file's header and rows, each row with its line.
 pub(crate) struct Table {
     path: PathBuf,
-    header: Vec<String>,
+    header: StringRecord,
     rows: Vec<(u64, StringRecord)>,
 }
 
@@ -24,18 +26,17 @@ impl Table {
         })?;
         let mut reader = csv::ReaderBuilder::new()
             .comment(Some(b'#'))
+            .trim(csv::Trim::All)
             .from_reader(text.as_bytes());
         let row_error = |line: u64, problem: String| ReportError::Row {
             path: path.to_owned(),
             line,
             problem,
         };
-        let header: Vec<String> = reader
+        let header = reader
             .headers()
             .map_err(|e| row_error(1, format!("unreadable header: {e}")))?
-            .iter()
-            .map(|h| h.trim().to_owned())
-            .collect();
+            .clone();
         let mut rows = Vec::new();
         for record in reader.records() {
             let record = record.map_err(|e| {
@@ -63,7 +64,7 @@ impl Table {
             .ok_or_else(|| ReportError::MissingColumn {
                 path: self.path.clone(),
                 column: name.to_owned(),
-                found: self.header.join(", "),
+                found: self.header.iter().collect::<Vec<_>>().join(", "),
             })
     }
 
@@ -72,8 +73,22 @@ impl Table {
         self.header.iter().position(|h| h == name)
     }
 
-    /// The rows, in file order.
-    pub(crate) fn rows(&self) -> impl Iterator<Item = Row<'_>> {
+    /// The rows, in file order, each read into a `T` after the header was checked for the
+    /// columns every file of `T` has (the ones added later may be missing).
+    #[allow(clippy::type_complexity)]
+    pub(crate) fn rows_of<T: ResultsRow>(
+        &self,
+    ) -> Result<impl Iterator<Item = Result<(Row<'_>, T), ReportError>>, ReportError> {
+        for name in T::required_columns() {
+            self.column(name)?;
+        }
+        Ok(self.rows().map(|row| {
+            let value = row.parse::<T>()?;
+            Ok((row, value))
+        }))
+    }
+
+    fn rows(&self) -> impl Iterator<Item = Row<'_>> {
         self.rows.iter().map(move |(line, record)| Row {
             table: self,
             line: *line,
@@ -96,86 +111,38 @@ impl Row<'_> {
         ReportError::Field {
             path: self.table.path.clone(),
             line: self.line,
-            column: self.table.header[column].clone(),
+            column: self.table.header.get(column).unwrap_or("").to_owned(),
             problem,
         }
     }
 
-    /// The field, trimmed.
-    pub(crate) fn text(&self, column: usize) -> &str {
-        self.record.get(column).unwrap_or("").trim()
+    /// The row read into a `T`; a value that does not read names its column.
+    fn parse<T: ResultsRow>(&self) -> Result<T, ReportError> {
+        self.record
+            .deserialize(Some(&self.table.header))
+            .map_err(|e| match e.kind() {
+                csv::ErrorKind::Deserialize { err, .. } => match err.field() {
+                    Some(column) => self.error(column as usize, err.kind().to_string()),
+                    None => ReportError::Row {
+                        path: self.table.path.clone(),
+                        line: self.line,
+                        problem: err.kind().to_string(),
+                    },
+                },
+                _ => ReportError::Row {
+                    path: self.table.path.clone(),
+                    line: self.line,
+                    problem: e.to_string(),
+                },
+            })
     }
 
-    /// The field, or `None` when it is empty (or the column is absent).
-    pub(crate) fn optional_text(&self, column: Option<usize>) -> Option<String> {
-        column
-            .map(|c| self.text(c))
-            .filter(|t| !t.is_empty())
-            .map(str::to_owned)
-    }
-
-    /// A number, required.
-    pub(crate) fn number(&self, column: usize) -> Result<f64, ReportError> {
-        let text = self.text(column);
-        if text.is_empty() {
-            return Err(self.error(column, "empty; expected a number".into()));
-        }
-        text.parse::<f64>()
-            .ok()
-            .filter(|v| !v.is_nan())
-            .ok_or_else(|| self.error(column, format!("{text:?} is not a number")))
-    }
-
-    /// A number, or `None` when the field is empty (or the column is absent).
-    pub(crate) fn optional_number(
-        &self,
-        column: Option<usize>,
-    ) -> Result<Option<f64>, ReportError> {
-        match column {
-            Some(c) if !self.text(c).is_empty() => self.number(c).map(Some),
-            _ => Ok(None),
-        }
-    }
-
-    /// A whole number, required.
-    pub(crate) fn count(&self, column: usize) -> Result<usize, ReportError> {
-        let text = self.text(column);
-        text.parse::<usize>().map_err(|_| {
-            self.error(
-                column,
-                format!("{text:?} is not a whole number (0, 1, 2, …)"),
-            )
-        })
-    }
-
-    /// A whole number, or `None` when the field is empty (or the column is absent).
-    pub(crate) fn optional_count(
-        &self,
-        column: Option<usize>,
-    ) -> Result<Option<usize>, ReportError> {
-        match column {
-            Some(c) if !self.text(c).is_empty() => self.count(c).map(Some),
-            _ => Ok(None),
-        }
-    }
-
-    /// A probability or fraction in [0, 1], required.
-    pub(crate) fn fraction(&self, column: usize) -> Result<f64, ReportError> {
-        let v = self.number(column)?;
-        if (0.0..=1.0).contains(&v) {
-            Ok(v)
+    /// Refuses `value` of `column` unless it is a probability or fraction, in [0, 1].
+    pub(crate) fn check_fraction(&self, column: usize, value: f64) -> Result<(), ReportError> {
+        if (0.0..=1.0).contains(&value) {
+            Ok(())
         } else {
-            Err(self.error(column, format!("{v} is not between 0 and 1")))
-        }
-    }
-
-    /// A yes/no field: empty, `false`, `0` or `no` = no; `true`, `1`, `yes` or any other
-    /// text (the fit writes the reason) = yes, with the text.
-    pub(crate) fn flag(&self, column: Option<usize>) -> Option<String> {
-        let text = self.optional_text(column)?;
-        match text.to_ascii_lowercase().as_str() {
-            "false" | "0" | "no" => None,
-            _ => Some(text),
+            Err(self.error(column, format!("{value} is not between 0 and 1")))
         }
     }
 }
