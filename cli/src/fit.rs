@@ -5,13 +5,14 @@
 
 mod outputs;
 mod study;
+mod summary;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::bail;
-use lockbox::fit::{candidates_file, fit_all, to_csv, FitRow};
+use lockbox::fit::{candidates_file, fit_all, to_csv};
 use lockbox::layout::Layout;
 
 use crate::script_options::ScriptOptions;
@@ -118,36 +119,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         data.n_choices(),
         seconds
     );
-    print_pooled(rows);
+    summary::print(rows);
     Ok(ExitCode::SUCCESS)
-}
-
-/// The pooled fits, best first, as a table on stderr.
-fn print_pooled(rows: &[FitRow]) {
-    let mut pooled: Vec<_> = rows.iter().filter(|r| r.scope == "pooled").collect();
-    pooled.sort_by_key(|r| r.rank);
-    errln!("rank  candidate                 logL      AIC   w_AIC  beta (se)         epsilon (se)");
-    for r in pooled {
-        let f = &r.fit;
-        let pm = |x: Option<f64>, se: Option<f64>| match (x, se) {
-            (Some(x), Some(se)) => format!("{x:.3} ({se:.3})"),
-            (Some(x), None) => format!("{x:.3} (—)"),
-            _ => "—".to_string(),
-        };
-        let degenerate = if f.degenerate.is_some() {
-            "  degenerate"
-        } else {
-            ""
-        };
-        errln!(
-            "{:>4}  {:<22} {:>8.2} {:>8.2}  {:.3}  {:<17} {}{degenerate}",
-            r.rank,
-            r.candidate.name,
-            f.log_likelihood,
-            f.aic(),
-            r.akaike_weight,
-            pm(f.beta, f.se_beta),
-            pm(f.epsilon, f.se_epsilon),
-        );
-    }
 }

@@ -47,6 +47,7 @@ const INNER: &[(&str, &[&[&str]])] = &[
         "fit",
         &[
             &["likelihood", "optimize"],
+            &["evidence", "profile"],
             &["candidate"],
             &["candidates_file", "simulate"],
             &["recover"],

@@ -54,7 +54,10 @@ row! {
     /// The columns from `best` on are optional when reading: a file trimmed to the tidy
     /// columns before them (as the report's test fixtures are) reads with them empty.
     #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-    pub struct FitRow in FITS_FILE, added [best, params, prior_alpha, prior_beta, model] {
+    pub struct FitRow in FITS_FILE, added [
+        best, params, prior_alpha, prior_beta, model, p_random, informative, profile_beta_low,
+        profile_beta_high, profile_epsilon_low, profile_epsilon_high, flags
+    ] {
         /// [`POOLED`] (every subject together) or [`SUBJECT`].
         pub scope: String,
         /// The subject (empty for a pooled fit).
@@ -130,6 +133,32 @@ row! {
         /// The belief model (empty for random).
         #[serde(default)]
         pub model: Option<String>,
+        /// The p-value of `lr_random` as a likelihood-ratio test against random choice, `χ²`
+        /// with `k` degrees of freedom (empty for random, `k = 0`); see [`chance_verdict`].
+        #[serde(default, with = "format::compact_option")]
+        pub p_random: Option<f64>,
+        /// The choices whose probability under the candidate depends on `β` (empty for
+        /// candidates without `β`): docs/fitting.md, "Informative choices".
+        #[serde(default)]
+        pub informative: Option<usize>,
+        /// The lower end of β's 95 % profile-likelihood interval (the lower edge of its range,
+        /// `e⁻⁸`, when the interval is open there; `flags` says so).
+        #[serde(default, with = "format::compact_option")]
+        pub profile_beta_low: Option<f64>,
+        /// The upper end of β's profile-likelihood interval.
+        #[serde(default, with = "format::compact_option")]
+        pub profile_beta_high: Option<f64>,
+        /// The lower end of ε's 95 % profile-likelihood interval.
+        #[serde(default, with = "format::compact_option")]
+        pub profile_epsilon_low: Option<f64>,
+        /// The upper end of ε's profile-likelihood interval.
+        #[serde(default, with = "format::compact_option")]
+        pub profile_epsilon_high: Option<f64>,
+        /// What a reader should know before trusting the row, `; `-separated: a profile
+        /// interval open at an edge, Wald and profile intervals that disagree, too few
+        /// informative choices (docs/fitting.md, "Verdicts").
+        #[serde(default)]
+        pub flags: Option<String>,
     }
 }
 
@@ -236,6 +265,103 @@ row! {
     }
 }
 
+/// AIC values closer than this tie (docs/fitting.md, "Ties"): the fits are maximised to
+/// about 10⁻⁹ in log-likelihood, so a smaller difference is the optimiser's, not the data's.
+pub const AIC_TIE: f64 = 1e-6;
+
+/// The level below which a likelihood ratio against random beats chance.
+pub const CHANCE_LEVEL: f64 = 0.05;
+
+/// Fewer informative choices than this, for a candidate with `β`, are flagged: `β` is then
+/// fitted to a handful of choices (docs/fitting.md, "Informative choices").
+pub const MIN_INFORMATIVE: usize = 10;
+
+/// One scope's ranking by AIC: the order of `entries` (`(aic, k, name)`), best first, each with
+/// its rank. AICs within [`AIC_TIE`] of the first of a group tie: they share the group's rank
+/// (1, 1, 3, …) and are listed fewer parameters first, then by name.
+pub fn ranking(entries: &[(f64, usize, &str)]) -> Vec<(usize, usize)> {
+    let mut order: Vec<usize> = (0..entries.len()).collect();
+    order.sort_by(|&a, &b| entries[a].0.total_cmp(&entries[b].0));
+    let mut ranked = Vec::with_capacity(order.len());
+    let mut start = 0;
+    while start < order.len() {
+        let first = entries[order[start]].0;
+        let tied = |i: &usize| {
+            let aic = entries[*i].0;
+            aic == first || (aic - first).abs() <= AIC_TIE
+        };
+        let end = start + order[start..].iter().take_while(|i| tied(i)).count();
+        let mut group = order[start..end].to_vec();
+        group.sort_by(|&a, &b| {
+            (entries[a].1, entries[a].2).cmp(&(entries[b].1, entries[b].2))
+        });
+        ranked.extend(group.into_iter().map(|i| (i, start + 1)));
+        start = end;
+    }
+    ranked
+}
+
+/// A p-value as the verdicts print it: three decimals, or two significant digits with an
+/// exponent below 0.001 (`1.2e-30`); `< 1e-300` when it underflowed.
+pub fn p_text(p: f64) -> String {
+    if p >= 0.001 {
+        format!("{p:.3}")
+    } else if p > 0.0 {
+        format!("{p:.1e}")
+    } else {
+        "< 1e-300".into()
+    }
+}
+
+/// What one scope's fits say about chance, in the words `lockbox fit` prints and the fit page
+/// shows: "no candidate explains these data better than chance (likelihood ratio p = …)" when
+/// no candidate's [`FitRow::p_random`] is below [`CHANCE_LEVEL`], naming the closest; else the
+/// best candidate by AIC (ties named together) and its p. `None` without a tested candidate.
+pub fn chance_verdict(rows: &[&FitRow]) -> Option<String> {
+    let entries: Vec<(f64, usize, &str)> = rows
+        .iter()
+        .map(|r| (r.aic, r.k, r.candidate.as_str()))
+        .collect();
+    let order = ranking(&entries);
+    let tested: Vec<(&FitRow, f64, usize)> = order
+        .iter()
+        .filter_map(|&(i, rank)| rows[i].p_random.map(|p| (rows[i], p, rank)))
+        .collect();
+    let closest = tested
+        .iter()
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .copied()?;
+    if closest.1 >= CHANCE_LEVEL {
+        return Some(format!(
+            "no candidate explains these data better than chance (likelihood ratio p = {} for \
+             the closest, {})",
+            p_text(closest.1),
+            closest.0.candidate
+        ));
+    }
+    let best_rank = tested[0].2;
+    let best: Vec<&(&FitRow, f64, usize)> = tested
+        .iter()
+        .filter(|t| t.2 == best_rank && t.1 < CHANCE_LEVEL)
+        .collect();
+    let named = if best.is_empty() { vec![&closest] } else { best };
+    let names: Vec<&str> = named.iter().map(|t| t.0.candidate.as_str()).collect();
+    let p: Vec<String> = named.iter().map(|t| p_text(t.1)).collect();
+    Some(if names.len() == 1 {
+        format!(
+            "{} explains these data better than chance (likelihood ratio p = {})",
+            names[0], p[0]
+        )
+    } else {
+        format!(
+            "{} tie (equal AIC) and explain these data better than chance (likelihood ratio \
+             p = {})",
+            names.join(" and "),
+            p.join(", ")
+        )
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -288,6 +414,13 @@ mod tests {
             prior_alpha: Some(0.1),
             prior_beta: Some(0.1),
             model: Some("exact".into()),
+            p_random: Some(0.36787944117144233),
+            informative: Some(12),
+            profile_beta_low: Some(1.5),
+            profile_beta_high: Some(9.25),
+            profile_epsilon_low: Some(0.0),
+            profile_epsilon_high: Some(0.125),
+            flags: Some("ε's profile interval open at its lower edge".into()),
         }
     }
 
@@ -301,7 +434,8 @@ mod tests {
             lines.next().unwrap(),
             "pooled,,mine.rhai(k=2)/uniform,mine.rhai,uniform,1,2,300,-250.5,505.0,\
              512.4077552789821,2.0,-251.5,3.75,,1.3217558399823195,,6.14421235332821e-6,,\
-             1.15e-170,1.0,2,ε at its lower edge (ε ≈ 6e-6),false,k=2;c=0.5,0.1,0.1,exact"
+             1.15e-170,1.0,2,ε at its lower edge (ε ≈ 6e-6),false,k=2;c=0.5,0.1,0.1,exact,\
+             0.36787944117144233,12,1.5,9.25,0.0,0.125,ε's profile interval open at its lower edge"
         );
         assert_eq!(read_back::<FitRow>(&text), [row]);
     }
@@ -320,6 +454,13 @@ mod tests {
             prior_alpha: None,
             prior_beta: None,
             model: None,
+            p_random: None,
+            informative: None,
+            profile_beta_low: None,
+            profile_beta_high: None,
+            profile_epsilon_low: None,
+            profile_epsilon_high: None,
+            flags: None,
             ..row
         };
         assert_eq!(back, [expected]);
@@ -340,6 +481,71 @@ mod tests {
         assert!(text.contains(",\"a, the first\","), "{text}");
         assert!(text.contains(",-Inf,Inf,"), "{text}");
         assert_eq!(read_back::<FitRow>(&text), [row]);
+    }
+
+    #[test]
+    fn ties_share_a_rank_fewer_parameters_first_then_by_name() {
+        let entries = [
+            (10.0, 2, "minent/uniform"),
+            (8.0, 2, "maxce/uniform"),
+            (8.0 + 1e-9, 2, "maxce.rhai/uniform"),
+            (8.0, 1, "expert"),
+            (8.5, 0, "random"),
+            (f64::INFINITY, 2, "b"),
+            (f64::INFINITY, 2, "a"),
+        ];
+        let ranked: Vec<(&str, usize)> = ranking(&entries)
+            .into_iter()
+            .map(|(i, rank)| (entries[i].2, rank))
+            .collect();
+        assert_eq!(
+            ranked,
+            [
+                ("expert", 1),
+                ("maxce.rhai/uniform", 1),
+                ("maxce/uniform", 1),
+                ("random", 4),
+                ("minent/uniform", 5),
+                ("a", 6),
+                ("b", 6),
+            ]
+        );
+        // Within the tolerance of the group's first, not chained: 8, 8 + 0.9e-6, 8 + 1.8e-6.
+        let chain = [(8.0, 2, "x"), (8.0 + 0.9e-6, 2, "y"), (8.0 + 1.8e-6, 2, "z")];
+        let ranks: Vec<usize> = ranking(&chain).into_iter().map(|(_, r)| r).collect();
+        assert_eq!(ranks, [1, 1, 3]);
+    }
+
+    #[test]
+    fn the_chance_verdict_names_the_closest_or_the_best() {
+        let row = |name: &str, k: usize, aic: f64, p: Option<f64>| FitRow {
+            candidate: name.into(),
+            k,
+            aic,
+            p_random: p,
+            ..fit()
+        };
+        let random = row("random", 0, 100.0, None);
+        let maxce = row("maxce/uniform", 2, 101.5, Some(0.47));
+        let expert = row("expert", 1, 101.9, Some(0.62));
+        assert_eq!(
+            chance_verdict(&[&random, &maxce, &expert]).unwrap(),
+            "no candidate explains these data better than chance (likelihood ratio p = 0.470 \
+             for the closest, maxce/uniform)"
+        );
+        let maxce = row("maxce/uniform", 2, 60.0, Some(2.5e-10));
+        let script = row("maxce.rhai/uniform", 2, 60.0, Some(2.5e-10));
+        assert_eq!(
+            chance_verdict(&[&random, &maxce, &expert]).unwrap(),
+            "maxce/uniform explains these data better than chance (likelihood ratio p = 2.5e-10)"
+        );
+        assert_eq!(
+            chance_verdict(&[&random, &script, &maxce]).unwrap(),
+            "maxce.rhai/uniform and maxce/uniform tie (equal AIC) and explain these data better \
+             than chance (likelihood ratio p = 2.5e-10, 2.5e-10)"
+        );
+        assert_eq!(chance_verdict(&[&random]), None);
+        assert_eq!(p_text(0.0), "< 1e-300");
     }
 
     #[test]

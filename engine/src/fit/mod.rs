@@ -10,9 +10,11 @@
 
 pub mod candidate;
 pub mod candidates_file;
+pub mod evidence;
 pub mod likelihood;
 pub(crate) mod optimize;
 pub mod output;
+pub mod profile;
 pub mod recover;
 pub mod simulate;
 
@@ -26,7 +28,8 @@ use crate::recorded::RecordedData;
 
 pub use candidate::{Candidate, Kind};
 use likelihood::{log_likelihood, log_likelihood_random, Choice};
-use optimize::{maximise, LN_BETA_RANGE, LOGIT_EPS_RANGE};
+use optimize::{maximise, BETA, EPSILON, LN_BETA_RANGE, LOGIT_EPS_RANGE};
+pub use profile::ProfileInterval;
 
 /// Why a fit could not be made; the message names the candidate, file or key.
 #[derive(Clone, Debug, PartialEq)]
@@ -70,6 +73,13 @@ pub struct ParamFit {
     pub degenerate: Option<String>,
     /// The log-likelihood of uniform random choice on the same data.
     pub log_likelihood_random: f64,
+    /// The choices whose probability depends on `β` ([`evidence::informative`]; `None`
+    /// without `β`).
+    pub informative: Option<usize>,
+    /// `ln β`'s 95 % profile-likelihood interval (`None` without `β`, or when not computed).
+    pub ln_beta_profile: Option<ProfileInterval>,
+    /// `logit ε`'s 95 % profile-likelihood interval (`None` without `ε`, or when not computed).
+    pub logit_epsilon_profile: Option<ProfileInterval>,
 }
 
 impl ParamFit {
@@ -87,6 +97,51 @@ impl ParamFit {
     pub(crate) fn lr_random(&self) -> f64 {
         2.0 * (self.log_likelihood - self.log_likelihood_random)
     }
+
+    /// The p-value of [`ParamFit::lr_random`] against `χ²` with `k` degrees of freedom (`None`
+    /// for random, `k = 0`): docs/fitting.md, "Verdicts".
+    pub fn p_random(&self) -> Option<f64> {
+        (self.k > 0).then(|| evidence::chi_square_survival(self.k, self.lr_random()))
+    }
+
+    /// What a reader should know before trusting this fit, beside `degenerate`: profile
+    /// intervals open at an edge, Wald and profile intervals that disagree, too few
+    /// informative choices.
+    pub fn flags(&self) -> Vec<String> {
+        let mut flags = Vec::new();
+        // The Wald intervals on the fitted scales: `ln β ± 1.96 se(ln β)`, and for ε
+        // `logit ε ± 1.96 se(logit ε)` with `se(logit ε) = se(ε) / (ε (1 − ε))`.
+        let ln_beta = self.ln_beta.and_then(|(u, se)| se.map(|s| (u, s)));
+        let logit_epsilon = match (self.epsilon, self.se_epsilon) {
+            (Some(e), Some(se)) => Some(((e / (1.0 - e)).ln(), se / (e * (1.0 - e)))),
+            _ => None,
+        };
+        for (name, profile, estimate) in [
+            ("β", self.ln_beta_profile, ln_beta),
+            ("ε", self.logit_epsilon_profile, logit_epsilon),
+        ] {
+            let Some(p) = profile else { continue };
+            for (open, edge) in [(p.open_low, "lower"), (p.open_high, "upper")] {
+                if open {
+                    flags.push(format!("{name}'s profile interval open at its {edge} edge"));
+                }
+            }
+            if let Some((x, se)) = estimate {
+                if profile::disagree(&p, x, se) {
+                    flags.push(format!("Wald and profile intervals of {name} disagree"));
+                }
+            }
+        }
+        if let Some(n) = self.informative {
+            if n < lockbox_results::fit_rows::MIN_INFORMATIVE {
+                flags.push(format!(
+                    "{n} informative choices (fewer than {}): β rests on too few",
+                    lockbox_results::fit_rows::MIN_INFORMATIVE
+                ));
+            }
+        }
+        flags
+    }
 }
 
 /// The number of threads fits and recoveries run on (rayon's pool; `RAYON_NUM_THREADS` sets
@@ -99,8 +154,9 @@ pub fn threads() -> usize {
 const STARTS_LN_BETA: [f64; 3] = [-2.0, 0.0, 2.0];
 const STARTS_LOGIT_EPS: [f64; 2] = [-3.0, 0.0];
 
-/// Fits `kind`'s parameters to `choices` by maximum likelihood.
-pub(crate) fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
+/// Fits `kind`'s parameters to `choices` by maximum likelihood, with profile-likelihood
+/// intervals when `intervals` (a recovery, which writes none, skips their cost).
+pub(crate) fn fit_choices(kind: Kind, choices: &[Choice], intervals: bool) -> ParamFit {
     let random = log_likelihood_random(choices);
     let base = ParamFit {
         log_likelihood: random,
@@ -113,6 +169,9 @@ pub(crate) fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
         se_epsilon: None,
         degenerate: None,
         log_likelihood_random: random,
+        informative: None,
+        ln_beta_profile: None,
+        logit_epsilon_profile: None,
     };
     let eps_of = |v: f64| 1.0 / (1.0 + (-v).exp());
     match kind {
@@ -123,12 +182,15 @@ pub(crate) fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
         Kind::Expert => {
             let f = |x: &[f64]| log_likelihood(choices, 1.0, x[0]);
             let starts: Vec<Vec<f64>> = STARTS_LOGIT_EPS.iter().map(|&v| vec![v]).collect();
-            let o = maximise(&f, &[LOGIT_EPS_RANGE], &starts);
+            let o = maximise(&f, &[EPSILON], &starts);
             let eps = eps_of(o.x[0]);
+            let bounds = [LOGIT_EPS_RANGE];
             ParamFit {
                 log_likelihood: o.value,
                 epsilon: Some(eps),
                 se_epsilon: o.se.as_ref().map(|se| eps * (1.0 - eps) * se[0]),
+                logit_epsilon_profile: intervals
+                    .then(|| profile::interval(&f, &bounds, &o.x, o.value, 0)),
                 degenerate: o.degenerate,
                 ..base
             }
@@ -141,14 +203,15 @@ pub(crate) fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
                     starts.push(vec![u, v]);
                 }
             }
+            let params = [BETA, EPSILON];
             let bounds = [LN_BETA_RANGE, LOGIT_EPS_RANGE];
-            let mut o = maximise(&f, &bounds, &starts);
+            let mut o = maximise(&f, &params, &starts);
             // Where the likelihood does not depend on β (scores that carry no information, such
             // as constant ones), every β is as good: report the least committal, β → 0, on the
             // edge of its range (and so degenerate) rather than wherever the search stopped.
             let flat = [LN_BETA_RANGE.0, o.x[1]];
             if f(&flat) >= o.value - 1e-9 * o.value.abs().max(1.0) {
-                o = maximise(&f, &bounds, &[flat.to_vec()]);
+                o = maximise(&f, &params, &[flat.to_vec()]);
             }
             let beta = o.x[0].exp();
             let eps = eps_of(o.x[1]);
@@ -159,6 +222,11 @@ pub(crate) fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
                 ln_beta: Some((o.x[0], o.se.as_ref().map(|se| se[0]))),
                 epsilon: Some(eps),
                 se_epsilon: o.se.as_ref().map(|se| eps * (1.0 - eps) * se[1]),
+                informative: Some(evidence::count_informative(choices)),
+                ln_beta_profile: intervals
+                    .then(|| profile::interval(&f, &bounds, &o.x, o.value, 0)),
+                logit_epsilon_profile: intervals
+                    .then(|| profile::interval(&f, &bounds, &o.x, o.value, 1)),
                 degenerate: o.degenerate,
                 ..base
             }
@@ -240,6 +308,17 @@ pub fn fit_all(
     data: &RecordedData,
     per_subject: bool,
 ) -> Result<Fitted, FitError> {
+    fit_scopes(candidates, layout, data, per_subject, true)
+}
+
+/// [`fit_all`], with profile-likelihood intervals only when `intervals`.
+pub(crate) fn fit_scopes(
+    candidates: &[Candidate],
+    layout: &Layout,
+    data: &RecordedData,
+    per_subject: bool,
+    intervals: bool,
+) -> Result<Fitted, FitError> {
     use rayon::prelude::*;
     let choices = all_choices(candidates, layout, data)?;
     let mut scopes: Vec<(&'static str, String)> = vec![("pooled", String::new())];
@@ -261,7 +340,7 @@ pub fn fit_all(
                 .filter(|(_, t)| *scope == "pooled" || t.subject == *subject)
                 .flat_map(|(ch, _)| ch.iter().cloned())
                 .collect();
-            fit_choices(candidates[c].kind, &picked)
+            fit_choices(candidates[c].kind, &picked, intervals)
         })
         .collect();
     let mut fits = fits.into_iter();
@@ -299,15 +378,31 @@ pub(crate) fn fitted_point(fit: &ParamFit) -> (f64, f64) {
     (beta, logit)
 }
 
-/// Weights and AIC ranks within one scope.
+/// One scope's rows in the order of its ranking: by AIC, ties (which share a rank) fewer
+/// parameters first, then by name (`lockbox_results::fit_rows::ranking`).
+pub fn ranked<'a>(block: &[&'a FitRow]) -> Vec<&'a FitRow> {
+    let entries: Vec<(f64, usize, &str)> = block
+        .iter()
+        .map(|r| (r.fit.aic(), r.fit.k, r.candidate.name.as_str()))
+        .collect();
+    lockbox_results::fit_rows::ranking(&entries)
+        .into_iter()
+        .map(|(i, _)| block[i])
+        .collect()
+}
+
+/// Weights and AIC ranks within one scope; AICs within `AIC_TIE` share a rank.
 fn rank(block: &mut [FitRow]) {
     let aic: Vec<f64> = block.iter().map(|r| r.fit.aic()).collect();
     let bic: Vec<f64> = block.iter().map(|r| r.fit.bic()).collect();
     let (wa, wb) = (weights(&aic), weights(&bic));
-    let mut order: Vec<usize> = (0..block.len()).collect();
-    order.sort_by(|&a, &b| aic[a].total_cmp(&aic[b]));
-    for (r, &i) in order.iter().enumerate() {
-        block[i].rank = r + 1;
+    let entries: Vec<(f64, usize, &str)> = block
+        .iter()
+        .map(|r| (r.fit.aic(), r.fit.k, r.candidate.name.as_str()))
+        .collect();
+    let ranks = lockbox_results::fit_rows::ranking(&entries);
+    for (i, rank) in ranks {
+        block[i].rank = rank;
     }
     for (i, row) in block.iter_mut().enumerate() {
         row.akaike_weight = wa[i];
@@ -335,10 +430,15 @@ pub(crate) fn rows_csv<T: Row>(rows: impl IntoIterator<Item = T>) -> String {
     String::from_utf8(bytes).expect("every field is text")
 }
 
-/// A reason a fit is degenerate as a field of a fit's files: commas written as `;`, so that
-/// the field is never quoted.
+/// A reason a fit is degenerate as a field of a fit's files (quoted when it holds a comma:
+/// "information not positive definite in (β, ε)").
 pub(crate) fn reason_field(reason: &Option<String>) -> Option<String> {
-    reason.as_ref().map(|r| r.replace(',', ";"))
+    reason.clone()
+}
+
+/// `1 / (1 + e^{−v})`: ε from `logit ε`.
+fn logistic(v: f64) -> f64 {
+    1.0 / (1.0 + (-v).exp())
 }
 
 impl FitRow {
@@ -381,6 +481,13 @@ impl FitRow {
             prior_alpha: belief.then_some(c.beta_prior.alpha),
             prior_beta: belief.then_some(c.beta_prior.beta),
             model: (c.kind != Kind::Random).then(|| c.model_name.clone()),
+            p_random: f.p_random(),
+            informative: f.informative,
+            profile_beta_low: f.ln_beta_profile.map(|p| p.low.exp()),
+            profile_beta_high: f.ln_beta_profile.map(|p| p.high.exp()),
+            profile_epsilon_low: f.logit_epsilon_profile.map(|p| logistic(p.low)),
+            profile_epsilon_high: f.logit_epsilon_profile.map(|p| logistic(p.high)),
+            flags: Some(f.flags().join("; ")).filter(|t| !t.is_empty()),
         }
     }
 }

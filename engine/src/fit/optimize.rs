@@ -14,6 +14,38 @@ pub(crate) const LN_BETA_RANGE: (f64, f64) = (-8.0, 6.0);
 /// The box of `logit ε`: ε from about 6·10⁻⁶ to 1 − 6·10⁻⁶.
 pub(crate) const LOGIT_EPS_RANGE: (f64, f64) = (-12.0, 12.0);
 
+/// A fitted parameter as a coordinate of the search: its box and how a verdict names it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Param {
+    /// Its name on the natural scale (`β`, `ε`).
+    pub(crate) name: &'static str,
+    /// The box on the fitted scale.
+    pub(crate) range: (f64, f64),
+    /// What "at its lower edge" means on the natural scale.
+    pub(crate) lower: &'static str,
+    /// What "at its upper edge" means.
+    pub(crate) upper: &'static str,
+}
+
+/// `β`, fitted as `ln β` on [`LN_BETA_RANGE`].
+pub(crate) const BETA: Param = Param {
+    name: "β",
+    range: LN_BETA_RANGE,
+    lower: "β at its lower edge (β ≈ e⁻⁸)",
+    upper: "β at its upper edge (β ≈ e⁶ ≈ 403)",
+};
+
+/// `ε`, fitted as `logit ε` on [`LOGIT_EPS_RANGE`].
+pub(crate) const EPSILON: Param = Param {
+    name: "ε",
+    range: LOGIT_EPS_RANGE,
+    lower: "ε at its lower edge 0 (ε ≈ 6·10⁻⁶)",
+    upper: "ε at its upper edge 1 (ε ≈ 1 − 6·10⁻⁶)",
+};
+
+/// The distance to an edge of the box at which a fit counts as on it.
+const EDGE: f64 = 1e-2;
+
 /// A maximum of a function on a box.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Optimum {
@@ -24,20 +56,22 @@ pub(crate) struct Optimum {
     /// Standard errors of each coordinate from the inverse observed information (`None` when
     /// degenerate).
     pub(crate) se: Option<Vec<f64>>,
-    /// Why the fit is degenerate, if it is: on the box's edge, or the information is not
-    /// positive definite.
+    /// Why the fit is degenerate, if it is, naming the parameters: on the box's edge ("β at
+    /// its lower edge (β ≈ e⁻⁸)"), or the information is not positive definite ("information
+    /// not positive definite in (β, ε)").
     pub(crate) degenerate: Option<String>,
 }
 
-/// Maximises `f` over the box `bounds` from each of `starts`; the best end point wins.
+/// Maximises `f` over the box of `params` from each of `starts`; the best end point wins.
 pub(crate) fn maximise(
     f: &dyn Fn(&[f64]) -> f64,
-    bounds: &[(f64, f64)],
+    params: &[Param],
     starts: &[Vec<f64>],
 ) -> Optimum {
+    let bounds: Vec<(f64, f64)> = params.iter().map(|p| p.range).collect();
     let clamp = |x: &[f64]| -> Vec<f64> {
         x.iter()
-            .zip(bounds)
+            .zip(&bounds)
             .map(|(&v, &(lo, hi))| v.clamp(lo, hi))
             .collect()
     };
@@ -59,11 +93,19 @@ pub(crate) fn maximise(
     }
     let (x, value) = best.expect("at least one start");
     let dim = x.len();
-    let edge = (0..dim).find(|&i| {
-        let (lo, hi) = bounds[i];
-        x[i] - lo < 1e-2 || hi - x[i] < 1e-2
-    });
-    let mut degenerate = edge.map(|i| format!("coordinate {i} at the edge of its range"));
+    let edges: Vec<&str> = (0..dim)
+        .filter_map(|i| {
+            let (lo, hi) = bounds[i];
+            if x[i] - lo < EDGE {
+                Some(params[i].lower)
+            } else if hi - x[i] < EDGE {
+                Some(params[i].upper)
+            } else {
+                None
+            }
+        })
+        .collect();
+    let mut degenerate = (!edges.is_empty()).then(|| edges.join(" and "));
     let mut se = None;
     if dim > 0 && degenerate.is_none() {
         let info = -hessian(&g, &x);
@@ -72,7 +114,14 @@ pub(crate) fn maximise(
                 let cov = chol.inverse();
                 se = Some((0..dim).map(|i| cov[(i, i)].sqrt()).collect());
             }
-            None => degenerate = Some("the observed information is not positive definite".into()),
+            None => {
+                let names: Vec<&str> = params.iter().map(|p| p.name).collect();
+                degenerate = Some(if dim == 1 {
+                    format!("information not positive definite in {}", names[0])
+                } else {
+                    format!("information not positive definite in ({})", names.join(", "))
+                });
+            }
         }
     }
     Optimum {
@@ -188,9 +237,15 @@ mod tests {
             let (a, b) = (x[0] - 1.0, x[1] + 2.0);
             -0.5 * (4.0 * a * a + 2.0 * a * b + 2.0 * b * b)
         };
+        let wide = |name| Param {
+            name,
+            range: (-10.0, 10.0),
+            lower: "low",
+            upper: "high",
+        };
         let o = maximise(
             &f,
-            &[(-10.0, 10.0), (-10.0, 10.0)],
+            &[wide("a"), wide("b")],
             &[vec![0.0, 0.0], vec![3.0, 3.0]],
         );
         assert!((o.x[0] - 1.0).abs() < 1e-4 && (o.x[1] + 2.0).abs() < 1e-4);
@@ -201,10 +256,30 @@ mod tests {
     }
 
     #[test]
-    fn a_maximum_on_the_edge_is_degenerate() {
+    fn a_maximum_on_the_edge_is_degenerate_and_named() {
+        // Increasing in ln β: β ends at its upper edge.
         let f = |x: &[f64]| x[0];
-        let o = maximise(&f, &[(-1.0, 1.0)], &[vec![0.0]]);
-        assert!((o.x[0] - 1.0).abs() < 1e-9);
-        assert!(o.degenerate.is_some() && o.se.is_none());
+        let o = maximise(&f, &[BETA], &[vec![0.0]]);
+        assert!((o.x[0] - LN_BETA_RANGE.1).abs() < 1e-9);
+        assert_eq!(o.degenerate.as_deref(), Some("β at its upper edge (β ≈ e⁶ ≈ 403)"));
+        assert!(o.se.is_none());
+        // Decreasing in both: both at their lower edges, named in order.
+        let f = |x: &[f64]| -x[0] - x[1];
+        let o = maximise(&f, &[BETA, EPSILON], &[vec![0.0, 0.0]]);
+        assert_eq!(
+            o.degenerate.as_deref(),
+            Some("β at its lower edge (β ≈ e⁻⁸) and ε at its lower edge 0 (ε ≈ 6·10⁻⁶)")
+        );
+    }
+
+    #[test]
+    fn a_flat_direction_is_named_as_not_positive_definite() {
+        // Peaked in ln β at 1, flat in logit ε: the information is singular.
+        let f = |x: &[f64]| -(x[0] - 1.0).powi(2);
+        let o = maximise(&f, &[BETA, EPSILON], &[vec![0.0, 0.0]]);
+        assert_eq!(
+            o.degenerate.as_deref(),
+            Some("information not positive definite in (β, ε)")
+        );
     }
 }

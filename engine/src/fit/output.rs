@@ -66,9 +66,10 @@ pub(crate) fn subjects_csv(rows: &[FitRow]) -> String {
             .iter()
             .filter(|r| r.scope == "subject" && r.subject == subject)
             .collect();
-        let at = |rank: usize| block.iter().find(|r| r.rank == rank);
-        let best = at(1).expect("every block has a rank 1");
-        let second = at(2);
+        // In the ranking's order, so that of two tied candidates the documented first is best.
+        let order = super::ranked(&block);
+        let best = order[0];
+        let second = order.get(1);
         SubjectRow {
             subject: subject.to_string(),
             n: best.fit.n,

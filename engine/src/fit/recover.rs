@@ -16,7 +16,7 @@ use super::candidates_file::{expand, Entry, OneOrMany};
 use super::simulate::simulate;
 use lockbox_results::fit_rows::{ConfusionRow, RecoveryRow};
 
-use super::{fit_all, reason_field, rows_csv, Candidate, FitError, ParamFit};
+use super::{fit_scopes, reason_field, rows_csv, Candidate, FitError, ParamFit};
 use crate::layout::Layout;
 use crate::script::ScriptHost;
 
@@ -227,12 +227,10 @@ pub fn run(
                 study.steps,
                 seed,
             )?;
-            let fitted = fit_all(&study.candidates, layout, &data, false)?;
-            let best = fitted
-                .rows
-                .iter()
-                .find(|r| r.rank == 1)
-                .expect("a block has a rank 1");
+            let fitted = fit_scopes(&study.candidates, layout, &data, false, false)?;
+            // Tied winners are taken in the ranking's order: fewer parameters, then the name.
+            let rows: Vec<&super::FitRow> = fitted.rows.iter().collect();
+            let best = super::ranked(&rows)[0];
             let own = fitted
                 .rows
                 .iter()

@@ -171,6 +171,13 @@ fn the_maxce_script_gives_the_native_maxce_likelihood() {
     let rows = fit_data(&both, &layout, &data, false).unwrap();
     assert!((rows[0].fit.log_likelihood - rows[1].fit.log_likelihood).abs() < 1e-12);
     assert_eq!(rows[0].fit.beta, rows[1].fit.beta);
+    // Equal AIC: a tie, one rank, the script first by name ('.' sorts before '/').
+    assert_eq!((rows[0].rank, rows[1].rank), (1, 1));
+    let order: Vec<&str> = ranked(&rows.iter().collect::<Vec<_>>())
+        .iter()
+        .map(|r| r.candidate.name.as_str())
+        .collect();
+    assert_eq!(order, ["maxce.rhai/adversarial", "maxce/adversarial"]);
 }
 
 #[test]
@@ -195,6 +202,19 @@ fn constant_scores_fit_beta_near_zero_and_like_random() {
     // the fit says why.
     assert!(f.beta.unwrap() < 1e-3, "β = {:?}", f.beta);
     assert!(f.degenerate.is_some() && f.se_beta.is_none());
+    // … naming β and its edge, not a coordinate; no choice informs β, and β's profile
+    // interval is the whole range, open at both ends.
+    let why = f.degenerate.as_deref().unwrap();
+    assert!(why.starts_with("β at its lower edge (β ≈ e⁻⁸)"), "{why}");
+    assert_eq!(f.informative, Some(0));
+    let p = f.ln_beta_profile.unwrap();
+    assert!(p.open_low && p.open_high, "{p:?}");
+    let flags = f.flags().join("; ");
+    assert!(flags.contains("β's profile interval open at its lower edge"), "{flags}");
+    assert!(flags.contains("0 informative choices (fewer than 10)"), "{flags}");
+    // Random has no parameter to test, the flat candidate's likelihood ratio is 0: p = 1.
+    assert_eq!(r.p_random(), None);
+    assert!((f.p_random().unwrap() - 1.0).abs() < 1e-6);
 }
 
 #[test]
@@ -520,3 +540,5 @@ fn the_fit_runs_its_scripts_within_the_limits_it_is_given() {
     let err = fit(tight).unwrap_err().to_string();
     assert!(err.contains("max_operations"), "{err}");
 }
+
+mod verdicts;

@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use super::data::{ChoiceRow, FitData, FitRow, RecoveryData, RecoveryRow, SubjectRow};
+use lockbox_results::fit_rows::{chance_verdict, p_text, AIC_TIE, MIN_INFORMATIVE, SUBJECT};
 use super::ranking::{rank, Ranked};
 use super::{FitReportOptions, PageFiles, FIT_FIGURES, RECOVERY_FIGURES};
 use crate::error::ReportError;
@@ -110,31 +111,50 @@ fn epsilon_interval(epsilon: f64, se: f64) -> (f64, f64) {
     }
 }
 
+/// `[low, high]` of a profile-likelihood interval, or `–`.
+fn range(low: Option<f64>, high: Option<f64>) -> String {
+    match (low, high) {
+        (Some(lo), Some(hi)) => format!("[{lo:.3}, {hi:.3}]"),
+        _ => "–".into(),
+    }
+}
+
 /// The ranking table of the pooled fits.
 fn ranking_table(ranked: &[Ranked<'_>], palette: &Palette) -> String {
     let mut html = String::from(
         "<table class=\"ranking\">\n<thead><tr><th>rank</th><th class=\"name\">candidate</th>\
          <th>k</th><th>log L</th><th>AIC</th><th>ΔAIC</th><th>Akaike<br>weight</th><th>BIC</th>\
-         <th>Schwarz<br>weight</th><th>LR vs<br>random</th><th>β ± se</th><th>ε ± se</th>\
-         <th class=\"name\">fit</th></tr></thead>\n<tbody>\n",
+         <th>Schwarz<br>weight</th><th>LR vs<br>random</th><th>p vs<br>random</th><th>β ± se</th>\
+         <th>β profile<br>95%</th><th>ε ± se</th><th>ε profile<br>95%</th>\
+         <th>informative<br>choices</th><th class=\"name\">fit</th></tr></thead>\n<tbody>\n",
     );
     for r in ranked {
         let f = r.fit;
-        let fit_cell = match &f.degenerate {
-            Some(why) => format!(
-                "<td class=\"name degenerate\" title=\"{}\">degenerate: {}</td>",
-                escape(why),
-                escape(why)
-            ),
-            None => "<td class=\"name\">ok</td>".into(),
+        let mut notes: Vec<String> = f.degenerate.iter().map(|why| format!("degenerate: {why}")).collect();
+        notes.extend(f.flags.iter().cloned());
+        let fit_cell = if notes.is_empty() {
+            "<td class=\"name\">ok</td>".into()
+        } else {
+            let text = escape(&notes.join("; "));
+            format!("<td class=\"name degenerate\" title=\"{text}\">{text}</td>")
+        };
+        let informative = match f.informative {
+            Some(n) if n < MIN_INFORMATIVE => format!("<span class=\"degenerate\">{n}</span>"),
+            Some(n) => n.to_string(),
+            None => "–".into(),
+        };
+        let rank = if r.tied {
+            format!("={}", r.rank)
+        } else {
+            r.rank.to_string()
         };
         let _ = writeln!(
             html,
             "<tr{}><td>{}</td><td class=\"name\"><span class=\"swatch\" style=\"background:{}\"></span>{}</td>\
              <td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{:.2}</td><td>{}</td><td>{}</td><td>{}</td>\
-             <td>{}</td><td>{}</td><td>{}</td>{fit_cell}</tr>",
+             <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{informative}</td>{fit_cell}</tr>",
             if r.rank == 1 { " class=\"top\"" } else { "" },
-            r.rank,
+            rank,
             palette.style(&f.candidate).css(),
             escape(&f.candidate),
             f.k,
@@ -145,8 +165,11 @@ fn ranking_table(ranked: &[Ranked<'_>], palette: &Palette) -> String {
             number(Some(f.bic), 2),
             weight(Some(r.schwarz_weight)),
             number(Some(f.lr_random), 2),
+            f.p_random.map_or("–".into(), p_text),
             plus_minus(f.beta, f.se_beta),
+            range(f.profile_beta_low, f.profile_beta_high),
             plus_minus(f.epsilon, f.se_epsilon),
+            range(f.profile_epsilon_low, f.profile_epsilon_high),
         );
     }
     html.push_str("</tbody>\n</table>\n");
@@ -210,11 +233,17 @@ fn subjects_from_fits(fits: &[FitRow]) -> Vec<SubjectRow> {
         .collect()
 }
 
-fn subjects_table(rows: &[SubjectRow], pooled_best: &str, palette: &Palette) -> String {
+fn subjects_table(
+    rows: &[SubjectRow],
+    fits: &[FitRow],
+    pooled_best: &str,
+    palette: &Palette,
+) -> String {
     let mut html = String::from(
         "<table class=\"subjects\">\n<thead><tr><th class=\"name\">subject</th><th>choices</th>\
-         <th class=\"name\">best</th><th>Akaike<br>weight</th><th class=\"name\">second</th>\
-         <th>Akaike<br>weight</th></tr></thead>\n<tbody>\n",
+         <th class=\"name\">best</th><th>Akaike<br>weight</th><th>informative<br>choices</th>\
+         <th class=\"name\">second</th><th>Akaike<br>weight</th><th class=\"name\">verdict</th>\
+         </tr></thead>\n<tbody>\n",
     );
     let name = |c: &str| {
         format!(
@@ -224,10 +253,24 @@ fn subjects_table(rows: &[SubjectRow], pooled_best: &str, palette: &Palette) -> 
         )
     };
     for r in rows {
+        let own: Vec<&FitRow> = fits
+            .iter()
+            .filter(|f| f.scope == SUBJECT && f.subject == r.subject)
+            .collect();
+        let informative = match own.iter().find(|f| f.candidate == r.best).and_then(|f| f.informative) {
+            Some(n) if n < MIN_INFORMATIVE => format!(
+                "<span class=\"degenerate\" title=\"fewer than {MIN_INFORMATIVE}: β rests on too few\">{n}</span>"
+            ),
+            Some(n) => n.to_string(),
+            None => "–".into(),
+        };
+        let verdict = chance_verdict(&own)
+            .filter(|v| v.starts_with("no candidate"))
+            .map_or(String::new(), |v| format!("<span class=\"degenerate\">{}</span>", escape(&v)));
         let _ = writeln!(
             html,
             "<tr><td class=\"name\">{}</td><td>{}</td><td class=\"name{}\">{}</td><td>{}</td>\
-             <td class=\"name\">{}</td><td>{}</td></tr>",
+             <td>{informative}</td><td class=\"name\">{}</td><td>{}</td><td class=\"name\">{verdict}</td></tr>",
             escape(&r.subject),
             r.n,
             if r.best == pooled_best { "" } else { " other" },
@@ -262,6 +305,17 @@ computed on this page from the AIC and BIC shown. LR vs random = 2 (log L − lo
 information); intervals drawn are 95% intervals on the scales fitted (ln β ± 1.96 se, logit ε ± 1.96 se, mapped back, so they stay positive and inside (0, 1)). A fit is
 <span class="degenerate">degenerate</span> when its optimum is at the edge of the parameter
 range or the information is not positive definite: its standard errors, if any, mean little.</li>
+<li>The verdict tests the candidates against chance: the likelihood ratio against random,
+2 (log L − log L<sub>random</sub>), against χ² with k degrees of freedom (p vs random). When no
+candidate's p is below 0.05 the page says that no candidate explains the data better than
+chance. Candidates whose AICs differ by less than 10<sup>−6</sup> tie: they share a rank,
+shown as =1, fewer parameters first, then by name.</li>
+<li>The profile intervals are 95% likelihood-ratio intervals: every value at which the
+log-likelihood, maximised over the other parameter, is within 1.92 of its maximum. A profile
+interval open at an edge of the fitted range, or one that disagrees with the Wald interval of
+± se, is flagged in the fit column. Informative choices are those whose probability depends on
+β (not an untried-first step, not tied scores); fewer than 10 are in red: β then rests on too
+few choices.</li>
 <li>The choice figure shows, per step, the probability the best candidates (at their pooled
 fits) gave to what the subject actually did: the mean over subjects (each subject's trials
 averaged first), with a 95% band. The dashed line is random's 1/N: a candidate below it at
@@ -308,6 +362,25 @@ pub(crate) fn fit_page(
         escape(&best.fit.candidate),
         weight(Some(best.akaike_weight)),
     );
+    if let Some(verdict) = chance_verdict(&pooled) {
+        let _ = writeln!(
+            html,
+            "<p class=\"verdict\"><b>Verdict:</b> {}.</p>",
+            escape(&verdict)
+        );
+    }
+    let tied: Vec<&str> = ranked
+        .iter()
+        .filter(|r| r.rank == 1 && r.tied)
+        .map(|r| r.fit.candidate.as_str())
+        .collect();
+    if !tied.is_empty() {
+        let _ = writeln!(
+            html,
+            "<p class=\"verdict\">Tied first (equal AIC, within {AIC_TIE:e}): {}.</p>",
+            escape(&tied.join(", "))
+        );
+    }
     html.push_str(
         "<nav><a href=\"#ranking\">ranking</a><a href=\"#parameters\">parameters</a>\
          <a href=\"#choices\">choices</a><a href=\"#subjects\">subjects</a>\
@@ -413,7 +486,12 @@ pub(crate) fn fit_page(
         None => None,
     };
     match subject_rows {
-        Some(rows) => html.push_str(&subjects_table(rows, &best.fit.candidate, &palette)),
+        Some(rows) => html.push_str(&subjects_table(
+            rows,
+            &data.fits,
+            &best.fit.candidate,
+            &palette,
+        )),
         None => html.push_str(
             "<p>No per-subject fits in this folder (run the fit with --per-subject).</p>\n",
         ),
@@ -706,6 +784,13 @@ mod tests {
             prior_alpha: Some(0.1),
             prior_beta: Some(0.1),
             model: Some("exact".into()),
+            p_random: None,
+            informative: None,
+            profile_beta_low: None,
+            profile_beta_high: None,
+            profile_epsilon_low: None,
+            profile_epsilon_high: None,
+            flags: None,
         };
         let (lo, hi) = beta_estimate(&fit).unwrap().interval.unwrap();
         assert!((lo - 4.0 * (-0.735f64).exp()).abs() < 1e-12);

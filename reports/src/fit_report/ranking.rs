@@ -7,8 +7,10 @@ use super::data::FitRow;
 /// One candidate in the ranking.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Ranked<'a> {
-    /// 1 = lowest AIC.
+    /// 1 = lowest AIC; tied candidates share their rank.
     pub rank: usize,
+    /// Whether another candidate shares the rank.
+    pub tied: bool,
     /// The fit.
     pub fit: &'a FitRow,
     /// AIC − the lowest AIC.
@@ -37,10 +39,16 @@ pub fn weights(values: &[f64]) -> Vec<f64> {
     raw.iter().map(|w| w / total).collect()
 }
 
-/// `fits` ranked by AIC, lowest first; equal AICs keep file order.
+/// `fits` ranked by AIC, lowest first; AICs within `AIC_TIE` tie, share a rank and are listed
+/// fewer parameters first, then by name (`lockbox_results::fit_rows::ranking`, the fit's own
+/// rule).
 pub fn rank<'a>(fits: &[&'a FitRow]) -> Vec<Ranked<'a>> {
-    let mut sorted: Vec<&FitRow> = fits.to_vec();
-    sorted.sort_by(|a, b| a.aic.total_cmp(&b.aic));
+    let entries: Vec<(f64, usize, &str)> = fits
+        .iter()
+        .map(|f| (f.aic, f.k, f.candidate.as_str()))
+        .collect();
+    let order = lockbox_results::fit_rows::ranking(&entries);
+    let sorted: Vec<&FitRow> = order.iter().map(|&(i, _)| fits[i]).collect();
     let aic: Vec<f64> = sorted.iter().map(|f| f.aic).collect();
     let akaike = weights(&aic);
     let bic: Vec<f64> = sorted.iter().map(|f| f.bic).collect();
@@ -50,7 +58,8 @@ pub fn rank<'a>(fits: &[&'a FitRow]) -> Vec<Ranked<'a>> {
         .into_iter()
         .enumerate()
         .map(|(i, fit)| Ranked {
-            rank: i + 1,
+            rank: order[i].1,
+            tied: order.iter().filter(|o| o.1 == order[i].1).count() > 1,
             fit,
             delta_aic: fit.aic - best,
             akaike_weight: akaike[i],

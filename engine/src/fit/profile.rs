@@ -1,0 +1,220 @@
+//! Profile-likelihood intervals (docs/fitting.md, "Intervals"): the 95 % likelihood-ratio
+//! interval of one parameter is every value at which the log-likelihood, maximised over the
+//! other parameters, is within `χ²₁(0.95) / 2 ≈ 1.92` of the maximum.
+//!
+//! Unlike the Wald interval (the estimate ± 1.96 standard errors from the curvature at the
+//! optimum), it follows the likelihood's real shape: it is not symmetric on the fitted scale
+//! when the likelihood is not quadratic, and it says so when the likelihood does not drop by
+//! 1.92 before an edge of the box (the interval is *open* there: the data do not bound that
+//! side). In a large-sample quadratic case the two agree (tested).
+//!
+//! Both searches are one-dimensional: the drop's crossing is bracketed between the optimum and
+//! the edge and found by the Illinois variant of regula falsi; the maximum over the other
+//! coordinate is found by golden-section search over its box. The log-likelihood of a choice
+//! is concave in ε (it is the log of a function linear in ε) and so unimodal in `logit ε`;
+//! in `ln β` it is unimodal in the cases fitted here but not guaranteed to be, which a
+//! golden-section search would then miss (the interval would be too narrow).
+
+/// The drop of the log-likelihood at the ends of a 95 % likelihood-ratio interval:
+/// `χ²₁(0.95) / 2`, with `χ²₁(0.95) = 1.959964² = 3.841459`.
+pub(crate) const DROP_95: f64 = 3.841_458_820_694_124 / 2.0;
+
+/// A profile-likelihood interval of one coordinate, on the scale it is fitted on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProfileInterval {
+    /// The lower end (the box's lower edge when open there).
+    pub low: f64,
+    /// The upper end (the box's upper edge when open there).
+    pub high: f64,
+    /// Whether the log-likelihood stays within the drop down to the box's lower edge.
+    pub open_low: bool,
+    /// Whether it stays within the drop up to the box's upper edge.
+    pub open_high: bool,
+}
+
+/// Iterations of the golden-section search: the box of 24 (logit ε) or 14 (ln β) shrinks by
+/// 0.618³⁶ to about 10⁻⁶, which moves a profile value by its square, ~10⁻¹².
+const GOLDEN_STEPS: usize = 36;
+
+/// Iterations of the Illinois root search (superlinear; the crossing is bracketed).
+const ROOT_STEPS: usize = 40;
+
+/// The crossing is accepted once the profile is within this of the target.
+const ROOT_TOLERANCE: f64 = 1e-7;
+
+/// The maximum of `g` over `[lo, hi]` by golden-section search (`g` unimodal there).
+fn golden_max(g: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
+    let ratio = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut a, mut b) = (lo, hi);
+    let mut c = b - ratio * (b - a);
+    let mut d = a + ratio * (b - a);
+    let (mut gc, mut gd) = (g(c), g(d));
+    for _ in 0..GOLDEN_STEPS {
+        if gc >= gd {
+            b = d;
+            d = c;
+            gd = gc;
+            c = b - ratio * (b - a);
+            gc = g(c);
+        } else {
+            a = c;
+            c = d;
+            gc = gd;
+            d = a + ratio * (b - a);
+            gd = g(d);
+        }
+    }
+    // The edges themselves: a maximum on the box's edge (ε → 0) is where golden section ends
+    // closest to, not at.
+    [gc, gd, g(lo), g(hi)]
+        .into_iter()
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The profile log-likelihood of coordinate `i` at value `t`: `f` with `x_i = t`, maximised
+/// over the other coordinate (at most one other: the fits have one or two parameters).
+pub(crate) fn profile_at(f: &dyn Fn(&[f64]) -> f64, bounds: &[(f64, f64)], i: usize, t: f64) -> f64 {
+    match bounds.len() {
+        1 => f(&[t]),
+        2 => {
+            let other = 1 - i;
+            let at = |s: f64| {
+                let mut x = [0.0; 2];
+                x[i] = t;
+                x[other] = s;
+                let v = f(&x);
+                if v.is_nan() {
+                    f64::NEG_INFINITY
+                } else {
+                    v
+                }
+            };
+            golden_max(&at, bounds[other].0, bounds[other].1)
+        }
+        n => unreachable!("fits have one or two parameters, not {n}"),
+    }
+}
+
+/// The 95 % profile-likelihood interval of coordinate `i` of `f`, maximal `max` at `x_hat`,
+/// within the box `bounds`.
+pub(crate) fn interval(
+    f: &dyn Fn(&[f64]) -> f64,
+    bounds: &[(f64, f64)],
+    x_hat: &[f64],
+    max: f64,
+    i: usize,
+) -> ProfileInterval {
+    let target = max - DROP_95;
+    let g = |t: f64| profile_at(f, bounds, i, t) - target;
+    let (lo, hi) = bounds[i];
+    let side = |edge: f64| -> (f64, bool) {
+        if g(edge) >= 0.0 {
+            return (edge, true);
+        }
+        (crossing(&g, x_hat[i], edge), false)
+    };
+    let (low, open_low) = side(lo);
+    let (high, open_high) = side(hi);
+    ProfileInterval {
+        low,
+        high,
+        open_low,
+        open_high,
+    }
+}
+
+/// The `t` between `inside` (where `g ≥ 0`, or nearly: the optimum) and `outside` (where
+/// `g < 0`) at which `g` crosses 0, by the Illinois method.
+fn crossing(g: &dyn Fn(f64) -> f64, inside: f64, outside: f64) -> f64 {
+    let (mut a, mut b) = (inside, outside);
+    // At the optimum g = DROP_95 > 0 up to the search's precision; never let it read negative.
+    let (mut ga, mut gb) = (g(a).max(f64::MIN_POSITIVE), g(b));
+    let mut side = 0;
+    let mut t = b;
+    for _ in 0..ROOT_STEPS {
+        t = (a * gb - b * ga) / (gb - ga);
+        let gt = g(t);
+        if gt.abs() < ROOT_TOLERANCE {
+            break;
+        }
+        if gt > 0.0 {
+            a = t;
+            ga = gt;
+            if side == -1 {
+                gb /= 2.0;
+            }
+            side = -1;
+        } else {
+            b = t;
+            gb = gt;
+            if side == 1 {
+                ga /= 2.0;
+            }
+            side = 1;
+        }
+    }
+    t
+}
+
+/// How far the Wald interval's ends may be from the profile interval's, as a fraction of the
+/// profile interval's width on the fitted scale, before the two are said to disagree.
+pub(crate) const DISAGREEMENT: f64 = 0.25;
+
+/// Whether the Wald interval `x ± 1.96 se` (on the fitted scale) and the profile interval `p`
+/// disagree: an end more than [`DISAGREEMENT`] of `p`'s width from `p`'s. An open profile
+/// interval is flagged as open, not compared.
+pub(crate) fn disagree(p: &ProfileInterval, x: f64, se: f64) -> bool {
+    if p.open_low || p.open_high {
+        return false;
+    }
+    let z = 1.959_963_984_540_054;
+    let tolerance = DISAGREEMENT * (p.high - p.low);
+    (x - z * se - p.low).abs() > tolerance || (x + z * se - p.high).abs() > tolerance
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_quadratic_gives_the_wald_interval() {
+        // −(x − 1)² / (2σ²) with σ = 0.5: the 1.92 drop is at 1 ± 1.959964 σ.
+        let f = |x: &[f64]| -(x[0] - 1.0).powi(2) / (2.0 * 0.25);
+        let iv = interval(&f, &[(-10.0, 10.0)], &[1.0], 0.0, 0);
+        let half = 1.959_963_984_540_054 * 0.5;
+        assert!((iv.low - (1.0 - half)).abs() < 1e-7, "{iv:?}");
+        assert!((iv.high - (1.0 + half)).abs() < 1e-7, "{iv:?}");
+        assert!(!iv.open_low && !iv.open_high);
+    }
+
+    #[test]
+    fn the_other_coordinate_is_maximised_over() {
+        // −½ xᵀ A x, A = [[4, 1], [1, 2]] about (1, −2): profiling out x₁ leaves a quadratic in
+        // x₀ with variance (A⁻¹)₀₀ = 2/7, so the interval is 1 ± 1.959964 √(2/7).
+        let f = |x: &[f64]| {
+            let (a, b) = (x[0] - 1.0, x[1] + 2.0);
+            -0.5 * (4.0 * a * a + 2.0 * a * b + 2.0 * b * b)
+        };
+        let bounds = [(-10.0, 10.0), (-10.0, 10.0)];
+        let iv = interval(&f, &bounds, &[1.0, -2.0], 0.0, 0);
+        let half = 1.959_963_984_540_054 * (2.0f64 / 7.0).sqrt();
+        assert!((iv.low - (1.0 - half)).abs() < 1e-5, "{iv:?}");
+        assert!((iv.high - (1.0 + half)).abs() < 1e-5, "{iv:?}");
+        let iv = interval(&f, &bounds, &[1.0, -2.0], 0.0, 1);
+        let half = 1.959_963_984_540_054 * (4.0f64 / 7.0).sqrt();
+        assert!((iv.low - (-2.0 - half)).abs() < 1e-5, "{iv:?}");
+        assert!((iv.high - (-2.0 + half)).abs() < 1e-5, "{iv:?}");
+    }
+
+    #[test]
+    fn a_likelihood_flat_towards_an_edge_leaves_the_interval_open_there() {
+        // Rises to 0 at the upper edge and never drops by 1.92 before it: open above; below,
+        // −e^{−x}… crosses −1.92 at x = −ln 1.92.
+        let f = |x: &[f64]| -(-x[0]).exp() + (-5f64).exp();
+        let iv = interval(&f, &[(-3.0, 5.0)], &[5.0], f(&[5.0]), 0);
+        assert!(iv.open_high && iv.high == 5.0, "{iv:?}");
+        assert!(!iv.open_low);
+        let expected = -(DROP_95 + (-5f64).exp()).ln();
+        assert!((iv.low - expected).abs() < 1e-6, "{iv:?} vs {expected}");
+    }
+}
