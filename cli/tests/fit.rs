@@ -270,3 +270,50 @@ fn the_fit_runs_its_scripts_within_max_operations() {
         "{err}"
     );
 }
+
+/// The verdict printed after the ranking: on the shipped random-choice data no candidate beats
+/// chance, and the wording says so with its p-value; on the maxce data the best candidate does.
+#[test]
+fn the_printed_verdict_says_when_no_candidate_beats_chance() {
+    let fit = |data: &str| {
+        let ran = lockbox(&[
+            "fit",
+            data,
+            "--lockbox",
+            "lockboxes/robot.toml",
+            "--candidates",
+            "data/synthetic/candidates.toml",
+        ]);
+        let stderr = String::from_utf8_lossy(&ran.stderr).into_owned();
+        assert!(ran.status.success(), "{stderr}");
+        stderr
+    };
+    let random = fit("data/synthetic/robot-random.csv");
+    let verdict = random
+        .lines()
+        .find(|l| l.starts_with("verdict: "))
+        .unwrap_or_else(|| panic!("no verdict in {random}"));
+    assert!(
+        verdict.starts_with(
+            "verdict: no candidate explains these data better than chance (likelihood ratio p = "
+        ),
+        "{verdict}"
+    );
+    let p: f64 = verdict
+        .split("p = ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((0.05..=1.0).contains(&p), "{verdict}");
+    // A parameter at an edge is named, never "coordinate 0".
+    assert!(!random.contains("coordinate"), "{random}");
+    assert!(random.contains("at its upper edge 1"), "{random}");
+
+    let maxce = fit("data/synthetic/robot-maxce-uniform.csv");
+    assert!(
+        maxce.contains("verdict: maxce2/uniform explains these data better than chance (likelihood ratio p = "),
+        "{maxce}"
+    );
+}

@@ -430,10 +430,10 @@ pub(crate) fn rows_csv<T: Row>(rows: impl IntoIterator<Item = T>) -> String {
     String::from_utf8(bytes).expect("every field is text")
 }
 
-/// A reason a fit is degenerate as a field of a fit's files (quoted when it holds a comma:
-/// "information not positive definite in (β, ε)").
+/// A reason a fit is degenerate as a field of a fit's files: commas written as `;`, so that
+/// the field is never quoted.
 pub(crate) fn reason_field(reason: &Option<String>) -> Option<String> {
-    reason.clone()
+    reason.as_ref().map(|r| r.replace(',', ";"))
 }
 
 /// `1 / (1 + e^{−v})`: ε from `logit ε`.

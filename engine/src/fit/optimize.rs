@@ -58,7 +58,7 @@ pub(crate) struct Optimum {
     pub(crate) se: Option<Vec<f64>>,
     /// Why the fit is degenerate, if it is, naming the parameters: on the box's edge ("β at
     /// its lower edge (β ≈ e⁻⁸)"), or the information is not positive definite ("information
-    /// not positive definite in (β, ε)").
+    /// not positive definite in β and ε").
     pub(crate) degenerate: Option<String>,
 }
 
@@ -115,12 +115,12 @@ pub(crate) fn maximise(
                 se = Some((0..dim).map(|i| cov[(i, i)].sqrt()).collect());
             }
             None => {
+                // Named with "and", not a comma: the reason is a CSV field, never quoted.
                 let names: Vec<&str> = params.iter().map(|p| p.name).collect();
-                degenerate = Some(if dim == 1 {
-                    format!("information not positive definite in {}", names[0])
-                } else {
-                    format!("information not positive definite in ({})", names.join(", "))
-                });
+                degenerate = Some(format!(
+                    "information not positive definite in {}",
+                    names.join(" and ")
+                ));
             }
         }
     }
@@ -279,7 +279,7 @@ mod tests {
         let o = maximise(&f, &[BETA, EPSILON], &[vec![0.0, 0.0]]);
         assert_eq!(
             o.degenerate.as_deref(),
-            Some("information not positive definite in (β, ε)")
+            Some("information not positive definite in β and ε")
         );
     }
 }
