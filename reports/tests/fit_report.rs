@@ -130,15 +130,19 @@ fn the_fit_page_ranks_by_aic_with_hand_checked_deltas_and_weights() {
     // BIC 42, 43, 48, 64.38: Δ = 0, 1, 6, 22.38 → 1, 0.6065, 0.0498, ~0 over 1.6563.
     let schwarz: Vec<&str> = rows.iter().map(|r| r[8].as_str()).collect();
     assert_eq!(schwarz, ["0.604", "0.366", "0.030", "<0.001"]);
-    assert_eq!(rows[0][10], "4.000 ± 1.500");
-    assert_eq!(rows[0][11], "0.100 ± 0.050");
-    assert_eq!(rows[2][10], "3.000 (no se)");
+    // Columns: rank, candidate, k, log L, AIC, ΔAIC, Akaike, BIC, Schwarz, LR, p vs random,
+    // β ± se, β profile, ε ± se, ε profile, informative, fit.
+    assert_eq!(rows[0][11], "4.000 ± 1.500");
+    assert_eq!(rows[0][13], "0.100 ± 0.050");
+    assert_eq!(rows[2][11], "3.000 (no se)");
+    // The fixture predates p_random, the profile intervals and the informative counts.
+    assert_eq!((rows[0][10].as_str(), rows[0][12].as_str()), ("–", "–"));
     assert!(
-        rows[2][12].starts_with("degenerate: coordinate 1"),
+        rows[2][16].starts_with("degenerate: coordinate 1"),
         "{:?}",
         rows[2]
     );
-    assert_eq!(rows[0][12], "ok");
+    assert_eq!(rows[0][16], "ok");
     assert!(html.contains("1 of 2 subjects are best explained by the pooled winner"));
 
     let figures = svgs(&dir.join("fit-figures"));
@@ -171,6 +175,53 @@ fn the_fit_page_ranks_by_aic_with_hand_checked_deltas_and_weights() {
     // The page is self-contained: figures inline, no address outside it.
     assert!(html.matches("<svg").count() >= 2);
     assert!(!html.contains("http:") && !html.contains("https:"));
+}
+
+/// The columns the verdicts added: ties shown as `=1` in the documented order (fewer
+/// parameters first), the verdict against chance, profile intervals, informative counts in red
+/// below the threshold, and the flags beside a fit's reason.
+#[test]
+fn the_page_shows_ties_the_chance_verdict_profiles_and_informative_counts() {
+    let dir = folder_with("fit-verdicts", "fit", &[]);
+    let text = std::fs::read_to_string(fixtures("fit").join("fits.csv")).unwrap();
+    let mut lines = text.lines();
+    let mut csv = lines.next().unwrap().to_owned()
+        + ",p_random,informative,profile_beta_low,profile_beta_high,profile_epsilon_low,\
+           profile_epsilon_high,flags\n";
+    for line in lines {
+        // Expert's pooled AIC 42 → 40, maxce's: the two tie.
+        let line = line.replace(",expert,uniform,1,1,20,-20,42,", ",expert,uniform,1,1,20,-20,40,");
+        let extra = if line.contains(",random,random,") {
+            ",,,,,,,".to_owned()
+        } else if line.contains(",expert,") {
+            ",0.3,,,,0.01,0.2,".to_owned()
+        } else {
+            ",0.5,4,2.5,9.75,0.01,0.3,β's profile interval open at its upper edge".to_owned()
+        };
+        csv += &(line + &extra + "\n");
+    }
+    std::fs::write(dir.join("fits.csv"), csv).unwrap();
+    let html = std::fs::read_to_string(write(&dir, &FitReportOptions::default()).unwrap()).unwrap();
+    let rows = ranking_rows(&html);
+    let first: Vec<(&str, &str)> = rows
+        .iter()
+        .take(2)
+        .map(|r| (r[0].as_str(), r[1].as_str()))
+        .collect();
+    assert_eq!(first, [("=1", "expert"), ("=1", "maxce/uniform")]);
+    assert_eq!(rows[2][0], "3");
+    assert!(html.contains(
+        "<b>Verdict:</b> no candidate explains these data better than chance (likelihood \
+         ratio p = 0.300 for the closest, expert)."
+    ));
+    assert!(html.contains("Tied first (equal AIC, within 1e-6): expert, maxce/uniform."));
+    let maxce = &rows[1];
+    assert_eq!(maxce[10], "0.500");
+    assert_eq!(maxce[12], "[2.500, 9.750]");
+    assert_eq!(maxce[14], "[0.010, 0.300]");
+    assert_eq!(maxce[15], "4");
+    assert!(html.contains("<span class=\"degenerate\">4</span>"));
+    assert_eq!(maxce[16], "β&#39;s profile interval open at its upper edge");
 }
 
 #[test]
