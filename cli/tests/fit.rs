@@ -313,7 +313,9 @@ fn the_printed_verdict_says_when_no_candidate_beats_chance() {
 
     let maxce = fit("data/synthetic/robot-maxce-uniform.csv");
     assert!(
-        maxce.contains("verdict: maxce2/uniform explains these data better than chance (likelihood ratio p = "),
+        maxce.contains(
+            "verdict: maxce2/uniform explains these data better than chance (likelihood ratio p = "
+        ),
         "{maxce}"
     );
 }

@@ -190,7 +190,10 @@ fn the_page_shows_ties_the_chance_verdict_profiles_and_informative_counts() {
            profile_epsilon_high,flags\n";
     for line in lines {
         // Expert's pooled AIC 42 → 40, maxce's: the two tie.
-        let line = line.replace(",expert,uniform,1,1,20,-20,42,", ",expert,uniform,1,1,20,-20,40,");
+        let line = line.replace(
+            ",expert,uniform,1,1,20,-20,42,",
+            ",expert,uniform,1,1,20,-20,40,",
+        );
         let extra = if line.contains(",random,random,") {
             ",,,,,,,".to_owned()
         } else if line.contains(",expert,") {

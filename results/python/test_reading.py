@@ -196,7 +196,9 @@ def test_values_keep_their_meaning(made):
     decisions = pd.read_csv(made["quick"] / "decisions.csv")
     assert decisions["chosen"].dtype == bool and decisions["chosen"].any()
     fits = pd.read_csv(made["fit"] / "fits.csv")
-    assert fits.groupby(["scope", "subject"], dropna=False)["best"].sum().eq(1).all()
+    # `best` marks the rank-1 rows: one per scope, or the candidates tied first.
+    assert (fits["best"] == (fits["rank"] == 1)).all()
+    assert fits.groupby(["scope", "subject"], dropna=False)["best"].sum().ge(1).all()
 
 
 def test_infinities_are_read_as_infinite():

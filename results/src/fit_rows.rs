@@ -292,9 +292,7 @@ pub fn ranking(entries: &[(f64, usize, &str)]) -> Vec<(usize, usize)> {
         };
         let end = start + order[start..].iter().take_while(|i| tied(i)).count();
         let mut group = order[start..end].to_vec();
-        group.sort_by(|&a, &b| {
-            (entries[a].1, entries[a].2).cmp(&(entries[b].1, entries[b].2))
-        });
+        group.sort_by(|&a, &b| (entries[a].1, entries[a].2).cmp(&(entries[b].1, entries[b].2)));
         ranked.extend(group.into_iter().map(|i| (i, start + 1)));
         start = end;
     }
@@ -327,10 +325,7 @@ pub fn chance_verdict(rows: &[&FitRow]) -> Option<String> {
         .iter()
         .filter_map(|&(i, rank)| rows[i].p_random.map(|p| (rows[i], p, rank)))
         .collect();
-    let closest = tested
-        .iter()
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .copied()?;
+    let closest = tested.iter().min_by(|a, b| a.1.total_cmp(&b.1)).copied()?;
     if closest.1 >= CHANCE_LEVEL {
         return Some(format!(
             "no candidate explains these data better than chance (likelihood ratio p = {} for \
@@ -344,7 +339,11 @@ pub fn chance_verdict(rows: &[&FitRow]) -> Option<String> {
         .iter()
         .filter(|t| t.2 == best_rank && t.1 < CHANCE_LEVEL)
         .collect();
-    let named = if best.is_empty() { vec![&closest] } else { best };
+    let named = if best.is_empty() {
+        vec![&closest]
+    } else {
+        best
+    };
     let names: Vec<&str> = named.iter().map(|t| t.0.candidate.as_str()).collect();
     let p: Vec<String> = named.iter().map(|t| p_text(t.1)).collect();
     Some(if names.len() == 1 {
@@ -511,7 +510,11 @@ mod tests {
             ]
         );
         // Within the tolerance of the group's first, not chained: 8, 8 + 0.9e-6, 8 + 1.8e-6.
-        let chain = [(8.0, 2, "x"), (8.0 + 0.9e-6, 2, "y"), (8.0 + 1.8e-6, 2, "z")];
+        let chain = [
+            (8.0, 2, "x"),
+            (8.0 + 0.9e-6, 2, "y"),
+            (8.0 + 1.8e-6, 2, "z"),
+        ];
         let ranks: Vec<usize> = ranking(&chain).into_iter().map(|(_, r)| r).collect();
         assert_eq!(ranks, [1, 1, 3]);
     }

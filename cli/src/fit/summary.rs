@@ -49,9 +49,7 @@ fn verdict(block: &[&FitRow]) -> Option<String> {
 /// The pooled fits in the ranking's order as a table; a rank that ties is written `=1`.
 fn print_ranking(pooled: &[&FitRow]) {
     let order = ranked(pooled);
-    errln!(
-        "rank  candidate                 logL      AIC   w_AIC  beta (se)         epsilon (se)"
-    );
+    errln!("rank  candidate                 logL      AIC   w_AIC  beta (se)         epsilon (se)");
     for r in &order {
         let f = &r.fit;
         let pm = |x: Option<f64>, se: Option<f64>| match (x, se) {

@@ -261,7 +261,10 @@ mod tests {
         let f = |x: &[f64]| x[0];
         let o = maximise(&f, &[BETA], &[vec![0.0]]);
         assert!((o.x[0] - LN_BETA_RANGE.1).abs() < 1e-9);
-        assert_eq!(o.degenerate.as_deref(), Some("β at its upper edge (β ≈ e⁶ ≈ 403)"));
+        assert_eq!(
+            o.degenerate.as_deref(),
+            Some("β at its upper edge (β ≈ e⁶ ≈ 403)")
+        );
         assert!(o.se.is_none());
         // Decreasing in both: both at their lower edges, named in order.
         let f = |x: &[f64]| -x[0] - x[1];

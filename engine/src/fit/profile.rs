@@ -73,7 +73,12 @@ fn golden_max(g: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
 
 /// The profile log-likelihood of coordinate `i` at value `t`: `f` with `x_i = t`, maximised
 /// over the other coordinate (at most one other: the fits have one or two parameters).
-pub(crate) fn profile_at(f: &dyn Fn(&[f64]) -> f64, bounds: &[(f64, f64)], i: usize, t: f64) -> f64 {
+pub(crate) fn profile_at(
+    f: &dyn Fn(&[f64]) -> f64,
+    bounds: &[(f64, f64)],
+    i: usize,
+    t: f64,
+) -> f64 {
     match bounds.len() {
         1 => f(&[t]),
         2 => {

@@ -210,8 +210,14 @@ fn constant_scores_fit_beta_near_zero_and_like_random() {
     let p = f.ln_beta_profile.unwrap();
     assert!(p.open_low && p.open_high, "{p:?}");
     let flags = f.flags().join("; ");
-    assert!(flags.contains("β's profile interval open at its lower edge"), "{flags}");
-    assert!(flags.contains("0 informative choices (fewer than 10)"), "{flags}");
+    assert!(
+        flags.contains("β's profile interval open at its lower edge"),
+        "{flags}"
+    );
+    assert!(
+        flags.contains("0 informative choices (fewer than 10)"),
+        "{flags}"
+    );
     // Random has no parameter to test, the flat candidate's likelihood ratio is 0: p = 1.
     assert_eq!(r.p_random(), None);
     assert!((f.p_random().unwrap() - 1.0).abs() < 1e-6);

@@ -5,7 +5,6 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use super::data::{ChoiceRow, FitData, FitRow, RecoveryData, RecoveryRow, SubjectRow};
-use lockbox_results::fit_rows::{chance_verdict, p_text, AIC_TIE, MIN_INFORMATIVE, SUBJECT};
 use super::ranking::{rank, Ranked};
 use super::{FitReportOptions, PageFiles, FIT_FIGURES, RECOVERY_FIGURES};
 use crate::error::ReportError;
@@ -16,6 +15,7 @@ use crate::plot::recovery::{
     confusion_figure, recovery_figure, wide_range, Confusion, RecoveryPoint,
 };
 use crate::stats::mean_band;
+use lockbox_results::fit_rows::{chance_verdict, p_text, AIC_TIE, MIN_INFORMATIVE, SUBJECT};
 
 /// The candidate that is the chance reference, not one of the "best" curves.
 const RANDOM: &str = "random";
@@ -130,7 +130,11 @@ fn ranking_table(ranked: &[Ranked<'_>], palette: &Palette) -> String {
     );
     for r in ranked {
         let f = r.fit;
-        let mut notes: Vec<String> = f.degenerate.iter().map(|why| format!("degenerate: {why}")).collect();
+        let mut notes: Vec<String> = f
+            .degenerate
+            .iter()
+            .map(|why| format!("degenerate: {why}"))
+            .collect();
         notes.extend(f.flags.iter().cloned());
         let fit_cell = if notes.is_empty() {
             "<td class=\"name\">ok</td>".into()
@@ -266,7 +270,9 @@ fn subjects_table(
         };
         let verdict = chance_verdict(&own)
             .filter(|v| v.starts_with("no candidate"))
-            .map_or(String::new(), |v| format!("<span class=\"degenerate\">{}</span>", escape(&v)));
+            .map_or(String::new(), |v| {
+                format!("<span class=\"degenerate\">{}</span>", escape(&v))
+            });
         let _ = writeln!(
             html,
             "<tr><td class=\"name\">{}</td><td>{}</td><td class=\"name{}\">{}</td><td>{}</td>\

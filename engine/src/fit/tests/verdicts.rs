@@ -15,7 +15,10 @@ fn expert_choices(m: usize, k: usize) -> Vec<Choice> {
         chosen,
         policy: Policy::Set(vec![0]),
     };
-    (0..m).map(|_| one(0)).chain((0..k).map(|_| one(1))).collect()
+    (0..m)
+        .map(|_| one(0))
+        .chain((0..k).map(|_| one(1)))
+        .collect()
 }
 
 #[test]
@@ -42,7 +45,10 @@ fn the_expert_profile_interval_is_where_its_closed_form_likelihood_drops_by_1_92
     }
     // This likelihood is skewed (ε is near 0): the Wald interval on logit ε is not the profile's.
     let flags = fit.flags();
-    assert!(flags.is_empty() || flags[0].contains("disagree"), "{flags:?}");
+    assert!(
+        flags.is_empty() || flags[0].contains("disagree"),
+        "{flags:?}"
+    );
 }
 
 #[test]
@@ -95,11 +101,9 @@ fn on_random_choices_no_candidate_beats_chance() {
     }
     let csv: Vec<_> = rows.iter().map(FitRow::to_row).collect();
     let verdict = lockbox_results::fit_rows::chance_verdict(&csv.iter().collect::<Vec<_>>());
-    assert!(
-        verdict
-            .unwrap()
-            .starts_with("no candidate explains these data better than chance (likelihood ratio p = "),
-    );
+    assert!(verdict
+        .unwrap()
+        .starts_with("no candidate explains these data better than chance (likelihood ratio p = "),);
 }
 
 #[test]
