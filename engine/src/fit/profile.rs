@@ -33,14 +33,16 @@ pub struct ProfileInterval {
 }
 
 /// Iterations of the golden-section search: the box of 24 (logit ε) or 14 (ln β) shrinks by
-/// 0.618³⁶ to about 10⁻⁶, which moves a profile value by its square, ~10⁻¹².
-const GOLDEN_STEPS: usize = 36;
+/// 0.618²⁴ to about 3·10⁻⁴, which moves a profile value by about its square, ~10⁻⁷.
+const GOLDEN_STEPS: usize = 24;
 
 /// Iterations of the Illinois root search (superlinear; the crossing is bracketed).
 const ROOT_STEPS: usize = 40;
 
-/// The crossing is accepted once the profile is within this of the target.
-const ROOT_TOLERANCE: f64 = 1e-7;
+/// The crossing is accepted once the profile is within this of the target: an end of the
+/// interval is where the log-likelihood has dropped by 1.92 ± 10⁻³, a shift of the end by
+/// about 5·10⁻⁴ of a standard error.
+const ROOT_TOLERANCE: f64 = 1e-3;
 
 /// The maximum of `g` over `[lo, hi]` by golden-section search (`g` unimodal there).
 fn golden_max(g: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
@@ -181,14 +183,17 @@ pub(crate) fn disagree(p: &ProfileInterval, x: f64, se: f64) -> bool {
 mod tests {
     use super::*;
 
+    // The ends are found to a drop of 1.92 ± 10⁻³ (`ROOT_TOLERANCE`): within 10⁻³ here, where
+    // the log-likelihood falls by more than 1 per unit at the ends.
+
     #[test]
     fn a_quadratic_gives_the_wald_interval() {
         // −(x − 1)² / (2σ²) with σ = 0.5: the 1.92 drop is at 1 ± 1.959964 σ.
         let f = |x: &[f64]| -(x[0] - 1.0).powi(2) / (2.0 * 0.25);
         let iv = interval(&f, &[(-10.0, 10.0)], &[1.0], 0.0, 0);
         let half = 1.959_963_984_540_054 * 0.5;
-        assert!((iv.low - (1.0 - half)).abs() < 1e-7, "{iv:?}");
-        assert!((iv.high - (1.0 + half)).abs() < 1e-7, "{iv:?}");
+        assert!((iv.low - (1.0 - half)).abs() < 1e-3, "{iv:?}");
+        assert!((iv.high - (1.0 + half)).abs() < 1e-3, "{iv:?}");
         assert!(!iv.open_low && !iv.open_high);
     }
 
@@ -203,12 +208,12 @@ mod tests {
         let bounds = [(-10.0, 10.0), (-10.0, 10.0)];
         let iv = interval(&f, &bounds, &[1.0, -2.0], 0.0, 0);
         let half = 1.959_963_984_540_054 * (2.0f64 / 7.0).sqrt();
-        assert!((iv.low - (1.0 - half)).abs() < 1e-5, "{iv:?}");
-        assert!((iv.high - (1.0 + half)).abs() < 1e-5, "{iv:?}");
+        assert!((iv.low - (1.0 - half)).abs() < 1e-3, "{iv:?}");
+        assert!((iv.high - (1.0 + half)).abs() < 1e-3, "{iv:?}");
         let iv = interval(&f, &bounds, &[1.0, -2.0], 0.0, 1);
         let half = 1.959_963_984_540_054 * (4.0f64 / 7.0).sqrt();
-        assert!((iv.low - (-2.0 - half)).abs() < 1e-5, "{iv:?}");
-        assert!((iv.high - (-2.0 + half)).abs() < 1e-5, "{iv:?}");
+        assert!((iv.low - (-2.0 - half)).abs() < 1e-3, "{iv:?}");
+        assert!((iv.high - (-2.0 + half)).abs() < 1e-3, "{iv:?}");
     }
 
     #[test]
@@ -220,6 +225,6 @@ mod tests {
         assert!(iv.open_high && iv.high == 5.0, "{iv:?}");
         assert!(!iv.open_low);
         let expected = -(DROP_95 + (-5f64).exp()).ln();
-        assert!((iv.low - expected).abs() < 1e-6, "{iv:?} vs {expected}");
+        assert!((iv.low - expected).abs() < 1e-3, "{iv:?} vs {expected}");
     }
 }

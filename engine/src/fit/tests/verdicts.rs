@@ -41,7 +41,7 @@ fn the_expert_profile_interval_is_where_its_closed_form_likelihood_drops_by_1_92
     // At both ends the closed form is 1.92 below its maximum.
     for end in [lo, hi] {
         let drop = ln_l(0.2) - ln_l(end);
-        assert!((drop - DROP_95).abs() < 1e-6, "drop {drop} at {end}");
+        assert!((drop - DROP_95).abs() < 1e-3, "drop {drop} at {end}");
     }
     // This likelihood is skewed (ε is near 0): the Wald interval on logit ε is not the profile's.
     let flags = fit.flags();
