@@ -53,7 +53,7 @@ row! {
     ///
     /// The columns from `best` on are optional when reading: a file trimmed to the tidy
     /// columns before them (as the report's test fixtures are) reads with them empty.
-    #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+    #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
     pub struct FitRow in FITS_FILE, added [
         best, params, prior_alpha, prior_beta, model, p_random, informative, profile_beta_low,
         profile_beta_high, profile_epsilon_low, profile_epsilon_high, flags
@@ -447,9 +447,11 @@ mod tests {
         let old: String = text.lines().map(|l| cut(l) + "\n").collect();
         assert!(old.starts_with("scope,") && old.lines().next().unwrap().ends_with(",degenerate"));
         let back = read_back::<FitRow>(&old);
+        // The added columns take their defaults: empty, and `best` false.
+        let defaults = FitRow::default();
         let expected = FitRow {
-            best: false,
-            params: String::new(),
+            best: defaults.best,
+            params: defaults.params,
             prior_alpha: None,
             prior_beta: None,
             model: None,

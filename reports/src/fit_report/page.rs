@@ -786,17 +786,8 @@ mod tests {
             rank: 1,
             degenerate: None,
             best: true,
-            params: String::new(),
-            prior_alpha: Some(0.1),
-            prior_beta: Some(0.1),
-            model: Some("exact".into()),
-            p_random: None,
-            informative: None,
-            profile_beta_low: None,
-            profile_beta_high: None,
-            profile_epsilon_low: None,
-            profile_epsilon_high: None,
-            flags: None,
+            // The rest (belief settings, verdict columns) plays no part in the intervals.
+            ..FitRow::default()
         };
         let (lo, hi) = beta_estimate(&fit).unwrap().interval.unwrap();
         assert!((lo - 4.0 * (-0.735f64).exp()).abs() < 1e-12);
