@@ -47,6 +47,7 @@ const INNER: &[(&str, &[&[&str]])] = &[
         "fit",
         &[
             &["likelihood", "optimize"],
+            &["evidence", "profile"],
             &["candidate", "table"],
             &["group"],
             &["candidates_file", "simulate"],

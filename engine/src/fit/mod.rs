@@ -10,22 +10,28 @@
 
 pub mod candidate;
 pub mod candidates_file;
+pub mod evidence;
 pub mod group;
 pub mod likelihood;
 pub(crate) mod optimize;
 pub mod output;
+pub mod profile;
 pub mod recover;
 pub mod simulate;
 mod table;
 
 use std::fmt;
 
+use lockbox_results::fit_rows::FitRow as FitsCsvRow;
+use lockbox_results::Row;
+
 use crate::layout::Layout;
 use crate::recorded::RecordedData;
 
 pub use candidate::{Candidate, Kind};
 use likelihood::{log_likelihood_random, Choice};
-use optimize::{maximise, LN_BETA_RANGE, LOGIT_EPS_RANGE};
+use optimize::{maximise, BETA, EPSILON, LN_BETA_RANGE, LOGIT_EPS_RANGE};
+pub use profile::ProfileInterval;
 use table::ChoiceTable;
 
 /// Why a fit could not be made; the message names the candidate, file or key.
@@ -70,6 +76,13 @@ pub struct ParamFit {
     pub degenerate: Option<String>,
     /// The log-likelihood of uniform random choice on the same data.
     pub log_likelihood_random: f64,
+    /// The choices whose probability depends on `β` ([`evidence::informative`]; `None`
+    /// without `β`).
+    pub informative: Option<usize>,
+    /// `ln β`'s 95 % profile-likelihood interval (`None` without `β`, or when not computed).
+    pub ln_beta_profile: Option<ProfileInterval>,
+    /// `logit ε`'s 95 % profile-likelihood interval (`None` without `ε`, or when not computed).
+    pub logit_epsilon_profile: Option<ProfileInterval>,
 }
 
 impl ParamFit {
@@ -87,6 +100,51 @@ impl ParamFit {
     pub(crate) fn lr_random(&self) -> f64 {
         2.0 * (self.log_likelihood - self.log_likelihood_random)
     }
+
+    /// The p-value of [`ParamFit::lr_random`] against `χ²` with `k` degrees of freedom (`None`
+    /// for random, `k = 0`): docs/fitting.md, "Verdicts".
+    pub fn p_random(&self) -> Option<f64> {
+        (self.k > 0).then(|| evidence::chi_square_survival(self.k, self.lr_random()))
+    }
+
+    /// What a reader should know before trusting this fit, beside `degenerate`: profile
+    /// intervals open at an edge, Wald and profile intervals that disagree, too few
+    /// informative choices.
+    pub fn flags(&self) -> Vec<String> {
+        let mut flags = Vec::new();
+        // The Wald intervals on the fitted scales: `ln β ± 1.96 se(ln β)`, and for ε
+        // `logit ε ± 1.96 se(logit ε)` with `se(logit ε) = se(ε) / (ε (1 − ε))`.
+        let ln_beta = self.ln_beta.and_then(|(u, se)| se.map(|s| (u, s)));
+        let logit_epsilon = match (self.epsilon, self.se_epsilon) {
+            (Some(e), Some(se)) => Some(((e / (1.0 - e)).ln(), se / (e * (1.0 - e)))),
+            _ => None,
+        };
+        for (name, profile, estimate) in [
+            ("β", self.ln_beta_profile, ln_beta),
+            ("ε", self.logit_epsilon_profile, logit_epsilon),
+        ] {
+            let Some(p) = profile else { continue };
+            for (open, edge) in [(p.open_low, "lower"), (p.open_high, "upper")] {
+                if open {
+                    flags.push(format!("{name}'s profile interval open at its {edge} edge"));
+                }
+            }
+            if let Some((x, se)) = estimate {
+                if profile::disagree(&p, x, se) {
+                    flags.push(format!("Wald and profile intervals of {name} disagree"));
+                }
+            }
+        }
+        if let Some(n) = self.informative {
+            if n < lockbox_results::fit_rows::MIN_INFORMATIVE {
+                flags.push(format!(
+                    "{n} informative choices (fewer than {}): β rests on too few",
+                    lockbox_results::fit_rows::MIN_INFORMATIVE
+                ));
+            }
+        }
+        flags
+    }
 }
 
 /// The number of threads fits and recoveries run on (rayon's pool; `RAYON_NUM_THREADS` sets
@@ -99,8 +157,9 @@ pub fn threads() -> usize {
 const STARTS_LN_BETA: [f64; 3] = [-2.0, 0.0, 2.0];
 const STARTS_LOGIT_EPS: [f64; 2] = [-3.0, 0.0];
 
-/// Fits `kind`'s parameters to `choices` by maximum likelihood.
-pub(crate) fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
+/// Fits `kind`'s parameters to `choices` by maximum likelihood, with profile-likelihood
+/// intervals when `intervals` (a recovery, which writes none, skips their cost).
+pub(crate) fn fit_choices(kind: Kind, choices: &[Choice], intervals: bool) -> ParamFit {
     // Every evaluation below goes through the table (the same bits, computed faster).
     let table = ChoiceTable::new(choices);
     let log_likelihood = |beta: f64, logit_eps: f64| table.log_likelihood(beta, logit_eps);
@@ -116,6 +175,9 @@ pub(crate) fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
         se_epsilon: None,
         degenerate: None,
         log_likelihood_random: random,
+        informative: None,
+        ln_beta_profile: None,
+        logit_epsilon_profile: None,
     };
     let eps_of = |v: f64| 1.0 / (1.0 + (-v).exp());
     match kind {
@@ -126,12 +188,15 @@ pub(crate) fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
         Kind::Expert => {
             let f = |x: &[f64]| log_likelihood(1.0, x[0]);
             let starts: Vec<Vec<f64>> = STARTS_LOGIT_EPS.iter().map(|&v| vec![v]).collect();
-            let o = maximise(&f, &[LOGIT_EPS_RANGE], &starts);
+            let o = maximise(&f, &[EPSILON], &starts);
             let eps = eps_of(o.x[0]);
+            let bounds = [LOGIT_EPS_RANGE];
             ParamFit {
                 log_likelihood: o.value,
                 epsilon: Some(eps),
                 se_epsilon: o.se.as_ref().map(|se| eps * (1.0 - eps) * se[0]),
+                logit_epsilon_profile: intervals
+                    .then(|| profile::interval(&f, &bounds, &o.x, o.value, 0)),
                 degenerate: o.degenerate,
                 ..base
             }
@@ -144,14 +209,15 @@ pub(crate) fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
                     starts.push(vec![u, v]);
                 }
             }
+            let params = [BETA, EPSILON];
             let bounds = [LN_BETA_RANGE, LOGIT_EPS_RANGE];
-            let mut o = maximise(&f, &bounds, &starts);
+            let mut o = maximise(&f, &params, &starts);
             // Where the likelihood does not depend on β (scores that carry no information, such
             // as constant ones), every β is as good: report the least committal, β → 0, on the
             // edge of its range (and so degenerate) rather than wherever the search stopped.
             let flat = [LN_BETA_RANGE.0, o.x[1]];
             if f(&flat) >= o.value - 1e-9 * o.value.abs().max(1.0) {
-                o = maximise(&f, &bounds, &[flat.to_vec()]);
+                o = maximise(&f, &params, &[flat.to_vec()]);
             }
             let beta = o.x[0].exp();
             let eps = eps_of(o.x[1]);
@@ -162,6 +228,11 @@ pub(crate) fn fit_choices(kind: Kind, choices: &[Choice]) -> ParamFit {
                 ln_beta: Some((o.x[0], o.se.as_ref().map(|se| se[0]))),
                 epsilon: Some(eps),
                 se_epsilon: o.se.as_ref().map(|se| eps * (1.0 - eps) * se[1]),
+                informative: Some(evidence::count_informative(choices)),
+                ln_beta_profile: intervals
+                    .then(|| profile::interval(&f, &bounds, &o.x, o.value, 0)),
+                logit_epsilon_profile: intervals
+                    .then(|| profile::interval(&f, &bounds, &o.x, o.value, 1)),
                 degenerate: o.degenerate,
                 ..base
             }
@@ -243,6 +314,17 @@ pub fn fit_all(
     data: &RecordedData,
     per_subject: bool,
 ) -> Result<Fitted, FitError> {
+    fit_scopes(candidates, layout, data, per_subject, true)
+}
+
+/// [`fit_all`], with profile-likelihood intervals only when `intervals`.
+pub(crate) fn fit_scopes(
+    candidates: &[Candidate],
+    layout: &Layout,
+    data: &RecordedData,
+    per_subject: bool,
+    intervals: bool,
+) -> Result<Fitted, FitError> {
     use rayon::prelude::*;
     let choices = all_choices(candidates, layout, data)?;
     let mut scopes: Vec<(&'static str, String)> = vec![("pooled", String::new())];
@@ -264,7 +346,7 @@ pub fn fit_all(
                 .filter(|(_, t)| *scope == "pooled" || t.subject == *subject)
                 .flat_map(|(ch, _)| ch.iter().cloned())
                 .collect();
-            fit_choices(candidates[c].kind, &picked)
+            fit_choices(candidates[c].kind, &picked, intervals)
         })
         .collect();
     let mut fits = fits.into_iter();
@@ -302,15 +384,31 @@ pub(crate) fn fitted_point(fit: &ParamFit) -> (f64, f64) {
     (beta, logit)
 }
 
-/// Weights and AIC ranks within one scope.
+/// One scope's rows in the order of its ranking: by AIC, ties (which share a rank) fewer
+/// parameters first, then by name (`lockbox_results::fit_rows::ranking`).
+pub fn ranked<'a>(block: &[&'a FitRow]) -> Vec<&'a FitRow> {
+    let entries: Vec<(f64, usize, &str)> = block
+        .iter()
+        .map(|r| (r.fit.aic(), r.fit.k, r.candidate.name.as_str()))
+        .collect();
+    lockbox_results::fit_rows::ranking(&entries)
+        .into_iter()
+        .map(|(i, _)| block[i])
+        .collect()
+}
+
+/// Weights and AIC ranks within one scope; AICs within `AIC_TIE` share a rank.
 fn rank(block: &mut [FitRow]) {
     let aic: Vec<f64> = block.iter().map(|r| r.fit.aic()).collect();
     let bic: Vec<f64> = block.iter().map(|r| r.fit.bic()).collect();
     let (wa, wb) = (weights(&aic), weights(&bic));
-    let mut order: Vec<usize> = (0..block.len()).collect();
-    order.sort_by(|&a, &b| aic[a].total_cmp(&aic[b]));
-    for (r, &i) in order.iter().enumerate() {
-        block[i].rank = r + 1;
+    let entries: Vec<(f64, usize, &str)> = block
+        .iter()
+        .map(|r| (r.fit.aic(), r.fit.k, r.candidate.name.as_str()))
+        .collect();
+    let ranks = lockbox_results::fit_rows::ranking(&entries);
+    for (i, rank) in ranks {
+        block[i].rank = rank;
     }
     for (i, row) in block.iter_mut().enumerate() {
         row.akaike_weight = wa[i];
@@ -318,122 +416,91 @@ fn rank(block: &mut [FitRow]) {
     }
 }
 
-/// The columns of `fits.csv` (docs/fitting.md, "Output"): the tidy columns, then `best`
-/// (`true` on each scope's rank-1 row), `params` (a script strategy's parameters, `name=value`
-/// joined by `;`), the cells' Beta prior `prior_alpha`, `prior_beta` and the belief `model`.
-pub const FITS_COLUMNS: &[&str] = &[
-    "scope",
-    "subject",
-    "candidate",
-    "strategy",
-    "prior",
-    "parents",
-    "k",
-    "n",
-    "log_likelihood",
-    "aic",
-    "bic",
-    "lr_random",
-    "log_likelihood_random",
-    "beta",
-    "se_beta",
-    "ln_beta",
-    "se_ln_beta",
-    "epsilon",
-    "se_epsilon",
-    "akaike_weight",
-    "schwarz_weight",
-    "rank",
-    "degenerate",
-    "best",
-    "params",
-    "prior_alpha",
-    "prior_beta",
-    "model",
-];
+/// The columns of `fits.csv` (docs/fitting.md, "Output"), from its row in `lockbox-results`:
+/// the tidy columns, then `best` (`true` on each scope's rank-1 row), `params` (a script
+/// strategy's parameters, `name=value` joined by `;`), the cells' Beta prior `prior_alpha`,
+/// `prior_beta` and the belief `model`.
+pub const FITS_COLUMNS: &[&str] = FitsCsvRow::COLUMNS;
 
-/// A CSV writer into memory with the given header.
-pub(crate) fn csv_with(header: &[&str]) -> csv::Writer<Vec<u8>> {
-    let mut out = csv::Writer::from_writer(Vec::new());
-    out.write_record(header).expect("writing to memory");
-    out
-}
-
-/// The text a [`csv_with`] writer holds.
-pub(crate) fn csv_text(out: csv::Writer<Vec<u8>>) -> String {
+/// The CSV text of `rows`, the header of `T` first (even with no rows, so that an empty fit
+/// still names its columns); fields holding a comma or a quote are quoted (RFC 4180).
+pub(crate) fn rows_csv<T: Row>(rows: impl IntoIterator<Item = T>) -> String {
+    let mut out = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new());
+    out.write_record(T::COLUMNS).expect("writing to memory");
+    for row in rows {
+        out.serialize(row).expect("writing to memory");
+    }
     let bytes = out.into_inner().expect("writing to memory");
     String::from_utf8(bytes).expect("every field is text")
 }
 
-/// A number as a CSV field: shortest round-trip digits, with an exponent for very small or
-/// large values (an Akaike weight of 10⁻¹⁷⁰ is `1.15e-170`, not 170 zeros), infinities `Inf`
-/// (the spelling of `lockbox_results::codec`, which pandas and R read alike).
-pub(crate) fn num(x: f64) -> String {
-    lockbox_results::codec::float_text_compact(x)
+/// A reason a fit is degenerate as a field of a fit's files: commas written as `;`, so that
+/// the field is never quoted.
+pub(crate) fn reason_field(reason: &Option<String>) -> Option<String> {
+    reason.as_ref().map(|r| r.replace(',', ";"))
 }
 
-/// An optional number as a CSV field: empty when absent.
-pub(crate) fn opt(x: Option<f64>) -> String {
-    x.map(num).unwrap_or_default()
+/// `1 / (1 + e^{−v})`: ε from `logit ε`.
+fn logistic(v: f64) -> f64 {
+    1.0 / (1.0 + (-v).exp())
 }
 
-/// The tidy CSV of `rows` (`fits.csv`, [`FITS_COLUMNS`]); fields with commas are quoted.
-pub fn to_csv(rows: &[FitRow]) -> String {
-    let mut out = csv_with(FITS_COLUMNS);
-    for r in rows {
-        let f = &r.fit;
-        let c = &r.candidate;
+impl FitRow {
+    /// This row as `fits.csv` holds it.
+    pub fn to_row(&self) -> FitsCsvRow {
+        let f = &self.fit;
+        let c = &self.candidate;
         let belief = c.kind.reads_belief();
         let params: Vec<String> = c.params.iter().map(|(k, v)| format!("{k}={v}")).collect();
-        let fields = [
-            r.scope.to_string(),
-            r.subject.clone(),
-            c.name.clone(),
-            c.strategy.clone(),
-            if belief {
+        FitsCsvRow {
+            scope: self.scope.to_string(),
+            subject: self.subject.clone(),
+            candidate: c.name.clone(),
+            strategy: c.strategy.clone(),
+            prior: if belief {
                 c.prior.clone()
             } else {
                 String::new()
             },
-            c.parents.to_string(),
-            f.k.to_string(),
-            f.n.to_string(),
-            num(f.log_likelihood),
-            num(f.aic()),
-            num(f.bic()),
-            num(f.lr_random()),
-            num(f.log_likelihood_random),
-            opt(f.beta),
-            opt(f.se_beta),
-            opt(f.ln_beta.map(|(u, _)| u)),
-            opt(f.ln_beta.and_then(|(_, s)| s)),
-            opt(f.epsilon),
-            opt(f.se_epsilon),
-            num(r.akaike_weight),
-            num(r.schwarz_weight),
-            r.rank.to_string(),
-            f.degenerate.clone().unwrap_or_default().replace(',', ";"),
-            lockbox_results::codec::bool_text(r.rank == 1).to_owned(),
-            params.join(";"),
-            if belief {
-                num(c.beta_prior.alpha)
-            } else {
-                String::new()
-            },
-            if belief {
-                num(c.beta_prior.beta)
-            } else {
-                String::new()
-            },
-            if c.kind == Kind::Random {
-                String::new()
-            } else {
-                c.model_name.clone()
-            },
-        ];
-        out.write_record(&fields).expect("writing to memory");
+            parents: c.parents,
+            k: f.k,
+            n: f.n,
+            log_likelihood: f.log_likelihood,
+            aic: f.aic(),
+            bic: f.bic(),
+            lr_random: f.lr_random(),
+            log_likelihood_random: f.log_likelihood_random,
+            beta: f.beta,
+            se_beta: f.se_beta,
+            ln_beta: f.ln_beta.map(|(u, _)| u),
+            se_ln_beta: f.ln_beta.and_then(|(_, s)| s),
+            epsilon: f.epsilon,
+            se_epsilon: f.se_epsilon,
+            akaike_weight: self.akaike_weight,
+            schwarz_weight: self.schwarz_weight,
+            rank: self.rank,
+            degenerate: reason_field(&f.degenerate),
+            best: self.rank == 1,
+            params: params.join(";"),
+            prior_alpha: belief.then_some(c.beta_prior.alpha),
+            prior_beta: belief.then_some(c.beta_prior.beta),
+            model: (c.kind != Kind::Random).then(|| c.model_name.clone()),
+            p_random: f.p_random(),
+            informative: f.informative,
+            profile_beta_low: f.ln_beta_profile.map(|p| p.low.exp()),
+            profile_beta_high: f.ln_beta_profile.map(|p| p.high.exp()),
+            profile_epsilon_low: f.logit_epsilon_profile.map(|p| logistic(p.low)),
+            profile_epsilon_high: f.logit_epsilon_profile.map(|p| logistic(p.high)),
+            flags: Some(f.flags().join("; ")).filter(|t| !t.is_empty()),
+        }
     }
-    csv_text(out)
+}
+
+/// The tidy CSV of `rows` (`fits.csv`, [`FITS_COLUMNS`]).
+pub fn to_csv(rows: &[FitRow]) -> String {
+    rows_csv(rows.iter().map(FitRow::to_row))
 }
 
 #[cfg(test)]

@@ -7,16 +7,18 @@ use super::data::FitRow;
 /// One candidate in the ranking.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Ranked<'a> {
-    /// 1 = lowest AIC.
+    /// 1 = lowest AIC; tied candidates share their rank.
     pub rank: usize,
+    /// Whether another candidate shares the rank.
+    pub tied: bool,
     /// The fit.
     pub fit: &'a FitRow,
     /// AIC − the lowest AIC.
     pub delta_aic: f64,
     /// `exp(−ΔAIC/2)` normalised over the ranked candidates.
     pub akaike_weight: f64,
-    /// The same from BIC, when every candidate has one.
-    pub schwarz_weight: Option<f64>,
+    /// The same from BIC.
+    pub schwarz_weight: f64,
 }
 
 /// `exp(−Δ/2)` of each value's distance to the lowest, normalised to sum 1 (an infinite value
@@ -37,24 +39,31 @@ pub fn weights(values: &[f64]) -> Vec<f64> {
     raw.iter().map(|w| w / total).collect()
 }
 
-/// `fits` ranked by AIC, lowest first; equal AICs keep file order.
+/// `fits` ranked by AIC, lowest first; AICs within `AIC_TIE` tie, share a rank and are listed
+/// fewer parameters first, then by name (`lockbox_results::fit_rows::ranking`, the fit's own
+/// rule).
 pub fn rank<'a>(fits: &[&'a FitRow]) -> Vec<Ranked<'a>> {
-    let mut sorted: Vec<&FitRow> = fits.to_vec();
-    sorted.sort_by(|a, b| a.aic.total_cmp(&b.aic));
+    let entries: Vec<(f64, usize, &str)> = fits
+        .iter()
+        .map(|f| (f.aic, f.k, f.candidate.as_str()))
+        .collect();
+    let order = lockbox_results::fit_rows::ranking(&entries);
+    let sorted: Vec<&FitRow> = order.iter().map(|&(i, _)| fits[i]).collect();
     let aic: Vec<f64> = sorted.iter().map(|f| f.aic).collect();
     let akaike = weights(&aic);
-    let bic: Option<Vec<f64>> = sorted.iter().map(|f| f.bic).collect();
-    let schwarz = bic.map(|b| weights(&b));
+    let bic: Vec<f64> = sorted.iter().map(|f| f.bic).collect();
+    let schwarz = weights(&bic);
     let best = aic.first().copied().unwrap_or(0.0);
     sorted
         .into_iter()
         .enumerate()
         .map(|(i, fit)| Ranked {
-            rank: i + 1,
+            rank: order[i].1,
+            tied: order.iter().filter(|o| o.1 == order[i].1).count() > 1,
             fit,
             delta_aic: fit.aic - best,
             akaike_weight: akaike[i],
-            schwarz_weight: schwarz.as_ref().map(|s| s[i]),
+            schwarz_weight: schwarz[i],
         })
         .collect()
 }
