@@ -138,18 +138,9 @@ fn evidence_table(rows: &[FitRow], names: &[String], evidence: Evidence) -> Vec<
     table
 }
 
-/// `groups.csv` of `rows`.
+/// `groups.csv` of `rows` (the header even when there are none: a fit without subjects).
 pub fn to_csv(rows: &[GroupRow]) -> String {
-    // The header written by hand, so that a fit without subjects still gets one.
-    let mut out = csv::WriterBuilder::new()
-        .has_headers(false)
-        .from_writer(Vec::new());
-    out.write_record(<GroupRow as lockbox_results::Row>::COLUMNS)
-        .expect("writing to memory");
-    for row in rows {
-        out.serialize(row).expect("writing to memory");
-    }
-    super::csv_text(out)
+    super::rows_csv(rows.iter().cloned())
 }
 
 #[cfg(test)]
