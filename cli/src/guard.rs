@@ -22,6 +22,9 @@ pub enum Kind {
     Fit,
     /// `lockbox fit --recover --out`: recovery.csv, confusion.csv, manifest.json.
     Recovery,
+    /// `lockbox design --out`: designs.csv, confusion.csv, curve.csv, manifest.json (a
+    /// shard's folder: search.csv, manifest.json).
+    Design,
     /// `lockbox report --out`: index.html and its figures.
     Report,
 }
@@ -34,6 +37,7 @@ impl Kind {
             Kind::Replay => Some(ResultsKind::Replay),
             Kind::Fit => Some(ResultsKind::Fit),
             Kind::Recovery => Some(ResultsKind::Recovery),
+            Kind::Design => Some(ResultsKind::Design),
             Kind::Report => None,
         }
     }
@@ -52,6 +56,10 @@ impl fmt::Display for Kind {
 /// folder that is missing, empty or holds none of them.
 pub fn folder_kind(dir: &Path) -> Option<Kind> {
     let has = |name: &str| dir.join(name).is_file();
+    // Before the recovery's files: a design folder has a confusion.csv too.
+    if has("designs.csv") || has("search.csv") || has("curve.csv") {
+        return Some(Kind::Design);
+    }
     if has("recovery.csv") || has("confusion.csv") {
         return Some(Kind::Recovery);
     }

@@ -6,6 +6,7 @@ mod output;
 
 mod compare;
 mod configs;
+mod design;
 mod draw;
 mod explore;
 mod fit;
@@ -77,6 +78,8 @@ enum Command {
     Replay(replay::Args),
     /// Fit candidate models (strategy × prior, β, ε) to recorded behaviour (docs/fitting.md).
     Fit(fit::Args),
+    /// Rank boxes, starts and actions per subject by how well they tell models apart.
+    Design(design::Args),
     /// Print each configuration of a steps.csv as the engine reads it (to check another reader).
     Configs(configs::Args),
 }
@@ -99,6 +102,7 @@ fn main() -> ExitCode {
         Command::Replay(args) => replay::run(args),
         Command::Fit(args) => fit::run(args),
         Command::Configs(args) => configs::run(args),
+        Command::Design(args) => design::run(args),
     };
     let code = match result {
         Ok(code) => code,

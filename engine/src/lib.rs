@@ -34,6 +34,7 @@ pub mod belief;
 pub mod bound;
 pub mod bridge;
 pub mod config;
+pub mod design;
 pub mod driver;
 pub mod experiment;
 pub mod fit;

@@ -20,6 +20,7 @@ const LAYERS: &[&[&str]] = &[
     &["resolve"],
     &["experiment"],
     &["driver", "replay", "fit"],
+    &["design"],
 ];
 
 /// Test-only fixtures, compiled only under `cfg(test)`; they may use anything.
@@ -52,6 +53,10 @@ const INNER: &[(&str, &[&[&str]])] = &[
             &["recover"],
             &["output"],
         ],
+    ),
+    (
+        "design",
+        &[&["boxes", "score"], &["file"], &["run"], &["output"]],
     ),
     ("layout", &[&["model", "error", "raw"], &["build"]]),
     ("metrics", &[&["variants"]]),

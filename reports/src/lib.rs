@@ -24,6 +24,7 @@ pub mod aggregate;
 mod assemble;
 pub mod combine;
 pub mod compare;
+pub mod design_page;
 mod error;
 pub mod fit_report;
 pub mod html;

@@ -36,6 +36,9 @@ pub const FIT_COMMAND: &str = "lockbox fit";
 /// The `command` of a recovery study's manifest.
 pub const RECOVERY_COMMAND: &str = "lockbox fit --recover";
 
+/// The `command` of a design study's manifest.
+pub const DESIGN_COMMAND: &str = "lockbox design";
+
 /// The kinds of results folders, each written by one command.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Kind {
@@ -47,6 +50,9 @@ pub enum Kind {
     Fit,
     /// `lockbox fit --recover --out`: recovery.csv, confusion.csv, manifest.json.
     Recovery,
+    /// `lockbox design --out`: designs.csv, confusion.csv, curve.csv, manifest.json (a shard:
+    /// search.csv, manifest.json).
+    Design,
 }
 
 impl fmt::Display for Kind {
@@ -57,6 +63,7 @@ impl fmt::Display for Kind {
             Kind::Replay => "a replay's results",
             Kind::Fit => "a fit's results",
             Kind::Recovery => "a recovery study's results",
+            Kind::Design => "a design study's results",
         })
     }
 }
@@ -73,6 +80,8 @@ pub enum Manifest {
     Fit(FitManifest),
     /// A recovery study's folder.
     Recovery(RecoveryManifest),
+    /// A design study's folder.
+    Design(DesignManifest),
 }
 
 /// Why a manifest could not be read: where in the text, and what is wrong.
@@ -128,6 +137,7 @@ impl Manifest {
             Kind::Replay => Manifest::Replay(serde_json::from_str(text).map_err(typed)?),
             Kind::Fit => Manifest::Fit(serde_json::from_str(text).map_err(typed)?),
             Kind::Recovery => Manifest::Recovery(serde_json::from_str(text).map_err(typed)?),
+            Kind::Design => Manifest::Design(serde_json::from_str(text).map_err(typed)?),
         })
     }
 
@@ -143,12 +153,14 @@ impl Manifest {
         match map.get("command") {
             Some(Value::String(c)) if c == FIT_COMMAND => Ok(Kind::Fit),
             Some(Value::String(c)) if c == RECOVERY_COMMAND => Ok(Kind::Recovery),
+            Some(Value::String(c)) if c == DESIGN_COMMAND => Ok(Kind::Design),
             Some(other) => Err(ManifestError {
                 line: 0,
                 column: 0,
                 problem: format!(
                     "key `command`: {other} is not a command that writes results folders \
-                     (\"{FIT_COMMAND}\" or \"{RECOVERY_COMMAND}\"; a sweep's manifest has none)"
+                     (\"{FIT_COMMAND}\", \"{RECOVERY_COMMAND}\" or \"{DESIGN_COMMAND}\"; a sweep's \
+                     manifest has none)"
                 ),
             }),
             None if map.get("seed_derivation").and_then(Value::as_str) == Some(REPLAYED) => {
@@ -165,6 +177,7 @@ impl Manifest {
             Manifest::Replay(_) => Kind::Replay,
             Manifest::Fit(_) => Kind::Fit,
             Manifest::Recovery(_) => Kind::Recovery,
+            Manifest::Design(_) => Kind::Design,
         }
     }
 
@@ -172,7 +185,7 @@ impl Manifest {
     pub fn as_sweep(&self) -> Option<&SweepManifest> {
         match self {
             Manifest::Sweep(m) | Manifest::Replay(m) => Some(m),
-            Manifest::Fit(_) | Manifest::Recovery(_) => None,
+            Manifest::Fit(_) | Manifest::Recovery(_) | Manifest::Design(_) => None,
         }
     }
 
@@ -180,7 +193,7 @@ impl Manifest {
     pub fn into_sweep(self) -> Option<SweepManifest> {
         match self {
             Manifest::Sweep(m) | Manifest::Replay(m) => Some(m),
-            Manifest::Fit(_) | Manifest::Recovery(_) => None,
+            Manifest::Fit(_) | Manifest::Recovery(_) | Manifest::Design(_) => None,
         }
     }
 
@@ -205,6 +218,7 @@ impl<'de> Deserialize<'de> for Manifest {
             Kind::Replay => Manifest::Replay(serde_json::from_value(value).map_err(typed)?),
             Kind::Fit => Manifest::Fit(serde_json::from_value(value).map_err(typed)?),
             Kind::Recovery => Manifest::Recovery(serde_json::from_value(value).map_err(typed)?),
+            Kind::Design => Manifest::Design(serde_json::from_value(value).map_err(typed)?),
         })
     }
 }
@@ -475,6 +489,57 @@ pub struct RecoveryManifest {
     pub threads: usize,
     /// Trials per subject.
     pub trials: usize,
+    /// Seconds it took.
+    pub wall_time_seconds: f64,
+}
+
+/// The manifest of `lockbox design FILE --out DIR` (and of one of its shards).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DesignManifest {
+    /// [`DESIGN_COMMAND`].
+    pub command: String,
+    /// The design file.
+    pub design_file: String,
+    /// SHA-256 of the design file and the layout files it names: shards must agree on it.
+    pub design_hash: String,
+    /// The `lockbox` crate version.
+    pub engine_version: String,
+    /// The file's seed.
+    pub seed: u64,
+    /// How each subject's seed derives from it.
+    pub seed_derivation: String,
+    /// Every generator's name.
+    pub generators: Vec<String>,
+    /// Every candidate's name (fitted in the validation).
+    pub candidates: Vec<String>,
+    /// The generators' true inverse temperatures (each subject draws one).
+    pub beta: Vec<f64>,
+    /// The generators' true lapse rates (each subject draws one).
+    pub epsilon: Vec<f64>,
+    /// Actions per subject.
+    pub actions: usize,
+    /// Subjects per generator in the validation.
+    pub subjects: usize,
+    /// Subjects per generator in the search.
+    pub search_subjects: usize,
+    /// The search's best designs validated.
+    pub validate_top: usize,
+    /// Actions per subject of the recovery-vs-actions curve.
+    pub curve: Vec<usize>,
+    /// Designs in the file.
+    pub designs: usize,
+    /// Of them, from layout files.
+    pub designs_from_files: usize,
+    /// Of them, generated boxes.
+    pub designs_generated: usize,
+    /// The shard this folder holds (its search only), or `None` for the whole study.
+    pub shard: Option<Shard>,
+    /// The search's best design (`None` in a shard).
+    pub best: Option<String>,
+    /// Its held-out recovery at `actions` (`None` in a shard).
+    pub best_recovery: Option<f64>,
+    /// Threads it ran on.
+    pub threads: usize,
     /// Seconds it took.
     pub wall_time_seconds: f64,
 }

@@ -157,6 +157,21 @@ impl Layout {
         Config::from_open(self.joints.iter().map(|j| j.info.is_open_at(j.initial)))
     }
 
+    /// The same box starting at `start` instead: every joint at the limit `start` gives it
+    /// (open or closed), for designs that compare starting configurations. `start` must have
+    /// one bit per joint; bits past the joints are ignored.
+    pub fn starting_at(&self, start: &Config) -> Layout {
+        let mut out = self.clone();
+        for (j, joint) in out.joints.iter_mut().enumerate() {
+            joint.initial = if start.is_open(j) {
+                joint.info.open_limit()
+            } else {
+                joint.info.closed_limit()
+            };
+        }
+        out
+    }
+
     /// The ground truth at configuration resolution: each rule reduced to whether its interval
     /// holds the locker's closed limit and its open limit.
     pub fn truth(&self) -> Truth {

@@ -3,6 +3,7 @@
 //! Each function returns a complete SVG document as a string; nothing here touches files.
 
 mod curves;
+pub mod design;
 pub mod fit;
 mod paper;
 pub mod profile;

@@ -1,0 +1,315 @@
+//! The design file of `lockbox design FILE` (docs/fitting.md, "Planning an experiment"): the
+//! generators (a recovery file's tables), their true `β` and `ε`, and the candidate designs —
+//! layout files, random boxes of a family and size, starting configurations — with the actions
+//! per subject and the subjects per generator of the two stages.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use sha2::{Digest, Sha256};
+
+use super::boxes::{draw, Family};
+use super::{seed_of, DesignError};
+use crate::config::Config;
+use crate::fit::candidates_file::{expand, Entry, OneOrMany};
+use crate::fit::Candidate;
+use crate::layout::Layout;
+use crate::script::ScriptHost;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    generators: Vec<Entry>,
+    #[serde(default)]
+    candidates: Option<Vec<Entry>>,
+    beta: OneOrMany<f64>,
+    epsilon: OneOrMany<f64>,
+    seed: u64,
+    actions: usize,
+    subjects: usize,
+    search_subjects: usize,
+    #[serde(default = "five")]
+    validate_top: usize,
+    #[serde(default)]
+    curve: Vec<usize>,
+    #[serde(default)]
+    layouts: Vec<String>,
+    #[serde(default)]
+    starts: Option<Vec<String>>,
+    #[serde(default)]
+    boxes: Vec<BoxTable>,
+}
+
+fn five() -> usize {
+    5
+}
+
+/// One `[[boxes]]` table: `count` random boxes of a family and size.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BoxTable {
+    family: String,
+    joints: usize,
+    #[serde(default)]
+    two_to_one: usize,
+    count: usize,
+    seed: u64,
+}
+
+/// The most joints a generated box has: the design search simulates and replays every subject
+/// on every box, and the belief grows with the square of the joints.
+const MAX_GENERATED_JOINTS: usize = 12;
+
+/// Where a design's box comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Origin {
+    /// A layout file, as the design file names it.
+    File(String),
+    /// A generated box: the table's description.
+    Generated(String),
+}
+
+impl Origin {
+    /// `shipped` or `generated`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Origin::File(_) => "file",
+            Origin::Generated(_) => "generated",
+        }
+    }
+
+    /// The path, or how the box was drawn.
+    pub fn text(&self) -> &str {
+        match self {
+            Origin::File(t) | Origin::Generated(t) => t,
+        }
+    }
+}
+
+/// One candidate design: a box and where it starts.
+#[derive(Clone, Debug)]
+pub struct Design {
+    /// The design's name: the layout's, with `@c…` when it starts elsewhere than the layout.
+    pub name: String,
+    /// The box, starting where the design starts.
+    pub layout: Layout,
+    /// The starting configuration as the file wrote it (`initial`: the layout's own).
+    pub start: String,
+    /// Where the box comes from.
+    pub origin: Origin,
+    /// A generated box's layout TOML (to save it beside the results).
+    pub toml: Option<String>,
+}
+
+/// A design study, read from its file.
+pub struct Study {
+    /// The file, as named in messages and the manifest.
+    pub source: String,
+    /// SHA-256 of the file and every layout file it names: what shards must agree on.
+    pub hash: String,
+    /// The generating models.
+    pub generators: Vec<Candidate>,
+    /// The models fitted to every validation subject (by default the generators).
+    pub candidates: Vec<Candidate>,
+    /// The true `β` values: each subject draws one uniformly.
+    pub betas: Vec<f64>,
+    /// The true `ε` values: each subject draws one uniformly.
+    pub epsilons: Vec<f64>,
+    /// The seed every subject's seed is mixed from.
+    pub seed: u64,
+    /// Actions per subject (one trial each).
+    pub actions: usize,
+    /// Subjects per generator in the validation (the experiment's group size).
+    pub subjects: usize,
+    /// Subjects per generator in the search.
+    pub search_subjects: usize,
+    /// How many of the search's best designs are validated.
+    pub validate_top: usize,
+    /// Actions per subject of the recovery-vs-actions curve (with `actions` among them).
+    pub curve: Vec<usize>,
+    /// Every candidate design: the layout files × starts, then the generated boxes × starts.
+    pub designs: Vec<Design>,
+}
+
+impl Study {
+    /// Reads the design file at `path`; layouts and scripts are relative to it, and its scripts
+    /// run on `host`. Errors name the file and the key.
+    pub fn load(path: &Path, host: &ScriptHost) -> Result<Study, DesignError> {
+        let source = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| DesignError::new(format!("{source}: cannot read: {e}")))?;
+        Study::parse(&text, &source, path.parent(), host)
+    }
+
+    /// Parses a design file's `text` (named `source`; relative paths from `base`).
+    pub fn parse(
+        text: &str,
+        source: &str,
+        base: Option<&Path>,
+        host: &ScriptHost,
+    ) -> Result<Study, DesignError> {
+        let file: File =
+            toml::from_str(text).map_err(|e| DesignError::new(format!("{source}: {e}")))?;
+        let at = |e: String| DesignError::new(format!("{source}: {e}"));
+        if file.actions == 0 || file.subjects == 0 || file.search_subjects == 0 {
+            return Err(at(
+                "actions, subjects and search_subjects must be at least 1".into(),
+            ));
+        }
+        let betas = file.beta.values();
+        let epsilons = file.epsilon.values();
+        if betas.is_empty() || epsilons.is_empty() {
+            return Err(at("beta and epsilon must not be empty".into()));
+        }
+        if let Some(b) = betas.iter().find(|b| !(b.is_finite() && **b >= 0.0)) {
+            return Err(at(format!("beta = {b}: every true β must be a number ≥ 0")));
+        }
+        if let Some(e) = epsilons.iter().find(|e| !(**e > 0.0 && **e < 1.0)) {
+            return Err(at(format!("epsilon = {e}: every true ε must be in (0, 1)")));
+        }
+        if let Some(a) = file.curve.iter().find(|a| **a == 0) {
+            return Err(at(format!("curve = {a}: actions per subject must be ≥ 1")));
+        }
+        let mut curve = file.curve.clone();
+        curve.push(file.actions);
+        curve.sort_unstable();
+        curve.dedup();
+        let generators = expand(&file.generators, source, "generators", base, host)?;
+        let candidates = match &file.candidates {
+            Some(entries) => expand(entries, source, "candidates", base, host)?,
+            None => generators.clone(),
+        };
+        if generators.len() < 2 {
+            return Err(at(
+                "generators: a design tells generators apart, so it needs at least two".into(),
+            ));
+        }
+        let mut hasher = Sha256::new();
+        hasher.update(text.as_bytes());
+        let mut boxes: Vec<(Layout, Origin, Option<String>)> = Vec::new();
+        for written in &file.layouts {
+            let path: PathBuf = match base {
+                Some(b) if Path::new(written).is_relative() => b.join(written),
+                _ => PathBuf::from(written),
+            };
+            let bytes = std::fs::read(&path).unwrap_or_default();
+            hasher.update(&bytes);
+            let layout = Layout::load(&path).map_err(|e| at(format!("layouts: {e}")))?;
+            boxes.push((layout, Origin::File(written.clone()), None));
+        }
+        for (i, table) in file.boxes.iter().enumerate() {
+            let at = |e: String| DesignError::new(format!("{source}: boxes[{i}]: {e}"));
+            let family = Family::named(&table.family).ok_or_else(|| {
+                at(format!(
+                    "family = {:?}: use \"chain\" (each joint of the hidden order locked by \
+                     the one before it) or \"tree\" (by any earlier one)",
+                    table.family
+                ))
+            })?;
+            if !(2..=MAX_GENERATED_JOINTS).contains(&table.joints) {
+                return Err(at(format!(
+                    "joints = {}: a generated box has 2 to {MAX_GENERATED_JOINTS} joints",
+                    table.joints
+                )));
+            }
+            if table.two_to_one >= table.joints {
+                return Err(at(format!(
+                    "two_to_one = {}: at most joints − 1 = {} joints can have a second locker \
+                     (the first joint of the order has none)",
+                    table.two_to_one,
+                    table.joints - 1
+                )));
+            }
+            if table.count == 0 {
+                return Err(at("count must be at least 1".into()));
+            }
+            for k in 0..table.count {
+                let name = format!(
+                    "{}{}-k{}-s{}-{k:03}",
+                    family.name(),
+                    table.joints,
+                    table.two_to_one,
+                    table.seed
+                );
+                let how = format!(
+                    "family {}, {} joints, {} with two lockers, seed {}, box {k}",
+                    family.name(),
+                    table.joints,
+                    table.two_to_one,
+                    table.seed
+                );
+                let seed = seed_of(table.seed, 0, &name, 0, k);
+                let drawn = draw(family, table.joints, table.two_to_one, seed, &name);
+                let toml = drawn.to_toml(&format!("lockbox design, {how}"));
+                boxes.push((drawn.layout(&how), Origin::Generated(how), Some(toml)));
+            }
+        }
+        if boxes.is_empty() {
+            return Err(at(
+                "no designs: give layouts = [...] or at least one [[boxes]] table".into(),
+            ));
+        }
+        let starts = file.starts.clone().unwrap_or_else(|| vec!["initial".into()]);
+        if starts.is_empty() {
+            return Err(at("starts must not be empty (\"initial\": the layout's own)".into()));
+        }
+        let mut designs = Vec::new();
+        for (layout, origin, toml) in boxes {
+            for start in &starts {
+                let (name, started) = if start == "initial" {
+                    (layout.name().to_string(), layout.clone())
+                } else {
+                    let bits = lockbox_results::codec::config_bits(start)
+                        .map_err(|e| at(format!("starts: {e}")))?;
+                    if bits.len() != layout.n_joints() {
+                        return Err(at(format!(
+                            "starts: {start} gives {} joints, but {} has {}; give starts that \
+                             fit every box, or \"initial\"",
+                            bits.len(),
+                            layout.name(),
+                            layout.n_joints()
+                        )));
+                    }
+                    let config = Config::from_open(bits.chars().map(|c| c == '1'));
+                    (
+                        format!("{}@{start}", layout.name()),
+                        layout.starting_at(&config),
+                    )
+                };
+                if designs.iter().any(|d: &Design| d.name == name) {
+                    return Err(at(format!(
+                        "the design {name} is listed twice (a layout named twice, or a start \
+                         listed twice)"
+                    )));
+                }
+                designs.push(Design {
+                    name,
+                    layout: started,
+                    start: start.clone(),
+                    origin: origin.clone(),
+                    toml: toml.clone(),
+                });
+            }
+        }
+        let hash = hasher
+            .finalize()
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect();
+        Ok(Study {
+            source: source.to_string(),
+            hash,
+            generators,
+            candidates,
+            betas,
+            epsilons,
+            seed: file.seed,
+            actions: file.actions,
+            subjects: file.subjects,
+            search_subjects: file.search_subjects,
+            validate_top: file.validate_top,
+            curve,
+            designs,
+        })
+    }
+}
