@@ -78,8 +78,9 @@ pub struct Drawn {
 }
 
 /// Draws box `name` of `family` with `joints` joints, `two_to_one` of them with a second
-/// locker, from `seed`. Needs `joints ≥ 2` and `two_to_one ≤ joints − 1` (the file reader
-/// checks both).
+/// locker, from `seed`. Needs `joints ≥ 2`, `two_to_one ≤ joints − 1`, and `joints ≥ 3` when
+/// `two_to_one > 0` (two joints leave a second locker nowhere to come from); the file reader
+/// checks them.
 pub fn draw(family: Family, joints: usize, two_to_one: usize, seed: u64, name: &str) -> Drawn {
     let mut rng = rng_from_seed(seed);
     let mut order: Vec<usize> = (0..joints).collect();
@@ -202,7 +203,8 @@ mod tests {
         for (family, n, k) in [
             (Family::Chain, 5, 2),
             (Family::Tree, 6, 3),
-            (Family::Chain, 2, 1),
+            (Family::Chain, 3, 2),
+            (Family::Tree, 2, 0),
         ] {
             for seed in 0..50 {
                 let d = draw(family, n, k, seed, "g-1");

@@ -220,6 +220,13 @@ impl Study {
                     table.joints - 1
                 )));
             }
+            if table.two_to_one > 0 && table.joints < 3 {
+                return Err(at(format!(
+                    "two_to_one = {}: a box of 2 joints has no joint left to be a second locker; \
+                     give joints ≥ 3 or two_to_one = 0",
+                    table.two_to_one
+                )));
+            }
             if table.count == 0 {
                 return Err(at("count must be at least 1".into()));
             }
