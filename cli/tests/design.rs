@@ -65,7 +65,10 @@ fn design_writes_its_folder_the_same_on_one_thread_or_two_and_from_shards() {
     assert!(cells == 2 * 9 || cells == 3 * 9, "{confusion}");
     let curve = read(&one, "curve.csv");
     assert!(curve.starts_with("design,actions,subjects,correct,recovery"));
-    assert!(curve.contains(",4,6,") && curve.contains(",8,6,"), "{curve}");
+    assert!(
+        curve.contains(",4,6,") && curve.contains(",8,6,"),
+        "{curve}"
+    );
     assert!(read(&one, "design.html").contains("Recovery against actions"));
     assert!(one.join("design-figures/recovery-curve.svg").is_file());
     assert!(read(&one, "manifest.json").contains("\"command\": \"lockbox design\""));
@@ -75,7 +78,11 @@ fn design_writes_its_folder_the_same_on_one_thread_or_two_and_from_shards() {
     for b in boxes {
         let path = b.unwrap().path();
         let ran = lockbox(&["validate", path.to_str().unwrap()], "1");
-        assert!(ran.status.success(), "{}", String::from_utf8_lossy(&ran.stderr));
+        assert!(
+            ran.status.success(),
+            "{}",
+            String::from_utf8_lossy(&ran.stderr)
+        );
     }
 
     let two = dir.path().join("two");
@@ -84,14 +91,32 @@ fn design_writes_its_folder_the_same_on_one_thread_or_two_and_from_shards() {
     let sharded = dir.path().join("sharded");
     for shard in ["0/2", "1/2"] {
         let ran = lockbox(
-            &["design", f, "--out", sharded.to_str().unwrap(), "--shard", shard],
+            &[
+                "design",
+                f,
+                "--out",
+                sharded.to_str().unwrap(),
+                "--shard",
+                shard,
+            ],
             "2",
         );
-        assert!(ran.status.success(), "{}", String::from_utf8_lossy(&ran.stderr));
+        assert!(
+            ran.status.success(),
+            "{}",
+            String::from_utf8_lossy(&ran.stderr)
+        );
     }
     assert!(sharded.join("shard-1-of-2/search.csv").is_file());
-    let ran = lockbox(&["design", f, "--out", sharded.to_str().unwrap(), "--merge"], "2");
-    assert!(ran.status.success(), "{}", String::from_utf8_lossy(&ran.stderr));
+    let ran = lockbox(
+        &["design", f, "--out", sharded.to_str().unwrap(), "--merge"],
+        "2",
+    );
+    assert!(
+        ran.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ran.stderr)
+    );
     for name in ["designs.csv", "confusion.csv", "curve.csv"] {
         assert_eq!(read(&one, name), read(&two, name), "{name}: 1 vs 2 threads");
         assert_eq!(read(&one, name), read(&sharded, name), "{name}: sharded");
@@ -104,20 +129,48 @@ fn design_refuses_a_missing_shard_a_bad_file_and_another_commands_folder() {
     let file = design_file(dir.path());
     let f = file.to_str().unwrap();
     let out = dir.path().join("d");
-    let ran = lockbox(&["design", f, "--out", out.to_str().unwrap(), "--shard", "1/2"], "1");
+    let ran = lockbox(
+        &[
+            "design",
+            f,
+            "--out",
+            out.to_str().unwrap(),
+            "--shard",
+            "1/2",
+        ],
+        "1",
+    );
     assert!(ran.status.success());
-    let ran = lockbox(&["design", f, "--out", out.to_str().unwrap(), "--merge"], "1");
+    let ran = lockbox(
+        &["design", f, "--out", out.to_str().unwrap(), "--merge"],
+        "1",
+    );
     let stderr = String::from_utf8_lossy(&ran.stderr);
     assert_eq!(ran.status.code(), Some(2));
     assert!(stderr.contains("shards 0/2 are missing"), "{stderr}");
     assert!(!out.join("designs.csv").exists());
 
     let bad = dir.path().join("bad.toml");
-    std::fs::write(&bad, read(dir.path(), "d.toml").replace("joints = 4", "joints = 40")).unwrap();
-    let ran = lockbox(&["design", bad.to_str().unwrap(), "--out", out.to_str().unwrap()], "1");
+    std::fs::write(
+        &bad,
+        read(dir.path(), "d.toml").replace("joints = 4", "joints = 40"),
+    )
+    .unwrap();
+    let ran = lockbox(
+        &[
+            "design",
+            bad.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        "1",
+    );
     let stderr = String::from_utf8_lossy(&ran.stderr);
     assert_eq!(ran.status.code(), Some(2));
-    assert!(stderr.contains("bad.toml: boxes[0]: joints = 40"), "{stderr}");
+    assert!(
+        stderr.contains("bad.toml: boxes[0]: joints = 40"),
+        "{stderr}"
+    );
 
     // A sweep's folder is not a design folder.
     let sweep = dir.path().join("sweep");

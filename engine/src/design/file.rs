@@ -256,9 +256,14 @@ impl Study {
                 "no designs: give layouts = [...] or at least one [[boxes]] table".into(),
             ));
         }
-        let starts = file.starts.clone().unwrap_or_else(|| vec!["initial".into()]);
+        let starts = file
+            .starts
+            .clone()
+            .unwrap_or_else(|| vec!["initial".into()]);
         if starts.is_empty() {
-            return Err(at("starts must not be empty (\"initial\": the layout's own)".into()));
+            return Err(at(
+                "starts must not be empty (\"initial\": the layout's own)".into(),
+            ));
         }
         let mut designs = Vec::new();
         for (layout, origin, toml) in boxes {

@@ -62,7 +62,10 @@ fn subject(
 ) -> Result<RecordedData, DesignError> {
     let mut rng = rng_from_seed(seed);
     let beta = *study.betas.choose(&mut rng).expect("betas is not empty");
-    let epsilon = *study.epsilons.choose(&mut rng).expect("epsilons is not empty");
+    let epsilon = *study
+        .epsilons
+        .choose(&mut rng)
+        .expect("epsilons is not empty");
     Ok(simulate(
         generator, layout, beta, epsilon, 1, 1, actions, seed,
     )?)
@@ -257,11 +260,19 @@ pub fn validate(
                 .position(|r| r.rank == 1)
                 .expect("a block has a rank 1");
             let lls: Vec<f64> = if same {
-                fitted.choices.iter().map(|c| marginal(study, &c[0])).collect()
+                fitted
+                    .choices
+                    .iter()
+                    .map(|c| marginal(study, &c[0]))
+                    .collect()
             } else {
                 generator_likelihoods(study, &design.layout, &data)?
             };
-            progress("validation", done.fetch_add(1, Ordering::Relaxed) + 1, total);
+            progress(
+                "validation",
+                done.fetch_add(1, Ordering::Relaxed) + 1,
+                total,
+            );
             Ok((winner, subject_score(g, &lls)))
         })
         .collect::<Result<_, DesignError>>()?;

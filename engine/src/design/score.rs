@@ -66,7 +66,11 @@ pub struct Estimate {
 
 /// The mean over generators of the per-generator mean of `value`, with its normal 95% interval
 /// (`1.96` standard errors, the standard error stratified by generator).
-pub fn stratified(scores: &[SubjectScore], k: usize, value: impl Fn(&SubjectScore) -> f64) -> Estimate {
+pub fn stratified(
+    scores: &[SubjectScore],
+    k: usize,
+    value: impl Fn(&SubjectScore) -> f64,
+) -> Estimate {
     let mut mean = 0.0;
     let mut variance = 0.0;
     for g in 0..k {
@@ -194,7 +198,9 @@ mod tests {
             ln_posterior: 0.0,
             map_credit: c,
         };
-        let e = stratified(&[s(0, 0.0), s(0, 1.0), s(1, 1.0), s(1, 1.0)], 2, |x| x.map_credit);
+        let e = stratified(&[s(0, 0.0), s(0, 1.0), s(1, 1.0), s(1, 1.0)], 2, |x| {
+            x.map_credit
+        });
         assert!((e.value - 0.75).abs() < 1e-12);
         assert!((e.hi - 1.24).abs() < 1e-12 && (e.lo - 0.26).abs() < 1e-12);
     }
@@ -206,6 +212,9 @@ mod tests {
         // = 1.96 · 0.038995 / 1.02401 = 0.074638 → [0.3155, 0.4648].
         let w = wilson(62, 160);
         assert!((w.value - 0.3875).abs() < 1e-12);
-        assert!((w.lo - 0.3155).abs() < 5e-4 && (w.hi - 0.4648).abs() < 5e-4, "{w:?}");
+        assert!(
+            (w.lo - 0.3155).abs() < 5e-4 && (w.hi - 0.4648).abs() < 5e-4,
+            "{w:?}"
+        );
     }
 }

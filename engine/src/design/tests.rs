@@ -163,12 +163,21 @@ strategies = ["random", "expert"]
             .0
     };
     let e = bad("search_subjects = 1", "search_subjects = 0");
-    assert!(e.starts_with("t.toml: ") && e.contains("search_subjects"), "{e}");
-    let e = bad("[[generators]]", "[[boxes]]\nfamily = \"ring\"\njoints = 4\ncount = 1\nseed = 1\n[[generators]]");
+    assert!(
+        e.starts_with("t.toml: ") && e.contains("search_subjects"),
+        "{e}"
+    );
+    let e = bad(
+        "[[generators]]",
+        "[[boxes]]\nfamily = \"ring\"\njoints = 4\ncount = 1\nseed = 1\n[[generators]]",
+    );
     assert!(e.contains("boxes[0]: family = \"ring\""), "{e}");
     let e = bad("[[generators]]", "[[boxes]]\nfamily = \"tree\"\njoints = 4\ntwo_to_one = 4\ncount = 1\nseed = 1\n[[generators]]");
     assert!(e.contains("two_to_one = 4"), "{e}");
-    let e = bad("strategies = [\"random\", \"expert\"]", "strategies = [\"random\"]");
+    let e = bad(
+        "strategies = [\"random\", \"expert\"]",
+        "strategies = [\"random\"]",
+    );
     assert!(e.contains("at least two"), "{e}");
     let e = bad("actions = 5", "actions = 5\nactoins = 3");
     assert!(e.contains("actoins"), "{e}");

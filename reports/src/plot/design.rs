@@ -8,9 +8,9 @@ use super::{
     anchored, draw_legend_heading, draw_legend_notes, draw_title, drawing_failed, font,
     legend_width, DrawResult,
 };
-use plotters::style::text_anchor::{HPos, VPos};
 use crate::error::ReportError;
 use crate::palette::Palette;
+use plotters::style::text_anchor::{HPos, VPos};
 
 /// One design's curve: `(actions, recovery, lower, upper)` per point, by actions.
 #[derive(Clone, Debug, PartialEq)]
@@ -47,11 +47,15 @@ pub fn recovery_curve_figure(
         .max(1) as f64;
     let mut svg = String::new();
     {
-        let root =
-            SVGBackend::with_string(&mut svg, (plot_w + legend_w, header + plot_h)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (plot_w + legend_w, header + plot_h))
+            .into_drawing_area();
         let draw = || -> DrawResult {
             root.fill(&WHITE)?;
-            draw_title(&root, "Recovery against actions per subject", Some(subtitle))?;
+            draw_title(
+                &root,
+                "Recovery against actions per subject",
+                Some(subtitle),
+            )?;
             let (_, body) = root.split_vertically(header);
             let (plot, legend) = body.split_horizontally(plot_w);
             let mut chart = ChartBuilder::on(&plot)
