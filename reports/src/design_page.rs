@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 use lockbox_results::manifest::{DesignManifest, Manifest};
 
 use crate::error::ReportError;
+use crate::fit_report::write_whole;
 use crate::html::{escape, inline_svg, CSS};
 use crate::plot::design::{recovery_curve_figure, RecoveryCurve};
 use crate::plot::recovery::{confusion_figure, Confusion};
@@ -138,18 +139,6 @@ pub fn write(dir: &Path) -> Result<PathBuf, ReportError> {
     let path = dir.join("design.html");
     write_whole(&path, &html)?;
     Ok(path)
-}
-
-fn write_whole(path: &Path, text: &str) -> Result<(), ReportError> {
-    let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
-    let result = std::fs::write(&tmp, text).and_then(|()| std::fs::rename(&tmp, path));
-    result.map_err(|cause| {
-        let _ = std::fs::remove_file(&tmp);
-        ReportError::Write {
-            path: path.to_owned(),
-            cause,
-        }
-    })
 }
 
 /// `v [lo, hi]` with `digits` decimals.

@@ -29,8 +29,8 @@ pub const SEARCH_COLUMNS: &[&str] = &[
     "information_bits_hi",
 ];
 
-/// The columns of `designs.csv`.
-pub const DESIGNS_COLUMNS: &[&str] = &[
+/// What `designs.csv` has before the search's numbers: the design and its box.
+const DESIGN_COLUMNS: &[&str] = &[
     "rank",
     "design",
     "origin",
@@ -41,15 +41,10 @@ pub const DESIGNS_COLUMNS: &[&str] = &[
     "rules",
     "two_to_one",
     "search_subjects",
-    "map_recovery",
-    "map_recovery_lo",
-    "map_recovery_hi",
-    "posterior_true",
-    "posterior_true_lo",
-    "posterior_true_hi",
-    "information_bits",
-    "information_bits_lo",
-    "information_bits_hi",
+];
+
+/// What `designs.csv` has after the search's numbers: the validation at `actions`.
+const VALIDATED_COLUMNS: &[&str] = &[
     "validated_subjects",
     "validated_correct",
     "recovery",
@@ -58,6 +53,15 @@ pub const DESIGNS_COLUMNS: &[&str] = &[
     "validated_posterior_true",
     "validated_information_bits",
 ];
+
+/// The columns of `designs.csv`: the design, the search's numbers (`search.csv`'s after its
+/// `subjects`), the validation.
+pub fn designs_columns() -> Vec<&'static str> {
+    let mut out = DESIGN_COLUMNS.to_vec();
+    out.extend(&SEARCH_COLUMNS[2..]);
+    out.extend(VALIDATED_COLUMNS);
+    out
+}
 
 /// The columns of `confusion.csv`.
 pub const CONFUSION_COLUMNS: &[&str] = &[
@@ -166,7 +170,7 @@ pub fn designs_csv(
     order: &[usize],
     validation: &Validation,
 ) -> String {
-    let mut out = csv_with(DESIGNS_COLUMNS);
+    let mut out = csv_with(&designs_columns());
     for (rank, &d) in order.iter().enumerate() {
         let design = &study.designs[d];
         let truth = design.layout.truth();
@@ -192,7 +196,7 @@ pub fn designs_csv(
                 fields.push(num(v.score.posterior.value));
                 fields.push(num(v.score.information.value));
             }
-            None => fields.extend(std::iter::repeat_n(String::new(), 7)),
+            None => fields.extend(VALIDATED_COLUMNS.iter().map(|_| String::new())),
         }
         out.write_record(&fields).expect("writing to memory");
     }

@@ -128,7 +128,7 @@ fn write_files(
 }
 
 /// Writes `text` to `path` through a temporary file renamed over it.
-fn write_whole(path: &Path, text: &str) -> Result<(), ReportError> {
+pub(crate) fn write_whole(path: &Path, text: &str) -> Result<(), ReportError> {
     let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
     let result = std::fs::write(&tmp, text).and_then(|()| std::fs::rename(&tmp, path));
     result.map_err(|cause| {
