@@ -660,6 +660,41 @@ mod tests {
     }
 
     #[test]
+    fn a_design_manifest_reads_back_as_a_design_and_a_shard_keeps_its_shard() {
+        let design = DesignManifest {
+            command: DESIGN_COMMAND.into(),
+            design_file: "scripts/design.toml".into(),
+            design_hash: "ab".into(),
+            engine_version: "0.2.0".into(),
+            seed: 24,
+            seed_derivation: "splitmix64".into(),
+            generators: vec!["random".into(), "expert".into()],
+            candidates: vec!["random".into(), "expert".into()],
+            beta: vec![4.0],
+            epsilon: vec![0.1],
+            actions: 30,
+            subjects: 20,
+            search_subjects: 5,
+            validate_top: 5,
+            curve: vec![10, 30],
+            designs: 3,
+            designs_from_files: 1,
+            designs_generated: 2,
+            shard: Some(Shard { index: 1, count: 2 }),
+            best: None,
+            best_recovery: None,
+            threads: 2,
+            wall_time_seconds: 1.5,
+        };
+        let text = Manifest::Design(design.clone()).to_json();
+        let back = Manifest::from_json(&text).unwrap();
+        assert_eq!(back.kind(), Kind::Design);
+        assert_eq!(back, Manifest::Design(design));
+        assert!(back.as_sweep().is_none());
+        assert_eq!(Kind::Design.to_string(), "a design study's results");
+    }
+
+    #[test]
     fn a_hand_made_manifest_needs_only_the_keys_a_reader_relies_on() {
         let text = r#"{"name":"h","description":"","lockboxes":[{"name":"box","family":"serial"}],
             "priors":["uniform"],"strategies":["maxce"]}"#;
