@@ -12,7 +12,6 @@ use super::file::Study;
 use super::run::{SearchRow, Validation};
 use super::score::{Discrimination, Estimate};
 use super::{DesignError, SEED_DERIVATION};
-use crate::fit::{csv_text, csv_with, num};
 
 /// The columns of `search.csv`: one design's search (every column but `design` is a number).
 pub const SEARCH_COLUMNS: &[&str] = &[
@@ -325,4 +324,23 @@ pub fn write_boxes(dir: &Path, study: &Study, validation: &Validation) -> Result
         }
     }
     Ok(())
+}
+
+/// A writer of CSV text in memory with `header` as its first record.
+fn csv_with(header: &[&str]) -> csv::Writer<Vec<u8>> {
+    let mut out = csv::Writer::from_writer(Vec::new());
+    out.write_record(header).expect("writing to memory");
+    out
+}
+
+/// The text a [`csv_with`] writer holds.
+fn csv_text(out: csv::Writer<Vec<u8>>) -> String {
+    let bytes = out.into_inner().expect("writing to memory");
+    String::from_utf8(bytes).expect("every field is text")
+}
+
+/// A number as a CSV field, in the fit's spelling (shortest round-trip digits, an exponent for
+/// very small values, `Inf`).
+fn num(x: f64) -> String {
+    lockbox_results::codec::float_text_compact(x)
 }

@@ -114,8 +114,8 @@ pub(crate) fn softplus(x: f64) -> f64 {
 
 /// The log-likelihood of `choices` at `β = beta` and lapse `ε = 1 / (1 + e^{−logit_eps})`,
 /// choice by choice: the definition the fit's table (`table.rs`) computes faster and is tested
-/// against bit for bit.
-#[cfg(test)]
+/// against bit for bit; a design's search, which evaluates each subject once at known
+/// parameters, uses it directly (a table would cost more than it saves).
 pub(crate) fn log_likelihood(choices: &[Choice], beta: f64, logit_eps: f64) -> f64 {
     let ln_eps = -softplus(-logit_eps);
     let ln_one_minus = -softplus(logit_eps);
