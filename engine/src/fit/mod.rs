@@ -30,9 +30,9 @@ use crate::recorded::RecordedData;
 
 pub use candidate::{Candidate, Kind};
 use likelihood::{log_likelihood_random, Choice};
-use optimize::{maximise, BETA, EPSILON, LN_BETA_RANGE, LOGIT_EPS_RANGE};
+use optimize::{maximise_newton, BETA, EPSILON, LN_BETA_RANGE, LOGIT_EPS_RANGE};
 pub use profile::ProfileInterval;
-use table::ChoiceTable;
+use table::{ChoiceTable, Local};
 
 /// Why a fit could not be made; the message names the candidate, file or key.
 #[derive(Clone, Debug, PartialEq)]
@@ -186,17 +186,27 @@ pub(crate) fn fit_choices(kind: Kind, choices: &[Choice], intervals: bool) -> Pa
             ..base
         },
         Kind::Expert => {
-            let f = |x: &[f64]| log_likelihood(1.0, x[0]);
+            // β = e⁰ = 1; the one coordinate is logit ε.
+            let local = |x: &[f64]| {
+                let l = table.local(0.0, x[0]);
+                Local {
+                    value: l.value,
+                    grad: [l.grad[1], 0.0],
+                    hess: [[l.hess[1][1], 0.0], [0.0, 0.0]],
+                }
+            };
             let starts: Vec<Vec<f64>> = STARTS_LOGIT_EPS.iter().map(|&v| vec![v]).collect();
-            let o = maximise(&f, &[EPSILON], &starts);
+            let o = maximise_newton(&local, &[EPSILON], &starts);
             let eps = eps_of(o.x[0]);
             let bounds = [LOGIT_EPS_RANGE];
             ParamFit {
                 log_likelihood: o.value,
                 epsilon: Some(eps),
                 se_epsilon: o.se.as_ref().map(|se| eps * (1.0 - eps) * se[0]),
-                logit_epsilon_profile: intervals
-                    .then(|| profile::interval(&f, &bounds, &o.x, o.value, 0)),
+                logit_epsilon_profile: intervals.then(|| {
+                    let se = o.se.as_ref().map(|se| se[0]);
+                    profile::interval_newton(&local, &bounds, &o.x, o.value, 0, se)
+                }),
                 degenerate: o.degenerate,
                 ..base
             }
@@ -211,13 +221,14 @@ pub(crate) fn fit_choices(kind: Kind, choices: &[Choice], intervals: bool) -> Pa
             }
             let params = [BETA, EPSILON];
             let bounds = [LN_BETA_RANGE, LOGIT_EPS_RANGE];
-            let mut o = maximise(&f, &params, &starts);
+            let local = |x: &[f64]| table.local(x[0], x[1]);
+            let mut o = maximise_newton(&local, &params, &starts);
             // Where the likelihood does not depend on β (scores that carry no information, such
             // as constant ones), every β is as good: report the least committal, β → 0, on the
             // edge of its range (and so degenerate) rather than wherever the search stopped.
             let flat = [LN_BETA_RANGE.0, o.x[1]];
             if f(&flat) >= o.value - 1e-9 * o.value.abs().max(1.0) {
-                o = maximise(&f, &params, &[flat.to_vec()]);
+                o = maximise_newton(&local, &params, &[flat.to_vec()]);
             }
             let beta = o.x[0].exp();
             let eps = eps_of(o.x[1]);
@@ -229,10 +240,14 @@ pub(crate) fn fit_choices(kind: Kind, choices: &[Choice], intervals: bool) -> Pa
                 epsilon: Some(eps),
                 se_epsilon: o.se.as_ref().map(|se| eps * (1.0 - eps) * se[1]),
                 informative: Some(evidence::count_informative(choices)),
-                ln_beta_profile: intervals
-                    .then(|| profile::interval(&f, &bounds, &o.x, o.value, 0)),
-                logit_epsilon_profile: intervals
-                    .then(|| profile::interval(&f, &bounds, &o.x, o.value, 1)),
+                ln_beta_profile: intervals.then(|| {
+                    let se = o.se.as_ref().map(|se| se[0]);
+                    profile::interval_newton(&local, &bounds, &o.x, o.value, 0, se)
+                }),
+                logit_epsilon_profile: intervals.then(|| {
+                    let se = o.se.as_ref().map(|se| se[1]);
+                    profile::interval_newton(&local, &bounds, &o.x, o.value, 1, se)
+                }),
                 degenerate: o.degenerate,
                 ..base
             }

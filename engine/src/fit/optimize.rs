@@ -7,7 +7,9 @@
 //! edge, or whose information is not positive definite, is reported as degenerate rather than
 //! given standard errors it does not have.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
+
+use super::table::Local;
 
 /// The box of `ln β`: β from e^−8 ≈ 3·10⁻⁴ to e^6 ≈ 403.
 pub(crate) const LN_BETA_RANGE: (f64, f64) = (-8.0, 6.0);
@@ -62,6 +64,7 @@ pub(crate) struct Optimum {
     pub(crate) degenerate: Option<String>,
 }
 
+#[cfg(test)]
 /// Maximises `f` over the box of `params` from each of `starts`; the best end point wins.
 pub(crate) fn maximise(
     f: &dyn Fn(&[f64]) -> f64,
@@ -132,6 +135,163 @@ pub(crate) fn maximise(
     }
 }
 
+/// Maximises over the box of `params` the function whose value, gradient and Hessian `local`
+/// gives (docs/fitting.md, "Fitting"): the value at each of `starts`, then a damped,
+/// box-projected Newton search from the best two, the better end point winning; the standard
+/// errors come from the analytic observed information there. The edge and not-positive-definite
+/// rules are [`maximise`]'s.
+pub(crate) fn maximise_newton(
+    local: &dyn Fn(&[f64]) -> Local,
+    params: &[Param],
+    starts: &[Vec<f64>],
+) -> Optimum {
+    let bounds: Vec<(f64, f64)> = params.iter().map(|p| p.range).collect();
+    let dim = params.len();
+    let clamp = |x: &[f64]| -> Vec<f64> {
+        x.iter()
+            .zip(&bounds)
+            .map(|(&v, &(lo, hi))| v.clamp(lo, hi))
+            .collect()
+    };
+    let mut scored: Vec<(Vec<f64>, Local)> = starts
+        .iter()
+        .map(|s| {
+            let x = clamp(s);
+            let l = local(&x);
+            (x, l)
+        })
+        .collect();
+    // The best first; equal values keep the starts' order.
+    scored.sort_by(|a, b| finite(b.1.value).total_cmp(&finite(a.1.value)));
+    let mut best: Option<(Vec<f64>, Local)> = None;
+    for (x, l) in scored.into_iter().take(2) {
+        let (x, l) = newton(local, &bounds, x, l);
+        if best.as_ref().is_none_or(|(_, b)| l.value > b.value) {
+            best = Some((x, l));
+        }
+    }
+    let (x, l) = best.expect("at least one start");
+    let edges: Vec<&str> = (0..dim)
+        .filter_map(|i| {
+            let (lo, hi) = bounds[i];
+            if x[i] - lo < EDGE {
+                Some(params[i].lower)
+            } else if hi - x[i] < EDGE {
+                Some(params[i].upper)
+            } else {
+                None
+            }
+        })
+        .collect();
+    let mut degenerate = (!edges.is_empty()).then(|| edges.join(" and "));
+    let mut se = None;
+    if dim > 0 && degenerate.is_none() {
+        let info = DMatrix::from_fn(dim, dim, |i, j| -l.hess[i][j]);
+        match info.cholesky() {
+            Some(chol) => {
+                let cov = chol.inverse();
+                se = Some((0..dim).map(|i| cov[(i, i)].sqrt()).collect());
+            }
+            None => {
+                let names: Vec<&str> = params.iter().map(|p| p.name).collect();
+                degenerate = Some(format!(
+                    "information not positive definite in {}",
+                    names.join(" and ")
+                ));
+            }
+        }
+    }
+    Optimum {
+        x,
+        value: l.value,
+        se,
+        degenerate,
+    }
+}
+
+/// `v`, with NaN read as `−∞`.
+fn finite(v: f64) -> f64 {
+    if v.is_nan() {
+        f64::NEG_INFINITY
+    } else {
+        v
+    }
+}
+
+/// The damped Newton search of [`maximise_newton`] from `x` (where `local` is `l`): a
+/// coordinate on an edge whose gradient points out of the box is held there; the others take
+/// the Newton step (the Hessian shifted until negative definite, each coordinate's step at
+/// most 2), halved until the value does not fall; it stops when a step moves less than 10⁻¹⁰
+/// or gains less than 10⁻¹⁴ of the value.
+fn newton(
+    local: &dyn Fn(&[f64]) -> Local,
+    bounds: &[(f64, f64)],
+    mut x: Vec<f64>,
+    mut l: Local,
+) -> (Vec<f64>, Local) {
+    let dim = x.len();
+    for _ in 0..200 {
+        let free: Vec<usize> = (0..dim)
+            .filter(|&i| {
+                let (lo, hi) = bounds[i];
+                !((x[i] <= lo && l.grad[i] <= 0.0) || (x[i] >= hi && l.grad[i] >= 0.0))
+            })
+            .collect();
+        if free.is_empty() {
+            break;
+        }
+        let step = newton_step(&l, &free);
+        let mut t = 1.0;
+        let mut accepted = None;
+        for _ in 0..40 {
+            let mut y = x.clone();
+            for (k, &i) in free.iter().enumerate() {
+                y[i] = (x[i] + t * step[k]).clamp(bounds[i].0, bounds[i].1);
+            }
+            let ly = local(&y);
+            if finite(ly.value) >= l.value {
+                accepted = Some((y, ly));
+                break;
+            }
+            t /= 2.0;
+        }
+        let Some((y, ly)) = accepted else { break };
+        let moved = (0..dim).map(|i| (y[i] - x[i]).abs()).fold(0.0, f64::max);
+        let gain = ly.value - l.value;
+        x = y;
+        l = ly;
+        if moved < 1e-10 || gain <= 1e-14 * l.value.abs().max(1.0) && moved < 1e-6 {
+            break;
+        }
+    }
+    (x, l)
+}
+
+/// The Newton step on the coordinates `free` at `l`: `(−H)⁻¹ ∇`, with `−H` shifted by a
+/// multiple of the identity until positive definite, each coordinate at most 2.
+fn newton_step(l: &Local, free: &[usize]) -> Vec<f64> {
+    let n = free.len();
+    let g = DVector::from_fn(n, |k, _| l.grad[free[k]]);
+    let info = DMatrix::from_fn(n, n, |a, b| -l.hess[free[a]][free[b]]);
+    let scale = info.iter().map(|v| v.abs()).fold(0.0, f64::max).max(1e-8);
+    let mut shift = 0.0;
+    let mut step = g.clone();
+    for _ in 0..60 {
+        let m = &info + DMatrix::identity(n, n) * shift;
+        if let Some(chol) = m.cholesky() {
+            step = chol.solve(&g);
+            break;
+        }
+        shift = if shift == 0.0 { 1e-6 * scale } else { shift * 4.0 };
+    }
+    let biggest = step.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    if biggest > 2.0 {
+        step *= 2.0 / biggest;
+    }
+    step.iter().copied().collect()
+}
+
+#[cfg(test)]
 /// The Hessian of `f` at `x` by central differences (step 10⁻³ on these unit-scale
 /// coordinates).
 pub(crate) fn hessian(f: &dyn Fn(&[f64]) -> f64, x: &[f64]) -> DMatrix<f64> {
@@ -163,6 +323,7 @@ pub(crate) fn hessian(f: &dyn Fn(&[f64]) -> f64, x: &[f64]) -> DMatrix<f64> {
     m
 }
 
+#[cfg(test)]
 /// Nelder–Mead maximisation from `start` (standard coefficients, initial steps of 1, at most
 /// 400 iterations or until the simplex's values agree to 10⁻¹⁰).
 fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, start: &[f64]) -> (Vec<f64>, f64) {

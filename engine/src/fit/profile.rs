@@ -15,6 +15,8 @@
 //! in `ln β` it is unimodal in the cases fitted here but not guaranteed to be, which a
 //! golden-section search would then miss (the interval would be too narrow).
 
+use super::table::Local;
+
 /// The drop of the log-likelihood at the ends of a 95 % likelihood-ratio interval:
 /// `χ²₁(0.95) / 2`, with `χ²₁(0.95) = 1.959964² = 3.841459`.
 pub(crate) const DROP_95: f64 = 3.841_458_820_694_124 / 2.0;
@@ -32,6 +34,7 @@ pub struct ProfileInterval {
     pub open_high: bool,
 }
 
+#[cfg(test)]
 /// Iterations of the golden-section search: the box of 24 (logit ε) or 14 (ln β) shrinks by
 /// 0.618²⁴ to about 3·10⁻⁴, which moves a profile value by about its square, ~10⁻⁷.
 const GOLDEN_STEPS: usize = 24;
@@ -39,11 +42,13 @@ const GOLDEN_STEPS: usize = 24;
 /// Iterations of the Illinois root search (superlinear; the crossing is bracketed).
 const ROOT_STEPS: usize = 40;
 
+#[cfg(test)]
 /// The crossing is accepted once the profile is within this of the target: an end of the
 /// interval is where the log-likelihood has dropped by 1.92 ± 10⁻³, a shift of the end by
 /// about 5·10⁻⁴ of a standard error.
 const ROOT_TOLERANCE: f64 = 1e-3;
 
+#[cfg(test)]
 /// The maximum of `g` over `[lo, hi]` by golden-section search (`g` unimodal there).
 fn golden_max(g: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
     let ratio = (5f64.sqrt() - 1.0) / 2.0;
@@ -73,6 +78,7 @@ fn golden_max(g: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
+#[cfg(test)]
 /// The profile log-likelihood of coordinate `i` at value `t`: `f` with `x_i = t`, maximised
 /// over the other coordinate (at most one other: the fits have one or two parameters).
 pub(crate) fn profile_at(
@@ -102,6 +108,7 @@ pub(crate) fn profile_at(
     }
 }
 
+#[cfg(test)]
 /// The 95 % profile-likelihood interval of coordinate `i` of `f`, maximal `max` at `x_hat`,
 /// within the box `bounds`.
 pub(crate) fn interval(
@@ -130,6 +137,7 @@ pub(crate) fn interval(
     }
 }
 
+#[cfg(test)]
 /// The `t` between `inside` (where `g ≥ 0`, or nearly: the optimum) and `outside` (where
 /// `g < 0`) at which `g` crosses 0, by the Illinois method.
 fn crossing(g: &dyn Fn(f64) -> f64, inside: f64, outside: f64) -> f64 {
@@ -161,6 +169,138 @@ fn crossing(g: &dyn Fn(f64) -> f64, inside: f64, outside: f64) -> f64 {
         }
     }
     t
+}
+
+/// The profile log-likelihood of coordinate `i` at `t`, by `local` (value, gradient and
+/// Hessian): `(P(t), the other coordinate's maximiser, P'(t))`. The other coordinate is found
+/// by a one-dimensional damped Newton search from `warm` within its box; `P'(t)` is `∂f/∂x_i`
+/// there (the envelope theorem).
+fn profile_local(
+    local: &dyn Fn(&[f64]) -> Local,
+    bounds: &[(f64, f64)],
+    i: usize,
+    t: f64,
+    warm: f64,
+) -> (f64, f64, f64, f64) {
+    if bounds.len() == 1 {
+        let l = local(&[t]);
+        return (l.value, 0.0, l.grad[0], 0.0);
+    }
+    let j = 1 - i;
+    let (lo, hi) = bounds[j];
+    let point = |s: f64| {
+        let mut x = [0.0; 2];
+        x[i] = t;
+        x[j] = s;
+        local(&x)
+    };
+    let mut s = warm.clamp(lo, hi);
+    let mut l = point(s);
+    for _ in 0..100 {
+        let (g, h) = (l.grad[j], l.hess[j][j]);
+        if (s <= lo && g <= 0.0) || (s >= hi && g >= 0.0) {
+            break;
+        }
+        let step = if h < 0.0 { -g / h } else { g.signum() }.clamp(-2.0, 2.0);
+        // Newton converges quadratically: a step this small leaves the value within ~10⁻¹⁴.
+        if h < 0.0 && step.abs() < 1e-7 {
+            break;
+        }
+        let mut r = 1.0;
+        let mut accepted = None;
+        for _ in 0..40 {
+            let y = (s + r * step).clamp(lo, hi);
+            let ly = point(y);
+            if !ly.value.is_nan() && ly.value >= l.value {
+                accepted = Some((y, ly));
+                break;
+            }
+            r /= 2.0;
+        }
+        let Some((y, ly)) = accepted else { break };
+        let moved = (y - s).abs();
+        s = y;
+        l = ly;
+        if moved < 1e-10 {
+            break;
+        }
+    }
+    // How the maximiser moves with t (the implicit function theorem), to warm-start the next.
+    let ds = if l.hess[j][j] < 0.0 {
+        -l.hess[i][j] / l.hess[j][j]
+    } else {
+        0.0
+    };
+    (l.value, s, l.grad[i], ds)
+}
+
+/// The 95 % profile-likelihood interval of coordinate `i`, as [`interval`] defines it, by
+/// `local` (value, gradient and Hessian) with `f`'s maximum `max` at `x_hat`: each end by a
+/// safeguarded Newton search on the profile from the Wald guess `x̂ ± 1.96 se` (when `se` is
+/// known), kept inside the bracket between the optimum and the edge, to a drop within 10⁻⁹ of
+/// 1.92.
+pub(crate) fn interval_newton(
+    local: &dyn Fn(&[f64]) -> Local,
+    bounds: &[(f64, f64)],
+    x_hat: &[f64],
+    max: f64,
+    i: usize,
+    se: Option<f64>,
+) -> ProfileInterval {
+    let target = max - DROP_95;
+    let warm = if bounds.len() == 2 { x_hat[1 - i] } else { 0.0 };
+    let (lo, hi) = bounds[i];
+    let side = |edge: f64, sign: f64| -> (f64, bool) {
+        let (p_edge, _, _, _) = profile_local(local, bounds, i, edge, warm);
+        if p_edge - target >= 0.0 {
+            return (edge, true);
+        }
+        let (mut a, mut ga) = (x_hat[i], DROP_95);
+        let (mut b, mut gb) = (edge, p_edge - target);
+        let inside = |t: f64, a: f64, b: f64| (t - a) * (t - b) < 0.0;
+        let mut t = match se {
+            Some(se) if inside(x_hat[i] + sign * 1.959_963_984_540_054 * se, a, b) => {
+                x_hat[i] + sign * 1.959_963_984_540_054 * se
+            }
+            _ => (a * gb - b * ga) / (gb - ga),
+        };
+        // The last point's t, maximiser and its slope, to predict the next maximiser.
+        let mut last = (x_hat[i], warm, 0.0);
+        for _ in 0..ROOT_STEPS {
+            let guess = last.1 + last.2 * (t - last.0);
+            let (p, s_t, dp, ds) = profile_local(local, bounds, i, t, guess);
+            last = (t, s_t, ds);
+            let gt = p - target;
+            if gt.abs() < 1e-8 || (b - a).abs() < 1e-12 {
+                break;
+            }
+            if gt > 0.0 {
+                (a, ga) = (t, gt);
+            } else {
+                (b, gb) = (t, gt);
+            }
+            let next = t - gt / dp;
+            t = if dp.is_finite() && dp != 0.0 && inside(next, a, b) {
+                next
+            } else {
+                let secant = (a * gb - b * ga) / (gb - ga);
+                if inside(secant, a, b) {
+                    secant
+                } else {
+                    (a + b) / 2.0
+                }
+            };
+        }
+        (t, false)
+    };
+    let (low, open_low) = side(lo, -1.0);
+    let (high, open_high) = side(hi, 1.0);
+    ProfileInterval {
+        low,
+        high,
+        open_low,
+        open_high,
+    }
 }
 
 /// How far the Wald interval's ends may be from the profile interval's, as a fraction of the

@@ -60,6 +60,9 @@ pub(crate) struct ChoiceTable {
     memo: RefCell<HashMap<(u64, u64), f64>>,
     /// `ln π(chosen)` of every softmax step at the last few `β`.
     rows: RefCell<Rows>,
+    /// `(ln π, ∂ ln π, ∂² ln π)` in `ln β` of every softmax step at the last `ln β`
+    /// [`ChoiceTable::local`] was asked for (by its bits), which a profile over `ε` reuses.
+    moments: RefCell<(u64, Vec<[f64; 3]>)>,
 }
 
 /// How many `β` a table keeps the softmax values of: the Hessian's three and one more.
@@ -86,6 +89,7 @@ impl ChoiceTable {
             terms: RefCell::new(Vec::new()),
             memo: RefCell::new(HashMap::new()),
             rows: RefCell::new(Rows::default()),
+            moments: RefCell::new((f64::NAN.to_bits(), Vec::new())),
         };
         let mut index: HashMap<(u64, u64), usize> = HashMap::new();
         let mut constant = |ln_pi: f64, ln_n: f64, constants: &mut Vec<(f64, f64)>| {
@@ -185,6 +189,112 @@ impl ChoiceTable {
     }
 }
 
+/// The log-likelihood at a point of the search with its gradient and Hessian in
+/// `(ln β, logit ε)` (for a one-parameter fit, only the first coordinate is used).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Local {
+    /// The log-likelihood.
+    pub(crate) value: f64,
+    /// Its gradient.
+    pub(crate) grad: [f64; 2],
+    /// Its Hessian.
+    pub(crate) hess: [[f64; 2]; 2],
+}
+
+impl ChoiceTable {
+    /// The log-likelihood at `β = e^{ln_beta}` and `logit ε = logit_eps`, with its gradient
+    /// and Hessian in `(ln β, logit ε)`, in one pass (docs/fitting.md, "Fitting"). The value
+    /// is computed by the operations of [`ChoiceTable::log_likelihood`] (the same bits).
+    ///
+    /// For a softmax step with `π = π(chosen)` and scores `s`, `∂ ln π / ∂ ln β = β (s_chosen −
+    /// E_π[s]) = g` and `∂² ln π / ∂ (ln β)² = g − β² Var_π[s]`; the lapse mixture
+    /// `p = (1 − ε) π + ε / N` follows by the chain rule with `a = (1 − ε) π / p`,
+    /// `b = ε / (N p)` and `∂ε / ∂ logit ε = ε (1 − ε)`.
+    pub(crate) fn local(&self, ln_beta: f64, logit_eps: f64) -> Local {
+        let beta = ln_beta.exp();
+        let ln_eps = -softplus(-logit_eps);
+        let ln_one_minus = -softplus(logit_eps);
+        let (eps, one_minus) = (ln_eps.exp(), ln_one_minus.exp());
+        let mut out = Local {
+            value: 0.0,
+            grad: [0.0; 2],
+            hess: [[0.0; 2]; 2],
+        };
+        // One step's term, given ln π, ln N, g and h (`∂ ln π` and `∂² ln π` in ln β): the
+        // operations of `lapse` and `log_add_exp`, whose `r = e^{lo − hi}` gives the two
+        // shares `a` and `b = 1 − a` of `p` without another exponential.
+        let step = |ln_pi: f64, ln_n: f64, g: f64, h: f64| -> [f64; 6] {
+            let (x, y) = (ln_one_minus + ln_pi, ln_eps - ln_n);
+            let (hi, lo) = if x >= y { (x, y) } else { (y, x) };
+            let (term, a, b) = if hi == f64::NEG_INFINITY {
+                (f64::NEG_INFINITY, 0.0, 0.0)
+            } else {
+                let r = (lo - hi).exp();
+                let term = hi + r.ln_1p();
+                let (big, small) = (1.0 / (1.0 + r), r / (1.0 + r));
+                if x >= y {
+                    (term, big, small)
+                } else {
+                    (term, small, big)
+                }
+            };
+            let lu = a * g;
+            let lv = one_minus * b - eps * a;
+            [
+                term,
+                lu,
+                lv,
+                a * (h + g * g) - lu * lu,
+                -eps * a * g - lu * lv,
+                (1.0 - 2.0 * eps) * lv - lv * lv,
+            ]
+        };
+        let constants: Vec<[f64; 6]> = self
+            .constants
+            .iter()
+            .map(|&(ln_pi, ln_n)| step(ln_pi, ln_n, 0.0, 0.0))
+            .collect();
+        let mut add = |t: &[f64; 6]| {
+            out.value += t[0];
+            out.grad[0] += t[1];
+            out.grad[1] += t[2];
+            out.hess[0][0] += t[3];
+            out.hess[0][1] += t[4];
+            out.hess[1][1] += t[5];
+        };
+        let mut moments = self.moments.borrow_mut();
+        if moments.0 != ln_beta.to_bits() {
+            moments.0 = ln_beta.to_bits();
+            moments.1.clear();
+            for entry in &self.entries {
+                if let Entry::Softmax {
+                    start,
+                    len,
+                    chosen,
+                    best,
+                    ..
+                } = *entry
+                {
+                    let scores = &self.scores[start..start + len];
+                    moments.1.push(softmax_moments(scores, chosen, best, beta));
+                }
+            }
+        }
+        let mut softmax = moments.1.iter();
+        for entry in &self.entries {
+            match *entry {
+                Entry::Fixed { positive, .. } => add(&constants[positive]),
+                Entry::Softmax { ln_n, .. } => {
+                    let &[ln_pi, g, h] = softmax.next().expect("moments per softmax step");
+                    add(&step(ln_pi, ln_n, g, h));
+                }
+            }
+        }
+        out.hess[1][0] = out.hess[0][1];
+        out
+    }
+}
+
 impl ChoiceTable {
     /// `ln π(chosen)` of every softmax step at `β > 0`, from `rows` or computed into them.
     fn softmax_row<'r>(&self, rows: &'r mut Rows, beta: f64) -> &'r [f64] {
@@ -240,6 +350,36 @@ fn ln_softmax(scores: &[f64], chosen: usize, best: f64, beta: f64) -> f64 {
         max + sum.ln()
     };
     beta * scores[chosen] - lse
+}
+
+/// `(ln π(chosen), ∂ ln π / ∂ ln β, ∂² ln π / ∂ (ln β)²)` of the softmax of `scores` at
+/// `β > 0`: `ln π` by the operations of [`ln_softmax`], the derivatives from the mean and
+/// variance of the scores under `π` (as offsets from the best).
+fn softmax_moments(scores: &[f64], chosen: usize, best: f64, beta: f64) -> [f64; 3] {
+    let max = beta * best;
+    if max == f64::NEG_INFINITY {
+        return [beta * scores[chosen] - f64::NEG_INFINITY, 0.0, 0.0];
+    }
+    let (mut sum, mut m1, mut m2) = (0.0, 0.0, 0.0);
+    for &s in scores {
+        let w = if s == best {
+            1.0
+        } else {
+            (beta * s - max).exp()
+        };
+        sum += w;
+        let d = s - best;
+        m1 += w * d;
+        m2 += w * d * d;
+    }
+    let (m1, m2) = (m1 / sum, m2 / sum);
+    let g = beta * (scores[chosen] - best - m1);
+    let var = (m2 - m1 * m1).max(0.0);
+    [
+        beta * scores[chosen] - (max + sum.ln()),
+        g,
+        g - beta * beta * var,
+    ]
 }
 
 #[cfg(test)]
