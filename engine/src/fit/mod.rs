@@ -154,8 +154,8 @@ pub fn threads() -> usize {
 }
 
 /// The starts of the search: `ln β ∈ {−2, 0, 2}` × `logit ε ∈ {−3, 0}`.
-const STARTS_LN_BETA: [f64; 3] = [-2.0, 0.0, 2.0];
-const STARTS_LOGIT_EPS: [f64; 2] = [-3.0, 0.0];
+const STARTS_LN_BETA: [f64; 4] = [-2.0, 0.0, 2.0, 4.0];
+const STARTS_LOGIT_EPS: [f64; 3] = [-3.0, 0.0, 2.0];
 
 /// Fits `kind`'s parameters to `choices` by maximum likelihood, with profile-likelihood
 /// intervals when `intervals` (a recovery, which writes none, skips their cost).

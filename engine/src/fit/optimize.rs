@@ -137,7 +137,7 @@ pub(crate) fn maximise(
 
 /// Maximises over the box of `params` the function whose value, gradient and Hessian `local`
 /// gives (docs/fitting.md, "Fitting"): the value at each of `starts`, then a damped,
-/// box-projected Newton search from the best two, the better end point winning; the standard
+/// box-projected Newton search from each, best first, the best end point winning; the standard
 /// errors come from the analytic observed information there. The edge and not-positive-definite
 /// rules are [`maximise`]'s.
 pub(crate) fn maximise_newton(
@@ -163,14 +163,18 @@ pub(crate) fn maximise_newton(
         .collect();
     // The best first; equal values keep the starts' order.
     scored.sort_by(|a, b| finite(b.1.value).total_cmp(&finite(a.1.value)));
-    let mut best: Option<(Vec<f64>, Local)> = None;
-    for (x, l) in scored.into_iter().take(2) {
-        let (x, l) = newton(local, &bounds, x, l);
-        if best.as_ref().is_none_or(|(_, b)| l.value > b.value) {
-            best = Some((x, l));
+    // A search that comes within 10⁻³ of an end point already found is on its way there and
+    // is stopped (most starts share one or two maxima).
+    let mut ends: Vec<(Vec<f64>, Local)> = Vec::new();
+    for (x, l) in scored {
+        if let Some(end) = newton(local, &bounds, x, l, &ends) {
+            ends.push(end);
         }
     }
-    let (x, l) = best.expect("at least one start");
+    let (x, l) = ends
+        .into_iter()
+        .reduce(|best, e| if e.1.value > best.1.value { e } else { best })
+        .expect("at least one start");
     let edges: Vec<&str> = (0..dim)
         .filter_map(|i| {
             let (lo, hi) = bounds[i];
@@ -218,7 +222,8 @@ fn finite(v: f64) -> f64 {
     }
 }
 
-/// The damped Newton search of [`maximise_newton`] from `x` (where `local` is `l`): a
+/// The damped Newton search of [`maximise_newton`] from `x` (where `local` is `l`), or `None`
+/// once it comes within 10⁻³ of one of `ends` (in every coordinate): a
 /// coordinate on an edge whose gradient points out of the box is held there; the others take
 /// the Newton step (the Hessian shifted until negative definite, each coordinate's step at
 /// most 2), halved until the value does not fall; it stops when a step moves less than 10⁻¹⁰
@@ -228,9 +233,14 @@ fn newton(
     bounds: &[(f64, f64)],
     mut x: Vec<f64>,
     mut l: Local,
-) -> (Vec<f64>, Local) {
+    ends: &[(Vec<f64>, Local)],
+) -> Option<(Vec<f64>, Local)> {
     let dim = x.len();
     for _ in 0..200 {
+        let near = |e: &(Vec<f64>, Local)| (0..dim).all(|i| (e.0[i] - x[i]).abs() < 1e-3);
+        if ends.iter().any(near) {
+            return None;
+        }
         let free: Vec<usize> = (0..dim)
             .filter(|&i| {
                 let (lo, hi) = bounds[i];
@@ -264,7 +274,7 @@ fn newton(
             break;
         }
     }
-    (x, l)
+    Some((x, l))
 }
 
 /// The Newton step on the coordinates `free` at `l`: `(−H)⁻¹ ∇`, with `−H` shifted by a
