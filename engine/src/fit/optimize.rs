@@ -250,7 +250,12 @@ fn newton(
         if free.is_empty() {
             break;
         }
-        let step = newton_step(&l, &free);
+        let (step, shifted) = newton_step(&l, &free);
+        // Newton converges quadratically: from a step this small the next lands within
+        // ~10⁻¹⁶ of the maximum, and the value moves by ~10⁻¹⁶.
+        if !shifted && step.iter().all(|s| s.abs() < 1e-8) {
+            break;
+        }
         let mut t = 1.0;
         let mut accepted = None;
         for _ in 0..40 {
@@ -278,8 +283,9 @@ fn newton(
 }
 
 /// The Newton step on the coordinates `free` at `l`: `(−H)⁻¹ ∇`, with `−H` shifted by a
-/// multiple of the identity until positive definite, each coordinate at most 2.
-fn newton_step(l: &Local, free: &[usize]) -> Vec<f64> {
+/// multiple of the identity until positive definite, each coordinate at most 2; and whether it
+/// was shifted or shortened.
+fn newton_step(l: &Local, free: &[usize]) -> (Vec<f64>, bool) {
     let n = free.len();
     let g = DVector::from_fn(n, |k, _| l.grad[free[k]]);
     let info = DMatrix::from_fn(n, n, |a, b| -l.hess[free[a]][free[b]]);
@@ -298,7 +304,7 @@ fn newton_step(l: &Local, free: &[usize]) -> Vec<f64> {
     if biggest > 2.0 {
         step *= 2.0 / biggest;
     }
-    step.iter().copied().collect()
+    (step.iter().copied().collect(), shift > 0.0 || biggest > 2.0)
 }
 
 #[cfg(test)]

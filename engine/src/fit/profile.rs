@@ -202,8 +202,8 @@ fn profile_local(
             break;
         }
         let step = if h < 0.0 { -g / h } else { g.signum() }.clamp(-2.0, 2.0);
-        // Newton converges quadratically: a step this small leaves the value within ~10⁻¹⁴.
-        if h < 0.0 && step.abs() < 1e-7 {
+        // Newton converges quadratically: a step this small leaves the value within ~10⁻¹².
+        if h < 0.0 && step.abs() < 1e-6 {
             break;
         }
         let mut r = 1.0;
@@ -237,7 +237,7 @@ fn profile_local(
 /// The 95 % profile-likelihood interval of coordinate `i`, as [`interval`] defines it, by
 /// `local` (value, gradient and Hessian) with `f`'s maximum `max` at `x_hat`: each end by a
 /// safeguarded Newton search on the profile from the Wald guess `x̂ ± 1.96 se` (when `se` is
-/// known), kept inside the bracket between the optimum and the edge, to a drop within 10⁻⁹ of
+/// known), kept inside the bracket between the optimum and the edge, to a drop within 10⁻⁷ of
 /// 1.92.
 pub(crate) fn interval_newton(
     local: &dyn Fn(&[f64]) -> Local,
@@ -271,7 +271,7 @@ pub(crate) fn interval_newton(
             let (p, s_t, dp, ds) = profile_local(local, bounds, i, t, guess);
             last = (t, s_t, ds);
             let gt = p - target;
-            if gt.abs() < 1e-8 || (b - a).abs() < 1e-12 {
+            if gt.abs() < 1e-7 || (b - a).abs() < 1e-12 {
                 break;
             }
             if gt > 0.0 {
