@@ -598,4 +598,44 @@ mod tests {
             }
         }
     }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(128))]
+        #[test]
+        fn the_analytic_derivatives_are_the_central_differences(
+            choices in prop::collection::vec(a_choice(), 1..30),
+            u in -3.0..3.0f64,
+            v in -6.0..6.0f64,
+        ) {
+            // The value is the table's to the bit; the gradient matches central differences of
+            // the value, the Hessian central differences of the analytic gradient.
+            let table = ChoiceTable::new(&choices);
+            let l = table.local(u, v);
+            let value = table.log_likelihood(u.exp(), v);
+            prop_assert!(l.value.to_bits() == value.to_bits() || l.value == value,
+                "{} vs {}", l.value, value);
+            prop_assume!(value.is_finite());
+            let h = 1e-5;
+            let f = |a: f64, b: f64| table.log_likelihood(a.exp(), b);
+            let numeric = [
+                (f(u + h, v) - f(u - h, v)) / (2.0 * h),
+                (f(u, v + h) - f(u, v - h)) / (2.0 * h),
+            ];
+            let (up, um) = (table.local(u + h, v), table.local(u - h, v));
+            let (vp, vm) = (table.local(u, v + h), table.local(u, v - h));
+            let hess = [
+                [(up.grad[0] - um.grad[0]) / (2.0 * h), (vp.grad[0] - vm.grad[0]) / (2.0 * h)],
+                [(up.grad[1] - um.grad[1]) / (2.0 * h), (vp.grad[1] - vm.grad[1]) / (2.0 * h)],
+            ];
+            let scale = 1.0 + value.abs();
+            for i in 0..2 {
+                prop_assert!((l.grad[i] - numeric[i]).abs() < 1e-5 * scale,
+                    "∂{i}: {} vs {}", l.grad[i], numeric[i]);
+                for j in 0..2 {
+                    prop_assert!((l.hess[i][j] - hess[i][j]).abs() < 1e-5 * scale,
+                        "∂{i}∂{j}: {} vs {}", l.hess[i][j], hess[i][j]);
+                }
+            }
+        }
+    }
 }

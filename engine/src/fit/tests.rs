@@ -548,3 +548,66 @@ fn the_fit_runs_its_scripts_within_the_limits_it_is_given() {
 }
 
 mod verdicts;
+
+#[test]
+fn newtons_optimum_is_nelder_meads_on_the_shipped_recipe() {
+    // The recipe of data/synthetic/robot-maxce-uniform.csv (10 maxce subjects, β = 4, ε = 0.1,
+    // seed 1), pooled and per subject: Newton's maximum is never below Nelder–Mead's from the
+    // round's six starts, and where the two reach the same maximum they agree on it.
+    use super::optimize::maximise;
+    let layout = robot_layout();
+    let generator = Candidate::new("maxce", "uniform", 1).unwrap();
+    let data = simulate(&generator, &layout, 4.0, 0.1, 10, 1, 30, 1).unwrap();
+    let candidates = vec![
+        generator.clone(),
+        Candidate::new("minent", "adversarial", 1).unwrap(),
+        Candidate::new("expert", "uniform", 1).unwrap(),
+    ];
+    let all = all_choices(&candidates, &layout, &data).unwrap();
+    let mut scopes: Vec<Option<String>> = vec![None];
+    scopes.extend(data.subjects().into_iter().map(Some));
+    let mut same = 0;
+    for (candidate, trials) in candidates.iter().zip(&all) {
+        for scope in &scopes {
+            let choices: Vec<Choice> = trials
+                .iter()
+                .zip(&data.trials)
+                .filter(|(_, t)| scope.as_ref().is_none_or(|s| t.subject == *s))
+                .flat_map(|(c, _)| c.iter().cloned())
+                .collect();
+            let fit = fit_choices(candidate.kind, &choices, false);
+            let (nm_x, nm_value) = if matches!(candidate.kind, Kind::Expert) {
+                let f = |x: &[f64]| log_likelihood(&choices, 1.0, x[0]);
+                let o = maximise(&f, &[EPSILON], &[vec![-3.0], vec![0.0]]);
+                (vec![o.x[0]], o.value)
+            } else {
+                let f = |x: &[f64]| log_likelihood(&choices, x[0].exp(), x[1]);
+                let starts: Vec<Vec<f64>> = [-2.0, 0.0, 2.0]
+                    .iter()
+                    .flat_map(|&u| [vec![u, -3.0], vec![u, 0.0]])
+                    .collect();
+                let o = maximise(&f, &[BETA, EPSILON], &starts);
+                (o.x.clone(), o.value)
+            };
+            let name = format!("{} on {scope:?}", candidate.name);
+            assert!(
+                fit.log_likelihood >= nm_value - 1e-9,
+                "{name}: {} < {nm_value}",
+                fit.log_likelihood
+            );
+            if (fit.log_likelihood - nm_value).abs() < 1e-6 {
+                same += 1;
+                let (beta, logit) = fitted_point(&fit);
+                let x = if matches!(candidate.kind, Kind::Expert) {
+                    vec![logit]
+                } else {
+                    vec![beta.ln(), logit]
+                };
+                for (a, b) in x.iter().zip(&nm_x) {
+                    assert!((a - b).abs() < 1e-2, "{name}: {x:?} vs {nm_x:?}");
+                }
+            }
+        }
+    }
+    assert!(same >= 25, "only {same} of 33 fits reach Nelder–Mead's maximum");
+}
