@@ -226,8 +226,8 @@ fn finite(v: f64) -> f64 {
 /// once it comes within 10⁻³ of one of `ends` (in every coordinate): a
 /// coordinate on an edge whose gradient points out of the box is held there; the others take
 /// the Newton step (the Hessian shifted until negative definite, each coordinate's step at
-/// most 2), halved until the value does not fall; it stops when a step moves less than 10⁻¹⁰
-/// or gains less than 10⁻¹⁴ of the value.
+/// most 2), halved until the value does not fall (after ten halvings, a gradient step instead);
+/// it stops when the Newton step is below 10⁻⁸ or a full step moves less than 10⁻¹⁰.
 fn newton(
     local: &dyn Fn(&[f64]) -> Local,
     bounds: &[(f64, f64)],
@@ -256,26 +256,34 @@ fn newton(
         if !shifted && step.iter().all(|s| s.abs() < 1e-8) {
             break;
         }
-        let mut t = 1.0;
+        // The Newton direction, halved at most ten times; then the gradient's (at most 0.5 in
+        // any coordinate), halved until the value does not fall.
+        let top = free.iter().map(|&i| l.grad[i].abs()).fold(0.0, f64::max);
+        let ascent: Vec<f64> = free
+            .iter()
+            .map(|&i| l.grad[i] * 0.5 / top.max(f64::MIN_POSITIVE))
+            .collect();
         let mut accepted = None;
-        for _ in 0..40 {
-            let mut y = x.clone();
-            for (k, &i) in free.iter().enumerate() {
-                y[i] = (x[i] + t * step[k]).clamp(bounds[i].0, bounds[i].1);
+        'search: for (direction, halvings) in [(&step, 10), (&ascent, 40)] {
+            let mut t = 1.0;
+            for _ in 0..=halvings {
+                let mut y = x.clone();
+                for (k, &i) in free.iter().enumerate() {
+                    y[i] = (x[i] + t * direction[k]).clamp(bounds[i].0, bounds[i].1);
+                }
+                let ly = local(&y);
+                if finite(ly.value) >= l.value {
+                    accepted = Some((y, ly, t == 1.0 && std::ptr::eq(direction, &step)));
+                    break 'search;
+                }
+                t /= 2.0;
             }
-            let ly = local(&y);
-            if finite(ly.value) >= l.value {
-                accepted = Some((y, ly));
-                break;
-            }
-            t /= 2.0;
         }
-        let Some((y, ly)) = accepted else { break };
+        let Some((y, ly, full)) = accepted else { break };
         let moved = (0..dim).map(|i| (y[i] - x[i]).abs()).fold(0.0, f64::max);
-        let gain = ly.value - l.value;
         x = y;
         l = ly;
-        if moved < 1e-10 || gain <= 1e-14 * l.value.abs().max(1.0) && moved < 1e-6 {
+        if moved < 1e-12 || (full && moved < 1e-10) {
             break;
         }
     }

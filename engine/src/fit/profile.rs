@@ -251,18 +251,15 @@ pub(crate) fn interval_newton(
     let warm = if bounds.len() == 2 { x_hat[1 - i] } else { 0.0 };
     let (lo, hi) = bounds[i];
     let side = |edge: f64, sign: f64| -> (f64, bool) {
-        let (p_edge, _, _, _) = profile_local(local, bounds, i, edge, warm);
-        if p_edge - target >= 0.0 {
-            return (edge, true);
-        }
+        // The profile falls from the optimum towards the edge: a crossing found inside proves
+        // the side closed, so the edge itself is evaluated only when a step would pass it.
         let (mut a, mut ga) = (x_hat[i], DROP_95);
-        let (mut b, mut gb) = (edge, p_edge - target);
+        let (mut b, mut gb) = (edge, None);
         let inside = |t: f64, a: f64, b: f64| (t - a) * (t - b) < 0.0;
-        let mut t = match se {
-            Some(se) if inside(x_hat[i] + sign * 1.959_963_984_540_054 * se, a, b) => {
-                x_hat[i] + sign * 1.959_963_984_540_054 * se
-            }
-            _ => (a * gb - b * ga) / (gb - ga),
+        let wald = se.map(|se| x_hat[i] + sign * 1.959_963_984_540_054 * se);
+        let mut t = match wald {
+            Some(w) if inside(w, a, b) => w,
+            _ => edge,
         };
         // The last point's t, maximiser and its slope, to predict the next maximiser.
         let mut last = (x_hat[i], warm, 0.0);
@@ -271,24 +268,29 @@ pub(crate) fn interval_newton(
             let (p, s_t, dp, ds) = profile_local(local, bounds, i, t, guess);
             last = (t, s_t, ds);
             let gt = p - target;
+            if t == edge && gt >= 0.0 {
+                return (edge, true);
+            }
             if gt.abs() < 1e-7 || (b - a).abs() < 1e-12 {
                 break;
             }
             if gt > 0.0 {
                 (a, ga) = (t, gt);
             } else {
-                (b, gb) = (t, gt);
+                (b, gb) = (t, Some(gt));
             }
             let next = t - gt / dp;
             t = if dp.is_finite() && dp != 0.0 && inside(next, a, b) {
                 next
-            } else {
+            } else if let Some(gb) = gb {
                 let secant = (a * gb - b * ga) / (gb - ga);
                 if inside(secant, a, b) {
                     secant
                 } else {
                     (a + b) / 2.0
                 }
+            } else {
+                edge
             };
         }
         (t, false)
