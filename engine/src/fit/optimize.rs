@@ -306,7 +306,11 @@ fn newton_step(l: &Local, free: &[usize]) -> (Vec<f64>, bool) {
             step = chol.solve(&g);
             break;
         }
-        shift = if shift == 0.0 { 1e-6 * scale } else { shift * 4.0 };
+        shift = if shift == 0.0 {
+            1e-6 * scale
+        } else {
+            shift * 4.0
+        };
     }
     let biggest = step.iter().map(|v| v.abs()).fold(0.0, f64::max);
     if biggest > 2.0 {

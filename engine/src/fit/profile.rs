@@ -250,47 +250,70 @@ pub(crate) fn interval_newton(
     let target = max - DROP_95;
     let warm = if bounds.len() == 2 { x_hat[1 - i] } else { 0.0 };
     let (lo, hi) = bounds[i];
+    // The profile at `t` from the inner search started at `guess`; at a point judged outside
+    // (below the drop), the inner maximum may be another mode than the one followed from the
+    // optimum, so six more starts across the other box (its edges included) are tried and a
+    // higher value searched from.
+    let eval = |t: f64, guess: f64| {
+        let mut best = profile_local(local, bounds, i, t, guess);
+        if best.0 - target < 1e-7 && bounds.len() == 2 {
+            let j = 1 - i;
+            let (olo, ohi) = bounds[j];
+            for k in 0..=5 {
+                let s0 = olo + (ohi - olo) * k as f64 / 5.0;
+                let mut x = [0.0; 2];
+                x[i] = t;
+                x[j] = s0;
+                if local(&x).value > best.0 + 1e-9 {
+                    let other = profile_local(local, bounds, i, t, s0);
+                    if other.0 > best.0 {
+                        best = other;
+                    }
+                }
+            }
+        }
+        best
+    };
     let side = |edge: f64, sign: f64| -> (f64, bool) {
-        // The profile falls from the optimum towards the edge: a crossing found inside proves
-        // the side closed, so the edge itself is evaluated only when a step would pass it.
+        // The edge first: a profile within the drop there leaves the side open (even where it
+        // dips below the drop on the way).
+        let (p_edge, _, _, _) = eval(edge, warm);
+        if p_edge - target >= 0.0 {
+            return (edge, true);
+        }
         let (mut a, mut ga) = (x_hat[i], DROP_95);
-        let (mut b, mut gb) = (edge, None);
+        let (mut b, mut gb) = (edge, p_edge - target);
         let inside = |t: f64, a: f64, b: f64| (t - a) * (t - b) < 0.0;
         let wald = se.map(|se| x_hat[i] + sign * 1.959_963_984_540_054 * se);
         let mut t = match wald {
             Some(w) if inside(w, a, b) => w,
-            _ => edge,
+            _ => (a * gb - b * ga) / (gb - ga),
         };
         // The last point's t, maximiser and its slope, to predict the next maximiser.
         let mut last = (x_hat[i], warm, 0.0);
         for _ in 0..ROOT_STEPS {
             let guess = last.1 + last.2 * (t - last.0);
-            let (p, s_t, dp, ds) = profile_local(local, bounds, i, t, guess);
+            let (p, s_t, dp, ds) = eval(t, guess);
             last = (t, s_t, ds);
             let gt = p - target;
-            if t == edge && gt >= 0.0 {
-                return (edge, true);
-            }
             if gt.abs() < 1e-7 || (b - a).abs() < 1e-12 {
                 break;
             }
             if gt > 0.0 {
                 (a, ga) = (t, gt);
             } else {
-                (b, gb) = (t, Some(gt));
+                (b, gb) = (t, gt);
             }
             let next = t - gt / dp;
             t = if dp.is_finite() && dp != 0.0 && inside(next, a, b) {
                 next
-            } else if let Some(gb) = gb {
+            } else {
                 let secant = (a * gb - b * ga) / (gb - ga);
                 if inside(secant, a, b) {
                     secant
                 } else {
                     (a + b) / 2.0
                 }
-            } else {
-                edge
             };
         }
         (t, false)

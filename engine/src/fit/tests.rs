@@ -609,5 +609,8 @@ fn newtons_optimum_is_nelder_meads_on_the_shipped_recipe() {
             }
         }
     }
-    assert!(same >= 25, "only {same} of 33 fits reach Nelder–Mead's maximum");
+    assert!(
+        same >= 25,
+        "only {same} of 33 fits reach Nelder–Mead's maximum"
+    );
 }
