@@ -631,9 +631,8 @@ mod tests {
             for i in 0..2 {
                 prop_assert!((l.grad[i] - numeric[i]).abs() < 1e-5 * scale,
                     "∂{i}: {} vs {}", l.grad[i], numeric[i]);
-                for j in 0..2 {
-                    prop_assert!((l.hess[i][j] - hess[i][j]).abs() < 1e-5 * scale,
-                        "∂{i}∂{j}: {} vs {}", l.hess[i][j], hess[i][j]);
+                for (j, (&a, &b)) in l.hess[i].iter().zip(&hess[i]).enumerate() {
+                    prop_assert!((a - b).abs() < 1e-5 * scale, "∂{i}∂{j}: {a} vs {b}");
                 }
             }
         }
