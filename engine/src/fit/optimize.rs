@@ -95,10 +95,23 @@ pub(crate) fn maximise(
         }
     }
     let (x, value) = best.expect("at least one start");
+    let information = |x: &[f64]| -hessian(&g, x);
+    optimum(params, x, value, &information)
+}
+
+/// The [`Optimum`] at `x` (value `value`): degenerate on the box's edge (within [`EDGE`]) or
+/// when the observed `information` there is not positive definite, else with the standard
+/// errors of its inverse.
+fn optimum(
+    params: &[Param],
+    x: Vec<f64>,
+    value: f64,
+    information: &dyn Fn(&[f64]) -> DMatrix<f64>,
+) -> Optimum {
     let dim = x.len();
     let edges: Vec<&str> = (0..dim)
         .filter_map(|i| {
-            let (lo, hi) = bounds[i];
+            let (lo, hi) = params[i].range;
             if x[i] - lo < EDGE {
                 Some(params[i].lower)
             } else if hi - x[i] < EDGE {
@@ -111,8 +124,7 @@ pub(crate) fn maximise(
     let mut degenerate = (!edges.is_empty()).then(|| edges.join(" and "));
     let mut se = None;
     if dim > 0 && degenerate.is_none() {
-        let info = -hessian(&g, &x);
-        match info.clone().cholesky() {
+        match information(&x).cholesky() {
             Some(chol) => {
                 let cov = chol.inverse();
                 se = Some((0..dim).map(|i| cov[(i, i)].sqrt()).collect());
@@ -175,42 +187,8 @@ pub(crate) fn maximise_newton(
         .into_iter()
         .reduce(|best, e| if e.1.value > best.1.value { e } else { best })
         .expect("at least one start");
-    let edges: Vec<&str> = (0..dim)
-        .filter_map(|i| {
-            let (lo, hi) = bounds[i];
-            if x[i] - lo < EDGE {
-                Some(params[i].lower)
-            } else if hi - x[i] < EDGE {
-                Some(params[i].upper)
-            } else {
-                None
-            }
-        })
-        .collect();
-    let mut degenerate = (!edges.is_empty()).then(|| edges.join(" and "));
-    let mut se = None;
-    if dim > 0 && degenerate.is_none() {
-        let info = DMatrix::from_fn(dim, dim, |i, j| -l.hess[i][j]);
-        match info.cholesky() {
-            Some(chol) => {
-                let cov = chol.inverse();
-                se = Some((0..dim).map(|i| cov[(i, i)].sqrt()).collect());
-            }
-            None => {
-                let names: Vec<&str> = params.iter().map(|p| p.name).collect();
-                degenerate = Some(format!(
-                    "information not positive definite in {}",
-                    names.join(" and ")
-                ));
-            }
-        }
-    }
-    Optimum {
-        x,
-        value: l.value,
-        se,
-        degenerate,
-    }
+    let information = |_: &[f64]| DMatrix::from_fn(dim, dim, |i, j| -l.hess[i][j]);
+    optimum(params, x, l.value, &information)
 }
 
 /// `v`, with NaN read as `−∞`.

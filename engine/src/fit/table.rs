@@ -266,19 +266,10 @@ impl ChoiceTable {
         if moments.0 != ln_beta.to_bits() {
             moments.0 = ln_beta.to_bits();
             moments.1.clear();
-            for entry in &self.entries {
-                if let Entry::Softmax {
-                    start,
-                    len,
-                    chosen,
-                    best,
-                    ..
-                } = *entry
-                {
-                    let scores = &self.scores[start..start + len];
-                    moments.1.push(softmax_moments(scores, chosen, best, beta));
-                }
-            }
+            moments.1.extend(
+                self.softmax_steps()
+                    .map(|(scores, chosen, best)| softmax_moments(scores, chosen, best, beta)),
+            );
         }
         let mut softmax = moments.1.iter();
         for entry in &self.entries {
@@ -314,20 +305,25 @@ impl ChoiceTable {
         };
         let values = &mut rows.values[k];
         values.clear();
-        for entry in &self.entries {
-            if let Entry::Softmax {
+        values.extend(
+            self.softmax_steps()
+                .map(|(scores, chosen, best)| ln_softmax(scores, chosen, best, beta)),
+        );
+        values
+    }
+
+    /// Every softmax step's scores, chosen joint and best score, in table order.
+    fn softmax_steps(&self) -> impl Iterator<Item = (&[f64], usize, f64)> + '_ {
+        self.entries.iter().filter_map(|entry| match *entry {
+            Entry::Softmax {
                 start,
                 len,
                 chosen,
                 best,
                 ..
-            } = *entry
-            {
-                let scores = &self.scores[start..start + len];
-                values.push(ln_softmax(scores, chosen, best, beta));
-            }
-        }
-        values
+            } => Some((&self.scores[start..start + len], chosen, best)),
+            Entry::Fixed { .. } => None,
+        })
     }
 }
 
