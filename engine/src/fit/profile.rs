@@ -291,6 +291,8 @@ pub(crate) fn interval_newton(
         };
         // The last point's t, maximiser and its slope, to predict the next maximiser.
         let mut last = (x_hat[i], warm, 0.0);
+        // Which end the last step kept: −1 the outer (`b`), 1 the inner (`a`).
+        let mut kept = 0;
         for _ in 0..ROOT_STEPS {
             let guess = last.1 + last.2 * (t - last.0);
             let (p, s_t, dp, ds) = eval(t, guess);
@@ -299,10 +301,20 @@ pub(crate) fn interval_newton(
             if gt.abs() < 1e-7 || (b - a).abs() < 1e-12 {
                 break;
             }
+            // The Illinois rule: an end kept twice running has its value halved, so that the
+            // bracket's secant does not creep towards the other.
             if gt > 0.0 {
                 (a, ga) = (t, gt);
+                if kept == -1 {
+                    gb /= 2.0;
+                }
+                kept = -1;
             } else {
                 (b, gb) = (t, gt);
+                if kept == 1 {
+                    ga /= 2.0;
+                }
+                kept = 1;
             }
             let next = t - gt / dp;
             t = if dp.is_finite() && dp != 0.0 && inside(next, a, b) {
