@@ -3,7 +3,8 @@
 //! Each candidate model (a strategy × a prior, [`candidate`]) gives every recorded choice a
 //! probability: a softmax of the strategy's scores at inverse temperature `β`, mixed with a
 //! lapse `ε` towards uniform ([`likelihood`]). `β` and `ε` are fitted by maximum likelihood on
-//! log and logit scales with standard errors from the observed information ([`optimize`]);
+//! log and logit scales (Newton steps on the analytic derivatives of the table, `table.rs`) with
+//! standard errors from the observed information ([`optimize`]);
 //! candidates are compared by AIC, BIC, their weights and the likelihood ratio against random
 //! choice. [`simulate`] draws synthetic subjects from a candidate with known parameters, for
 //! recovery checks and the example data set.
@@ -153,7 +154,8 @@ pub fn threads() -> usize {
     rayon::current_num_threads()
 }
 
-/// The starts of the search: `ln β ∈ {−2, 0, 2}` × `logit ε ∈ {−3, 0}`.
+/// The starts of the search: `ln β ∈ {−2, 0, 2, 4}` × `logit ε ∈ {−3, 0, 2}` (Newton is local:
+/// per-subject likelihoods can have two maxima, docs/fitting.md, "Fitting").
 const STARTS_LN_BETA: [f64; 4] = [-2.0, 0.0, 2.0, 4.0];
 const STARTS_LOGIT_EPS: [f64; 3] = [-3.0, 0.0, 2.0];
 

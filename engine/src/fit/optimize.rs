@@ -1,6 +1,8 @@
-//! Maximum likelihood on the unbounded scales `u = ln β`, `v = logit ε`: Nelder–Mead from
-//! several deterministic starts inside a box, then the observed information (the Hessian of
-//! the negative log-likelihood by central differences) inverted by a small dense solve.
+//! Maximum likelihood on the unbounded scales `u = ln β`, `v = logit ε`: damped Newton searches
+//! from several deterministic starts inside a box on the analytic gradient and Hessian
+//! (`maximise_newton`), then the observed information (minus that Hessian) inverted by a small
+//! dense solve. Round 3's Nelder–Mead search with a central-difference Hessian (`maximise`)
+//! is kept for the tests, as the reference Newton's maxima are checked against.
 //!
 //! The box keeps the fit finite where the likelihood is flat towards a limit (β → 0 when scores
 //! carry no information, ε → 0 when the subject never lapses); a fit that ends on the box's

@@ -8,12 +8,13 @@
 //! 1.92 before an edge of the box (the interval is *open* there: the data do not bound that
 //! side). In a large-sample quadratic case the two agree (tested).
 //!
-//! Both searches are one-dimensional: the drop's crossing is bracketed between the optimum and
-//! the edge and found by the Illinois variant of regula falsi; the maximum over the other
-//! coordinate is found by golden-section search over its box. The log-likelihood of a choice
-//! is concave in ε (it is the log of a function linear in ε) and so unimodal in `logit ε`;
-//! in `ln β` it is unimodal in the cases fitted here but not guaranteed to be, which a
-//! golden-section search would then miss (the interval would be too narrow).
+//! Both searches are one-dimensional Newton searches on the analytic derivatives
+//! ([`interval_newton`]): each end from the Wald guess, safeguarded inside the bracket between
+//! the optimum and the edge (the Illinois rule on the bracket's secant when a step would leave
+//! it); the maximum over the other coordinate warm-started from the previous point, with six
+//! more starts across its box wherever a point is judged outside, since in `ln β` the profile
+//! need not be unimodal. The edge is evaluated first: a profile within the drop there leaves the
+//! side open. Round 3's golden-section and Illinois searches (`interval`) are kept for the tests.
 
 use super::table::Local;
 
@@ -403,5 +404,40 @@ mod tests {
         assert!(!iv.open_low);
         let expected = -(DROP_95 + (-5f64).exp()).ln();
         assert!((iv.low - expected).abs() < 1e-3, "{iv:?} vs {expected}");
+    }
+
+    #[test]
+    fn newtons_ends_are_the_quadratics_exactly() {
+        // The quadratic of `the_other_coordinate_is_maximised_over`, with its derivatives: the
+        // ends 1 ± 1.959964 √(2/7) and −2 ± 1.959964 √(4/7), to a drop within 10⁻⁷.
+        let local = |x: &[f64]| {
+            let (a, b) = (x[0] - 1.0, x[1] + 2.0);
+            Local {
+                value: -0.5 * (4.0 * a * a + 2.0 * a * b + 2.0 * b * b),
+                grad: [-(4.0 * a + b), -(a + 2.0 * b)],
+                hess: [[-4.0, -1.0], [-1.0, -2.0]],
+            }
+        };
+        let bounds = [(-10.0, 10.0), (-10.0, 10.0)];
+        let z = 1.959_963_984_540_054;
+        for (i, centre, var) in [(0, 1.0, 2.0 / 7.0), (1, -2.0, 4.0 / 7.0)] {
+            let half = z * f64::sqrt(var);
+            for se in [None, Some(0.5)] {
+                let iv = interval_newton(&local, &bounds, &[1.0, -2.0], 0.0, i, se);
+                assert!((iv.low - (centre - half)).abs() < 1e-6, "{iv:?}");
+                assert!((iv.high - (centre + half)).abs() < 1e-6, "{iv:?}");
+                assert!(!iv.open_low && !iv.open_high);
+            }
+        }
+        // Rising to an edge: open there.
+        let rising = |x: &[f64]| Local {
+            value: -(-x[0]).exp(),
+            grad: [(-x[0]).exp(), 0.0],
+            hess: [[-(-x[0]).exp(), 0.0], [0.0, 0.0]],
+        };
+        let iv = interval_newton(&rising, &[(-3.0, 5.0)], &[5.0], -(-5f64).exp(), 0, None);
+        assert!(iv.open_high && iv.high == 5.0, "{iv:?}");
+        let expected = -(DROP_95 + (-5f64).exp()).ln();
+        assert!((iv.low - expected).abs() < 1e-6, "{iv:?} vs {expected}");
     }
 }
