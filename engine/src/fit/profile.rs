@@ -9,7 +9,7 @@
 //! side). In a large-sample quadratic case the two agree (tested).
 //!
 //! Both searches are one-dimensional Newton searches on the analytic derivatives
-//! ([`interval_newton`]): each end from the Wald guess, safeguarded inside the bracket between
+//! (`interval_newton`): each end from the Wald guess, safeguarded inside the bracket between
 //! the optimum and the edge (the Illinois rule on the bracket's secant when a step would leave
 //! it); the maximum over the other coordinate warm-started from the previous point, with six
 //! more starts across its box wherever a point is judged outside, since in `ln β` the profile
