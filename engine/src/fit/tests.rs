@@ -548,3 +548,56 @@ fn the_fit_runs_its_scripts_within_the_limits_it_is_given() {
 }
 
 mod verdicts;
+
+#[test]
+fn the_fits_own_choices_give_the_per_choice_bits() {
+    // Every fittable native strategy (random, expert, minent, maxce, maxce2, maxce2_full), one
+    // and two lockers, and the study's model (whose
+    // maxce scores untried joints +∞), on synthetic maxce subjects of the robot box.
+    use crate::fit::candidate::Settings;
+    use crate::fit::likelihood::Policy;
+    let layout = crate::test_support::robot_layout();
+    let generator = Candidate::new("maxce", "uniform", 1).unwrap();
+    let data = simulate(&generator, &layout, 4.0, 0.1, 3, 1, 30, 5).unwrap();
+    let mut candidates = Vec::new();
+    let fittable = crate::strategy::catalogue::NATIVE
+        .iter()
+        .filter(|s| Kind::named(s.name).is_some());
+    for name in fittable.map(|s| s.name) {
+        for parents in [1, 2] {
+            candidates.push(Candidate::new(name, "adversarial", parents).unwrap());
+        }
+    }
+    let study = Settings {
+        model: "study".into(),
+        ..Settings::default()
+    };
+    candidates.push(Candidate::with_settings("maxce", "uniform", &study).unwrap());
+    let all = all_choices(&candidates, &layout, &data).unwrap();
+    let mut infinite = 0;
+    for (candidate, trials) in candidates.iter().zip(&all) {
+        let choices: Vec<Choice> = trials.iter().flatten().cloned().collect();
+        assert_eq!(choices.len(), 90);
+        infinite += choices
+            .iter()
+            .filter(|c| matches!(&c.policy, Policy::Scores(s) if s.contains(&f64::INFINITY)))
+            .count();
+        for (beta, logit) in [
+            (0.0, 0.0),
+            (1.0, -3.0),
+            (3.7, -2.2),
+            (403.0, 12.0),
+            (3e-4, -12.0),
+        ] {
+            let table = ChoiceTable::new(&choices).log_likelihood(beta, logit);
+            let direct = log_likelihood(&choices, beta, logit);
+            assert_eq!(
+                table.to_bits(),
+                direct.to_bits(),
+                "{} at β = {beta}, logit ε = {logit}",
+                candidate.name
+            );
+        }
+    }
+    assert!(infinite > 0, "no +∞ scores exercised");
+}
