@@ -80,7 +80,24 @@ pub fn folder_kind(dir: &Path) -> Option<Kind> {
 
 /// Refuses `dir` (given with `flag`) as the folder for results of kind `wanted` when it holds
 /// results of another kind: writing there would replace them.
+///
+/// Also refuses, before any work is done, a `dir` that could not be made: it, or the nearest
+/// part of its path that exists, is a file (a sweep or a fit would otherwise run to its end and
+/// fail only when it writes).
 pub fn check_folder(flag: &str, dir: &Path, wanted: Kind) -> anyhow::Result<()> {
+    if let Some(existing) = dir
+        .ancestors()
+        .find(|a| !a.as_os_str().is_empty() && a.exists())
+    {
+        if !existing.is_dir() {
+            let what = if existing == dir {
+                "is a file, not a folder".to_string()
+            } else {
+                format!("cannot be made: {} is a file", existing.display())
+            };
+            bail!("{flag} {} {what}; give a folder's path", dir.display());
+        }
+    }
     match folder_kind(dir) {
         Some(found) if found != wanted => bail!(
             "{flag} {}: the folder holds {found}, not {wanted}, and this command would \

@@ -257,3 +257,42 @@ fn a_subject_without_actions_is_reported_not_fitted() {
     let fits = text(&output.stdout);
     assert!(!fits.contains("NaN") && !fits.contains(",idle,"), "{fits}");
 }
+
+#[test]
+fn an_out_that_is_a_file_is_refused_before_any_work() {
+    // Each folder-writing command checks `--out` first: a file there (or on its path) is refused
+    // at once, with nothing printed of the work (no progress line) and the file untouched.
+    let dir = scratch_folder("no-overwrite", "out-is-a-file");
+    let file = dir.join("notes.txt");
+    std::fs::write(&file, "mine\n").unwrap();
+    let inside = file.join("results");
+    for out in [&file, &inside] {
+        let out = out.to_string_lossy().into_owned();
+        let commands: [Vec<&str>; 4] = [
+            vec!["sweep", "scripts/quick.toml", "--out", &out],
+            vec!["fit", "--recover", "scripts/recovery.toml", "--out", &out],
+            vec![
+                "fit",
+                "data/synthetic/robot-random.csv",
+                "--lockbox",
+                "lockboxes/robot.toml",
+                "--candidates",
+                "data/synthetic/candidates.toml",
+                "--out",
+                &out,
+            ],
+            vec!["design", "scripts/design.toml", "--out", &out],
+        ];
+        for args in commands {
+            let output = run(&args);
+            let stderr = text(&output.stderr);
+            assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
+            assert!(stderr.contains("is a file"), "{args:?}: {stderr}");
+            assert!(
+                !stderr.contains("subjects"),
+                "{args:?} worked first: {stderr}"
+            );
+        }
+    }
+    assert_eq!(bytes(&file), b"mine\n");
+}
