@@ -47,9 +47,10 @@ const INNER: &[(&str, &[&[&str]])] = &[
     (
         "fit",
         &[
-            &["likelihood", "optimize"],
-            &["evidence", "profile"],
-            &["candidate", "table"],
+            &["likelihood"],
+            &["table", "evidence"],
+            &["optimize", "profile"],
+            &["candidate"],
             &["group"],
             &["candidates_file", "simulate"],
             &["recover"],
