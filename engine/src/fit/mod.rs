@@ -31,7 +31,7 @@ use crate::recorded::RecordedData;
 
 pub use candidate::{Candidate, Kind};
 use likelihood::{log_likelihood_random, Choice};
-use optimize::{maximise_newton, BETA, EPSILON, LN_BETA_RANGE, LOGIT_EPS_RANGE};
+use optimize::{maximise_newton, maximise_profiled, BETA, EPSILON, LN_BETA_RANGE, LOGIT_EPS_RANGE};
 pub use profile::ProfileInterval;
 use table::{ChoiceTable, Local};
 
@@ -154,15 +154,14 @@ pub fn threads() -> usize {
     rayon::current_num_threads()
 }
 
-/// The starts of the search: `ln β ∈ {−2, 0, 2, 4}` × `logit ε ∈ {−3, 0, 2}` (Newton is local:
-/// per-subject likelihoods can have two maxima, docs/fitting.md, "Fitting").
-const STARTS_LN_BETA: [f64; 4] = [-2.0, 0.0, 2.0, 4.0];
+/// The starts of the expert's search over `logit ε` (its likelihood is concave in `ε`, so
+/// they meet; the belief candidates' two-parameter search is `maximise_profiled`'s).
 const STARTS_LOGIT_EPS: [f64; 3] = [-3.0, 0.0, 2.0];
 
 /// Fits `kind`'s parameters to `choices` by maximum likelihood, with profile-likelihood
 /// intervals when `intervals` (a recovery, which writes none, skips their cost).
 pub(crate) fn fit_choices(kind: Kind, choices: &[Choice], intervals: bool) -> ParamFit {
-    // Every evaluation below goes through the table (the same bits, computed faster).
+    // Every evaluation below goes through the table, built once.
     let table = ChoiceTable::new(choices);
     let log_likelihood = |beta: f64, logit_eps: f64| table.log_likelihood(beta, logit_eps);
     let random = log_likelihood_random(choices);
@@ -214,24 +213,11 @@ pub(crate) fn fit_choices(kind: Kind, choices: &[Choice], intervals: bool) -> Pa
             }
         }
         Kind::Scored(_) | Kind::Script { .. } => {
-            let f = |x: &[f64]| log_likelihood(x[0].exp(), x[1]);
-            let mut starts = Vec::new();
-            for &u in &STARTS_LN_BETA {
-                for &v in &STARTS_LOGIT_EPS {
-                    starts.push(vec![u, v]);
-                }
-            }
             let params = [BETA, EPSILON];
             let bounds = [LN_BETA_RANGE, LOGIT_EPS_RANGE];
             let local = |x: &[f64]| table.local(x[0], x[1]);
-            let mut o = maximise_newton(&local, &params, &starts);
-            // Where the likelihood does not depend on β (scores that carry no information, such
-            // as constant ones), every β is as good: report the least committal, β → 0, on the
-            // edge of its range (and so degenerate) rather than wherever the search stopped.
-            let flat = [LN_BETA_RANGE.0, o.x[1]];
-            if f(&flat) >= o.value - 1e-9 * o.value.abs().max(1.0) {
-                o = maximise_newton(&local, &params, &[flat.to_vec()]);
-            }
+            // Where the likelihood does not depend on β, the lower edge (β → 0) is reported.
+            let o = maximise_profiled(&local, &params);
             let beta = o.x[0].exp();
             let eps = eps_of(o.x[1]);
             ParamFit {

@@ -193,6 +193,317 @@ pub(crate) fn maximise_newton(
     optimum(params, x, l.value, &information)
 }
 
+/// The maximum over coordinate `1 − i` of a two-coordinate function with `x_i = t` held,
+/// found by [`maximise_other`]: the value there, the other coordinate's maximiser, and the
+/// derivatives there.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Inner {
+    /// The maximised value, the profile `P(t)`.
+    pub(crate) value: f64,
+    /// The other coordinate's maximiser.
+    pub(crate) other: f64,
+    /// `P'(t)`: `∂f/∂x_i` at the maximiser (the envelope theorem).
+    pub(crate) slope: f64,
+    /// `P''(t)`: `∂²f/∂x_i²` less `(∂²f/∂x_i∂x_j)² / ∂²f/∂x_j²` where the maximiser is inside
+    /// its box (the implicit function theorem), `∂²f/∂x_i²` where it is held on an edge.
+    pub(crate) curvature: f64,
+    /// How the maximiser would move with `t`, `−∂²f/∂x_i∂x_j / ∂²f/∂x_j²` (0 where
+    /// `∂²f/∂x_j² ≥ 0`), to warm-start the search at a nearby `t`.
+    pub(crate) drift: f64,
+    /// `local` at the maximiser.
+    pub(crate) at: Local,
+}
+
+/// A point of a one-dimensional [`climb`]: the function's value, slope and curvature there.
+trait Slope {
+    /// `(value, slope, curvature)`.
+    fn slope(&self) -> (f64, f64, f64);
+}
+
+/// Below this, a Newton step (where the curvature is negative) is taken without checking that
+/// the value rises: so close to a maximum the function is quadratic, and its value changes by
+/// less than its own rounding (a fit's log-likelihood of thousands sums terms to ~10⁻¹²), so
+/// comparing values would only halve steps at random.
+const TRUSTED_STEP: f64 = 1e-4;
+
+/// A one-dimensional damped Newton climb within `(lo, hi)` from `x` (where `at` gave `p`),
+/// `at(y, &p)` evaluating at `y` from the last point `p` (which it may use to warm-start):
+/// a coordinate on an edge whose slope points out of the box stays there; elsewhere the step is
+/// `step(x, &p)` when given, else the Newton step where the curvature is negative, else the
+/// slope's sign; each at most 2, halved until the value does not fall (unless below
+/// [`TRUSTED_STEP`]). It stops once a Newton step is below `tolerance`, or (`None`) as soon
+/// as `abandon(x)`. The end point, and whether it is held on an edge.
+#[allow(clippy::too_many_arguments)]
+fn climb<P: Slope + Copy>(
+    at: &dyn Fn(f64, &P) -> P,
+    step: &dyn Fn(f64, &P) -> Option<f64>,
+    (lo, hi): (f64, f64),
+    mut x: f64,
+    mut p: P,
+    tolerance: f64,
+    abandon: &dyn Fn(f64) -> bool,
+) -> Option<(f64, P, bool)> {
+    for _ in 0..100 {
+        if abandon(x) {
+            return None;
+        }
+        let (value, slope, curvature) = p.slope();
+        if (x <= lo && slope <= 0.0) || (x >= hi && slope >= 0.0) {
+            return Some((x, p, true));
+        }
+        let (d, newton) = match step(x, &p) {
+            Some(d) => (d, true),
+            None if curvature < 0.0 => ((-slope / curvature).clamp(-2.0, 2.0), true),
+            None => (slope.signum(), false),
+        };
+        if newton && d.abs() < tolerance {
+            break;
+        }
+        let mut r = 1.0;
+        let mut accepted = None;
+        for _ in 0..40 {
+            let y = (x + r * d).clamp(lo, hi);
+            let py = at(y, &p);
+            if (newton && d.abs() < TRUSTED_STEP) || finite(py.slope().0) >= finite(value) {
+                accepted = Some((y, py));
+                break;
+            }
+            r /= 2.0;
+        }
+        let Some((y, py)) = accepted else { break };
+        let moved = (y - x).abs();
+        (x, p) = (y, py);
+        if moved < 1e-12 {
+            break;
+        }
+    }
+    Some((x, p, false))
+}
+
+impl Slope for (f64, Local, usize) {
+    /// `(s, local there, j)`: the value, and its derivatives in coordinate `j`.
+    fn slope(&self) -> (f64, f64, f64) {
+        let (_, l, j) = self;
+        (l.value, l.grad[*j], l.hess[*j][*j])
+    }
+}
+
+impl Slope for (f64, Inner) {
+    /// `(u, the profile there)`.
+    fn slope(&self) -> (f64, f64, f64) {
+        (self.1.value, self.1.slope, self.1.curvature)
+    }
+}
+
+/// The maximum of `local`'s function over coordinate `j = 1 − i` within `bounds`, with
+/// `x_i = t`: a [`climb`] from `warm`, stopped once a Newton step is below `tolerance` (the
+/// value is then within about `tolerance²` of the maximum). For one coordinate, `local` at `t`.
+///
+/// When the other coordinate is `logit ε` of a function concave in `ε` (`concave_in_epsilon`:
+/// a lapse mixture's log-likelihood at fixed `β`), the Newton step is taken in `ε` itself and
+/// mapped back: on the logit scale the likelihood approaches an edge like `e^v`, where Newton
+/// crawls by steps of 1, while in `ε` a concave function's step lands on the edge at once.
+pub(crate) fn maximise_other(
+    local: &dyn Fn(&[f64]) -> Local,
+    bounds: &[(f64, f64)],
+    i: usize,
+    t: f64,
+    warm: f64,
+    tolerance: f64,
+    concave_in_epsilon: bool,
+) -> Inner {
+    if bounds.len() == 1 {
+        let l = local(&[t]);
+        return Inner {
+            value: l.value,
+            other: 0.0,
+            slope: l.grad[0],
+            curvature: l.hess[0][0],
+            drift: 0.0,
+            at: l,
+        };
+    }
+    let j = 1 - i;
+    let point = |s: f64| {
+        let mut x = [0.0; 2];
+        x[i] = t;
+        x[j] = s;
+        (s, local(&x), j)
+    };
+    let at = |s: f64, _: &(f64, Local, usize)| point(s);
+    let step = |s: f64, p: &(f64, Local, usize)| {
+        let (_, g, h) = p.slope();
+        concave_in_epsilon
+            .then(|| epsilon_step(s, g, h, bounds[j]))
+            .flatten()
+    };
+    let s = warm.clamp(bounds[j].0, bounds[j].1);
+    let (s, (_, l, _), held) = climb(&at, &step, bounds[j], s, point(s), tolerance, &|_| false)
+        .expect("a climb that is never abandoned");
+    let (hii, hij, hjj) = (l.hess[i][i], l.hess[i][j], l.hess[j][j]);
+    let inside = !held && hjj < 0.0;
+    Inner {
+        value: l.value,
+        other: s,
+        slope: l.grad[i],
+        curvature: if inside { hii - hij * hij / hjj } else { hii },
+        drift: if hjj < 0.0 { -hij / hjj } else { 0.0 },
+        at: l,
+    }
+}
+
+/// The Newton step in `ε = 1 / (1 + e^{−v})` from `v`, as a step in `v` within `(lo, hi)`, for
+/// a function whose slope and curvature in `v` are `g` and `h` (`None` where it is not concave
+/// in `ε` there). With `e = ε (1 − ε)`, `∂f/∂ε = g / e` and `∂²f/∂ε² = (h − (1 − 2ε) g) / e²`.
+fn epsilon_step(v: f64, g: f64, h: f64, (lo, hi): (f64, f64)) -> Option<f64> {
+    let sigmoid = |x: f64| 1.0 / (1.0 + (-x).exp());
+    let eps = sigmoid(v);
+    let e = eps * (1.0 - eps);
+    let (d1, d2) = (g / e, (h - (1.0 - 2.0 * eps) * g) / (e * e));
+    if !(d2 < 0.0 && d1.is_finite()) {
+        return None;
+    }
+    let target = eps - d1 / d2;
+    let to = if target <= sigmoid(lo) {
+        lo
+    } else if target >= sigmoid(hi) {
+        hi
+    } else {
+        (target / (1.0 - target)).ln()
+    };
+    Some(to - v)
+}
+
+/// Where a Newton step below this in `ln β` stops [`maximise_profiled`]'s search, and below
+/// which its inner search over `logit ε` stops: Newton converges quadratically, so the value is
+/// then within about 10⁻¹⁶ of the maximum.
+const PROFILE_TOLERANCE: f64 = 1e-8;
+
+/// `n` evenly spaced points across `(lo, hi)`, its edges included. [`maximise_profiled`]
+/// evaluates the profile at 15 across `ln β` (every 1), and the profile over `ε` looks for other
+/// modes of `ln β` at 8 of them (every 2: the same `β`, whose softmax the table has kept).
+pub(crate) fn grid((lo, hi): (f64, f64), n: usize) -> impl Iterator<Item = f64> {
+    let last = (n - 1) as f64;
+    (0..n).map(move |k| lo + (hi - lo) * k as f64 / last)
+}
+
+/// The interior maxima, as fractions `s ∈ (0, 1)` of the way, of the cubic that has the values
+/// `p0`, `p1` and the slopes `m0`, `m1` (per unit of the interval) at the ends of an interval:
+/// where a function sampled at the two ends would peak between them, even where both slopes
+/// have the same sign (a maximum and a minimum inside).
+fn hermite_maxima(p0: f64, m0: f64, p1: f64, m1: f64) -> Vec<f64> {
+    // h'(s) = a s² + b s + c of the Hermite cubic; a maximum where h' = 0 and h'' = 2as + b < 0.
+    let a = 6.0 * (p0 - p1) + 3.0 * (m0 + m1);
+    let b = 6.0 * (p1 - p0) - 4.0 * m0 - 2.0 * m1;
+    let c = m0;
+    let roots = if a.abs() < 1e-12 * (b.abs() + c.abs()) {
+        vec![-c / b]
+    } else {
+        let disc = b * b - 4.0 * a * c;
+        if disc < 0.0 {
+            Vec::new()
+        } else {
+            let r = disc.sqrt();
+            vec![(-b - r) / (2.0 * a), (-b + r) / (2.0 * a)]
+        }
+    };
+    roots
+        .into_iter()
+        .filter(|&s| s > 0.0 && s < 1.0 && 2.0 * a * s + b < 0.0)
+        .collect()
+}
+
+/// Maximises over the box of `[β, ε]` the function whose value, gradient and Hessian in
+/// `(ln β, logit ε)` `local` gives, on the profile over `ln β` (docs/fitting.md, "Fitting"):
+/// `P(u) = max_v f(u, v)`. For a lapse mixture `f` is concave in `ε` at every `β`, so the
+/// inner maximum over `logit ε` is unique and cheap (the softmax at one `β` is computed once
+/// for all of its `ε`); all the search's cost is the number of `β` it visits.
+///
+/// `P` is evaluated at a [`grid`] of 15 `ln β`; from each point at least as high as its
+/// neighbours and from each maximum between two points that their values and slopes imply
+/// ([`hermite_maxima`]), highest first, a [`climb`] on `P` (its slope and curvature from the
+/// envelope and implicit function theorems) goes to a maximum, and is stopped where it comes
+/// within 10⁻³ of one already found; the highest wins, the lowest `β` among equals. Where `P` at the lower edge
+/// of `β` is within 10⁻⁹ (relative) of that maximum, the likelihood does not depend on `β`
+/// (scores that carry no information) and the lower edge, the least committal, is reported.
+/// Standard errors and the degenerate verdicts are [`maximise`]'s, from the analytic Hessian
+/// at the maximum.
+pub(crate) fn maximise_profiled(local: &dyn Fn(&[f64]) -> Local, params: &[Param; 2]) -> Optimum {
+    let bounds = [params[0].range, params[1].range];
+    let profile = |u: f64, warm: f64| {
+        (
+            u,
+            maximise_other(local, &bounds, 0, u, warm, PROFILE_TOLERANCE, true),
+        )
+    };
+    let mut grid: Vec<(f64, Inner)> = Vec::with_capacity(15);
+    // Each inner search starts from the last point's maximiser (ε ≈ 0.05 at first).
+    let mut warm = -3.0;
+    for u in self::grid(bounds[0], 15) {
+        let p = profile(u, warm);
+        warm = p.1.other;
+        grid.push(p);
+    }
+    let value = |p: &(f64, Inner)| finite(p.1.value);
+    let (lo, hi) = bounds[0];
+    // The starts: each grid point at least as high as its neighbours or held on an edge, and
+    // each maximum of the cubics through neighbouring points' values and slopes; highest first
+    // (equals lowest β first).
+    let mut starts: Vec<(f64, Inner)> = Vec::new();
+    for k in 0..grid.len() {
+        let (u, p) = grid[k];
+        let higher = |n: Option<&(f64, Inner)>| n.is_some_and(|n| value(n) > value(&grid[k]));
+        let peak = !higher(k.checked_sub(1).and_then(|b| grid.get(b))) && !higher(grid.get(k + 1));
+        let held = (u <= lo && p.slope <= 0.0) || (u >= hi && p.slope >= 0.0);
+        if peak || held {
+            starts.push(grid[k]);
+        }
+        if let Some(&(u1, p1)) = grid.get(k + 1) {
+            let width = u1 - u;
+            if p.value.is_finite() && p1.value.is_finite() {
+                let inside = hermite_maxima(p.value, p.slope * width, p1.value, p1.slope * width);
+                for f in inside {
+                    let y = u + f * width;
+                    starts.push(profile(y, p.other + (p1.other - p.other) * f));
+                }
+            }
+        }
+    }
+    starts.sort_by(|a, b| value(b).total_cmp(&value(a)));
+    let at = |y: f64, p: &(f64, Inner)| profile(y, p.1.other + p.1.drift * (y - p.0));
+    let ends = std::cell::RefCell::new(Vec::<(f64, Inner)>::new());
+    // A climb that comes within 10⁻³ of a maximum already found is on its way there.
+    let abandon = |u: f64| ends.borrow().iter().any(|e| (e.0 - u).abs() < 1e-3);
+    for start in starts {
+        let end = climb(
+            &at,
+            &|_, _| None,
+            bounds[0],
+            start.0,
+            start,
+            PROFILE_TOLERANCE,
+            &abandon,
+        );
+        if let Some((_, end, _)) = end {
+            ends.borrow_mut().push(end);
+        }
+    }
+    let best = ends
+        .into_inner()
+        .into_iter()
+        .reduce(|best, e| if value(&e) > value(&best) { e } else { best })
+        .expect("a highest point of the grid");
+    let edge = grid[0];
+    let (u, p) = if value(&edge) >= value(&best) - 1e-9 * value(&best).abs().max(1.0) {
+        edge
+    } else {
+        best
+    };
+    let l = p.at;
+    let information = |_: &[f64]| DMatrix::from_fn(2, 2, |i, j| -l.hess[i][j]);
+    optimum(params, vec![u, p.other], l.value, &information)
+}
+
 /// `v`, with NaN read as `−∞`.
 fn finite(v: f64) -> f64 {
     if v.is_nan() {

@@ -16,6 +16,7 @@
 //! need not be unimodal. The edge is evaluated first: a profile within the drop there leaves the
 //! side open. Round 3's golden-section and Illinois searches (`interval`) are kept for the tests.
 
+use super::optimize::{grid, maximise_other, Inner};
 use super::table::Local;
 
 /// The drop of the log-likelihood at the ends of a 95 % likelihood-ratio interval:
@@ -172,69 +173,6 @@ fn crossing(g: &dyn Fn(f64) -> f64, inside: f64, outside: f64) -> f64 {
     t
 }
 
-/// The profile log-likelihood of coordinate `i` at `t`, by `local` (value, gradient and
-/// Hessian): `(P(t), the other coordinate's maximiser, P'(t))`. The other coordinate is found
-/// by a one-dimensional damped Newton search from `warm` within its box; `P'(t)` is `∂f/∂x_i`
-/// there (the envelope theorem).
-fn profile_local(
-    local: &dyn Fn(&[f64]) -> Local,
-    bounds: &[(f64, f64)],
-    i: usize,
-    t: f64,
-    warm: f64,
-) -> (f64, f64, f64, f64) {
-    if bounds.len() == 1 {
-        let l = local(&[t]);
-        return (l.value, 0.0, l.grad[0], 0.0);
-    }
-    let j = 1 - i;
-    let (lo, hi) = bounds[j];
-    let point = |s: f64| {
-        let mut x = [0.0; 2];
-        x[i] = t;
-        x[j] = s;
-        local(&x)
-    };
-    let mut s = warm.clamp(lo, hi);
-    let mut l = point(s);
-    for _ in 0..100 {
-        let (g, h) = (l.grad[j], l.hess[j][j]);
-        if (s <= lo && g <= 0.0) || (s >= hi && g >= 0.0) {
-            break;
-        }
-        let step = if h < 0.0 { -g / h } else { g.signum() }.clamp(-2.0, 2.0);
-        // Newton converges quadratically: a step this small leaves the value within ~10⁻¹².
-        if h < 0.0 && step.abs() < 1e-6 {
-            break;
-        }
-        let mut r = 1.0;
-        let mut accepted = None;
-        for _ in 0..40 {
-            let y = (s + r * step).clamp(lo, hi);
-            let ly = point(y);
-            if !ly.value.is_nan() && ly.value >= l.value {
-                accepted = Some((y, ly));
-                break;
-            }
-            r /= 2.0;
-        }
-        let Some((y, ly)) = accepted else { break };
-        let moved = (y - s).abs();
-        s = y;
-        l = ly;
-        if moved < 1e-10 {
-            break;
-        }
-    }
-    // How the maximiser moves with t (the implicit function theorem), to warm-start the next.
-    let ds = if l.hess[j][j] < 0.0 {
-        -l.hess[i][j] / l.hess[j][j]
-    } else {
-        0.0
-    };
-    (l.value, s, l.grad[i], ds)
-}
-
 /// The 95 % profile-likelihood interval of coordinate `i`, as [`interval`] defines it, by
 /// `local` (value, gradient and Hessian) with `f`'s maximum `max` at `x_hat`: each end by a
 /// safeguarded Newton search on the profile from the Wald guess `x̂ ± 1.96 se` (when `se` is
@@ -251,23 +189,26 @@ pub(crate) fn interval_newton(
     let target = max - DROP_95;
     let warm = if bounds.len() == 2 { x_hat[1 - i] } else { 0.0 };
     let (lo, hi) = bounds[i];
+    // The inner search stops at a Newton step below 10⁻⁶: the profile value is then within
+    // ~10⁻¹² of its maximum, far inside the root search's 10⁻⁷.
+    let inner = |t: f64, guess: f64| maximise_other(local, bounds, i, t, guess, 1e-6, i == 0);
     // The profile at `t` from the inner search started at `guess`; at a point judged outside
-    // (below the drop), the inner maximum may be another mode than the one followed from the
-    // optimum, so six more starts across the other box (its edges included) are tried and a
-    // higher value searched from.
-    let eval = |t: f64, guess: f64| {
-        let mut best = profile_local(local, bounds, i, t, guess);
-        if best.0 - target < 1e-7 && bounds.len() == 2 {
+    // (below the drop), the inner maximum over `ln β` may be another mode than the one followed
+    // from the optimum, so eight more starts across its box (its edges included: the optimiser's [`grid`]) are tried and a
+    // higher value searched from. Over `logit ε` the maximum is unique (the likelihood is
+    // concave in `ε`).
+    let eval = |t: f64, guess: f64| -> Inner {
+        let mut best = inner(t, guess);
+        if best.value - target < 1e-7 && bounds.len() == 2 && i == 1 {
             let j = 1 - i;
             let (olo, ohi) = bounds[j];
-            for k in 0..=5 {
-                let s0 = olo + (ohi - olo) * k as f64 / 5.0;
+            for s0 in grid((olo, ohi), 8) {
                 let mut x = [0.0; 2];
                 x[i] = t;
                 x[j] = s0;
-                if local(&x).value > best.0 + 1e-9 {
-                    let other = profile_local(local, bounds, i, t, s0);
-                    if other.0 > best.0 {
+                if local(&x).value > best.value + 1e-9 {
+                    let other = inner(t, s0);
+                    if other.value > best.value {
                         best = other;
                     }
                 }
@@ -275,10 +216,21 @@ pub(crate) fn interval_newton(
         }
         best
     };
+    // Whether one of the starts across the other box is higher than `(t, value)`.
+    let higher_elsewhere = |(t, value): (f64, f64)| {
+        let j = 1 - i;
+        let (olo, ohi) = bounds[j];
+        grid((olo, ohi), 8).any(|s0| {
+            let mut x = [0.0; 2];
+            x[i] = t;
+            x[j] = s0;
+            local(&x).value > value + 1e-9
+        })
+    };
     let side = |edge: f64, sign: f64| -> (f64, bool) {
         // The edge first: a profile within the drop there leaves the side open (even where it
         // dips below the drop on the way).
-        let (p_edge, _, _, _) = eval(edge, warm);
+        let p_edge = eval(edge, warm).value;
         if p_edge - target >= 0.0 {
             return (edge, true);
         }
@@ -294,9 +246,15 @@ pub(crate) fn interval_newton(
         let mut last = (x_hat[i], warm, 0.0);
         // Which end the last step kept: −1 the outer (`b`), 1 the inner (`a`).
         let mut kept = 0;
-        for _ in 0..ROOT_STEPS {
+        for step in 0..ROOT_STEPS {
             let guess = last.1 + last.2 * (t - last.0);
-            let (p, s_t, dp, ds) = eval(t, guess);
+            let Inner {
+                value: p,
+                other: s_t,
+                slope: dp,
+                drift: ds,
+                ..
+            } = eval(t, guess);
             last = (t, s_t, ds);
             let gt = p - target;
             if gt.abs() < 1e-7 || (b - a).abs() < 1e-12 {
@@ -328,6 +286,18 @@ pub(crate) fn interval_newton(
                     (a + b) / 2.0
                 }
             };
+            // After the first step (from the Wald guess, on the profile itself), Newton on the
+            // two equations of the end, one evaluation a step; where it does not converge
+            // inside the bracket, or one of the starts across the other box is higher there
+            // (another mode of `ln β`), this search goes on.
+            if step == 0 && bounds.len() == 2 {
+                let guess = last.1 + last.2 * (t - last.0);
+                if let Some(end) = end_newton(local, bounds, i, target, (a, b), [t, guess]) {
+                    if i == 0 || !higher_elsewhere(end) {
+                        return (end.0, false);
+                    }
+                }
+            }
         }
         (t, false)
     };
@@ -339,6 +309,64 @@ pub(crate) fn interval_newton(
         open_low,
         open_high,
     }
+}
+
+/// An end of a profile interval of coordinate `i` by Newton's method on the two equations that
+/// hold there, `f(x) = target` and `∂f/∂x_j = 0` (the other coordinate at its maximum), from
+/// `start = [x_i, x_j]`: each step costs one evaluation of `local`, where a root search on the
+/// profile costs an inner search per point. Where the other coordinate is on an edge of its box
+/// with its slope pointing out, it stays there and only the first equation is solved. `None`
+/// (for the safeguarded search to take over) when a step leaves the bracket `(a, b)` of `x_i`,
+/// the other coordinate's curvature is not negative, or 16 steps do not converge; else the end
+/// and `f` there.
+fn end_newton(
+    local: &dyn Fn(&[f64]) -> Local,
+    bounds: &[(f64, f64)],
+    i: usize,
+    target: f64,
+    (a, b): (f64, f64),
+    start: [f64; 2],
+) -> Option<(f64, f64)> {
+    let j = 1 - i;
+    let (lo, hi) = bounds[j];
+    let (mut t, mut s) = (start[0], start[1].clamp(lo, hi));
+    for _ in 0..16 {
+        if (t - a) * (t - b) >= 0.0 {
+            return None;
+        }
+        let mut x = [0.0; 2];
+        x[i] = t;
+        x[j] = s;
+        let l = local(&x);
+        let f = l.value - target;
+        let (gi, gj, hji, hjj) = (l.grad[i], l.grad[j], l.hess[j][i], l.hess[j][j]);
+        if !(f.is_finite() && gi.is_finite() && gj.is_finite()) {
+            return None;
+        }
+        let held = (s <= lo && gj <= 0.0) || (s >= hi && gj >= 0.0);
+        if !held && (hjj >= 0.0 || hjj.is_nan()) {
+            return None;
+        }
+        // The same tolerances as the safeguarded search: a drop within 10⁻⁷ of the target, the
+        // other coordinate within a Newton step of 10⁻⁶ of its maximum.
+        if f.abs() < 1e-7 && (held || (gj / hjj).abs() < 1e-6) {
+            return Some((t, l.value));
+        }
+        // [[∂f/∂x_i, ∂f/∂x_j], [∂²f/∂x_j∂x_i, ∂²f/∂x_j²]] (dt, ds) = −(f − target, ∂f/∂x_j).
+        let (dt, ds) = if held {
+            (-f / gi, 0.0)
+        } else {
+            let det = gi * hjj - gj * hji;
+            ((gj * gj - f * hjj) / det, (hji * f - gi * gj) / det)
+        };
+        if !(dt.is_finite() && ds.is_finite()) {
+            return None;
+        }
+        let scale = (dt.abs().max(ds.abs()) / 2.0).max(1.0);
+        t += dt / scale;
+        s = (s + ds / scale).clamp(lo, hi);
+    }
+    None
 }
 
 /// How far the Wald interval's ends may be from the profile interval's, as a fraction of the

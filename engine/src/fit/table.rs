@@ -40,6 +40,8 @@ enum Entry {
         chosen: usize,
         best: f64,
         ln_n: f64,
+        /// `1 / N`, for the derivatives' pass.
+        inv_n: f64,
         zero: usize,
     },
 }
@@ -60,9 +62,54 @@ pub(crate) struct ChoiceTable {
     memo: RefCell<HashMap<(u64, u64), f64>>,
     /// `ln π(chosen)` of every softmax step at the last few `β`.
     rows: RefCell<Rows>,
-    /// `(ln π, ∂ ln π, ∂² ln π)` in `ln β` of every softmax step at the last `ln β`
-    /// [`ChoiceTable::local`] was asked for (by its bits), which a profile over `ε` reuses.
-    moments: RefCell<(u64, Vec<[f64; 3]>)>,
+    /// `(ln π, ∂ ln π, ∂² ln π)` in `ln β` of every softmax step at the last few `ln β`
+    /// [`ChoiceTable::local`] was asked for, which every `ε` at those `β` reuses.
+    moments: RefCell<Moments>,
+}
+
+/// How many `ln β` a table keeps the softmax moments of: the optimiser's grid of eight (which
+/// the profile over `ε` looks at again for other modes) and the last few of a search.
+const MOMENT_ROWS: usize = 32;
+
+/// The softmax moments of a table at up to [`MOMENT_ROWS`] values of `ln β`, the least
+/// recently used replaced first.
+#[derive(Debug, Default)]
+struct Moments {
+    /// The bits of each row's `ln β`.
+    keys: Vec<u64>,
+    /// `(ln π, ∂ ln π, ∂² ln π)` of every softmax step, in table order, per row.
+    values: Vec<Vec<[f64; 3]>>,
+    /// When each row was last used, by `clock`.
+    used: Vec<u64>,
+    /// The number of lookups so far.
+    clock: u64,
+}
+
+impl Moments {
+    /// The row of `key`, computed by `fill` (into an empty row) if it is not kept.
+    fn row(&mut self, key: u64, fill: impl FnOnce(&mut Vec<[f64; 3]>)) -> &[[f64; 3]] {
+        self.clock += 1;
+        let k = match self.keys.iter().position(|&b| b == key) {
+            Some(k) => k,
+            None => {
+                let k = if self.keys.len() < MOMENT_ROWS {
+                    self.keys.push(key);
+                    self.values.push(Vec::new());
+                    self.used.push(0);
+                    self.keys.len() - 1
+                } else {
+                    let oldest = (0..self.used.len()).min_by_key(|&k| self.used[k]);
+                    oldest.expect("a full cache has rows")
+                };
+                self.keys[k] = key;
+                self.values[k].clear();
+                fill(&mut self.values[k]);
+                k
+            }
+        };
+        self.used[k] = self.clock;
+        &self.values[k]
+    }
 }
 
 /// How many `β` a table keeps the softmax values of: the Hessian's three and one more.
@@ -89,7 +136,7 @@ impl ChoiceTable {
             terms: RefCell::new(Vec::new()),
             memo: RefCell::new(HashMap::new()),
             rows: RefCell::new(Rows::default()),
-            moments: RefCell::new((f64::NAN.to_bits(), Vec::new())),
+            moments: RefCell::new(Moments::default()),
         };
         let mut index: HashMap<(u64, u64), usize> = HashMap::new();
         let mut constant = |ln_pi: f64, ln_n: f64, constants: &mut Vec<(f64, f64)>| {
@@ -138,6 +185,7 @@ impl ChoiceTable {
                             chosen: choice.chosen,
                             best: scores.iter().copied().fold(f64::NEG_INFINITY, f64::max),
                             ln_n,
+                            inv_n: 1.0 / choice.n as f64,
                             zero,
                         }
                     }
@@ -204,7 +252,8 @@ pub(crate) struct Local {
 impl ChoiceTable {
     /// The log-likelihood at `β = e^{ln_beta}` and `logit ε = logit_eps`, with its gradient
     /// and Hessian in `(ln β, logit ε)`, in one pass (docs/fitting.md, "Fitting"). The value
-    /// is computed by the operations of [`ChoiceTable::log_likelihood`] (the same bits).
+    /// is [`ChoiceTable::log_likelihood`]'s to rounding (within ~10⁻¹⁵ relative, tested), by
+    /// fewer transcendental functions.
     ///
     /// For a softmax step with `π = π(chosen)` and scores `s`, `∂ ln π / ∂ ln β = β (s_chosen −
     /// E_π[s]) = g` and `∂² ln π / ∂ (ln β)² = g − β² Var_π[s]`; the lapse mixture
@@ -220,23 +269,18 @@ impl ChoiceTable {
             grad: [0.0; 2],
             hess: [[0.0; 2]; 2],
         };
-        // One step's term, given ln π, ln N, g and h (`∂ ln π` and `∂² ln π` in ln β): the
-        // operations of `lapse` and `log_add_exp`, whose `r = e^{lo − hi}` gives the two
-        // shares `a` and `b = 1 − a` of `p` without another exponential.
-        let step = |ln_pi: f64, ln_n: f64, g: f64, h: f64| -> [f64; 6] {
-            let (x, y) = (ln_one_minus + ln_pi, ln_eps - ln_n);
-            let (hi, lo) = if x >= y { (x, y) } else { (y, x) };
-            let (term, a, b) = if hi == f64::NEG_INFINITY {
-                (f64::NEG_INFINITY, 0.0, 0.0)
+        // One step's term, given π, 1/N, g and h (`∂ ln π` and `∂² ln π` in ln β), from
+        // `p = (1 − ε) π + ε / N` itself: one logarithm, where the log-sum-exp of
+        // `ln_likelihood` takes an exponential and a `ln_1p`. `p ≥ ε / N` is never below
+        // ~10⁻⁷ inside the box, so the sum of two positive terms loses nothing.
+        let step = |pi: f64, inv_n: f64, g: f64, h: f64| -> [f64; 6] {
+            let (x, y) = (one_minus * pi, eps * inv_n);
+            let p = x + y;
+            let (term, a, b) = if p > 0.0 {
+                let inv = 1.0 / p;
+                (p.ln(), x * inv, y * inv)
             } else {
-                let r = (lo - hi).exp();
-                let term = hi + r.ln_1p();
-                let (big, small) = (1.0 / (1.0 + r), r / (1.0 + r));
-                if x >= y {
-                    (term, big, small)
-                } else {
-                    (term, small, big)
-                }
+                (f64::NEG_INFINITY, 0.0, 0.0)
             };
             let lu = a * g;
             let lv = one_minus * b - eps * a;
@@ -252,7 +296,7 @@ impl ChoiceTable {
         let constants: Vec<[f64; 6]> = self
             .constants
             .iter()
-            .map(|&(ln_pi, ln_n)| step(ln_pi, ln_n, 0.0, 0.0))
+            .map(|&(ln_pi, ln_n)| step(ln_pi.exp(), (-ln_n).exp(), 0.0, 0.0))
             .collect();
         let mut add = |t: &[f64; 6]| {
             out.value += t[0];
@@ -263,21 +307,19 @@ impl ChoiceTable {
             out.hess[1][1] += t[5];
         };
         let mut moments = self.moments.borrow_mut();
-        if moments.0 != ln_beta.to_bits() {
-            moments.0 = ln_beta.to_bits();
-            moments.1.clear();
-            moments.1.extend(
+        let row = moments.row(ln_beta.to_bits(), |row| {
+            row.extend(
                 self.softmax_steps()
                     .map(|(scores, chosen, best)| softmax_moments(scores, chosen, best, beta)),
-            );
-        }
-        let mut softmax = moments.1.iter();
+            )
+        });
+        let mut softmax = row.iter();
         for entry in &self.entries {
             match *entry {
                 Entry::Fixed { positive, .. } => add(&constants[positive]),
-                Entry::Softmax { ln_n, .. } => {
-                    let &[ln_pi, g, h] = softmax.next().expect("moments per softmax step");
-                    add(&step(ln_pi, ln_n, g, h));
+                Entry::Softmax { inv_n, .. } => {
+                    let &[pi, g, h] = softmax.next().expect("moments per softmax step");
+                    add(&step(pi, inv_n, g, h));
                 }
             }
         }
@@ -348,21 +390,24 @@ fn ln_softmax(scores: &[f64], chosen: usize, best: f64, beta: f64) -> f64 {
     beta * scores[chosen] - lse
 }
 
-/// `(ln π(chosen), ∂ ln π / ∂ ln β, ∂² ln π / ∂ (ln β)²)` of the softmax of `scores` at
-/// `β > 0`: `ln π` by the operations of [`ln_softmax`], the derivatives from the mean and
-/// variance of the scores under `π` (as offsets from the best).
+/// `(π(chosen), ∂ ln π / ∂ ln β, ∂² ln π / ∂ (ln β)²)` of the softmax of `scores` at `β > 0`:
+/// `π` as the chosen joint's share of the sum of `exp(β (s_j − best))`, the derivatives from
+/// the mean and variance of the scores under `π` (as offsets from the best).
 fn softmax_moments(scores: &[f64], chosen: usize, best: f64, beta: f64) -> [f64; 3] {
     let max = beta * best;
     if max == f64::NEG_INFINITY {
-        return [beta * scores[chosen] - f64::NEG_INFINITY, 0.0, 0.0];
+        return [f64::NAN, 0.0, 0.0];
     }
-    let (mut sum, mut m1, mut m2) = (0.0, 0.0, 0.0);
-    for &s in scores {
+    let (mut sum, mut m1, mut m2, mut mine) = (0.0, 0.0, 0.0, 0.0);
+    for (j, &s) in scores.iter().enumerate() {
         let w = if s == best {
             1.0
         } else {
             (beta * s - max).exp()
         };
+        if j == chosen {
+            mine = w;
+        }
         sum += w;
         let d = s - best;
         m1 += w * d;
@@ -371,11 +416,7 @@ fn softmax_moments(scores: &[f64], chosen: usize, best: f64, beta: f64) -> [f64;
     let (m1, m2) = (m1 / sum, m2 / sum);
     let g = beta * (scores[chosen] - best - m1);
     let var = (m2 - m1 * m1).max(0.0);
-    [
-        beta * scores[chosen] - (max + sum.ln()),
-        g,
-        g - beta * beta * var,
-    ]
+    [mine / sum, g, g - beta * beta * var]
 }
 
 #[cfg(test)]
@@ -555,12 +596,14 @@ mod tests {
             u in -3.0..3.0f64,
             v in -6.0..6.0f64,
         ) {
-            // The value is the table's to the bit; the gradient matches central differences of
-            // the value, the Hessian central differences of the analytic gradient.
+            // The value is the table's to rounding (one logarithm of the mixture instead of
+            // its log-sum-exp: a few ulps per step); the gradient matches central differences
+            // of the value, the Hessian central differences of the analytic gradient.
             let table = ChoiceTable::new(&choices);
             let l = table.local(u, v);
             let value = table.log_likelihood(u.exp(), v);
-            prop_assert!(l.value.to_bits() == value.to_bits() || l.value == value,
+            prop_assert!(l.value == value
+                || (l.value - value).abs() <= 1e-14 * (choices.len() as f64) * value.abs().max(1.0),
                 "{} vs {}", l.value, value);
             prop_assume!(value.is_finite());
             let h = 1e-5;
