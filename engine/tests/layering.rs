@@ -49,7 +49,8 @@ const INNER: &[(&str, &[&[&str]])] = &[
         &[
             &["likelihood"],
             &["table", "evidence"],
-            &["optimize", "profile"],
+            &["optimize"],
+            &["profile"],
             &["candidate"],
             &["group"],
             &["candidates_file", "simulate"],
