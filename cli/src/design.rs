@@ -51,6 +51,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     };
     let study = Study::load(&args.file, &args.script.host())?;
+    if let Some(s) = args.shard {
+        check_shard_count(&study, s, "--shard")?;
+    }
+    if !args.merge {
+        study.check_search_size(args.shard)?;
+    }
     let dir = match args.shard {
         Some(s) => out.join(format!("shard-{}-of-{}", s.index, s.count)),
         None => out.clone(),
@@ -161,30 +167,83 @@ fn check_outputs(args: &Args, study: &Study, dir: &Path) -> anyhow::Result<()> {
     } else {
         FILES
     };
-    let written: Vec<PathBuf> = names.iter().map(|f| dir.join(f)).collect();
+    let mut written: Vec<PathBuf> = names.iter().map(|f| dir.join(f)).collect();
+    if args.shard.is_none() {
+        if dir.join("search.csv").is_file() {
+            bail!(
+                "--out {}: the folder holds one shard's search (search.csv), which this run \
+                 would leave beside results it does not belong to: give the folder above it \
+                 (with --merge to validate from its shards) or another --out",
+                dir.display()
+            );
+        }
+        // The validated generated boxes are saved as boxes/NAME.toml: none may be an input.
+        for d in &study.designs {
+            let path = dir.join("boxes").join(format!("{}.toml", d.layout.name()));
+            // A box from several starts is saved once.
+            if d.toml.is_some() && !written.contains(&path) {
+                written.push(path);
+            }
+        }
+    }
     let outputs: Vec<(&str, &Path)> = written.iter().map(|w| ("--out", w.as_path())).collect();
     let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
     guard::check_outputs(&outputs, &inputs)
 }
 
+/// Refuses a shard count above the designs' (`given` names where it came from): a shard would
+/// search nothing, and a merge would look for that many folders.
+fn check_shard_count(study: &Study, shard: Shard, given: &str) -> anyhow::Result<()> {
+    if shard.count > study.designs.len() {
+        bail!(
+            "{given}: shard {}/{} of {} designs: with more shards than designs some would \
+             search nothing; give N ≤ {}",
+            shard.index,
+            shard.count,
+            study.designs.len(),
+            study.designs.len()
+        );
+    }
+    Ok(())
+}
+
+/// The shard a folder's name `shard-I-of-N` gives, or `None` for another name.
+fn shard_of_name(name: &str) -> Option<Shard> {
+    let (i, n) = name.strip_prefix("shard-")?.split_once("-of-")?;
+    let digits = |t: &str| !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit());
+    if !digits(i) || !digits(n) {
+        return None;
+    }
+    Shard::parse(&format!("{i}/{n}")).ok()
+}
+
 /// The search rows of every design, read from the shard folders under `out`: all of one study
-/// (by its hash), every shard of one count present once, every design once.
+/// (by its hash), every shard of one count present once, each holding the designs it owns and
+/// nothing else, every number as a search writes it.
 fn merged_search(study: &Study, out: &Path) -> anyhow::Result<Vec<SearchRow>> {
     let mut shards: Vec<(Shard, PathBuf)> = Vec::new();
     let entries = std::fs::read_dir(out)
         .with_context(|| format!("--merge: cannot read the folder {}", out.display()))?;
     for entry in entries {
         let path = entry?.path();
-        let is_shard = path
+        let Some(named) = path
             .file_name()
             .and_then(|n| n.to_str())
-            .is_some_and(|n| n.starts_with("shard-"));
-        if !is_shard || !path.is_dir() {
+            .and_then(shard_of_name)
+        else {
+            continue;
+        };
+        if !path.is_dir() {
             continue;
         }
         let manifest_path = path.join("manifest.json");
-        let text = std::fs::read_to_string(&manifest_path)
-            .with_context(|| format!("--merge: cannot read {}", manifest_path.display()))?;
+        let text = std::fs::read_to_string(&manifest_path).with_context(|| {
+            format!(
+                "--merge: cannot read {} (a shard that did not finish has none): rerun that \
+                 shard",
+                manifest_path.display()
+            )
+        })?;
         let manifest = Manifest::from_json(&text)
             .map_err(|e| anyhow::anyhow!("{}: {e}", manifest_path.display()))?;
         let Manifest::Design(m) = manifest else {
@@ -204,6 +263,18 @@ fn merged_search(study: &Study, out: &Path) -> anyhow::Result<Vec<SearchRow>> {
         let Some(shard) = m.shard else {
             bail!("--merge: {} is not a shard", path.display());
         };
+        if shard != named {
+            bail!(
+                "--merge: {} holds shard {}/{} by its manifest, not the {}/{} of its name; a \
+                 shard folder is named by the run that wrote it: rerun that shard",
+                path.display(),
+                shard.index,
+                shard.count,
+                named.index,
+                named.count
+            );
+        }
+        check_shard_count(study, shard, &format!("--merge: {}", path.display()))?;
         shards.push((shard, path));
     }
     if shards.is_empty() {
@@ -214,13 +285,18 @@ fn merged_search(study: &Study, out: &Path) -> anyhow::Result<Vec<SearchRow>> {
         );
     }
     shards.sort_by_key(|(s, _)| (s.count, s.index));
-    let count = shards[0].0.count;
-    if shards.iter().any(|(s, _)| s.count != count) {
+    let mut counts: Vec<usize> = shards.iter().map(|(s, _)| s.count).collect();
+    counts.dedup();
+    if counts.len() > 1 {
+        let counts: Vec<String> = counts.iter().map(|n| format!("of {n}")).collect();
         bail!(
-            "--merge: {} holds shards of different counts; keep the folders of one --shard I/N",
-            out.display()
+            "--merge: {} holds shards of different counts ({}); keep the folders of one \
+             --shard I/N",
+            out.display(),
+            counts.join(", ")
         );
     }
+    let count = counts[0];
     let missing: Vec<String> = (0..count)
         .filter(|i| !shards.iter().any(|(s, _)| s.index == *i))
         .map(|i| format!("{i}/{count}"))
@@ -232,8 +308,10 @@ fn merged_search(study: &Study, out: &Path) -> anyhow::Result<Vec<SearchRow>> {
             out.display()
         );
     }
+    let subjects = study.generators.len() * study.search_subjects;
+    let most_bits = (study.generators.len() as f64).log2() + 1e-9;
     let mut by_name: Vec<Option<SearchRow>> = vec![None; study.designs.len()];
-    for (_, path) in &shards {
+    for (shard, path) in &shards {
         let file = path.join("search.csv");
         let text = std::fs::read_to_string(&file)
             .with_context(|| format!("--merge: cannot read {}", file.display()))?;
@@ -245,10 +323,43 @@ fn merged_search(study: &Study, out: &Path) -> anyhow::Result<Vec<SearchRow>> {
                     row.design
                 );
             };
+            if !shard.owns(d) {
+                bail!(
+                    "--merge: {} holds design {}, which shard {}/{} does not search (its file \
+                     was copied from another shard?): rerun that shard",
+                    file.display(),
+                    row.design,
+                    shard.index,
+                    shard.count
+                );
+            }
+            if row.score.subjects != subjects {
+                bail!(
+                    "--merge: {}: design {} was searched on {} subjects, not the {} generators \
+                     × {} search_subjects = {subjects} of the file: rerun that shard",
+                    file.display(),
+                    row.design,
+                    row.score.subjects,
+                    study.generators.len(),
+                    study.search_subjects
+                );
+            }
+            if row.score.information.value > most_bits {
+                bail!(
+                    "--merge: {}: design {} has information_bits = {}, more than the log₂ {} \
+                     = {most_bits:.3} bits {} generators can carry: rerun that shard",
+                    file.display(),
+                    row.design,
+                    row.score.information.value,
+                    study.generators.len(),
+                    study.generators.len()
+                );
+            }
             if by_name[d].replace(row).is_some() {
                 bail!(
-                    "--merge: design {} appears twice among the shards",
-                    study.designs[d].name
+                    "--merge: design {} appears twice in {}",
+                    study.designs[d].name,
+                    file.display()
                 );
             }
         }
@@ -259,7 +370,8 @@ fn merged_search(study: &Study, out: &Path) -> anyhow::Result<Vec<SearchRow>> {
         .map(|(d, row)| {
             row.ok_or_else(|| {
                 anyhow::anyhow!(
-                    "--merge: no shard holds design {}; rerun its shard",
+                    "--merge: no shard holds design {} (a shard's search.csv lost rows?); \
+                     rerun its shard",
                     study.designs[d].name
                 )
             })

@@ -15,6 +15,7 @@ use crate::fit::candidates_file::{expand, Entry, OneOrMany};
 use crate::fit::Candidate;
 use crate::layout::Layout;
 use crate::script::ScriptHost;
+use lockbox_results::manifest::Shard;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -59,6 +60,32 @@ struct BoxTable {
 /// The most joints a generated box has: the design search simulates and replays every subject
 /// on every box, and the belief grows with the square of the joints.
 const MAX_GENERATED_JOINTS: usize = 12;
+
+/// The most actions per subject (`actions` and every `curve` value): each subject's trial is
+/// replayed step by step by every generator, and a validation subject's every step is kept in
+/// memory for every candidate fitted to it. The shipped study uses 30 (60 on its curve).
+pub const MAX_ACTIONS: usize = 10_000;
+
+/// The most designs (boxes × starts) a file may hold: every one is searched on
+/// `search_subjects` subjects per generator. The shipped study has 243.
+pub const MAX_DESIGNS: usize = 10_000;
+
+/// The most subjects one stage may simulate (the search of one run or shard, or the
+/// validation): each is held in memory until the stage ends. The shipped study's search has
+/// 38,880.
+pub const MAX_STAGE_SUBJECTS: u64 = 2_000_000;
+
+/// The most replayed actions one run's (or one shard's) search may take — designs × generators
+/// × `search_subjects` subjects, each replayed by every generator over its actions: about 100
+/// times the shipped study's 9.3 million, a quarter of an hour on two cores. Past it a study is
+/// refused with its size, before any work; `--shard I/N` divides it.
+pub const MAX_SEARCH_WORK: u64 = 1_000_000_000;
+
+/// The most fitted actions the validation may take — validated designs × their numbers of
+/// actions × generators × `subjects` subjects, each fitted against every candidate: about 100
+/// times the shipped study's one million, a quarter of an hour on two cores (the validation is
+/// not sharded).
+pub const MAX_VALIDATION_WORK: u64 = 100_000_000;
 
 /// Where a design's box comes from.
 #[derive(Clone, Debug, PartialEq)]
@@ -170,6 +197,15 @@ impl Study {
         if let Some(a) = file.curve.iter().find(|a| **a == 0) {
             return Err(at(format!("curve = {a}: actions per subject must be ≥ 1")));
         }
+        if let Some(a) = std::iter::once(&file.actions)
+            .chain(&file.curve)
+            .find(|a| **a > MAX_ACTIONS)
+        {
+            return Err(at(format!(
+                "{a} actions per subject (actions or curve) is more than the {MAX_ACTIONS} a \
+                 design study takes: every generator replays each subject's trial step by step"
+            )));
+        }
         let mut curve = file.curve.clone();
         curve.push(file.actions);
         curve.sort_unstable();
@@ -183,6 +219,29 @@ impl Study {
             return Err(at(
                 "generators: a design tells generators apart, so it needs at least two".into(),
             ));
+        }
+        let starts = file
+            .starts
+            .clone()
+            .unwrap_or_else(|| vec!["initial".into()]);
+        if starts.is_empty() {
+            return Err(at(
+                "starts must not be empty (\"initial\": the layout's own)".into(),
+            ));
+        }
+        // Counted before any box is drawn: a count of millions would draw for minutes.
+        let boxes_listed = file
+            .boxes
+            .iter()
+            .fold(file.layouts.len(), |n, b| n.saturating_add(b.count));
+        let listed = boxes_listed.saturating_mul(starts.len());
+        if listed > MAX_DESIGNS {
+            return Err(at(format!(
+                "{listed} designs ({boxes_listed} boxes × {} starts) are more than the \
+                 {MAX_DESIGNS} a design file takes: every design is searched on \
+                 search_subjects subjects per generator; lower the boxes' count or the starts",
+                starts.len()
+            )));
         }
         let mut hasher = Sha256::new();
         hasher.update(text.as_bytes());
@@ -256,15 +315,6 @@ impl Study {
                 "no designs: give layouts = [...] or at least one [[boxes]] table".into(),
             ));
         }
-        let starts = file
-            .starts
-            .clone()
-            .unwrap_or_else(|| vec!["initial".into()]);
-        if starts.is_empty() {
-            return Err(at(
-                "starts must not be empty (\"initial\": the layout's own)".into(),
-            ));
-        }
         let mut designs = Vec::new();
         for (layout, origin, toml) in boxes {
             for start in &starts {
@@ -308,7 +358,7 @@ impl Study {
             .iter()
             .map(|b| format!("{b:02x}"))
             .collect();
-        Ok(Study {
+        let study = Study {
             source: source.to_string(),
             hash,
             generators,
@@ -322,6 +372,87 @@ impl Study {
             validate_top: file.validate_top,
             curve,
             designs,
-        })
+        };
+        study.check_validation_size()?;
+        Ok(study)
+    }
+
+    /// The search's size for `shard` (every design without one): the subjects it simulates
+    /// and the actions its generators replay (each subject by every generator).
+    pub fn search_size(&self, shard: Option<Shard>) -> (u64, u64) {
+        let designs = (0..self.designs.len())
+            .filter(|&d| shard.is_none_or(|s| s.owns(d)))
+            .count() as u64;
+        let k = self.generators.len() as u64;
+        let subjects = designs
+            .saturating_mul(k)
+            .saturating_mul(self.search_subjects as u64);
+        let work = subjects
+            .saturating_mul(k)
+            .saturating_mul(self.actions as u64);
+        (subjects, work)
+    }
+
+    /// Refuses a search (of `shard`, or of every design) too large for one run, with its size,
+    /// the limit and what to change; called before any subject is simulated.
+    pub fn check_search_size(&self, shard: Option<Shard>) -> Result<(), DesignError> {
+        let (subjects, work) = self.search_size(shard);
+        let what = match shard {
+            Some(s) => format!("shard {}/{} of the search", s.index, s.count),
+            None => "the search".into(),
+        };
+        if subjects > MAX_STAGE_SUBJECTS || work > MAX_SEARCH_WORK {
+            return Err(DesignError::new(format!(
+                "{}: {what} would simulate {subjects} subjects (designs × {} generators × \
+                 search_subjects = {}) and replay {work} actions (× generators × actions = {}), \
+                 more than the {MAX_STAGE_SUBJECTS} subjects and {MAX_SEARCH_WORK} actions one \
+                 run takes (about 100 times the shipped study, a quarter of an hour on two \
+                 cores); lower search_subjects, actions or the designs, or run the search in \
+                 more shards (--shard I/N)",
+                self.source,
+                self.generators.len(),
+                self.search_subjects,
+                self.actions
+            )));
+        }
+        Ok(())
+    }
+
+    /// Refuses a validation too large for one run: at most `validate_top` designs and every
+    /// layout file's at `actions`, and the best and the layout files' at every `curve` value,
+    /// each on `subjects` subjects per generator fitted against every candidate.
+    fn check_validation_size(&self) -> Result<(), DesignError> {
+        let files = self
+            .designs
+            .iter()
+            .filter(|d| matches!(d.origin, Origin::File(_)))
+            .count() as u64;
+        let validated = (self.validate_top.min(self.designs.len()) as u64).saturating_add(files);
+        let curves = files.saturating_add(1);
+        let curve_actions: u64 = self.curve.iter().map(|&a| a as u64).sum();
+        let design_actions = validated
+            .saturating_mul(self.actions as u64)
+            .saturating_add(curves.saturating_mul(curve_actions));
+        let points = validated.saturating_add(curves.saturating_mul(self.curve.len() as u64));
+        let per_point = (self.generators.len() as u64).saturating_mul(self.subjects as u64);
+        let subjects = points.saturating_mul(per_point);
+        let work = design_actions
+            .saturating_mul(per_point)
+            .saturating_mul(self.candidates.len() as u64);
+        if subjects > MAX_STAGE_SUBJECTS || work > MAX_VALIDATION_WORK {
+            return Err(DesignError::new(format!(
+                "{}: the validation would fit up to {subjects} subjects ({} generators × \
+                 subjects = {} on each validated design and number of actions) over {work} \
+                 actions (× {} candidates), more than the {MAX_STAGE_SUBJECTS} subjects and \
+                 {MAX_VALIDATION_WORK} actions one run takes (about 100 times the shipped \
+                 study, a quarter of an hour on two cores); lower subjects, validate_top, \
+                 actions or the curve",
+                self.source,
+                self.generators.len(),
+                self.subjects,
+                self.candidates.len()
+            )));
+        }
+        Ok(())
     }
 }

@@ -128,19 +128,42 @@ pub fn read_search(text: &str, source: &str) -> Result<Vec<SearchRow>, DesignErr
         let line = i + 2;
         let record = record.map_err(|e| DesignError::new(format!("{source}:{line}: {e}")))?;
         let number = |k: usize| -> Result<f64, DesignError> {
-            record[k].parse::<f64>().map_err(|_| {
-                DesignError::new(format!(
-                    "{source}:{line}: {} = {:?} is not a number",
-                    SEARCH_COLUMNS[k], &record[k]
-                ))
-            })
+            record[k]
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    DesignError::new(format!(
+                        "{source}:{line}: {} = {:?} is not a finite number; the shard's file \
+                         was edited or damaged: rerun its shard",
+                        SEARCH_COLUMNS[k], &record[k]
+                    ))
+                })
         };
-        let est = |k: usize| -> Result<Estimate, DesignError> {
-            Ok(Estimate {
+        // An estimate lies in its interval, and a fraction or probability in [0, 1].
+        let est = |k: usize, fraction: bool| -> Result<Estimate, DesignError> {
+            let e = Estimate {
                 value: number(k)?,
                 lo: number(k + 1)?,
                 hi: number(k + 2)?,
-            })
+            };
+            let outside = |what: &str| {
+                DesignError::new(format!(
+                    "{source}:{line}: {} = {} {what}; the shard's file was edited or damaged: \
+                     rerun its shard",
+                    SEARCH_COLUMNS[k], e.value
+                ))
+            };
+            if !(e.lo <= e.value && e.value <= e.hi) {
+                return Err(outside(&format!(
+                    "is not within its interval [{}, {}]",
+                    e.lo, e.hi
+                )));
+            }
+            if fraction && !(0.0..=1.0).contains(&e.value) {
+                return Err(outside("is not between 0 and 1"));
+            }
+            Ok(e)
         };
         let subjects = record[1].parse::<usize>().map_err(|_| {
             DesignError::new(format!(
@@ -152,9 +175,9 @@ pub fn read_search(text: &str, source: &str) -> Result<Vec<SearchRow>, DesignErr
             design: record[0].to_string(),
             score: Discrimination {
                 subjects,
-                map_recovery: est(2)?,
-                posterior: est(5)?,
-                information: est(8)?,
+                map_recovery: est(2, true)?,
+                posterior: est(5, true)?,
+                information: est(8, false)?,
             },
         });
     }

@@ -106,6 +106,7 @@ pub fn search(
     shard: Option<Shard>,
     progress: Progress,
 ) -> Result<Vec<SearchRow>, DesignError> {
+    study.check_search_size(shard)?;
     let owned: Vec<usize> = (0..study.designs.len())
         .filter(|&d| shard.is_none_or(|s| s.owns(d)))
         .collect();
