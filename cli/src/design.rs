@@ -91,6 +91,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let rows = search(&study, Some(shard), &progress)?;
         let seconds = started.elapsed().as_secs_f64();
         lockbox::fit::output::create_dir(&dir)?;
+        lockbox::fit::output::retract_manifest(&dir, None)?;
         output::write(&dir, "search.csv", &output::search_csv(&rows))?;
         let manifest = output::manifest(&study, &[], None, Some(shard), seconds);
         output::write(&dir, "manifest.json", &Manifest::Design(manifest).to_json())?;
@@ -112,6 +113,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let validation = validate(&study, &order, &progress)?;
     let seconds = started.elapsed().as_secs_f64();
     lockbox::fit::output::create_dir(&dir)?;
+    lockbox::fit::output::retract_manifest(&dir, Some("design.html"))?;
     output::write(
         &dir,
         "designs.csv",

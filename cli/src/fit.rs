@@ -100,11 +100,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if data.n_choices() == 0 {
         bail!("{}: no recorded actions to fit", data.source);
     }
-    let partitions = if args.per_subject {
-        groups::partitions(&candidates, candidates_path)?
-    } else {
-        Vec::new()
-    };
+    // Checked whether or not they are compared: a mistake in the file is one either way.
+    let partitions = groups::partitions(&candidates, candidates_path)?;
     let started = Instant::now();
     let fitted = fit_all(&candidates, &layout, &data, args.per_subject)?;
     let seconds = started.elapsed().as_secs_f64();

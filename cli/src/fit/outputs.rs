@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::bail;
 use lockbox::fit::group;
-use lockbox::fit::output::{create_dir, fit_manifest, manifest_layout, write_file, write_fit_dir};
+use lockbox::fit::output::{
+    create_dir, fit_manifest, manifest_layout, retract_manifest, write_file, write_fit_dir,
+};
 use lockbox::fit::{to_csv, Candidate, Fitted};
 use lockbox::layout::Layout;
 use lockbox::recorded::RecordedData;
@@ -109,6 +111,9 @@ pub(super) fn write_dir(
         args.per_subject,
         seconds,
     );
+    if dir.is_dir() {
+        retract_manifest(dir, Some("fit.html"))?;
+    }
     if args.per_subject {
         create_dir(dir)?;
         write_file(dir, GROUPS_FILE, &group::to_csv(groups))?;

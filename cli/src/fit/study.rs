@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::bail;
 use lockbox::fit::candidate::Settings;
-use lockbox::fit::output::{create_dir, recovery_manifest, write_file};
+use lockbox::fit::output::{create_dir, recovery_manifest, retract_manifest, write_file};
 use lockbox::fit::recover::{self, Recovery};
 use lockbox::fit::simulate::simulate;
 use lockbox::fit::Candidate;
@@ -51,6 +51,7 @@ pub(super) fn recover_to(args: &Args, file: &Path) -> anyhow::Result<ExitCode> {
     let summary = recover::correct_per_layout(&study, &outcomes);
     let manifest = Manifest::Recovery(recovery_manifest(&study, &summary, seconds));
     create_dir(dir)?;
+    retract_manifest(dir, Some("recovery.html"))?;
     write_file(dir, "recovery.csv", &recover::recovery_csv(&outcomes))?;
     write_file(dir, "confusion.csv", &recover::confusion_csv(&cells))?;
     write_file(dir, "manifest.json", &manifest.to_json())?;

@@ -89,6 +89,26 @@ pub fn write_file(dir: &Path, name: &str, text: &str) -> Result<(), FitError> {
         .map_err(|e| FitError::new(format!("cannot write {}: {e}", path.display())))
 }
 
+/// Removes `dir/manifest.json` (and `dir/page`, the folder's page, when given) before a
+/// folder's files are replaced: the manifest is written last, so a folder whose writing was
+/// interrupted (Ctrl-C, a full disk) is never one whose earlier manifest vouches for files
+/// partly replaced. Nothing to remove is no error.
+pub fn retract_manifest(dir: &Path, page: Option<&str>) -> Result<(), FitError> {
+    for name in std::iter::once(MANIFEST_FILE).chain(page) {
+        let path = dir.join(name);
+        match std::fs::remove_file(&path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(FitError::new(format!(
+                    "cannot remove the earlier {}: {e}",
+                    path.display()
+                )))
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 /// Creates `dir` (and its parents) if needed; the error names it.
 pub fn create_dir(dir: &Path) -> Result<(), FitError> {
     std::fs::create_dir_all(dir)

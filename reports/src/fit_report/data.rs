@@ -39,16 +39,30 @@ impl FitData {
             return Err(ReportError::MissingFile { path: fits_path });
         }
         let fits = read_fits(&fits_path)?;
-        let optional = |name: &str| Some(dir.join(name)).filter(|p| p.is_file());
-        let choices = optional("choices.csv")
+        // A file the folder lacks is left out; a folder in its place is an error, not absence.
+        let optional = |name: &str| -> Result<Option<std::path::PathBuf>, ReportError> {
+            let path = dir.join(name);
+            match std::fs::metadata(&path) {
+                Ok(m) if !m.is_file() => Err(ReportError::Read {
+                    path,
+                    cause: std::io::Error::other("not a file (a folder?)"),
+                }),
+                Ok(_) => Ok(Some(path)),
+                Err(_) => Ok(None),
+            }
+        };
+        let choices = optional("choices.csv")?
             .map(|p| read_choices(&p))
             .transpose()?;
-        let subjects = optional("subjects.csv")
+        let subjects = optional("subjects.csv")?
             .map(|p| read_subjects(&p))
             .transpose()?;
-        let groups = optional(lockbox_results::GROUPS_FILE)
+        let groups = optional(lockbox_results::GROUPS_FILE)?
             .map(|p| super::group::read(&p))
             .transpose()?;
+        if let Some(groups) = &groups {
+            check_groups_against_fits(&dir.join(lockbox_results::GROUPS_FILE), groups, &fits)?;
+        }
         Ok(FitData {
             fits,
             choices,
@@ -61,6 +75,46 @@ impl FitData {
     pub fn pooled(&self) -> Vec<&FitRow> {
         self.fits.iter().filter(|f| f.scope == "pooled").collect()
     }
+}
+
+/// Refuses a `groups.csv` that is not the comparison of these fits: a member that is no
+/// candidate of `fits.csv`, or a count of subjects other than its per-subject fits'.
+fn check_groups_against_fits(
+    path: &Path,
+    groups: &[lockbox_results::GroupRow],
+    fits: &[FitRow],
+) -> Result<(), ReportError> {
+    let candidates: HashSet<&str> = fits.iter().map(|f| f.candidate.as_str()).collect();
+    let subjects: HashSet<&str> = fits
+        .iter()
+        .filter(|f| f.scope == SUBJECT)
+        .map(|f| f.subject.as_str())
+        .collect();
+    let stale = |problem: String| ReportError::NoData {
+        path: path.to_owned(),
+        problem: format!(
+            "{problem}: the file is not the group comparison of this folder's fits.csv (rerun \
+             the fit with --per-subject)"
+        ),
+    };
+    for g in groups {
+        if let Some(m) = g.members.split(';').find(|m| !candidates.contains(m)) {
+            return Err(stale(format!(
+                "family {} of partition {} has the member {m}, which fits.csv does not fit",
+                g.family, g.partition
+            )));
+        }
+    }
+    if let Some(g) = groups.first() {
+        if g.subjects != subjects.len() {
+            return Err(stale(format!(
+                "it compares {} subjects, but fits.csv fits {} on their own",
+                g.subjects,
+                subjects.len()
+            )));
+        }
+    }
+    Ok(())
 }
 
 fn read_fits(path: &Path) -> Result<Vec<FitRow>, ReportError> {

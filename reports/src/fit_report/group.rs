@@ -9,13 +9,46 @@ use lockbox_results::GroupRow;
 
 use crate::error::ReportError;
 use crate::html::escape;
-use crate::load::fields::Table;
+use crate::load::fields::{Place, Table};
 
-/// Reads `groups.csv` at `path`, in file order; a family listed twice in a partition is an
-/// error naming the line.
+/// Reads `groups.csv` at `path`, in file order, refusing what the fit never writes: an empty
+/// name, an evidence other than `bic` or `aic`, a Dirichlet parameter that is not positive, a
+/// frequency, interval end, exceedance probability or omnibus risk outside [0, 1] (NaN
+/// included), an interval whose ends are reversed, rows of different subject counts, a
+/// partition whose rows disagree on its omnibus risk or that has one family, and a family
+/// listed twice in a partition. Each error names the line (and the column).
 pub(crate) fn read(path: &Path) -> Result<Vec<GroupRow>, ReportError> {
     let mut rows: Vec<GroupRow> = Vec::new();
+    // Each partition's first line, for the errors that concern a whole partition.
+    let mut first_lines: Vec<(String, u64)> = Vec::new();
     Table::<GroupRow>::open(path)?.for_each_row(|place, row| {
+        check_row(place, &row)?;
+        if let Some(first) = rows.first() {
+            if row.subjects != first.subjects {
+                return Err(place.field_error(
+                    "subjects",
+                    format!(
+                        "{} subjects, but the rows above compare {}: one fit's comparison is \
+                         over one group of subjects",
+                        row.subjects, first.subjects
+                    ),
+                ));
+            }
+        }
+        if let Some(same) = rows.iter().find(|r| r.partition == row.partition) {
+            if same.bor != row.bor {
+                return Err(place.field_error(
+                    "bor",
+                    format!(
+                        "{}, but the partition {}'s rows above have {}: the omnibus risk is \
+                         the partition's, the same on each of its rows",
+                        row.bor, row.partition, same.bor
+                    ),
+                ));
+            }
+        } else {
+            first_lines.push((row.partition.clone(), place.line()));
+        }
         if rows
             .iter()
             .any(|r| r.partition == row.partition && r.family == row.family)
@@ -28,7 +61,66 @@ pub(crate) fn read(path: &Path) -> Result<Vec<GroupRow>, ReportError> {
         rows.push(row);
         Ok(())
     })?;
+    for (partition, line) in &first_lines {
+        if rows.iter().filter(|r| &r.partition == partition).count() < 2 {
+            return Err(ReportError::Row {
+                path: path.to_owned(),
+                line: *line,
+                problem: format!(
+                    "partition {partition} has one family: a comparison needs two or more (the \
+                     file lost rows?)"
+                ),
+            });
+        }
+    }
     Ok(rows)
+}
+
+/// Refuses one row's values that no group comparison gives.
+fn check_row(place: &Place<'_>, row: &GroupRow) -> Result<(), ReportError> {
+    for (column, value) in [
+        ("partition", &row.partition),
+        ("family", &row.family),
+        ("members", &row.members),
+    ] {
+        if value.is_empty() {
+            return Err(place.field_error(column, "empty, expected a name"));
+        }
+    }
+    if row.evidence != "bic" && row.evidence != "aic" {
+        return Err(place.field_error(
+            "evidence",
+            format!("{:?}, expected bic or aic", row.evidence),
+        ));
+    }
+    if !(row.alpha.is_finite() && row.alpha > 0.0) {
+        return Err(place.field_error(
+            "alpha",
+            format!("{}: a Dirichlet parameter is a positive number", row.alpha),
+        ));
+    }
+    for (column, value) in [
+        ("frequency", row.frequency),
+        ("frequency_low", row.frequency_low),
+        ("frequency_high", row.frequency_high),
+        ("exceedance", row.exceedance),
+        ("protected_exceedance", row.protected_exceedance),
+        ("bor", row.bor),
+    ] {
+        if !(0.0..=1.0).contains(&value) {
+            return Err(place.field_error(column, format!("{value} is not between 0 and 1")));
+        }
+    }
+    if row.frequency_low > row.frequency_high {
+        return Err(place.field_error(
+            "frequency_low",
+            format!(
+                "{} is above frequency_high = {}: the interval's ends are reversed",
+                row.frequency_low, row.frequency_high
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// A probability with three decimals, `<0.001` or `>0.999` near the ends.

@@ -148,11 +148,23 @@ fn user_partitions(
                  prior); give your families another partition name"
             )));
         }
-        if entry.name.is_empty() || entry.members.is_empty() {
+        if partition.trim().is_empty() {
+            return Err(at(format!(
+                "partition = {partition:?}: give the partition a name, or leave the key out \
+                 for {DEFAULT_USER_PARTITION:?}"
+            )));
+        }
+        if entry.name.trim().is_empty() || entry.members.is_empty() {
             return Err(at("a family needs a name and at least one member".into()));
         }
         let mut members = Vec::new();
-        for pattern in &entry.members {
+        for (k, pattern) in entry.members.iter().enumerate() {
+            if entry.members[..k].contains(pattern) {
+                return Err(at(format!(
+                    "members: {pattern:?} is listed twice in family {:?}",
+                    entry.name
+                )));
+            }
             let glob = glob::Pattern::new(pattern)
                 .map_err(|e| at(format!("members: {pattern:?} is not a pattern: {e}")))?;
             let matched: Vec<usize> = (0..candidates.len())
