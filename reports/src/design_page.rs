@@ -87,11 +87,26 @@ impl Csv {
         if text.is_empty() {
             return Ok(None);
         }
-        text.parse().map(Some).map_err(|_| ReportError::Field {
+        text.parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .map(Some)
+            .ok_or_else(|| ReportError::Field {
+                path: self.path.clone(),
+                line: i as u64 + 2,
+                column: column.into(),
+                problem: format!("{text:?} is not a finite number"),
+            })
+    }
+
+    /// A count (a whole number ≥ 0); an error names the file, line and column.
+    fn count(&self, i: usize, column: &str) -> Result<usize, ReportError> {
+        let text = self.text(i, column)?;
+        text.parse().map_err(|_| ReportError::Field {
             path: self.path.clone(),
             line: i as u64 + 2,
             column: column.into(),
-            problem: format!("{text:?} is not a number"),
+            problem: format!("{text:?} is not a count"),
         })
     }
 }
@@ -335,7 +350,7 @@ fn page(
     for r in 0..curve.rows.len() {
         let design = curve.text(r, "design")?.to_string();
         let point = (
-            curve.text(r, "actions")?.parse::<usize>().unwrap_or(0),
+            curve.count(r, "actions")?,
             curve.number(r, "recovery")?.unwrap_or(0.0),
             curve.number(r, "recovery_lo")?.unwrap_or(0.0),
             curve.number(r, "recovery_hi")?.unwrap_or(0.0),

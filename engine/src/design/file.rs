@@ -66,6 +66,10 @@ const MAX_GENERATED_JOINTS: usize = 12;
 /// memory for every candidate fitted to it. The shipped study uses 30 (60 on its curve).
 pub const MAX_ACTIONS: usize = 10_000;
 
+/// The most true parameter points (`beta` values × `epsilon` values): every generator's
+/// likelihood of every subject is averaged over all of them. The shipped study has one.
+pub const MAX_PARAMETER_POINTS: usize = 1_000;
+
 /// The most designs (boxes × starts) a file may hold: every one is searched on
 /// `search_subjects` subjects per generator. The shipped study has 243.
 pub const MAX_DESIGNS: usize = 10_000;
@@ -187,6 +191,15 @@ impl Study {
         let epsilons = file.epsilon.values();
         if betas.is_empty() || epsilons.is_empty() {
             return Err(at("beta and epsilon must not be empty".into()));
+        }
+        if betas.len().saturating_mul(epsilons.len()) > MAX_PARAMETER_POINTS {
+            return Err(at(format!(
+                "beta × epsilon = {} × {} true parameter points are more than the \
+                 {MAX_PARAMETER_POINTS} a design study takes: every generator's likelihood of \
+                 every subject is averaged over all of them",
+                betas.len(),
+                epsilons.len()
+            )));
         }
         if let Some(b) = betas.iter().find(|b| !(b.is_finite() && **b >= 0.0)) {
             return Err(at(format!("beta = {b}: every true β must be a number ≥ 0")));

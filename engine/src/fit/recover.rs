@@ -40,6 +40,14 @@ fn one() -> usize {
     1
 }
 
+/// The most subjects a recovery study simulates: each is held in memory until the study ends.
+/// The shipped scripts/recovery.toml has 480.
+pub const MAX_RECOVERY_SUBJECTS: u64 = 2_000_000;
+
+/// The most fitted actions of a recovery study (subjects × trials × steps × candidates): about
+/// 1,000 times the shipped study's 115,200, ten minutes on two cores.
+pub const MAX_RECOVERY_WORK: u64 = 100_000_000;
+
 /// A recovery study, read from its TOML file.
 pub struct Recovery {
     /// The file, as named in messages and the manifest.
@@ -116,7 +124,7 @@ impl Recovery {
             Some(entries) => expand(entries, source, "candidates", base, host)?,
             None => generators.clone(),
         };
-        Ok(Recovery {
+        let recovery = Recovery {
             source: source.to_string(),
             layouts,
             generators,
@@ -127,7 +135,34 @@ impl Recovery {
             steps: file.steps,
             trials: file.trials,
             seed: file.seed,
-        })
+        };
+        recovery.check_size()?;
+        Ok(recovery)
+    }
+
+    /// Refuses a study too large for one run, with its size and the limit, before any work.
+    fn check_size(&self) -> Result<(), FitError> {
+        let subjects = self.n_subjects() as u64;
+        let work = subjects
+            .saturating_mul(self.trials as u64)
+            .saturating_mul(self.steps as u64)
+            .saturating_mul(self.candidates.len() as u64);
+        if subjects > MAX_RECOVERY_SUBJECTS || work > MAX_RECOVERY_WORK {
+            return Err(FitError::new(format!(
+                "{}: the study would simulate {subjects} subjects (layouts × generators' \
+                 parameter points × subjects = {}) and fit {work} actions (× {} trials × {} \
+                 steps × {} candidates), more than the {MAX_RECOVERY_SUBJECTS} subjects and \
+                 {MAX_RECOVERY_WORK} actions one run takes (about 1,000 times the shipped \
+                 scripts/recovery.toml, ten minutes on two cores); lower subjects, steps, \
+                 trials or the grid",
+                self.source,
+                self.subjects,
+                self.trials,
+                self.steps,
+                self.candidates.len()
+            )));
+        }
+        Ok(())
     }
 
     /// A generator's true parameter points `(β, ε)`: only the parameters it has (random none,
@@ -146,12 +181,10 @@ impl Recovery {
 
     /// How many subjects the study simulates and fits.
     pub fn n_subjects(&self) -> usize {
-        self.layouts.len()
-            * self
-                .generators
-                .iter()
-                .map(|g| self.points(g).len() * self.subjects)
-                .sum::<usize>()
+        let per_layout = self.generators.iter().fold(0usize, |n, g| {
+            n.saturating_add(self.points(g).len().saturating_mul(self.subjects))
+        });
+        self.layouts.len().saturating_mul(per_layout)
     }
 }
 

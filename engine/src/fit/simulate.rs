@@ -6,6 +6,7 @@ use rand::Rng;
 
 use crate::config::Config;
 use crate::experiment::spec::{BeliefSpec, LockboxSpec, ModelSpec, Named};
+use crate::experiment::sweep::MAX_STEPS;
 use crate::experiment::{run_custom, TrialSeeds, TrialSpec, Watch};
 use crate::layout::Layout;
 use crate::recorded::{RecordedData, RecordedTrial};
@@ -65,6 +66,10 @@ impl Strategy for Sampled {
     }
 }
 
+/// The most actions one call of [`simulate`] makes, over all its subjects and trials: every
+/// one is held in memory (a recorded step each) until the data are written.
+pub const MAX_SIMULATED_ACTIONS: u64 = 10_000_000;
+
 /// `subjects` synthetic subjects of `trials` trials × `steps` actions each from `candidate`
 /// at `β = beta`, `ε = epsilon`, all seeded from `seed`. Subject `s` is named `s<s>`.
 #[allow(clippy::too_many_arguments)]
@@ -81,6 +86,17 @@ pub fn simulate(
     if !(0.0..1.0).contains(&epsilon) || epsilon <= 0.0 || beta.is_nan() || beta < 0.0 {
         return Err(FitError::new(format!(
             "simulate needs β ≥ 0 and 0 < ε < 1, not β = {beta}, ε = {epsilon}"
+        )));
+    }
+    let actions = (subjects as u64)
+        .saturating_mul(trials as u64)
+        .saturating_mul(steps as u64);
+    if steps > MAX_STEPS || actions > MAX_SIMULATED_ACTIONS {
+        return Err(FitError::new(format!(
+            "simulate: {subjects} subjects × {trials} trials × {steps} actions is more than one \
+             run simulates (at most {MAX_STEPS} actions a trial and {MAX_SIMULATED_ACTIONS} in \
+             all: every action is held in memory until the data are written); simulate fewer \
+             at a time"
         )));
     }
     let mut prior = candidate.load_prior()?;
