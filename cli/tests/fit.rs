@@ -222,6 +222,80 @@ fn recover_writes_the_recovery_and_the_full_confusion_matrix() {
     assert!(out.join("recovery.html").is_file());
 }
 
+/// A recovery study or a simulation too large for one run is refused with its size and the
+/// limit at once, writing nothing, instead of running for hours or exhausting memory.
+#[test]
+fn absurd_recovery_and_simulation_sizes_are_refused_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("r.toml");
+    let robot = repo().join("lockboxes/robot.toml");
+    let robot = robot.to_str().unwrap();
+    let out = dir.path().join("rec");
+    for (sizes, expected) in [
+        (
+            "subjects = 100000000\nsteps = 30",
+            "the study would simulate 500000000 subjects",
+        ),
+        (
+            "subjects = 2\nsteps = 100000000",
+            "and fit 3000000000 actions (× 1 trials × 100000000 steps × 3 candidates), more \
+             than the 2000000 subjects and 100000000 actions",
+        ),
+    ] {
+        std::fs::write(
+            &file,
+            format!(
+                "layouts = [{robot:?}]\nbeta = 4.0\nepsilon = [0.05, 0.1]\n{sizes}\nseed = 1\n\
+                 [[generators]]\nstrategies = [\"random\", \"expert\", \"maxce\"]\n"
+            ),
+        )
+        .unwrap();
+        let started = std::time::Instant::now();
+        let ran = lockbox(&[
+            "fit",
+            "--recover",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let stderr = String::from_utf8_lossy(&ran.stderr);
+        assert_eq!(ran.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains("r.toml: "), "{stderr}");
+        assert!(stderr.contains(expected), "{expected:?} not in {stderr}");
+        assert!(started.elapsed() < std::time::Duration::from_secs(2));
+        assert!(!out.exists());
+    }
+    for (flag, value, expected) in [
+        (
+            "--subjects",
+            "100000000",
+            "100000000 subjects × 1 trials × 30 actions is more than",
+        ),
+        (
+            "--steps",
+            "100000000",
+            "10 subjects × 1 trials × 100000000 actions is more than",
+        ),
+    ] {
+        let csv = dir.path().join("sim.csv");
+        let ran = lockbox(&[
+            "fit",
+            "--simulate",
+            "maxce/uniform",
+            "--lockbox",
+            robot,
+            flag,
+            value,
+            "--out",
+            csv.to_str().unwrap(),
+        ]);
+        let stderr = String::from_utf8_lossy(&ran.stderr);
+        assert_eq!(ran.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains(expected), "{expected:?} not in {stderr}");
+        assert!(!csv.exists());
+    }
+}
+
 /// `--max-operations` bounds the candidates' scripts as it bounds `run`'s: a score script of
 /// about 400 operations a call (a 100-pass loop) fits under the default limits and is stopped
 /// under 100, the message naming the script, the setting and the flag.

@@ -195,8 +195,16 @@ fn bad_families_are_refused_before_any_fit() {
             "[[families]]\nname = \"a\"\nmembers = [\"maxce/*\"]\ncolour = \"red\"\n",
             "unknown field `colour`",
         ),
+        (
+            "[[families]]\nname = \"a\"\nmembers = [\"random\", \"random\"]\n\n[[families]]\nname = \"b\"\nmembers = [\"maxce/*\"]\n",
+            "families[0]: members: \"random\" is listed twice in family \"a\"",
+        ),
+        (
+            "[[families]]\nname = \"a\"\nmembers = [\"random\"]\npartition = \"\"\n",
+            "families[0]: partition = \"\": give the partition a name",
+        ),
     ];
-    for (families, expected) in cases {
+    for ((families, expected), per_subject) in cases.iter().zip([true, false].iter().cycle()) {
         let text = format!(
             "[[candidates]]\nstrategies = [\"random\", \"maxce\"]\npriors = [\"uniform\", \"adversarial\"]\n\n{families}"
         );
@@ -206,7 +214,12 @@ fn bad_families_are_refused_before_any_fit() {
             &["data/synthetic/robot-expert.csv"],
             candidates.to_str().unwrap(),
             &out,
-            &["--per-subject"],
+            // A mistake in the families is one whether or not they are compared.
+            if *per_subject {
+                &["--per-subject"]
+            } else {
+                &[]
+            },
         );
         let stderr = String::from_utf8_lossy(&ran.stderr);
         assert!(!ran.status.success());
@@ -227,4 +240,108 @@ fn bad_families_are_refused_before_any_fit() {
     assert!(!ran.status.success());
     assert!(String::from_utf8_lossy(&ran.stderr).contains("--per-subject"));
     assert!(!out.exists());
+}
+
+#[test]
+fn the_fit_page_refuses_a_groups_csv_no_comparison_of_these_fits_writes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fit");
+    let ran = fit(
+        &["data/synthetic/robot-expert.csv"],
+        "data/synthetic/candidates.toml",
+        &out,
+        &["--per-subject"],
+    );
+    assert!(
+        ran.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ran.stderr)
+    );
+    let groups = std::fs::read_to_string(out.join("groups.csv")).unwrap();
+    let page = std::fs::read_to_string(out.join("fit.html")).unwrap();
+    // The first data row is candidates/random; its fields by column.
+    let header: Vec<&str> = groups.lines().next().unwrap().split(',').collect();
+    let first = groups.lines().nth(1).unwrap();
+    assert!(
+        first.starts_with("candidates,random,random,10,bic,"),
+        "{first}"
+    );
+    let with = |column: &str, value: &str| {
+        let k = header.iter().position(|h| *h == column).unwrap();
+        let mut fields: Vec<&str> = first.split(',').collect();
+        fields[k] = value;
+        groups.replacen(first, &fields.join(","), 1)
+    };
+    // The candidates file's partition look-ahead has two families: one-step and two-step.
+    let two_step = groups
+        .lines()
+        .find(|l| l.starts_with("look-ahead,two-step,"))
+        .unwrap();
+    let cases: Vec<(String, &str)> = vec![
+        (
+            with("frequency", "NaN"),
+            "groups.csv:2: column `frequency`: NaN is not between 0 and 1",
+        ),
+        (
+            with("bor", "1.5"),
+            "groups.csv:2: column `bor`: 1.5 is not between 0 and 1",
+        ),
+        (
+            with("alpha", "-1"),
+            "groups.csv:2: column `alpha`: -1: a Dirichlet parameter is a positive number",
+        ),
+        (
+            with("evidence", "laplace"),
+            "groups.csv:2: column `evidence`: \"laplace\", expected bic or aic",
+        ),
+        (
+            with("frequency_low", "0.999"),
+            "groups.csv:2: column `frequency_low`: 0.999 is above frequency_high",
+        ),
+        (
+            with("partition", ""),
+            "groups.csv:2: column `partition`: empty, expected a name",
+        ),
+        (
+            with("subjects", "11"),
+            "groups.csv:3: column `subjects`: 10 subjects, but the rows above compare 11",
+        ),
+        (with("bor", "0.5"), "groups.csv:3: column `bor`: "),
+        (
+            groups.replace(",10,bic,", ",9,bic,"),
+            "it compares 9 subjects, but fits.csv fits 10 on their own",
+        ),
+        (
+            groups.replacen("candidates,random,random,", "candidates,zzz,zzz,", 1),
+            "family zzz of partition candidates has the member zzz, which fits.csv does not fit",
+        ),
+        (
+            groups.replace(&format!("{two_step}\n"), ""),
+            "partition look-ahead has one family",
+        ),
+        (
+            format!("{groups}{first},x\n"),
+            "fields, but the header has 12",
+        ),
+    ];
+    for (text, expected) in cases {
+        std::fs::write(out.join("groups.csv"), &text).unwrap();
+        let ran = lockbox(&["report", out.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&ran.stderr);
+        assert_eq!(ran.status.code(), Some(2), "{expected}: {stderr}");
+        assert!(stderr.contains(expected), "{expected:?} not in {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        // The page is not rewritten from a file it refuses.
+        assert_eq!(std::fs::read_to_string(out.join("fit.html")).unwrap(), page);
+    }
+    // A folder where the file should be is an error, not an absence.
+    std::fs::remove_file(out.join("groups.csv")).unwrap();
+    std::fs::create_dir(out.join("groups.csv")).unwrap();
+    let ran = lockbox(&["report", out.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&ran.stderr);
+    assert_eq!(ran.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("groups.csv: cannot read: not a file"),
+        "{stderr}"
+    );
 }
