@@ -296,6 +296,34 @@ fn absurd_recovery_and_simulation_sizes_are_refused_at_once() {
     }
 }
 
+/// A trial given twice — the same file twice, or two files of the same subjects' trials —
+/// would weigh double in every fit: refused, naming both files.
+#[test]
+fn a_trial_in_two_data_files_is_refused() {
+    for (a, b) in [
+        ("robot-random.csv", "robot-random.csv"),
+        ("robot-random.csv", "robot-expert.csv"),
+    ] {
+        let (a, b) = (format!("data/synthetic/{a}"), format!("data/synthetic/{b}"));
+        let ran = lockbox(&[
+            "fit",
+            &a,
+            &b,
+            "--lockbox",
+            "lockboxes/robot.toml",
+            "--candidates",
+            "data/synthetic/candidates.toml",
+        ]);
+        let stderr = String::from_utf8_lossy(&ran.stderr);
+        assert_eq!(ran.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.contains(&format!("{b}: subject \"s0\"'s trial \"0\" is also in {a}")),
+            "{stderr}"
+        );
+        assert!(ran.stdout.is_empty());
+    }
+}
+
 /// `--max-operations` bounds the candidates' scripts as it bounds `run`'s: a score script of
 /// about 400 operations a call (a 100-pass loop) fits under the default limits and is stopped
 /// under 100, the message naming the script, the setting and the flag.
