@@ -152,6 +152,13 @@ pub(crate) fn expand(
                 &"strategies, priors, parents and model must not be empty",
             ));
         }
+        for (key, axis) in [("alpha", &entry.alpha), ("beta", &entry.beta)] {
+            if axis.as_ref().is_some_and(|v| v.values().is_empty()) {
+                return Err(at(&format!(
+                    "{key} must not be empty (leave it out for the default α = β = 0.1)"
+                )));
+            }
+        }
         if let Some((name, _)) = entry.params.iter().find(|(_, v)| v.values().is_empty()) {
             return Err(at(&format!("params.{name} must not be empty")));
         }
@@ -260,4 +267,32 @@ pub fn load_families(path: &Path) -> Result<Vec<FamilyEntry>, FitError> {
         .map_err(|e| FitError::new(format!("{source}: cannot read: {e}")))?;
     let file: File = toml::from_str(&text).map_err(|e| FitError::new(format!("{source}: {e}")))?;
     Ok(file.families)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_empty_axis_is_named_not_reported_as_no_candidates() {
+        for (axis, expected) in [
+            (
+                "alpha = []",
+                "c.toml: candidates[0]: alpha must not be empty",
+            ),
+            ("beta = []", "c.toml: candidates[0]: beta must not be empty"),
+            (
+                "priors = []",
+                "c.toml: candidates[0]: strategies, priors, parents",
+            ),
+            (
+                "params = { k = [] }",
+                "c.toml: candidates[0]: params.k must not be empty",
+            ),
+        ] {
+            let text = format!("[[candidates]]\nstrategies = [\"maxce\"]\n{axis}\n");
+            let e = parse(&text, "c.toml").unwrap_err().0;
+            assert!(e.starts_with(expected), "{axis}: {e}");
+        }
+    }
 }
