@@ -35,6 +35,16 @@ fn design_file(dir: &Path) -> std::path::PathBuf {
     file
 }
 
+/// Runs the search of the design file `f` as shards 0/2 and 1/2 into `out` on `threads`.
+fn search_in_shards(f: &str, out: &Path, threads: &str) {
+    for shard in ["0/2", "1/2"] {
+        let out = out.to_str().unwrap();
+        let ran = lockbox(&["design", f, "--out", out, "--shard", shard], threads);
+        let stderr = String::from_utf8_lossy(&ran.stderr);
+        assert!(ran.status.success(), "{stderr}");
+    }
+}
+
 fn read(dir: &Path, name: &str) -> String {
     std::fs::read_to_string(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
@@ -89,24 +99,7 @@ fn design_writes_its_folder_the_same_on_one_thread_or_two_and_from_shards() {
     let ran = lockbox(&["design", f, "--out", two.to_str().unwrap()], "2");
     assert!(ran.status.success());
     let sharded = dir.path().join("sharded");
-    for shard in ["0/2", "1/2"] {
-        let ran = lockbox(
-            &[
-                "design",
-                f,
-                "--out",
-                sharded.to_str().unwrap(),
-                "--shard",
-                shard,
-            ],
-            "2",
-        );
-        assert!(
-            ran.status.success(),
-            "{}",
-            String::from_utf8_lossy(&ran.stderr)
-        );
-    }
+    search_in_shards(f, &sharded, "2");
     assert!(sharded.join("shard-1-of-2/search.csv").is_file());
     let ran = lockbox(
         &["design", f, "--out", sharded.to_str().unwrap(), "--merge"],
@@ -302,24 +295,7 @@ fn merge_refuses_damaged_edited_and_foreign_shards_and_writes_nothing() {
     let file = design_file(dir.path());
     let f = file.to_str().unwrap();
     let shards = dir.path().join("shards");
-    for shard in ["0/2", "1/2"] {
-        let ran = lockbox(
-            &[
-                "design",
-                f,
-                "--out",
-                shards.to_str().unwrap(),
-                "--shard",
-                shard,
-            ],
-            "1",
-        );
-        assert!(
-            ran.status.success(),
-            "{}",
-            String::from_utf8_lossy(&ran.stderr)
-        );
-    }
+    search_in_shards(f, &shards, "1");
     let search0 = read(&shards, "shard-0-of-2/search.csv");
     let manifest1 = read(&shards, "shard-1-of-2/manifest.json");
     // serial-4 is design 0, in shard 0: its row is search.csv's line 2.

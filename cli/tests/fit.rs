@@ -187,28 +187,40 @@ fn out_folder_holds_fits_choices_subjects_and_a_manifest() {
     assert!(String::from_utf8_lossy(&mixed.stderr).contains("holds a fit"));
 }
 
-#[test]
-fn recover_writes_the_recovery_and_the_full_confusion_matrix() {
-    let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("r.toml");
+/// `dir/r.toml`: a recovery study on the robot box of random, expert and maxce, β = 4, two ε,
+/// with the `sizes` lines (subjects, steps).
+fn recovery_file(dir: &std::path::Path, sizes: &str) -> std::path::PathBuf {
+    let file = dir.join("r.toml");
     let robot = repo().join("lockboxes/robot.toml");
     std::fs::write(
         &file,
         format!(
-            "layouts = [{:?}]\nbeta = 4.0\nepsilon = [0.05, 0.1]\nsubjects = 2\nsteps = 20\n\
-             seed = 1\n[[generators]]\nstrategies = [\"random\", \"expert\", \"maxce\"]\n",
+            "layouts = [{:?}]\nbeta = 4.0\nepsilon = [0.05, 0.1]\n{sizes}\nseed = 1\n\
+             [[generators]]\nstrategies = [\"random\", \"expert\", \"maxce\"]\n",
             robot.to_str().unwrap()
         ),
     )
     .unwrap();
-    let out = dir.path().join("rec");
-    let ran = lockbox(&[
+    file
+}
+
+/// `lockbox fit --recover FILE --out OUT`.
+fn recover(file: &std::path::Path, out: &std::path::Path) -> std::process::Output {
+    lockbox(&[
         "fit",
         "--recover",
         file.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
-    ]);
+    ])
+}
+
+#[test]
+fn recover_writes_the_recovery_and_the_full_confusion_matrix() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = recovery_file(dir.path(), "subjects = 2\nsteps = 20");
+    let out = dir.path().join("rec");
+    let ran = recover(&file, &out);
     let stderr = String::from_utf8_lossy(&ran.stderr);
     assert!(ran.status.success(), "{stderr}");
     assert!(stderr.contains("robot: "), "{stderr}");
@@ -227,7 +239,6 @@ fn recover_writes_the_recovery_and_the_full_confusion_matrix() {
 #[test]
 fn absurd_recovery_and_simulation_sizes_are_refused_at_once() {
     let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("r.toml");
     let robot = repo().join("lockboxes/robot.toml");
     let robot = robot.to_str().unwrap();
     let out = dir.path().join("rec");
@@ -242,22 +253,9 @@ fn absurd_recovery_and_simulation_sizes_are_refused_at_once() {
              than the 2000000 subjects and 100000000 actions",
         ),
     ] {
-        std::fs::write(
-            &file,
-            format!(
-                "layouts = [{robot:?}]\nbeta = 4.0\nepsilon = [0.05, 0.1]\n{sizes}\nseed = 1\n\
-                 [[generators]]\nstrategies = [\"random\", \"expert\", \"maxce\"]\n"
-            ),
-        )
-        .unwrap();
+        let file = recovery_file(dir.path(), sizes);
         let started = std::time::Instant::now();
-        let ran = lockbox(&[
-            "fit",
-            "--recover",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let ran = recover(&file, &out);
         let stderr = String::from_utf8_lossy(&ran.stderr);
         assert_eq!(ran.status.code(), Some(2), "{stderr}");
         assert!(stderr.contains("r.toml: "), "{stderr}");
