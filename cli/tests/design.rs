@@ -384,6 +384,29 @@ fn merge_refuses_damaged_edited_and_foreign_shards_and_writes_nothing() {
         stderr.contains("holds a search of another design file"),
         "{stderr}"
     );
+    // Nor one whose generator script was edited after the shards ran.
+    let script = dir.path().join("mine.rhai");
+    std::fs::copy(repo().join("strategies/maxce.rhai"), &script).unwrap();
+    let scripted = dir.path().join("scripted.toml");
+    std::fs::write(
+        &scripted,
+        read(dir.path(), "d.toml").replace(
+            "\"maxce\"]",
+            &format!("\"maxce\", {:?}]", script.to_str().unwrap()),
+        ),
+    )
+    .unwrap();
+    let s = scripted.to_str().unwrap();
+    let out = dir.path().join("merge-script");
+    search_in_shards(s, &out, "1");
+    let mut text = std::fs::read_to_string(&script).unwrap();
+    text.push_str("\n// edited\n");
+    std::fs::write(&script, text).unwrap();
+    let stderr = refused(&["design", s, "--out", out.to_str().unwrap(), "--merge"]);
+    assert!(
+        stderr.contains("holds a search of another design file"),
+        "{stderr}"
+    );
     // A whole run is never written into a shard's folder, beside its search.
     let stderr = refused(&[
         "design",

@@ -14,7 +14,7 @@ use crate::config::Config;
 use crate::fit::candidates_file::{expand, Entry, OneOrMany};
 use crate::fit::Candidate;
 use crate::layout::Layout;
-use crate::script::ScriptHost;
+use crate::script::{is_script_path, ScriptHost};
 use lockbox_results::manifest::Shard;
 
 #[derive(Deserialize)]
@@ -136,7 +136,8 @@ pub struct Design {
 pub struct Study {
     /// The file, as named in messages and the manifest.
     pub source: String,
-    /// SHA-256 of the file and every layout file it names: what shards must agree on.
+    /// SHA-256 of the file, every layout file it names and every script of its generators and
+    /// candidates: what shards must agree on.
     pub hash: String,
     /// The generating models.
     pub generators: Vec<Candidate>,
@@ -365,6 +366,21 @@ impl Study {
                     toml: toml.clone(),
                 });
             }
+        }
+        // The generators' and candidates' scripts too: a script edited between two shards'
+        // runs would otherwise merge searches of different models.
+        let mut scripts: Vec<PathBuf> = generators
+            .iter()
+            .chain(&candidates)
+            .flat_map(|c| {
+                let prior = is_script_path(&c.prior_spec).then(|| PathBuf::from(&c.prior_spec));
+                c.script.clone().into_iter().chain(prior)
+            })
+            .collect();
+        scripts.sort();
+        scripts.dedup();
+        for script in &scripts {
+            hasher.update(std::fs::read(script).unwrap_or_default());
         }
         let hash = hasher
             .finalize()
