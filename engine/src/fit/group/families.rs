@@ -20,6 +20,10 @@ pub const PRIOR: &str = "prior";
 /// The partition `[[families]]` tables belong to when they name none.
 pub const DEFAULT_USER_PARTITION: &str = "families";
 
+/// The most `[[families]]` tables a candidates file may have (each partition's comparison is a
+/// table of the fit page).
+pub const MAX_FAMILY_TABLES: usize = 1_000;
+
 /// One `[[families]]` table of a candidates file.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -135,6 +139,14 @@ fn user_partitions(
     user: &[FamilyEntry],
     source: &str,
 ) -> Result<Vec<Partition>, FitError> {
+    if user.len() > MAX_FAMILY_TABLES {
+        return Err(FitError::new(format!(
+            "{source}: families: {} [[families]] tables are more than the {MAX_FAMILY_TABLES} a \
+             candidates file takes: every partition is compared over every subject, written to \
+             groups.csv and drawn on the fit page",
+            user.len()
+        )));
+    }
     let mut out: Vec<Partition> = Vec::new();
     for (i, entry) in user.iter().enumerate() {
         let at = |e: String| FitError::new(format!("{source}: families[{i}]: {e}"));

@@ -344,6 +344,31 @@ fn user_families_match_patterns_and_refuse_overlaps() {
     assert!(e.contains("partition \"families\" has one family"), "{e}");
     let e = err(&[entry("a", &["random"], Some("prior"))]);
     assert!(e.contains("partition \"prior\" is built in"), "{e}");
+    let e = err(&[
+        entry("a", &["random", "maxce*", "random"], None),
+        entry("b", &["minent/uniform"], None),
+    ]);
+    assert!(
+        e.contains("families[0]: members: \"random\" is listed twice in family \"a\""),
+        "{e}"
+    );
+    let e = err(&[
+        entry("a", &["random"], Some(" ")),
+        entry("b", &["maxce*"], Some(" ")),
+    ]);
+    assert!(
+        e.contains("families[0]: partition = \" \": give the partition a name"),
+        "{e}"
+    );
+    // Past the limit of tables, refused before any pattern is matched.
+    let many: Vec<FamilyEntry> = (0..=families::MAX_FAMILY_TABLES)
+        .map(|i| entry("a", &["random"], Some(&format!("p{i}"))))
+        .collect();
+    let e = err(&many);
+    assert!(
+        e.contains("c.toml: families: 1001 [[families]] tables are more than the 1000"),
+        "{e}"
+    );
 }
 
 #[test]
