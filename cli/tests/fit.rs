@@ -187,28 +187,40 @@ fn out_folder_holds_fits_choices_subjects_and_a_manifest() {
     assert!(String::from_utf8_lossy(&mixed.stderr).contains("holds a fit"));
 }
 
-#[test]
-fn recover_writes_the_recovery_and_the_full_confusion_matrix() {
-    let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("r.toml");
+/// `dir/r.toml`: a recovery study on the robot box of random, expert and maxce, β = 4, two ε,
+/// with the `sizes` lines (subjects, steps).
+fn recovery_file(dir: &std::path::Path, sizes: &str) -> std::path::PathBuf {
+    let file = dir.join("r.toml");
     let robot = repo().join("lockboxes/robot.toml");
     std::fs::write(
         &file,
         format!(
-            "layouts = [{:?}]\nbeta = 4.0\nepsilon = [0.05, 0.1]\nsubjects = 2\nsteps = 20\n\
-             seed = 1\n[[generators]]\nstrategies = [\"random\", \"expert\", \"maxce\"]\n",
+            "layouts = [{:?}]\nbeta = 4.0\nepsilon = [0.05, 0.1]\n{sizes}\nseed = 1\n\
+             [[generators]]\nstrategies = [\"random\", \"expert\", \"maxce\"]\n",
             robot.to_str().unwrap()
         ),
     )
     .unwrap();
-    let out = dir.path().join("rec");
-    let ran = lockbox(&[
+    file
+}
+
+/// `lockbox fit --recover FILE --out OUT`.
+fn recover(file: &std::path::Path, out: &std::path::Path) -> std::process::Output {
+    lockbox(&[
         "fit",
         "--recover",
         file.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
-    ]);
+    ])
+}
+
+#[test]
+fn recover_writes_the_recovery_and_the_full_confusion_matrix() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = recovery_file(dir.path(), "subjects = 2\nsteps = 20");
+    let out = dir.path().join("rec");
+    let ran = recover(&file, &out);
     let stderr = String::from_utf8_lossy(&ran.stderr);
     assert!(ran.status.success(), "{stderr}");
     assert!(stderr.contains("robot: "), "{stderr}");
@@ -220,6 +232,94 @@ fn recover_writes_the_recovery_and_the_full_confusion_matrix() {
     assert_eq!(confusion.lines().count(), 1 + 3 * 3);
     assert!(out.join("manifest.json").exists());
     assert!(out.join("recovery.html").is_file());
+}
+
+/// A recovery study or a simulation too large for one run is refused with its size and the
+/// limit at once, writing nothing, instead of running for hours or exhausting memory.
+#[test]
+fn absurd_recovery_and_simulation_sizes_are_refused_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = repo().join("lockboxes/robot.toml");
+    let robot = robot.to_str().unwrap();
+    let out = dir.path().join("rec");
+    for (sizes, expected) in [
+        (
+            "subjects = 100000000\nsteps = 30",
+            "the study would simulate 500000000 subjects",
+        ),
+        (
+            "subjects = 2\nsteps = 100000000",
+            "and fit 3000000000 actions (× 1 trials × 100000000 steps × 3 candidates), more \
+             than the 2000000 subjects and 100000000 actions",
+        ),
+    ] {
+        let file = recovery_file(dir.path(), sizes);
+        let started = std::time::Instant::now();
+        let ran = recover(&file, &out);
+        let stderr = String::from_utf8_lossy(&ran.stderr);
+        assert_eq!(ran.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains("r.toml: "), "{stderr}");
+        assert!(stderr.contains(expected), "{expected:?} not in {stderr}");
+        assert!(started.elapsed() < std::time::Duration::from_secs(2));
+        assert!(!out.exists());
+    }
+    for (flag, value, expected) in [
+        (
+            "--subjects",
+            "100000000",
+            "100000000 subjects × 1 trials × 30 actions is more than",
+        ),
+        (
+            "--steps",
+            "100000000",
+            "10 subjects × 1 trials × 100000000 actions is more than",
+        ),
+    ] {
+        let csv = dir.path().join("sim.csv");
+        let ran = lockbox(&[
+            "fit",
+            "--simulate",
+            "maxce/uniform",
+            "--lockbox",
+            robot,
+            flag,
+            value,
+            "--out",
+            csv.to_str().unwrap(),
+        ]);
+        let stderr = String::from_utf8_lossy(&ran.stderr);
+        assert_eq!(ran.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains(expected), "{expected:?} not in {stderr}");
+        assert!(!csv.exists());
+    }
+}
+
+/// A trial given twice — the same file twice, or two files of the same subjects' trials —
+/// would weigh double in every fit: refused, naming both files.
+#[test]
+fn a_trial_in_two_data_files_is_refused() {
+    for (a, b) in [
+        ("robot-random.csv", "robot-random.csv"),
+        ("robot-random.csv", "robot-expert.csv"),
+    ] {
+        let (a, b) = (format!("data/synthetic/{a}"), format!("data/synthetic/{b}"));
+        let ran = lockbox(&[
+            "fit",
+            &a,
+            &b,
+            "--lockbox",
+            "lockboxes/robot.toml",
+            "--candidates",
+            "data/synthetic/candidates.toml",
+        ]);
+        let stderr = String::from_utf8_lossy(&ran.stderr);
+        assert_eq!(ran.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.contains(&format!("{b}: subject \"s0\"'s trial \"0\" is also in {a}")),
+            "{stderr}"
+        );
+        assert!(ran.stdout.is_empty());
+    }
 }
 
 /// `--max-operations` bounds the candidates' scripts as it bounds `run`'s: a score script of
