@@ -379,9 +379,14 @@ fn epsilon_step(v: f64, g: f64, h: f64, (lo, hi): (f64, f64)) -> Option<f64> {
 /// then within about 10⁻¹⁶ of the maximum.
 const PROFILE_TOLERANCE: f64 = 1e-8;
 
-/// `n` evenly spaced points across `(lo, hi)`, its edges included. [`maximise_profiled`]
-/// evaluates the profile at 15 across `ln β` (every 1), and the profile over `ε` looks for other
-/// modes of `ln β` at 8 of them (every 2: the same `β`, whose softmax the table has kept).
+/// How many `ln β` [`maximise_profiled`] first evaluates the profile at: every ½ across the
+/// box, close enough that two maxima of a per-subject profile (they can be 1 apart) do not
+/// share an interval without its cubic showing it.
+const GRID_POINTS: usize = 29;
+
+/// `n` evenly spaced points across `(lo, hi)`, its edges included: the [`GRID_POINTS`] of
+/// [`maximise_profiled`], and the 8 of them (every 2 in `ln β`, the same `β`, whose softmax the
+/// table has kept) at which the profile over `ε` looks for other modes of `ln β`.
 pub(crate) fn grid((lo, hi): (f64, f64), n: usize) -> impl Iterator<Item = f64> {
     let last = (n - 1) as f64;
     (0..n).map(move |k| lo + (hi - lo) * k as f64 / last)
@@ -419,7 +424,7 @@ fn hermite_maxima(p0: f64, m0: f64, p1: f64, m1: f64) -> Vec<f64> {
 /// inner maximum over `logit ε` is unique and cheap (the softmax at one `β` is computed once
 /// for all of its `ε`); all the search's cost is the number of `β` it visits.
 ///
-/// `P` is evaluated at a [`grid`] of 15 `ln β`; from each point at least as high as its
+/// `P` is evaluated at a [`grid`] of [`GRID_POINTS`] `ln β`; from each point at least as high as its
 /// neighbours and from each maximum between two points that their values and slopes imply
 /// ([`hermite_maxima`]), highest first, a [`climb`] on `P` (its slope and curvature from the
 /// envelope and implicit function theorems) goes to a maximum, and is stopped where it comes
@@ -430,17 +435,20 @@ fn hermite_maxima(p0: f64, m0: f64, p1: f64, m1: f64) -> Vec<f64> {
 /// at the maximum.
 pub(crate) fn maximise_profiled(local: &dyn Fn(&[f64]) -> Local, params: &[Param; 2]) -> Optimum {
     let bounds = [params[0].range, params[1].range];
-    let profile = |u: f64, warm: f64| {
+    let profile_to = |u: f64, warm: f64, tolerance: f64| {
         (
             u,
-            maximise_other(local, &bounds, 0, u, warm, PROFILE_TOLERANCE, true),
+            maximise_other(local, &bounds, 0, u, warm, tolerance, true),
         )
     };
-    let mut grid: Vec<(f64, Inner)> = Vec::with_capacity(15);
+    let profile = |u: f64, warm: f64| profile_to(u, warm, PROFILE_TOLERANCE);
+    // The grid only chooses the starts, so its inner searches stop earlier (a value within
+    // ~10⁻¹⁰ of the inner maximum); each start is then searched to the full tolerance.
+    let mut grid: Vec<(f64, Inner)> = Vec::with_capacity(GRID_POINTS);
     // Each inner search starts from the last point's maximiser (ε ≈ 0.05 at first).
     let mut warm = -3.0;
-    for u in self::grid(bounds[0], 15) {
-        let p = profile(u, warm);
+    for u in self::grid(bounds[0], GRID_POINTS) {
+        let p = profile_to(u, warm, 1e-5);
         warm = p.1.other;
         grid.push(p);
     }
@@ -469,6 +477,7 @@ pub(crate) fn maximise_profiled(local: &dyn Fn(&[f64]) -> Local, params: &[Param
             }
         }
     }
+    let mut starts: Vec<(f64, Inner)> = starts.iter().map(|&(u, p)| profile(u, p.other)).collect();
     starts.sort_by(|a, b| value(b).total_cmp(&value(a)));
     let at = |y: f64, p: &(f64, Inner)| profile(y, p.1.other + p.1.drift * (y - p.0));
     let ends = std::cell::RefCell::new(Vec::<(f64, Inner)>::new());

@@ -67,9 +67,9 @@ pub(crate) struct ChoiceTable {
     moments: RefCell<Moments>,
 }
 
-/// How many `ln β` a table keeps the softmax moments of: the optimiser's grid of eight (which
-/// the profile over `ε` looks at again for other modes) and the last few of a search.
-const MOMENT_ROWS: usize = 32;
+/// How many `ln β` a table keeps the softmax moments of: the optimiser's grid of 29 (8 of
+/// which the profile over `ε` looks at again for other modes) and the last few of a search.
+const MOMENT_ROWS: usize = 48;
 
 /// The softmax moments of a table at up to [`MOMENT_ROWS`] values of `ln β`, the least
 /// recently used replaced first.

@@ -23,7 +23,9 @@ const POINTS_PER_WIDTH: f64 = 20.0;
 const MIN_POINTS: usize = 4_000;
 
 /// `EP_k` for every `k` of `Dir(alpha)` (every `α_k > 0`); they sum to 1 up to the quadrature
-/// error (below 10⁻⁹ in the tests). Models with equal `α` get equal probabilities, bit for bit.
+/// error (below 10⁻⁹ in the tests), and each is kept within [0, 1], which a dominant model's
+/// quadrature would otherwise pass by its rounding (~10⁻¹⁴). Models with equal `α` get equal
+/// probabilities, bit for bit.
 pub(crate) fn exceedance_probabilities(alpha: &[f64]) -> Vec<f64> {
     let k = alpha.len();
     if k == 1 {
@@ -65,7 +67,7 @@ pub(crate) fn exceedance_probabilities(alpha: &[f64]) -> Vec<f64> {
             ep[j] += weight * (ln_density + all - ln_p[j]).exp();
         }
     }
-    ep.iter().map(|e| e * h / 3.0).collect()
+    ep.iter().map(|e| (e * h / 3.0).clamp(0.0, 1.0)).collect()
 }
 
 #[cfg(test)]
@@ -128,6 +130,19 @@ mod tests {
         for (e, w) in ep.iter().zip(wins) {
             let sampled = w as f64 / draws as f64;
             assert!((e - sampled).abs() < 0.006, "{ep:?} vs {wins:?}");
+        }
+    }
+
+    #[test]
+    fn a_dominant_model_stays_a_probability() {
+        // One model with nearly all of 60 subjects among 18: its exceedance is 1 to within the
+        // quadrature's rounding, which must not carry it past 1 (a page refuses it).
+        for lead in [40.0, 55.0, 60.0, 61.0, 75.0] {
+            let mut alpha = vec![1.0; 18];
+            alpha[3] = lead;
+            let ep = exceedance_probabilities(&alpha);
+            assert!(ep.iter().all(|e| (0.0..=1.0).contains(e)), "{ep:?}");
+            assert!(ep[3] > 1.0 - 1e-9, "{}", ep[3]);
         }
     }
 

@@ -109,7 +109,7 @@ pub fn rfx(ln_evidence: &[f64], alpha0: &[f64]) -> Rfx {
     let exceedance = exceedance_probabilities(&alpha);
     let protected_exceedance = exceedance
         .iter()
-        .map(|ep| (1.0 - bor) * ep + bor / k as f64)
+        .map(|ep| ((1.0 - bor) * ep + bor / k as f64).min(1.0))
         .collect();
     Rfx {
         alpha,
