@@ -130,9 +130,47 @@ pub(crate) fn log_likelihood_random(choices: &[Choice]) -> f64 {
     choices.iter().map(|c| -(c.n as f64).ln()).sum()
 }
 
+/// An upper bound of the log-likelihood at lapse `ε = 1 / (1 + e^{−logit_eps})` whatever
+/// `β`: every `π(chosen) ≤ 1`, so `p ≤ (1 − ε) + ε / N`, and the bound is
+/// `Σ ln(1 − ε (1 − 1/N))`. Near `ε = 1` it is random choice's, which lets a profile interval
+/// of `ε` know that its upper edge lies far outside without searching there.
+pub(crate) fn ceiling_at_lapse(choices: &[Choice], logit_eps: f64) -> f64 {
+    let eps = 1.0 / (1.0 + (-logit_eps).exp());
+    choices
+        .iter()
+        .map(|c| (-eps * (1.0 - 1.0 / c.n as f64)).ln_1p())
+        .sum()
+}
+
 #[cfg(test)]
 pub(super) mod tests {
     use super::*;
+
+    #[test]
+    fn the_lapse_ceiling_bounds_every_beta() {
+        // Scores (0, 1, 2) with joint 2 chosen, and a set step {1, 3} of 5: at every β and ε
+        // the log-likelihood stays below the ceiling, which at ε → 1 is random choice's.
+        let choices = [
+            scored(&[0.0, 1.0, 2.0], 2),
+            Choice {
+                n: 5,
+                chosen: 1,
+                policy: Policy::Set(vec![1, 3]),
+            },
+        ];
+        for v in [-12.0, -3.0, 0.0, 2.0, 12.0] {
+            let ceiling = ceiling_at_lapse(&choices, v);
+            for beta in [0.0, 0.5, 4.0, 400.0] {
+                assert!(
+                    log_likelihood(&choices, beta, v) <= ceiling + 1e-12,
+                    "β {beta}, v {v}"
+                );
+            }
+        }
+        let random = log_likelihood_random(&choices);
+        assert!((ceiling_at_lapse(&choices, 12.0) - random).abs() < 1e-4);
+        assert!(ceiling_at_lapse(&choices, -12.0).abs() < 1e-4);
+    }
 
     /// A choice of `chosen` by a softmax of `scores` over as many joints.
     pub(crate) fn scored(scores: &[f64], chosen: usize) -> Choice {

@@ -30,7 +30,7 @@ use crate::layout::Layout;
 use crate::recorded::RecordedData;
 
 pub use candidate::{Candidate, Kind};
-use likelihood::{log_likelihood_random, Choice};
+use likelihood::{ceiling_at_lapse, log_likelihood_random, Choice};
 use optimize::{maximise_newton, maximise_profiled, BETA, EPSILON, LN_BETA_RANGE, LOGIT_EPS_RANGE};
 pub use profile::ProfileInterval;
 use table::{ChoiceTable, Local};
@@ -181,6 +181,16 @@ pub(crate) fn fit_choices(kind: Kind, choices: &[Choice], intervals: bool) -> Pa
         logit_epsilon_profile: None,
     };
     let eps_of = |v: f64| 1.0 / (1.0 + (-v).exp());
+    // What the profile intervals know beforehand: at ε's upper edge the likelihood is at most
+    // random choice's and a little (`ceiling_at_lapse`); elsewhere nothing.
+    let ceiling = |edge: f64| {
+        if edge >= LOGIT_EPS_RANGE.1 {
+            ceiling_at_lapse(choices, edge)
+        } else {
+            f64::INFINITY
+        }
+    };
+    let unknown = |_: f64| f64::INFINITY;
     match kind {
         Kind::Random => ParamFit {
             log_likelihood: log_likelihood(0.0, 0.0),
@@ -206,7 +216,7 @@ pub(crate) fn fit_choices(kind: Kind, choices: &[Choice], intervals: bool) -> Pa
                 se_epsilon: o.se.as_ref().map(|se| eps * (1.0 - eps) * se[0]),
                 logit_epsilon_profile: intervals.then(|| {
                     let se = o.se.as_ref().map(|se| se[0]);
-                    profile::interval_newton(&local, &bounds, &o.x, o.value, 0, se)
+                    profile::interval_newton(&local, &bounds, &o.x, o.value, 0, se, &ceiling)
                 }),
                 degenerate: o.degenerate,
                 ..base
@@ -230,11 +240,11 @@ pub(crate) fn fit_choices(kind: Kind, choices: &[Choice], intervals: bool) -> Pa
                 informative: Some(evidence::count_informative(choices)),
                 ln_beta_profile: intervals.then(|| {
                     let se = o.se.as_ref().map(|se| se[0]);
-                    profile::interval_newton(&local, &bounds, &o.x, o.value, 0, se)
+                    profile::interval_newton(&local, &bounds, &o.x, o.value, 0, se, &unknown)
                 }),
                 logit_epsilon_profile: intervals.then(|| {
                     let se = o.se.as_ref().map(|se| se[1]);
-                    profile::interval_newton(&local, &bounds, &o.x, o.value, 1, se)
+                    profile::interval_newton(&local, &bounds, &o.x, o.value, 1, se, &ceiling)
                 }),
                 degenerate: o.degenerate,
                 ..base

@@ -177,7 +177,9 @@ fn crossing(g: &dyn Fn(f64) -> f64, inside: f64, outside: f64) -> f64 {
 /// `local` (value, gradient and Hessian) with `f`'s maximum `max` at `x_hat`: each end by a
 /// safeguarded Newton search on the profile from the Wald guess `x̂ ± 1.96 se` (when `se` is
 /// known), kept inside the bracket between the optimum and the edge, to a drop within 10⁻⁷ of
-/// 1.92.
+/// 1.92. `ceiling(edge)` bounds the profile from above at an edge of coordinate `i`
+/// (`+∞` where nothing is known): an edge whose ceiling is below the drop is outside without
+/// being searched.
 pub(crate) fn interval_newton(
     local: &dyn Fn(&[f64]) -> Local,
     bounds: &[(f64, f64)],
@@ -185,6 +187,7 @@ pub(crate) fn interval_newton(
     max: f64,
     i: usize,
     se: Option<f64>,
+    ceiling: &dyn Fn(f64) -> f64,
 ) -> ProfileInterval {
     let target = max - DROP_95;
     let warm = if bounds.len() == 2 { x_hat[1 - i] } else { 0.0 };
@@ -230,7 +233,12 @@ pub(crate) fn interval_newton(
     let side = |edge: f64, sign: f64| -> (f64, bool) {
         // The edge first: a profile within the drop there leaves the side open (even where it
         // dips below the drop on the way).
-        let p_edge = eval(edge, warm).value;
+        let bound = ceiling(edge);
+        let p_edge = if bound < target {
+            bound
+        } else {
+            eval(edge, warm).value
+        };
         if p_edge - target >= 0.0 {
             return (edge, true);
         }
@@ -451,7 +459,9 @@ mod tests {
         for (i, centre, var) in [(0, 1.0, 2.0 / 7.0), (1, -2.0, 4.0 / 7.0)] {
             let half = z * f64::sqrt(var);
             for se in [None, Some(0.5)] {
-                let iv = interval_newton(&local, &bounds, &[1.0, -2.0], 0.0, i, se);
+                let iv = interval_newton(&local, &bounds, &[1.0, -2.0], 0.0, i, se, &|_| {
+                    f64::INFINITY
+                });
                 assert!((iv.low - (centre - half)).abs() < 1e-6, "{iv:?}");
                 assert!((iv.high - (centre + half)).abs() < 1e-6, "{iv:?}");
                 assert!(!iv.open_low && !iv.open_high);
@@ -463,7 +473,16 @@ mod tests {
             grad: [(-x[0]).exp(), 0.0],
             hess: [[-(-x[0]).exp(), 0.0], [0.0, 0.0]],
         };
-        let iv = interval_newton(&rising, &[(-3.0, 5.0)], &[5.0], -(-5f64).exp(), 0, None);
+        let none = |_: f64| f64::INFINITY;
+        let iv = interval_newton(
+            &rising,
+            &[(-3.0, 5.0)],
+            &[5.0],
+            -(-5f64).exp(),
+            0,
+            None,
+            &none,
+        );
         assert!(iv.open_high && iv.high == 5.0, "{iv:?}");
         let expected = -(DROP_95 + (-5f64).exp()).ln();
         assert!((iv.low - expected).abs() < 1e-6, "{iv:?} vs {expected}");
