@@ -1,8 +1,10 @@
-//! Maximum likelihood on the unbounded scales `u = ln β`, `v = logit ε`: damped Newton searches
-//! from several deterministic starts inside a box on the analytic gradient and Hessian
-//! (`maximise_newton`), then the observed information (minus that Hessian) inverted by a small
-//! dense solve. Round 3's Nelder–Mead search with a central-difference Hessian (`maximise`)
-//! is kept for the tests, as the reference Newton's maxima are checked against.
+//! Maximum likelihood on the unbounded scales `u = ln β`, `v = logit ε`, on the analytic
+//! gradient and Hessian inside a box: for the belief candidates, climbs on the profile over
+//! `ln β` from a grid (`maximise_profiled`; the inner maximum over `logit ε` is unique because
+//! the likelihood is concave in `ε`); for the expert's one coordinate, damped Newton searches
+//! from three starts (`maximise_newton`). The observed information (minus the Hessian) is
+//! inverted by a small dense solve. Round 3's Nelder–Mead search with a central-difference
+//! Hessian (`maximise`) is kept for the tests, as the reference the maxima are checked against.
 //!
 //! The box keeps the fit finite where the likelihood is flat towards a limit (β → 0 when scores
 //! carry no information, ε → 0 when the subject never lapses); a fit that ends on the box's
@@ -773,5 +775,105 @@ mod tests {
             o.degenerate.as_deref(),
             Some("information not positive definite in β and ε")
         );
+    }
+
+    #[test]
+    fn the_cubic_shows_a_peak_between_two_rising_points() {
+        // A symmetric bump (values 0, slopes ±1): its peak halfway.
+        let at = hermite_maxima(0.0, 1.0, 0.0, -1.0);
+        assert_eq!(at.len(), 1);
+        assert!((at[0] - 0.5).abs() < 1e-12, "{at:?}");
+        // Slopes 3 at both ends, values 0 and 0.1: h' = 17.4 s² − 17.4 s + 3 vanishes at
+        // s = (17.4 ± √93.96) / 34.8, the lower root a maximum (h'' = 34.8 s − 17.4 < 0).
+        let at = hermite_maxima(0.0, 3.0, 0.1, 3.0);
+        let expected = (17.4 - 93.96f64.sqrt()) / 34.8;
+        assert_eq!(at.len(), 1);
+        assert!((at[0] - expected).abs() < 1e-12, "{at:?} vs {expected}");
+        // A straight rise has none.
+        assert!(hermite_maxima(0.0, 1.0, 1.0, 1.0).is_empty());
+    }
+
+    /// `g(u) − (v − c)² / 2` with its derivatives, `g` two Gaussian bumps: a narrow higher one
+    /// at 1.0 and a wide lower one at 2.3.
+    fn two_bumps(x: &[f64]) -> Local {
+        let bump = |u: f64, centre: f64, width: f64, height: f64| {
+            let d = u - centre;
+            let e = height * (-d * d / width).exp();
+            (
+                e,
+                -2.0 * d / width * e,
+                (4.0 * d * d / (width * width) - 2.0 / width) * e,
+            )
+        };
+        let (a, da, dda) = bump(x[0], 1.0, 0.05, 1.0);
+        let (b, db, ddb) = bump(x[0], 2.3, 0.1, 0.9);
+        let c = -2.0;
+        Local {
+            value: a + b - (x[1] - c).powi(2) / 2.0,
+            grad: [da + db, -(x[1] - c)],
+            hess: [[dda + ddb, 0.0], [0.0, -1.0]],
+        }
+    }
+
+    #[test]
+    fn the_profile_search_finds_the_higher_of_two_maxima() {
+        let o = maximise_profiled(&two_bumps, &[BETA, EPSILON]);
+        // The narrow bump's maximum, moved a little by the wide one's tail.
+        let scan = (0..200_001)
+            .map(|k| 0.5 + k as f64 * 1e-5)
+            .max_by(|a, b| {
+                two_bumps(&[*a, -2.0])
+                    .value
+                    .total_cmp(&two_bumps(&[*b, -2.0]).value)
+            })
+            .expect("points");
+        assert!((o.x[0] - scan).abs() < 1e-4, "{:?} vs {scan}", o.x);
+        assert!((o.x[1] + 2.0).abs() < 1e-6, "{:?}", o.x);
+        assert!(o.value >= two_bumps(&[scan, -2.0]).value - 1e-12);
+        assert!(o.degenerate.is_none() && o.se.is_some());
+    }
+
+    #[test]
+    fn the_profile_search_holds_an_edge_where_the_likelihood_rises_to_it() {
+        // Rising in ln β all the way to its upper edge, peaked in logit ε at 1: degenerate at
+        // β's upper edge, ε found.
+        let rising = |x: &[f64]| Local {
+            value: x[0] - (x[1] - 1.0).powi(2),
+            grad: [1.0, -2.0 * (x[1] - 1.0)],
+            hess: [[0.0, 0.0], [0.0, -2.0]],
+        };
+        let o = maximise_profiled(&rising, &[BETA, EPSILON]);
+        assert_eq!(o.x[0], LN_BETA_RANGE.1);
+        assert!((o.x[1] - 1.0).abs() < 1e-6, "{:?}", o.x);
+        assert_eq!(o.degenerate.as_deref(), Some(BETA.upper));
+    }
+
+    #[test]
+    fn the_epsilon_step_of_a_concave_lapse_likelihood_lands_on_its_maximum() {
+        // f = ln(0.5 + 0.5 ε) + ln(1 − 0.9 ε), concave in ε: f' = 0 where
+        // 0.5 (1 − 0.9 ε) = 0.9 (0.5 + 0.5 ε), at ε = 1/18. Its slope and curvature in v = logit ε
+        // are f' e and f'' e² + f' e (1 − 2ε), e = ε (1 − ε).
+        let in_v = |v: f64, d1: &dyn Fn(f64) -> f64, d2: &dyn Fn(f64) -> f64| {
+            let eps = 1.0 / (1.0 + (-v).exp());
+            let e = eps * (1.0 - eps);
+            (
+                d1(eps) * e,
+                d2(eps) * e * e + d1(eps) * e * (1.0 - 2.0 * eps),
+            )
+        };
+        let d1 = |eps: f64| 0.5 / (0.5 + 0.5 * eps) - 0.9 / (1.0 - 0.9 * eps);
+        let d2 = |eps: f64| -0.25 / (0.5 + 0.5 * eps).powi(2) - 0.81 / (1.0 - 0.9 * eps).powi(2);
+        let mut v = 3.0;
+        for _ in 0..8 {
+            let (g, h) = in_v(v, &d1, &d2);
+            v += epsilon_step(v, g, h, LOGIT_EPS_RANGE).expect("concave");
+        }
+        assert!((v - (1.0f64 / 17.0).ln()).abs() < 1e-12, "{v}");
+        // Falling in ε everywhere (f = ln(1 − 0.5 ε)): one step lands on the lower edge.
+        let (g, h) = in_v(0.0, &|e| -0.5 / (1.0 - 0.5 * e), &|e| {
+            -0.25 / (1.0 - 0.5 * e).powi(2)
+        });
+        let step = epsilon_step(0.0, g, h, LOGIT_EPS_RANGE).expect("concave");
+        assert_eq!(step, LOGIT_EPS_RANGE.0);
     }
 }

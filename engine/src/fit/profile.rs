@@ -8,13 +8,16 @@
 //! 1.92 before an edge of the box (the interval is *open* there: the data do not bound that
 //! side). In a large-sample quadratic case the two agree (tested).
 //!
-//! Both searches are one-dimensional Newton searches on the analytic derivatives
-//! (`interval_newton`): each end from the Wald guess, safeguarded inside the bracket between
-//! the optimum and the edge (the Illinois rule on the bracket's secant when a step would leave
-//! it); the maximum over the other coordinate warm-started from the previous point, with six
-//! more starts across its box wherever a point is judged outside, since in `ln β` the profile
-//! need not be unimodal. The edge is evaluated first: a profile within the drop there leaves the
-//! side open. Round 3's golden-section and Illinois searches (`interval`) are kept for the tests.
+//! Each end is found from the Wald guess by a safeguarded Newton search on the profile
+//! (`interval_newton`), kept inside the bracket between the optimum and the edge (the Illinois
+//! rule on the bracket's secant when a step would leave it), the maximum over the other
+//! coordinate warm-started from the previous point; after its first step, Newton's method on the
+//! two equations of the end (`end_newton`: one evaluation a step instead of an inner search)
+//! takes over where it converges. Over `ln β` the inner maximum need not be unique, so a point
+//! judged outside, and an end found, are checked against eight starts across its box; over
+//! `logit ε` it is (the likelihood is concave in `ε`). The edge is evaluated first, unless the
+//! caller's ceiling says it lies below the drop: a profile within the drop there leaves the side
+//! open. Round 3's golden-section and Illinois searches (`interval`) are kept for the tests.
 
 use super::optimize::{grid, maximise_other, Inner};
 use super::table::Local;
@@ -486,5 +489,36 @@ mod tests {
         assert!(iv.open_high && iv.high == 5.0, "{iv:?}");
         let expected = -(DROP_95 + (-5f64).exp()).ln();
         assert!((iv.low - expected).abs() < 1e-6, "{iv:?} vs {expected}");
+    }
+
+    #[test]
+    fn an_edge_whose_ceiling_is_below_the_drop_gives_the_same_end_unsearched() {
+        // The quadratic of `newtons_ends_are_the_quadratics_exactly`: telling the search that
+        // the upper edge of x₁ lies below the drop (as the lapse ceiling does at ε → 1) leaves
+        // both ends where they were and evaluates nothing at that edge.
+        let calls = std::cell::RefCell::new(Vec::new());
+        let local = |x: &[f64]| {
+            calls.borrow_mut().push([x[0], x[1]]);
+            let (a, b) = (x[0] - 1.0, x[1] + 2.0);
+            Local {
+                value: -0.5 * (4.0 * a * a + 2.0 * a * b + 2.0 * b * b),
+                grad: [-(4.0 * a + b), -(a + 2.0 * b)],
+                hess: [[-4.0, -1.0], [-1.0, -2.0]],
+            }
+        };
+        let bounds = [(-10.0, 10.0), (-10.0, 10.0)];
+        let unknown = |_: f64| f64::INFINITY;
+        let below = |edge: f64| if edge >= 10.0 { -100.0 } else { f64::INFINITY };
+        let searched = interval_newton(&local, &bounds, &[1.0, -2.0], 0.0, 1, Some(0.7), &unknown);
+        assert!(calls.borrow().iter().any(|x| x[1] == 10.0));
+        calls.borrow_mut().clear();
+        let skipped = interval_newton(&local, &bounds, &[1.0, -2.0], 0.0, 1, Some(0.7), &below);
+        assert!(calls.borrow().iter().all(|x| x[1] != 10.0));
+        assert!(
+            (skipped.high - searched.high).abs() < 1e-9,
+            "{skipped:?} vs {searched:?}"
+        );
+        assert_eq!(skipped.low, searched.low);
+        assert!(!skipped.open_high);
     }
 }

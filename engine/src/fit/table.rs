@@ -628,4 +628,24 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn the_moments_of_a_beta_are_kept_and_the_least_recently_used_replaced() {
+        // Rows for MOMENT_ROWS values of ln β; looking at the first again keeps it, so the
+        // next new one replaces the second; every value is the one computed afresh.
+        let choices = [scored(&[0.0, 1.0, 2.0], 2), scored(&[3.0, 1.0], 0)];
+        let table = ChoiceTable::new(&choices);
+        let keys = |t: &ChoiceTable| t.moments.borrow().keys.clone();
+        for k in 0..MOMENT_ROWS {
+            table.local(k as f64 / 10.0, 0.0);
+        }
+        assert_eq!(keys(&table).len(), MOMENT_ROWS);
+        let first = table.local(0.0, 1.0);
+        table.local(-1.0, 0.0);
+        let now = keys(&table);
+        assert!(now.contains(&0f64.to_bits()) && now.contains(&(-1f64).to_bits()));
+        assert!(!now.contains(&0.1f64.to_bits()));
+        assert_eq!(table.local(0.0, 1.0), first);
+        assert_eq!(ChoiceTable::new(&choices).local(0.0, 1.0), first);
+    }
 }
