@@ -445,18 +445,20 @@ mod tests {
         assert!((iv.low - expected).abs() < 1e-3, "{iv:?} vs {expected}");
     }
 
+    /// The quadratic of `the_other_coordinate_is_maximised_over`, with its derivatives.
+    fn quadratic(x: &[f64]) -> Local {
+        let (a, b) = (x[0] - 1.0, x[1] + 2.0);
+        Local {
+            value: -0.5 * (4.0 * a * a + 2.0 * a * b + 2.0 * b * b),
+            grad: [-(4.0 * a + b), -(a + 2.0 * b)],
+            hess: [[-4.0, -1.0], [-1.0, -2.0]],
+        }
+    }
+
     #[test]
     fn newtons_ends_are_the_quadratics_exactly() {
-        // The quadratic of `the_other_coordinate_is_maximised_over`, with its derivatives: the
-        // ends 1 ± 1.959964 √(2/7) and −2 ± 1.959964 √(4/7), to a drop within 10⁻⁷.
-        let local = |x: &[f64]| {
-            let (a, b) = (x[0] - 1.0, x[1] + 2.0);
-            Local {
-                value: -0.5 * (4.0 * a * a + 2.0 * a * b + 2.0 * b * b),
-                grad: [-(4.0 * a + b), -(a + 2.0 * b)],
-                hess: [[-4.0, -1.0], [-1.0, -2.0]],
-            }
-        };
+        // The ends 1 ± 1.959964 √(2/7) and −2 ± 1.959964 √(4/7), to a drop within 10⁻⁷.
+        let local = quadratic;
         let bounds = [(-10.0, 10.0), (-10.0, 10.0)];
         let z = 1.959_963_984_540_054;
         for (i, centre, var) in [(0, 1.0, 2.0 / 7.0), (1, -2.0, 4.0 / 7.0)] {
@@ -493,18 +495,13 @@ mod tests {
 
     #[test]
     fn an_edge_whose_ceiling_is_below_the_drop_gives_the_same_end_unsearched() {
-        // The quadratic of `newtons_ends_are_the_quadratics_exactly`: telling the search that
+        // The `quadratic`: telling the search that
         // the upper edge of x₁ lies below the drop (as the lapse ceiling does at ε → 1) leaves
         // both ends where they were and evaluates nothing at that edge.
         let calls = std::cell::RefCell::new(Vec::new());
         let local = |x: &[f64]| {
             calls.borrow_mut().push([x[0], x[1]]);
-            let (a, b) = (x[0] - 1.0, x[1] + 2.0);
-            Local {
-                value: -0.5 * (4.0 * a * a + 2.0 * a * b + 2.0 * b * b),
-                grad: [-(4.0 * a + b), -(a + 2.0 * b)],
-                hess: [[-4.0, -1.0], [-1.0, -2.0]],
-            }
+            quadratic(x)
         };
         let bounds = [(-10.0, 10.0), (-10.0, 10.0)];
         let unknown = |_: f64| f64::INFINITY;
