@@ -235,7 +235,6 @@ const TRUSTED_STEP: f64 = 1e-4;
 /// slope's sign; each at most 2, halved until the value does not fall (unless below
 /// [`TRUSTED_STEP`]). It stops once a Newton step is below `tolerance`, or (`None`) as soon
 /// as `abandon(x)`. The end point, and whether it is held on an edge.
-#[allow(clippy::too_many_arguments)]
 fn climb<P: Slope + Copy>(
     at: &dyn Fn(f64, &P) -> P,
     step: &dyn Fn(f64, &P) -> Option<f64>,
@@ -426,12 +425,12 @@ fn hermite_maxima(p0: f64, m0: f64, p1: f64, m1: f64) -> Vec<f64> {
 /// inner maximum over `logit ε` is unique and cheap (the softmax at one `β` is computed once
 /// for all of its `ε`); all the search's cost is the number of `β` it visits.
 ///
-/// `P` is evaluated at a [`grid`] of [`GRID_POINTS`] `ln β`; from each point at least as high as its
-/// neighbours and from each maximum between two points that their values and slopes imply
-/// ([`hermite_maxima`]), highest first, a [`climb`] on `P` (its slope and curvature from the
-/// envelope and implicit function theorems) goes to a maximum, and is stopped where it comes
-/// within 10⁻³ of one already found; the highest wins, the lowest `β` among equals. Where `P` at the lower edge
-/// of `β` is within 10⁻⁹ (relative) of that maximum, the likelihood does not depend on `β`
+/// `P` is evaluated at a [`grid`] of [`GRID_POINTS`] `ln β`; from each point at least as high
+/// as its neighbours and from each maximum between two points that their values and slopes
+/// imply ([`hermite_maxima`]), highest first, a [`climb`] on `P` (its slope and curvature from
+/// the envelope and implicit function theorems) goes to a maximum, and is stopped where it
+/// comes within 10⁻³ of one already found; the highest wins, the lowest `β` among equals. Where
+/// `P` at the lower edge of `β` is within 10⁻⁹ (relative) of that maximum, the likelihood does not depend on `β`
 /// (scores that carry no information) and the lower edge, the least committal, is reported.
 /// Standard errors and the degenerate verdicts are [`maximise`]'s, from the analytic Hessian
 /// at the maximum.
@@ -445,7 +444,8 @@ pub(crate) fn maximise_profiled(local: &dyn Fn(&[f64]) -> Local, params: &[Param
     };
     let profile = |u: f64, warm: f64| profile_to(u, warm, PROFILE_TOLERANCE);
     // The grid only chooses the starts, so its inner searches stop earlier (a value within
-    // ~10⁻¹⁰ of the inner maximum); each start is then searched to the full tolerance.
+    // ~10⁻¹⁰ of the inner maximum); each start, and the lower edge, is searched to the full
+    // tolerance.
     let mut grid: Vec<(f64, Inner)> = Vec::with_capacity(GRID_POINTS);
     // Each inner search starts from the last point's maximiser (ε ≈ 0.05 at first).
     let mut warm = -3.0;
@@ -466,7 +466,8 @@ pub(crate) fn maximise_profiled(local: &dyn Fn(&[f64]) -> Local, params: &[Param
         let peak = !higher(k.checked_sub(1).and_then(|b| grid.get(b))) && !higher(grid.get(k + 1));
         let held = (u <= lo && p.slope <= 0.0) || (u >= hi && p.slope >= 0.0);
         if peak || held {
-            starts.push(grid[k]);
+            // Searched again to the full tolerance from the grid's looser maximiser.
+            starts.push(profile(u, p.other));
         }
         if let Some(&(u1, p1)) = grid.get(k + 1) {
             let width = u1 - u;
@@ -479,7 +480,6 @@ pub(crate) fn maximise_profiled(local: &dyn Fn(&[f64]) -> Local, params: &[Param
             }
         }
     }
-    let mut starts: Vec<(f64, Inner)> = starts.iter().map(|&(u, p)| profile(u, p.other)).collect();
     starts.sort_by(|a, b| value(b).total_cmp(&value(a)));
     let at = |y: f64, p: &(f64, Inner)| profile(y, p.1.other + p.1.drift * (y - p.0));
     let ends = std::cell::RefCell::new(Vec::<(f64, Inner)>::new());
@@ -504,7 +504,7 @@ pub(crate) fn maximise_profiled(local: &dyn Fn(&[f64]) -> Local, params: &[Param
         .into_iter()
         .reduce(|best, e| if value(&e) > value(&best) { e } else { best })
         .expect("a highest point of the grid");
-    let edge = grid[0];
+    let edge = profile(grid[0].0, grid[0].1.other);
     let (u, p) = if value(&edge) >= value(&best) - 1e-9 * value(&best).abs().max(1.0) {
         edge
     } else {

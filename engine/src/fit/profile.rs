@@ -198,21 +198,24 @@ pub(crate) fn interval_newton(
     // The inner search stops at a Newton step below 10⁻⁶: the profile value is then within
     // ~10⁻¹² of its maximum, far inside the root search's 10⁻⁷.
     let inner = |t: f64, guess: f64| maximise_other(local, bounds, i, t, guess, 1e-6, i == 0);
+    // `local` at `x_i = t` and the other coordinate `s`.
+    let point = |t: f64, s: f64| {
+        let mut x = [0.0; 2];
+        x[i] = t;
+        x[1 - i] = s;
+        local(&x)
+    };
+    // The starts across the other box (its edges included: the optimiser's [`grid`]).
+    let starts = || grid(bounds[1 - i], 8);
     // The profile at `t` from the inner search started at `guess`; at a point judged outside
     // (below the drop), the inner maximum over `ln β` may be another mode than the one followed
-    // from the optimum, so eight more starts across its box (its edges included: the optimiser's [`grid`]) are tried and a
-    // higher value searched from. Over `logit ε` the maximum is unique (the likelihood is
-    // concave in `ε`).
+    // from the optimum, so the eight starts are tried and a higher value searched from. Over
+    // `logit ε` the maximum is unique (the likelihood is concave in `ε`).
     let eval = |t: f64, guess: f64| -> Inner {
         let mut best = inner(t, guess);
         if best.value - target < 1e-7 && bounds.len() == 2 && i == 1 {
-            let j = 1 - i;
-            let (olo, ohi) = bounds[j];
-            for s0 in grid((olo, ohi), 8) {
-                let mut x = [0.0; 2];
-                x[i] = t;
-                x[j] = s0;
-                if local(&x).value > best.value + 1e-9 {
+            for s0 in starts() {
+                if point(t, s0).value > best.value + 1e-9 {
                     let other = inner(t, s0);
                     if other.value > best.value {
                         best = other;
@@ -222,17 +225,9 @@ pub(crate) fn interval_newton(
         }
         best
     };
-    // Whether one of the starts across the other box is higher than `(t, value)`.
-    let higher_elsewhere = |(t, value): (f64, f64)| {
-        let j = 1 - i;
-        let (olo, ohi) = bounds[j];
-        grid((olo, ohi), 8).any(|s0| {
-            let mut x = [0.0; 2];
-            x[i] = t;
-            x[j] = s0;
-            local(&x).value > value + 1e-9
-        })
-    };
+    // Whether one of the starts is higher than `(t, value)`.
+    let higher_elsewhere =
+        |(t, value): (f64, f64)| starts().any(|s0| point(t, s0).value > value + 1e-9);
     let side = |edge: f64, sign: f64| -> (f64, bool) {
         // The edge first: a profile within the drop there leaves the side open (even where it
         // dips below the drop on the way).

@@ -58,6 +58,8 @@ pub(crate) struct ChoiceTable {
     /// The lapse mixtures of `constants` at the `ε` being evaluated (scratch, so that an
     /// evaluation does not allocate).
     terms: RefCell<Vec<f64>>,
+    /// The same for [`ChoiceTable::local`]: the constants' terms with their derivatives.
+    local_terms: RefCell<Vec<[f64; 6]>>,
     /// The values computed so far, by the bits of `(β, logit ε)`.
     memo: RefCell<HashMap<(u64, u64), f64>>,
     /// `ln π(chosen)` of every softmax step at the last few `β`.
@@ -134,6 +136,7 @@ impl ChoiceTable {
             scores: Vec::new(),
             constants: Vec::new(),
             terms: RefCell::new(Vec::new()),
+            local_terms: RefCell::new(Vec::new()),
             memo: RefCell::new(HashMap::new()),
             rows: RefCell::new(Rows::default()),
             moments: RefCell::new(Moments::default()),
@@ -293,11 +296,13 @@ impl ChoiceTable {
                 (1.0 - 2.0 * eps) * lv - lv * lv,
             ]
         };
-        let constants: Vec<[f64; 6]> = self
-            .constants
-            .iter()
-            .map(|&(ln_pi, ln_n)| step(ln_pi.exp(), (-ln_n).exp(), 0.0, 0.0))
-            .collect();
+        let mut constants = self.local_terms.borrow_mut();
+        constants.clear();
+        constants.extend(
+            self.constants
+                .iter()
+                .map(|&(ln_pi, ln_n)| step(ln_pi.exp(), (-ln_n).exp(), 0.0, 0.0)),
+        );
         let mut add = |t: &[f64; 6]| {
             out.value += t[0];
             out.grad[0] += t[1];
